@@ -1,0 +1,127 @@
+cmake_minimum_required(VERSION 3.25)
+project(gigavoxels VERSION 0.1.0 DESCRIPTION "Ray-guided lazy voxel rendering on OpenGL 4.5 compute" LANGUAGES C CXX)
+
+option(GV_BUILD_EXAMPLES "Build the numbered examples" ON)
+option(GV_BUILD_TESTS "Build the test suite (CPU tier)" ON)
+option(GV_BUILD_GL_TESTS "Build the GL tier of the test suite (needs a GL 4.5 context at run time)" ON)
+option(GV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---- dependencies (Debian packages; see README "Requirements") -------------------------------
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(glm CONFIG QUIET)
+if(NOT TARGET glm::glm)
+  find_path(GV_GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
+  add_library(glm::glm INTERFACE IMPORTED)
+  target_include_directories(glm::glm INTERFACE ${GV_GLM_INCLUDE_DIR})
+endif()
+find_path(GV_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED
+          DOC "stb headers (Debian package libstb-dev)")
+find_package(glfw3 3.3 CONFIG QUIET)
+find_path(GV_OSMESA_INCLUDE_DIR GL/osmesa.h)
+find_library(GV_OSMESA_LIBRARY OSMesa)
+set(GV_HAVE_OSMESA OFF)
+if(GV_OSMESA_INCLUDE_DIR AND GV_OSMESA_LIBRARY)
+  set(GV_HAVE_OSMESA ON)
+endif()
+set(GV_HAVE_GLFW OFF)
+if(TARGET glfw)
+  set(GV_HAVE_GLFW ON)
+endif()
+find_package(Threads REQUIRED)
+message(STATUS "GigaVoxels GL backends: egl, egl-device, osmesa=${GV_HAVE_OSMESA}, glfw=${GV_HAVE_GLFW}")
+
+function(gv_set_warnings target)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+    if(GV_WARNINGS_AS_ERRORS)
+      target_compile_options(${target} PRIVATE -Werror)
+    endif()
+  endif()
+endfunction()
+
+# ---- glad (generated offline, see third_party/glad/README.md) --------------------------------
+add_library(gv_glad STATIC third_party/glad/src/gl.c)
+target_include_directories(gv_glad PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/third_party/glad/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(gv_glad PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME glad)
+
+# ---- embedded GLSL (so installed tools run without a glsl/ folder) ---------------------------
+file(GLOB_RECURSE GV_GLSL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/glsl/*.glsl
+     ${CMAKE_CURRENT_SOURCE_DIR}/glsl/*.comp ${CMAKE_CURRENT_SOURCE_DIR}/glsl/*.vert
+     ${CMAKE_CURRENT_SOURCE_DIR}/glsl/*.frag)
+set(GV_EMBEDDED_GLSL ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_glsl.cpp)
+add_custom_command(
+  OUTPUT ${GV_EMBEDDED_GLSL}
+  COMMAND ${CMAKE_COMMAND} -DGLSL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/glsl -DOUTPUT=${GV_EMBEDDED_GLSL}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedGlsl.cmake
+  DEPENDS ${GV_GLSL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedGlsl.cmake
+  COMMENT "Embedding glsl/ into the library")
+
+# ---- the library -------------------------------------------------------------------------------
+add_library(gigavoxels
+  src/gv/log.cpp
+  src/gv/image.cpp
+  src/gv/cache_manager.cpp
+  src/gv/gl/context.cpp
+  src/gv/gl/objects.cpp
+  src/gv/gl/shader.cpp
+  ${GV_EMBEDDED_GLSL})
+add_library(gigavoxels::gigavoxels ALIAS gigavoxels)
+target_include_directories(gigavoxels PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/glsl>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl>)
+target_include_directories(gigavoxels PRIVATE ${GV_STB_INCLUDE_DIR})
+target_link_libraries(gigavoxels PUBLIC gv_glad glm::glm PRIVATE OpenGL::EGL Threads::Threads)
+target_compile_definitions(gigavoxels PRIVATE
+  GV_GLSL_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl"
+  GV_GLSL_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gigavoxels/glsl"
+  GV_HAVE_OSMESA=$<BOOL:${GV_HAVE_OSMESA}>
+  GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
+if(GV_HAVE_OSMESA)
+  target_include_directories(gigavoxels PRIVATE ${GV_OSMESA_INCLUDE_DIR})
+  target_link_libraries(gigavoxels PRIVATE ${GV_OSMESA_LIBRARY})
+endif()
+if(GV_HAVE_GLFW)
+  target_link_libraries(gigavoxels PUBLIC glfw)
+endif()
+gv_set_warnings(gigavoxels)
+
+# ---- install + package config -------------------------------------------------------------------
+install(TARGETS gigavoxels gv_glad EXPORT gigavoxelsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
+install(EXPORT gigavoxelsTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+configure_package_config_file(cmake/gigavoxelsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+
+# ---- examples and tests -------------------------------------------------------------------------
+if(GV_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(GV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

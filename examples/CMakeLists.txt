@@ -1,0 +1,1 @@
+# Numbered examples, one folder and one main.cpp each, sharing examples/common.

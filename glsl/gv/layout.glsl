@@ -1,0 +1,96 @@
+// GigaVoxels-GL data layout: the single source of truth for every constant, mask and offset
+// shared by the host and the shaders. Included by C++ (through src/gv/layout.hpp, inside
+// namespace gv::layout) and by GLSL. A GL test writes the GLSL-side values into a buffer and
+// compares them with C++ (tests/gl/test_layout.cpp).
+//
+// Coordinate frame: tree space is the unit cube [0,1]^3. A node at level L covers a cube of
+// side N^-L; its brick holds B^3 voxels at the node's resolution plus a border of b voxels on
+// each side (stored side S = B + 2b), so trilinear sampling anywhere inside the node reads only
+// that brick.
+//
+//  Node pool (binding GV_BINDING_NODES), one uvec2 per node, tiles of N^3 consecutive nodes:
+//
+//     node index = tile * N^3 + child,  child = x + N*y + N*N*z   (x,y,z in [0,N))
+//     tile 0 is the null tile (child index 0 = "no children"); node 0 in it is the ROOT (level 0).
+//
+//     .x  child word   [31] TERMINAL  never subdivide (max depth or producer says leaf)
+//                      [30] CONSTANT  uniform region: .y holds the value, no brick, no children
+//                      [29] HAS_DATA  node has a brick (.y = slot, 0 while not yet loaded)
+//                      [28:0] child tile index (0 = not subdivided)
+//     .y  data word    brick slot (HAS_DATA) | packed constant value (CONSTANT)
+//
+//  Usage (binding GV_BINDING_USAGE): uint[tileCapacity] tile stamps, then uint[slotCapacity]
+//      brick slot stamps; rays store the frame number (plain stores, races are benign).
+//  Requests (binding GV_BINDING_REQUESTS): GV_REQUEST_HEADER_WORDS header words
+//      ([0] count, atomically incremented, may exceed capacity: the excess is "overflowed";
+//       [1] capacity in entries), then entries of GV_REQUEST_ENTRY_WORDS words:
+//       (node | kind, floatBitsToUint(distance along the ray)).
+//  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
+//      holds the last frame node n asked for that kind, so each node asks once per frame.
+//  Brick pool (binding GV_BINDING_BRICKS): uint words; channel c occupies a region starting at
+//      word GV_CHANNELc_OFFSET; slot s of channel c starts at OFFSET + s * wordsPerBrick(c).
+#ifndef GV_LAYOUT_GLSL
+#define GV_LAYOUT_GLSL
+
+#ifdef __cplusplus
+#define GV_CONST constexpr uint32_t
+#else
+#define GV_CONST const uint
+#endif
+
+// ---- node words --------------------------------------------------------------------------
+GV_CONST GV_NODE_CHILD_MASK = 0x1FFFFFFFu;
+GV_CONST GV_NODE_HAS_DATA_BIT = 0x20000000u;
+GV_CONST GV_NODE_CONSTANT_BIT = 0x40000000u;
+GV_CONST GV_NODE_TERMINAL_BIT = 0x80000000u;
+GV_CONST GV_NODE_FLAGS_MASK = 0xE0000000u;
+GV_CONST GV_NODE_WORDS = 2u;          // uvec2 per node, 8 bytes
+GV_CONST GV_ROOT_NODE = 0u;
+GV_CONST GV_NULL_TILE = 0u;
+GV_CONST GV_NULL_SLOT = 0u;
+
+// ---- requests ------------------------------------------------------------------------------
+GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
+GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
+GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
+GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
+GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, 2 reserved (16 bytes)
+GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
+
+// ---- brick channels -------------------------------------------------------------------------
+GV_CONST GV_FORMAT_RGBA8 = 0u;          // 1 word per voxel, unorm
+GV_CONST GV_FORMAT_R32F = 1u;           // 1 word per voxel
+GV_CONST GV_FORMAT_R16F = 2u;           // half a word per voxel (packHalf2x16 pairs)
+GV_CONST GV_MAX_CHANNELS = 4u;
+
+// ---- producer jobs (GPU producers and the CPU upload scatter) --------------------------------
+// One job = 4 words: node index, slot or tile, level, source offset (staging word offset).
+GV_CONST GV_JOB_WORDS = 4u;
+// Brick results written by GPU producers, one word per job.
+GV_CONST GV_BRICK_RESULT_DATA = 0u;     // keep the slot
+GV_CONST GV_BRICK_RESULT_CONSTANT = 1u; // the brick was uniform: node made CONSTANT, slot free
+
+// ---- node update ops (the CPU publishes structure changes through one compute pass) ----------
+// One op = 3 words: node index, op, value.
+GV_CONST GV_OP_WORDS = 3u;
+GV_CONST GV_OP_SET_CHILD = 0u;          // child bits = value, flags kept
+GV_CONST GV_OP_SET_BRICK = 1u;          // data word = value (slot or 0), HAS_DATA kept
+GV_CONST GV_OP_SET_NODE_CHILD_WORD = 2u;// whole child word = value
+GV_CONST GV_OP_SET_NODE_DATA_WORD = 3u; // whole data word = value
+
+// ---- bindings -------------------------------------------------------------------------------
+GV_CONST GV_BINDING_NODES = 0u;
+GV_CONST GV_BINDING_USAGE = 1u;
+GV_CONST GV_BINDING_REQUESTS = 2u;
+GV_CONST GV_BINDING_REQUEST_STAMPS = 3u;
+GV_CONST GV_BINDING_BRICKS = 4u;
+GV_CONST GV_BINDING_JOBS = 5u;          // producer job list / node ops
+GV_CONST GV_BINDING_STAGING = 6u;       // CPU producers' staging ring (mapped)
+GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
+GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
+GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
+GV_CONST GV_IMAGE_DEPTH = 1u;
+GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input depth
+
+#undef GV_CONST
+#endif // GV_LAYOUT_GLSL

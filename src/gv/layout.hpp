@@ -1,0 +1,13 @@
+// C++ view of glsl/gv/layout.glsl (the single source of truth for the data layout).
+#pragma once
+
+#include <cstdint>
+
+namespace gv::layout {
+#include "gv/layout.glsl"
+
+static_assert(GV_NODE_CHILD_MASK + 1u == GV_NODE_HAS_DATA_BIT, "child index bits end below the flags");
+static_assert((GV_NODE_CHILD_MASK & GV_NODE_FLAGS_MASK) == 0u, "flags and child index overlap");
+static_assert(GV_NODE_WORDS * 4u == 8u, "a node is 8 bytes (uvec2, std430)");
+static_assert(GV_REQUEST_HEADER_WORDS * 4u == 16u, "request header is 16 bytes");
+}  // namespace gv::layout

@@ -1,0 +1,51 @@
+# Two tiers: gv_tests_cpu needs no GL; gv_tests_gl runs once per headless backend.
+# GL test cases print "[gv-skip] <reason>" when no context can be made (ctest then reports
+# them as skipped); with GV_REQUIRE_GL=1 (set by .ci/run) the same situation fails instead.
+find_package(doctest REQUIRED)
+include(${doctest_DIR}/doctest.cmake)
+
+set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
+file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
+
+add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp)
+target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels doctest::doctest)
+target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gv_test_common PUBLIC
+  GV_TEST_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  GV_TEST_OUTPUT_DIR="${GV_TEST_OUTPUT_DIR}"
+  GV_TEST_SHADER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders")
+gv_set_warnings(gv_test_common)
+
+add_executable(gv_tests_cpu main.cpp
+  cpu/test_image.cpp
+  cpu/test_shader_assembler.cpp)
+target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
+gv_set_warnings(gv_tests_cpu)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cpu/test_cache_manager.cpp)
+  target_sources(gv_tests_cpu PRIVATE cpu/test_cache_manager.cpp)
+endif()
+doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
+
+if(GV_BUILD_GL_TESTS)
+  add_executable(gv_tests_gl main.cpp
+    gl/test_context.cpp
+    gl/test_shader_gl.cpp
+    gl/test_buffers.cpp)
+  target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
+  gv_set_warnings(gv_tests_gl)
+  set(GV_GL_TEST_BACKENDS egl)
+  if(GV_HAVE_OSMESA)
+    list(APPEND GV_GL_TEST_BACKENDS osmesa)
+  endif()
+  foreach(backend IN LISTS GV_GL_TEST_BACKENDS)
+    doctest_discover_tests(gv_tests_gl TEST_PREFIX "gl-${backend}/" EXTRA_ARGS --gv-backend=${backend}
+      PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+  endforeach()
+
+  # The installed package, used as a downstream project would use it.
+  add_test(NAME package/consumer
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check -DGENERATOR=${CMAKE_GENERATOR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)
+  set_tests_properties(package/consumer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" TIMEOUT 600)
+endif()

@@ -1,0 +1,28 @@
+// Image assertions for tests: a max and a mean threshold (0..255 per channel), and on failure
+// <name>.actual.png / .expected.png / .diff.png written under build/test-output/.
+#pragma once
+
+#include "gv/image.hpp"
+
+#include <string>
+
+namespace gvtest {
+
+struct Tolerance {
+    int maxAbs = 0;         // largest allowed channel difference
+    double meanAbs = 0.0;   // allowed mean channel difference
+    double minPsnr = 0.0;   // 0 = not checked
+};
+
+// Returns the comparison; CHECKs the tolerance. `name` may contain '/' (becomes '_').
+gv::ImageDiff checkImage(const gv::Image& actual, const gv::Image& expected, const std::string& name,
+                         const Tolerance& tolerance);
+
+// Compares against tests/golden/<suite>/<case>.png. With GV_UPDATE_GOLDEN=1 the golden is
+// (re)written instead, and tests/golden/MESA_VERSION records the renderer that made it.
+gv::ImageDiff checkGolden(const gv::Image& actual, const std::string& suiteAndCase,
+                          const Tolerance& tolerance);
+
+std::string outputPath(const std::string& fileName);
+
+} // namespace gvtest

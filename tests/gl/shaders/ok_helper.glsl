@@ -1,0 +1,3 @@
+float ok_helper(float x) {
+    return x * 2.0;
+}
