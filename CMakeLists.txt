@@ -73,6 +73,10 @@ add_library(gigavoxels
   src/gv/log.cpp
   src/gv/image.cpp
   src/gv/cache_manager.cpp
+  src/gv/tree.cpp
+  src/gv/producer.cpp
+  src/gv/worker_pool.cpp
+  src/gv/volume.cpp
   src/gv/gl/context.cpp
   src/gv/gl/objects.cpp
   src/gv/gl/shader.cpp

@@ -1,1 +1,28 @@
-# Numbered examples, one folder and one main.cpp each, sharing examples/common.
+# Numbered examples, one folder and one main.cpp each, sharing examples/common (the CLI and
+# run-loop harness, and the simple-sphere producers that several examples and tests use).
+set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/sphere.glsl
+          -DOUTPUT=${GV_EXAMPLES_GENERATED}/sphere.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS common/sphere.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+
+add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc)
+target_include_directories(gv_examples_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common PRIVATE ${GV_EXAMPLES_GENERATED})
+target_link_libraries(gv_examples_common PUBLIC gigavoxels::gigavoxels)
+gv_set_warnings(gv_examples_common)
+
+function(gv_add_example folder)
+  string(REGEX REPLACE "^([0-9]+)-.*" "\\1" number ${folder})
+  string(REGEX REPLACE "^[0-9]+-" "" name ${folder})
+  set(target gv-${number}-${name})
+  add_executable(${target} ${folder}/main.cpp)
+  target_link_libraries(${target} PRIVATE gv_examples_common)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${folder})
+  gv_set_warnings(${target})
+  install(TARGETS ${target} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+gv_add_example(01-simple-sphere)
+gv_add_example(02-simple-sphere-cpu)
+target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)

@@ -17,13 +17,11 @@ target_compile_definitions(gv_test_common PUBLIC
 gv_set_warnings(gv_test_common)
 
 add_executable(gv_tests_cpu main.cpp
+  cpu/test_cache_manager.cpp
   cpu/test_image.cpp
   cpu/test_shader_assembler.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
 gv_set_warnings(gv_tests_cpu)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cpu/test_cache_manager.cpp)
-  target_sources(gv_tests_cpu PRIVATE cpu/test_cache_manager.cpp)
-endif()
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
 
 if(GV_BUILD_GL_TESTS)

@@ -64,19 +64,38 @@ GV_CONST GV_FORMAT_R16F = 2u;           // half a word per voxel (packHalf2x16 p
 GV_CONST GV_MAX_CHANNELS = 4u;
 
 // ---- producer jobs (GPU producers and the CPU upload scatter) --------------------------------
-// One job = 4 words: node index, slot or tile, level, source offset (staging word offset).
-GV_CONST GV_JOB_WORDS = 4u;
+// One job = 8 words (32 bytes):
+//   [0] node index (brick jobs) or tile index (node jobs)     offset 0
+//   [1] brick slot (brick jobs)                                offset 4
+//   [2] level of the node(s) produced                          offset 8
+//   [3] staging word offset (scatter) / result index           offset 12
+//   [4..6] box minimum, tree space, floatBitsToUint            offset 16
+//   [7] box side (brick jobs) or child side (node jobs)        offset 28
+GV_CONST GV_JOB_WORDS = 8u;
+// Node oracle answers (CPU and GPU producers): one of EMPTY / CONSTANT / DATA, DATA may carry
+// the TERMINAL flag (max resolution reached: never subdivide).
+GV_CONST GV_ANSWER_EMPTY = 0u;
+GV_CONST GV_ANSWER_CONSTANT = 1u;
+GV_CONST GV_ANSWER_DATA = 2u;
+GV_CONST GV_ANSWER_TERMINAL_FLAG = 4u;
 // Brick results written by GPU producers, one word per job.
 GV_CONST GV_BRICK_RESULT_DATA = 0u;     // keep the slot
 GV_CONST GV_BRICK_RESULT_CONSTANT = 1u; // the brick was uniform: node made CONSTANT, slot free
 
 // ---- node update ops (the CPU publishes structure changes through one compute pass) ----------
-// One op = 3 words: node index, op, value.
-GV_CONST GV_OP_WORDS = 3u;
-GV_CONST GV_OP_SET_CHILD = 0u;          // child bits = value, flags kept
-GV_CONST GV_OP_SET_BRICK = 1u;          // data word = value (slot or 0), HAS_DATA kept
-GV_CONST GV_OP_SET_NODE_CHILD_WORD = 2u;// whole child word = value
-GV_CONST GV_OP_SET_NODE_DATA_WORD = 3u; // whole data word = value
+// One op = 4 words (16 bytes): node index, op, a, b. Ops on one node in one batch touch
+// different words (SET_CHILD: .x, SET_BRICK: .y); MAKE_CONSTANT rewrites both words and so runs
+// in a second batch after the others.
+GV_CONST GV_OP_WORDS = 4u;
+GV_CONST GV_OP_SET_CHILD = 0u;          // child bits = a, flags kept (a = 0 unlinks a subtree)
+GV_CONST GV_OP_SET_BRICK = 1u;          // data word = a (slot, or 0 to unlink a brick)
+GV_CONST GV_OP_SET_NODE = 2u;           // child word = a, data word = b (fresh node from the oracle)
+GV_CONST GV_OP_MAKE_CONSTANT = 3u;      // brick was uniform: flags = CONSTANT|TERMINAL, child
+                                        // bits kept, data word = a
+
+// ---- renderer frame flags (GvFrame.gv_flags, gv/frame.glsl) -------------------------------
+GV_CONST GV_FRAME_FLAG_INPUT_DEPTH = 1u; // end rays at the input depth texture (GL interop)
+GV_CONST GV_FRAME_FLAG_NO_FEEDBACK = 2u; // render only: no requests, no usage stamps
 
 // ---- bindings -------------------------------------------------------------------------------
 GV_CONST GV_BINDING_NODES = 0u;

@@ -130,12 +130,10 @@ CacheManager::CacheManager(const CacheDesc& desc)
       slotLru_(desc.slotCapacity),
       freeTiles_(desc.tileCapacity),
       freeSlots_(desc.slotCapacity) {
-    // Reserve the worst case once so that steady-state frames never allocate.
+    // The drop stack holds each tile at most once, so its worst case is small next to the node
+    // arrays. The plan and request vectors are only cleared, never shrunk: they stop allocating
+    // once they reach the largest frame seen (reserving their worst case would cost far more).
     dropStack_.reserve(desc.tileCapacity);
-    plan_.unlinkChild.reserve(desc.tileCapacity);
-    plan_.unlinkBrick.reserve(desc.slotCapacity);
-    plan_.subdivisions.reserve(desc.tileCapacity);
-    plan_.loads.reserve(desc.slotCapacity);
     refreshOccupancy();
 }
 
@@ -279,6 +277,9 @@ void CacheManager::serveRequests() {
             ++stats_.stale;
             continue;
         }
+        // Once a kind starved, all its objects were used this frame and stay allocated: used tiles
+        // are never evicted, and a used brick's owner tile is used, so no eviction frees one either.
+        // Later tries would fail the same way.
         if (starved[k]) {
             ++stats_.starved;
             continue;

@@ -24,8 +24,9 @@
 //     pools compact and makes allocations reproducible.
 //
 // Frame order inside plan(): touch (usage stamps, then closure, in index order) -> classify
-// requests (invalid / stale at frame start) -> sort by policy -> serve in order (stale again for
-// duplicates, then starved, then budget-deferred, then allocate).
+// requests in input order (invalid, else touch the node's tile chain, then stale at frame start)
+// -> sort by policy -> serve in order (stale again for duplicates, then starved, then
+// budget-deferred, then allocate) -> drop unlinks of nodes this plan made unreachable.
 #pragma once
 
 #include <cstddef>
@@ -54,8 +55,8 @@ inline constexpr NodeId kRootNode{0};
 inline constexpr NodeId kNoNode{0xFFFFFFFFu};
 inline constexpr TileId kNoTile{0};
 inline constexpr SlotId kNoSlot{0};
-// Node indices must fit the node word of the shared layout (ARCHITECTURE.md §3), which keeps the
-// top bits of a 32-bit word for flags.
+// Node indices stay below 2^29, the width the node word's index field has in glsl/gv/layout.glsl
+// (GV_NODE_CHILD_MASK); the top 3 bits of that word are flags.
 inline constexpr uint64_t kMaxNodeCount = uint64_t{1} << 29;
 
 enum class RequestKind : uint32_t { Subdivide = 0, LoadBrick = 1 };

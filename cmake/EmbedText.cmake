@@ -1,0 +1,10 @@
+# Writes OUTPUT as a C++ raw string literal holding INPUT's text (for #include in a .cpp).
+file(READ ${INPUT} text)
+set(content "R\"gvtext(${text})gvtext\"\n")
+if(EXISTS ${OUTPUT})
+  file(READ ${OUTPUT} old)
+  if(old STREQUAL content)
+    return()
+  endif()
+endif()
+file(WRITE ${OUTPUT} "${content}")

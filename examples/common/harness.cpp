@@ -1,0 +1,203 @@
+#include "harness.hpp"
+
+#include <gv/error.hpp>
+#include <gv/gl/context.hpp>
+#include <gv/image.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#if GV_HAVE_GLFW
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#endif
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+namespace gvexample {
+
+namespace {
+
+[[noreturn]] void usageError(const std::string& name, const std::string& message) {
+    std::fprintf(stderr, "gv-%s: %s (see --help)\n", name.c_str(), message.c_str());
+    std::exit(2);
+}
+
+const char* modeName(gv::RenderMode m) {
+    switch (m) {
+    case gv::RenderMode::Progressive: return "progressive";
+    case gv::RenderMode::Quality: return "quality";
+    case gv::RenderMode::TimeBudget: return "budget";
+    }
+    return "?";
+}
+
+} // namespace
+
+ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary) {
+    ExampleOptions o;
+    o.name = name;
+    auto value = [&](int& i) -> std::string {
+        if (i + 1 >= argc) usageError(name, std::string(argv[i]) + " needs a value");
+        return argv[++i];
+    };
+    auto number = [&](int& i, double lo, double hi) {
+        const std::string flag = argv[i];
+        const std::string v = value(i);
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || d < lo || d > hi)
+            usageError(name, flag + " " + v + ": expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return d;
+    };
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--help" || a == "-h") {
+            std::printf("gv-%s: %s\n\nOptions:\n"
+                        "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
+                        "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
+                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw\n",
+                        name.c_str(), summary.c_str());
+            std::exit(0);
+        } else if (a == "--headless") o.headless = true;
+        else if (a == "--frames") o.frames = int(number(i, 1, 1e6));
+        else if (a == "--out") o.out = value(i);
+        else if (a == "--width") o.width = int(number(i, 8, 16384));
+        else if (a == "--height") o.height = int(number(i, 8, 16384));
+        else if (a == "--max-depth") o.maxDepth = uint32_t(number(i, 1, 24));
+        else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 65536);
+        else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
+        else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));
+        else if (a == "--elevation") o.elevation = float(number(i, -89, 89));
+        else if (a == "--distance") o.distance = float(number(i, 0.01, 1000));
+        else if (a == "--backend") o.backend = value(i);
+        else if (a == "--mode") {
+            const std::string m = value(i);
+            o.modeGiven = true;
+            if (m == "progressive") o.mode = gv::RenderMode::Progressive;
+            else if (m == "quality") o.mode = gv::RenderMode::Quality;
+            else if (m == "budget") o.mode = gv::RenderMode::TimeBudget;
+            else usageError(name, "--mode " + m + ": use progressive, quality or budget");
+        } else usageError(name, "unknown option " + a);
+    }
+    if (!o.backend.empty() && !gv::gl::parseBackend(o.backend))
+        usageError(name, "--backend " + o.backend + ": use egl, egl-device, osmesa or glfw");
+    if (!o.headless && !o.modeGiven) o.mode = gv::RenderMode::Progressive;
+    if (o.out.empty() && o.headless) o.out = name + ".png";
+    return o;
+}
+
+gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, float aspect) {
+    const float az = glm::radians(azimuthDeg), el = glm::radians(elevationDeg);
+    const glm::vec3 eye = distance * glm::vec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+    gv::Camera c;
+    c.model = glm::translate(glm::mat4(1.0f), glm::vec3(-1.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(2.0f));
+    c.view = glm::lookAt(eye, glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f));
+    c.projection = glm::perspective(glm::radians(40.0f), aspect, 0.05f, 50.0f);
+    return c;
+}
+
+gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
+    gv::VolumeDesc d;
+    d.tree.maxDepth = o.maxDepth;
+    d.tree.brickPoolBytes = size_t(o.cacheMb * 1024.0 * 1024.0);
+    d.tree.nodePoolBytes = std::max<size_t>(size_t(o.cacheMb * 1024.0 * 1024.0 / 8.0), 4096);
+    return d;
+}
+
+gv::Image onBackground(const gv::Image& src, const glm::vec3& background) {
+    gv::Image out(src.width, src.height);
+    for (size_t p = 0; p < src.rgba.size(); p += 4) {
+        const float a = float(src.rgba[p + 3]) / 255.0f;
+        for (int c = 0; c < 3; ++c) {
+            const float v = float(src.rgba[p + size_t(c)]) / 255.0f + (1.0f - a) * background[c];
+            out.rgba[p + size_t(c)] = uint8_t(std::min(255.0f, v * 255.0f + 0.5f));
+        }
+        out.rgba[p + 3] = 255;
+    }
+    return out;
+}
+
+int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer) {
+    try {
+        gv::gl::ContextDesc cd;
+        cd.width = o.width;
+        cd.height = o.height;
+        cd.title = o.name.c_str();
+        if (!o.backend.empty()) cd.backend = *gv::gl::parseBackend(o.backend);
+        bool headless = o.headless;
+        if (!headless) {
+            cd.backend = gv::gl::Backend::Glfw;
+            cd.visible = true;
+        }
+        std::unique_ptr<gv::gl::Context> context;
+        try {
+            context = gv::gl::Context::create(cd);
+        } catch (const gv::Error& e) {
+            if (headless || e.code() != gv::ErrorCode::NoContext) throw;
+            std::fprintf(stderr, "gv-%s: no window (%s); running --headless\n", o.name.c_str(), e.what());
+            headless = true;
+            cd.backend = gv::gl::Backend::Auto;
+            cd.visible = false;
+            context = gv::gl::Context::create(cd);
+        }
+        std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
+                    context->info().renderer.c_str());
+
+        gv::Volume volume(volumeDescFor(o), makeProducer());
+        const gv::TreeLayout& l = volume.layout();
+        std::printf("gv-%s: tree N=%u B=%u depth %u (%llu^3 virtual voxels), %u tiles, %u bricks, %s pools\n",
+                    o.name.c_str(), l.desc.branching, l.desc.brickSize, l.desc.maxDepth,
+                    static_cast<unsigned long long>(l.virtualResolution()), l.tileCount, l.brickCount,
+                    volume.placement() == gv::PoolPlacement::Mapped ? "mapped" : "device-local");
+
+        gv::RenderTarget target(o.width, o.height);
+        gv::RenderOptions ro;
+        ro.mode = o.mode;
+        ro.productionBudgetMs = o.budgetMs;
+        const int frames = o.frames > 0 ? o.frames : (headless ? 1 : 1 << 30);
+        float azimuth = o.azimuth;
+        for (int f = 0; f < frames; ++f) {
+            if (!headless) {
+#if GV_HAVE_GLFW
+                if (glfwWindowShouldClose(context->window())) break;
+                glfwPollEvents();
+                azimuth += 0.25f;
+#endif
+            }
+            const gv::Camera camera = orbitCamera(azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
+            const gv::FrameStats s = volume.renderFrame(camera, target, ro);
+            if (headless || f % 60 == 0)
+                std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
+                            "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
+                            f + 1, modeName(o.mode), s.rounds, (unsigned long long)s.requests,
+                            (unsigned long long)s.subdivisions, (unsigned long long)s.bricksProduced,
+                            (unsigned long long)s.bricksConstant, (unsigned long long)s.starved, s.tilesUsed,
+                            s.slotsUsed, s.totalMs, s.renderMs, s.productionMs, s.converged ? ", converged" : "");
+            if (!headless) {
+#if GV_HAVE_GLFW
+                GLuint fbo = 0;
+                glCreateFramebuffers(1, &fbo);
+                glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, target.color.id(), 0);
+                int fw = 0, fh = 0;
+                glfwGetFramebufferSize(context->window(), &fw, &fh);
+                glBlitNamedFramebuffer(fbo, 0, 0, 0, o.width, o.height, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+                glDeleteFramebuffers(1, &fbo);
+                context->swapBuffers();
+#endif
+            }
+        }
+        if (!o.out.empty()) {
+            gv::writePng(o.out, onBackground(gv::readTexture(target.color)));
+            std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
+        }
+        return 0;
+    } catch (const gv::Error& e) {
+        std::fprintf(stderr, "gv-%s: error (%s): %s\n", o.name.c_str(), gv::errorCodeName(e.code()), e.what());
+        return 1;
+    }
+}
+
+} // namespace gvexample

@@ -1,0 +1,57 @@
+// Shared harness of the numbered examples: command line, context, camera, run loop, PNG.
+// Every example accepts:
+//   --headless            no window: render, write --out, exit (default when no display)
+//   --frames N            frames to render (headless default 1; each frame in quality mode
+//                         renders and produces until rays ask for nothing)
+//   --out FILE.png        image to write (headless default: <example>.png)
+//   --width W --height H  image size (default 512 x 512)
+//   --max-depth D         deepest tree level (default 10: 8192^3 virtual voxels)
+//   --cache-mb M          brick pool size in MiB (default 64; node pool = M/8)
+//   --mode progressive|quality|budget   production mode (headless default quality)
+//   --budget-ms T         production budget of --mode budget (default 8)
+//   --azimuth A --elevation E --distance R   orbit camera (degrees, degrees, world units)
+//   --backend egl|egl-device|osmesa|glfw     GL backend (default: GV_GL_BACKEND or auto)
+#pragma once
+
+#include <gv/image.hpp>
+#include <gv/volume.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace gvexample {
+
+struct ExampleOptions {
+    std::string name;             // e.g. "01-simple-sphere"
+    bool headless = false;
+    int frames = 0;               // 0 = default for the mode
+    std::string out;
+    int width = 512, height = 512;
+    uint32_t maxDepth = 10;
+    double cacheMb = 64.0;
+    gv::RenderMode mode = gv::RenderMode::Quality;
+    bool modeGiven = false;
+    double budgetMs = 8.0;
+    float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
+    std::string backend;
+};
+
+// Parses argv; prints usage and exits on --help; exits with status 2 and a message naming the
+// option on a bad one.
+ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary);
+
+// A perspective orbit camera around the volume, which sits in world space [-1,1]^3.
+gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, float aspect);
+
+// Tree description from the options (depth and cache size), sphere-friendly defaults.
+gv::VolumeDesc volumeDescFor(const ExampleOptions& options);
+
+// Composites a premultiplied render over an opaque background (what the PNG shows).
+gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& background = glm::vec3(0.08f, 0.09f, 0.11f));
+
+// Creates the context and the volume, runs the frames (headless or in a window), writes the PNG.
+// Returns the process exit status.
+int runExample(const ExampleOptions& options, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer);
+
+} // namespace gvexample

@@ -1,0 +1,157 @@
+// Cone tracing through the tree (seed §1.2.4 "volume cone-tracing = ray-marching with 3D
+// MIP-mapping"; ARCHITECTURE.md §6).
+//
+// A ray carries a cone whose diameter at parameter t is ray.coneNear + ray.coneSlope * t
+// (tree-space units; the pixel footprint by default). The level of detail is the level whose
+// voxels are as large as the cone: lod = log_N(1 / (B * diameter)) + gv_lod_bias. Rays descend to
+// ceil(lod) and blend that level with the one above by fract(lod), so the image changes
+// continuously with distance. Samples are premultiplied colour + opacity per voxel length;
+// compositing is front to back with opacity correction for the step length.
+//
+// Hooks (see gv/config.glsl): GV_CUSTOM_SHADE -> vec4 gv_shade(GvSample s) returns the
+// straight (non-premultiplied) colour of a sample and its opacity per voxel.
+#ifndef GV_CONE_MARCH_GLSL
+#define GV_CONE_MARCH_GLSL
+
+#include "gv/brick.glsl"
+#include "gv/traversal.glsl"
+
+struct GvRay {
+    vec3 origin;        // tree space
+    vec3 dir;           // unit length, tree space
+    float tMin, tMax;   // parameter range to march (already clipped to depth inputs)
+    float coneNear;     // cone diameter at t = 0
+    float coneSlope;    // growth of the diameter per unit t
+};
+
+struct GvSample {
+    vec4 color;         // straight colour, opacity per voxel length of `level`
+    vec3 normal;        // unit normal from channel 1 when GV_CHANNEL_COUNT >= 2, else 0
+    vec3 position;      // tree space
+    float t;            // ray parameter
+    uint level;
+};
+
+struct GvMarchResult {
+    vec4 color;         // premultiplied, front-to-back composited
+    float hitT;         // parameter where opacity first reached 0.5, or -1
+    uint steps;         // samples taken (for statistics / heat maps)
+};
+
+#ifndef GV_CUSTOM_SHADE
+// Default shading: Lambert from gv_light_dir (w = ambient) on the stored colour.
+vec4 gv_shade(GvSample s) {
+    if (GV_CHANNEL_COUNT < 2u) return s.color;
+    float ambient = gv_light_dir.w;
+    float diffuse = max(dot(s.normal, normalize(gv_light_dir.xyz)), 0.0);
+    return vec4(s.color.rgb * (ambient + (1.0 - ambient) * diffuse), s.color.a);
+}
+#endif
+
+#ifndef GV_CUSTOM_APERTURE
+float gv_cone_diameter(GvRay ray, float t) {
+    return max((ray.coneNear + ray.coneSlope * t) * gv_aperture_scale, 1e-7);
+}
+#endif
+
+// Internal: continuous level of detail for a cone diameter.
+float gv_lod_for_diameter_(float diameter) {
+    return log2(1.0 / (float(GV_BRICK_SIZE) * diameter)) / log2(float(GV_BRANCHING)) + gv_lod_bias;
+}
+
+// Internal: colour (premultiplied in storage) and normal of brick `slot` at p.
+void gv_fetch_sample_(uint slot, vec3 boxMin, float boxSize, vec3 p, out vec4 premul, out vec3 normal) {
+    vec3 u = gv_brick_coord(p, boxMin, boxSize);
+    premul = gv_sample_brick(0u, slot, u);
+    normal = vec3(0.0);
+    if (GV_CHANNEL_COUNT >= 2u) normal = gv_sample_brick(1u, slot, u).xyz * 2.0 - 1.0;
+}
+
+// Internal: front-to-back compositing of one shaded sample over a segment of length dt.
+void gv_composite_(inout GvMarchResult r, vec4 straight, float dt, float voxelSize, float t) {
+    float alpha = 1.0 - pow(max(1.0 - straight.a, 0.0), dt / voxelSize);
+    r.color.rgb += (1.0 - r.color.a) * alpha * straight.rgb;
+    r.color.a += (1.0 - r.color.a) * alpha;
+    if (r.hitT < 0.0 && r.color.a >= 0.5) r.hitT = t;
+}
+
+// Public: marches one cone through the tree.
+GvMarchResult gv_cone_march(GvRay ray) {
+    GvMarchResult r;
+    r.color = vec4(0.0);
+    r.hitT = -1.0;
+    r.steps = 0u;
+    vec3 invDir = 1.0 / ray.dir;
+    float t = ray.tMin;
+    const uint kMaxNodes = 4096u;   // bounds the loop on degenerate input; never hit in practice
+    for (uint visit = 0u; visit < kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold; ++visit) {
+        // DESCEND: find the node at the cone's level of detail containing the current point.
+        vec3 p = ray.origin + t * ray.dir;
+        float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
+        uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
+        GvDescent d = gv_descend(p, target, t);
+        float tExit = min(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), ray.tMax);
+        float nudge = d.boxSize * 1e-4;
+
+        // SKIP: constant regions cost one node; empty ones are jumped over.
+        if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) {
+            vec4 value = gv_constant_value(d.words.y);
+            if (value.a > 0.0) {
+                GvSample s;
+                s.color = vec4(value.rgb / value.a, value.a);
+                s.normal = vec3(0.0);
+                s.position = p;
+                s.t = t;
+                s.level = d.level;
+                gv_composite_(r, gv_shade(s), tExit - t, d.boxSize / float(GV_BRICK_SIZE), t);
+            }
+            t = tExit + nudge;
+            continue;
+        }
+        if (d.slot == 0u) {  // nothing loaded on the path yet: transparent this frame
+            t = tExit + nudge;
+            continue;
+        }
+
+        // MARCH BRICK: sample the deepest loaded brick until the node box ends, the cone
+        // outgrows the brick's level, or the ray is opaque.
+        float voxelSize = d.slotSize / float(GV_BRICK_SIZE);
+        bool exact = d.slotLevel == target;  // blend only when the wanted level is present
+        float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+        while (t < tExit && r.color.a < gv_opacity_threshold) {
+            p = ray.origin + t * ray.dir;
+            float diameter = gv_cone_diameter(ray, t);
+            float dt = max(voxelSize, diameter) * gv_step_factor;
+            vec4 premul;
+            vec3 normal;
+            gv_fetch_sample_(d.slot, d.slotMin, d.slotSize, p, premul, normal);
+            if (fineWeight < 1.0) {
+                vec4 coarse;
+                vec3 coarseNormal;
+                gv_fetch_sample_(d.parentSlot, d.parentMin, d.parentSize, p, coarse, coarseNormal);
+                // Opacity is per voxel of its own level: restate the coarse one per fine voxel.
+                float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
+                coarse = coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
+                premul = mix(coarse, premul, fineWeight);
+                normal = mix(coarseNormal, normal, fineWeight);
+            }
+            r.steps += 1u;
+            if (premul.a > 1e-4) {
+                GvSample s;
+                s.color = vec4(premul.rgb / premul.a, premul.a);
+                float len = length(normal);
+                s.normal = len > 1e-6 ? normal / len : vec3(0.0);
+                s.position = p;
+                s.t = t;
+                s.level = d.slotLevel;
+                gv_composite_(r, gv_shade(s), min(dt, tExit - t), voxelSize, t);
+            }
+            t += dt;
+            if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
+        }
+        if (t >= tExit) t = tExit + nudge;
+    }
+    return r;
+}
+
+#endif // GV_CONE_MARCH_GLSL

@@ -1,0 +1,85 @@
+// GigaVoxels-GL GLSL configuration block.
+//
+// Every macro the user may set before including the library, with its default. The host
+// (gv::TreeLayout::glslDefines) sets the tree's values; a user embedding the traversal in their
+// own shader sets them from the same TreeLayout or by hand.
+//
+//   GV_BRANCHING            N per axis (2 = octree)                         default 2u
+//   GV_BRICK_SIZE           B voxels per brick side, border excluded       default 8u
+//   GV_BRICK_BORDER         b border voxels per side                        default 1u
+//   GV_CHANNEL_COUNT        brick channels                                  default 1u
+//   GV_CHANNELc_FORMAT      GV_FORMAT_RGBA8 / R32F / R16F of channel c     default RGBA8
+//   GV_CHANNELc_OFFSET      word offset of channel c's pool region          default 0u
+//   GV_CHANNELc_WORDS       words per brick of channel c                    from the format
+//   GV_TILE_COUNT           node tiles (usage buffer: tiles, then slots)    required for usage
+//   GV_USER_POOLS           define it when your shader declares the pool buffers itself
+//                           (same names as glsl/gv/pools.glsl)
+//   GV_NO_FEEDBACK          define it to disable requests and usage stamps (a read-only
+//                           renderer, e.g. a fragment shader drawing a frozen cache)
+//   GV_CUSTOM_SHADE         define it and provide `vec4 gv_shade(GvSample s)` before including
+//                           gv/cone_march.glsl (sample shading / transfer function hook)
+//   GV_CUSTOM_APERTURE      define it and provide `float gv_cone_diameter(float t)` (pixel
+//                           footprint, depth of field)
+#ifndef GV_CONFIG_GLSL
+#define GV_CONFIG_GLSL
+
+#include "gv/layout.glsl"
+
+#ifndef GV_BRANCHING
+#define GV_BRANCHING 2u
+#endif
+#ifndef GV_BRICK_SIZE
+#define GV_BRICK_SIZE 8u
+#endif
+#ifndef GV_BRICK_BORDER
+#define GV_BRICK_BORDER 1u
+#endif
+#ifndef GV_CHANNEL_COUNT
+#define GV_CHANNEL_COUNT 1u
+#endif
+#ifndef GV_TILE_COUNT
+#define GV_TILE_COUNT 1u
+#endif
+
+#define GV_NODES_PER_TILE (GV_BRANCHING * GV_BRANCHING * GV_BRANCHING)
+#define GV_BRICK_SIDE (GV_BRICK_SIZE + 2u * GV_BRICK_BORDER)
+#define GV_BRICK_VOXELS (GV_BRICK_SIDE * GV_BRICK_SIDE * GV_BRICK_SIDE)
+
+#ifndef GV_CHANNEL0_FORMAT
+#define GV_CHANNEL0_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL0_OFFSET
+#define GV_CHANNEL0_OFFSET 0u
+#endif
+#ifndef GV_CHANNEL0_WORDS
+#define GV_CHANNEL0_WORDS (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F ? (GV_BRICK_VOXELS + 1u) / 2u : GV_BRICK_VOXELS)
+#endif
+#ifndef GV_CHANNEL1_FORMAT
+#define GV_CHANNEL1_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL1_OFFSET
+#define GV_CHANNEL1_OFFSET 0u
+#endif
+#ifndef GV_CHANNEL1_WORDS
+#define GV_CHANNEL1_WORDS (GV_CHANNEL1_FORMAT == GV_FORMAT_R16F ? (GV_BRICK_VOXELS + 1u) / 2u : GV_BRICK_VOXELS)
+#endif
+#ifndef GV_CHANNEL2_FORMAT
+#define GV_CHANNEL2_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL2_OFFSET
+#define GV_CHANNEL2_OFFSET 0u
+#endif
+#ifndef GV_CHANNEL2_WORDS
+#define GV_CHANNEL2_WORDS (GV_CHANNEL2_FORMAT == GV_FORMAT_R16F ? (GV_BRICK_VOXELS + 1u) / 2u : GV_BRICK_VOXELS)
+#endif
+#ifndef GV_CHANNEL3_FORMAT
+#define GV_CHANNEL3_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL3_OFFSET
+#define GV_CHANNEL3_OFFSET 0u
+#endif
+#ifndef GV_CHANNEL3_WORDS
+#define GV_CHANNEL3_WORDS (GV_CHANNEL3_FORMAT == GV_FORMAT_R16F ? (GV_BRICK_VOXELS + 1u) / 2u : GV_BRICK_VOXELS)
+#endif
+
+#endif // GV_CONFIG_GLSL

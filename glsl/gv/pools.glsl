@@ -1,0 +1,16 @@
+// Declarations of the GPU pools (layout in gv/layout.glsl). Define GV_USER_POOLS to declare
+// them yourself (same block member names), e.g. with other bindings or qualifiers.
+#ifndef GV_POOLS_GLSL
+#define GV_POOLS_GLSL
+
+#include "gv/config.glsl"
+
+#ifndef GV_USER_POOLS
+layout(std430, binding = GV_BINDING_NODES) buffer GvNodePool { uvec2 gv_nodes[]; };
+layout(std430, binding = GV_BINDING_USAGE) buffer GvUsage { uint gv_usage[]; };
+layout(std430, binding = GV_BINDING_REQUESTS) buffer GvRequests { uint gv_requests[]; };
+layout(std430, binding = GV_BINDING_REQUEST_STAMPS) buffer GvRequestStamps { uint gv_request_stamps[]; };
+layout(std430, binding = GV_BINDING_BRICKS) buffer GvBrickPool { uint gv_bricks[]; };
+#endif
+
+#endif // GV_POOLS_GLSL

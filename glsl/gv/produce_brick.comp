@@ -1,0 +1,77 @@
+// GPU brick producer: one workgroup per brick. Calls the producer's
+//   void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
+// at every voxel centre, border included, packs each channel, and detects uniform bricks:
+// a uniform brick turns its node CONSTANT (value = channel 0) and reports GV_BRICK_RESULT_CONSTANT
+// so the CPU frees the slot ("treat constant bricks like empty", seed §11).
+#include "gv/brick.glsl"
+#include "gv_producer.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
+layout(std430, binding = GV_BINDING_RESULTS) writeonly buffer GvResults { uint gv_results[]; };
+
+shared uint s_uniform;
+
+vec3 gv_voxel_centre_(uint voxel, vec3 boxMin, float voxelSize) {
+    uvec3 v = uvec3(voxel % GV_BRICK_SIDE, (voxel / GV_BRICK_SIDE) % GV_BRICK_SIDE, voxel / (GV_BRICK_SIDE * GV_BRICK_SIDE));
+    return boxMin + (vec3(v) - float(GV_BRICK_BORDER) + 0.5) * voxelSize;
+}
+
+uint gv_pack_(uint format, vec4 a, vec4 b) {
+    if (format == GV_FORMAT_R32F) return floatBitsToUint(a.x);
+    if (format == GV_FORMAT_R16F) return packHalf2x16(vec2(a.x, b.x));
+    return packUnorm4x8(a);
+}
+
+void main() {
+    uint base = gl_WorkGroupID.x * GV_JOB_WORDS;
+    uint node = gv_jobs[base];
+    uint slot = gv_jobs[base + 1u];
+    uint level = gv_jobs[base + 2u];
+    uint resultIndex = gv_jobs[base + 3u];
+    vec3 boxMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
+    float voxelSize = uintBitsToFloat(gv_jobs[base + 7u]) / float(GV_BRICK_SIZE);
+    if (gl_LocalInvocationID.x == 0u) s_uniform = 1u;
+    barrier();
+
+    // Every invocation evaluates voxel 0 itself: the reference for uniformity, no extra barrier.
+    vec4 first[4];
+    gv_produce_voxel(gv_voxel_centre_(0u, boxMin, voxelSize), voxelSize, level, first);
+    bool uniformHere = true;
+    // Pairs of voxels, so an R16F word (two voxels) is written by one invocation.
+    uint pairs = (GV_BRICK_VOXELS + 1u) / 2u;
+    for (uint k = gl_LocalInvocationID.x; k < pairs; k += 64u) {
+        uint v0 = 2u * k, v1 = min(2u * k + 1u, GV_BRICK_VOXELS - 1u);
+        vec4 a[4], b[4];
+        gv_produce_voxel(gv_voxel_centre_(v0, boxMin, voxelSize), voxelSize, level, a);
+        gv_produce_voxel(gv_voxel_centre_(v1, boxMin, voxelSize), voxelSize, level, b);
+        for (uint c = 0u; c < GV_CHANNEL_COUNT; ++c) {
+            uint format = gv_channel_format_[c];
+            uint target = gv_channel_offset_[c] + slot * gv_channel_words_[c];
+            if (format == GV_FORMAT_R16F) {
+                uint w = gv_pack_(format, a[c], b[c]);
+                gv_bricks[target + k] = w;
+                uniformHere = uniformHere && w == gv_pack_(format, first[c], first[c]);
+            } else {
+                uint wa = gv_pack_(format, a[c], a[c]);
+                uint wb = gv_pack_(format, b[c], b[c]);
+                gv_bricks[target + v0] = wa;
+                gv_bricks[target + v1] = wb;
+                uint ref = gv_pack_(format, first[c], first[c]);
+                uniformHere = uniformHere && wa == ref && wb == ref;
+            }
+        }
+    }
+    if (!uniformHere) atomicAnd(s_uniform, 0u);
+    barrier();
+    if (gl_LocalInvocationID.x != 0u) return;
+    if (s_uniform != 0u) {
+        uint value = gv_pack_(GV_CHANNEL0_FORMAT, first[0], first[0]);
+        if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) value &= 0xFFFFu;
+        gv_nodes[node] = uvec2((gv_nodes[node].x & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, value);
+        gv_results[resultIndex] = GV_BRICK_RESULT_CONSTANT;
+    } else {
+        gv_nodes[node].y = slot;
+        gv_results[resultIndex] = GV_BRICK_RESULT_DATA;
+    }
+}

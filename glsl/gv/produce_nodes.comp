@@ -1,0 +1,35 @@
+// GPU node oracle: one invocation per node of the tiles made this frame. Calls the producer's
+//   uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue)
+// returning GV_ANSWER_EMPTY / CONSTANT / DATA (| GV_ANSWER_TERMINAL_FLAG), and writes both node words.
+#include "gv/pools.glsl"
+#include "gv_producer.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
+uniform uint u_job_count;
+uniform uint u_max_depth;
+
+void main() {
+    uint job = gl_GlobalInvocationID.x / GV_NODES_PER_TILE;
+    uint child = gl_GlobalInvocationID.x % GV_NODES_PER_TILE;
+    if (job >= u_job_count) return;
+    uint base = job * GV_JOB_WORDS;
+    uint tile = gv_jobs[base];
+    uint level = gv_jobs[base + 2u];
+    vec3 parentMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
+    float childSize = uintBitsToFloat(gv_jobs[base + 7u]);
+    uvec3 c = uvec3(child % GV_BRANCHING, (child / GV_BRANCHING) % GV_BRANCHING, child / (GV_BRANCHING * GV_BRANCHING));
+    vec3 boxMin = parentMin + vec3(c) * childSize;
+
+    uint value = 0u;
+    uint answer = gv_produce_node(boxMin, childSize, level, value);
+    uint kind = answer & 3u;
+    uvec2 words;
+    if (kind == GV_ANSWER_DATA) {
+        bool terminal = (answer & GV_ANSWER_TERMINAL_FLAG) != 0u || level >= u_max_depth;
+        words = uvec2(GV_NODE_HAS_DATA_BIT | (terminal ? GV_NODE_TERMINAL_BIT : 0u), GV_NULL_SLOT);
+    } else {
+        words = uvec2(GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, kind == GV_ANSWER_CONSTANT ? value : 0u);
+    }
+    gv_nodes[tile * GV_NODES_PER_TILE + child] = words;
+}

@@ -1,0 +1,21 @@
+// Moves bricks made by CPU producers from the mapped staging ring into the brick pool:
+// one workgroup per brick, all channels (staging holds a brick's channels back to back).
+// One pass per frame instead of one copy call per brick (ARCHITECTURE.md §8: 2000 small
+// copies cost 5.5 ms of GPU time on the H200).
+#include "gv/brick.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
+layout(std430, binding = GV_BINDING_STAGING) readonly buffer GvStaging { uint gv_staging[]; };
+
+void main() {
+    uint job = gl_WorkGroupID.x;
+    uint slot = gv_jobs[job * GV_JOB_WORDS + 1u];
+    uint source = gv_jobs[job * GV_JOB_WORDS + 3u];
+    for (uint c = 0u; c < GV_CHANNEL_COUNT; ++c) {
+        uint words = gv_channel_words_[c];
+        uint target = gv_channel_offset_[c] + slot * words;
+        for (uint i = gl_LocalInvocationID.x; i < words; i += 64u) gv_bricks[target + i] = gv_staging[source + i];
+        source += words;
+    }
+}

@@ -1,0 +1,139 @@
+// Tree traversal and GPU feedback (seed §1.2, §4; ARCHITECTURE.md §2).
+//
+// Frames and invariants
+//   Tree space is [0,1]^3; a node at level L has side N^-L and its brick voxels have side
+//   N^-L / B. Every node on a ray's path is read from the root down, and every tile read is
+//   stamped with the frame number, so a tile's stamp is never older than its descendants'
+//   (the CPU cache manager evicts whole subtrees relying on this).
+//   Requests are deduplicated per node and kind with gv_request_stamps (one atomicExchange),
+//   so a node asks at most once per frame however many rays meet it.
+#ifndef GV_TRAVERSAL_GLSL
+#define GV_TRAVERSAL_GLSL
+
+#include "gv/pools.glsl"
+#include "gv/frame.glsl"
+
+// Public: stamps the tile holding `node` as used this frame.
+void gv_touch_tile(uint node) {
+#ifndef GV_NO_FEEDBACK
+    if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
+    uint tile = node / GV_NODES_PER_TILE;
+    if (gv_usage[tile] != gv_frame) gv_usage[tile] = gv_frame;
+#endif
+}
+
+// Public: stamps brick slot `slot` as used this frame.
+void gv_touch_brick(uint slot) {
+#ifndef GV_NO_FEEDBACK
+    if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
+    if (gv_usage[GV_TILE_COUNT + slot] != gv_frame) gv_usage[GV_TILE_COUNT + slot] = gv_frame;
+#endif
+}
+
+// Public: asks the CPU for a subdivision (GV_REQUEST_KIND_SUBDIVIDE) or a brick
+// (GV_REQUEST_KIND_LOAD_BRICK) of `node`; `distance` feeds the nearest-first policy.
+void gv_request(uint node, uint kind, float distance) {
+#ifndef GV_NO_FEEDBACK
+    if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
+    if (atomicExchange(gv_request_stamps[2u * node + kind], gv_frame) == gv_frame) return;
+    uint i = atomicAdd(gv_requests[0], 1u);
+    if (i < gv_request_capacity) {  // beyond: counted as overflowed by the CPU (count - capacity)
+        uint at = GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS;
+        gv_requests[at] = node | (kind << GV_REQUEST_KIND_SHIFT);
+        gv_requests[at + 1u] = floatBitsToUint(distance);
+    }
+#endif
+}
+
+// Result of a descent: the deepest node reached that contains the point, plus the deepest
+// loaded brick on the path (what rays draw when the node's own data is missing: the nearest
+// ancestor) and the loaded brick above it (the coarser level for blending).
+struct GvDescent {
+    uint node;
+    uint level;
+    vec3 boxMin;
+    float boxSize;
+    uvec2 words;        // node words of `node`
+    uint slot;          // deepest loaded brick on the path, 0 = none
+    uint slotLevel;
+    vec3 slotMin;
+    float slotSize;
+    uint parentSlot;    // loaded brick one level above `slot` (0 = none or not adjacent)
+    vec3 parentMin;
+    float parentSize;
+};
+
+// Public: child index and box of the child of (boxMin, boxSize) containing p.
+uint gv_child_of(vec3 p, inout vec3 boxMin, inout float boxSize) {
+    boxSize /= float(GV_BRANCHING);
+    uvec3 c = uvec3(clamp(ivec3(floor((p - boxMin) / boxSize)), ivec3(0), ivec3(int(GV_BRANCHING) - 1)));
+    boxMin += vec3(c) * boxSize;
+    return c.x + GV_BRANCHING * (c.y + GV_BRANCHING * c.z);
+}
+
+// Public: descends from the root towards `targetLevel` at tree-space point p, emitting
+// requests for what is missing (subdivision of the deepest node when it is too coarse, its
+// brick, and the brick one level above it for blending).
+GvDescent gv_descend(vec3 p, uint targetLevel, float distance) {
+    GvDescent d;
+    d.node = GV_ROOT_NODE;
+    d.level = 0u;
+    d.boxMin = vec3(0.0);
+    d.boxSize = 1.0;
+    d.slot = 0u;
+    d.slotLevel = 0u;
+    d.slotMin = vec3(0.0);
+    d.slotSize = 1.0;
+    d.parentSlot = 0u;
+    d.parentMin = vec3(0.0);
+    d.parentSize = 1.0;
+    for (;;) {
+        uvec2 w = gv_nodes[d.node];
+        d.words = w;
+        gv_touch_tile(d.node);
+        bool hasData = (w.x & GV_NODE_HAS_DATA_BIT) != 0u;
+        if (hasData && w.y != GV_NULL_SLOT) {
+            gv_touch_brick(w.y);
+            bool adjacent = d.slot != 0u && d.slotLevel + 1u == d.level;
+            d.parentSlot = adjacent ? d.slot : 0u;
+            d.parentMin = d.slotMin;
+            d.parentSize = d.slotSize;
+            d.slot = w.y;
+            d.slotLevel = d.level;
+            d.slotMin = d.boxMin;
+            d.slotSize = d.boxSize;
+        } else if (hasData && d.level + 1u == targetLevel) {
+            gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
+        }
+        if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) return d;
+        if (d.level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
+        uint child = w.x & GV_NODE_CHILD_MASK;
+        if (child == GV_NULL_TILE) {
+            gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
+            break;
+        }
+        d.node = child * GV_NODES_PER_TILE + gv_child_of(p, d.boxMin, d.boxSize);
+        d.level += 1u;
+    }
+    if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT)
+        gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+    return d;
+}
+
+// Public: ray parameter where the ray leaves the box (ray origin o, inverse direction invDir).
+float gv_box_exit(vec3 o, vec3 invDir, vec3 boxMin, float boxSize) {
+    vec3 t1 = (boxMin - o) * invDir;
+    vec3 t2 = (boxMin + vec3(boxSize) - o) * invDir;
+    vec3 tFar = max(t1, t2);
+    return min(tFar.x, min(tFar.y, tFar.z));
+}
+
+// Public: entry and exit parameters of the ray with the unit cube; exit < entry when missed.
+vec2 gv_unit_cube_span(vec3 o, vec3 invDir) {
+    vec3 t1 = (vec3(0.0) - o) * invDir;
+    vec3 t2 = (vec3(1.0) - o) * invDir;
+    vec3 tn = min(t1, t2), tf = max(t1, t2);
+    return vec2(max(max(tn.x, tn.y), tn.z), min(min(tf.x, tf.y), tf.z));
+}
+
+#endif // GV_TRAVERSAL_GLSL

@@ -1,0 +1,31 @@
+// C++ mirror of the GvFrame uniform block in glsl/gv/frame.glsl (std140 layout).
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace gv {
+
+struct FrameUniforms {
+    glm::mat4 treeFromNdc;       // 64 bytes, offset 0
+    glm::mat4 clipFromTree;      // 64 bytes, offset 64
+    glm::vec4 viewport;          // 16 bytes, offset 128
+    glm::vec4 lightDir;          // 16 bytes, offset 144 (w = ambient)
+    uint32_t frame;              // 4 bytes, offset 160
+    uint32_t maxDepth;           // 4 bytes, offset 164
+    uint32_t requestCapacity;    // 4 bytes, offset 168
+    uint32_t flags;              // 4 bytes, offset 172
+    float opacityThreshold;      // 4 bytes, offset 176
+    float lodBias;               // 4 bytes, offset 180
+    float stepFactor;            // 4 bytes, offset 184
+    float apertureScale;         // 4 bytes, offset 188
+};
+
+static_assert(sizeof(FrameUniforms) == 192, "GvFrame is 192 bytes in std140");
+static_assert(offsetof(FrameUniforms, viewport) == 128, "std140 offset of gv_viewport");
+static_assert(offsetof(FrameUniforms, frame) == 160, "std140 offset of gv_frame");
+static_assert(offsetof(FrameUniforms, apertureScale) == 188, "std140 offset of gv_aperture_scale");
+
+} // namespace gv

@@ -1,0 +1,101 @@
+#include "gv/tree.hpp"
+
+#include "gv/error.hpp"
+
+#include <algorithm>
+
+namespace gv {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& field, const std::string& problem, const std::string& fix) {
+    throw Error(ErrorCode::BadArgument, "TreeDesc::" + field + " " + problem + "; " + fix);
+}
+
+} // namespace
+
+uint32_t channelWordsPerBrick(ChannelFormat format, uint32_t voxels) {
+    return format == ChannelFormat::R16F ? (voxels + 1) / 2 : voxels;
+}
+
+TreeLayout TreeLayout::make(const TreeDesc& d) {
+    using namespace layout;
+    if (d.branching < 2 || d.branching > 8)
+        bad("branching", "= " + std::to_string(d.branching) + " is out of range", "use 2 (octree), 3 or 4 (up to 8)");
+    if (d.brickSize < 1 || d.brickSize > 32)
+        bad("brickSize", "= " + std::to_string(d.brickSize) + " is out of range", "use 4..16 (8 is the default)");
+    if (d.brickBorder < 1 || d.brickBorder > 2)
+        bad("brickBorder", "= " + std::to_string(d.brickBorder) + " is unsupported",
+            "use 1 (trilinear sampling needs one border voxel)");
+    if (d.maxDepth < 1 || d.maxDepth > 24)
+        bad("maxDepth", "= " + std::to_string(d.maxDepth) + " is out of range",
+            "use 1..24 (deeper levels exceed float precision in tree space)");
+    if (d.channels.empty() || d.channels.size() > GV_MAX_CHANNELS)
+        bad("channels", "has " + std::to_string(d.channels.size()) + " entries",
+            "give 1 to " + std::to_string(GV_MAX_CHANNELS) + " channels");
+    if (d.requestCapacity < 16) bad("requestCapacity", "is below 16", "use at least 1024");
+    if (d.stagingBricks < 1) bad("stagingBricks", "is 0", "use at least 16");
+
+    TreeLayout l;
+    l.desc = d;
+    l.nodesPerTile = d.branching * d.branching * d.branching;
+    l.brickSide = d.brickSize + 2 * d.brickBorder;
+    l.voxelsPerBrick = l.brickSide * l.brickSide * l.brickSide;
+    l.channelCount = uint32_t(d.channels.size());
+    for (uint32_t c = 0; c < l.channelCount; ++c) {
+        l.wordsPerBrick[c] = channelWordsPerBrick(d.channels[c].format, l.voxelsPerBrick);
+        l.brickWordsAllChannels += l.wordsPerBrick[c];
+    }
+
+    const uint64_t tileBytes = uint64_t(l.nodesPerTile) * GV_NODE_WORDS * 4;
+    uint64_t tiles = d.tileCount ? d.tileCount : d.nodePoolBytes / tileBytes;
+    uint64_t bricks = d.brickCount ? d.brickCount : d.brickPoolBytes / (uint64_t(l.brickWordsAllChannels) * 4);
+    const uint64_t maxTiles = (uint64_t(1) << 29) / l.nodesPerTile;
+    if (tiles < 2) bad("tileCount / nodePoolBytes", "gives fewer than 2 tiles", "raise the node pool size");
+    if (tiles > maxTiles)
+        bad("tileCount / nodePoolBytes", "gives " + std::to_string(tiles) + " tiles",
+            "use at most " + std::to_string(maxTiles) + " (node indices are 29 bits)");
+    if (bricks < 2) bad("brickCount / brickPoolBytes", "gives fewer than 2 brick slots", "raise the brick pool size");
+    if (bricks > GV_NODE_CHILD_MASK) bad("brickCount", "is too large", "use fewer than 2^29 slots");
+    l.tileCount = uint32_t(tiles);
+    l.brickCount = uint32_t(bricks);
+    l.nodeCount = l.tileCount * l.nodesPerTile;
+
+    uint64_t offset = 0;
+    for (uint32_t c = 0; c < l.channelCount; ++c) {
+        l.channelOffset[c] = offset;
+        offset += uint64_t(l.wordsPerBrick[c]) * l.brickCount;
+    }
+    l.brickPoolWords = offset;
+    if (offset > (uint64_t(1) << 32) - 1)
+        bad("brickPoolBytes", "exceeds 16 GiB", "GLSL indexes the brick pool with 32-bit word offsets");
+    return l;
+}
+
+uint64_t TreeLayout::virtualResolution() const {
+    uint64_t r = desc.brickSize;
+    for (uint32_t i = 0; i < desc.maxDepth; ++i) {
+        if (r > (uint64_t(1) << 62) / desc.branching) return uint64_t(1) << 63;
+        r *= desc.branching;
+    }
+    return r;
+}
+
+gl::Defines TreeLayout::glslDefines() const {
+    gl::Defines d = {
+        {"GV_BRANCHING", std::to_string(desc.branching) + "u"},
+        {"GV_BRICK_SIZE", std::to_string(desc.brickSize) + "u"},
+        {"GV_BRICK_BORDER", std::to_string(desc.brickBorder) + "u"},
+        {"GV_CHANNEL_COUNT", std::to_string(channelCount) + "u"},
+        {"GV_TILE_COUNT", std::to_string(tileCount) + "u"},
+    };
+    for (uint32_t c = 0; c < channelCount; ++c) {
+        const std::string p = "GV_CHANNEL" + std::to_string(c);
+        d.emplace_back(p + "_FORMAT", std::to_string(uint32_t(desc.channels[c].format)) + "u");
+        d.emplace_back(p + "_OFFSET", std::to_string(channelOffset[c]) + "u");
+        d.emplace_back(p + "_WORDS", std::to_string(wordsPerBrick[c]) + "u");
+    }
+    return d;
+}
+
+} // namespace gv

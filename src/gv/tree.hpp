@@ -1,0 +1,73 @@
+// Run-time description of a tree and its pools (seed §4, ARCHITECTURE.md §3).
+//
+// Default configuration: an octree (N = 2) with 8^3 bricks and a 1-voxel border, channels
+// RGBA8 "color" (premultiplied) + RGBA8 "normal", max depth 10 (8192^3 virtual voxels),
+// 8 MiB of node pool, 64 MiB of brick pool, placement chosen for the driver.
+#pragma once
+
+#include "gv/gl/shader.hpp"
+#include "gv/layout.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gv {
+
+enum class ChannelFormat : uint32_t {
+    RGBA8 = layout::GV_FORMAT_RGBA8,
+    R32F = layout::GV_FORMAT_R32F,
+    R16F = layout::GV_FORMAT_R16F,
+};
+
+struct ChannelDesc {
+    ChannelFormat format = ChannelFormat::RGBA8;
+    std::string name;
+};
+
+// Where the pools the rays read live (ARCHITECTURE.md §1): DeviceLocal = GPU memory, the CPU
+// reaches it through mapped staging/op buffers that one compute pass per frame scatters in;
+// Mapped = the pools themselves are persistently mapped and the CPU writes them directly.
+enum class PoolPlacement { Auto, DeviceLocal, Mapped };
+
+struct TreeDesc {
+    uint32_t branching = 2;       // N per axis: 2 = octree, 3 = 27-tree, 4 = 64-tree
+    uint32_t brickSize = 8;       // B: voxels per brick side, border excluded
+    uint32_t brickBorder = 1;     // b: border voxels on each side (>= 1 for trilinear sampling)
+    uint32_t maxDepth = 10;       // deepest level; virtual resolution = B * N^maxDepth
+    std::vector<ChannelDesc> channels = {{ChannelFormat::RGBA8, "color"}, {ChannelFormat::RGBA8, "normal"}};
+    // Pool sizes: a count wins over a byte size when both are given.
+    uint32_t tileCount = 0;       // node tiles, the null tile included
+    uint32_t brickCount = 0;      // brick slots, the null slot included
+    size_t nodePoolBytes = size_t(8) << 20;
+    size_t brickPoolBytes = size_t(64) << 20;
+    uint32_t requestCapacity = 1u << 16;  // GPU request buffer entries per frame
+    uint32_t stagingBricks = 512;         // CPU producers' upload ring, in bricks
+    PoolPlacement placement = PoolPlacement::Auto;
+};
+
+// Everything derived from a TreeDesc: sizes, offsets and the GLSL configuration defines.
+struct TreeLayout {
+    TreeDesc desc;
+    uint32_t nodesPerTile = 0;     // N^3
+    uint32_t brickSide = 0;        // S = B + 2b
+    uint32_t voxelsPerBrick = 0;   // S^3
+    uint32_t tileCount = 0, brickCount = 0, nodeCount = 0;
+    uint32_t channelCount = 0;
+    uint32_t wordsPerBrick[layout::GV_MAX_CHANNELS] = {};  // per channel
+    uint64_t channelOffset[layout::GV_MAX_CHANNELS] = {};  // word offset of the channel region
+    uint64_t brickPoolWords = 0;
+    uint32_t brickWordsAllChannels = 0;                    // one brick, every channel
+
+    // Throws gv::Error(BadArgument) naming the field and the fix.
+    static TreeLayout make(const TreeDesc& desc);
+
+    gl::Defines glslDefines() const;
+    uint64_t virtualResolution() const;  // B * N^maxDepth (saturates at 2^63)
+    size_t bytesPerBrick() const { return size_t(brickWordsAllChannels) * 4; }
+};
+
+uint32_t channelWordsPerBrick(ChannelFormat format, uint32_t voxels);
+
+} // namespace gv

@@ -1,0 +1,560 @@
+#include "gv/volume.hpp"
+
+#include "gv/error.hpp"
+#include "gv/log.hpp"
+#include "gv/worker_pool.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+namespace gv {
+
+using namespace layout;
+
+namespace {
+
+double nowMs() {
+    using namespace std::chrono;
+    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+uint32_t floatBits(float f) {
+    uint32_t w;
+    std::memcpy(&w, &f, 4);
+    return w;
+}
+
+// Node words for an oracle answer; keep in step with glsl/gv/produce_nodes.comp.
+void nodeWordsFor(const NodeAnswer& a, uint32_t level, uint32_t maxDepth, uint32_t& x, uint32_t& y) {
+    if (a.kind == NodeKind::Data) {
+        x = GV_NODE_HAS_DATA_BIT | (a.terminal || level >= maxDepth ? GV_NODE_TERMINAL_BIT : 0u);
+        y = GV_NULL_SLOT;
+    } else {
+        x = GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT;
+        y = a.kind == NodeKind::Constant ? a.constantValue : 0u;
+    }
+}
+
+// CPU twin of glsl/gv/node_ops.comp, for pools the CPU maps directly.
+void applyNodeOp(uint32_t* nodes, uint32_t node, uint32_t op, uint32_t a, uint32_t b) {
+    uint32_t* w = nodes + size_t(node) * GV_NODE_WORDS;
+    switch (op) {
+    case GV_OP_SET_CHILD: w[0] = (w[0] & GV_NODE_FLAGS_MASK) | a; break;
+    case GV_OP_SET_BRICK: w[1] = a; break;
+    case GV_OP_SET_NODE: w[0] = a; w[1] = b; break;
+    case GV_OP_MAKE_CONSTANT:
+        w[0] = (w[0] & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT;
+        w[1] = a;
+        break;
+    default: break;
+    }
+}
+
+PoolPlacement choosePlacement(PoolPlacement wanted) {
+    if (wanted != PoolPlacement::Auto) return wanted;
+    // Measured (ARCHITECTURE.md §8): on a discrete GPU, rays reading a mapped (host) pool are
+    // ~6x slower on gathers, so the pools stay device-local behind a scatter pass. On a software
+    // rasterizer all memory is host memory and a mapping saves the extra copy.
+    const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string r = renderer ? renderer : "";
+    const bool software = r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos;
+    return software ? PoolPlacement::Mapped : PoolPlacement::DeviceLocal;
+}
+
+gl::Buffer makeMapped(size_t bytes, bool cpuReads, const char* label) {
+    return gl::Buffer({bytes, gl::BufferMapping::Coherent, cpuReads, nullptr, true, label});
+}
+
+} // namespace
+
+RenderTarget::RenderTarget(int width, int height)
+    : color({GL_TEXTURE_2D, GL_RGBA8, width, height, 1, 1, GL_NEAREST, "gv-color"}),
+      depth({GL_TEXTURE_2D, GL_R32F, width, height, 1, 1, GL_NEAREST, "gv-depth"}) {}
+
+// [SECTION] construction
+Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
+               const gl::ShaderAssembler* assembler)
+    : layout_(TreeLayout::make(desc.tree)), placement_(choosePlacement(desc.tree.placement)),
+      producer_(std::move(producer)), assembler_(assembler ? *assembler : gl::ShaderAssembler()),
+      programs_(assembler_) {
+    if (!producer_) throw Error(ErrorCode::BadArgument, "Volume needs a producer (got null)");
+    if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
+    else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
+
+    CacheDesc cd;
+    cd.branching = layout_.desc.branching;
+    cd.tileCapacity = layout_.tileCount;
+    cd.slotCapacity = layout_.brickCount;
+    cd.maxSubdivisionsPerFrame = desc.maxSubdivisionsPerFrame;
+    cd.maxLoadsPerFrame = desc.maxLoadsPerFrame;
+    // CPU bricks go through the staging ring unless the pool is mapped: one ring per frame.
+    if (cpuProducer_ && placement_ == PoolPlacement::DeviceLocal) {
+        const uint32_t ring = layout_.desc.stagingBricks;
+        cd.maxLoadsPerFrame = cd.maxLoadsPerFrame ? std::min(cd.maxLoadsPerFrame, ring) : ring;
+    }
+    cd.policy = desc.policy;
+    cache_ = std::make_unique<CacheManager>(cd);
+    if (cpuProducer_) workers_ = std::make_unique<WorkerPool>(desc.workerThreads);
+
+    const bool mapped = placement_ == PoolPlacement::Mapped;
+    const gl::BufferMapping poolMapping = mapped ? gl::BufferMapping::Coherent : gl::BufferMapping::None;
+    nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, false, nullptr, true, "gv-nodes"});
+    bricks_ = gl::Buffer({size_t(layout_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
+    if (!mapped) {
+        nodes_.clearToZero();
+        bricks_.clearToZero();
+    }
+    usage_ = makeMapped(size_t(layout_.tileCount + layout_.brickCount) * 4, true, "gv-usage");
+    requests_ = makeMapped(size_t(GV_REQUEST_HEADER_WORDS + layout_.desc.requestCapacity * GV_REQUEST_ENTRY_WORDS) * 4,
+                           true, "gv-requests");
+    requestStamps_ = gl::Buffer({size_t(layout_.nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
+    requestStamps_.clearToZero();
+    frameUbo_ = makeMapped(sizeof(FrameUniforms), false, "gv-frame");
+    if (cpuProducer_ && !mapped)
+        staging_ = makeMapped(size_t(layout_.desc.stagingBricks) * layout_.bytesPerBrick(), false, "gv-staging");
+
+    tileBox_.assign(layout_.tileCount, glm::vec4(0.0f));
+    tileLevel_.assign(layout_.tileCount, 0);
+
+    const gl::Defines defines = layout_.glslDefines();
+    renderProgram_ = &programs_.compute("gv/render.comp", defines);
+    opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
+    scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
+    if (gpuProducer_) {
+        assembler_.addVirtualFile("gv_producer.glsl", gpuProducer_->glsl());
+        produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", defines);
+        produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", defines);
+    }
+    initRoot();
+    gl::checkGlError("Volume creation");
+    logDebug("volume: " + producer_->name() + ", N=" + std::to_string(layout_.desc.branching) + ", " +
+             std::to_string(layout_.tileCount) + " tiles, " + std::to_string(layout_.brickCount) + " bricks, " +
+             (mapped ? "mapped" : "device-local") + " pools");
+}
+
+Volume::~Volume() = default;
+
+void Volume::bindPools() const {
+    nodes_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_NODES);
+    usage_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_USAGE);
+    requests_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUESTS);
+    requestStamps_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUEST_STAMPS);
+    bricks_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BRICKS);
+    glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
+}
+
+// The root is classified once: its node word says whether it has data at all.
+void Volume::initRoot() {
+    FrameStats ignored;
+    const uint32_t maxDepth = layout_.desc.maxDepth;
+    if (cpuProducer_) {
+        uint32_t x = 0, y = 0;
+        nodeWordsFor(cpuProducer_->classify(nodeBox(kRootNode)), 0, maxDepth, x, y);
+        ops_.push_back({GV_ROOT_NODE, GV_OP_SET_NODE, x, y});
+        publishOps(ignored);
+    } else {
+        // Node job for "tile 0" with child side 1: its child 0 is the root box.
+        jobWords_.assign(GV_JOB_WORDS, 0u);
+        jobWords_[7] = floatBits(1.0f);
+        if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(4096, false, "gv-jobs");
+        std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
+        bindPools();
+        jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+        produceNodesProgram_->use();
+        gpuProducer_->setUniforms(*produceNodesProgram_);
+        glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
+        glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    }
+}
+
+NodeBox Volume::nodeBox(NodeId node) const {
+    const uint32_t npt = layout_.nodesPerTile, n = layout_.desc.branching;
+    const uint32_t tile = node.index / npt;
+    const float b = float(layout_.desc.brickSize);
+    if (tile == 0) return NodeBox{glm::vec3(0.0f), 1.0f, 0u, 1.0f / b};  // the root (node 0 of tile 0)
+    const uint32_t child = node.index % npt;
+    const glm::vec4 t = tileBox_[tile];
+    const glm::vec3 c(float(child % n), float((child / n) % n), float(child / (n * n)));
+    return NodeBox{glm::vec3(t) + c * t.w, t.w, tileLevel_[tile], t.w / b};
+}
+
+void Volume::clearCache() {
+    const Plan plan = cache_->clear();
+    pendingGpu_.clear();
+    for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
+    for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
+    FrameStats ignored;
+    publishOps(ignored);
+}
+
+std::vector<uint32_t> Volume::readNodes() const {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::vector<uint32_t> words(size_t(layout_.nodeCount) * GV_NODE_WORDS);
+    nodes_.download(0, words.size() * 4, words.data());
+    return words;
+}
+
+// [SECTION] frame
+FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options) {
+    const double start = nowMs();
+    FrameStats stats;
+    const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
+    const uint32_t rounds = options.mode == RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
+    for (uint32_t round = 0; round < rounds; ++round) {
+        ++frame_;
+        const double renderStart = nowMs();
+        render(camera, target, options, maxDepth);
+        stats.renderMs += nowMs() - renderStart;
+        ++stats.rounds;
+        stats.frame = frame_;
+        collectGpuResults();
+        if (options.freezeCache) {
+            stats.converged = true;
+            break;
+        }
+
+        // Requests and usage, straight from the mapped buffers (the fence made them visible).
+        const uint32_t* req = requests_.mappedAs<const uint32_t>();
+        const uint32_t count = req[0];
+        const uint32_t capacity = layout_.desc.requestCapacity;
+        const uint32_t kept = std::min(count, capacity);
+        requestScratch_.resize(kept);
+        for (uint32_t i = 0; i < kept; ++i) {
+            const uint32_t w0 = req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS];
+            float distance;
+            std::memcpy(&distance, &req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS + 1], 4);
+            requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance};
+        }
+        stats.lastRequests = count;
+        if (count == 0) {
+            stats.converged = true;
+            break;
+        }
+        const uint32_t* usage = usage_.mappedAs<const uint32_t>();
+        FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(),
+                         count - kept, usage, usage + layout_.tileCount};
+        const Plan& plan = cache_->plan(input);
+        const double productionStart = nowMs();
+        produce(plan, options, maxDepth, stats);
+        stats.productionMs += nowMs() - productionStart;
+
+        const CacheStats& cs = cache_->stats();
+        stats.requests += cs.requests;
+        stats.served += cs.served;
+        stats.subdivisions += cs.subdivisions;
+        stats.loads += cs.loads;
+        stats.starved += cs.starved;
+        stats.deferred += cs.deferred;
+        stats.overflowed += cs.overflowed;
+        stats.cancelled += cs.cancelled;
+        stats.tilesEvicted += cs.tilesEvicted;
+        stats.slotsEvicted += cs.slotsEvicted;
+        // Nothing could be served (cache full of this frame's data): more rounds cannot help.
+        if (cs.served == 0) break;
+    }
+    stats.tilesUsed = cache_->stats().tilesUsed;
+    stats.slotsUsed = cache_->stats().slotsUsed;
+    stats.totalMs = nowMs() - start;
+    return stats;
+}
+
+void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth) {
+    const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
+    FrameUniforms u{};
+    u.treeFromNdc = glm::inverse(clipFromTree);
+    u.clipFromTree = clipFromTree;
+    const float w = float(target.width()), h = float(target.height());
+    u.viewport = glm::vec4(w, h, 1.0f / w, 1.0f / h);
+    u.lightDir = glm::vec4(glm::normalize(options.lightDirection), options.ambient);
+    u.frame = frame_;
+    u.maxDepth = maxDepth;
+    u.requestCapacity = layout_.desc.requestCapacity;
+    u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) | (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u);
+    u.opacityThreshold = options.opacityThreshold;
+    u.lodBias = options.lodBias;
+    u.stepFactor = options.stepFactor;
+    u.apertureScale = options.apertureScale;
+    // The previous fence covered every GPU use of these mapped buffers: writing them is safe.
+    std::memcpy(frameUbo_.mapped(), &u, sizeof u);
+    uint32_t* req = requests_.mappedAs<uint32_t>();
+    req[0] = 0;
+    req[1] = layout_.desc.requestCapacity;
+
+    bindPools();
+    renderProgram_->use();
+    target.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
+    target.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
+    if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
+    glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+    glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                    GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    fence_.insert();
+    if (!fence_.wait(30'000'000'000ull))
+        throw Error(ErrorCode::GlError, "render pass did not finish within 30 s (driver hang?)");
+    gl::checkGlError("render pass");
+}
+
+// GPU bricks of the previous round that turned out uniform: their slots go back to the cache.
+void Volume::collectGpuResults() {
+    if (pendingGpu_.empty()) return;
+    const uint32_t* results = resultsBuffer_.mappedAs<const uint32_t>();
+    for (const PendingGpuBrick& p : pendingGpu_)
+        if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) cache_->releaseBrick(p.node);
+    pendingGpu_.clear();
+}
+
+// [SECTION] production
+void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats) {
+    const double deadline = options.mode == RenderMode::TimeBudget ? nowMs() + options.productionBudgetMs : 1e300;
+    for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
+    for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
+
+    // Record where each new tile sits before any producer runs (children boxes derive from it).
+    const uint32_t n = layout_.desc.branching;
+    for (const Subdivision& s : plan.subdivisions) {
+        const NodeBox parent = nodeBox(s.parent);
+        tileBox_[s.tile.index] = glm::vec4(parent.min, parent.size / float(n));
+        tileLevel_[s.tile.index] = s.level;
+    }
+
+    std::vector<uint8_t> done(plan.subdivisions.size(), 1);
+    if (cpuProducer_) produceNodesCpu(plan, maxDepth, deadline, done, stats);
+    else produceNodesGpu(plan, maxDepth, stats);
+    for (size_t i = 0; i < plan.subdivisions.size(); ++i) {
+        const Subdivision& s = plan.subdivisions[i];
+        if (done[i]) ops_.push_back({s.parent.index, GV_OP_SET_CHILD, s.tile.index, 0u});
+        else cache_->cancel(s);
+    }
+
+    if (cpuProducer_) produceBricksCpu(plan, deadline, stats);
+    publishOps(stats);  // node ops first: GPU producers then write brick pointers over fresh words
+    if (gpuProducer_) produceBricksGpu(plan, deadline, stats);
+}
+
+void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
+                             FrameStats& stats) {
+    const uint32_t npt = layout_.nodesPerTile;
+    const size_t count = plan.subdivisions.size();
+    std::vector<uint32_t> words(count * npt * 2);
+    std::fill(done.begin(), done.end(), 0);
+    workers_->parallelFor(count, [&](size_t i) {
+        if (nowMs() > deadline) return false;
+        const Subdivision& s = plan.subdivisions[i];
+        for (uint32_t c = 0; c < npt; ++c) {
+            const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
+            nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
+                         words[(i * npt + c) * 2 + 1]);
+        }
+        done[i] = 1;
+        return true;
+    });
+    for (size_t i = 0; i < count; ++i) {
+        if (!done[i]) continue;
+        const uint32_t first = plan.subdivisions[i].tile.index * npt;
+        for (uint32_t c = 0; c < npt; ++c)
+            ops_.push_back({first + c, GV_OP_SET_NODE, words[(i * npt + c) * 2], words[(i * npt + c) * 2 + 1]});
+        stats.nodesProduced += npt;
+    }
+}
+
+void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats) {
+    const size_t count = plan.subdivisions.size();
+    if (count == 0) return;
+    jobWords_.assign(count * GV_JOB_WORDS, 0u);
+    for (size_t i = 0; i < count; ++i) {
+        const Subdivision& s = plan.subdivisions[i];
+        const glm::vec4 t = tileBox_[s.tile.index];
+        uint32_t* j = &jobWords_[i * GV_JOB_WORDS];
+        j[0] = s.tile.index;
+        j[2] = s.level;
+        j[4] = floatBits(t.x);
+        j[5] = floatBits(t.y);
+        j[6] = floatBits(t.z);
+        j[7] = floatBits(t.w);
+    }
+    if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(jobWords_.size() * 8, false, "gv-jobs");
+    std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
+    stats.bytesUploaded += jobWords_.size() * 4;
+    bindPools();
+    jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+    produceNodesProgram_->use();
+    gpuProducer_->setUniforms(*produceNodesProgram_);
+    glUniform1ui(produceNodesProgram_->uniform("u_job_count"), uint32_t(count));
+    glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
+    const uint32_t invocations = uint32_t(count) * layout_.nodesPerTile;
+    glDispatchCompute((invocations + 63) / 64, 1, 1);
+    // Later passes of this frame (node ops, brick producers) and the next render read these words.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    stats.nodesProduced += invocations;
+    // The jobs buffer is reused by the brick producer below: wait until this pass has read it.
+    fence_.insert();
+    fence_.wait();
+}
+
+void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats) {
+    const size_t count = plan.loads.size();
+    if (count == 0) return;
+    const bool mapped = placement_ == PoolPlacement::Mapped;
+    const uint32_t ring = layout_.desc.stagingBricks;
+    const size_t brickWords = layout_.brickWordsAllChannels;
+    std::vector<BrickResult> results(count);
+    std::vector<uint8_t> done(count, 0);
+    std::vector<uint32_t> stagingBrick(count, 0);
+    for (size_t i = 0; i < count; ++i) stagingBrick[i] = uint32_t((stagingCursor_ + i) % ring);
+
+    workers_->parallelFor(count, [&](size_t i) {
+        if (nowMs() > deadline) return false;
+        const BrickLoad& load = plan.loads[i];
+        uint32_t* channel[GV_MAX_CHANNELS] = {};
+        for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+            if (mapped) {
+                channel[c] = bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
+                             size_t(load.slot.index) * layout_.wordsPerBrick[c];
+            } else {
+                size_t offset = size_t(stagingBrick[i]) * brickWords;
+                for (uint32_t k = 0; k < c; ++k) offset += layout_.wordsPerBrick[k];
+                channel[c] = staging_.mappedAs<uint32_t>() + offset;
+            }
+        }
+        BrickVoxels voxels(layout_, nodeBox(load.node), channel);
+        BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
+        if (r.answer == BrickAnswer::Data) {
+            // A uniform brick is kept as a constant node, exactly like the GPU producer does.
+            bool uniform = true;
+            for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
+                for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
+                    uniform = voxels.word(c, v) == voxels.word(c, 0);
+            if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
+        }
+        results[i] = r;
+        done[i] = 1;
+        return true;
+    });
+
+    scatterJobs_.clear();
+    for (size_t i = 0; i < count; ++i) {
+        const BrickLoad& load = plan.loads[i];
+        if (!done[i]) {
+            cache_->cancel(load);
+            continue;
+        }
+        const BrickResult& r = results[i];
+        if (r.answer == BrickAnswer::Data) {
+            ops_.push_back({load.node.index, GV_OP_SET_BRICK, load.slot.index, 0u});
+            if (!mapped) {
+                const uint32_t job[GV_JOB_WORDS] = {load.node.index, load.slot.index, load.level,
+                                                    uint32_t(stagingBrick[i] * brickWords), 0, 0, 0, 0};
+                scatterJobs_.insert(scatterJobs_.end(), job, job + GV_JOB_WORDS);
+                stats.bytesUploaded += brickWords * 4;
+            }
+            ++stats.bricksProduced;
+        } else {
+            lateOps_.push_back({load.node.index, GV_OP_MAKE_CONSTANT, r.answer == BrickAnswer::Constant ? r.constantValue : 0u, 0u});
+            cache_->releaseBrick(load.node);
+            ++stats.bricksConstant;
+        }
+    }
+    stagingCursor_ = uint32_t((stagingCursor_ + count) % ring);
+}
+
+void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats) {
+    const size_t count = plan.loads.size();
+    if (count == 0) return;
+    jobWords_.assign(count * GV_JOB_WORDS, 0u);
+    for (size_t i = 0; i < count; ++i) {
+        const BrickLoad& l = plan.loads[i];
+        const NodeBox box = nodeBox(l.node);
+        uint32_t* j = &jobWords_[i * GV_JOB_WORDS];
+        j[0] = l.node.index;
+        j[1] = l.slot.index;
+        j[2] = l.level;
+        j[3] = uint32_t(i);
+        j[4] = floatBits(box.min.x);
+        j[5] = floatBits(box.min.y);
+        j[6] = floatBits(box.min.z);
+        j[7] = floatBits(box.size);
+    }
+    if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(jobWords_.size() * 8, false, "gv-jobs");
+    if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMapped(count * 8, true, "gv-results");
+    std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
+    stats.bytesUploaded += jobWords_.size() * 4;
+    bindPools();
+    jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+    resultsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
+    produceBrickProgram_->use();
+    gpuProducer_->setUniforms(*produceBrickProgram_);
+    // Batches, so a time budget can stop between them; without a budget one dispatch does all.
+    const bool budgeted = deadline < 1e299;
+    const size_t batch = budgeted ? 64 : 65535;
+    size_t issued = 0;
+    while (issued < count) {
+        if (budgeted && issued > 0) {
+            fence_.insert();
+            fence_.wait();
+            if (nowMs() > deadline) break;
+        }
+        const size_t n = std::min(batch, count - issued);
+        // The job index is the workgroup index: offset the binding instead of the shader.
+        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS, jobsBuffer_.id(),
+                          GLintptr(issued * GV_JOB_WORDS * 4), GLsizeiptr(n * GV_JOB_WORDS * 4));
+        glDispatchCompute(GLuint(n), 1, 1);
+        issued += n;
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+    for (size_t i = 0; i < count; ++i) {
+        if (i < issued) {
+            pendingGpu_.push_back({plan.loads[i].node, uint32_t(i)});
+            ++stats.bricksProduced;
+        } else {
+            cache_->cancel(plan.loads[i]);
+        }
+    }
+}
+
+void Volume::publishOps(FrameStats& stats) {
+    auto run = [&](std::vector<Op>& ops) {
+        if (ops.empty()) return;
+        if (placement_ == PoolPlacement::Mapped) {
+            uint32_t* words = nodes_.mappedAs<uint32_t>();
+            for (const Op& o : ops) applyNodeOp(words, o.node, o.op, o.a, o.b);
+        } else {
+            const size_t bytes = ops.size() * sizeof(Op);
+            if (opsBuffer_.size() < bytes) opsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
+            // The ops buffer may still be read by the previous batch of this frame.
+            fence_.insert();
+            fence_.wait();
+            std::memcpy(opsBuffer_.mapped(), ops.data(), bytes);
+            stats.bytesUploaded += bytes;
+            bindPools();
+            opsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+            opsProgram_->use();
+            glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
+            glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        }
+        ops.clear();
+    };
+    static_assert(sizeof(Op) == GV_OP_WORDS * 4, "Op mirrors the 4-word node op of gv/layout.glsl");
+    run(ops_);
+    run(lateOps_);
+    if (!scatterJobs_.empty()) {
+        const size_t bytes = scatterJobs_.size() * 4;
+        if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMapped(bytes * 2, false, "gv-jobs");
+        std::memcpy(jobsBuffer_.mapped(), scatterJobs_.data(), bytes);
+        stats.bytesUploaded += bytes;
+        bindPools();
+        jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+        staging_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_STAGING);
+        scatterProgram_->use();
+        glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        scatterJobs_.clear();
+    }
+}
+
+} // namespace gv

@@ -1,0 +1,159 @@
+// A Volume is one GigaVoxels tree on the GPU with its cache and producer: the object a user
+// renders. renderFrame() runs the frame protocol of ARCHITECTURE.md §2:
+//
+//   render (compute cone tracer; usage stamps + requests)  ->  fence
+//   CPU: read requests/usage -> CacheManager::plan -> producers -> publish node/brick updates
+//
+// Progressive mode does one such round per call (missing data shows as the coarser ancestor
+// until it arrives); Quality mode repeats rounds until rays ask for nothing (bounded);
+// TimeBudget mode stops production when its budget is spent and cancels the rest.
+#pragma once
+
+#include "gv/cache_manager.hpp"
+#include "gv/frame_uniforms.hpp"
+#include "gv/gl/objects.hpp"
+#include "gv/gl/shader.hpp"
+#include "gv/producer.hpp"
+#include "gv/tree.hpp"
+
+#include <glm/glm.hpp>
+
+#include <memory>
+#include <vector>
+
+namespace gv {
+
+class WorkerPool;
+
+// Where the volume sits and how it is seen. `model` maps tree space [0,1]^3 to world space.
+struct Camera {
+    glm::mat4 model{1.0f};
+    glm::mat4 view{1.0f};
+    glm::mat4 projection{1.0f};
+};
+
+enum class RenderMode { Progressive, Quality, TimeBudget };
+
+// Default configuration: progressive, early termination at 0.99 opacity, one-pixel cones,
+// half-voxel steps, light from the upper right front with 0.25 ambient.
+struct RenderOptions {
+    RenderMode mode = RenderMode::Progressive;
+    uint32_t maxQualityRounds = 64;        // Quality: bound on render/produce rounds
+    double productionBudgetMs = 8.0;       // TimeBudget: CPU+GPU production time per frame
+    float opacityThreshold = 0.99f;
+    float lodBias = 0.0f;                  // +1 = one level finer than the pixel footprint
+    float stepFactor = 0.5f;               // march step in voxels of the sampled level
+    float apertureScale = 1.0f;            // cone diameter = apertureScale * pixel footprint
+    glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light
+    float ambient = 0.25f;
+    uint32_t maxDepth = 0;                 // 0 = the tree's maxDepth
+    const gl::Texture* inputDepth = nullptr;  // GL depth texture (window-space) that ends rays
+    bool freezeCache = false;              // render what is cached: no requests, no production
+};
+
+// Colour (RGBA8, premultiplied) and depth (R32F, GL window-space, 1 = empty) images.
+class RenderTarget {
+public:
+    RenderTarget(int width, int height);
+    int width() const { return color.width(); }
+    int height() const { return color.height(); }
+    gl::Texture color, depth;
+};
+
+struct FrameStats {
+    uint32_t frame = 0;          // frame number of the last round
+    uint32_t rounds = 0;         // render passes this call made
+    bool converged = false;      // the last render asked for nothing
+    // Sums over the rounds of this call (see CacheStats for the meaning of each).
+    uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
+             overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
+    uint64_t nodesProduced = 0;       // node words written by oracles
+    uint64_t bricksProduced = 0;      // bricks kept
+    uint64_t bricksConstant = 0;      // bricks found uniform/empty: no slot kept
+    uint64_t bytesUploaded = 0;       // CPU -> GPU bytes (ops, jobs, staging)
+    uint32_t lastRequests = 0;        // requests of the last render
+    uint32_t tilesUsed = 0, slotsUsed = 0;  // occupancy after the call
+    double renderMs = 0.0, productionMs = 0.0, totalMs = 0.0;  // wall clock, CPU side
+};
+
+struct VolumeDesc {
+    TreeDesc tree;
+    PriorityPolicy policy = PriorityPolicy::CoarseFirst;
+    uint32_t maxSubdivisionsPerFrame = 0;  // 0 = unlimited
+    uint32_t maxLoadsPerFrame = 0;         // 0 = unlimited (CPU producers: capped by the staging ring)
+    unsigned workerThreads = 0;            // CPU producers; 0 = hardware concurrency
+};
+
+class Volume {
+public:
+    // Needs a current GL context. `assembler` supplies user include paths (may be null).
+    Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
+           const gl::ShaderAssembler* assembler = nullptr);
+    ~Volume();
+    Volume(const Volume&) = delete;
+    Volume& operator=(const Volume&) = delete;
+
+    FrameStats renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options = {});
+
+    // Drops every tile and brick but the root (the seed's "clear cache" key).
+    void clearCache();
+
+    const TreeLayout& layout() const { return layout_; }
+    const CacheManager& cache() const { return *cache_; }
+    PoolPlacement placement() const { return placement_; }
+    uint32_t frame() const { return frame_; }
+
+    // Raw pools, for users binding them in their own shaders (gv/pools.glsl bindings).
+    void bindPools() const;
+    const gl::Buffer& nodePool() const { return nodes_; }
+    const gl::Buffer& brickPool() const { return bricks_; }
+    // CPU copy of the node pool (test and tool use; stalls).
+    std::vector<uint32_t> readNodes() const;
+
+private:
+    struct Op { uint32_t node, op, a, b; };
+    struct PendingGpuBrick { NodeId node; uint32_t resultIndex; };
+
+    void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth);
+    void collectGpuResults();
+    void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
+    void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done, FrameStats& stats);
+    void produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats);
+    void produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats);
+    void produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats);
+    void publishOps(FrameStats& stats);
+    NodeBox nodeBox(NodeId node) const;
+    void initRoot();
+
+    TreeLayout layout_;
+    PoolPlacement placement_;
+    std::shared_ptr<const Producer> producer_;
+    const CpuProducer* cpuProducer_ = nullptr;
+    const GpuProducer* gpuProducer_ = nullptr;
+    std::unique_ptr<CacheManager> cache_;
+    std::unique_ptr<WorkerPool> workers_;
+    gl::ShaderAssembler assembler_;
+    gl::ProgramCache programs_;
+    const gl::Program* renderProgram_ = nullptr;
+    const gl::Program* opsProgram_ = nullptr;
+    const gl::Program* scatterProgram_ = nullptr;
+    const gl::Program* produceNodesProgram_ = nullptr;
+    const gl::Program* produceBrickProgram_ = nullptr;
+
+    gl::Buffer nodes_, usage_, requests_, requestStamps_, bricks_;
+    gl::Buffer frameUbo_, staging_;
+    gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
+    gl::Fence fence_;
+
+    uint32_t frame_ = 0;
+    uint32_t stagingCursor_ = 0;  // next brick of the staging ring
+    std::vector<glm::vec4> tileBox_;  // per tile: parent's box min (xyz) and child side (w)
+    std::vector<uint32_t> tileLevel_;
+    std::vector<Request> requestScratch_;
+    std::vector<Op> ops_, lateOps_;   // lateOps_: MAKE_CONSTANT, applied after ops_
+    std::vector<uint32_t> jobWords_;
+    std::vector<uint32_t> scatterJobs_;
+    std::vector<PendingGpuBrick> pendingGpu_;
+};
+
+} // namespace gv

@@ -1,0 +1,1294 @@
+// Tests of the CPU cache manager (src/gv/cache_manager.hpp). Hand-built scenarios first, then a
+// randomized run checked frame by frame against a deliberately simple reference model.
+#include "gv/cache_manager.hpp"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace gv {
+// Internal linkage, found by ADL, so doctest prints handles and other test files may do the same.
+static std::ostream& operator<<(std::ostream& os, NodeId n) { return os << "node " << n.index; }
+static std::ostream& operator<<(std::ostream& os, TileId t) { return os << "tile " << t.index; }
+static std::ostream& operator<<(std::ostream& os, SlotId s) { return os << "slot " << s.index; }
+}  // namespace gv
+
+using namespace gv;
+
+namespace {
+
+// Owns the buffers a FrameInput points into. Stamps start at 0, i.e. "not used" for frames >= 1.
+struct FrameBuilder {
+    uint32_t frame;
+    std::vector<Request> requests;
+    std::vector<uint32_t> tileUsage, slotUsage;
+    uint32_t overflowed = 0;
+
+    FrameBuilder(const CacheManager& cm, uint32_t f)
+        : frame(f), tileUsage(cm.desc().tileCapacity, 0), slotUsage(cm.desc().slotCapacity, 0) {}
+
+    FrameBuilder& subdivide(NodeId n, float distance = 1.0f) {
+        requests.push_back(Request{n, RequestKind::Subdivide, distance});
+        return *this;
+    }
+    FrameBuilder& load(NodeId n, float distance = 1.0f) {
+        requests.push_back(Request{n, RequestKind::LoadBrick, distance});
+        return *this;
+    }
+    FrameBuilder& useTile(TileId t) {
+        tileUsage[t.index] = frame;
+        return *this;
+    }
+    FrameBuilder& useSlot(SlotId s) {
+        slotUsage[s.index] = frame;
+        return *this;
+    }
+    FrameInput input() const {
+        return FrameInput{frame, requests.data(), requests.size(), overflowed, tileUsage.data(), slotUsage.data()};
+    }
+};
+
+NodeId nodeIn(const CacheManager& cm, TileId tile, uint32_t child) {
+    return NodeId{tile.index * cm.nodesPerTile() + child};
+}
+
+// What a ray through `node` does: stamp every tile from the node's up to the root, and the brick
+// it samples if asked.
+void visit(const CacheManager& cm, FrameBuilder& f, NodeId node, bool withBrick = false) {
+    if (withBrick && cm.brickSlot(node) != kNoSlot) f.useSlot(cm.brickSlot(node));
+    for (uint32_t tile = node.index / cm.nodesPerTile(); tile != 0;
+         tile = cm.tileParent(TileId{tile}).index / cm.nodesPerTile())
+        f.useTile(TileId{tile});
+}
+
+// One frame in which rays reach `parent` and ask for its subdivision.
+TileId grow(CacheManager& cm, uint32_t frame, NodeId parent) {
+    FrameBuilder f(cm, frame);
+    visit(cm, f, parent);
+    f.subdivide(parent);
+    const Plan& p = cm.plan(f.input());
+    REQUIRE(p.subdivisions.size() == 1);
+    return p.subdivisions[0].tile;
+}
+
+SlotId loadBrick(CacheManager& cm, uint32_t frame, NodeId node) {
+    FrameBuilder f(cm, frame);
+    visit(cm, f, node);
+    f.load(node);
+    const Plan& p = cm.plan(f.input());
+    REQUIRE(p.loads.size() == 1);
+    return p.loads[0].slot;
+}
+
+std::vector<uint32_t> loadOrder(const Plan& p) {
+    std::vector<uint32_t> nodes;
+    for (const BrickLoad& l : p.loads) nodes.push_back(l.node.index);
+    return nodes;
+}
+
+std::vector<uint32_t> subdivisionOrder(const Plan& p) {
+    std::vector<uint32_t> nodes;
+    for (const Subdivision& s : p.subdivisions) nodes.push_back(s.parent.index);
+    return nodes;
+}
+
+std::vector<uint32_t> indices(const std::vector<TileId>& v) {
+    std::vector<uint32_t> out;
+    for (TileId t : v) out.push_back(t.index);
+    return out;
+}
+
+std::vector<uint32_t> indices(const std::vector<SlotId>& v) {
+    std::vector<uint32_t> out;
+    for (SlotId s : v) out.push_back(s.index);
+    return out;
+}
+
+void checkBucketsAddUp(const CacheStats& s) {
+    CHECK(s.requests == s.served + s.starved + s.deferred + s.invalid + s.stale);
+    CHECK(s.served == s.subdivisions + s.loads);
+}
+
+}  // namespace
+
+TEST_CASE("cache: descriptions out of range are rejected, naming the field") {
+    const auto rejects = [](CacheDesc d, const char* field) {
+        CHECK_THROWS_WITH_AS(CacheManager{d}, doctest::Contains(field), std::invalid_argument);
+    };
+    CacheDesc d;
+    d.branching = 1;
+    rejects(d, "branching");
+    d.branching = 9;
+    rejects(d, "branching");
+    d = CacheDesc{};
+    d.tileCapacity = 1;
+    rejects(d, "tileCapacity");
+    d.tileCapacity = 0;
+    rejects(d, "tileCapacity");
+    d = CacheDesc{};
+    d.slotCapacity = 1;
+    rejects(d, "slotCapacity");
+    d = CacheDesc{};
+    d.tileCapacity = (1u << 26) + 1;  // 8 nodes a tile: one tile past 2^29 nodes
+    rejects(d, "2^29");
+    d.branching = 8;
+    d.tileCapacity = (1u << 20) + 1;  // 512 nodes a tile
+    rejects(d, "at most 1048576");
+    d = CacheDesc{};
+    d.policy = static_cast<PriorityPolicy>(7);
+    rejects(d, "policy");
+
+    d = CacheDesc{};
+    d.tileCapacity = 2;
+    d.slotCapacity = 2;
+    CacheManager smallest(d);
+    CHECK(smallest.stats().tilesUsed == 0);
+    CHECK(smallest.nodesPerTile() == 8);
+}
+
+TEST_CASE("cache: malformed frame inputs are rejected") {
+    CacheManager cm(CacheDesc{});
+    FrameBuilder f(cm, 5);
+    FrameInput in = f.input();
+    in.tileUsage = nullptr;
+    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("tileUsage"), std::invalid_argument);
+    in = f.input();
+    in.requests = nullptr;
+    in.requestCount = 3;
+    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("requests"), std::invalid_argument);
+    cm.plan(f.input());
+    FrameBuilder older(cm, 4);
+    CHECK_THROWS_WITH_AS(cm.plan(older.input()), doctest::Contains("must not decrease"), std::invalid_argument);
+    FrameBuilder same(cm, 5);
+    CHECK_NOTHROW(cm.plan(same.input()));
+}
+
+TEST_CASE("cache: LRU order follows the frame's touches, in index order") {
+    CacheDesc d;
+    d.tileCapacity = 6;
+    d.slotCapacity = 6;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    CHECK(t1 == TileId{1});
+
+    FrameBuilder f2(cm, 2);
+    visit(cm, f2, nodeIn(cm, t1, 0));
+    f2.subdivide(nodeIn(cm, t1, 2)).subdivide(nodeIn(cm, t1, 0)).subdivide(nodeIn(cm, t1, 1));
+    const Plan& p2 = cm.plan(f2.input());
+    REQUIRE(p2.subdivisions.size() == 3);
+    // Free tiles go lowest first, to requests in priority order (same level and distance: node index).
+    CHECK(cm.childTile(nodeIn(cm, t1, 0)) == TileId{2});
+    CHECK(cm.childTile(nodeIn(cm, t1, 1)) == TileId{3});
+    CHECK(cm.childTile(nodeIn(cm, t1, 2)) == TileId{4});
+    // Tile 1 was touched before the new tiles were appended at the MRU end.
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{1, 2, 3, 4});
+
+    FrameBuilder f3(cm, 3);
+    visit(cm, f3, nodeIn(cm, TileId{3}, 5));  // stamps 3 and 1
+    cm.plan(f3.input());
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{2, 4, 1, 3});
+
+    FrameBuilder f4(cm, 4);
+    visit(cm, f4, nodeIn(cm, TileId{4}, 0));  // stamps 4 and 1
+    cm.plan(f4.input());
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{2, 3, 1, 4});
+
+    // A stamp without its ancestors' stamps still makes the ancestors used: tile 1 follows tile 2.
+    FrameBuilder f5(cm, 5);
+    f5.useTile(TileId{2});
+    cm.plan(f5.input());
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{3, 4, 2, 1});
+
+    FrameBuilder f6(cm, 6);
+    f6.load(nodeIn(cm, TileId{2}, 0)).load(nodeIn(cm, TileId{3}, 0)).load(nodeIn(cm, TileId{4}, 0));
+    cm.plan(f6.input());
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{1, 2, 3});
+    FrameBuilder f7(cm, 7);
+    f7.useSlot(SlotId{2}).useSlot(SlotId{1});
+    cm.plan(f7.input());
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{3, 1, 2});
+    // A used brick keeps its owner's tile chain in use too: tile 3 and tile 1 move to the MRU end.
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{4, 2, 1, 3});
+}
+
+TEST_CASE("cache: the root brick is pinned even when it is the least recently used") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 3;  // slots 1 and 2
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.load(kRootNode).subdivide(kRootNode);
+    cm.plan(f1.input());
+    const SlotId rootSlot = cm.brickSlot(kRootNode);
+    REQUIRE(rootSlot == SlotId{1});
+    const TileId t1 = cm.childTile(kRootNode);
+    const NodeId a = nodeIn(cm, t1, 0);
+    const NodeId b = nodeIn(cm, t1, 1);
+    CHECK(loadBrick(cm, 2, a) == SlotId{2});
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{2});
+
+    // The root's brick is the oldest, yet the other slot is recycled.
+    FrameBuilder f3(cm, 3);
+    visit(cm, f3, b);
+    f3.load(b);
+    const Plan& p3 = cm.plan(f3.input());
+    REQUIRE(p3.loads.size() == 1);
+    CHECK(p3.loads[0].slot == SlotId{2});
+    CHECK(p3.unlinkBrick == std::vector<NodeId>{a});
+    CHECK(cm.brickSlot(kRootNode) == rootSlot);
+    CHECK(cm.slotOwner(rootSlot) == kRootNode);
+    CHECK(cm.brickSlot(a) == kNoSlot);
+    CHECK(cm.stats().slotsEvicted == 1);
+
+    // With the root's brick as the only slot, nothing can be loaded.
+    d.slotCapacity = 2;
+    CacheManager tiny(d);
+    FrameBuilder g1(tiny, 1);
+    g1.load(kRootNode).subdivide(kRootNode);
+    tiny.plan(g1.input());
+    FrameBuilder g2(tiny, 2);
+    g2.load(nodeIn(tiny, TileId{1}, 3));
+    const Plan& q = tiny.plan(g2.input());
+    CHECK(q.loads.empty());
+    CHECK(q.unlinkBrick.empty());
+    CHECK(tiny.stats().starved == 1);
+    CHECK(tiny.brickSlot(kRootNode) == SlotId{1});
+    CHECK(tiny.lruSlots().empty());
+}
+
+TEST_CASE("cache: evicting a tile drops its subtree and unlinks only the subtree root") {
+    CacheDesc d;
+    d.tileCapacity = 5;  // tiles 1..4
+    d.slotCapacity = 8;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const NodeId a = nodeIn(cm, t1, 0);
+    const NodeId b = nodeIn(cm, t1, 1);
+    FrameBuilder f2(cm, 2);
+    visit(cm, f2, a);
+    f2.subdivide(a).subdivide(b);
+    cm.plan(f2.input());
+    const TileId t2 = cm.childTile(a);
+    const TileId t3 = cm.childTile(b);
+    const NodeId c = nodeIn(cm, t2, 0);
+    const TileId t4 = grow(cm, 3, c);
+    REQUIRE(cm.stats().tilesUsed == 4);
+
+    const NodeId keep = nodeIn(cm, t1, 2);
+    const NodeId inT2 = nodeIn(cm, t2, 7);  // the last node of a tile, to catch bound errors
+    const NodeId inT4 = nodeIn(cm, t4, 0);
+    FrameBuilder f4(cm, 4);
+    visit(cm, f4, inT4);
+    f4.load(keep).load(inT2).load(inT4);
+    cm.plan(f4.input());
+    const SlotId sInT2 = cm.brickSlot(inT2);
+    const SlotId sInT4 = cm.brickSlot(inT4);
+    REQUIRE(sInT2 != kNoSlot);
+    REQUIRE(sInT4 != kNoSlot);
+    CHECK(cm.nodeLevel(inT4) == 3);
+
+    // Rays now only go through tile 3: tile 2 is the least recently used tile.
+    FrameBuilder f5(cm, 5);
+    const NodeId e = nodeIn(cm, t3, 0);
+    visit(cm, f5, e);
+    f5.useSlot(cm.brickSlot(keep));
+    f5.subdivide(e);
+    const Plan& p = cm.plan(f5.input());
+    REQUIRE(p.subdivisions.size() == 1);
+    CHECK(p.subdivisions[0].tile == t2);  // the victim itself is reused
+    CHECK(p.subdivisions[0].parent == e);
+    CHECK(p.subdivisions[0].level == 3);
+    CHECK(p.unlinkChild == std::vector<NodeId>{a});
+    CHECK(p.unlinkBrick.empty());  // the freed bricks' owners are unreachable
+    CHECK(cm.childTile(a) == kNoTile);
+    CHECK(cm.childTile(c) == kNoTile);
+    CHECK_FALSE(cm.isAllocated(t4));
+    CHECK(cm.tileParent(t4) == kNoNode);
+    CHECK(cm.tileParent(t2) == e);
+    CHECK(cm.slotOwner(sInT2) == kNoNode);
+    CHECK(cm.slotOwner(sInT4) == kNoNode);
+    CHECK(cm.brickSlot(inT2) == kNoSlot);
+    CHECK(cm.brickSlot(keep) != kNoSlot);
+    CHECK(cm.stats().tilesEvicted == 2);
+    CHECK(cm.stats().slotsEvicted == 2);
+    CHECK(cm.stats().tilesUsed == 3);
+    CHECK(cm.stats().slotsUsed == 1);
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{t1.index, t3.index, t2.index});
+
+    // The dropped descendant is free again and taken before any recycling.
+    const TileId next = grow(cm, 6, nodeIn(cm, t3, 1));
+    CHECK(next == t4);
+    CHECK(cm.stats().tilesEvicted == 0);
+}
+
+TEST_CASE("cache: what the current frame used is never recycled; a full cache starves") {
+    CacheDesc d;
+    d.tileCapacity = 3;  // tiles 1, 2
+    d.slotCapacity = 3;  // slots 1, 2
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    cm.plan(f1.input());
+    const NodeId a = nodeIn(cm, TileId{1}, 0);
+    FrameBuilder f2(cm, 2);
+    visit(cm, f2, a);
+    f2.subdivide(a).load(a);
+    cm.plan(f2.input());
+    const TileId t2 = cm.childTile(a);
+    REQUIRE(cm.stats().tilesUsed == 2);
+    REQUIRE(cm.stats().slotsUsed == 2);
+
+    SUBCASE("everything used this frame: nothing is served, no thrash") {
+        FrameBuilder f(cm, 3);
+        visit(cm, f, nodeIn(cm, t2, 0));
+        f.useSlot(cm.brickSlot(a));
+        f.subdivide(nodeIn(cm, t2, 0)).subdivide(nodeIn(cm, t2, 1));
+        f.load(nodeIn(cm, t2, 0)).load(nodeIn(cm, t2, 1));
+        const Plan& p = cm.plan(f.input());
+        CHECK(p.subdivisions.empty());
+        CHECK(p.loads.empty());
+        CHECK(p.unlinkChild.empty());
+        CHECK(p.unlinkBrick.empty());
+        CHECK(cm.stats().starved == 4);
+        CHECK(cm.stats().served == 0);
+        CHECK(cm.stats().tilesEvicted == 0);
+        CHECK(cm.childTile(a) == t2);
+        checkBucketsAddUp(cm.stats());
+    }
+    SUBCASE("what this frame allocates is not recycled again in the same frame") {
+        FrameBuilder f(cm, 3);
+        const NodeId x = nodeIn(cm, TileId{1}, 1);
+        const NodeId y = nodeIn(cm, TileId{1}, 2);
+        visit(cm, f, x);
+        f.subdivide(x).subdivide(y).load(x).load(y);
+        const Plan& p = cm.plan(f.input());
+        REQUIRE(p.subdivisions.size() == 1);
+        CHECK(p.subdivisions[0].parent == x);
+        CHECK(p.subdivisions[0].tile == t2);
+        CHECK(p.unlinkChild == std::vector<NodeId>{a});
+        REQUIRE(p.loads.size() == 1);
+        CHECK(p.loads[0].node == x);
+        CHECK(p.unlinkBrick == std::vector<NodeId>{a});
+        CHECK(cm.stats().starved == 2);
+        CHECK(cm.childTile(y) == kNoTile);
+        checkBucketsAddUp(cm.stats());
+    }
+    SUBCASE("a re-plan of the same frame (quality mode) protects the previous plan's allocations") {
+        const NodeId x = nodeIn(cm, TileId{1}, 1);
+        FrameBuilder f(cm, 3);
+        f.subdivide(x);
+        CHECK(cm.plan(f.input()).subdivisions.size() == 1);
+        FrameBuilder again(cm, 3);
+        again.subdivide(nodeIn(cm, TileId{1}, 2));
+        CHECK(cm.plan(again.input()).subdivisions.empty());
+        CHECK(cm.stats().starved == 1);
+        CHECK(cm.childTile(x) == t2);
+    }
+}
+
+TEST_CASE("cache: per-frame budgets defer the rest, they do not starve it") {
+    CacheDesc d;
+    d.tileCapacity = 16;
+    d.slotCapacity = 16;
+    d.maxSubdivisionsPerFrame = 2;
+    d.maxLoadsPerFrame = 1;
+    CacheManager cm(d);
+    grow(cm, 1, kRootNode);
+    const auto requestAll = [&](uint32_t frame) -> const Plan& {
+        FrameBuilder f(cm, frame);
+        for (uint32_t i = 0; i < 5; ++i) f.subdivide(nodeIn(cm, TileId{1}, i));
+        for (uint32_t i = 0; i < 3; ++i) f.load(nodeIn(cm, TileId{1}, i));
+        return cm.plan(f.input());
+    };
+    const Plan& p2 = requestAll(2);
+    CHECK(subdivisionOrder(p2) == std::vector<uint32_t>{8, 9});
+    CHECK(loadOrder(p2) == std::vector<uint32_t>{8});
+    CHECK(cm.stats().deferred == 5);
+    CHECK(cm.stats().starved == 0);
+    CHECK(cm.stats().served == 3);
+    checkBucketsAddUp(cm.stats());
+
+    const Plan& p3 = requestAll(3);
+    CHECK(subdivisionOrder(p3) == std::vector<uint32_t>{10, 11});
+    CHECK(loadOrder(p3) == std::vector<uint32_t>{9});
+    CHECK(cm.stats().stale == 3);
+    CHECK(cm.stats().deferred == 2);
+    checkBucketsAddUp(cm.stats());
+}
+
+TEST_CASE("cache: each priority policy orders the plan as documented") {
+    // Tree: root (brick) -> tile 1 (level 1) ; node (1,0) (no brick) -> tile 2 (level 2).
+    const auto build = [](PriorityPolicy policy) {
+        CacheDesc d;
+        d.tileCapacity = 8;
+        d.slotCapacity = 16;
+        d.policy = policy;
+        CacheManager cm(d);
+        FrameBuilder f1(cm, 1);
+        f1.subdivide(kRootNode).load(kRootNode);
+        cm.plan(f1.input());
+        grow(cm, 2, NodeId{8});
+        REQUIRE(cm.childTile(NodeId{8}) == TileId{2});
+        return cm;
+    };
+    // node: level 1 = 8..15, level 2 = 16..23. Loads of level 2 have no parent brick.
+    const std::vector<Request> requests = {
+        {NodeId{19}, RequestKind::LoadBrick, 2.0f},   // L2, parent missing
+        {NodeId{13}, RequestKind::LoadBrick, 5.0f},   // L1
+        {NodeId{10}, RequestKind::LoadBrick, 0.5f},   // L1
+        {NodeId{11}, RequestKind::LoadBrick, 5.0f},   // L1, ties node 13: node index decides
+        {NodeId{17}, RequestKind::LoadBrick, 0.25f},  // L2, parent missing
+        {NodeId{15}, RequestKind::LoadBrick, 2.0f},   // L1, ties node 19 on distance: level decides
+        {NodeId{12}, RequestKind::Subdivide, 3.0f},
+        {NodeId{16}, RequestKind::Subdivide, 0.1f},
+        {NodeId{18}, RequestKind::Subdivide, 9.0f},
+    };
+    struct Expected {
+        PriorityPolicy policy;
+        std::vector<uint32_t> loads, subdivisions;
+    };
+    const Expected cases[] = {
+        {PriorityPolicy::CoarseFirst, {10, 15, 11, 13, 17, 19}, {12, 16, 18}},
+        {PriorityPolicy::NearestFirst, {17, 10, 15, 19, 11, 13}, {16, 12, 18}},
+        {PriorityPolicy::ParentMissingFirst, {17, 19, 10, 15, 11, 13}, {16, 18, 12}},
+    };
+    for (const Expected& e : cases) {
+        for (bool reversed : {false, true}) {
+            CAPTURE(static_cast<int>(e.policy));
+            CAPTURE(reversed);
+            CacheManager cm = build(e.policy);
+            FrameBuilder f(cm, 3);
+            f.requests = requests;
+            if (reversed) std::reverse(f.requests.begin(), f.requests.end());
+            const Plan& p = cm.plan(f.input());
+            CHECK(loadOrder(p) == e.loads);
+            CHECK(subdivisionOrder(p) == e.subdivisions);
+            for (const BrickLoad& l : p.loads) CHECK(l.level == cm.nodeLevel(l.node));
+        }
+    }
+}
+
+TEST_CASE("cache: ParentMissingFirst treats the root as having no parent brick") {
+    CacheDesc d;
+    d.tileCapacity = 8;
+    d.slotCapacity = 8;
+    d.policy = PriorityPolicy::ParentMissingFirst;
+    CacheManager cm(d);
+    grow(cm, 1, kRootNode);
+    grow(cm, 2, NodeId{8});
+    loadBrick(cm, 3, NodeId{8});  // level-2 nodes now have a parent brick, level-1 nodes do not
+    FrameBuilder f(cm, 4);
+    f.load(NodeId{17}, 0.1f).load(NodeId{10}, 3.0f).load(kRootNode, 9.0f);
+    // If the root counted as "parent present" it would come after node 10.
+    CHECK(loadOrder(cm.plan(f.input())) == std::vector<uint32_t>{0, 10, 17});
+}
+
+TEST_CASE("cache: duplicate, stale and invalid requests are counted and ignored") {
+    CacheDesc d;
+    d.tileCapacity = 4;  // 32 nodes
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    grow(cm, 1, kRootNode);
+    const NodeId a{8};
+    FrameBuilder f(cm, 2);
+    f.subdivide(a, 1.0f).subdivide(a, 2.0f);
+    f.load(a, 3.0f).load(a, 1.0f).load(a, 1.0f);
+    f.subdivide(kRootNode);                           // root already subdivided
+    f.load(NodeId{32});                               // out of range
+    f.load(NodeId{0xFFFFFFFFu});                      // out of range
+    f.load(NodeId{24});                               // tile 3 is free
+    f.load(NodeId{3});                                // tile 0 holds only the root
+    f.load(a, std::numeric_limits<float>::quiet_NaN());
+    f.requests.push_back(Request{a, static_cast<RequestKind>(7), 1.0f});
+    f.overflowed = 5;
+    const Plan& p = cm.plan(f.input());
+    CHECK(p.subdivisions.size() == 1);
+    CHECK(p.loads.size() == 1);
+    const CacheStats& s = cm.stats();
+    CHECK(s.requests == 12);
+    CHECK(s.served == 2);
+    CHECK(s.stale == 4);
+    CHECK(s.invalid == 6);
+    CHECK(s.overflowed == 5);
+    checkBucketsAddUp(s);
+    // The new tile's nodes may ask once the plan that made it ran; a free tile's nodes may not.
+    FrameBuilder g(cm, 3);
+    g.load(NodeId{cm.childTile(a).index * 8 + 1});
+    g.load(NodeId{28});
+    cm.plan(g.input());
+    CHECK(cm.stats().loads == 1);
+    CHECK(cm.stats().invalid == 1);
+}
+
+TEST_CASE("cache: cancel gives tiles and slots back and restores the mirrors") {
+    CacheDesc d;
+    d.tileCapacity = 3;
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    const Plan& p1 = cm.plan(f1.input());
+    const Subdivision sub = p1.subdivisions.at(0);
+    const BrickLoad load = p1.loads.at(0);
+    cm.cancel(sub);
+    CHECK(cm.childTile(kRootNode) == kNoTile);
+    CHECK_FALSE(cm.isAllocated(sub.tile));
+    CHECK(cm.lruTiles().empty());
+    cm.cancel(load);
+    CHECK(cm.brickSlot(kRootNode) == kNoSlot);
+    CHECK(cm.slotOwner(load.slot) == kNoNode);
+    CHECK(cm.stats().cancelled == 2);
+    CHECK(cm.stats().tilesUsed == 0);
+    CHECK(cm.stats().slotsUsed == 0);
+    CHECK_THROWS_AS(cm.cancel(sub), std::invalid_argument);
+    CHECK_THROWS_AS(cm.cancel(load), std::invalid_argument);
+
+    const TileId t1 = grow(cm, 2, kRootNode);
+    CHECK(t1 == sub.tile);
+    const NodeId a = nodeIn(cm, t1, 0);
+    const TileId t2 = grow(cm, 3, a);
+    const Subdivision older{a, t2, 2};
+    // A cancelled job whose tile was recycled: the eviction stands, only the new link is undone.
+    FrameBuilder f4(cm, 4);
+    const NodeId b = nodeIn(cm, t1, 1);
+    f4.subdivide(b);
+    const Plan& p4 = cm.plan(f4.input());
+    REQUIRE(p4.subdivisions.size() == 1);
+    CHECK(p4.subdivisions[0].tile == t2);
+    CHECK_THROWS_WITH_AS(cm.cancel(older), doctest::Contains("not a live job"), std::invalid_argument);
+    cm.cancel(p4.subdivisions[0]);
+    CHECK(cm.childTile(a) == kNoTile);
+    CHECK(cm.childTile(b) == kNoTile);
+    CHECK(cm.isAllocated(t1));
+    CHECK_FALSE(cm.isAllocated(t2));
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{t1.index});
+    // Jobs of an older plan cannot be cancelled once a new plan ran.
+    FrameBuilder f5(cm, 5);
+    f5.load(b);
+    const BrickLoad l5 = cm.plan(f5.input()).loads.at(0);
+    FrameBuilder f6(cm, 6);
+    cm.plan(f6.input());
+    CHECK_THROWS_AS(cm.cancel(l5), std::invalid_argument);
+}
+
+TEST_CASE("cache: releaseBrick frees the slot of a brick found empty") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    cm.plan(f1.input());
+    const NodeId a{8}, b{9};
+    FrameBuilder f2(cm, 2);
+    f2.load(a).load(b);
+    cm.plan(f2.input());
+    const SlotId sa = cm.brickSlot(a);
+    cm.releaseBrick(a);
+    CHECK(cm.brickSlot(a) == kNoSlot);
+    CHECK(cm.slotOwner(sa) == kNoNode);
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{cm.brickSlot(b).index});
+    CHECK(cm.stats().released == 1);
+    CHECK(cm.stats().slotsUsed == 2);
+    CHECK_THROWS_WITH_AS(cm.releaseBrick(a), doctest::Contains("no brick"), std::invalid_argument);
+    CHECK_THROWS_AS(cm.releaseBrick(NodeId{24}), std::invalid_argument);
+    CHECK_THROWS_AS(cm.releaseBrick(NodeId{1}), std::invalid_argument);
+
+    // The root's brick can be released too; it is pinned again once reloaded.
+    cm.releaseBrick(kRootNode);
+    CHECK(cm.brickSlot(kRootNode) == kNoSlot);
+    FrameBuilder f3(cm, 3);
+    f3.load(kRootNode).load(a);
+    const Plan& p3 = cm.plan(f3.input());
+    CHECK(loadOrder(p3) == std::vector<uint32_t>{0, 8});
+    CHECK(cm.brickSlot(kRootNode) == SlotId{1});
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{cm.brickSlot(b).index, cm.brickSlot(a).index});
+}
+
+TEST_CASE("cache: clear keeps only the root and its pinned brick") {
+    CacheDesc d;
+    d.tileCapacity = 6;
+    d.slotCapacity = 6;
+    CacheManager cm(d);
+    CHECK(cm.clear().unlinkChild.empty());
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    cm.plan(f1.input());
+    FrameBuilder f2(cm, 2);
+    f2.subdivide(NodeId{8}).subdivide(NodeId{9}).load(NodeId{8}).load(NodeId{10});
+    const Plan& p2 = cm.plan(f2.input());
+    const Subdivision pending = p2.subdivisions.at(0);
+    const SlotId rootSlot = cm.brickSlot(kRootNode);
+
+    const Plan c = cm.clear();
+    CHECK(c.unlinkChild == std::vector<NodeId>{kRootNode});
+    CHECK(c.unlinkBrick.empty());
+    CHECK(c.subdivisions.empty());
+    CHECK(c.loads.empty());
+    CHECK(cm.childTile(kRootNode) == kNoTile);
+    CHECK(cm.brickSlot(kRootNode) == rootSlot);
+    CHECK(cm.slotOwner(rootSlot) == kRootNode);
+    CHECK(cm.lruTiles().empty());
+    CHECK(cm.lruSlots().empty());
+    CHECK(cm.stats().tilesUsed == 0);
+    CHECK(cm.stats().slotsUsed == 1);
+    for (uint32_t t = 1; t < 6; ++t) CHECK_FALSE(cm.isAllocated(TileId{t}));
+    CHECK(cm.brickSlot(NodeId{8}) == kNoSlot);
+    CHECK_THROWS_AS(cm.cancel(pending), std::invalid_argument);
+
+    CHECK(grow(cm, 3, kRootNode) == TileId{1});
+    CHECK(loadBrick(cm, 4, NodeId{8}) == SlotId{2});  // slot 1 still belongs to the root
+}
+
+TEST_CASE("cache: branching 3 and 4 index, level and drop whole tiles") {
+    for (uint32_t n : {3u, 4u}) {
+        CAPTURE(n);
+        CacheDesc d;
+        d.branching = n;
+        d.tileCapacity = 3;
+        d.slotCapacity = 8;
+        CacheManager cm(d);
+        const uint32_t npt = n * n * n;
+        REQUIRE(cm.nodesPerTile() == npt);
+        const TileId t1 = grow(cm, 1, kRootNode);
+        const NodeId last = nodeIn(cm, t1, npt - 1);
+        CHECK(last.index == 2 * npt - 1);
+        CHECK(cm.nodeLevel(last) == 1);
+        const TileId t2 = grow(cm, 2, last);
+        CHECK(cm.tileParent(t2) == last);
+        const NodeId deepFirst = nodeIn(cm, t2, 0);
+        const NodeId deepLast = nodeIn(cm, t2, npt - 1);
+        CHECK(cm.nodeLevel(deepLast) == 2);
+        FrameBuilder f3(cm, 3);
+        visit(cm, f3, deepLast);
+        f3.load(deepFirst).load(deepLast).load(NodeId{3 * npt});  // the last is out of range
+        cm.plan(f3.input());
+        CHECK(cm.stats().loads == 2);
+        CHECK(cm.stats().invalid == 1);
+
+        // Rays leave tile 2: a subdivision elsewhere recycles it with both its bricks.
+        FrameBuilder f4(cm, 4);
+        const NodeId other = nodeIn(cm, t1, 1);
+        visit(cm, f4, other);
+        f4.subdivide(other);
+        const Plan& p = cm.plan(f4.input());
+        REQUIRE(p.subdivisions.size() == 1);
+        CHECK(p.subdivisions[0].tile == t2);
+        CHECK(p.unlinkChild == std::vector<NodeId>{last});
+        CHECK(cm.stats().slotsEvicted == 2);
+        CHECK(cm.stats().slotsUsed == 0);
+        CHECK(cm.brickSlot(deepLast) == kNoSlot);
+    }
+}
+
+// [SECTION] Randomized comparison against a reference model
+
+namespace {
+
+// The same rules as the header states them, written the obvious way: maps keyed by index,
+// children and bricks found by scanning, LRU found by the smallest recency sequence number.
+class Reference {
+public:
+    struct Tile {
+        uint32_t parent, level, lastUsed;
+        uint64_t seq;
+    };
+    struct Slot {
+        uint32_t owner, lastUsed;
+        uint64_t seq;
+    };
+
+    explicit Reference(const CacheDesc& d) : desc(d), npt(d.branching * d.branching * d.branching) {}
+
+    CacheDesc desc;
+    uint32_t npt;
+    std::map<uint32_t, Tile> tiles;
+    std::map<uint32_t, Slot> slots;
+    std::set<uint32_t> freshTiles, freshSlots;  // made by the latest plan and not cancelled
+    Plan plan;
+    CacheStats stats{};
+    uint32_t frame = 0;
+    uint64_t clock = 0;
+
+    uint32_t nodeCount() const { return desc.tileCapacity * npt; }
+    uint32_t childOf(uint32_t node) const {
+        for (const auto& [i, t] : tiles)
+            if (t.parent == node) return i;
+        return 0;
+    }
+    uint32_t slotOf(uint32_t node) const {
+        for (const auto& [i, s] : slots)
+            if (s.owner == node) return i;
+        return 0;
+    }
+    bool live(uint32_t node) const {
+        if (node >= nodeCount()) return false;
+        return node < npt ? node == 0 : tiles.count(node / npt) != 0;
+    }
+    uint32_t level(uint32_t node) const { return node < npt ? 0 : tiles.at(node / npt).level; }
+
+    void touch(uint32_t t) {
+        tiles.at(t).lastUsed = frame;
+        tiles.at(t).seq = ++clock;
+    }
+    void touchChain(uint32_t t) {
+        while (t != 0 && tiles.at(t).lastUsed != frame) {
+            touch(t);
+            t = tiles.at(t).parent / npt;
+        }
+    }
+
+    uint32_t takeTile() {
+        for (uint32_t i = 1; i < desc.tileCapacity; ++i)
+            if (!tiles.count(i)) return i;
+        uint32_t victim = 0;
+        for (const auto& [i, t] : tiles)
+            if (victim == 0 || t.seq < tiles.at(victim).seq) victim = i;
+        if (tiles.at(victim).lastUsed == frame) return 0;
+        plan.unlinkChild.push_back(NodeId{tiles.at(victim).parent});
+        std::set<uint32_t> drop{victim};
+        for (bool grew = true; grew;) {
+            grew = false;
+            for (const auto& [i, t] : tiles)
+                if (!drop.count(i) && drop.count(t.parent / npt)) grew = drop.insert(i).second;
+        }
+        for (auto it = slots.begin(); it != slots.end();) {
+            if (drop.count(it->second.owner / npt)) {
+                it = slots.erase(it);
+                ++stats.slotsEvicted;
+            } else {
+                ++it;
+            }
+        }
+        for (uint32_t t : drop) tiles.erase(t);
+        stats.tilesEvicted += static_cast<uint32_t>(drop.size());
+        return victim;
+    }
+
+    uint32_t takeSlot() {
+        for (uint32_t i = 1; i < desc.slotCapacity; ++i)
+            if (!slots.count(i)) return i;
+        uint32_t victim = 0;
+        for (const auto& [i, s] : slots)
+            if (s.owner != 0 && (victim == 0 || s.seq < slots.at(victim).seq)) victim = i;
+        if (victim == 0 || slots.at(victim).lastUsed == frame) return 0;
+        plan.unlinkBrick.push_back(NodeId{slots.at(victim).owner});
+        slots.erase(victim);
+        ++stats.slotsEvicted;
+        return victim;
+    }
+
+    void runPlan(const FrameInput& in) {
+        frame = in.frame;
+        plan = Plan{};
+        stats = CacheStats{};
+        stats.frame = in.frame;
+        stats.requests = static_cast<uint32_t>(in.requestCount);
+        stats.overflowed = in.overflowed;
+        freshTiles.clear();
+        freshSlots.clear();
+
+        const uint32_t pinned = slotOf(0);
+        std::vector<uint32_t> usedTiles, usedSlots;
+        for (const auto& [i, t] : tiles)
+            if (in.tileUsage[i] == frame) usedTiles.push_back(i);
+        for (const auto& [i, s] : slots)
+            if (i != pinned && in.slotUsage[i] == frame) usedSlots.push_back(i);
+        for (uint32_t t : usedTiles) touch(t);
+        for (uint32_t s : usedSlots) {
+            slots.at(s).lastUsed = frame;
+            slots.at(s).seq = ++clock;
+        }
+        for (uint32_t t : usedTiles) touchChain(tiles.at(t).parent / npt);
+        for (uint32_t s : usedSlots) touchChain(slots.at(s).owner / npt);
+
+        struct Item {
+            std::tuple<int, double, double, uint32_t, uint32_t> key;
+            uint32_t node;
+            bool subdivide;
+        };
+        std::vector<Item> items;
+        for (size_t i = 0; i < in.requestCount; ++i) {
+            const Request& r = in.requests[i];
+            const auto kind = static_cast<uint32_t>(r.kind);
+            if (kind > 1 || std::isnan(r.distance) || !live(r.node.index)) {
+                ++stats.invalid;
+                continue;
+            }
+            const uint32_t node = r.node.index;
+            touchChain(node / npt);
+            const bool subdivide = kind == 0;
+            if (subdivide ? childOf(node) != 0 : slotOf(node) != 0) {
+                ++stats.stale;
+                continue;
+            }
+            const bool parentHasBrick = node >= npt && slotOf(tiles.at(node / npt).parent) != 0;
+            const double lv = level(node), dist = r.distance;
+            Item item{{}, node, subdivide};
+            switch (desc.policy) {
+                case PriorityPolicy::CoarseFirst: item.key = {0, lv, dist, node, kind}; break;
+                case PriorityPolicy::NearestFirst: item.key = {0, dist, lv, node, kind}; break;
+                case PriorityPolicy::ParentMissingFirst:
+                    item.key = {parentHasBrick ? 1 : 0, lv, dist, node, kind};
+                    break;
+            }
+            items.push_back(item);
+        }
+        std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.key < b.key; });
+
+        bool starved[2] = {false, false};
+        uint32_t served[2] = {0, 0};
+        const uint32_t budget[2] = {desc.maxSubdivisionsPerFrame, desc.maxLoadsPerFrame};
+        for (const Item& item : items) {
+            const int k = item.subdivide ? 0 : 1;
+            if (item.subdivide ? childOf(item.node) != 0 : slotOf(item.node) != 0) {
+                ++stats.stale;
+            } else if (starved[k]) {
+                ++stats.starved;
+            } else if (budget[k] != 0 && served[k] >= budget[k]) {
+                ++stats.deferred;
+            } else if (item.subdivide) {
+                const uint32_t t = takeTile();
+                if (t == 0) {
+                    starved[k] = true;
+                    ++stats.starved;
+                    continue;
+                }
+                const uint32_t lv = level(item.node) + 1;
+                tiles[t] = Tile{item.node, lv, frame, ++clock};
+                freshTiles.insert(t);
+                plan.subdivisions.push_back(Subdivision{NodeId{item.node}, TileId{t}, lv});
+                ++stats.subdivisions;
+                ++stats.served;
+                ++served[k];
+            } else {
+                const uint32_t s = takeSlot();
+                if (s == 0) {
+                    starved[k] = true;
+                    ++stats.starved;
+                    continue;
+                }
+                slots[s] = Slot{item.node, frame, ++clock};
+                freshSlots.insert(s);
+                plan.loads.push_back(BrickLoad{NodeId{item.node}, SlotId{s}, level(item.node)});
+                ++stats.loads;
+                ++stats.served;
+                ++served[k];
+            }
+        }
+        const auto gone = [this](NodeId n) {
+            const uint32_t t = n.index / npt;
+            return t != 0 && (!tiles.count(t) || freshTiles.count(t));
+        };
+        plan.unlinkChild.erase(std::remove_if(plan.unlinkChild.begin(), plan.unlinkChild.end(), gone),
+                               plan.unlinkChild.end());
+        plan.unlinkBrick.erase(std::remove_if(plan.unlinkBrick.begin(), plan.unlinkBrick.end(), gone),
+                               plan.unlinkBrick.end());
+        updateOccupancy();
+    }
+
+    bool cancel(const Subdivision& job) {
+        const auto it = tiles.find(job.tile.index);
+        if (it == tiles.end() || it->second.parent != job.parent.index || !freshTiles.count(job.tile.index))
+            return false;
+        tiles.erase(it);
+        freshTiles.erase(job.tile.index);
+        ++stats.cancelled;
+        updateOccupancy();
+        return true;
+    }
+    bool cancel(const BrickLoad& job) {
+        const auto it = slots.find(job.slot.index);
+        if (it == slots.end() || it->second.owner != job.node.index || !freshSlots.count(job.slot.index))
+            return false;
+        slots.erase(it);
+        freshSlots.erase(job.slot.index);
+        ++stats.cancelled;
+        updateOccupancy();
+        return true;
+    }
+    void releaseBrick(uint32_t node) {
+        slots.erase(slotOf(node));
+        ++stats.released;
+        updateOccupancy();
+    }
+    Plan clear() {
+        Plan out;
+        if (childOf(0) != 0) out.unlinkChild.push_back(kRootNode);
+        tiles.clear();
+        for (auto it = slots.begin(); it != slots.end();) it = it->second.owner == 0 ? std::next(it) : slots.erase(it);
+        updateOccupancy();
+        return out;
+    }
+    void updateOccupancy() {
+        stats.tilesUsed = static_cast<uint32_t>(tiles.size());
+        stats.slotsUsed = static_cast<uint32_t>(slots.size());
+    }
+
+    std::vector<uint32_t> lruTiles() const {
+        std::vector<std::pair<uint64_t, uint32_t>> v;
+        for (const auto& [i, t] : tiles) v.push_back({t.seq, i});
+        std::sort(v.begin(), v.end());
+        std::vector<uint32_t> out;
+        for (const auto& e : v) out.push_back(e.second);
+        return out;
+    }
+    std::vector<uint32_t> lruSlots() const {
+        std::vector<std::pair<uint64_t, uint32_t>> v;
+        for (const auto& [i, s] : slots)
+            if (s.owner != 0) v.push_back({s.seq, i});
+        std::sort(v.begin(), v.end());
+        std::vector<uint32_t> out;
+        for (const auto& e : v) out.push_back(e.second);
+        return out;
+    }
+};
+
+struct StatField {
+    const char* name;
+    uint32_t CacheStats::*field;
+};
+const StatField kStatFields[] = {
+    {"frame", &CacheStats::frame},           {"requests", &CacheStats::requests},
+    {"served", &CacheStats::served},         {"subdivisions", &CacheStats::subdivisions},
+    {"loads", &CacheStats::loads},           {"starved", &CacheStats::starved},
+    {"deferred", &CacheStats::deferred},     {"overflowed", &CacheStats::overflowed},
+    {"invalid", &CacheStats::invalid},       {"stale", &CacheStats::stale},
+    {"cancelled", &CacheStats::cancelled},   {"released", &CacheStats::released},
+    {"tilesEvicted", &CacheStats::tilesEvicted}, {"slotsEvicted", &CacheStats::slotsEvicted},
+    {"tilesUsed", &CacheStats::tilesUsed},   {"slotsUsed", &CacheStats::slotsUsed},
+};
+
+std::string list(const std::vector<uint32_t>& v) {
+    std::ostringstream os;
+    for (uint32_t x : v) os << x << ' ';
+    return os.str();
+}
+
+// Each returns an empty string when everything agrees, else the first difference found.
+std::string comparePlans(const Plan& a, const Plan& b) {
+    std::ostringstream os;
+    if (a.unlinkChild != b.unlinkChild) os << "unlinkChild differs; ";
+    if (a.unlinkBrick != b.unlinkBrick) os << "unlinkBrick differs; ";
+    if (a.subdivisions.size() != b.subdivisions.size()) {
+        os << "subdivision count " << a.subdivisions.size() << " vs " << b.subdivisions.size() << "; ";
+    } else {
+        for (size_t i = 0; i < a.subdivisions.size(); ++i) {
+            const Subdivision &x = a.subdivisions[i], &y = b.subdivisions[i];
+            if (x.parent != y.parent || x.tile != y.tile || x.level != y.level)
+                os << "subdivision " << i << ": parent " << x.parent.index << " tile " << x.tile.index << " vs parent "
+                   << y.parent.index << " tile " << y.tile.index << "; ";
+        }
+    }
+    if (a.loads.size() != b.loads.size()) {
+        os << "load count " << a.loads.size() << " vs " << b.loads.size() << "; ";
+    } else {
+        for (size_t i = 0; i < a.loads.size(); ++i) {
+            const BrickLoad &x = a.loads[i], &y = b.loads[i];
+            if (x.node != y.node || x.slot != y.slot || x.level != y.level)
+                os << "load " << i << ": node " << x.node.index << " slot " << x.slot.index << " vs node "
+                   << y.node.index << " slot " << y.slot.index << "; ";
+        }
+    }
+    return os.str();
+}
+
+std::string compareState(const CacheManager& cm, const Reference& ref) {
+    std::ostringstream os;
+    const uint32_t nodeCount = ref.nodeCount();
+    std::vector<uint32_t> child(nodeCount, 0), brick(nodeCount, 0);
+    for (const auto& [i, t] : ref.tiles) child[t.parent] = i;
+    for (const auto& [i, s] : ref.slots) brick[s.owner] = i;
+    for (uint32_t t = 0; t < ref.desc.tileCapacity; ++t) {
+        const auto it = ref.tiles.find(t);
+        const bool allocated = it != ref.tiles.end();
+        if (cm.isAllocated(TileId{t}) != allocated) os << "tile " << t << " allocation differs; ";
+        const uint32_t parent = allocated ? it->second.parent : kNoNode.index;
+        if (cm.tileParent(TileId{t}).index != parent) os << "tile " << t << " parent differs; ";
+        if (allocated && cm.nodeLevel(NodeId{t * ref.npt}) != it->second.level)
+            os << "tile " << t << " level differs; ";
+    }
+    for (uint32_t n = 0; n < nodeCount; ++n) {
+        if (cm.childTile(NodeId{n}).index != child[n]) os << "node " << n << " child differs; ";
+        if (cm.brickSlot(NodeId{n}).index != brick[n]) os << "node " << n << " brick differs; ";
+    }
+    for (uint32_t s = 0; s < ref.desc.slotCapacity; ++s) {
+        const auto it = ref.slots.find(s);
+        const uint32_t owner = it != ref.slots.end() ? it->second.owner : kNoNode.index;
+        if (cm.slotOwner(SlotId{s}).index != owner) os << "slot " << s << " owner differs; ";
+    }
+    if (indices(cm.lruTiles()) != ref.lruTiles())
+        os << "tile LRU " << list(indices(cm.lruTiles())) << "vs " << list(ref.lruTiles()) << "; ";
+    if (indices(cm.lruSlots()) != ref.lruSlots())
+        os << "slot LRU " << list(indices(cm.lruSlots())) << "vs " << list(ref.lruSlots()) << "; ";
+    for (const StatField& f : kStatFields)
+        if (cm.stats().*f.field != ref.stats.*f.field)
+            os << "stats." << f.name << " " << cm.stats().*f.field << " vs " << ref.stats.*f.field << "; ";
+    return os.str();
+}
+
+// Structure the manager must keep whatever happened, checked on the manager alone.
+std::string checkInvariants(const CacheManager& cm) {
+    std::ostringstream os;
+    const CacheDesc& d = cm.desc();
+    const uint32_t npt = cm.nodesPerTile();
+    const uint32_t nodeCount = d.tileCapacity * npt;
+    uint32_t allocatedTiles = 0, ownedSlots = 0;
+    std::vector<uint32_t> tileRefs(d.tileCapacity, 0), slotRefs(d.slotCapacity, 0);
+    for (uint32_t n = 0; n < nodeCount; ++n) {
+        ++tileRefs[cm.childTile(NodeId{n}).index];
+        ++slotRefs[cm.brickSlot(NodeId{n}).index];
+    }
+    for (uint32_t t = 1; t < d.tileCapacity; ++t) {
+        if (!cm.isAllocated(TileId{t})) {
+            if (tileRefs[t] != 0) os << "free tile " << t << " is linked; ";
+            for (uint32_t n = t * npt; n < (t + 1) * npt; ++n)
+                if (cm.childTile(NodeId{n}) != kNoTile || cm.brickSlot(NodeId{n}) != kNoSlot)
+                    os << "free tile " << t << " holds links; ";
+            continue;
+        }
+        ++allocatedTiles;
+        if (tileRefs[t] != 1) os << "tile " << t << " linked " << tileRefs[t] << " times; ";
+        // Reachable: parent links lead back to the root within capacity steps.
+        uint32_t tile = t, steps = 0;
+        while (tile != 0 && steps++ < d.tileCapacity) {
+            const NodeId parent = cm.tileParent(TileId{tile});
+            if (parent == kNoNode || cm.childTile(parent).index != tile) {
+                os << "tile " << t << " unreachable; ";
+                break;
+            }
+            const uint32_t up = parent.index / npt;
+            if (up != 0 && !cm.isAllocated(TileId{up})) {
+                os << "tile " << t << " has a free ancestor; ";
+                break;
+            }
+            const uint32_t upLevel = up == 0 ? 0 : cm.nodeLevel(NodeId{up * npt});
+            if (cm.nodeLevel(NodeId{tile * npt}) != upLevel + 1) os << "tile " << tile << " level; ";
+            tile = up;
+        }
+        if (tile != 0) os << "tile " << t << " chain does not end at the root; ";
+    }
+    for (uint32_t s = 1; s < d.slotCapacity; ++s) {
+        const NodeId owner = cm.slotOwner(SlotId{s});
+        if (owner == kNoNode) {
+            if (slotRefs[s] != 0) os << "free slot " << s << " is linked; ";
+            continue;
+        }
+        ++ownedSlots;
+        if (slotRefs[s] != 1) os << "slot " << s << " used " << slotRefs[s] << " times; ";
+        if (cm.brickSlot(owner).index != s) os << "slot " << s << " owner mirror; ";
+        const uint32_t tile = owner.index / npt;
+        if (tile == 0 ? owner != kRootNode : !cm.isAllocated(TileId{tile}))
+            os << "slot " << s << " owner unreachable; ";
+    }
+    const std::vector<TileId> lt = cm.lruTiles();
+    const std::vector<SlotId> ls = cm.lruSlots();
+    const bool rootHasBrick = cm.brickSlot(kRootNode) != kNoSlot;
+    if (cm.stats().tilesUsed != allocatedTiles || lt.size() != allocatedTiles) os << "tile occupancy; ";
+    if (cm.stats().slotsUsed != ownedSlots || ls.size() != ownedSlots - (rootHasBrick ? 1u : 0u))
+        os << "slot occupancy; ";
+    for (TileId t : lt)
+        if (!cm.isAllocated(t)) os << "free tile " << t.index << " in the LRU; ";
+    for (SlotId s : ls)
+        if (cm.slotOwner(s) == kNoNode || cm.slotOwner(s) == kRootNode)
+            os << "slot " << s.index << " wrongly in the LRU; ";
+    return os.str();
+}
+
+struct RandomConfig {
+    const char* name;
+    CacheDesc desc;
+};
+
+// Plays random frames on both models; returns the number of operations done (requests, cancels,
+// releases, clears).
+uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operations) {
+    INFO("randomized cache test: config " << config.name << ", seed " << seed);
+    std::mt19937_64 rng(seed);  // fully specified engine: same sequence on every platform
+    const auto below = [&rng](uint64_t n) { return static_cast<uint32_t>(rng() % n); };
+    const auto percent = [&below](uint32_t p) { return below(100) < p; };
+    const float distances[] = {0.5f, 1.0f, 2.0f, 4.0f};
+
+    CacheManager cm(config.desc);
+    Reference ref(config.desc);
+    const uint32_t npt = cm.nodesPerTile();
+    const uint32_t nodeCount = config.desc.tileCapacity * npt;
+    uint32_t frame = 0;
+    uint64_t done = 0;
+    std::vector<Subdivision> oldSubdivisions;
+    std::vector<BrickLoad> oldLoads;
+
+    while (done < operations) {
+        // Frame 0 would make every zero stamp "used"; a repeated frame is a quality-mode re-plan.
+        frame = frame == 0 ? 1 : frame + (percent(5) ? 0 : 1 + below(2));
+        std::vector<uint32_t> liveNodes{0};
+        for (const auto& entry : ref.tiles)
+            for (uint32_t c = 0; c < npt; ++c) liveNodes.push_back(entry.first * npt + c);
+        const auto anyLive = [&]() { return liveNodes[below(liveNodes.size())]; };
+
+        FrameBuilder f(cm, frame);
+        for (uint32_t& u : f.tileUsage) u = below(frame);  // older stamps only
+        for (uint32_t& u : f.slotUsage) u = below(frame);
+        const uint32_t visits = below(6);
+        for (uint32_t v = 0; v < visits; ++v) {
+            const NodeId n{anyLive()};
+            visit(cm, f, n, percent(50));
+            // Rays also sample ancestor bricks as a fallback.
+            for (uint32_t t = n.index / npt; t != 0 && percent(30); t = cm.tileParent(TileId{t}).index / npt) {
+                const SlotId s = cm.brickSlot(cm.tileParent(TileId{t}));
+                if (s != kNoSlot) f.useSlot(s);
+            }
+        }
+        // Stamps that break the ancestor rule or hit free objects: the manager must cope.
+        if (percent(5)) f.tileUsage[below(config.desc.tileCapacity)] = frame;
+        if (percent(5)) f.slotUsage[below(config.desc.slotCapacity)] = frame;
+
+        const uint32_t requestCount = percent(10) ? below(40) : below(12);
+        for (uint32_t r = 0; r < requestCount; ++r) {
+            const RequestKind kind = percent(50) ? RequestKind::Subdivide : RequestKind::LoadBrick;
+            const float distance = percent(70) ? distances[below(4)] : static_cast<float>(below(1000)) / 64.0f;
+            const uint32_t roll = below(100);
+            Request q{NodeId{anyLive()}, kind, distance};
+            if (roll < 8 && !f.requests.empty()) q = f.requests[below(f.requests.size())];
+            else if (roll < 14) q.node = NodeId{below(nodeCount)};
+            else if (roll < 17) q.node = NodeId{percent(50) ? nodeCount + below(100) : 0xFFFFFFFFu};
+            else if (roll < 19) q.distance = std::numeric_limits<float>::quiet_NaN();
+            else if (roll < 21) q.kind = static_cast<RequestKind>(2 + below(3));
+            else if (roll < 25) q.node = kRootNode;
+            f.requests.push_back(q);
+        }
+        f.overflowed = below(3);
+        done += requestCount;
+
+        // What this frame's stamps protect must come out of the plan untouched.
+        std::vector<std::pair<uint32_t, NodeId>> usedTiles, usedSlots;
+        for (uint32_t t = 1; t < config.desc.tileCapacity; ++t)
+            if (f.tileUsage[t] == frame && cm.isAllocated(TileId{t}))
+                usedTiles.push_back({t, cm.tileParent(TileId{t})});
+        for (uint32_t s = 1; s < config.desc.slotCapacity; ++s)
+            if (f.slotUsage[s] == frame && cm.slotOwner(SlotId{s}) != kNoNode)
+                usedSlots.push_back({s, cm.slotOwner(SlotId{s})});
+
+        const Plan& plan = cm.plan(f.input());
+        ref.runPlan(f.input());
+        std::string diff = comparePlans(plan, ref.plan) + compareState(cm, ref) + checkInvariants(cm);
+        for (const auto& [t, parent] : usedTiles)
+            if (cm.tileParent(TileId{t}) != parent) diff += "used tile " + std::to_string(t) + " was recycled; ";
+        for (const auto& [s, owner] : usedSlots)
+            if (cm.slotOwner(SlotId{s}) != owner) diff += "used slot " + std::to_string(s) + " was recycled; ";
+        REQUIRE_MESSAGE(diff.empty(), "after plan of frame " << frame << ": " << diff);
+        if (cm.stats().requests != cm.stats().served + cm.stats().starved + cm.stats().deferred +
+                                       cm.stats().invalid + cm.stats().stale)
+            REQUIRE_MESSAGE(false, "frame " << frame << ": request buckets do not add up");
+
+        // The executor runs out of time on some jobs; sometimes it retries an old or cancelled one.
+        const std::vector<Subdivision> subdivisions = plan.subdivisions;
+        const std::vector<BrickLoad> loads = plan.loads;
+        if (percent(30)) {
+            std::vector<size_t> order(subdivisions.size() + loads.size());
+            for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+            std::shuffle(order.begin(), order.end(), rng);
+            for (size_t i : order) {
+                if (!percent(40)) continue;
+                ++done;
+                if (i < subdivisions.size()) {
+                    CHECK(ref.cancel(subdivisions[i]));
+                    cm.cancel(subdivisions[i]);
+                } else {
+                    CHECK(ref.cancel(loads[i - subdivisions.size()]));
+                    cm.cancel(loads[i - subdivisions.size()]);
+                }
+            }
+        }
+        if (percent(5)) {
+            const bool pickOld = percent(50);
+            const std::vector<Subdivision>& subs = pickOld ? oldSubdivisions : subdivisions;
+            const std::vector<BrickLoad>& lds = pickOld ? oldLoads : loads;
+            if (!subs.empty()) {
+                const Subdivision job = subs[below(subs.size())];
+                bool threw = false;
+                const bool liveInRef = ref.cancel(job);
+                try {
+                    cm.cancel(job);
+                } catch (const std::invalid_argument&) {
+                    threw = true;
+                }
+                REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(Subdivision) validity differs");
+                ++done;
+            }
+            if (!lds.empty()) {
+                const BrickLoad job = lds[below(lds.size())];
+                bool threw = false;
+                const bool liveInRef = ref.cancel(job);
+                try {
+                    cm.cancel(job);
+                } catch (const std::invalid_argument&) {
+                    threw = true;
+                }
+                REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(BrickLoad) validity differs");
+                ++done;
+            }
+        }
+        oldSubdivisions = subdivisions;
+        oldLoads = loads;
+
+        if (percent(20) && !ref.slots.empty()) {
+            auto it = ref.slots.begin();
+            std::advance(it, below(ref.slots.size()));
+            const uint32_t owner = it->second.owner;
+            ref.releaseBrick(owner);
+            cm.releaseBrick(NodeId{owner});
+            ++done;
+        }
+        if (percent(1)) {
+            const Plan expected = ref.clear();
+            const Plan got = cm.clear();
+            const std::string planDiff = comparePlans(got, expected);
+            REQUIRE_MESSAGE(planDiff.empty(), "clear at frame " << frame << ": " << planDiff);
+            ++done;
+        }
+        diff = compareState(cm, ref) + checkInvariants(cm);
+        REQUIRE_MESSAGE(diff.empty(), "after cancels/releases of frame " << frame << ": " << diff);
+    }
+    return done;
+}
+
+CacheDesc makeDesc(uint32_t n, uint32_t tiles, uint32_t slots, PriorityPolicy policy, uint32_t maxSub,
+                   uint32_t maxLoads) {
+    CacheDesc d;
+    d.branching = n;
+    d.tileCapacity = tiles;
+    d.slotCapacity = slots;
+    d.policy = policy;
+    d.maxSubdivisionsPerFrame = maxSub;
+    d.maxLoadsPerFrame = maxLoads;
+    return d;
+}
+
+}  // namespace
+
+TEST_CASE("cache: randomized operations agree with a simple reference model") {
+    constexpr uint64_t kSeed = 0x6756C0FFEE2024ull;
+    const RandomConfig configs[] = {
+        {"octree, roomy, coarse-first", makeDesc(2, 24, 20, PriorityPolicy::CoarseFirst, 0, 0)},
+        {"octree, tiny", makeDesc(2, 3, 3, PriorityPolicy::NearestFirst, 0, 0)},
+        {"27-tree, parent-missing, subdivision budget", makeDesc(3, 12, 24, PriorityPolicy::ParentMissingFirst, 3, 0)},
+        {"64-tree, nearest, load budget", makeDesc(4, 8, 12, PriorityPolicy::NearestFirst, 0, 2)},
+        {"octree, large, both budgets", makeDesc(2, 48, 40, PriorityPolicy::ParentMissingFirst, 4, 4)},
+    };
+    uint64_t total = 0;
+    for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
+    CHECK(total >= 100000);
+}
