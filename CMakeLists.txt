@@ -122,7 +122,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 
 # ---- examples and tests -------------------------------------------------------------------------
-if(GV_BUILD_EXAMPLES)
+# examples/ also holds the harness and producers the tests use.
+if(GV_BUILD_EXAMPLES OR GV_BUILD_TESTS)
   add_subdirectory(examples)
 endif()
 if(GV_BUILD_TESTS)

@@ -7,8 +7,8 @@ include(${doctest_DIR}/doctest.cmake)
 set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 
-add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp)
-target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels doctest::doctest)
+add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp)
+target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest)
 target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gv_test_common PUBLIC
   GV_TEST_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
@@ -19,7 +19,8 @@ gv_set_warnings(gv_test_common)
 add_executable(gv_tests_cpu main.cpp
   cpu/test_cache_manager.cpp
   cpu/test_image.cpp
-  cpu/test_shader_assembler.cpp)
+  cpu/test_shader_assembler.cpp
+  cpu/test_tree.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
@@ -28,7 +29,9 @@ if(GV_BUILD_GL_TESTS)
   add_executable(gv_tests_gl main.cpp
     gl/test_context.cpp
     gl/test_shader_gl.cpp
-    gl/test_buffers.cpp)
+    gl/test_buffers.cpp
+    gl/test_layout.cpp
+    gl/test_sphere.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   gv_set_warnings(gv_tests_gl)
   set(GV_GL_TEST_BACKENDS egl)

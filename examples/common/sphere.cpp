@@ -23,7 +23,7 @@ glm::vec2 distanceRange(const SphereParams& p, const gv::NodeBox& box, float gro
 
 } // namespace
 
-float sphereCoverage(float sdf, float voxelSize) { return std::clamp(0.5f - sdf / voxelSize, 0.0f, 1.0f); }
+float sphereCoverage(float sdf, float voxelSize, float rampOffset) { return std::clamp(rampOffset - sdf / voxelSize, 0.0f, 1.0f); }
 
 std::string SphereGpuProducer::glsl() const { return kSphereGlsl; }
 
@@ -31,6 +31,7 @@ void SphereGpuProducer::setUniforms(const gv::gl::Program& program) const {
     glUniform3fv(program.uniform("u_sphere_centre"), 1, &p_.centre.x);
     glUniform1f(program.uniform("u_sphere_radius"), p_.radius);
     glUniform3fv(program.uniform("u_sphere_colour"), 1, &p_.colour.x);
+    glUniform1f(program.uniform("u_sphere_ramp_offset"), p_.rampOffset);
 }
 
 gv::NodeAnswer SphereCpuProducer::classify(const gv::NodeBox& box) const {
@@ -48,7 +49,7 @@ gv::BrickResult SphereCpuProducer::produceBrick(const gv::NodeBox&, gv::BrickVox
             for (uint32_t x = 0; x < s; ++x) {
                 const glm::vec3 offset = v.centre(x, y, z) - p_.centre;
                 const float distance = glm::length(offset);
-                const float coverage = sphereCoverage(distance - p_.radius, v.voxelSize());
+                const float coverage = sphereCoverage(distance - p_.radius, v.voxelSize(), p_.rampOffset);
                 const glm::vec3 normal = distance > 0.0f ? offset / distance : glm::vec3(0, 0, 1);
                 v.set(0, x, y, z, glm::vec4(p_.colour * coverage, coverage));
                 v.set(1, x, y, z, glm::vec4(normal * 0.5f + 0.5f, 1.0f));

@@ -2,9 +2,10 @@
 uniform vec3 u_sphere_centre;
 uniform float u_sphere_radius;
 uniform vec3 u_sphere_colour;
+uniform float u_sphere_ramp_offset;
 
 float sphere_coverage(float sdf, float voxelSize) {
-    return clamp(0.5 - sdf / voxelSize, 0.0, 1.0);
+    return clamp(u_sphere_ramp_offset - sdf / voxelSize, 0.0, 1.0);
 }
 
 // Distance range from the centre to a box grown by one voxel (the brick border).

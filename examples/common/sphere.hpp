@@ -13,10 +13,15 @@ struct SphereParams {
     glm::vec3 centre{0.5f};          // tree space
     float radius = 0.4f;
     glm::vec3 colour{0.95f, 0.62f, 0.28f};
+    // Coverage = clamp(rampOffset - sdf / voxel): a one-voxel ramp placed a quarter voxel inside the
+    // surface. Grazing rays integrate the ramp over a long path, which moves a centred ramp's
+    // silhouette outwards; measured against the analytic sphere (128^2, tests/gl/test_sphere.cpp)
+    // the total coverage is +3.1 % with offset 0.5 and -0.5 % with -0.25 (PSNR 26 vs 41 dB).
+    float rampOffset = -0.25f;
 };
 
 // Coverage of a voxel of side `voxelSize` centred at signed distance `sdf`: a one-voxel ramp.
-float sphereCoverage(float sdf, float voxelSize);
+float sphereCoverage(float sdf, float voxelSize, float rampOffset);
 
 class SphereGpuProducer final : public gv::GpuProducer {
 public:

@@ -83,13 +83,19 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.steps = 0u;
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
+    // Missing data might be opaque: once a ray meets a region whose data is not there at the
+    // wanted level, it asks for that region only and draws the rest from what is cached, so
+    // data behind it is produced only after the region proves transparent ("pay only for what
+    // you see", also while the cache fills up).
+    bool ask = true;
     const uint kMaxNodes = 4096u;   // bounds the loop on degenerate input; never hit in practice
     for (uint visit = 0u; visit < kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold; ++visit) {
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
         uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
-        GvDescent d = gv_descend(p, target, t);
+        GvDescent d = gv_descend(p, target, t, ask);
+        if (d.incomplete) ask = false;
         float tExit = min(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), ray.tMax);
         float nudge = d.boxSize * 1e-4;
 

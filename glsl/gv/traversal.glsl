@@ -58,6 +58,7 @@ struct GvDescent {
     uint slotLevel;
     vec3 slotMin;
     float slotSize;
+    bool incomplete;    // something was missing here (a request was due, whether asked or not)
     uint parentSlot;    // loaded brick one level above `slot` (0 = none or not adjacent)
     vec3 parentMin;
     float parentSize;
@@ -71,10 +72,10 @@ uint gv_child_of(vec3 p, inout vec3 boxMin, inout float boxSize) {
     return c.x + GV_BRANCHING * (c.y + GV_BRANCHING * c.z);
 }
 
-// Public: descends from the root towards `targetLevel` at tree-space point p, emitting
-// requests for what is missing (subdivision of the deepest node when it is too coarse, its
-// brick, and the brick one level above it for blending).
-GvDescent gv_descend(vec3 p, uint targetLevel, float distance) {
+// Public: descends from the root towards `targetLevel` at tree-space point p. With `ask`, it
+// emits requests for what is missing (subdivision of the deepest node when it is too coarse,
+// its brick, and the brick one level above it for blending).
+GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
     GvDescent d;
     d.node = GV_ROOT_NODE;
     d.level = 0u;
@@ -84,6 +85,7 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance) {
     d.slotLevel = 0u;
     d.slotMin = vec3(0.0);
     d.slotSize = 1.0;
+    d.incomplete = false;
     d.parentSlot = 0u;
     d.parentMin = vec3(0.0);
     d.parentSize = 1.0;
@@ -103,20 +105,24 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance) {
             d.slotMin = d.boxMin;
             d.slotSize = d.boxSize;
         } else if (hasData && d.level + 1u == targetLevel) {
-            gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
+            d.incomplete = true;
+            if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
         }
         if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) return d;
         if (d.level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
         uint child = w.x & GV_NODE_CHILD_MASK;
         if (child == GV_NULL_TILE) {
-            gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
+            d.incomplete = true;
+            if (ask) gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
             break;
         }
         d.node = child * GV_NODES_PER_TILE + gv_child_of(p, d.boxMin, d.boxSize);
         d.level += 1u;
     }
-    if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT)
-        gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+    if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
+        d.incomplete = true;
+        if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+    }
     return d;
 }
 

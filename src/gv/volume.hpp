@@ -109,6 +109,11 @@ public:
     const gl::Buffer& brickPool() const { return bricks_; }
     // CPU copy of the node pool (test and tool use; stalls).
     std::vector<uint32_t> readNodes() const;
+    // Tree-space box of a node that is live in the cache (the root: the unit cube).
+    NodeBox nodeBox(NodeId node) const;
+    // Last frame in which rays used a brick slot / node tile (the seed's "age of bricks" view).
+    uint32_t lastUsedFrame(SlotId slot) const { return usage_.mappedAs<const uint32_t>()[layout_.tileCount + slot.index]; }
+    uint32_t lastUsedFrame(TileId tile) const { return usage_.mappedAs<const uint32_t>()[tile.index]; }
 
 private:
     struct Op { uint32_t node, op, a, b; };
@@ -122,7 +127,6 @@ private:
     void produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats);
     void produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats);
     void publishOps(FrameStats& stats);
-    NodeBox nodeBox(NodeId node) const;
     void initRoot();
 
     TreeLayout layout_;

@@ -9,7 +9,7 @@
 TEST_CASE("context: a 4.5 core context with compute shaders on the requested backend") {
     GV_REQUIRE_CONTEXT();
     const gv::gl::ContextInfo& info = gvContext->info();
-    MESSAGE("backend " << gv::gl::backendName(info.backend) << ": " << info.renderer << " / " << info.version);
+    MESSAGE("backend " << std::string(gv::gl::backendName(info.backend)) << ": " << info.renderer << " / " << info.version);
     GLint major = 0, minor = 0, profile = 0;
     glGetIntegerv(GL_MAJOR_VERSION, &major);
     glGetIntegerv(GL_MINOR_VERSION, &minor);

@@ -1,0 +1,316 @@
+// Acceptance tests of the ray-guided core on the simple sphere (issue: Ray-guided core).
+// Images are 128^2 or smaller so the suite stays fast on a 2-core llvmpipe.
+#include "common/gl_fixture.hpp"
+#include "common/image_check.hpp"
+#include "common/sphere_reference.hpp"
+#include "harness.hpp"
+#include "sphere.hpp"
+
+#include "gv/error.hpp"
+#include "gv/volume.hpp"
+
+#include <doctest/doctest.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <memory>
+
+namespace {
+
+using gvexample::SphereParams;
+
+std::shared_ptr<const gv::Producer> gpuSphere() { return std::make_shared<gvexample::SphereGpuProducer>(); }
+std::shared_ptr<const gv::Producer> cpuSphere() { return std::make_shared<gvexample::SphereCpuProducer>(); }
+
+gv::VolumeDesc treeDesc(uint32_t maxDepth = 10, uint32_t bricks = 0, uint32_t branching = 2,
+                        gv::PoolPlacement placement = gv::PoolPlacement::Auto) {
+    gv::VolumeDesc d;
+    d.tree.maxDepth = maxDepth;
+    d.tree.branching = branching;
+    d.tree.brickCount = bricks;
+    d.tree.brickPoolBytes = size_t(24) << 20;
+    d.tree.nodePoolBytes = size_t(4) << 20;
+    d.tree.placement = placement;
+    d.workerThreads = 2;
+    return d;
+}
+
+gv::Camera camera(float azimuth = 30.0f, float elevation = 20.0f) {
+    return gvexample::orbitCamera(azimuth, elevation, 3.2f, 1.0f);
+}
+
+gv::RenderOptions quality() {
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    return o;
+}
+
+gv::Image renderImage(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& cam,
+                      const gv::RenderOptions& options, gv::FrameStats* stats = nullptr) {
+    const gv::FrameStats s = volume.renderFrame(cam, target, options);
+    if (stats) *stats = s;
+    gv::gl::checkGlError("renderFrame");
+    return gv::readTexture(target.color);
+}
+
+long residentKiB() {
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0, resident = 0;
+    statm >> pages >> resident;
+    return resident * 4;  // 4 KiB pages
+}
+
+// True when the segment from `eye` to `q` enters the sphere: q is hidden by it (or inside it).
+bool hiddenBySphere(const glm::vec3& eye, const glm::vec3& q, const glm::vec3& centre, float radius) {
+    const glm::vec3 d = q - eye;
+    const float length = glm::length(d);
+    const glm::vec3 dir = d / length;
+    const glm::vec3 oc = eye - centre;
+    const float b = glm::dot(oc, dir);
+    const float disc = b * b - (glm::dot(oc, oc) - radius * radius);
+    if (disc < 0.0f) return false;
+    const float tEnter = -b - std::sqrt(disc);
+    return tEnter >= 0.0f && tEnter <= length;
+}
+
+} // namespace
+
+TEST_CASE("sphere: quality mode converges to zero requests and matches the analytic reference") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(treeDesc(), gpuSphere());
+    gv::RenderTarget target(128, 128);
+    gv::FrameStats s;
+    const gv::Image image = renderImage(volume, target, camera(), quality(), &s);
+    MESSAGE("converged in " << s.rounds << " rounds, " << s.bricksProduced << " bricks, " << s.subdivisions << " subdivisions");
+    CHECK(s.converged);
+    CHECK(s.lastRequests == 0);
+    CHECK(s.starved == 0);
+    const gv::Image reference = gvtest::renderSphereReference(SphereParams{}, camera(), 128, 128);
+    const gv::ImageDiff d = gvtest::checkImage(image, reference, "sphere_vs_analytic", {255, 255.0, 35.0});
+    MESSAGE("PSNR vs analytic reference: " << d.psnr << " dB, mean " << d.meanAbs);
+    // llvmpipe is deterministic; the tolerance covers other Mesa versions' rounding.
+    gvtest::checkGolden(image, "core/sphere_gpu_quality", {24, 0.5, 0.0});
+}
+
+TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give the same image") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(96, 96);
+    gv::Image images[4];
+    const gv::PoolPlacement placements[2] = {gv::PoolPlacement::Mapped, gv::PoolPlacement::DeviceLocal};
+    for (int i = 0; i < 4; ++i) {
+        gv::Volume volume(treeDesc(10, 0, 2, placements[i % 2]), i < 2 ? gpuSphere() : cpuSphere());
+        CHECK(volume.placement() == placements[i % 2]);
+        gv::FrameStats s;
+        images[i] = renderImage(volume, target, camera(), quality(), &s);
+        CHECK(s.converged);
+    }
+    gvtest::checkImage(images[1], images[0], "gpu_device_local_vs_mapped", {2, 1.0 / 255.0, 0.0});
+    gvtest::checkImage(images[2], images[0], "cpu_mapped_vs_gpu", {4, 1.0 / 255.0, 0.0});
+    gvtest::checkImage(images[3], images[0], "cpu_device_local_vs_gpu", {4, 1.0 / 255.0, 0.0});
+}
+
+TEST_CASE("sphere: lazy - virtual resolution does not change the work, 8192^3 vs 1024^3") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(128, 128);
+    gv::FrameStats deep, shallow;
+    gv::Volume v8192(treeDesc(10), gpuSphere());  // 8 * 2^10 = 8192
+    renderImage(v8192, target, camera(), quality(), &deep);
+    gv::Volume v1024(treeDesc(7), gpuSphere());   // 8 * 2^7 = 1024
+    renderImage(v1024, target, camera(), quality(), &shallow);
+    MESSAGE("bricks 8192^3: " << deep.bricksProduced << ", 1024^3: " << shallow.bricksProduced);
+    CHECK(deep.converged);
+    CHECK(shallow.converged);
+    const double ratio = double(deep.bricksProduced) / double(shallow.bricksProduced);
+    CHECK(ratio <= 1.5);
+    CHECK(ratio >= 1.0 / 1.5);
+}
+
+TEST_CASE("sphere: lazy - a view of a quarter of the sphere produces < 40% of the bricks") {
+    GV_REQUIRE_CONTEXT();
+    const gv::Camera full = camera(0.0f, 0.0f);
+    gv::Camera quarter = full;
+    // Same pixel size, a quarter of the frustum: the top-left quadrant of the full view.
+    quarter.projection = glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, -1.0f, 0.0f)) *
+                         glm::scale(glm::mat4(1.0f), glm::vec3(2.0f, 2.0f, 1.0f)) * full.projection;
+    gv::FrameStats fullStats, quarterStats;
+    {
+        gv::Volume v(treeDesc(), gpuSphere());
+        gv::RenderTarget target(128, 128);
+        renderImage(v, target, full, quality(), &fullStats);
+    }
+    {
+        gv::Volume v(treeDesc(), gpuSphere());
+        gv::RenderTarget target(64, 64);
+        renderImage(v, target, quarter, quality(), &quarterStats);
+    }
+    const double share = double(quarterStats.bricksProduced) / double(fullStats.bricksProduced);
+    MESSAGE("full view " << fullStats.bricksProduced << " bricks, quarter view " << quarterStats.bricksProduced
+                         << " (" << share * 100.0 << " %)");
+    CHECK(share < 0.40);
+}
+
+TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden behind the surface") {
+    GV_REQUIRE_CONTEXT();
+    // Proxy: the region that the rendered sphere's opaque core hides from the eye is convex (a
+    // cone behind a spherical cap), so a node box is entirely hidden exactly when its 8 corners
+    // are. The core: rays reach full opacity at most 1.25 voxels of the level they blend with
+    // (one above the finest: 2 finest voxels) inside r, plus half a step; we take r minus 4
+    // finest voxels. No brick may belong to a node hidden by it. (Bricks entirely behind the
+    // centre plane do exist: the silhouette's anti-aliased fringe is seen past the tangent circle.)
+    const gv::Camera cam = camera(0.0f, 0.0f);
+    gv::Volume volume(treeDesc(), gpuSphere());
+    gv::RenderTarget target(128, 128);
+    gv::FrameStats s;
+    renderImage(volume, target, cam, quality(), &s);
+    REQUIRE(s.converged);
+    const glm::vec3 eye = glm::vec3(glm::inverse(cam.view * cam.model) * glm::vec4(0, 0, 0, 1));
+    const SphereParams sphere;
+    uint32_t finestLevel = 0;
+    for (uint32_t slot = 1; slot < volume.layout().brickCount; ++slot) {
+        const gv::NodeId owner = volume.cache().slotOwner(gv::SlotId{slot});
+        if (owner != gv::kNoNode) finestLevel = std::max(finestLevel, volume.nodeBox(owner).level);
+    }
+    const float coreRadius = sphere.radius - 4.0f * volume.nodeBox(gv::kRootNode).voxelSize / float(1u << finestLevel);
+    uint32_t hidden = 0, behindCentrePlane = 0, total = 0;
+    for (uint32_t slot = 1; slot < volume.layout().brickCount; ++slot) {
+        const gv::NodeId owner = volume.cache().slotOwner(gv::SlotId{slot});
+        if (owner == gv::kNoNode) continue;
+        ++total;
+        const gv::NodeBox box = volume.nodeBox(owner);
+        bool allHidden = true;
+        for (int c = 0; c < 8 && allHidden; ++c) {
+            const glm::vec3 corner = box.min + box.size * glm::vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+            allHidden = hiddenBySphere(eye, corner, sphere.centre, coreRadius);
+        }
+        hidden += allHidden ? 1 : 0;
+        if (allHidden) MESSAGE("hidden brick: used in frame " << volume.lastUsedFrame(gv::SlotId{slot}) << " of " << volume.frame() << ", level " << box.level << " min " << box.min.x << "," << box.min.y << "," << box.min.z << " size " << box.size);
+        behindCentrePlane += box.min.z + box.size < sphere.centre.z ? 1 : 0;
+    }
+    MESSAGE(total << " bricks in cache (finest level " << finestLevel << "), " << hidden << " entirely hidden, " << behindCentrePlane
+                  << " entirely behind the centre plane");
+    CHECK(total > 100);
+    CHECK(hidden == 0);
+}
+
+TEST_CASE("sphere: a 64-brick cache runs 200 frames: starved counted, coarse but correct, no growth") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(treeDesc(10, 65), gpuSphere());  // 64 slots + the null slot
+    gv::RenderTarget target(96, 96);
+    gv::RenderOptions progressive;
+    uint64_t starved = 0;
+    long rssAfterWarmup = 0;
+    gv::Image image;
+    for (int f = 0; f < 200; ++f) {
+        const gv::FrameStats s = volume.renderFrame(camera(), target, progressive);
+        starved += s.starved;
+        CHECK(s.slotsUsed <= 64);
+        if (f == 20) rssAfterWarmup = residentKiB();
+    }
+    gv::gl::checkGlError("200 frames");
+    image = gv::readTexture(target.color);
+    const long growth = residentKiB() - rssAfterWarmup;
+    MESSAGE("starved requests over 200 frames: " << starved << ", resident growth after warm-up " << growth << " KiB");
+    CHECK(starved > 0);
+    CHECK(growth < 1024);
+    const gv::Image reference = gvtest::renderSphereReference(SphereParams{}, camera(), 96, 96);
+    const gv::ImageDiff d = gvtest::checkImage(image, reference, "sphere_64_bricks", {255, 255.0, 20.0});
+    MESSAGE("PSNR with 64 bricks: " << d.psnr << " dB");
+}
+
+TEST_CASE("sphere: after an orbit that evicts, the start view converges to the same image") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(96, 96);
+    gv::FrameStats big;
+    {
+        gv::Volume measure(treeDesc(), gpuSphere());
+        renderImage(measure, target, camera(), quality(), &big);
+    }
+    // Room for one view and a quarter: every other view must evict.
+    const uint32_t bricks = uint32_t(double(big.slotsUsed) * 1.25) + 1;
+    gv::Volume volume(treeDesc(10, bricks), gpuSphere());
+    const gv::Image first = renderImage(volume, target, camera(), quality());
+    uint64_t evicted = 0;
+    for (int step = 1; step < 8; ++step) {
+        gv::FrameStats s;
+        renderImage(volume, target, camera(30.0f + 45.0f * float(step), 20.0f), quality(), &s);
+        evicted += s.slotsEvicted;
+    }
+    gv::FrameStats back;
+    const gv::Image again = renderImage(volume, target, camera(), quality(), &back);
+    MESSAGE("cache of " << bricks << " bricks, " << evicted << " slots evicted during the orbit");
+    CHECK(evicted > 0);
+    CHECK(back.converged);
+    gvtest::checkImage(again, first, "orbit_return", {8, 1.0 / 255.0, 0.0});
+}
+
+TEST_CASE("sphere: a 27-tree (N = 3) renders the sphere correctly") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(treeDesc(6, 0, 3), gpuSphere());  // 8 * 3^6 = 5832^3 virtual voxels
+    gv::RenderTarget target(128, 128);
+    gv::FrameStats s;
+    const gv::Image image = renderImage(volume, target, camera(), quality(), &s);
+    CHECK(s.converged);
+    const gv::Image reference = gvtest::renderSphereReference(SphereParams{}, camera(), 128, 128);
+    const gv::ImageDiff d = gvtest::checkImage(image, reference, "sphere_n3", {255, 255.0, 30.0});
+    MESSAGE("N = 3: PSNR " << d.psnr << " dB, " << s.bricksProduced << " bricks");
+}
+
+TEST_CASE("sphere: depth output and an input depth texture follow GL window-space conventions") {
+    GV_REQUIRE_CONTEXT();
+    const gv::Camera cam = camera(0.0f, 0.0f);
+    gv::Volume volume(treeDesc(), gpuSphere());
+    gv::RenderTarget target(64, 64);
+    renderImage(volume, target, cam, quality());
+
+    std::vector<float> depth(64 * 64);
+    glGetTextureImage(target.depth.id(), 0, GL_RED, GL_FLOAT, GLsizei(depth.size() * 4), depth.data());
+    // Centre pixel: the sphere's front point, tree (0.5, 0.5, 0.9), projected like GL would.
+    const glm::vec4 clip = cam.projection * cam.view * cam.model * glm::vec4(0.5f, 0.5f, 0.9f, 1.0f);
+    const float expected = clip.z / clip.w * 0.5f + 0.5f;
+    CHECK(std::abs(depth[32 * 64 + 32] - expected) < 2e-3f);
+    CHECK(depth[0] == 1.0f);  // corner: nothing hit
+
+    // A GL depth buffer at the near plane everywhere hides the whole volume: no rays, no requests.
+    gv::gl::Texture occluder({GL_TEXTURE_2D, GL_DEPTH_COMPONENT32F, 64, 64, 1, 1, GL_NEAREST, "occluder"});
+    const float zero = 0.0f;
+    glClearTexImage(occluder.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, &zero);
+    gv::RenderOptions o = quality();
+    o.inputDepth = &occluder;
+    gv::FrameStats s;
+    const gv::Image hidden = renderImage(volume, target, cam, o, &s);
+    CHECK(s.lastRequests == 0);
+    size_t visible = 0;
+    for (size_t i = 3; i < hidden.rgba.size(); i += 4) visible += hidden.rgba[i] != 0;
+    CHECK(visible == 0);
+}
+
+TEST_CASE("sphere: time budget cancels what does not fit; clear cache rebuilds the same image") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(treeDesc(), cpuSphere());
+    gv::RenderTarget target(64, 64);
+    gv::RenderOptions budget;
+    budget.mode = gv::RenderMode::TimeBudget;
+    budget.productionBudgetMs = 1e-6;  // spent before the first job
+    const gv::FrameStats first = volume.renderFrame(camera(), target, budget);
+    CHECK(first.cancelled == first.served);
+    CHECK(volume.cache().stats().tilesUsed == 0);
+
+    const gv::Image converged = renderImage(volume, target, camera(), quality());
+    CHECK(volume.cache().stats().slotsUsed > 1);
+    volume.clearCache();
+    CHECK(volume.cache().stats().tilesUsed == 0);
+    gv::FrameStats again;
+    const gv::Image rebuilt = renderImage(volume, target, camera(), quality(), &again);
+    CHECK(again.converged);
+    CHECK(again.subdivisions > 0);
+    gvtest::checkImage(rebuilt, converged, "clear_cache_rebuild", {0, 0.0, 0.0});
+
+    gv::RenderOptions frozen;
+    frozen.freezeCache = true;
+    gv::FrameStats f;
+    const gv::Image still = renderImage(volume, target, camera(10.0f, 20.0f), frozen, &f);
+    CHECK(f.requests == 0);
+    CHECK(f.rounds == 1);
+}
