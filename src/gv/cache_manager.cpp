@@ -6,6 +6,7 @@
 //   [SECTION] After the plan: cancel, releaseBrick, clear
 //   [SECTION] Queries
 #include "gv/cache_manager.hpp"
+#include "gv/error.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -86,17 +87,17 @@ namespace {
 const CacheDesc& validated(const CacheDesc& d) {
     // Checked before any pool vector is sized, so a bad description never allocates.
     if (d.branching < 2 || d.branching > 8)
-        throw std::invalid_argument("CacheDesc::branching = " + std::to_string(d.branching) +
+        throw Error(ErrorCode::BadArgument, "CacheDesc::branching = " + std::to_string(d.branching) +
                                     " is out of range: use 2 (octree), 3 or 4; any value in [2, 8] works");
     if (d.tileCapacity < 2)
-        throw std::invalid_argument("CacheDesc::tileCapacity = " + std::to_string(d.tileCapacity) +
+        throw Error(ErrorCode::BadArgument, "CacheDesc::tileCapacity = " + std::to_string(d.tileCapacity) +
                                     " is too small: it counts the null tile 0, so use at least 2");
     if (d.slotCapacity < 2)
-        throw std::invalid_argument("CacheDesc::slotCapacity = " + std::to_string(d.slotCapacity) +
+        throw Error(ErrorCode::BadArgument, "CacheDesc::slotCapacity = " + std::to_string(d.slotCapacity) +
                                     " is too small: it counts the null slot 0, so use at least 2");
     const uint64_t perTile = uint64_t{d.branching} * d.branching * d.branching;
     if (uint64_t{d.tileCapacity} * perTile > kMaxNodeCount)
-        throw std::invalid_argument("CacheDesc::tileCapacity = " + std::to_string(d.tileCapacity) +
+        throw Error(ErrorCode::BadArgument, "CacheDesc::tileCapacity = " + std::to_string(d.tileCapacity) +
                                     " gives " + std::to_string(uint64_t{d.tileCapacity} * perTile) +
                                     " nodes, more than the 2^29 a node word can index: lower tileCapacity to at most " +
                                     std::to_string(kMaxNodeCount / perTile) + " or lower branching");
@@ -105,7 +106,7 @@ const CacheDesc& validated(const CacheDesc& d) {
         case PriorityPolicy::ParentMissingFirst:
         case PriorityPolicy::NearestFirst: break;
         default:
-            throw std::invalid_argument("CacheDesc::policy is not a PriorityPolicy value: use CoarseFirst, "
+            throw Error(ErrorCode::BadArgument, "CacheDesc::policy is not a PriorityPolicy value: use CoarseFirst, "
                                         "ParentMissingFirst or NearestFirst");
     }
     return d;
@@ -165,14 +166,14 @@ const Plan& CacheManager::plan(const FrameInput& input) {
 
 void CacheManager::checkInput(const FrameInput& input) const {
     if (input.requestCount != 0 && input.requests == nullptr)
-        throw std::invalid_argument("FrameInput::requests is null but requestCount is " +
+        throw Error(ErrorCode::BadArgument, "FrameInput::requests is null but requestCount is " +
                                     std::to_string(input.requestCount));
     if (input.tileUsage == nullptr || input.slotUsage == nullptr)
-        throw std::invalid_argument("FrameInput::tileUsage and slotUsage must point to tileCapacity and "
+        throw Error(ErrorCode::BadArgument, "FrameInput::tileUsage and slotUsage must point to tileCapacity and "
                                     "slotCapacity stamps (rays write frame numbers there)");
     // Recency is "last frame used"; a frame going backwards would make used objects look old.
     if (sawFrame_ && input.frame < frame_)
-        throw std::invalid_argument("FrameInput::frame = " + std::to_string(input.frame) +
+        throw Error(ErrorCode::BadArgument, "FrameInput::frame = " + std::to_string(input.frame) +
                                     " is older than the previous frame " + std::to_string(frame_) +
                                     ": frame numbers must not decrease");
 }
@@ -414,7 +415,7 @@ void CacheManager::cancel(const Subdivision& job) {
                       tileParent_[tile] == parent && childTile_[parent] == tile &&
                       tileBornPlan_[tile] == planSerial_ && tileLevel_[tile] == job.level;
     if (!live)
-        throw std::invalid_argument("CacheManager::cancel(Subdivision{parent " + std::to_string(parent) +
+        throw Error(ErrorCode::BadArgument, "CacheManager::cancel(Subdivision{parent " + std::to_string(parent) +
                                     ", tile " + std::to_string(tile) +
                                     "}): not a live job of the latest plan (cancelled twice, from an older "
                                     "plan, or after clear())");
@@ -433,7 +434,7 @@ void CacheManager::cancel(const BrickLoad& job) {
     const bool live = slot != 0 && slot < desc_.slotCapacity && node < nodeCount_ && slotOwner_[slot] == node &&
                       nodeSlot_[node] == slot && slotBornPlan_[slot] == planSerial_;
     if (!live)
-        throw std::invalid_argument("CacheManager::cancel(BrickLoad{node " + std::to_string(node) + ", slot " +
+        throw Error(ErrorCode::BadArgument, "CacheManager::cancel(BrickLoad{node " + std::to_string(node) + ", slot " +
                                     std::to_string(slot) +
                                     "}): not a live job of the latest plan (cancelled twice, from an older "
                                     "plan, or after clear())");
@@ -444,11 +445,11 @@ void CacheManager::cancel(const BrickLoad& job) {
 
 void CacheManager::releaseBrick(NodeId node) {
     if (!isLiveNode(node.index))
-        throw std::invalid_argument("CacheManager::releaseBrick: node " + std::to_string(node.index) +
+        throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " is not in an allocated tile");
     const uint32_t slot = nodeSlot_[node.index];
     if (slot == 0)
-        throw std::invalid_argument("CacheManager::releaseBrick: node " + std::to_string(node.index) +
+        throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " has no brick to release");
     freeSlot(slot);
     ++stats_.released;
@@ -483,7 +484,7 @@ namespace {
 
 void checkIndex(uint32_t index, uint32_t count, const char* what) {
     if (index >= count)
-        throw std::out_of_range(std::string(what) + " " + std::to_string(index) + " is out of range (capacity " +
+        throw Error(ErrorCode::BadArgument, std::string(what) + " " + std::to_string(index) + " is out of range (capacity " +
                                 std::to_string(count) + ")");
 }
 
@@ -511,7 +512,7 @@ NodeId CacheManager::slotOwner(SlotId slot) const {
 
 uint32_t CacheManager::nodeLevel(NodeId node) const {
     if (!isLiveNode(node.index))
-        throw std::invalid_argument("CacheManager::nodeLevel: node " + std::to_string(node.index) +
+        throw Error(ErrorCode::BadArgument, "CacheManager::nodeLevel: node " + std::to_string(node.index) +
                                     " is not in an allocated tile");
     return levelOf(node.index);
 }

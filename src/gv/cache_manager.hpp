@@ -79,7 +79,7 @@ enum class PriorityPolicy {
 
 // Default configuration: an octree, 4096 tiles and 4096 brick slots (both counting the null
 // entry 0), no per-frame budgets, coarse-first service. The constructor validates it and throws
-// std::invalid_argument naming the field and the fix.
+// gv::Error (ErrorCode::BadArgument) naming the field and the fix.
 struct CacheDesc {
     uint32_t branching = 2;                // N per axis, in [2, 8]
     uint32_t tileCapacity = 4096;          // >= 2; tiles 1..tileCapacity-1 are usable
@@ -194,14 +194,14 @@ public:
     const Plan& plan(const FrameInput& input);
 
     // The executor ran out of time before producing this job of the latest plan. Its tile or slot
-    // goes back to the free list and the node's mirror back to "none". Throws std::invalid_argument
+    // goes back to the free list and the node's mirror back to "none". Throws gv::Error (BadArgument)
     // for a job that is not live (cancelled twice, from an older plan, or after clear()).
     void cancel(const Subdivision& job);
     void cancel(const BrickLoad& job);
 
     // A producer found the node's brick empty or constant after all: its slot is freed. Nothing
     // to unlink on the GPU, the executor writes the constant node word itself. Releasing the root's
-    // brick unpins it. Throws std::invalid_argument if the node is not live or has no brick.
+    // brick unpins it. Throws gv::Error (BadArgument) if the node is not live or has no brick.
     void releaseBrick(NodeId node);
 
     // Drops everything but the root node and its pinned brick (the seed's "clear cache" key).
@@ -212,12 +212,12 @@ public:
     const CacheDesc& desc() const { return desc_; }
     uint32_t nodesPerTile() const { return nodesPerTile_; }
 
-    // Mirrors, for tests and the viewer. Indices beyond capacity throw std::out_of_range.
+    // Mirrors, for tests and the viewer. Indices beyond capacity throw gv::Error (BadArgument).
     TileId childTile(NodeId node) const;
     SlotId brickSlot(NodeId node) const;
     NodeId tileParent(TileId tile) const;   // kNoNode for a free tile and for tile 0
     NodeId slotOwner(SlotId slot) const;    // kNoNode for a free slot and for slot 0
-    uint32_t nodeLevel(NodeId node) const;  // throws std::invalid_argument unless the node is live
+    uint32_t nodeLevel(NodeId node) const;  // throws gv::Error (BadArgument) unless the node is live
     bool isAllocated(TileId tile) const;    // false for tile 0 and out-of-range tiles
     std::vector<TileId> lruTiles() const;   // LRU -> MRU
     std::vector<SlotId> lruSlots() const;   // LRU -> MRU, without the pinned root brick

@@ -1,6 +1,7 @@
 // Tests of the CPU cache manager (src/gv/cache_manager.hpp). Hand-built scenarios first, then a
 // randomized run checked frame by frame against a deliberately simple reference model.
 #include "gv/cache_manager.hpp"
+#include "gv/error.hpp"
 
 #include <doctest/doctest.h>
 
@@ -125,7 +126,7 @@ void checkBucketsAddUp(const CacheStats& s) {
 
 TEST_CASE("cache: descriptions out of range are rejected, naming the field") {
     const auto rejects = [](CacheDesc d, const char* field) {
-        CHECK_THROWS_WITH_AS(CacheManager{d}, doctest::Contains(field), std::invalid_argument);
+        CHECK_THROWS_WITH_AS(CacheManager{d}, doctest::Contains(field), gv::Error);
     };
     CacheDesc d;
     d.branching = 1;
@@ -163,14 +164,14 @@ TEST_CASE("cache: malformed frame inputs are rejected") {
     FrameBuilder f(cm, 5);
     FrameInput in = f.input();
     in.tileUsage = nullptr;
-    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("tileUsage"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("tileUsage"), gv::Error);
     in = f.input();
     in.requests = nullptr;
     in.requestCount = 3;
-    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("requests"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(cm.plan(in), doctest::Contains("requests"), gv::Error);
     cm.plan(f.input());
     FrameBuilder older(cm, 4);
-    CHECK_THROWS_WITH_AS(cm.plan(older.input()), doctest::Contains("must not decrease"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(cm.plan(older.input()), doctest::Contains("must not decrease"), gv::Error);
     FrameBuilder same(cm, 5);
     CHECK_NOTHROW(cm.plan(same.input()));
 }
@@ -552,8 +553,8 @@ TEST_CASE("cache: cancel gives tiles and slots back and restores the mirrors") {
     CHECK(cm.stats().cancelled == 2);
     CHECK(cm.stats().tilesUsed == 0);
     CHECK(cm.stats().slotsUsed == 0);
-    CHECK_THROWS_AS(cm.cancel(sub), std::invalid_argument);
-    CHECK_THROWS_AS(cm.cancel(load), std::invalid_argument);
+    CHECK_THROWS_AS(cm.cancel(sub), gv::Error);
+    CHECK_THROWS_AS(cm.cancel(load), gv::Error);
 
     const TileId t1 = grow(cm, 2, kRootNode);
     CHECK(t1 == sub.tile);
@@ -567,7 +568,7 @@ TEST_CASE("cache: cancel gives tiles and slots back and restores the mirrors") {
     const Plan& p4 = cm.plan(f4.input());
     REQUIRE(p4.subdivisions.size() == 1);
     CHECK(p4.subdivisions[0].tile == t2);
-    CHECK_THROWS_WITH_AS(cm.cancel(older), doctest::Contains("not a live job"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(cm.cancel(older), doctest::Contains("not a live job"), gv::Error);
     cm.cancel(p4.subdivisions[0]);
     CHECK(cm.childTile(a) == kNoTile);
     CHECK(cm.childTile(b) == kNoTile);
@@ -580,7 +581,7 @@ TEST_CASE("cache: cancel gives tiles and slots back and restores the mirrors") {
     const BrickLoad l5 = cm.plan(f5.input()).loads.at(0);
     FrameBuilder f6(cm, 6);
     cm.plan(f6.input());
-    CHECK_THROWS_AS(cm.cancel(l5), std::invalid_argument);
+    CHECK_THROWS_AS(cm.cancel(l5), gv::Error);
 }
 
 TEST_CASE("cache: releaseBrick frees the slot of a brick found empty") {
@@ -602,9 +603,9 @@ TEST_CASE("cache: releaseBrick frees the slot of a brick found empty") {
     CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{cm.brickSlot(b).index});
     CHECK(cm.stats().released == 1);
     CHECK(cm.stats().slotsUsed == 2);
-    CHECK_THROWS_WITH_AS(cm.releaseBrick(a), doctest::Contains("no brick"), std::invalid_argument);
-    CHECK_THROWS_AS(cm.releaseBrick(NodeId{24}), std::invalid_argument);
-    CHECK_THROWS_AS(cm.releaseBrick(NodeId{1}), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(cm.releaseBrick(a), doctest::Contains("no brick"), gv::Error);
+    CHECK_THROWS_AS(cm.releaseBrick(NodeId{24}), gv::Error);
+    CHECK_THROWS_AS(cm.releaseBrick(NodeId{1}), gv::Error);
 
     // The root's brick can be released too; it is pinned again once reloaded.
     cm.releaseBrick(kRootNode);
@@ -646,7 +647,7 @@ TEST_CASE("cache: clear keeps only the root and its pinned brick") {
     CHECK(cm.stats().slotsUsed == 1);
     for (uint32_t t = 1; t < 6; ++t) CHECK_FALSE(cm.isAllocated(TileId{t}));
     CHECK(cm.brickSlot(NodeId{8}) == kNoSlot);
-    CHECK_THROWS_AS(cm.cancel(pending), std::invalid_argument);
+    CHECK_THROWS_AS(cm.cancel(pending), gv::Error);
 
     CHECK(grow(cm, 3, kRootNode) == TileId{1});
     CHECK(loadBrick(cm, 4, NodeId{8}) == SlotId{2});  // slot 1 still belongs to the root
@@ -1222,7 +1223,7 @@ uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operatio
                 const bool liveInRef = ref.cancel(job);
                 try {
                     cm.cancel(job);
-                } catch (const std::invalid_argument&) {
+                } catch (const gv::Error&) {
                     threw = true;
                 }
                 REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(Subdivision) validity differs");
@@ -1234,7 +1235,7 @@ uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operatio
                 const bool liveInRef = ref.cancel(job);
                 try {
                     cm.cancel(job);
-                } catch (const std::invalid_argument&) {
+                } catch (const gv::Error&) {
                     threw = true;
                 }
                 REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(BrickLoad) validity differs");

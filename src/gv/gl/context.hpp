@@ -29,7 +29,11 @@ struct ContextDesc {
     int width = 640;                  // window size (glfw) / drawable size (osmesa)
     int height = 480;
     bool visible = false;             // glfw: show the window
+#ifdef NDEBUG
     bool debug = false;               // KHR_debug messages to the library log (GV_GL_DEBUG=1 too)
+#else
+    bool debug = true;                // debug builds route KHR_debug to the library log
+#endif
     const char* title = "GigaVoxels-GL";
 };
 
