@@ -28,3 +28,19 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(02-simple-sphere-cpu)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
+
+# gv-bench: the benchmark program (docs/performance.md).
+if(GV_BUILD_EXAMPLES)
+  find_package(Git QUIET)
+  set(GV_GIT_COMMIT unknown)
+  if(GIT_FOUND)
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                    OUTPUT_VARIABLE GV_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  endif()
+  add_executable(gv-bench bench/main.cpp)
+  target_link_libraries(gv-bench PRIVATE gv_examples_common)
+  target_compile_definitions(gv-bench PRIVATE GV_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bench"
+                                              GV_GIT_COMMIT="${GV_GIT_COMMIT}")
+  set_target_properties(gv-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+  gv_set_warnings(gv-bench)
+endif()

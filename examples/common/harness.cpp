@@ -11,6 +11,7 @@
 #include <GLFW/glfw3.h>
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -58,7 +59,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             std::printf("gv-%s: %s\n\nOptions:\n"
                         "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
                         "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
-                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw\n",
+                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats\n",
                         name.c_str(), summary.c_str());
             std::exit(0);
         } else if (a == "--headless") o.headless = true;
@@ -73,6 +74,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--elevation") o.elevation = float(number(i, -89, 89));
         else if (a == "--distance") o.distance = float(number(i, 0.01, 1000));
         else if (a == "--backend") o.backend = value(i);
+        else if (a == "--stats") o.stats = true;
         else if (a == "--mode") {
             const std::string m = value(i);
             o.modeGiven = true;
@@ -102,8 +104,11 @@ gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, flo
 gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
     gv::VolumeDesc d;
     d.tree.maxDepth = o.maxDepth;
-    d.tree.brickPoolBytes = size_t(o.cacheMb * 1024.0 * 1024.0);
-    d.tree.nodePoolBytes = std::max<size_t>(size_t(o.cacheMb * 1024.0 * 1024.0 / 8.0), 4096);
+    // Measured: a converged 512^2 view of the sphere keeps ~26k bricks of 8 KB (210 MiB).
+    const double mb = o.cacheMb > 0.0 ? o.cacheMb : std::max(64.0, 320.0 * double(o.width) * double(o.height) / (512.0 * 512.0));
+    d.tree.brickPoolBytes = size_t(mb * 1024.0 * 1024.0);
+    // About one 64-byte node tile per 4 bricks of 8 KB: 1/64 of the brick pool leaves ample room.
+    d.tree.nodePoolBytes = std::max<size_t>(size_t(mb * 1024.0 * 1024.0 / 64.0), 65536);
     return d;
 }
 
@@ -157,6 +162,7 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
         gv::RenderOptions ro;
         ro.mode = o.mode;
         ro.productionBudgetMs = o.budgetMs;
+        ro.collectRenderStats = o.stats;
         const int frames = o.frames > 0 ? o.frames : (headless ? 1 : 1 << 30);
         float azimuth = o.azimuth;
         for (int f = 0; f < frames; ++f) {
@@ -176,6 +182,9 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
                             (unsigned long long)s.subdivisions, (unsigned long long)s.bricksProduced,
                             (unsigned long long)s.bricksConstant, (unsigned long long)s.starved, s.tilesUsed,
                             s.slotsUsed, s.totalMs, s.renderMs, s.productionMs, s.converged ? ", converged" : "");
+            if (o.stats && (headless || f % 60 == 0))
+                std::printf("  last render: %llu rays in the volume box, %.1f samples and %.1f node descents per ray\n",
+                            (unsigned long long)s.statRays, s.samplesPerRay, s.descentsPerRay);
             if (!headless) {
 #if GV_HAVE_GLFW
                 GLuint fbo = 0;

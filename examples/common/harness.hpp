@@ -6,11 +6,13 @@
 //   --out FILE.png        image to write (headless default: <example>.png)
 //   --width W --height H  image size (default 512 x 512)
 //   --max-depth D         deepest tree level (default 10: 8192^3 virtual voxels)
-//   --cache-mb M          brick pool size in MiB (default 64; node pool = M/8)
+//   --cache-mb M          brick pool size in MiB (default: 320 per 512^2 pixels, which holds a
+//                         converged full-screen opaque surface; node pool = M/64)
 //   --mode progressive|quality|budget   production mode (headless default quality)
 //   --budget-ms T         production budget of --mode budget (default 8)
 //   --azimuth A --elevation E --distance R   orbit camera (degrees, degrees, world units)
 //   --backend egl|egl-device|osmesa|glfw     GL backend (default: GV_GL_BACKEND or auto)
+//   --stats               also count samples and node descents per ray (slower)
 #pragma once
 
 #include <gv/image.hpp>
@@ -29,12 +31,13 @@ struct ExampleOptions {
     std::string out;
     int width = 512, height = 512;
     uint32_t maxDepth = 10;
-    double cacheMb = 64.0;
+    double cacheMb = 0.0;         // 0 = scaled with the image size
     gv::RenderMode mode = gv::RenderMode::Quality;
     bool modeGiven = false;
     double budgetMs = 8.0;
     float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
     std::string backend;
+    bool stats = false;
 };
 
 // Parses argv; prints usage and exits on --help; exits with status 2 and a message naming the

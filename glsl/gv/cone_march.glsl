@@ -36,6 +36,7 @@ struct GvMarchResult {
     vec4 color;         // premultiplied, front-to-back composited
     float hitT;         // parameter where opacity first reached 0.5, or -1
     uint steps;         // samples taken (for statistics / heat maps)
+    uint visits;        // node descents (each walks root -> node)
 };
 
 #ifndef GV_CUSTOM_SHADE
@@ -59,14 +60,6 @@ float gv_lod_for_diameter_(float diameter) {
     return log2(1.0 / (float(GV_BRICK_SIZE) * diameter)) / log2(float(GV_BRANCHING)) + gv_lod_bias;
 }
 
-// Internal: colour (premultiplied in storage) and normal of brick `slot` at p.
-void gv_fetch_sample_(uint slot, vec3 boxMin, float boxSize, vec3 p, out vec4 premul, out vec3 normal) {
-    vec3 u = gv_brick_coord(p, boxMin, boxSize);
-    premul = gv_sample_brick(0u, slot, u);
-    normal = vec3(0.0);
-    if (GV_CHANNEL_COUNT >= 2u) normal = gv_sample_brick(1u, slot, u).xyz * 2.0 - 1.0;
-}
-
 // Internal: front-to-back compositing of one shaded sample over a segment of length dt.
 void gv_composite_(inout GvMarchResult r, vec4 straight, float dt, float voxelSize, float t) {
     float alpha = 1.0 - pow(max(1.0 - straight.a, 0.0), dt / voxelSize);
@@ -81,6 +74,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.color = vec4(0.0);
     r.hitT = -1.0;
     r.steps = 0u;
+    r.visits = 0u;
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
     // Missing data might be opaque: once a ray meets a region whose data is not there at the
@@ -88,16 +82,25 @@ GvMarchResult gv_cone_march(GvRay ray) {
     // data behind it is produced only after the region proves transparent ("pay only for what
     // you see", also while the cache fills up).
     bool ask = true;
-    const uint kMaxNodes = 4096u;   // bounds the loop on degenerate input; never hit in practice
-    for (uint visit = 0u; visit < kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold; ++visit) {
+    // Bounds the loop on degenerate input; a ray that hits it is reported (GV_REQUEST_TRUNCATED
+    // in the request header), so a frame is never called converged while rays give up.
+    const uint kMaxNodes = 4096u;
+    uint visit = 0u;
+    for (; visit < kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold; ++visit) {
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
         uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
         GvDescent d = gv_descend(p, target, t, ask);
+        r.visits += 1u;
         if (d.incomplete) ask = false;
         float tExit = min(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), ray.tMax);
-        float nudge = d.boxSize * 1e-4;
+        // Step past the exit face. Deep nodes are smaller than the float spacing of tree
+        // coordinates times a safety factor (level 11 and below for coordinates near 1): the
+        // nudge must then follow the magnitude of the coordinates, or origin + t*dir rounds back
+        // into the box it left and the ray never advances.
+        float scale = max(1.0, max(abs(t), max(abs(ray.origin.x), max(abs(ray.origin.y), abs(ray.origin.z)))));
+        float nudge = max(d.boxSize * 1e-4, 4.0 * 1.1920929e-7 * scale);
 
         // SKIP: constant regions cost one node; empty ones are jumped over.
         if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) {
@@ -128,21 +131,26 @@ GvMarchResult gv_cone_march(GvRay ray) {
             p = ray.origin + t * ray.dir;
             float diameter = gv_cone_diameter(ray, t);
             float dt = max(voxelSize, diameter) * gv_step_factor;
-            vec4 premul;
-            vec3 normal;
-            gv_fetch_sample_(d.slot, d.slotMin, d.slotSize, p, premul, normal);
+            vec3 u = gv_brick_coord(p, d.slotMin, d.slotSize);
+            vec4 premul = gv_sample_brick(0u, d.slot, u);
+            vec3 uCoarse = vec3(0.0);
             if (fineWeight < 1.0) {
-                vec4 coarse;
-                vec3 coarseNormal;
-                gv_fetch_sample_(d.parentSlot, d.parentMin, d.parentSize, p, coarse, coarseNormal);
+                uCoarse = gv_brick_coord(p, d.parentMin, d.parentSize);
+                vec4 coarse = gv_sample_brick(0u, d.parentSlot, uCoarse);
                 // Opacity is per voxel of its own level: restate the coarse one per fine voxel.
                 float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
                 coarse = coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
                 premul = mix(coarse, premul, fineWeight);
-                normal = mix(coarseNormal, normal, fineWeight);
             }
             r.steps += 1u;
             if (premul.a > 1e-4) {
+                // Only samples that contribute pay for the other channels.
+                vec3 normal = vec3(0.0);
+                if (GV_CHANNEL_COUNT >= 2u) {
+                    normal = gv_sample_brick(1u, d.slot, u).xyz * 2.0 - 1.0;
+                    if (fineWeight < 1.0)
+                        normal = mix(gv_sample_brick(1u, d.parentSlot, uCoarse).xyz * 2.0 - 1.0, normal, fineWeight);
+                }
                 GvSample s;
                 s.color = vec4(premul.rgb / premul.a, premul.a);
                 float len = length(normal);
@@ -151,12 +159,21 @@ GvMarchResult gv_cone_march(GvRay ray) {
                 s.t = t;
                 s.level = d.slotLevel;
                 gv_composite_(r, gv_shade(s), min(dt, tExit - t), voxelSize, t);
+            } else {
+                // Empty here: trilinear filtering spreads any non-empty voxel over two voxels
+                // along the ray, so a one-voxel step cannot jump over it.
+                dt = max(voxelSize, diameter);
             }
             t += dt;
             if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
         }
         if (t >= tExit) t = tExit + nudge;
     }
+#ifndef GV_NO_FEEDBACK
+    if (visit >= kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold &&
+        (gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u)
+        atomicAdd(gv_requests[GV_REQUEST_TRUNCATED_WORD], 1u);
+#endif
     return r;
 }
 

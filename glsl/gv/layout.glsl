@@ -23,7 +23,8 @@
 //      brick slot stamps; rays store the frame number (plain stores, races are benign).
 //  Requests (binding GV_BINDING_REQUESTS): GV_REQUEST_HEADER_WORDS header words
 //      ([0] count, atomically incremented, may exceed capacity: the excess is "overflowed";
-//       [1] capacity in entries), then entries of GV_REQUEST_ENTRY_WORDS words:
+//       [1] capacity in entries; [2] rays that gave up at the visit bound), then entries of
+//       GV_REQUEST_ENTRY_WORDS words:
 //       (node | kind, floatBitsToUint(distance along the ray)).
 //  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
 //      holds the last frame node n asked for that kind, so each node asks once per frame.
@@ -54,7 +55,8 @@ GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
 GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
 GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
 GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
-GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, 2 reserved (16 bytes)
+GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, truncated rays, 1 reserved (16 bytes)
+GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
 GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
 
 // ---- brick channels -------------------------------------------------------------------------
@@ -106,6 +108,7 @@ GV_CONST GV_BINDING_BRICKS = 4u;
 GV_CONST GV_BINDING_JOBS = 5u;          // producer job list / node ops
 GV_CONST GV_BINDING_STAGING = 6u;       // CPU producers' staging ring (mapped)
 GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
+GV_CONST GV_BINDING_RENDER_STATS = 8u;  // renderer counters (GV_RENDER_STATS builds): rays, samples, descents
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;

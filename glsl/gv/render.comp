@@ -6,6 +6,9 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba8, binding = GV_IMAGE_COLOR) uniform writeonly image2D gv_out_color;
 layout(r32f, binding = GV_IMAGE_DEPTH) uniform writeonly image2D gv_out_depth;
 layout(binding = GV_TEXTURE_INPUT_DEPTH) uniform sampler2D gv_in_depth;
+#ifdef GV_RENDER_STATS
+layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv_render_stats[]; };
+#endif
 
 vec3 gv_unproject_(vec2 ndcXY, float ndcZ) {
     vec4 h = gv_tree_from_ndc * vec4(ndcXY, ndcZ, 1.0);
@@ -43,6 +46,13 @@ void main() {
     r.color = vec4(0.0);
     r.hitT = -1.0;
     if (ray.tMin < ray.tMax) r = gv_cone_march(ray);
+#ifdef GV_RENDER_STATS
+    if (ray.tMin < ray.tMax) {
+        atomicAdd(gv_render_stats[0], 1u);
+        atomicAdd(gv_render_stats[1], r.steps);
+        atomicAdd(gv_render_stats[2], r.visits);
+    }
+#endif
 
     float depth = 1.0;
     if (r.hitT >= 0.0) {

@@ -69,7 +69,9 @@ struct Request {
 
 // Which requests are served first when budgets or capacity cannot serve them all (seed §11.1.2.2).
 // Every policy ends with the node index, then the kind, so the order never depends on the order
-// the GPU appended requests in.
+// the GPU appended requests in. (The distance a request carries is the one of whichever ray won
+// the node's request stamp, which a multi-threaded driver does not make reproducible; allocation
+// order can therefore differ between runs while converged images do not.)
 enum class PriorityPolicy {
     CoarseFirst,         // lower level, then smaller distance
     ParentMissingFirst,  // requests whose parent node has no brick (rays have no fallback there;
@@ -209,6 +211,9 @@ public:
     Plan clear();
 
     const CacheStats& stats() const { return stats_; }
+    // One past the highest tile / slot index allocated so far: usage stamps beyond are never read.
+    uint32_t tileEnd() const { return tileEnd_; }
+    uint32_t slotEnd() const { return slotEnd_; }
     const CacheDesc& desc() const { return desc_; }
     uint32_t nodesPerTile() const { return nodesPerTile_; }
 
@@ -229,6 +234,7 @@ private:
         float distance;
         RequestKind kind;
         bool parentHasBrick;
+        uint64_t keyHigh, keyLow;  // the policy's order as two integers (see sortRequests)
     };
 
     void checkInput(const FrameInput& input) const;
@@ -271,6 +277,10 @@ private:
     detail::FreeIndices freeTiles_;
     detail::FreeIndices freeSlots_;
 
+    // One past the highest tile / slot index ever handed out. Free objects are taken lowest index
+    // first, so allocated indices stay compact and the per-frame usage scans stop here instead of
+    // at the capacity (a 4 GiB pool has millions of slots, a typical view uses a fraction).
+    uint32_t tileEnd_ = 1, slotEnd_ = 1;
     uint32_t frame_ = 0;
     bool sawFrame_ = false;
     // Counts plan() calls; a frame number can repeat (quality mode), a plan cannot.

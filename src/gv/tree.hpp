@@ -2,7 +2,8 @@
 //
 // Default configuration: an octree (N = 2) with 8^3 bricks and a 1-voxel border, channels
 // RGBA8 "color" (premultiplied) + RGBA8 "normal", max depth 10 (8192^3 virtual voxels),
-// 8 MiB of node pool, 64 MiB of brick pool, placement chosen for the driver.
+// 8 MiB of node pool, 64 MiB of brick pool, a 2048-brick staging ring, placement chosen for the
+// driver. A 512^2 view of an opaque surface needs ~25k bricks (200 MiB at 2 RGBA8 channels).
 #pragma once
 
 #include "gv/gl/shader.hpp"
@@ -43,7 +44,7 @@ struct TreeDesc {
     size_t nodePoolBytes = size_t(8) << 20;
     size_t brickPoolBytes = size_t(64) << 20;
     uint32_t requestCapacity = 1u << 16;  // GPU request buffer entries per frame
-    uint32_t stagingBricks = 512;         // CPU producers' upload ring, in bricks
+    uint32_t stagingBricks = 2048;        // CPU producers' upload ring, in bricks (caps CPU loads per frame)
     PoolPlacement placement = PoolPlacement::Auto;
 };
 

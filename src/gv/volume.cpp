@@ -107,9 +107,18 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         nodes_.clearToZero();
         bricks_.clearToZero();
     }
-    usage_ = makeMapped(size_t(layout_.tileCount + layout_.brickCount) * 4, true, "gv-usage");
-    requests_ = makeMapped(size_t(GV_REQUEST_HEADER_WORDS + layout_.desc.requestCapacity * GV_REQUEST_ENTRY_WORDS) * 4,
-                           true, "gv-requests");
+    const size_t usageBytes = size_t(layout_.tileCount + layout_.brickCount) * 4;
+    const size_t requestBytes = size_t(GV_REQUEST_HEADER_WORDS + layout_.desc.requestCapacity * GV_REQUEST_ENTRY_WORDS) * 4;
+    if (mapped) {
+        usage_ = makeMapped(usageBytes, true, "gv-usage");
+        requests_ = makeMapped(requestBytes, true, "gv-requests");
+    } else {
+        usage_ = gl::Buffer({usageBytes, gl::BufferMapping::None, false, nullptr, true, "gv-usage"});
+        usage_.clearToZero();
+        requests_ = gl::Buffer({requestBytes, gl::BufferMapping::None, false, nullptr, true, "gv-requests"});
+        usageReadback_ = makeMapped(usageBytes, true, "gv-usage-readback");
+        requestsReadback_ = makeMapped(requestBytes, true, "gv-requests-readback");
+    }
     requestStamps_ = gl::Buffer({size_t(layout_.nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
     requestStamps_.clearToZero();
     frameUbo_ = makeMapped(sizeof(FrameUniforms), false, "gv-frame");
@@ -135,7 +144,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
              (mapped ? "mapped" : "device-local") + " pools");
 }
 
-Volume::~Volume() = default;
+Volume::~Volume() {
+    if (timerQuery_) glDeleteQueries(1, &timerQuery_);
+    if (productionQuery_) glDeleteQueries(1, &productionQuery_);
+}
 
 void Volume::bindPools() const {
     nodes_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_NODES);
@@ -208,7 +220,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     for (uint32_t round = 0; round < rounds; ++round) {
         ++frame_;
         const double renderStart = nowMs();
-        render(camera, target, options, maxDepth);
+        render(camera, target, options, maxDepth, stats);
         stats.renderMs += nowMs() - renderStart;
         ++stats.rounds;
         stats.frame = frame_;
@@ -219,7 +231,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         }
 
         // Requests and usage, straight from the mapped buffers (the fence made them visible).
-        const uint32_t* req = requests_.mappedAs<const uint32_t>();
+        const uint32_t* req = requestsCpu();
         const uint32_t count = req[0];
         const uint32_t capacity = layout_.desc.requestCapacity;
         const uint32_t kept = std::min(count, capacity);
@@ -231,17 +243,26 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
             requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance};
         }
         stats.lastRequests = count;
-        if (count == 0) {
+        stats.raysTruncated = req[GV_REQUEST_TRUNCATED_WORD];
+        if (count == 0 && stats.raysTruncated == 0) {
             stats.converged = true;
             break;
         }
-        const uint32_t* usage = usage_.mappedAs<const uint32_t>();
+        const uint32_t* usage = usageCpu();
         FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(),
                          count - kept, usage, usage + layout_.tileCount};
+        const double planStart = nowMs();
         const Plan& plan = cache_->plan(input);
+        stats.planMs += nowMs() - planStart;
         const double productionStart = nowMs();
+        if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
+        glBeginQuery(GL_TIME_ELAPSED, productionQuery_);
         produce(plan, options, maxDepth, stats);
+        glEndQuery(GL_TIME_ELAPSED);
         stats.productionMs += nowMs() - productionStart;
+        GLuint64 productionNs = 0;  // waits for the production passes: statistics over overlap
+        glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);
+        stats.productionGpuMs += double(productionNs) * 1e-6;
 
         const CacheStats& cs = cache_->stats();
         stats.requests += cs.requests;
@@ -263,7 +284,8 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     return stats;
 }
 
-void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth) {
+void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
+                    FrameStats& stats) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     u.treeFromNdc = glm::inverse(clipFromTree);
@@ -281,22 +303,54 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     u.apertureScale = options.apertureScale;
     // The previous fence covered every GPU use of these mapped buffers: writing them is safe.
     std::memcpy(frameUbo_.mapped(), &u, sizeof u);
-    uint32_t* req = requests_.mappedAs<uint32_t>();
-    req[0] = 0;
-    req[1] = layout_.desc.requestCapacity;
+    const uint32_t header[3] = {0u, layout_.desc.requestCapacity, 0u};
+    requests_.upload(0, sizeof header, header);
 
     bindPools();
-    renderProgram_->use();
+    const gl::Program* program = renderProgram_;
+    if (options.collectRenderStats) {
+        if (!renderStatsProgram_) {
+            gl::Defines defines = layout_.glslDefines();
+            defines.emplace_back("GV_RENDER_STATS", "1");
+            renderStatsProgram_ = &programs_.compute("gv/render.comp", defines);
+            renderStats_ = makeMapped(4 * 4, true, "gv-render-stats");
+        }
+        std::memset(renderStats_.mapped(), 0, 4 * 4);
+        renderStats_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RENDER_STATS);
+        program = renderStatsProgram_;
+    }
+    program->use();
     target.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
     target.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
     if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
+    if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
+    glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
     glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+    glEndQuery(GL_TIME_ELAPSED);
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
-                    GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+                    GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT |
+                    GL_BUFFER_UPDATE_BARRIER_BIT);
+    if (usageReadback_.id()) {
+        // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
+        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(cache_->tileEnd()) * 4);
+        const GLintptr slots = GLintptr(layout_.tileCount) * 4;
+        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), slots, slots, GLsizeiptr(cache_->slotEnd()) * 4);
+        glCopyNamedBufferSubData(requests_.id(), requestsReadback_.id(), 0, 0, GLsizeiptr(requests_.size()));
+        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+    }
     fence_.insert();
     if (!fence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, "render pass did not finish within 30 s (driver hang?)");
     gl::checkGlError("render pass");
+    GLuint64 elapsedNs = 0;
+    glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed
+    stats.renderGpuMs = double(elapsedNs) * 1e-6;
+    if (options.collectRenderStats) {
+        const uint32_t* c = renderStats_.mappedAs<const uint32_t>();
+        stats.statRays = c[0];
+        stats.samplesPerRay = c[0] ? double(c[1]) / c[0] : 0.0;
+        stats.descentsPerRay = c[0] ? double(c[2]) / c[0] : 0.0;
+    }
 }
 
 // GPU bricks of the previous round that turned out uniform: their slots go back to the cache.

@@ -49,6 +49,7 @@ struct RenderOptions {
     uint32_t maxDepth = 0;                 // 0 = the tree's maxDepth
     const gl::Texture* inputDepth = nullptr;  // GL depth texture (window-space) that ends rays
     bool freezeCache = false;              // render what is cached: no requests, no production
+    bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 
 // Colour (RGBA8, premultiplied) and depth (R32F, GL window-space, 1 = empty) images.
@@ -63,7 +64,7 @@ public:
 struct FrameStats {
     uint32_t frame = 0;          // frame number of the last round
     uint32_t rounds = 0;         // render passes this call made
-    bool converged = false;      // the last render asked for nothing
+    bool converged = false;      // the last render asked for nothing (and no ray gave up)
     // Sums over the rounds of this call (see CacheStats for the meaning of each).
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
@@ -72,8 +73,17 @@ struct FrameStats {
     uint64_t bricksConstant = 0;      // bricks found uniform/empty: no slot kept
     uint64_t bytesUploaded = 0;       // CPU -> GPU bytes (ops, jobs, staging)
     uint32_t lastRequests = 0;        // requests of the last render
+    uint32_t raysTruncated = 0;       // rays of the last render that hit the march's visit bound
     uint32_t tilesUsed = 0, slotsUsed = 0;  // occupancy after the call
     double renderMs = 0.0, productionMs = 0.0, totalMs = 0.0;  // wall clock, CPU side
+    double planMs = 0.0;              // CacheManager::plan, all rounds
+    double renderGpuMs = 0.0;         // GL_TIME_ELAPSED of the last render pass (0 where the
+                                      // driver reports none, e.g. llvmpipe)
+    double productionGpuMs = 0.0;     // GL_TIME_ELAPSED of the production passes, all rounds
+    // RenderOptions::collectRenderStats only, last round: rays that met the volume's box, and
+    // their mean samples and node descents.
+    uint64_t statRays = 0;
+    double samplesPerRay = 0.0, descentsPerRay = 0.0;
 };
 
 struct VolumeDesc {
@@ -112,14 +122,16 @@ public:
     // Tree-space box of a node that is live in the cache (the root: the unit cube).
     NodeBox nodeBox(NodeId node) const;
     // Last frame in which rays used a brick slot / node tile (the seed's "age of bricks" view).
-    uint32_t lastUsedFrame(SlotId slot) const { return usage_.mappedAs<const uint32_t>()[layout_.tileCount + slot.index]; }
-    uint32_t lastUsedFrame(TileId tile) const { return usage_.mappedAs<const uint32_t>()[tile.index]; }
+    // (Valid for indices below CacheManager::tileEnd / slotEnd.)
+    uint32_t lastUsedFrame(SlotId slot) const { return usageCpu()[layout_.tileCount + slot.index]; }
+    uint32_t lastUsedFrame(TileId tile) const { return usageCpu()[tile.index]; }
 
 private:
     struct Op { uint32_t node, op, a, b; };
     struct PendingGpuBrick { NodeId node; uint32_t resultIndex; };
 
-    void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth);
+    void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
+                FrameStats& stats);
     void collectGpuResults();
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
     void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done, FrameStats& stats);
@@ -139,15 +151,27 @@ private:
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
     const gl::Program* renderProgram_ = nullptr;
+    const gl::Program* renderStatsProgram_ = nullptr;
     const gl::Program* opsProgram_ = nullptr;
     const gl::Program* scatterProgram_ = nullptr;
     const gl::Program* produceNodesProgram_ = nullptr;
     const gl::Program* produceBrickProgram_ = nullptr;
 
     gl::Buffer nodes_, usage_, requests_, requestStamps_, bricks_;
-    gl::Buffer frameUbo_, staging_;
+    // DeviceLocal only: rays write usage and requests into GPU memory (a mapped buffer lives in
+    // host memory, where every stamp would cross the bus); one copy per frame brings the used
+    // ranges to these mapped buffers for the CPU.
+    gl::Buffer usageReadback_, requestsReadback_;
+    const uint32_t* usageCpu() const {
+        return (usageReadback_.id() ? usageReadback_ : usage_).mappedAs<const uint32_t>();
+    }
+    const uint32_t* requestsCpu() const {
+        return (requestsReadback_.id() ? requestsReadback_ : requests_).mappedAs<const uint32_t>();
+    }
+    gl::Buffer frameUbo_, staging_, renderStats_;
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Fence fence_;
+    GLuint timerQuery_ = 0, productionQuery_ = 0;
 
     uint32_t frame_ = 0;
     uint32_t stagingCursor_ = 0;  // next brick of the staging ring

@@ -258,7 +258,7 @@ private:
 };
 #endif
 
-std::unique_ptr<Context> createBackend(Backend backend, const ContextDesc& desc, bool debug,
+std::unique_ptr<Context> createBackend(Backend backend, [[maybe_unused]] const ContextDesc& desc, bool debug,
                                        bool nvidiaOnly) {
     switch (backend) {
     case Backend::EglSurfaceless:

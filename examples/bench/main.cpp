@@ -1,0 +1,455 @@
+// gv-bench: speed of the ray-guided core next to the baselines users would pick instead,
+// measured in one run on the same data. Prints a Markdown report (and --json FILE).
+//
+//   gv-bench [--quick] [--json FILE] [--md FILE] [--dense-res R] [--backend NAME]
+//
+// Timings: GPU timer queries (GL_TIME_ELAPSED) where the driver reports them, CPU wall clock
+// otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
+#include "harness.hpp"
+#include "sphere.hpp"
+
+#include <gv/cache_manager.hpp>
+#include <gv/error.hpp>
+#include <gv/gl/context.hpp>
+#include <gv/gl/objects.hpp>
+#include <gv/gl/shader.hpp>
+#include <gv/image.hpp>
+#include <gv/volume.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#ifndef GV_BENCH_SOURCE_DIR
+#define GV_BENCH_SOURCE_DIR "."
+#endif
+#ifndef GV_GIT_COMMIT
+#define GV_GIT_COMMIT "unknown"
+#endif
+
+namespace {
+
+double nowMs() {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Row {
+    std::string section, name;
+    std::vector<std::pair<std::string, std::string>> values;
+};
+
+std::string fmt(double v, int digits = 2) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", digits, v);
+    return b;
+}
+
+struct Report {
+    std::vector<Row> rows;
+    std::vector<std::pair<std::string, std::string>> targets;  // name, "PASS ..." / "FAIL ..."
+    void add(Row r) {
+        std::printf("  %-28s", r.name.c_str());
+        for (auto& [k, v] : r.values) std::printf(" %s=%s", k.c_str(), v.c_str());
+        std::printf("\n");
+        std::fflush(stdout);
+        rows.push_back(std::move(r));
+    }
+};
+
+// Best of `frames`, with GPU timer queries where the driver has real ones. llvmpipe answers
+// timer queries with near-zero values (its dispatches run synchronously), so a software
+// rasterizer is always timed by the wall clock.
+struct Timing { double ms; bool gpu; };
+bool g_gpuTimers = true;
+
+Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames,
+                     gv::FrameStats* last = nullptr) {
+    gv::RenderOptions o;
+    o.freezeCache = true;  // converged: nothing to produce; measure the render pass alone
+    double best = 1e30;
+    bool gpu = false;
+    for (int i = 0; i < frames; ++i) {
+        const gv::FrameStats s = volume.renderFrame(camera, target, o);
+        const bool hasGpu = g_gpuTimers && s.renderGpuMs > 0.0;
+        const double ms = hasGpu ? s.renderGpuMs : s.renderMs;
+        gpu = hasGpu;
+        best = std::min(best, ms);
+        if (last) *last = s;
+    }
+    return {best, gpu};
+}
+
+class DenseBaseline {
+public:
+    DenseBaseline(gv::gl::ShaderAssembler& assembler, const gvexample::SphereGpuProducer& producer, int resolution)
+        : resolution_(resolution), programs_(assembler) {
+        assembler.addVirtualFile("gv_producer.glsl", producer.glsl());
+        for (gv::gl::Texture* t : {&colour_, &normal_})
+            *t = gv::gl::Texture({GL_TEXTURE_3D, GL_RGBA8, resolution, resolution, resolution, 1, GL_LINEAR, "dense"});
+        const gv::gl::Program& fill = programs_.compute("dense_fill.comp", {{"GV_BRICK_SIZE", "8u"}});
+        fill.use();
+        producer.setUniforms(fill);
+        glUniform1i(fill.uniform("u_resolution"), resolution);
+        colour_.bindImage(0, GL_WRITE_ONLY);
+        normal_.bindImage(1, GL_WRITE_ONLY);
+        const GLuint groups = GLuint((resolution + 3) / 4);
+        glDispatchCompute(groups, groups, groups);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+        glFinish();
+        march_ = &programs_.compute("dense_march.comp");
+        glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
+    }
+    ~DenseBaseline() { glDeleteQueries(1, &query_); }
+
+    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
+        const gv::RenderOptions defaults;
+        march_->use();
+        const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
+        glUniformMatrix4fv(march_->uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
+        const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
+        glUniform4fv(march_->uniform("u_light"), 1, &light.x);
+        glUniform1f(march_->uniform("u_threshold"), defaults.opacityThreshold);
+        glUniform1i(march_->uniform("u_resolution"), resolution_);
+        colour_.bindUnit(0);
+        normal_.bindUnit(1);
+        target.color.bindImage(0, GL_WRITE_ONLY);
+        double best = 1e30;
+        bool gpu = false;
+        for (int i = 0; i < frames; ++i) {
+            const double start = nowMs();
+            glBeginQuery(GL_TIME_ELAPSED, query_);
+            glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+            glEndQuery(GL_TIME_ELAPSED);
+            glFinish();
+            const double wall = nowMs() - start;
+            GLuint64 ns = 0;
+            glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
+            gpu = g_gpuTimers && ns > 0;
+            best = std::min(best, gpu ? double(ns) * 1e-6 : wall);
+        }
+        return {best, gpu};
+    }
+
+private:
+    int resolution_;
+    gv::gl::ProgramCache programs_;
+    gv::gl::Texture colour_, normal_;
+    const gv::gl::Program* march_ = nullptr;
+    GLuint query_ = 0;
+};
+
+gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb) {
+    gv::VolumeDesc d;
+    d.tree.maxDepth = maxDepth;
+    d.tree.brickPoolBytes = brickMb << 20;
+    // Measured: about one node tile (64 B) per 4 bricks (8 KB): 1/64 of the brick pool is ample.
+    d.tree.nodePoolBytes = std::max<size_t>((brickMb << 20) / 64, 1 << 20);
+    return d;
+}
+
+gv::RenderOptions qualityOptions() {
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.maxQualityRounds = 200;
+    return o;
+}
+
+std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
+
+// CPU cache manager alone: plan() for `requests` requests per frame on a populated cache.
+double cacheManagerMsPerFrame(uint32_t requests, int frames) {
+    gv::CacheDesc desc;
+    desc.tileCapacity = 1u << 16;
+    desc.slotCapacity = 1u << 16;
+    gv::CacheManager cm(desc);
+    std::vector<uint32_t> tileUsage(desc.tileCapacity, 0), slotUsage(desc.slotCapacity, 0);
+    std::vector<gv::Request> req;
+    std::mt19937 rng(1234);
+    std::vector<uint32_t> liveNodes = {0};
+    double total = 0.0;
+    int measured = 0;
+    for (int f = 1; f <= frames; ++f) {
+        req.clear();
+        for (uint32_t i = 0; i < requests; ++i) {
+            const uint32_t node = liveNodes[rng() % liveNodes.size()];
+            req.push_back({gv::NodeId{node}, (rng() & 1) ? gv::RequestKind::Subdivide : gv::RequestKind::LoadBrick,
+                           float(rng() % 1000)});
+        }
+        std::sort(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
+            return a.node.index != b.node.index ? a.node.index < b.node.index : a.kind < b.kind;
+        });
+        req.erase(std::unique(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
+                      return a.node == b.node && a.kind == b.kind;
+                  }), req.end());
+        // Rays touched a random half of the tiles and slots.
+        for (uint32_t t = 1; t < desc.tileCapacity; ++t) if (rng() & 1) tileUsage[t] = uint32_t(f);
+        for (uint32_t s = 1; s < desc.slotCapacity; ++s) if (rng() & 1) slotUsage[s] = uint32_t(f);
+        const gv::FrameInput in{uint32_t(f), req.data(), req.size(), 0, tileUsage.data(), slotUsage.data()};
+        const double start = nowMs();
+        const gv::Plan& plan = cm.plan(in);
+        const double ms = nowMs() - start;
+        for (const gv::Subdivision& s : plan.subdivisions)
+            for (uint32_t c = 0; c < 8; ++c) liveNodes.push_back(s.tile.index * 8 + c);
+        if (liveNodes.size() > 400000) liveNodes.erase(liveNodes.begin() + 1, liveNodes.begin() + 200000);
+        if (f > frames / 4) {  // the cache is full after the first frames: measure steady state
+            total += ms;
+            ++measured;
+        }
+    }
+    return total / std::max(measured, 1);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    bool quick = false;
+    std::string jsonPath, mdPath, backend;
+    int denseRes = 0;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) { std::fprintf(stderr, "gv-bench: %s needs a value\n", a.c_str()); std::exit(2); }
+            return argv[++i];
+        };
+        if (a == "--quick") quick = true;
+        else if (a == "--json") jsonPath = next();
+        else if (a == "--md") mdPath = next();
+        else if (a == "--dense-res") denseRes = std::atoi(next().c_str());
+        else if (a == "--backend") backend = next();
+        else if (a == "--help" || a == "-h") {
+            std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--dense-res R] [--backend egl|egl-device|osmesa]\n");
+            return 0;
+        } else {
+            std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
+            return 2;
+        }
+    }
+    try {
+        gv::gl::ContextDesc cd;
+        if (!backend.empty()) {
+            auto b = gv::gl::parseBackend(backend);
+            if (!b) { std::fprintf(stderr, "gv-bench: --backend %s: use egl, egl-device or osmesa\n", backend.c_str()); return 2; }
+            cd.backend = *b;
+        }
+        auto context = gv::gl::Context::create(cd);
+        const gv::gl::ContextInfo& info = context->info();
+        const bool software = info.isSoftware;
+        g_gpuTimers = !software;
+        if (denseRes == 0) denseRes = software ? 256 : 512;
+        const int frames = quick ? 3 : 10;
+        char date[32];
+        const std::time_t now = std::time(nullptr);
+        std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+        std::printf("gv-bench: %s | %s | %s | %s | commit %s\n", gv::gl::backendName(info.backend), info.renderer.c_str(),
+                    info.version.c_str(), date, GV_GIT_COMMIT);
+        Report report;
+
+        struct Size { const char* name; int w, h; };
+        std::vector<Size> sizes = {{"512x512", 512, 512}, {"1920x1080", 1920, 1080}};
+        if (quick && software) sizes = {{"256x256", 256, 256}};
+        const size_t poolMb = software ? 384 : 4096;
+        gv::gl::ShaderAssembler denseAssembler;
+        denseAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
+        const gvexample::SphereGpuProducer sphereProducer;
+        DenseBaseline dense(denseAssembler, sphereProducer, denseRes);
+
+        for (const Size& size : sizes) {
+            std::printf("\n[sphere %s]\n", size.name);
+            const float aspect = float(size.w) / float(size.h);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, aspect);
+            gv::RenderTarget target(size.w, size.h);
+            const double pixels = double(size.w) * double(size.h);
+
+            // Static converged view, GPU producer.
+            gv::Volume volume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+            const double convergeStart = nowMs();
+            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
+            const double convergeMs = nowMs() - convergeStart;
+            gv::RenderOptions statsOptions;
+            statsOptions.freezeCache = true;
+            statsOptions.collectRenderStats = true;
+            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
+            const Timing sparse = timeConverged(volume, target, cam, frames);
+            report.add({"sphere " + std::string(size.name), "gigavoxels converged",
+                        {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)},
+                         {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
+                         {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
+                         {"rounds to converge", std::to_string(conv.rounds)}, {"converge ms", fmt(convergeMs, 1)},
+                         {"bricks", std::to_string(conv.slotsUsed)},
+                         {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
+                                           std::to_string(volume.layout().brickCount)},
+                         {"converged", conv.converged ? "yes" : "no"}}});
+            if (std::string(size.name) == "1920x1080" && !software) {
+                const double mrays = pixels / sparse.ms / 1e3;
+                report.targets.push_back({"converged opaque sphere at 1080p >= 1000 Mrays/s",
+                                          std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
+            }
+
+            // Dense baseline, same view and data.
+            const Timing denseT = dense.render(target, cam, frames);
+            report.add({"sphere " + std::string(size.name), "dense 3D texture " + std::to_string(denseRes) + "^3",
+                        {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
+                         {"Mrays/s", fmt(pixels / denseT.ms / 1e3, 1)},
+                         {"gigavoxels speed-up", fmt(denseT.ms / sparse.ms, 2) + "x"}}});
+            if (software && size.w == sizes.front().w) {
+                report.targets.push_back({"llvmpipe: converged opaque sphere faster than the dense baseline",
+                                          std::string(sparse.ms < denseT.ms ? "PASS " : "FAIL ") + fmt(denseT.ms / sparse.ms, 2) + "x"});
+            }
+
+            // Orbit: progressive, starting from the converged cache.
+            {
+                const int orbitFrames = quick ? 12 : 60;
+                double worst = 0.0, sum = 0.0, planMs = 0.0, prodMs = 0.0;
+                uint64_t bricks = 0, bytes = 0;
+                for (int f = 0; f < orbitFrames; ++f) {
+                    const gv::Camera c = gvexample::orbitCamera(30.0f + 6.0f * float(f), 20.0f, 3.2f, aspect);
+                    const gv::FrameStats s = volume.renderFrame(c, target, {});
+                    const double ms = s.totalMs;
+                    worst = std::max(worst, ms);
+                    sum += ms;
+                    planMs += s.planMs;
+                    prodMs += s.productionMs;
+                    bricks += s.bricksProduced;
+                    bytes += s.bytesUploaded;
+                }
+                report.add({"sphere " + std::string(size.name), "orbit 6 deg/frame",
+                            {{"mean ms", fmt(sum / orbitFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
+                             {"bricks/frame", fmt(double(bricks) / orbitFrames, 0)},
+                             {"plan ms/frame", fmt(planMs / orbitFrames, 3)},
+                             {"production ms/frame", fmt(prodMs / orbitFrames, 2)},
+                             {"upload KiB/frame", fmt(double(bytes) / 1024.0 / orbitFrames, 1)},
+                             {"occupancy", std::to_string(volume.cache().stats().slotsUsed)}}});
+            }
+
+            // Fly-in from far away (the seed's "teleportation" case), progressive.
+            {
+                gv::Volume fly(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                const int flyFrames = quick ? 12 : 60;
+                double sum = 0.0, worst = 0.0;
+                uint64_t starved = 0;
+                for (int f = 0; f < flyFrames; ++f) {
+                    const float distance = 40.0f * std::pow(1.25f / 40.0f, float(f) / float(flyFrames - 1));
+                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, distance, aspect), target, {});
+                    sum += s.totalMs;
+                    worst = std::max(worst, s.totalMs);
+                    starved += s.starved;
+                }
+                int toConverge = 0;
+                for (; toConverge < 500; ++toConverge) {
+                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 1.25f, aspect), target, {});
+                    if (s.converged) break;
+                }
+                report.add({"sphere " + std::string(size.name), "fly-in 40 -> 1.25",
+                            {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
+                             {"progressive frames to converge after arrival", std::to_string(toConverge)},
+                             {"starved", std::to_string(starved)}}});
+            }
+        }
+
+        // Scaling: the same view at growing virtual resolution (B * 2^depth).
+        {
+            std::printf("\n[scaling]\n");
+            // 512^2: the sphere spans ~360 pixels, which 512^3 virtual voxels already resolve;
+            // every finer tree holds detail below the pixel that rays must not pay for.
+            const int w = software ? 256 : 512;
+            gv::RenderTarget target(w, w);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+            double first = 0.0, last = 0.0;
+            for (uint32_t depth = 6; depth <= 13; ++depth) {
+                gv::Volume v(benchDesc(depth, software ? 256 : 1024), std::make_shared<gvexample::SphereGpuProducer>());
+                // (At 256^2 on llvmpipe the sphere spans ~180 pixels: 256^3 would resolve it.)
+                const gv::FrameStats conv = v.renderFrame(cam, target, qualityOptions());
+                const Timing t = timeConverged(v, target, cam, frames);
+                if (depth == 6) first = t.ms;
+                last = t.ms;
+                report.add({"scaling", std::to_string(8u << depth) + "^3",
+                            {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)}, {"bricks", std::to_string(conv.slotsUsed)},
+                             {"ratio to 512^3", fmt(t.ms / first, 2)}}});
+            }
+            report.targets.push_back({"scaling 65536^3 vs 512^3 frame time <= 1.5x",
+                                      std::string(last / first <= 1.5 ? "PASS " : "FAIL ") + fmt(last / first, 2) + "x"});
+        }
+
+        // Producers: bricks per second from an empty cache (quality rounds).
+        {
+            std::printf("\n[producers]\n");
+            const int w = software ? 256 : 1920, h = software ? 256 : 1080;
+            gv::RenderTarget target(w, h);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h));
+            for (int gpu = 1; gpu >= 0; --gpu) {
+                std::shared_ptr<const gv::Producer> producer;
+                if (gpu) producer = std::make_shared<gvexample::SphereGpuProducer>();
+                else producer = std::make_shared<gvexample::SphereCpuProducer>();
+                gv::Volume v(benchDesc(10, poolMb), producer);
+                const gv::FrameStats s = v.renderFrame(cam, target, qualityOptions());
+                const bool gpuTimed = g_gpuTimers && gpu && s.productionGpuMs > 0.0;
+                const double ms = gpuTimed ? s.productionGpuMs : s.productionMs;
+                const double rate = double(s.bricksProduced) / (ms / 1e3);
+                report.add({"producers", gpu ? "GPU sphere" : "CPU sphere (worker threads)",
+                            {{"bricks", std::to_string(s.bricksProduced)}, {"production ms", fmt(ms, 2)},
+                             {"timing", gpuTimed ? "gpu-timer" : "wall-clock"},
+                             {"bricks/s", fmt(rate, 0)}}});
+                if (gpu && !software)
+                    report.targets.push_back({"GPU sphere producer >= 100000 bricks/s",
+                                              std::string(rate >= 1e5 ? "PASS " : "FAIL ") + fmt(rate, 0) + " bricks/s"});
+            }
+        }
+
+        // CPU cache manager alone.
+        {
+            std::printf("\n[cache manager]\n");
+            const double ms = cacheManagerMsPerFrame(10000, quick ? 40 : 200);
+            report.add({"cache manager", "plan() with 10000 requests", {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"}}});
+            report.targets.push_back({"CPU cache manager <= 1 ms per frame for 10000 requests",
+                                      std::string(ms <= 1.0 ? "PASS " : "FAIL ") + fmt(ms, 3) + " ms"});
+        }
+
+        // Markdown + JSON.
+        std::ostringstream md;
+        md << "### " << info.renderer << " (" << gv::gl::backendName(info.backend) << ", " << info.version << "), " << date
+           << ", commit " << GV_GIT_COMMIT << (quick ? ", --quick" : "") << "\n\n";
+        std::string section;
+        for (const Row& r : report.rows) {
+            if (r.section != section) {
+                section = r.section;
+                md << "\n**" << section << "**\n\n";
+            }
+            md << "- " << r.name << ":";
+            for (auto& [k, v] : r.values) md << " " << k << " " << v << ";";
+            md << "\n";
+        }
+        md << "\n**targets**\n\n| target | result |\n|---|---|\n";
+        for (auto& [k, v] : report.targets) md << "| " << k << " | " << v << " |\n";
+        std::printf("\n%s", md.str().c_str());
+        if (!mdPath.empty()) std::ofstream(mdPath) << md.str();
+        if (!jsonPath.empty()) {
+            std::ofstream j(jsonPath);
+            j << "{\n  \"renderer\": \"" << info.renderer << "\", \"backend\": \"" << gv::gl::backendName(info.backend)
+              << "\", \"version\": \"" << info.version << "\", \"date\": \"" << date << "\", \"commit\": \"" << GV_GIT_COMMIT
+              << "\",\n  \"rows\": [\n";
+            for (size_t i = 0; i < report.rows.size(); ++i) {
+                const Row& r = report.rows[i];
+                j << "    {\"section\": \"" << r.section << "\", \"name\": \"" << r.name << "\"";
+                for (auto& [k, v] : r.values) j << ", \"" << k << "\": \"" << v << "\"";
+                j << "}" << (i + 1 < report.rows.size() ? "," : "") << "\n";
+            }
+            j << "  ],\n  \"targets\": {\n";
+            for (size_t i = 0; i < report.targets.size(); ++i)
+                j << "    \"" << report.targets[i].first << "\": \"" << report.targets[i].second << "\""
+                  << (i + 1 < report.targets.size() ? "," : "") << "\n";
+            j << "  }\n}\n";
+        }
+        return 0;
+    } catch (const gv::Error& e) {
+        std::fprintf(stderr, "gv-bench: error (%s): %s\n", gv::errorCodeName(e.code()), e.what());
+        return 1;
+    }
+}
