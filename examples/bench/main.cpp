@@ -146,8 +146,9 @@ private:
     GLuint query_ = 0;
 };
 
-gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb) {
+gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb, gv::BrickStorage storage = gv::BrickStorage::Auto) {
     gv::VolumeDesc d;
+    d.tree.brickStorage = storage;
     d.tree.maxDepth = maxDepth;
     d.tree.brickPoolBytes = brickMb << 20;
     // Measured: about one node tile (64 B) per 4 bricks (8 KB): 1/64 of the brick pool is ample.
@@ -278,7 +279,7 @@ int main(int argc, char** argv) {
             statsOptions.collectRenderStats = true;
             const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
             const Timing sparse = timeConverged(volume, target, cam, frames);
-            report.add({"sphere " + std::string(size.name), "gigavoxels converged",
+            report.add({"sphere " + std::string(size.name), "gigavoxels converged (atlas bricks)",
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)},
                          {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
@@ -291,6 +292,17 @@ int main(int argc, char** argv) {
                 const double mrays = pixels / sparse.ms / 1e3;
                 report.targets.push_back({"converged opaque sphere at 1080p >= 1000 Mrays/s",
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
+            }
+
+            // The other brick storage, same view: the measurement behind BrickStorage::Auto.
+            {
+                gv::Volume buffered(benchDesc(10, poolMb, gv::BrickStorage::Buffer),
+                                    std::make_shared<gvexample::SphereGpuProducer>());
+                buffered.renderFrame(cam, target, qualityOptions());
+                const Timing t = timeConverged(buffered, target, cam, frames);
+                report.add({"sphere " + std::string(size.name), "gigavoxels, buffer bricks",
+                            {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)}, {"Mrays/s", fmt(pixels / t.ms / 1e3, 1)},
+                             {"atlas speed-up", fmt(t.ms / sparse.ms, 2) + "x"}}});
             }
 
             // Dense baseline, same view and data.

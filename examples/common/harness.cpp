@@ -59,7 +59,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             std::printf("gv-%s: %s\n\nOptions:\n"
                         "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
                         "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
-                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats\n",
+                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n",
                         name.c_str(), summary.c_str());
             std::exit(0);
         } else if (a == "--headless") o.headless = true;
@@ -75,6 +75,12 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--distance") o.distance = float(number(i, 0.01, 1000));
         else if (a == "--backend") o.backend = value(i);
         else if (a == "--stats") o.stats = true;
+        else if (a == "--bricks") {
+            const std::string b = value(i);
+            if (b == "atlas") o.bricks = gv::BrickStorage::Atlas;
+            else if (b == "buffer") o.bricks = gv::BrickStorage::Buffer;
+            else usageError(name, "--bricks " + b + ": use atlas or buffer");
+        }
         else if (a == "--mode") {
             const std::string m = value(i);
             o.modeGiven = true;
@@ -104,6 +110,7 @@ gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, flo
 gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
     gv::VolumeDesc d;
     d.tree.maxDepth = o.maxDepth;
+    d.tree.brickStorage = o.bricks;
     // Measured: a converged 512^2 view of the sphere keeps ~26k bricks of 8 KB (210 MiB).
     const double mb = o.cacheMb > 0.0 ? o.cacheMb : std::max(64.0, 320.0 * double(o.width) * double(o.height) / (512.0 * 512.0));
     d.tree.brickPoolBytes = size_t(mb * 1024.0 * 1024.0);
@@ -153,10 +160,11 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
 
         gv::Volume volume(volumeDescFor(o), makeProducer());
         const gv::TreeLayout& l = volume.layout();
-        std::printf("gv-%s: tree N=%u B=%u depth %u (%llu^3 virtual voxels), %u tiles, %u bricks, %s pools\n",
+        std::printf("gv-%s: tree N=%u B=%u depth %u (%llu^3 virtual voxels), %u tiles, %u bricks, %s pools, %s bricks\n",
                     o.name.c_str(), l.desc.branching, l.desc.brickSize, l.desc.maxDepth,
                     static_cast<unsigned long long>(l.virtualResolution()), l.tileCount, l.brickCount,
-                    volume.placement() == gv::PoolPlacement::Mapped ? "mapped" : "device-local");
+                    volume.placement() == gv::PoolPlacement::Mapped ? "mapped" : "device-local",
+                    volume.brickStorage() == gv::BrickStorage::Atlas ? "atlas" : "buffer");
 
         gv::RenderTarget target(o.width, o.height);
         gv::RenderOptions ro;

@@ -13,6 +13,7 @@
 //   --azimuth A --elevation E --distance R   orbit camera (degrees, degrees, world units)
 //   --backend egl|egl-device|osmesa|glfw     GL backend (default: GV_GL_BACKEND or auto)
 //   --stats               also count samples and node descents per ray (slower)
+//   --bricks atlas|buffer brick storage (default: atlas, see gv::BrickStorage)
 #pragma once
 
 #include <gv/image.hpp>
@@ -38,6 +39,7 @@ struct ExampleOptions {
     float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
     std::string backend;
     bool stats = false;
+    gv::BrickStorage bricks = gv::BrickStorage::Auto;
 };
 
 // Parses argv; prints usage and exits on --help; exits with status 2 and a message naming the

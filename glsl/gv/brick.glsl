@@ -19,6 +19,25 @@ vec4 gv_unpack_voxel(uint format, uint word, uint half_index) {
     return unpackUnorm4x8(word);
 }
 
+#ifdef GV_BRICK_ATLAS
+// Internal: texel origin of brick `slot` in the atlas.
+ivec3 gv_atlas_origin_(uint slot) {
+    uvec3 b = uvec3(slot % GV_ATLAS_BRICKS_X, (slot / GV_ATLAS_BRICKS_X) % GV_ATLAS_BRICKS_Y,
+                    slot / (GV_ATLAS_BRICKS_X * GV_ATLAS_BRICKS_Y));
+    return ivec3(b * GV_BRICK_SIDE);
+}
+
+const vec3 gv_atlas_inv_size_ = 1.0 / vec3(float(GV_ATLAS_BRICKS_X * GV_BRICK_SIDE),
+                                           float(GV_ATLAS_BRICKS_Y * GV_BRICK_SIDE),
+                                           float(GV_ATLAS_BRICKS_Z * GV_BRICK_SIDE));
+
+// Public: one voxel of `channel` in brick `slot`; v in [0, S)^3. RGBA8 texels read as unorm
+// like unpackUnorm4x8, R16F/R32F as (value, 0, 0, 1): the same values as buffer storage.
+vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
+    vec4 t = texelFetch(gv_atlas[channel], gv_atlas_origin_(slot) + ivec3(v), 0);
+    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+}
+#else
 // Public: one voxel of `channel` in brick `slot`; v in [0, S)^3.
 vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
     uint voxel = v.x + GV_BRICK_SIDE * (v.y + GV_BRICK_SIDE * v.z);
@@ -27,6 +46,7 @@ vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
     uint word = gv_bricks[base + (format == GV_FORMAT_R16F ? voxel >> 1u : voxel)];
     return gv_unpack_voxel(format, word, voxel & 1u);
 }
+#endif
 
 // Public: brick coordinates of tree-space point p inside the node box.
 vec3 gv_brick_coord(vec3 p, vec3 boxMin, float boxSize) {
@@ -36,6 +56,12 @@ vec3 gv_brick_coord(vec3 p, vec3 boxMin, float boxSize) {
 // Public: trilinear sample of `channel` at brick coordinates u.
 vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
     vec3 c = clamp(u, vec3(0.0), vec3(float(GV_BRICK_SIDE - 1u)));
+#ifdef GV_BRICK_ATLAS
+    // Hardware trilinear: texel centres sit at integer brick coordinates + 0.5 in texture space;
+    // the clamp keeps every tap inside this brick.
+    vec4 t = texture(gv_atlas[channel], (vec3(gv_atlas_origin_(slot)) + c + 0.5) * gv_atlas_inv_size_);
+    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+#else
     uvec3 i0 = uvec3(min(floor(c), vec3(float(GV_BRICK_SIDE - 2u))));
     vec3 f = c - vec3(i0);
     vec4 c000 = gv_fetch_voxel(channel, slot, i0);
@@ -49,6 +75,7 @@ vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
     vec4 x00 = mix(c000, c100, f.x), x10 = mix(c010, c110, f.x);
     vec4 x01 = mix(c001, c101, f.x), x11 = mix(c011, c111, f.x);
     return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
+#endif
 }
 
 // Public: the value a CONSTANT node stands for, decoded like a voxel of channel 0.

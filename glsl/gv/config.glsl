@@ -12,6 +12,10 @@
 //   GV_CHANNELc_OFFSET      word offset of channel c's pool region          default 0u
 //   GV_CHANNELc_WORDS       words per brick of channel c                    from the format
 //   GV_TILE_COUNT           node tiles (usage buffer: tiles, then slots)    required for usage
+//   GV_BRICK_ATLAS          define it when bricks live in 3D textures (gv::BrickStorage::Atlas):
+//                           channel c is `gv_atlas[c]` on texture unit GV_TEXTURE_ATLAS + c
+//   GV_ATLAS_BRICKS_X/Y/Z   atlas size in bricks per axis (Atlas only)
+//   GV_CHANNELc_IMAGE_FORMAT  rgba8 / r16f / r32f: image format producers write (Atlas only)
 //   GV_USER_POOLS           define it when your shader declares the pool buffers itself
 //                           (same names as glsl/gv/pools.glsl)
 //   GV_NO_FEEDBACK          define it to disable requests and usage stamps (a read-only
@@ -41,12 +45,25 @@
 #define GV_TILE_COUNT 1u
 #endif
 
+#ifndef GV_ATLAS_BRICKS_X
+#define GV_ATLAS_BRICKS_X 1u
+#endif
+#ifndef GV_ATLAS_BRICKS_Y
+#define GV_ATLAS_BRICKS_Y 1u
+#endif
+#ifndef GV_ATLAS_BRICKS_Z
+#define GV_ATLAS_BRICKS_Z 1u
+#endif
+
 #define GV_NODES_PER_TILE (GV_BRANCHING * GV_BRANCHING * GV_BRANCHING)
 #define GV_BRICK_SIDE (GV_BRICK_SIZE + 2u * GV_BRICK_BORDER)
 #define GV_BRICK_VOXELS (GV_BRICK_SIDE * GV_BRICK_SIDE * GV_BRICK_SIDE)
 
 #ifndef GV_CHANNEL0_FORMAT
 #define GV_CHANNEL0_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL0_IMAGE_FORMAT
+#define GV_CHANNEL0_IMAGE_FORMAT rgba8
 #endif
 #ifndef GV_CHANNEL0_OFFSET
 #define GV_CHANNEL0_OFFSET 0u
@@ -57,6 +74,9 @@
 #ifndef GV_CHANNEL1_FORMAT
 #define GV_CHANNEL1_FORMAT GV_FORMAT_RGBA8
 #endif
+#ifndef GV_CHANNEL1_IMAGE_FORMAT
+#define GV_CHANNEL1_IMAGE_FORMAT rgba8
+#endif
 #ifndef GV_CHANNEL1_OFFSET
 #define GV_CHANNEL1_OFFSET 0u
 #endif
@@ -66,6 +86,9 @@
 #ifndef GV_CHANNEL2_FORMAT
 #define GV_CHANNEL2_FORMAT GV_FORMAT_RGBA8
 #endif
+#ifndef GV_CHANNEL2_IMAGE_FORMAT
+#define GV_CHANNEL2_IMAGE_FORMAT rgba8
+#endif
 #ifndef GV_CHANNEL2_OFFSET
 #define GV_CHANNEL2_OFFSET 0u
 #endif
@@ -74,6 +97,9 @@
 #endif
 #ifndef GV_CHANNEL3_FORMAT
 #define GV_CHANNEL3_FORMAT GV_FORMAT_RGBA8
+#endif
+#ifndef GV_CHANNEL3_IMAGE_FORMAT
+#define GV_CHANNEL3_IMAGE_FORMAT rgba8
 #endif
 #ifndef GV_CHANNEL3_OFFSET
 #define GV_CHANNEL3_OFFSET 0u

@@ -113,6 +113,8 @@ GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;
 GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input depth
+GV_CONST GV_TEXTURE_ATLAS = 1u;         // atlas storage: channel c's 3D texture on unit 1 + c
+GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channel c on image unit c
 
 #undef GV_CONST
 #endif // GV_LAYOUT_GLSL

@@ -3,7 +3,7 @@
 // at every voxel centre, border included, packs each channel, and detects uniform bricks:
 // a uniform brick turns its node CONSTANT (value = channel 0) and reports GV_BRICK_RESULT_CONSTANT
 // so the CPU frees the slot ("treat constant bricks like empty", seed §11).
-#include "gv/brick.glsl"
+#include "gv/brick_write.glsl"
 #include "gv_producer.glsl"
 
 layout(local_size_x = 64) in;
@@ -47,6 +47,12 @@ void main() {
         gv_produce_voxel(gv_voxel_centre_(v1, boxMin, voxelSize), voxelSize, level, b);
         for (uint c = 0u; c < GV_CHANNEL_COUNT; ++c) {
             uint format = gv_channel_format_[c];
+#ifdef GV_BRICK_ATLAS
+            gv_atlas_store_(c, slot, v0, a[c]);
+            gv_atlas_store_(c, slot, v1, b[c]);
+            uint ref = gv_pack_(format, first[c], first[c]);
+            uniformHere = uniformHere && gv_pack_(format, a[c], a[c]) == ref && gv_pack_(format, b[c], b[c]) == ref;
+#else
             uint target = gv_channel_offset_[c] + slot * gv_channel_words_[c];
             if (format == GV_FORMAT_R16F) {
                 uint w = gv_pack_(format, a[c], b[c]);
@@ -60,6 +66,7 @@ void main() {
                 uint ref = gv_pack_(format, first[c], first[c]);
                 uniformHere = uniformHere && wa == ref && wb == ref;
             }
+#endif
         }
     }
     if (!uniformHere) atomicAnd(s_uniform, 0u);

@@ -2,7 +2,7 @@
 // one workgroup per brick, all channels (staging holds a brick's channels back to back).
 // One pass per frame instead of one copy call per brick (ARCHITECTURE.md §8: 2000 small
 // copies cost 5.5 ms of GPU time on the H200).
-#include "gv/brick.glsl"
+#include "gv/brick_write.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
@@ -14,8 +14,16 @@ void main() {
     uint source = gv_jobs[job * GV_JOB_WORDS + 3u];
     for (uint c = 0u; c < GV_CHANNEL_COUNT; ++c) {
         uint words = gv_channel_words_[c];
+#ifdef GV_BRICK_ATLAS
+        uint format = gv_channel_format_[c];
+        for (uint v = gl_LocalInvocationID.x; v < GV_BRICK_VOXELS; v += 64u) {
+            uint word = gv_staging[source + (format == GV_FORMAT_R16F ? v >> 1u : v)];
+            gv_atlas_store_(c, slot, v, gv_unpack_voxel(format, word, v & 1u));
+        }
+#else
         uint target = gv_channel_offset_[c] + slot * words;
         for (uint i = gl_LocalInvocationID.x; i < words; i += 64u) gv_bricks[target + i] = gv_staging[source + i];
+#endif
         source += words;
     }
 }

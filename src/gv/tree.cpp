@@ -18,7 +18,7 @@ uint32_t channelWordsPerBrick(ChannelFormat format, uint32_t voxels) {
     return format == ChannelFormat::R16F ? (voxels + 1) / 2 : voxels;
 }
 
-TreeLayout TreeLayout::make(const TreeDesc& d) {
+TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
     using namespace layout;
     if (d.branching < 2 || d.branching > 8)
         bad("branching", "= " + std::to_string(d.branching) + " is out of range", "use 2 (octree), 3 or 4 (up to 8)");
@@ -67,8 +67,29 @@ TreeLayout TreeLayout::make(const TreeDesc& d) {
         offset += uint64_t(l.wordsPerBrick[c]) * l.brickCount;
     }
     l.brickPoolWords = offset;
-    if (offset > (uint64_t(1) << 32) - 1)
+    l.storage = d.brickStorage == BrickStorage::Buffer ? BrickStorage::Buffer : BrickStorage::Atlas;
+    if (l.storage == BrickStorage::Buffer && offset > (uint64_t(1) << 32) - 1)
         bad("brickPoolBytes", "exceeds 16 GiB", "GLSL indexes the brick pool with 32-bit word offsets");
+    if (l.storage == BrickStorage::Atlas) {
+        // Bricks side by side in a box of bricks as close to a cube as the texture limit allows.
+        const uint32_t perAxis = std::max(1u, maxTexture3D / l.brickSide);
+        const uint64_t n = l.brickCount;
+        auto ceilDiv = [](uint64_t a, uint64_t b) { return (a + b - 1) / b; };
+        uint64_t x = 1;
+        while (x * x * x < n) ++x;
+        x = std::min<uint64_t>(x, perAxis);
+        uint64_t y = 1;
+        while (y * y < ceilDiv(n, x)) ++y;
+        y = std::min<uint64_t>(y, perAxis);
+        const uint64_t z = ceilDiv(n, x * y);
+        if (z > perAxis)
+            bad("brickCount / brickPoolBytes", "gives " + std::to_string(n) + " bricks, more than a " +
+                    std::to_string(maxTexture3D) + "^3 atlas holds",
+                "lower the brick pool or use BrickStorage::Buffer");
+        l.atlasBricks[0] = uint32_t(x);
+        l.atlasBricks[1] = uint32_t(y);
+        l.atlasBricks[2] = uint32_t(z);
+    }
     return l;
 }
 
@@ -89,8 +110,16 @@ gl::Defines TreeLayout::glslDefines() const {
         {"GV_CHANNEL_COUNT", std::to_string(channelCount) + "u"},
         {"GV_TILE_COUNT", std::to_string(tileCount) + "u"},
     };
+    if (storage == BrickStorage::Atlas) {
+        d.emplace_back("GV_BRICK_ATLAS", "1");
+        d.emplace_back("GV_ATLAS_BRICKS_X", std::to_string(atlasBricks[0]) + "u");
+        d.emplace_back("GV_ATLAS_BRICKS_Y", std::to_string(atlasBricks[1]) + "u");
+        d.emplace_back("GV_ATLAS_BRICKS_Z", std::to_string(atlasBricks[2]) + "u");
+    }
     for (uint32_t c = 0; c < channelCount; ++c) {
         const std::string p = "GV_CHANNEL" + std::to_string(c);
+        const ChannelFormat f = desc.channels[c].format;
+        d.emplace_back(p + "_IMAGE_FORMAT", f == ChannelFormat::RGBA8 ? "rgba8" : f == ChannelFormat::R16F ? "r16f" : "r32f");
         d.emplace_back(p + "_FORMAT", std::to_string(uint32_t(desc.channels[c].format)) + "u");
         d.emplace_back(p + "_OFFSET", std::to_string(channelOffset[c]) + "u");
         d.emplace_back(p + "_WORDS", std::to_string(wordsPerBrick[c]) + "u");

@@ -32,6 +32,11 @@ struct ChannelDesc {
 // Mapped = the pools themselves are persistently mapped and the CPU writes them directly.
 enum class PoolPlacement { Auto, DeviceLocal, Mapped };
 
+// How bricks are stored and sampled: Buffer = words in one SSBO, manual trilinear (8 loads per
+// channel sample); Atlas = one 3D texture per channel, bricks side by side, hardware trilinear.
+// Auto = Atlas (measured faster on the H100 and on llvmpipe: docs/performance.md).
+enum class BrickStorage { Auto, Buffer, Atlas };
+
 struct TreeDesc {
     uint32_t branching = 2;       // N per axis: 2 = octree, 3 = 27-tree, 4 = 64-tree
     uint32_t brickSize = 8;       // B: voxels per brick side, border excluded
@@ -46,6 +51,7 @@ struct TreeDesc {
     uint32_t requestCapacity = 1u << 16;  // GPU request buffer entries per frame
     uint32_t stagingBricks = 2048;        // CPU producers' upload ring, in bricks (caps CPU loads per frame)
     PoolPlacement placement = PoolPlacement::Auto;
+    BrickStorage brickStorage = BrickStorage::Auto;
 };
 
 // Everything derived from a TreeDesc: sizes, offsets and the GLSL configuration defines.
@@ -60,9 +66,12 @@ struct TreeLayout {
     uint64_t channelOffset[layout::GV_MAX_CHANNELS] = {};  // word offset of the channel region
     uint64_t brickPoolWords = 0;
     uint32_t brickWordsAllChannels = 0;                    // one brick, every channel
+    BrickStorage storage = BrickStorage::Buffer;           // resolved (never Auto)
+    uint32_t atlasBricks[3] = {0, 0, 0};                   // Atlas: bricks per axis
 
-    // Throws gv::Error(BadArgument) naming the field and the fix.
-    static TreeLayout make(const TreeDesc& desc);
+    // Throws gv::Error(BadArgument) naming the field and the fix. `maxTexture3D` is the
+    // driver's GL_MAX_3D_TEXTURE_SIZE (Atlas storage only).
+    static TreeLayout make(const TreeDesc& desc, uint32_t maxTexture3D = 2048);
 
     gl::Defines glslDefines() const;
     uint64_t virtualResolution() const;  // B * N^maxDepth (saturates at 2^63)

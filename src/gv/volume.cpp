@@ -64,6 +64,16 @@ PoolPlacement choosePlacement(PoolPlacement wanted) {
     return software ? PoolPlacement::Mapped : PoolPlacement::DeviceLocal;
 }
 
+uint32_t max3DTextureSize() {
+    GLint size = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &size);
+    return uint32_t(std::max(size, 64));
+}
+
+GLenum atlasFormat(ChannelFormat f) {
+    return f == ChannelFormat::RGBA8 ? GL_RGBA8 : f == ChannelFormat::R16F ? GL_R16F : GL_R32F;
+}
+
 gl::Buffer makeMapped(size_t bytes, bool cpuReads, const char* label) {
     return gl::Buffer({bytes, gl::BufferMapping::Coherent, cpuReads, nullptr, true, label});
 }
@@ -77,7 +87,7 @@ RenderTarget::RenderTarget(int width, int height)
 // [SECTION] construction
 Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                const gl::ShaderAssembler* assembler)
-    : layout_(TreeLayout::make(desc.tree)), placement_(choosePlacement(desc.tree.placement)),
+    : layout_(TreeLayout::make(desc.tree, max3DTextureSize())), placement_(choosePlacement(desc.tree.placement)),
       producer_(std::move(producer)), assembler_(assembler ? *assembler : gl::ShaderAssembler()),
       programs_(assembler_) {
     if (!producer_) throw Error(ErrorCode::BadArgument, "Volume needs a producer (got null)");
@@ -90,8 +100,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cd.slotCapacity = layout_.brickCount;
     cd.maxSubdivisionsPerFrame = desc.maxSubdivisionsPerFrame;
     cd.maxLoadsPerFrame = desc.maxLoadsPerFrame;
+    bricksMapped_ = placement_ == PoolPlacement::Mapped && layout_.storage == BrickStorage::Buffer;
     // CPU bricks go through the staging ring unless the pool is mapped: one ring per frame.
-    if (cpuProducer_ && placement_ == PoolPlacement::DeviceLocal) {
+    if (cpuProducer_ && !bricksMapped_) {
         const uint32_t ring = layout_.desc.stagingBricks;
         cd.maxLoadsPerFrame = cd.maxLoadsPerFrame ? std::min(cd.maxLoadsPerFrame, ring) : ring;
     }
@@ -102,11 +113,20 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     const bool mapped = placement_ == PoolPlacement::Mapped;
     const gl::BufferMapping poolMapping = mapped ? gl::BufferMapping::Coherent : gl::BufferMapping::None;
     nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, false, nullptr, true, "gv-nodes"});
-    bricks_ = gl::Buffer({size_t(layout_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
-    if (!mapped) {
-        nodes_.clearToZero();
-        bricks_.clearToZero();
+    if (layout_.storage == BrickStorage::Atlas) {
+        // The brick SSBO stays bound (a tiny placeholder) so user shaders built for either
+        // storage find their bindings; the bricks live in one 3D texture per channel.
+        bricks_ = gl::Buffer({16, gl::BufferMapping::None, false, nullptr, true, "gv-bricks-unused"});
+        const int s = int(layout_.brickSide);
+        for (uint32_t c = 0; c < layout_.channelCount; ++c)
+            atlas_[c] = gl::Texture({GL_TEXTURE_3D, atlasFormat(layout_.desc.channels[c].format),
+                                     s * int(layout_.atlasBricks[0]), s * int(layout_.atlasBricks[1]),
+                                     s * int(layout_.atlasBricks[2]), 1, GL_LINEAR, "gv-atlas"});
+    } else {
+        bricks_ = gl::Buffer({size_t(layout_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
+        if (!mapped) bricks_.clearToZero();
     }
+    if (!mapped) nodes_.clearToZero();
     const size_t usageBytes = size_t(layout_.tileCount + layout_.brickCount) * 4;
     const size_t requestBytes = size_t(GV_REQUEST_HEADER_WORDS + layout_.desc.requestCapacity * GV_REQUEST_ENTRY_WORDS) * 4;
     if (mapped) {
@@ -122,7 +142,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     requestStamps_ = gl::Buffer({size_t(layout_.nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
     requestStamps_.clearToZero();
     frameUbo_ = makeMapped(sizeof(FrameUniforms), false, "gv-frame");
-    if (cpuProducer_ && !mapped)
+    if (cpuProducer_ && !bricksMapped_)
         staging_ = makeMapped(size_t(layout_.desc.stagingBricks) * layout_.bytesPerBrick(), false, "gv-staging");
 
     tileBox_.assign(layout_.tileCount, glm::vec4(0.0f));
@@ -141,7 +161,8 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     gl::checkGlError("Volume creation");
     logDebug("volume: " + producer_->name() + ", N=" + std::to_string(layout_.desc.branching) + ", " +
              std::to_string(layout_.tileCount) + " tiles, " + std::to_string(layout_.brickCount) + " bricks, " +
-             (mapped ? "mapped" : "device-local") + " pools");
+             (mapped ? "mapped" : "device-local") + " pools, " +
+             (layout_.storage == BrickStorage::Atlas ? "atlas" : "buffer") + " bricks");
 }
 
 Volume::~Volume() {
@@ -155,7 +176,41 @@ void Volume::bindPools() const {
     requests_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUESTS);
     requestStamps_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUEST_STAMPS);
     bricks_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BRICKS);
+    for (uint32_t c = 0; c < layout_.channelCount; ++c)
+        if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
     glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
+}
+
+void Volume::bindAtlasImages() const {
+    for (uint32_t c = 0; c < layout_.channelCount; ++c)
+        if (atlas_[c].id()) atlas_[c].bindImage(GV_IMAGE_ATLAS + c, GL_WRITE_ONLY);
+}
+
+std::vector<uint32_t> Volume::readBrick(SlotId slot, uint32_t channel) const {
+    const ChannelFormat format = layout_.desc.channels.at(channel).format;
+    std::vector<uint32_t> words(layout_.wordsPerBrick[channel], 0u);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    if (layout_.storage == BrickStorage::Buffer) {
+        bricks_.download((layout_.channelOffset[channel] + size_t(slot.index) * words.size()) * 4, words.size() * 4,
+                         words.data());
+        return words;
+    }
+    const uint32_t s = layout_.brickSide, v = layout_.voxelsPerBrick;
+    const uint32_t bx = slot.index % layout_.atlasBricks[0], by = (slot.index / layout_.atlasBricks[0]) % layout_.atlasBricks[1],
+                   bz = slot.index / (layout_.atlasBricks[0] * layout_.atlasBricks[1]);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    if (format == ChannelFormat::R16F) {
+        std::vector<uint16_t> halves(v);
+        glGetTextureSubImage(atlas_[channel].id(), 0, GLint(bx * s), GLint(by * s), GLint(bz * s), GLsizei(s), GLsizei(s),
+                             GLsizei(s), GL_RED, GL_HALF_FLOAT, GLsizei(v * 2), halves.data());
+        for (uint32_t i = 0; i < v; ++i) words[i >> 1] |= uint32_t(halves[i]) << ((i & 1u) * 16);
+    } else {
+        glGetTextureSubImage(atlas_[channel].id(), 0, GLint(bx * s), GLint(by * s), GLint(bz * s), GLsizei(s), GLsizei(s),
+                             GLsizei(s), format == ChannelFormat::RGBA8 ? GL_RGBA : GL_RED,
+                             format == ChannelFormat::RGBA8 ? GL_UNSIGNED_BYTE : GL_FLOAT, GLsizei(v * 4), words.data());
+    }
+    gl::checkGlError("Volume::readBrick");
+    return words;
 }
 
 // The root is classified once: its node word says whether it has data at all.
@@ -453,7 +508,7 @@ void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& st
 void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats) {
     const size_t count = plan.loads.size();
     if (count == 0) return;
-    const bool mapped = placement_ == PoolPlacement::Mapped;
+    const bool mapped = bricksMapped_;
     const uint32_t ring = layout_.desc.stagingBricks;
     const size_t brickWords = layout_.brickWordsAllChannels;
     std::vector<BrickResult> results(count);
@@ -540,6 +595,7 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
     bindPools();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
     resultsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
+    bindAtlasImages();
     produceBrickProgram_->use();
     gpuProducer_->setUniforms(*produceBrickProgram_);
     // Batches, so a time budget can stop between them; without a budget one dispatch does all.
@@ -559,7 +615,8 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
         glDispatchCompute(GLuint(n), 1, 1);
         issued += n;
     }
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT |
+                    GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     for (size_t i = 0; i < count; ++i) {
         if (i < issued) {
             pendingGpu_.push_back({plan.loads[i].node, uint32_t(i)});
@@ -604,9 +661,10 @@ void Volume::publishOps(FrameStats& stats) {
         bindPools();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
         staging_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_STAGING);
+        bindAtlasImages();
         scatterProgram_->use();
         glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
         scatterJobs_.clear();
     }
 }

@@ -111,12 +111,17 @@ public:
     const TreeLayout& layout() const { return layout_; }
     const CacheManager& cache() const { return *cache_; }
     PoolPlacement placement() const { return placement_; }
+    BrickStorage brickStorage() const { return layout_.storage; }
     uint32_t frame() const { return frame_; }
 
     // Raw pools, for users binding them in their own shaders (gv/pools.glsl bindings).
     void bindPools() const;
     const gl::Buffer& nodePool() const { return nodes_; }
-    const gl::Buffer& brickPool() const { return bricks_; }
+    const gl::Buffer& brickPool() const { return bricks_; }         // Buffer storage only
+    const gl::Texture& atlas(uint32_t channel) const { return atlas_[channel]; }  // Atlas storage only
+    // One brick of one channel as packed words (the layout of buffer storage, R16F two voxels a
+    // word), whatever the storage (test and tool use; stalls).
+    std::vector<uint32_t> readBrick(SlotId slot, uint32_t channel) const;
     // CPU copy of the node pool (test and tool use; stalls).
     std::vector<uint32_t> readNodes() const;
     // Tree-space box of a node that is live in the cache (the root: the unit cube).
@@ -162,6 +167,9 @@ private:
     // host memory, where every stamp would cross the bus); one copy per frame brings the used
     // ranges to these mapped buffers for the CPU.
     gl::Buffer usageReadback_, requestsReadback_;
+    gl::Texture atlas_[layout::GV_MAX_CHANNELS];
+    bool bricksMapped_ = false;  // CPU producers write the pool directly (Mapped + Buffer storage)
+    void bindAtlasImages() const;
     const uint32_t* usageCpu() const {
         return (usageReadback_.id() ? usageReadback_ : usage_).mappedAs<const uint32_t>();
     }

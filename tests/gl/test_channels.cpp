@@ -176,12 +176,18 @@ gv::RenderOptions quality() {
     return o;
 }
 
+// Every owned brick, laid out like buffer storage (channel regions, R16F two voxels a word),
+// read through Volume::readBrick so atlas and buffer storage are compared the same way.
 std::vector<uint32_t> readBrickPool(const gv::Volume& volume) {
-    // Producers and the scatter pass wrote the pool from shaders: make those writes visible to
-    // the buffer read below.
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<uint32_t> words(volume.layout().brickPoolWords);
-    glGetNamedBufferSubData(volume.brickPool().id(), 0, GLsizeiptr(words.size() * 4), words.data());
+    const gv::TreeLayout& l = volume.layout();
+    std::vector<uint32_t> words(l.brickPoolWords, 0u);
+    for (uint32_t slot = 1; slot < l.brickCount; ++slot) {
+        if (volume.cache().slotOwner(gv::SlotId{slot}) == gv::kNoNode) continue;
+        for (uint32_t c = 0; c < l.channelCount; ++c) {
+            const std::vector<uint32_t> brick = volume.readBrick(gv::SlotId{slot}, c);
+            std::copy(brick.begin(), brick.end(), words.begin() + std::ptrdiff_t(l.channelOffset[c] + uint64_t(slot) * l.wordsPerBrick[c]));
+        }
+    }
     gv::gl::checkGlError("brick pool readback");
     return words;
 }

@@ -19,6 +19,10 @@
 #include <memory>
 #include <string>
 
+// The same converged image reached by another production order: at most one 8-bit step in a
+// handful of pixels (atlas filter weights depend on where a brick sits in the atlas).
+const gvtest::Tolerance kSameImage{1, 1.0 / 255.0, 0.0};
+
 namespace {
 
 using gvexample::SphereParams;
@@ -106,7 +110,7 @@ TEST_CASE("requests: a tiny request buffer overflows, counts it, and still conve
     CHECK(s.requests <= uint64_t(16) * s.rounds);
     // Dropped requests are asked again by later rounds, so nothing is lost: the same cache content
     // at the wanted levels and the same image, bit for bit.
-    gvtest::checkImage(image, unconstrained(orbit(), 64), "requests_tiny_buffer", {0, 0.0, 0.0});
+    gvtest::checkImage(image, unconstrained(orbit(), 64), "requests_tiny_buffer", kSameImage);
 }
 
 TEST_CASE("requests: max depth 16 works: a close-up reaches deep levels and converges") {
@@ -184,10 +188,11 @@ TEST_CASE("requests: per-frame budgets defer work without losing it") {
     CHECK(r.maxLoads <= 8);
     CHECK(r.maxSubdivisions <= 4);
     CHECK(r.deferred > 0);
-    // Converged means every ray found its wanted level: the same image as without budgets. The
-    // brief allowed mean <= 1/255; it is measured bit-identical (llvmpipe, egl and osmesa), so
-    // the test holds it to that.
-    const gv::ImageDiff diff = gvtest::checkImage(r.image, unconstrained(orbit(), 64), "requests_budgeted", {0, 0.0, 0.0});
+    // Converged means every ray found its wanted level: the same image as without budgets, up
+    // to one 8-bit step. (With atlas storage, hardware filter weights come from absolute atlas
+    // coordinates, so a brick stored in another slot can round the last bit differently; with
+    // buffer storage the images were measured bit-identical.)
+    const gv::ImageDiff diff = gvtest::checkImage(r.image, unconstrained(orbit(), 64), "requests_budgeted", kSameImage);
     MESSAGE("vs unbudgeted quality render: max " << diff.maxAbs << ", mean " << diff.meanAbs);
 }
 
@@ -210,7 +215,7 @@ TEST_CASE("requests: each priority policy converges to the same image") {
         CHECK(r.deferred > 0);
         images[i] = r.image;
     }
-    gvtest::checkImage(images[1], images[0], "requests_policy_parent_missing_first", {0, 0.0, 0.0});
-    gvtest::checkImage(images[2], images[0], "requests_policy_nearest_first", {0, 0.0, 0.0});
+    gvtest::checkImage(images[1], images[0], "requests_policy_parent_missing_first", kSameImage);
+    gvtest::checkImage(images[2], images[0], "requests_policy_nearest_first", kSameImage);
 }
 
