@@ -72,8 +72,9 @@ bool g_gpuTimers = true;
 
 Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames,
                      gv::FrameStats* last = nullptr) {
+    // Progressive with feedback on, as an application renders a converged view: usage stamps
+    // are written (the LRU needs them) and nothing is left to produce.
     gv::RenderOptions o;
-    o.freezeCache = true;  // converged: nothing to produce; measure the render pass alone
     double best = 1e30;
     bool gpu = false;
     for (int i = 0; i < frames; ++i) {
@@ -165,42 +166,53 @@ gv::RenderOptions qualityOptions() {
 
 std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
 
-// CPU cache manager alone: plan() for `requests` requests per frame on a populated cache.
+// CPU cache manager alone: plan() for `requests` requests per frame on a full cache, fed the
+// way the renderer feeds it: a working set of half the tiles is stamped with its ancestor chain
+// (rays walk from the root), the bricks of those tiles' nodes are stamped, and the requests come
+// from nodes of stamped tiles (a ray asks where it went).
 double cacheManagerMsPerFrame(uint32_t requests, int frames) {
     gv::CacheDesc desc;
     desc.tileCapacity = 1u << 16;
-    desc.slotCapacity = 1u << 16;
+    desc.slotCapacity = 1u << 17;
     gv::CacheManager cm(desc);
     std::vector<uint32_t> tileUsage(desc.tileCapacity, 0), slotUsage(desc.slotCapacity, 0);
     std::vector<gv::Request> req;
+    std::vector<uint32_t> touched;
     std::mt19937 rng(1234);
-    std::vector<uint32_t> liveNodes = {0};
     double total = 0.0;
     int measured = 0;
     for (int f = 1; f <= frames; ++f) {
+        touched.clear();
+        for (uint32_t t = 1; t < cm.tileEnd(); ++t) {
+            if (!cm.isAllocated(gv::TileId{t}) || (rng() & 1)) continue;
+            for (uint32_t x = t; x != 0 && tileUsage[x] != uint32_t(f); x = cm.tileParent(gv::TileId{x}).index / 8) {
+                tileUsage[x] = uint32_t(f);
+                touched.push_back(x);
+            }
+        }
+        touched.push_back(0);  // the root's tile
+        for (uint32_t tile : touched)
+            for (uint32_t c = 0; c < 8 && tile != 0; ++c)
+                if (const gv::SlotId s = cm.brickSlot(gv::NodeId{tile * 8 + c}); s.index != 0) slotUsage[s.index] = uint32_t(f);
         req.clear();
         for (uint32_t i = 0; i < requests; ++i) {
-            const uint32_t node = liveNodes[rng() % liveNodes.size()];
+            const uint32_t tile = touched[rng() % touched.size()];
+            const uint32_t node = tile == 0 ? 0 : tile * 8 + rng() % 8;
             req.push_back({gv::NodeId{node}, (rng() & 1) ? gv::RequestKind::Subdivide : gv::RequestKind::LoadBrick,
                            float(rng() % 1000)});
         }
+        // The GPU deduplicates per node and kind.
         std::sort(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
             return a.node.index != b.node.index ? a.node.index < b.node.index : a.kind < b.kind;
         });
         req.erase(std::unique(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
                       return a.node == b.node && a.kind == b.kind;
                   }), req.end());
-        // Rays touched a random half of the tiles and slots.
-        for (uint32_t t = 1; t < desc.tileCapacity; ++t) if (rng() & 1) tileUsage[t] = uint32_t(f);
-        for (uint32_t s = 1; s < desc.slotCapacity; ++s) if (rng() & 1) slotUsage[s] = uint32_t(f);
         const gv::FrameInput in{uint32_t(f), req.data(), req.size(), 0, tileUsage.data(), slotUsage.data()};
         const double start = nowMs();
-        const gv::Plan& plan = cm.plan(in);
+        cm.plan(in);
         const double ms = nowMs() - start;
-        for (const gv::Subdivision& s : plan.subdivisions)
-            for (uint32_t c = 0; c < 8; ++c) liveNodes.push_back(s.tile.index * 8 + c);
-        if (liveNodes.size() > 400000) liveNodes.erase(liveNodes.begin() + 1, liveNodes.begin() + 200000);
-        if (f > frames / 4) {  // the cache is full after the first frames: measure steady state
+        if (f > frames / 3) {  // the cache is full after the first frames: measure steady state
             total += ms;
             ++measured;
         }
@@ -418,8 +430,9 @@ int main(int argc, char** argv) {
         // CPU cache manager alone.
         {
             std::printf("\n[cache manager]\n");
-            const double ms = cacheManagerMsPerFrame(10000, quick ? 40 : 200);
-            report.add({"cache manager", "plan() with 10000 requests", {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"}}});
+            const double ms = cacheManagerMsPerFrame(10000, quick ? 60 : 300);
+            report.add({"cache manager", "plan() with 10000 requests, full cache (65535 tiles, 131071 bricks)",
+                        {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"}}});
             report.targets.push_back({"CPU cache manager <= 1 ms per frame for 10000 requests",
                                       std::string(ms <= 1.0 ? "PASS " : "FAIL ") + fmt(ms, 3) + " ms"});
         }

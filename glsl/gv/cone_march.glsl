@@ -94,7 +94,9 @@ GvMarchResult gv_cone_march(GvRay ray) {
         GvDescent d = gv_descend(p, target, t, ask);
         r.visits += 1u;
         if (d.incomplete) ask = false;
-        float tExit = min(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), ray.tMax);
+        // max(): a point that rounding put just outside its node's box (the child index is
+        // clamped into the parent) would otherwise exit behind t and walk backwards for ever.
+        float tExit = min(max(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), t), ray.tMax);
         // Step past the exit face. Deep nodes are smaller than the float spacing of tree
         // coordinates times a safety factor (level 11 and below for coordinates near 1): the
         // nudge must then follow the magnitude of the coordinates, or origin + t*dir rounds back

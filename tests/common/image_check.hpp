@@ -8,9 +8,10 @@
 
 namespace gvtest {
 
+// Differences are in 8-bit steps (0..255): "mean 1/255 of full scale" is meanAbs = 1.0.
 struct Tolerance {
-    int maxAbs = 0;         // largest allowed channel difference
-    double meanAbs = 0.0;   // allowed mean channel difference
+    int maxAbs = 0;         // largest allowed channel difference, in 8-bit steps
+    double meanAbs = 0.0;   // allowed mean channel difference, in 8-bit steps
     double minPsnr = 0.0;   // 0 = not checked
 };
 

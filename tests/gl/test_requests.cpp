@@ -21,7 +21,7 @@
 
 // The same converged image reached by another production order: at most one 8-bit step in a
 // handful of pixels (atlas filter weights depend on where a brick sits in the atlas).
-const gvtest::Tolerance kSameImage{1, 1.0 / 255.0, 0.0};
+const gvtest::Tolerance kSameImage{1, 1.0 / 255.0, 0.0};  // max 1 step, mean 1/255 of a step
 
 namespace {
 

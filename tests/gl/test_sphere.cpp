@@ -106,9 +106,13 @@ TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give th
         images[i] = renderImage(volume, target, camera(), quality(), &s);
         CHECK(s.converged);
     }
-    gvtest::checkImage(images[1], images[0], "gpu_device_local_vs_mapped", {2, 1.0 / 255.0, 0.0});
-    gvtest::checkImage(images[2], images[0], "cpu_mapped_vs_gpu", {4, 1.0 / 255.0, 0.0});
-    gvtest::checkImage(images[3], images[0], "cpu_device_local_vs_gpu", {4, 1.0 / 255.0, 0.0});
+    // Same producer, other placement: no reason for any difference.
+    gvtest::checkImage(images[1], images[0], "gpu_device_local_vs_mapped", {0, 0.0, 0.0});
+    // GPU = CPU: mean within 1/255 of full scale (1.0 in 8-bit steps). llvmpipe gives identical
+    // images; on the H100, packUnorm/half rounding differs in the last bit for ~2 % of pixels
+    // (max 1 step, mean 0.010 steps measured).
+    gvtest::checkImage(images[2], images[0], "cpu_mapped_vs_gpu", {4, 1.0, 0.0});
+    gvtest::checkImage(images[3], images[0], "cpu_device_local_vs_gpu", {4, 1.0, 0.0});
 }
 
 TEST_CASE("sphere: lazy - virtual resolution does not change the work, 8192^3 vs 1024^3") {
@@ -242,7 +246,7 @@ TEST_CASE("sphere: after an orbit that evicts, the start view converges to the s
     MESSAGE("cache of " << bricks << " bricks, " << evicted << " slots evicted during the orbit");
     CHECK(evicted > 0);
     CHECK(back.converged);
-    gvtest::checkImage(again, first, "orbit_return", {8, 1.0 / 255.0, 0.0});
+    gvtest::checkImage(again, first, "orbit_return", {8, 1.0, 0.0});  // mean <= 1/255 of full scale
 }
 
 TEST_CASE("sphere: a 27-tree (N = 3) renders the sphere correctly") {
@@ -313,4 +317,17 @@ TEST_CASE("sphere: time budget cancels what does not fit; clear cache rebuilds t
     const gv::Image still = renderImage(volume, target, camera(10.0f, 20.0f), frozen, &f);
     CHECK(f.requests == 0);
     CHECK(f.rounds == 1);
+}
+
+TEST_CASE("sphere: a close-up from just outside the cube converges with no ray giving up") {
+    GV_REQUIRE_CONTEXT();
+    // Regression: rays whose point rounded just outside their node's box (the child index is
+    // clamped into the parent) computed an exit behind them and looped until the visit bound,
+    // so progressive rendering of this view never converged.
+    gv::Volume volume(treeDesc(), gpuSphere());
+    gv::RenderTarget target(128, 128);  // 96^2 happens to miss the bad rays
+    gv::FrameStats s;
+    renderImage(volume, target, gvexample::orbitCamera(30.0f, 20.0f, 1.25f, 1.0f), quality(), &s);
+    CHECK(s.converged);
+    CHECK(s.raysTruncated == 0);
 }
