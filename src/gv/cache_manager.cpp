@@ -196,20 +196,24 @@ void CacheManager::touchTileChain(uint32_t tile) {
 void CacheManager::touchFromUsage(const FrameInput& input) {
     const uint32_t pinned = nodeSlot_[kRootNode.index];
     // Stamps first, in index order, so a consistent GPU frame gives exactly the stamped objects at
-    // the MRU end in index order; the closure passes below then change nothing.
+    // the MRU end in index order; the closure passes below then change nothing. The stamped
+    // indices are kept so the closure walks them alone instead of scanning the pools again.
+    touchedTiles_.clear();
+    touchedSlots_.clear();
     for (uint32_t t = 1; t < tileEnd_; ++t)
-        if (tileIsAllocated(t) && input.tileUsage[t] == frame_) touchTile(t);
+        if (input.tileUsage[t] == frame_ && tileIsAllocated(t)) {
+            touchTile(t);
+            touchedTiles_.push_back(t);
+        }
     for (uint32_t s = 1; s < slotEnd_; ++s) {
-        if (slotOwner_[s] != kNoNode.index && s != pinned && input.slotUsage[s] == frame_) {
+        if (input.slotUsage[s] == frame_ && slotOwner_[s] != kNoNode.index && s != pinned) {
             slotLastUsed_[s] = frame_;
             slotLru_.moveToBack(s);
+            touchedSlots_.push_back(s);
         }
     }
-    for (uint32_t t = 1; t < tileEnd_; ++t)
-        if (tileIsAllocated(t) && input.tileUsage[t] == frame_) touchTileChain(tileOf(tileParent_[t]));
-    for (uint32_t s = 1; s < slotEnd_; ++s)
-        if (slotOwner_[s] != kNoNode.index && s != pinned && input.slotUsage[s] == frame_)
-            touchTileChain(tileOf(slotOwner_[s]));
+    for (uint32_t t : touchedTiles_) touchTileChain(tileOf(tileParent_[t]));
+    for (uint32_t s : touchedSlots_) touchTileChain(tileOf(slotOwner_[s]));
 }
 
 bool CacheManager::isLiveNode(uint32_t node) const {

@@ -289,6 +289,7 @@ private:
     Plan plan_;
     CacheStats stats_{};
     std::vector<PendingRequest> pending_;
+    std::vector<uint32_t> touchedTiles_, touchedSlots_;  // this frame's stamped objects (scratch)
     std::vector<uint32_t> dropStack_;
 };
 
