@@ -45,6 +45,18 @@ if(GV_BUILD_GL_TESTS)
       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
   endforeach()
 
+  # The example executables themselves: 01 (GPU producer) and 02 (CPU producer) must agree.
+  add_executable(gv_image_diff tools/image_diff.cpp)
+  target_link_libraries(gv_image_diff PRIVATE gigavoxels::gigavoxels)
+  gv_set_warnings(gv_image_diff)
+  if(GV_BUILD_EXAMPLES)
+    add_test(NAME examples/01-equals-02
+      COMMAND ${CMAKE_COMMAND} -DEX01=$<TARGET_FILE:gv-01-simple-sphere> -DEX02=$<TARGET_FILE:gv-02-simple-sphere-cpu>
+              -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
+    set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+  endif()
+
   # The installed package, used as a downstream project would use it.
   add_test(NAME package/consumer
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
