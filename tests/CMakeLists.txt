@@ -33,7 +33,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_layout.cpp
     gl/test_sphere.cpp
     gl/test_channels.cpp
-    gl/test_requests.cpp)
+    gl/test_requests.cpp
+    gl/test_fragment.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   gv_set_warnings(gv_tests_gl)
   set(GV_GL_TEST_BACKENDS egl)

@@ -1,0 +1,57 @@
+// The GLSL library is includable in a user's fragment shader (ARCHITECTURE.md §6): the same
+// functions the compute renderer calls give the same image when a full-screen triangle calls them.
+#include "common/gl_fixture.hpp"
+#include "common/image_check.hpp"
+#include "harness.hpp"
+#include "sphere.hpp"
+
+#include "gv/volume.hpp"
+
+#include <doctest/doctest.h>
+
+TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the compute renderer") {
+    GV_REQUIRE_CONTEXT();
+    const int size = 96;
+    gv::VolumeDesc desc;
+    desc.tree.brickPoolBytes = size_t(24) << 20;
+    desc.tree.nodePoolBytes = size_t(1) << 20;
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(size, size);
+    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    gv::RenderOptions quality;
+    quality.mode = gv::RenderMode::Quality;
+    REQUIRE(volume.renderFrame(camera, target, quality).converged);
+    // A frozen frame leaves the frame block holding this camera, with feedback off.
+    gv::RenderOptions frozen;
+    frozen.freezeCache = true;
+    volume.renderFrame(camera, target, frozen);
+    const gv::Image compute = gv::readTexture(target.color);
+
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume.frag", volume.layout().glslDefines()));
+    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "fragment-target"});
+    GLuint fbo = 0, vao = 0;
+    glCreateFramebuffers(1, &fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
+    REQUIRE(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+    glCreateVertexArrays(1, &vao);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, size, size);
+    glBindVertexArray(vao);
+    volume.bindPools();
+    program.use();
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    gv::gl::checkGlError("fragment pass");
+    const gv::Image fragment = gv::readTexture(colour);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteFramebuffers(1, &fbo);
+
+    size_t covered = 0;
+    for (size_t i = 3; i < fragment.rgba.size(); i += 4) covered += fragment.rgba[i] > 128;
+    CHECK(covered > size_t(size * size / 4));
+    // Same functions, same data: any difference is the fragment stage's arithmetic (derivative-
+    // free here, so none expected on llvmpipe).
+    gvtest::checkImage(fragment, compute, "fragment_vs_compute", {2, 0.05, 0.0});
+}
