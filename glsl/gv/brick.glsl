@@ -12,7 +12,7 @@ const uint gv_channel_format_[4] = uint[4](GV_CHANNEL0_FORMAT, GV_CHANNEL1_FORMA
 const uint gv_channel_offset_[4] = uint[4](GV_CHANNEL0_OFFSET, GV_CHANNEL1_OFFSET, GV_CHANNEL2_OFFSET, GV_CHANNEL3_OFFSET);
 const uint gv_channel_words_[4] = uint[4](GV_CHANNEL0_WORDS, GV_CHANNEL1_WORDS, GV_CHANNEL2_WORDS, GV_CHANNEL3_WORDS);
 
-// Public: decodes one stored word of a channel of the given format (R16F: `half` selects the voxel).
+// Public: decodes one stored word of a channel of the given format (R16F: `half_index` selects the voxel).
 vec4 gv_unpack_voxel(uint format, uint word, uint half_index) {
     if (format == GV_FORMAT_R32F) return vec4(uintBitsToFloat(word), 0.0, 0.0, 1.0);
     if (format == GV_FORMAT_R16F) return vec4(unpackHalf2x16(word)[half_index], 0.0, 0.0, 1.0);
@@ -59,7 +59,9 @@ vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
 #ifdef GV_BRICK_ATLAS
     // Hardware trilinear: texel centres sit at integer brick coordinates + 0.5 in texture space;
     // the clamp keeps every tap inside this brick.
-    vec4 t = texture(gv_atlas[channel], (vec3(gv_atlas_origin_(slot)) + c + 0.5) * gv_atlas_inv_size_);
+    // textureLod: no implicit derivatives, so the same code works in divergent loops of
+    // fragment shaders.
+    vec4 t = textureLod(gv_atlas[channel], (vec3(gv_atlas_origin_(slot)) + c + 0.5) * gv_atlas_inv_size_, 0.0);
     return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
 #else
     uvec3 i0 = uvec3(min(floor(c), vec3(float(GV_BRICK_SIDE - 2u))));

@@ -22,8 +22,15 @@
 //                           renderer, e.g. a fragment shader drawing a frozen cache)
 //   GV_CUSTOM_SHADE         define it and provide `vec4 gv_shade(GvSample s)` before including
 //                           gv/cone_march.glsl (sample shading / transfer function hook)
-//   GV_CUSTOM_APERTURE      define it and provide `float gv_cone_diameter(float t)` (pixel
-//                           footprint, depth of field)
+//   GV_CUSTOM_APERTURE      define it and provide `float gv_cone_diameter(GvRay ray, float t)`
+//                           after including gv/traversal.glsl (pixel footprint, depth of field)
+//
+// Embedding in your own shaders: include gv/camera.glsl (rays) or gv/cone_march.glsl, call
+// Volume::bindPools() before drawing, and define GV_NO_FEEDBACK unless you want your shader to
+// stamp usage and append requests too (the library's next render resets the request count, so
+// requests from your draw are only seen if it runs between renderFrame calls of one frame).
+// A float-format channel 0 (R16F/R32F) is read as (value, 0, 0, 1): the default shading treats
+// it as opaque, so such trees need a GV_CUSTOM_SHADE transfer function.
 #ifndef GV_CONFIG_GLSL
 #define GV_CONFIG_GLSL
 

@@ -26,15 +26,25 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
         bad("brickSize", "= " + std::to_string(d.brickSize) + " is out of range", "use 4..16 (8 is the default)");
     if (d.brickBorder < 1 || d.brickBorder > 2)
         bad("brickBorder", "= " + std::to_string(d.brickBorder) + " is unsupported",
-            "use 1 (trilinear sampling needs one border voxel)");
+            "use 1 or 2 (trilinear sampling needs one border voxel)");
     if (d.maxDepth < 1 || d.maxDepth > 24)
         bad("maxDepth", "= " + std::to_string(d.maxDepth) + " is out of range",
             "use 1..24 (deeper levels exceed float precision in tree space)");
     if (d.channels.empty() || d.channels.size() > GV_MAX_CHANNELS)
         bad("channels", "has " + std::to_string(d.channels.size()) + " entries",
             "give 1 to " + std::to_string(GV_MAX_CHANNELS) + " channels");
-    if (d.requestCapacity < 16) bad("requestCapacity", "is below 16", "use at least 1024");
+    if (d.requestCapacity < 16 || d.requestCapacity > (1u << 26))
+        bad("requestCapacity", "= " + std::to_string(d.requestCapacity) + " is out of range", "use 1024 to 2^26 entries");
     if (d.stagingBricks < 1) bad("stagingBricks", "is 0", "use at least 16");
+
+    // Tree coordinates are floats in [0,1]: voxels finer than ~2^-23 cannot be addressed.
+    {
+        double finest = double(d.brickSize);
+        for (uint32_t i = 0; i < d.maxDepth; ++i) finest *= double(d.branching);
+        if (finest > double(1u << 23))
+            bad("maxDepth", "= " + std::to_string(d.maxDepth) + " asks for " + std::to_string(finest) +
+                                 " voxels per axis", "keep brickSize * branching^maxDepth <= 2^23 (float precision)");
+    }
 
     TreeLayout l;
     l.desc = d;

@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <exception>
+#include <mutex>
+#include <utility>
 
 namespace gv {
 
@@ -60,7 +63,8 @@ PoolPlacement choosePlacement(PoolPlacement wanted) {
     // rasterizer all memory is host memory and a mapping saves the extra copy.
     const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     const std::string r = renderer ? renderer : "";
-    const bool software = r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos;
+    const bool software = r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos ||
+                          r.find("swrast") != std::string::npos;
     return software ? PoolPlacement::Mapped : PoolPlacement::DeviceLocal;
 }
 
@@ -110,9 +114,24 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cache_ = std::make_unique<CacheManager>(cd);
     if (cpuProducer_) workers_ = std::make_unique<WorkerPool>(desc.workerThreads);
 
+    // Every SSBO must fit the driver's block size (llvmpipe: 128 MiB), or shaders read past it.
+    GLint64 maxBlock = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
+    auto checkBlock = [&](const char* what, uint64_t bytes, const char* fix) {
+        if (maxBlock > 0 && bytes > uint64_t(maxBlock))
+            throw Error(ErrorCode::OutOfMemory, std::string("Volume: the ") + what + " needs " + std::to_string(bytes >> 20) +
+                                                    " MiB, above this driver's GL_MAX_SHADER_STORAGE_BLOCK_SIZE of " +
+                                                    std::to_string(maxBlock >> 20) + " MiB; " + fix);
+    };
+    checkBlock("node pool", uint64_t(layout_.nodeCount) * GV_NODE_WORDS * 4, "lower TreeDesc::nodePoolBytes / tileCount");
+    checkBlock("request stamps", uint64_t(layout_.nodeCount) * 8, "lower TreeDesc::nodePoolBytes / tileCount");
+    if (layout_.storage == BrickStorage::Buffer)
+        checkBlock("brick pool", layout_.brickPoolWords * 4, "lower TreeDesc::brickPoolBytes or use BrickStorage::Atlas");
+
     const bool mapped = placement_ == PoolPlacement::Mapped;
     const gl::BufferMapping poolMapping = mapped ? gl::BufferMapping::Coherent : gl::BufferMapping::None;
-    nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, false, nullptr, true, "gv-nodes"});
+    // Mapped: the CPU read-modify-writes node words (applyNodeOp), so the mapping must allow reads.
+    nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, mapped, nullptr, true, "gv-nodes"});
     if (layout_.storage == BrickStorage::Atlas) {
         // The brick SSBO stays bound (a tiny placeholder) so user shaders built for either
         // storage find their bindings; the bricks live in one 3D texture per channel.
@@ -128,7 +147,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     }
     if (!mapped) nodes_.clearToZero();
     const size_t usageBytes = size_t(layout_.tileCount + layout_.brickCount) * 4;
-    const size_t requestBytes = size_t(GV_REQUEST_HEADER_WORDS + layout_.desc.requestCapacity * GV_REQUEST_ENTRY_WORDS) * 4;
+    const size_t requestBytes = (GV_REQUEST_HEADER_WORDS + size_t(layout_.desc.requestCapacity) * GV_REQUEST_ENTRY_WORDS) * 4;
     if (mapped) {
         usage_ = makeMapped(usageBytes, true, "gv-usage");
         requests_ = makeMapped(requestBytes, true, "gv-requests");
@@ -235,7 +254,7 @@ void Volume::initRoot() {
         glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
         glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
         glDispatchCompute(1, 1, 1);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     }
 }
 
@@ -266,6 +285,11 @@ std::vector<uint32_t> Volume::readNodes() const {
     return words;
 }
 
+void Volume::waitForGpu(const char* what) {
+    if (!fence_.wait(30'000'000'000ull))
+        throw Error(ErrorCode::GlError, std::string(what) + " did not finish within 30 s (driver hang?)");
+}
+
 // [SECTION] frame
 FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options) {
     const double start = nowMs();
@@ -279,7 +303,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         stats.renderMs += nowMs() - renderStart;
         ++stats.rounds;
         stats.frame = frame_;
-        collectGpuResults();
+        stats.bricksConstant += collectGpuResults();
         if (options.freezeCache) {
             stats.converged = true;
             break;
@@ -312,7 +336,14 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         const double productionStart = nowMs();
         if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
         glBeginQuery(GL_TIME_ELAPSED, productionQuery_);
-        produce(plan, options, maxDepth, stats);
+        // Oracles mark nodes TERMINAL at the tree's depth, never at this call's maxDepth (a
+        // per-render limit must not become a permanent property of the nodes).
+        try {
+            produce(plan, options, layout_.desc.maxDepth, stats);
+        } catch (...) {
+            glEndQuery(GL_TIME_ELAPSED);
+            throw;
+        }
         glEndQuery(GL_TIME_ELAPSED);
         stats.productionMs += nowMs() - productionStart;
         GLuint64 productionNs = 0;  // waits for the production passes: statistics over overlap
@@ -356,7 +387,10 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
     u.apertureScale = options.apertureScale;
-    // The previous fence covered every GPU use of these mapped buffers: writing them is safe.
+    // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in their
+    // shaders): wait for it before the CPU writes the mapped buffers.
+    fence_.insert();
+    waitForGpu("work queued before the render pass");
     std::memcpy(frameUbo_.mapped(), &u, sizeof u);
     const uint32_t header[3] = {0u, layout_.desc.requestCapacity, 0u};
     requests_.upload(0, sizeof header, header);
@@ -382,9 +416,11 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
     glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
     glEndQuery(GL_TIME_ELAPSED);
+    // Outputs are read next by texture fetches (another volume's input depth, user shaders),
+    // framebuffer blits, readbacks and the feedback copies below.
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
                     GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT |
-                    GL_BUFFER_UPDATE_BARRIER_BIT);
+                    GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
     if (usageReadback_.id()) {
         // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
         glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(cache_->tileEnd()) * 4);
@@ -394,8 +430,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     }
     fence_.insert();
-    if (!fence_.wait(30'000'000'000ull))
-        throw Error(ErrorCode::GlError, "render pass did not finish within 30 s (driver hang?)");
+    waitForGpu("render pass");
     gl::checkGlError("render pass");
     GLuint64 elapsedNs = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed
@@ -409,12 +444,18 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
 }
 
 // GPU bricks of the previous round that turned out uniform: their slots go back to the cache.
-void Volume::collectGpuResults() {
-    if (pendingGpu_.empty()) return;
+// Returns how many (they were counted as produced when their job ran).
+uint32_t Volume::collectGpuResults() {
+    if (pendingGpu_.empty()) return 0;
     const uint32_t* results = resultsBuffer_.mappedAs<const uint32_t>();
+    uint32_t constant = 0;
     for (const PendingGpuBrick& p : pendingGpu_)
-        if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) cache_->releaseBrick(p.node);
+        if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) {
+            cache_->releaseBrick(p.node);
+            ++constant;
+        }
     pendingGpu_.clear();
+    return constant;
 }
 
 // [SECTION] production
@@ -443,6 +484,9 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
     if (cpuProducer_) produceBricksCpu(plan, deadline, stats);
     publishOps(stats);  // node ops first: GPU producers then write brick pointers over fresh words
     if (gpuProducer_) produceBricksGpu(plan, deadline, stats);
+    // A producer that threw had its jobs cancelled like unfinished ones and the rest published,
+    // so the volume stays consistent; the caller still learns about the failure.
+    if (pendingError_) std::rethrow_exception(std::exchange(pendingError_, nullptr));
 }
 
 void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
@@ -451,17 +495,26 @@ void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadlin
     const size_t count = plan.subdivisions.size();
     std::vector<uint32_t> words(count * npt * 2);
     std::fill(done.begin(), done.end(), 0);
+    std::exception_ptr error;
+    std::mutex errorMutex;
     workers_->parallelFor(count, [&](size_t i) {
         if (nowMs() > deadline) return false;
         const Subdivision& s = plan.subdivisions[i];
-        for (uint32_t c = 0; c < npt; ++c) {
-            const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
-            nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
-                         words[(i * npt + c) * 2 + 1]);
+        try {
+            for (uint32_t c = 0; c < npt; ++c) {
+                const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
+                nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
+                             words[(i * npt + c) * 2 + 1]);
+            }
+        } catch (...) {  // the job stays not done: the plan cancels it, the cache stays whole
+            std::lock_guard<std::mutex> lock(errorMutex);
+            if (!error) error = std::current_exception();
+            return false;
         }
         done[i] = 1;
         return true;
     });
+    if (error) pendingError_ = error;
     for (size_t i = 0; i < count; ++i) {
         if (!done[i]) continue;
         const uint32_t first = plan.subdivisions[i].tile.index * npt;
@@ -497,12 +550,13 @@ void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& st
     glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
     const uint32_t invocations = uint32_t(count) * layout_.nodesPerTile;
     glDispatchCompute((invocations + 63) / 64, 1, 1);
-    // Later passes of this frame (node ops, brick producers) and the next render read these words.
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    // Later passes of this frame (node ops, brick producers), the next render and, with mapped
+    // pools, the CPU's node ops read these words.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     stats.nodesProduced += invocations;
     // The jobs buffer is reused by the brick producer below: wait until this pass has read it.
     fence_.insert();
-    fence_.wait();
+    waitForGpu("node production");
 }
 
 void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats) {
@@ -516,34 +570,52 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
     std::vector<uint32_t> stagingBrick(count, 0);
     for (size_t i = 0; i < count; ++i) stagingBrick[i] = uint32_t((stagingCursor_ + i) % ring);
 
+    std::exception_ptr error;
+    std::mutex errorMutex;
     workers_->parallelFor(count, [&](size_t i) {
         if (nowMs() > deadline) return false;
         const BrickLoad& load = plan.loads[i];
-        uint32_t* channel[GV_MAX_CHANNELS] = {};
-        for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-            if (mapped) {
-                channel[c] = bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
-                             size_t(load.slot.index) * layout_.wordsPerBrick[c];
-            } else {
-                size_t offset = size_t(stagingBrick[i]) * brickWords;
-                for (uint32_t k = 0; k < c; ++k) offset += layout_.wordsPerBrick[k];
-                channel[c] = staging_.mappedAs<uint32_t>() + offset;
+        try {
+            // Producers write a cached scratch brick: the mapped destinations are write-combined
+            // on discrete GPUs (reading them back for the uniformity check or an R16F half-word
+            // update would be uncached), and a throwing producer leaves no half-written slot.
+            thread_local std::vector<uint32_t> scratch;
+            scratch.assign(brickWords, 0u);
+            uint32_t* channel[GV_MAX_CHANNELS] = {};
+            size_t offset = 0;
+            for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+                channel[c] = scratch.data() + offset;
+                offset += layout_.wordsPerBrick[c];
             }
+            BrickVoxels voxels(layout_, nodeBox(load.node), channel);
+            BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
+            if (r.answer == BrickAnswer::Data) {
+                // A uniform brick is kept as a constant node, exactly like the GPU producer does.
+                bool uniform = true;
+                for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
+                    for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
+                        uniform = voxels.word(c, v) == voxels.word(c, 0);
+                if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
+            }
+            if (r.answer == BrickAnswer::Data) {
+                for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+                    uint32_t* target = mapped ? bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
+                                                    size_t(load.slot.index) * layout_.wordsPerBrick[c]
+                                              : staging_.mappedAs<uint32_t>() + size_t(stagingBrick[i]) * brickWords +
+                                                    size_t(channel[c] - scratch.data());
+                    std::memcpy(target, channel[c], size_t(layout_.wordsPerBrick[c]) * 4);
+                }
+            }
+            results[i] = r;
+        } catch (...) {  // the job stays not done: the plan cancels it, the cache stays whole
+            std::lock_guard<std::mutex> lock(errorMutex);
+            if (!error) error = std::current_exception();
+            return false;
         }
-        BrickVoxels voxels(layout_, nodeBox(load.node), channel);
-        BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
-        if (r.answer == BrickAnswer::Data) {
-            // A uniform brick is kept as a constant node, exactly like the GPU producer does.
-            bool uniform = true;
-            for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
-                for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
-                    uniform = voxels.word(c, v) == voxels.word(c, 0);
-            if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
-        }
-        results[i] = r;
         done[i] = 1;
         return true;
     });
+    if (error) pendingError_ = error;
 
     scatterJobs_.clear();
     for (size_t i = 0; i < count; ++i) {
@@ -600,12 +672,14 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
     gpuProducer_->setUniforms(*produceBrickProgram_);
     // Batches, so a time budget can stop between them; without a budget one dispatch does all.
     const bool budgeted = deadline < 1e299;
-    const size_t batch = budgeted ? 64 : 65535;
+    // 65472 = 1023 * 64 jobs: batch offsets stay multiples of 256 bytes (the largest SSBO offset
+    // alignment drivers ask for), and the count stays within the 65535 work groups GL guarantees.
+    const size_t batch = budgeted ? 64 : 65472;
     size_t issued = 0;
     while (issued < count) {
         if (budgeted && issued > 0) {
             fence_.insert();
-            fence_.wait();
+            waitForGpu("brick production batch");
             if (nowMs() > deadline) break;
         }
         const size_t n = std::min(batch, count - issued);
@@ -638,7 +712,7 @@ void Volume::publishOps(FrameStats& stats) {
             if (opsBuffer_.size() < bytes) opsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
             // The ops buffer may still be read by the previous batch of this frame.
             fence_.insert();
-            fence_.wait();
+            waitForGpu("node update batch");
             std::memcpy(opsBuffer_.mapped(), ops.data(), bytes);
             stats.bytesUploaded += bytes;
             bindPools();

@@ -1,5 +1,5 @@
 // A Volume is one GigaVoxels tree on the GPU with its cache and producer: the object a user
-// renders. renderFrame() runs the frame protocol of ARCHITECTURE.md §2:
+// renders. renderFrame() runs the frame protocol of docs/architecture.md §1:
 //
 //   render (compute cone tracer; usage stamps + requests)  ->  fence
 //   CPU: read requests/usage -> CacheManager::plan -> producers -> publish node/brick updates
@@ -18,6 +18,7 @@
 
 #include <glm/glm.hpp>
 
+#include <exception>
 #include <memory>
 #include <vector>
 
@@ -70,7 +71,8 @@ struct FrameStats {
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
     uint64_t nodesProduced = 0;       // node words written by oracles
     uint64_t bricksProduced = 0;      // bricks kept
-    uint64_t bricksConstant = 0;      // bricks found uniform/empty: no slot kept
+    uint64_t bricksConstant = 0;      // bricks found uniform/empty: no slot kept (GPU producers:
+                                      // known one round later, so counted in the next round)
     uint64_t bytesUploaded = 0;       // CPU -> GPU bytes (ops, jobs, staging)
     uint32_t lastRequests = 0;        // requests of the last render
     uint32_t raysTruncated = 0;       // rays of the last render that hit the march's visit bound
@@ -137,7 +139,8 @@ private:
 
     void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
                 FrameStats& stats);
-    void collectGpuResults();
+    uint32_t collectGpuResults();
+    void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
     void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done, FrameStats& stats);
     void produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats);
@@ -190,6 +193,7 @@ private:
     std::vector<uint32_t> jobWords_;
     std::vector<uint32_t> scatterJobs_;
     std::vector<PendingGpuBrick> pendingGpu_;
+    std::exception_ptr pendingError_;  // first CPU producer exception of this round
 };
 
 } // namespace gv

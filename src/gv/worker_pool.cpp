@@ -1,6 +1,7 @@
 #include "gv/worker_pool.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace gv {
 
@@ -22,7 +23,13 @@ void WorkerPool::runJobs() {
     while (!stop_.load(std::memory_order_relaxed)) {
         const size_t i = next_.fetch_add(1);
         if (i >= count_) break;
-        if (!(*fn_.load())(i)) stop_.store(true);
+        try {
+            if (!(*fn_.load())(i)) stop_.store(true);
+        } catch (...) {
+            stop_.store(true);
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!error_) error_ = std::current_exception();
+        }
     }
 }
 
@@ -53,6 +60,7 @@ void WorkerPool::parallelFor(size_t count, const std::function<bool(size_t)>& fn
         count_ = count;
         next_ = 0;
         stop_ = false;
+        error_ = nullptr;
         ++generation_;
     }
     wake_.notify_all();
@@ -62,6 +70,7 @@ void WorkerPool::parallelFor(size_t count, const std::function<bool(size_t)>& fn
     // A worker that wakes only now (busy_ was 0 without it) finds count_ == 0 and leaves without
     // touching fn_, which dies with this call.
     count_ = 0;
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
 } // namespace gv

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <exception>
 #include <cstddef>
 #include <functional>
 #include <mutex>
@@ -21,7 +22,8 @@ public:
 
     // Runs fn(i) for i in [0, count); the calling thread works too. Returns when all calls have
     // returned. `fn` returning false stops handing out further indices (a spent time budget):
-    // the caller records which indices it completed.
+    // the caller records which indices it completed. An exception from `fn` also stops the
+    // hand-out; the first one is rethrown here once every call has returned.
     void parallelFor(size_t count, const std::function<bool(size_t)>& fn);
     unsigned threadCount() const { return unsigned(threads_.size()) + 1; }
 
@@ -36,6 +38,7 @@ private:
     std::atomic<size_t> count_{0};
     std::atomic<size_t> next_{0};
     std::atomic<bool> stop_{false};
+    std::exception_ptr error_;  // first exception of the current parallelFor (guarded by mutex_)
     unsigned busy_ = 0;
     uint64_t generation_ = 0;
     bool quit_ = false;

@@ -38,9 +38,10 @@ TEST_CASE("tree: R16F channels pack two voxels a word; counts win over byte size
 TEST_CASE("tree: branching 3 and 4 layouts") {
     TreeDesc d;
     d.branching = 3;
-    d.maxDepth = 16;
+    d.maxDepth = 10;  // 8 * 3^10 = 472392 voxels per axis
     CHECK(TreeLayout::make(d).nodesPerTile == 27);
     d.branching = 4;
+    d.maxDepth = 8;
     CHECK(TreeLayout::make(d).nodesPerTile == 64);
 }
 
@@ -72,6 +73,14 @@ TEST_CASE("tree: invalid descriptions name the field and the fix") {
     d = TreeDesc{};
     d.tileCount = 1u << 28;
     CHECK(message(d).find("29 bits") != std::string::npos);
+    d = TreeDesc{};
+    d.maxDepth = 21;  // 8 * 2^21 = 2^24 voxels per axis: finer than float tree coordinates resolve
+    CHECK(message(d).find("float precision") != std::string::npos);
+    d.maxDepth = 20;
+    CHECK(message(d) == "accepted");
+    d = TreeDesc{};
+    d.requestCapacity = 1u << 31;  // would overflow the request buffer's byte size
+    CHECK(message(d).find("TreeDesc::requestCapacity") != std::string::npos);
 }
 
 TEST_CASE("tree: CPU packing matches the GLSL packing rules") {

@@ -13,6 +13,9 @@
 
 #include <doctest/doctest.h>
 
+#include <atomic>
+#include <stdexcept>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
@@ -219,3 +222,61 @@ TEST_CASE("requests: each priority policy converges to the same image") {
     gvtest::checkImage(images[2], images[0], "requests_policy_nearest_first", kSameImage);
 }
 
+
+namespace {
+
+// The sphere, but the first `failures` bricks throw: a producer bug or a failed file read.
+class FlakySphere final : public gv::CpuProducer {
+public:
+    explicit FlakySphere(int failures) : left_(failures) {}
+    std::string name() const override { return "flaky sphere"; }
+    gv::NodeAnswer classify(const gv::NodeBox& box) const override { return sphere_.classify(box); }
+    gv::BrickResult produceBrick(const gv::NodeBox& box, gv::BrickVoxels& voxels) const override {
+        if (left_.fetch_sub(1) > 0) throw std::runtime_error("flaky sphere: brick failed");
+        return sphere_.produceBrick(box, voxels);
+    }
+
+private:
+    gvexample::SphereCpuProducer sphere_;
+    mutable std::atomic<int> left_;
+};
+
+} // namespace
+
+TEST_CASE("requests: a throwing producer cancels its jobs; the volume stays consistent and converges") {
+    GV_REQUIRE_CONTEXT();
+    gv::VolumeDesc d = sphereTree(10);
+    d.workerThreads = 2;
+    gv::Volume volume(d, std::make_shared<FlakySphere>(5));
+    gv::RenderTarget target(64, 64);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.maxQualityRounds = 200;
+    CHECK_THROWS_WITH(volume.renderFrame(orbit(), target, o), doctest::Contains("brick failed"));
+    gv::gl::checkGlError("after the failed frame");  // e.g. no timer query left open
+    gv::FrameStats s;
+    for (int i = 0; i < 10 && !s.converged; ++i) {  // each failing call uses up one or two failures
+        try {
+            s = volume.renderFrame(orbit(), target, o);
+        } catch (const std::runtime_error&) {  // the remaining failures
+        }
+    }
+    REQUIRE(s.converged);
+    gvtest::checkImage(gv::readTexture(target.color), unconstrained(orbit(), 64), "requests_after_producer_error", {4, 1.0, 0.0});  // CPU vs GPU producer: GPU = CPU bound
+}
+
+TEST_CASE("requests: a per-render maxDepth limits that render only") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(sphereTree(10), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(64, 64);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.maxDepth = 2;
+    gv::FrameStats shallow = volume.renderFrame(orbit(), target, o);
+    CHECK(shallow.converged);
+    o.maxDepth = 0;  // the tree's depth again: nodes at level 2 must not have become terminal
+    const gv::FrameStats full = volume.renderFrame(orbit(), target, o);
+    CHECK(full.converged);
+    CHECK(full.subdivisions > 0);
+    gvtest::checkImage(gv::readTexture(target.color), unconstrained(orbit(), 64), "requests_depth_limit_lifted", kSameImage);
+}

@@ -123,6 +123,8 @@ public:
                     break;
                 } catch (const BackendFailure& e) {
                     reasons += std::string(reasons.empty() ? "" : "; ") + e.what();
+                    if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
+                    context_ = EGL_NO_CONTEXT;
                     eglTerminate(display_);
                     display_ = EGL_NO_DISPLAY;
                 }
