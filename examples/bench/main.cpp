@@ -308,13 +308,19 @@ int main(int argc, char** argv) {
 
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {
-                gv::Volume buffered(benchDesc(10, poolMb, gv::BrickStorage::Buffer),
+                // One SSBO holds the whole buffer pool: stay inside GL_MAX_SHADER_STORAGE_BLOCK_SIZE
+                // (2 GiB on the H100, 128 MiB on llvmpipe).
+                GLint64 maxBlock = 0;
+                glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
+                const size_t bufferMb = std::min<size_t>(poolMb, size_t(maxBlock >> 20) - 1);
+                gv::Volume buffered(benchDesc(10, bufferMb, gv::BrickStorage::Buffer),
                                     std::make_shared<gvexample::SphereGpuProducer>());
-                buffered.renderFrame(cam, target, qualityOptions());
+                const gv::FrameStats bc = buffered.renderFrame(cam, target, qualityOptions());
                 const Timing t = timeConverged(buffered, target, cam, frames);
                 report.add({"sphere " + std::string(size.name), "gigavoxels, buffer bricks",
                             {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)}, {"Mrays/s", fmt(pixels / t.ms / 1e3, 1)},
-                             {"atlas speed-up", fmt(t.ms / sparse.ms, 2) + "x"}}});
+                             {"atlas speed-up", fmt(t.ms / sparse.ms, 2) + "x"}, {"pool MiB", std::to_string(bufferMb)},
+                             {"converged", bc.converged ? "yes" : "no"}}});
             }
 
             // Dense baseline, same view and data.

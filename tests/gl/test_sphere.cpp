@@ -106,8 +106,10 @@ TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give th
         images[i] = renderImage(volume, target, camera(), quality(), &s);
         CHECK(s.converged);
     }
-    // Same producer, other placement: no reason for any difference.
-    gvtest::checkImage(images[1], images[0], "gpu_device_local_vs_mapped", {0, 0.0, 0.0});
+    // Same producer, other placement: the same image up to the last bit in a few pixels (the
+    // request order, hence where bricks sit in the atlas, varies between runs on multi-threaded
+    // drivers, and hardware filter weights depend on the atlas position; 2 pixels on the H100).
+    gvtest::checkImage(images[1], images[0], "gpu_device_local_vs_mapped", {1, 1.0 / 255.0, 0.0});
     // GPU = CPU: mean within 1/255 of full scale (1.0 in 8-bit steps). llvmpipe gives identical
     // images; on the H100, packUnorm/half rounding differs in the last bit for ~2 % of pixels
     // (max 1 step, mean 0.010 steps measured).
