@@ -1,7 +1,7 @@
 // gv-bench: speed of the ray-guided core next to the baselines users would pick instead,
 // measured in one run on the same data. Prints a Markdown report (and --json FILE).
 //
-//   gv-bench [--quick] [--json FILE] [--md FILE] [--dense-res R] [--backend NAME]
+//   gv-bench [--quick] [--json FILE] [--md FILE] [--images DIR] [--dense-res R] [--backend NAME]
 //
 // Timings: GPU timer queries (GL_TIME_ELAPSED) where the driver reports them, CPU wall clock
 // otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
@@ -27,6 +27,22 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#if GV_HAVE_NANOVDB
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <nanovdb/util/GridBuilder.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+#endif
 
 #ifndef GV_BENCH_SOURCE_DIR
 #define GV_BENCH_SOURCE_DIR "."
@@ -147,6 +163,75 @@ private:
     GLuint query_ = 0;
 };
 
+#if GV_HAVE_NANOVDB
+// The sphere's coverage as a NanoVDB float grid at resolution R: the same data the dense
+// baseline and the sparse tree hold, stored the way a NanoVDB user would (sparse: only the
+// shell, 4 voxels deep inside the surface, is active; rays are opaque well before its end).
+class NanoVdbBaseline {
+public:
+    NanoVdbBaseline(gv::gl::ShaderAssembler& assembler, const gvexample::SphereParams& sphere, int resolution)
+        : resolution_(resolution), sphere_(sphere), programs_(assembler) {
+        const double start = nowMs();
+        nanovdb::GridBuilder<float> builder(0.0f, nanovdb::GridClass::FogVolume);
+        const float voxel = 1.0f / float(resolution);
+        builder([&](const nanovdb::Coord& ijk) -> float {
+            const glm::vec3 p = (glm::vec3(static_cast<float>(ijk[0]), static_cast<float>(ijk[1]), static_cast<float>(ijk[2])) + 0.5f) * voxel;
+            const float sdf = glm::length(p - sphere.centre) - sphere.radius;
+            if (sdf < -4.0f * voxel) return 0.0f;
+            return gvexample::sphereCoverage(sdf, voxel, sphere.rampOffset);
+        }, nanovdb::CoordBBox(nanovdb::Coord(0), nanovdb::Coord(resolution - 1)));
+        handle_ = builder.getHandle<>(double(voxel));
+        buildMs_ = nowMs() - start;
+        grid_ = gv::gl::Buffer({handle_.size(), gv::gl::BufferMapping::None, false, handle_.data(), false, "nanovdb-grid"});
+        march_ = &programs_.compute("nanovdb_march.comp");
+        glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
+    }
+    ~NanoVdbBaseline() { glDeleteQueries(1, &query_); }
+    size_t bytes() const { return handle_.size(); }
+    double buildMs() const { return buildMs_; }
+
+    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
+        const gv::RenderOptions defaults;
+        march_->use();
+        const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
+        glUniformMatrix4fv(march_->uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
+        const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
+        glUniform4fv(march_->uniform("u_light"), 1, &light.x);
+        glUniform3fv(march_->uniform("u_colour"), 1, &sphere_.colour.x);
+        glUniform1f(march_->uniform("u_threshold"), defaults.opacityThreshold);
+        glUniform1i(march_->uniform("u_resolution"), resolution_);
+        grid_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
+        target.color.bindImage(0, GL_WRITE_ONLY);
+        double best = 1e30;
+        bool gpu = false;
+        for (int i = 0; i < frames; ++i) {
+            const double start = nowMs();
+            glBeginQuery(GL_TIME_ELAPSED, query_);
+            glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+            glEndQuery(GL_TIME_ELAPSED);
+            glFinish();
+            const double wall = nowMs() - start;
+            GLuint64 ns = 0;
+            glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
+            gpu = g_gpuTimers && ns > 0;
+            best = std::min(best, gpu ? double(ns) * 1e-6 : wall);
+        }
+        gv::gl::checkGlError("PNanoVDB baseline");
+        return {best, gpu};
+    }
+
+private:
+    int resolution_;
+    gvexample::SphereParams sphere_;
+    gv::gl::ProgramCache programs_;
+    nanovdb::GridHandle<> handle_;
+    gv::gl::Buffer grid_;
+    const gv::gl::Program* march_ = nullptr;
+    GLuint query_ = 0;
+    double buildMs_ = 0.0;
+};
+#endif
+
 gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb, gv::BrickStorage storage = gv::BrickStorage::Auto) {
     gv::VolumeDesc d;
     d.tree.brickStorage = storage;
@@ -224,7 +309,7 @@ double cacheManagerMsPerFrame(uint32_t requests, int frames) {
 
 int main(int argc, char** argv) {
     bool quick = false;
-    std::string jsonPath, mdPath, backend;
+    std::string jsonPath, mdPath, backend, imagesDir;
     int denseRes = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -237,8 +322,10 @@ int main(int argc, char** argv) {
         else if (a == "--md") mdPath = next();
         else if (a == "--dense-res") denseRes = std::atoi(next().c_str());
         else if (a == "--backend") backend = next();
+        else if (a == "--images") imagesDir = next();
         else if (a == "--help" || a == "-h") {
-            std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--dense-res R] [--backend egl|egl-device|osmesa]\n");
+            std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--images DIR] [--dense-res R] [--backend egl|egl-device|osmesa]\n"
+                        "  --images DIR  also write each method's image of the converged views (same data, same view)\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -273,6 +360,13 @@ int main(int argc, char** argv) {
         denseAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
         const gvexample::SphereGpuProducer sphereProducer;
         DenseBaseline dense(denseAssembler, sphereProducer, denseRes);
+#if GV_HAVE_NANOVDB
+        gv::gl::ShaderAssembler nanoAssembler;
+        nanoAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
+        nanoAssembler.addSearchPath(GV_NANOVDB_INCLUDE_DIR);
+        NanoVdbBaseline nano(nanoAssembler, gvexample::SphereParams{}, denseRes);
+        std::printf("NanoVDB grid %d^3: %.1f MiB, built in %.0f ms\n", denseRes, double(nano.bytes()) / 1048576.0, nano.buildMs());
+#endif
 
         for (const Size& size : sizes) {
             std::printf("\n[sphere %s]\n", size.name);
@@ -291,6 +385,12 @@ int main(int argc, char** argv) {
             statsOptions.collectRenderStats = true;
             const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
             const Timing sparse = timeConverged(volume, target, cam, frames);
+            auto saveImage = [&](const std::string& method) {
+                if (!imagesDir.empty())
+                    gv::writePng(imagesDir + "/" + method + "-" + size.name + ".png",
+                                 gvexample::onBackground(gv::readTexture(target.color)));
+            };
+            saveImage("gigavoxels");
             report.add({"sphere " + std::string(size.name), "gigavoxels converged (atlas bricks)",
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)},
                          {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
@@ -325,10 +425,22 @@ int main(int argc, char** argv) {
 
             // Dense baseline, same view and data.
             const Timing denseT = dense.render(target, cam, frames);
+            saveImage("dense");
             report.add({"sphere " + std::string(size.name), "dense 3D texture " + std::to_string(denseRes) + "^3",
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"Mrays/s", fmt(pixels / denseT.ms / 1e3, 1)},
                          {"gigavoxels speed-up", fmt(denseT.ms / sparse.ms, 2) + "x"}}});
+#if GV_HAVE_NANOVDB
+            {
+                const Timing nanoT = nano.render(target, cam, frames);
+                saveImage("pnanovdb");
+                report.add({"sphere " + std::string(size.name), "PNanoVDB " + std::to_string(denseRes) + "^3 grid",
+                            {{"ms", fmt(nanoT.ms, 3)}, {"timing", timingName(nanoT)},
+                             {"Mrays/s", fmt(pixels / nanoT.ms / 1e3, 1)},
+                             {"gigavoxels speed-up", fmt(nanoT.ms / sparse.ms, 2) + "x"},
+                             {"grid MiB", fmt(double(nano.bytes()) / 1048576.0, 1)}}});
+            }
+#endif
             if (software && size.w == sizes.front().w) {
                 report.targets.push_back({"llvmpipe: converged opaque sphere faster than the dense baseline",
                                           std::string(sparse.ms < denseT.ms ? "PASS " : "FAIL ") + fmt(denseT.ms / sparse.ms, 2) + "x"});
