@@ -1,13 +1,16 @@
 # Numbered examples, one folder and one main.cpp each, sharing examples/common (the CLI and
 # run-loop harness, and the simple-sphere producers that several examples and tests use).
 set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_custom_command(
-  OUTPUT ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/sphere.glsl
-          -DOUTPUT=${GV_EXAMPLES_GENERATED}/sphere.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
-  DEPENDS common/sphere.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+foreach(name IN ITEMS sphere hypertexture)
+  add_custom_command(
+    OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
+            -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+endforeach()
 
-add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc)
+add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp common/hypertexture.cpp
+            ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc ${GV_EXAMPLES_GENERATED}/hypertexture.glsl.inc)
 target_include_directories(gv_examples_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common PRIVATE ${GV_EXAMPLES_GENERATED})
 target_link_libraries(gv_examples_common PUBLIC gigavoxels::gigavoxels)
 gv_set_warnings(gv_examples_common)

@@ -6,6 +6,7 @@
 // Timings: GPU timer queries (GL_TIME_ELAPSED) where the driver reports them, CPU wall clock
 // otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
 #include "harness.hpp"
+#include "hypertexture.hpp"
 #include "sphere.hpp"
 
 #include <gv/cache_manager.hpp>
@@ -23,6 +24,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -106,7 +108,7 @@ Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Cam
 
 class DenseBaseline {
 public:
-    DenseBaseline(gv::gl::ShaderAssembler& assembler, const gvexample::SphereGpuProducer& producer, int resolution)
+    DenseBaseline(gv::gl::ShaderAssembler& assembler, const gv::GpuProducer& producer, int resolution)
         : resolution_(resolution), programs_(assembler) {
         assembler.addVirtualFile("gv_producer.glsl", producer.glsl());
         for (gv::gl::Texture* t : {&colour_, &normal_})
@@ -169,16 +171,16 @@ private:
 // shell, 4 voxels deep inside the surface, is active; rays are opaque well before its end).
 class NanoVdbBaseline {
 public:
-    NanoVdbBaseline(gv::gl::ShaderAssembler& assembler, const gvexample::SphereParams& sphere, int resolution)
-        : resolution_(resolution), sphere_(sphere), programs_(assembler) {
+    // `alpha(p, voxel)`: opacity of the voxel centred at tree-space p (0 = background, inactive).
+    NanoVdbBaseline(gv::gl::ShaderAssembler& assembler, const std::function<float(const glm::vec3&, float)>& alpha,
+                    const glm::vec3& colour, int resolution)
+        : resolution_(resolution), colour_(colour), programs_(assembler) {
         const double start = nowMs();
         nanovdb::GridBuilder<float> builder(0.0f, nanovdb::GridClass::FogVolume);
         const float voxel = 1.0f / float(resolution);
         builder([&](const nanovdb::Coord& ijk) -> float {
             const glm::vec3 p = (glm::vec3(static_cast<float>(ijk[0]), static_cast<float>(ijk[1]), static_cast<float>(ijk[2])) + 0.5f) * voxel;
-            const float sdf = glm::length(p - sphere.centre) - sphere.radius;
-            if (sdf < -4.0f * voxel) return 0.0f;
-            return gvexample::sphereCoverage(sdf, voxel, sphere.rampOffset);
+            return alpha(p, voxel);
         }, nanovdb::CoordBBox(nanovdb::Coord(0), nanovdb::Coord(resolution - 1)));
         handle_ = builder.getHandle<>(double(voxel));
         buildMs_ = nowMs() - start;
@@ -197,7 +199,7 @@ public:
         glUniformMatrix4fv(march_->uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
         const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
         glUniform4fv(march_->uniform("u_light"), 1, &light.x);
-        glUniform3fv(march_->uniform("u_colour"), 1, &sphere_.colour.x);
+        glUniform3fv(march_->uniform("u_colour"), 1, &colour_.x);
         glUniform1f(march_->uniform("u_threshold"), defaults.opacityThreshold);
         glUniform1i(march_->uniform("u_resolution"), resolution_);
         grid_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
@@ -222,7 +224,7 @@ public:
 
 private:
     int resolution_;
-    gvexample::SphereParams sphere_;
+    glm::vec3 colour_;
     gv::gl::ProgramCache programs_;
     nanovdb::GridHandle<> handle_;
     gv::gl::Buffer grid_;
@@ -364,7 +366,13 @@ int main(int argc, char** argv) {
         gv::gl::ShaderAssembler nanoAssembler;
         nanoAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
         nanoAssembler.addSearchPath(GV_NANOVDB_INCLUDE_DIR);
-        NanoVdbBaseline nano(nanoAssembler, gvexample::SphereParams{}, denseRes);
+        // The sphere grid is sparse like a NanoVDB user would build it: only the shell, 4 voxels
+        // deep inside the surface, is active (rays are opaque well before its end).
+        const gvexample::SphereParams sphere;
+        NanoVdbBaseline nano(nanoAssembler, [&](const glm::vec3& p, float voxel) {
+            const float sdf = glm::length(p - sphere.centre) - sphere.radius;
+            return sdf < -4.0f * voxel ? 0.0f : gvexample::sphereCoverage(sdf, voxel, sphere.rampOffset);
+        }, sphere.colour, denseRes);
         std::printf("NanoVDB grid %d^3: %.1f MiB, built in %.0f ms\n", denseRes, double(nano.bytes()) / 1048576.0, nano.buildMs());
 #endif
 
@@ -494,6 +502,62 @@ int main(int argc, char** argv) {
                              {"progressive frames to converge after arrival", std::to_string(toConverge)},
                              {"starved", std::to_string(starved)}}});
             }
+        }
+
+        // Fuzzy hypertexture: semi-transparent, so rays take many samples before they saturate:
+        // the case where a dense march pays least for its lack of a tree.
+        {
+            const int w = software ? 256 : 1024;
+            const std::string name = std::to_string(w) + "x" + std::to_string(w);
+            std::printf("\n[hypertexture %s]\n", name.c_str());
+            const gvexample::HypertextureParams ht;
+            const auto producer = std::make_shared<gvexample::HypertextureGpuProducer>(ht);
+            gv::RenderTarget target(w, w);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+            const double pixels = double(w) * double(w);
+            // The same volume as the baselines: a tree whose finest level is the dense grid.
+            uint32_t depth = 0;
+            while ((8u << depth) < uint32_t(denseRes)) ++depth;
+            gv::Volume volume(benchDesc(depth, poolMb), producer);
+            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
+            gv::RenderOptions statsOptions;
+            statsOptions.freezeCache = true;
+            statsOptions.collectRenderStats = true;
+            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
+            const Timing sparse = timeConverged(volume, target, cam, frames);
+            if (!imagesDir.empty())
+                gv::writePng(imagesDir + "/gigavoxels-hypertexture-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+            report.add({"hypertexture " + name, "gigavoxels converged, " + std::to_string(8u << depth) + "^3 tree",
+                        {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
+                         {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
+                         {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
+                         {"converged", conv.converged ? "yes" : "no"}}});
+            gv::gl::ShaderAssembler htAssembler;
+            htAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
+            DenseBaseline htDense(htAssembler, *producer, denseRes);
+            const Timing denseT = htDense.render(target, cam, frames);
+            if (!imagesDir.empty())
+                gv::writePng(imagesDir + "/dense-hypertexture-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+            report.add({"hypertexture " + name, "dense 3D texture " + std::to_string(denseRes) + "^3",
+                        {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
+                         {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"}}});
+            report.targets.push_back({"fuzzy hypertexture within 2x of the dense baseline",
+                                      std::string(sparse.ms <= 2.0 * denseT.ms ? "PASS " : "FAIL ") +
+                                          fmt(sparse.ms / denseT.ms, 2) + "x the dense time"});
+#if GV_HAVE_NANOVDB
+            NanoVdbBaseline htNano(nanoAssembler, [&](const glm::vec3& p, float voxel) {
+                return gvexample::hypertextureVoxelAlpha(ht, p, voxel);
+            }, ht.colour, denseRes);
+            const Timing nanoT = htNano.render(target, cam, frames);
+            if (!imagesDir.empty())
+                gv::writePng(imagesDir + "/pnanovdb-hypertexture-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+            report.add({"hypertexture " + name, "PNanoVDB " + std::to_string(denseRes) + "^3 grid",
+                        {{"ms", fmt(nanoT.ms, 3)}, {"timing", timingName(nanoT)},
+                         {"gigavoxels speed-up", fmt(nanoT.ms / sparse.ms, 2) + "x"},
+                         {"grid MiB", fmt(double(htNano.bytes()) / 1048576.0, 1)}}});
+            report.targets.push_back({"fuzzy hypertexture ahead of PNanoVDB on the same grid",
+                                      std::string(sparse.ms < nanoT.ms ? "PASS " : "FAIL ") + fmt(nanoT.ms / sparse.ms, 2) + "x"});
+#endif
         }
 
         // Scaling: the same view at growing virtual resolution (B * 2^depth).

@@ -2,9 +2,10 @@
 //
 // Frames and invariants
 //   Tree space is [0,1]^3; a node at level L has side N^-L and its brick voxels have side
-//   N^-L / B. Every node on a ray's path is read from the root down, and every tile read is
-//   stamped with the frame number, so a tile's stamp is never older than its descendants'
-//   (the CPU cache manager evicts whole subtrees relying on this).
+//   N^-L / B. Every node on a ray's path is read from the root down. The tile of the deepest
+//   node of each descent is stamped with the frame number; the CPU cache manager closes the
+//   stamps upwards (ancestors of a used tile are used), so a tile is never older than its
+//   descendants and evicting whole subtrees is safe.
 //   Requests are deduplicated per node and kind with gv_request_stamps (one atomicExchange),
 //   so a node asks at most once per frame however many rays meet it.
 #ifndef GV_TRAVERSAL_GLSL
@@ -92,7 +93,6 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
     for (;;) {
         uvec2 w = gv_nodes[d.node];
         d.words = w;
-        gv_touch_tile(d.node);
         bool hasData = (w.x & GV_NODE_HAS_DATA_BIT) != 0u;
         if (hasData && w.y != GV_NULL_SLOT) {
             gv_touch_brick(w.y);
@@ -108,7 +108,7 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
             d.incomplete = true;
             if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
         }
-        if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) return d;
+        if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) break;
         if (d.level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
         uint child = w.x & GV_NODE_CHILD_MASK;
         if (child == GV_NULL_TILE) {
@@ -119,6 +119,10 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
         d.node = child * GV_NODES_PER_TILE + gv_child_of(p, d.boxMin, d.boxSize);
         d.level += 1u;
     }
+    // Only the deepest tile is stamped: the CPU cache manager closes "used" upwards (a used
+    // tile makes its ancestors used), so stamping every tile of every descent was redundant
+    // memory traffic (each ray repeats the upper levels on every descent).
+    gv_touch_tile(d.node);
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
