@@ -106,6 +106,25 @@ Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Cam
     return {best, gpu};
 }
 
+// Best of `frames` dispatches of the bound compute program over the target's pixels.
+Timing timeDispatch(GLuint query, const gv::RenderTarget& target, int frames) {
+    double best = 1e30;
+    bool gpu = false;
+    for (int i = 0; i < frames; ++i) {
+        const double start = nowMs();
+        glBeginQuery(GL_TIME_ELAPSED, query);
+        glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+        glEndQuery(GL_TIME_ELAPSED);
+        glFinish();
+        const double wall = nowMs() - start;
+        GLuint64 ns = 0;
+        glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+        gpu = g_gpuTimers && ns > 0;
+        best = std::min(best, gpu ? double(ns) * 1e-6 : wall);
+    }
+    return {best, gpu};
+}
+
 class DenseBaseline {
 public:
     DenseBaseline(gv::gl::ShaderAssembler& assembler, const gv::GpuProducer& producer, int resolution)
@@ -140,21 +159,7 @@ public:
         colour_.bindUnit(0);
         normal_.bindUnit(1);
         target.color.bindImage(0, GL_WRITE_ONLY);
-        double best = 1e30;
-        bool gpu = false;
-        for (int i = 0; i < frames; ++i) {
-            const double start = nowMs();
-            glBeginQuery(GL_TIME_ELAPSED, query_);
-            glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
-            glEndQuery(GL_TIME_ELAPSED);
-            glFinish();
-            const double wall = nowMs() - start;
-            GLuint64 ns = 0;
-            glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
-            gpu = g_gpuTimers && ns > 0;
-            best = std::min(best, gpu ? double(ns) * 1e-6 : wall);
-        }
-        return {best, gpu};
+        return timeDispatch(query_, target, frames);
     }
 
 private:
@@ -204,22 +209,9 @@ public:
         glUniform1i(march_->uniform("u_resolution"), resolution_);
         grid_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
         target.color.bindImage(0, GL_WRITE_ONLY);
-        double best = 1e30;
-        bool gpu = false;
-        for (int i = 0; i < frames; ++i) {
-            const double start = nowMs();
-            glBeginQuery(GL_TIME_ELAPSED, query_);
-            glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
-            glEndQuery(GL_TIME_ELAPSED);
-            glFinish();
-            const double wall = nowMs() - start;
-            GLuint64 ns = 0;
-            glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
-            gpu = g_gpuTimers && ns > 0;
-            best = std::min(best, gpu ? double(ns) * 1e-6 : wall);
-        }
+        const Timing t = timeDispatch(query_, target, frames);
         gv::gl::checkGlError("PNanoVDB baseline");
-        return {best, gpu};
+        return t;
     }
 
 private:

@@ -489,32 +489,40 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
     if (pendingError_) std::rethrow_exception(std::exchange(pendingError_, nullptr));
 }
 
-void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
-                             FrameStats& stats) {
-    const uint32_t npt = layout_.nodesPerTile;
-    const size_t count = plan.subdivisions.size();
-    std::vector<uint32_t> words(count * npt * 2);
+// Runs CPU producer jobs on the worker pool until the deadline. done[i] = 1 for the jobs that
+// completed; a job that throws stays not done (the plan cancels it like a job cut by the time
+// budget, so the cache stays whole) and the first exception is rethrown after publishing.
+void Volume::runCpuJobs(size_t count, double deadline, std::vector<uint8_t>& done,
+                        const std::function<void(size_t)>& job) {
     std::fill(done.begin(), done.end(), 0);
-    std::exception_ptr error;
     std::mutex errorMutex;
     workers_->parallelFor(count, [&](size_t i) {
         if (nowMs() > deadline) return false;
-        const Subdivision& s = plan.subdivisions[i];
         try {
-            for (uint32_t c = 0; c < npt; ++c) {
-                const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
-                nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
-                             words[(i * npt + c) * 2 + 1]);
-            }
-        } catch (...) {  // the job stays not done: the plan cancels it, the cache stays whole
+            job(i);
+        } catch (...) {
             std::lock_guard<std::mutex> lock(errorMutex);
-            if (!error) error = std::current_exception();
+            if (!pendingError_) pendingError_ = std::current_exception();
             return false;
         }
         done[i] = 1;
         return true;
     });
-    if (error) pendingError_ = error;
+}
+
+void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
+                             FrameStats& stats) {
+    const uint32_t npt = layout_.nodesPerTile;
+    const size_t count = plan.subdivisions.size();
+    std::vector<uint32_t> words(count * npt * 2);
+    runCpuJobs(count, deadline, done, [&](size_t i) {
+        const Subdivision& s = plan.subdivisions[i];
+        for (uint32_t c = 0; c < npt; ++c) {
+            const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
+            nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
+                         words[(i * npt + c) * 2 + 1]);
+        }
+    });
     for (size_t i = 0; i < count; ++i) {
         if (!done[i]) continue;
         const uint32_t first = plan.subdivisions[i].tile.index * npt;
@@ -566,56 +574,44 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
     const uint32_t ring = layout_.desc.stagingBricks;
     const size_t brickWords = layout_.brickWordsAllChannels;
     std::vector<BrickResult> results(count);
-    std::vector<uint8_t> done(count, 0);
+    std::vector<uint8_t> done(count);
     std::vector<uint32_t> stagingBrick(count, 0);
     for (size_t i = 0; i < count; ++i) stagingBrick[i] = uint32_t((stagingCursor_ + i) % ring);
 
-    std::exception_ptr error;
-    std::mutex errorMutex;
-    workers_->parallelFor(count, [&](size_t i) {
-        if (nowMs() > deadline) return false;
+    runCpuJobs(count, deadline, done, [&](size_t i) {
         const BrickLoad& load = plan.loads[i];
-        try {
-            // Producers write a cached scratch brick: the mapped destinations are write-combined
-            // on discrete GPUs (reading them back for the uniformity check or an R16F half-word
-            // update would be uncached), and a throwing producer leaves no half-written slot.
-            thread_local std::vector<uint32_t> scratch;
-            scratch.assign(brickWords, 0u);
-            uint32_t* channel[GV_MAX_CHANNELS] = {};
-            size_t offset = 0;
-            for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-                channel[c] = scratch.data() + offset;
-                offset += layout_.wordsPerBrick[c];
-            }
-            BrickVoxels voxels(layout_, nodeBox(load.node), channel);
-            BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
-            if (r.answer == BrickAnswer::Data) {
-                // A uniform brick is kept as a constant node, exactly like the GPU producer does.
-                bool uniform = true;
-                for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
-                    for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
-                        uniform = voxels.word(c, v) == voxels.word(c, 0);
-                if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
-            }
-            if (r.answer == BrickAnswer::Data) {
-                for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-                    uint32_t* target = mapped ? bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
-                                                    size_t(load.slot.index) * layout_.wordsPerBrick[c]
-                                              : staging_.mappedAs<uint32_t>() + size_t(stagingBrick[i]) * brickWords +
-                                                    size_t(channel[c] - scratch.data());
-                    std::memcpy(target, channel[c], size_t(layout_.wordsPerBrick[c]) * 4);
-                }
-            }
-            results[i] = r;
-        } catch (...) {  // the job stays not done: the plan cancels it, the cache stays whole
-            std::lock_guard<std::mutex> lock(errorMutex);
-            if (!error) error = std::current_exception();
-            return false;
+        // Producers write a cached scratch brick: the mapped destinations are write-combined
+        // on discrete GPUs (reading them back for the uniformity check or an R16F half-word
+        // update would be uncached), and a throwing producer leaves no half-written slot.
+        thread_local std::vector<uint32_t> scratch;
+        scratch.assign(brickWords, 0u);
+        uint32_t* channel[GV_MAX_CHANNELS] = {};
+        size_t offset = 0;
+        for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+            channel[c] = scratch.data() + offset;
+            offset += layout_.wordsPerBrick[c];
         }
-        done[i] = 1;
-        return true;
+        BrickVoxels voxels(layout_, nodeBox(load.node), channel);
+        BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
+        if (r.answer == BrickAnswer::Data) {
+            // A uniform brick is kept as a constant node, exactly like the GPU producer does.
+            bool uniform = true;
+            for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
+                for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
+                    uniform = voxels.word(c, v) == voxels.word(c, 0);
+            if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
+        }
+        if (r.answer == BrickAnswer::Data) {
+            for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+                uint32_t* target = mapped ? bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
+                                                size_t(load.slot.index) * layout_.wordsPerBrick[c]
+                                          : staging_.mappedAs<uint32_t>() + size_t(stagingBrick[i]) * brickWords +
+                                                size_t(channel[c] - scratch.data());
+                std::memcpy(target, channel[c], size_t(layout_.wordsPerBrick[c]) * 4);
+            }
+        }
+        results[i] = r;
     });
-    if (error) pendingError_ = error;
 
     scatterJobs_.clear();
     for (size_t i = 0; i < count; ++i) {

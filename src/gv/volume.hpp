@@ -19,6 +19,7 @@
 #include <glm/glm.hpp>
 
 #include <exception>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -142,6 +143,7 @@ private:
     uint32_t collectGpuResults();
     void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
+    void runCpuJobs(size_t count, double deadline, std::vector<uint8_t>& done, const std::function<void(size_t)>& job);
     void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done, FrameStats& stats);
     void produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats);
     void produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats);
