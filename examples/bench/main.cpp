@@ -106,6 +106,19 @@ Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Cam
     return {best, gpu};
 }
 
+// Binds a baseline march program with the camera and the renderer's default shading, so the
+// baselines shade like gv_cone_march.
+void useMarch(const gv::gl::Program& march, const gv::Camera& camera, int resolution) {
+    const gv::RenderOptions defaults;
+    march.use();
+    const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
+    glUniformMatrix4fv(march.uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
+    const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
+    glUniform4fv(march.uniform("u_light"), 1, &light.x);
+    glUniform1f(march.uniform("u_threshold"), defaults.opacityThreshold);
+    glUniform1i(march.uniform("u_resolution"), resolution);
+}
+
 // Best of `frames` dispatches of the bound compute program over the target's pixels.
 Timing timeDispatch(GLuint query, const gv::RenderTarget& target, int frames) {
     double best = 1e30;
@@ -148,14 +161,7 @@ public:
     ~DenseBaseline() { glDeleteQueries(1, &query_); }
 
     Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
-        const gv::RenderOptions defaults;
-        march_->use();
-        const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
-        glUniformMatrix4fv(march_->uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
-        const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
-        glUniform4fv(march_->uniform("u_light"), 1, &light.x);
-        glUniform1f(march_->uniform("u_threshold"), defaults.opacityThreshold);
-        glUniform1i(march_->uniform("u_resolution"), resolution_);
+        useMarch(*march_, camera, resolution_);
         colour_.bindUnit(0);
         normal_.bindUnit(1);
         target.color.bindImage(0, GL_WRITE_ONLY);
@@ -198,15 +204,8 @@ public:
     double buildMs() const { return buildMs_; }
 
     Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
-        const gv::RenderOptions defaults;
-        march_->use();
-        const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
-        glUniformMatrix4fv(march_->uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
-        const glm::vec4 light(glm::normalize(defaults.lightDirection), defaults.ambient);
-        glUniform4fv(march_->uniform("u_light"), 1, &light.x);
+        useMarch(*march_, camera, resolution_);
         glUniform3fv(march_->uniform("u_colour"), 1, &colour_.x);
-        glUniform1f(march_->uniform("u_threshold"), defaults.opacityThreshold);
-        glUniform1i(march_->uniform("u_resolution"), resolution_);
         grid_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
         target.color.bindImage(0, GL_WRITE_ONLY);
         const Timing t = timeDispatch(query_, target, frames);

@@ -56,6 +56,19 @@ void applyNodeOp(uint32_t* nodes, uint32_t node, uint32_t op, uint32_t a, uint32
     }
 }
 
+// One producer / upload job, laid out as GV_JOB_WORDS in gv/layout.glsl.
+void encodeJob(uint32_t* j, uint32_t nodeOrTile, uint32_t slot, uint32_t level, uint32_t extra,
+               const glm::vec3& boxMin, float size) {
+    j[0] = nodeOrTile;
+    j[1] = slot;
+    j[2] = level;
+    j[3] = extra;
+    j[4] = floatBits(boxMin.x);
+    j[5] = floatBits(boxMin.y);
+    j[6] = floatBits(boxMin.z);
+    j[7] = floatBits(size);
+}
+
 PoolPlacement choosePlacement(PoolPlacement wanted) {
     if (wanted != PoolPlacement::Auto) return wanted;
     // Measured (ARCHITECTURE.md §8): on a discrete GPU, rays reading a mapped (host) pool are
@@ -244,9 +257,8 @@ void Volume::initRoot() {
     } else {
         // Node job for "tile 0" with child side 1: its child 0 is the root box.
         jobWords_.assign(GV_JOB_WORDS, 0u);
-        jobWords_[7] = floatBits(1.0f);
-        if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(4096, false, "gv-jobs");
-        std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
+        encodeJob(jobWords_.data(), GV_NULL_TILE, 0, 0, 0, glm::vec3(0.0f), 1.0f);
+        uploadJobs(jobWords_.data(), jobWords_.size(), ignored);
         bindPools();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
         produceNodesProgram_->use();
@@ -539,17 +551,9 @@ void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& st
     for (size_t i = 0; i < count; ++i) {
         const Subdivision& s = plan.subdivisions[i];
         const glm::vec4 t = tileBox_[s.tile.index];
-        uint32_t* j = &jobWords_[i * GV_JOB_WORDS];
-        j[0] = s.tile.index;
-        j[2] = s.level;
-        j[4] = floatBits(t.x);
-        j[5] = floatBits(t.y);
-        j[6] = floatBits(t.z);
-        j[7] = floatBits(t.w);
+        encodeJob(&jobWords_[i * GV_JOB_WORDS], s.tile.index, 0, s.level, 0, glm::vec3(t), t.w);
     }
-    if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(jobWords_.size() * 8, false, "gv-jobs");
-    std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
-    stats.bytesUploaded += jobWords_.size() * 4;
+    uploadJobs(jobWords_.data(), jobWords_.size(), stats);
     bindPools();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
     produceNodesProgram_->use();
@@ -624,9 +628,9 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
         if (r.answer == BrickAnswer::Data) {
             ops_.push_back({load.node.index, GV_OP_SET_BRICK, load.slot.index, 0u});
             if (!mapped) {
-                const uint32_t job[GV_JOB_WORDS] = {load.node.index, load.slot.index, load.level,
-                                                    uint32_t(stagingBrick[i] * brickWords), 0, 0, 0, 0};
-                scatterJobs_.insert(scatterJobs_.end(), job, job + GV_JOB_WORDS);
+                scatterJobs_.resize(scatterJobs_.size() + GV_JOB_WORDS);
+                encodeJob(&scatterJobs_[scatterJobs_.size() - GV_JOB_WORDS], load.node.index, load.slot.index, load.level,
+                          uint32_t(stagingBrick[i] * brickWords), glm::vec3(0.0f), 0.0f);
                 stats.bytesUploaded += brickWords * 4;
             }
             ++stats.bricksProduced;
@@ -646,20 +650,10 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
     for (size_t i = 0; i < count; ++i) {
         const BrickLoad& l = plan.loads[i];
         const NodeBox box = nodeBox(l.node);
-        uint32_t* j = &jobWords_[i * GV_JOB_WORDS];
-        j[0] = l.node.index;
-        j[1] = l.slot.index;
-        j[2] = l.level;
-        j[3] = uint32_t(i);
-        j[4] = floatBits(box.min.x);
-        j[5] = floatBits(box.min.y);
-        j[6] = floatBits(box.min.z);
-        j[7] = floatBits(box.size);
+        encodeJob(&jobWords_[i * GV_JOB_WORDS], l.node.index, l.slot.index, l.level, uint32_t(i), box.min, box.size);
     }
-    if (jobsBuffer_.size() < jobWords_.size() * 4) jobsBuffer_ = makeMapped(jobWords_.size() * 8, false, "gv-jobs");
     if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMapped(count * 8, true, "gv-results");
-    std::memcpy(jobsBuffer_.mapped(), jobWords_.data(), jobWords_.size() * 4);
-    stats.bytesUploaded += jobWords_.size() * 4;
+    uploadJobs(jobWords_.data(), jobWords_.size(), stats);
     bindPools();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
     resultsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
@@ -697,6 +691,15 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
     }
 }
 
+// Copies jobs into the mapped jobs buffer, growing it (the GPU no longer reads the old one:
+// callers upload only after the previous pass that used it was waited for).
+void Volume::uploadJobs(const uint32_t* words, size_t count, FrameStats& stats) {
+    const size_t bytes = count * 4;
+    if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
+    std::memcpy(jobsBuffer_.mapped(), words, bytes);
+    stats.bytesUploaded += bytes;
+}
+
 void Volume::publishOps(FrameStats& stats) {
     auto run = [&](std::vector<Op>& ops) {
         if (ops.empty()) return;
@@ -724,10 +727,7 @@ void Volume::publishOps(FrameStats& stats) {
     run(ops_);
     run(lateOps_);
     if (!scatterJobs_.empty()) {
-        const size_t bytes = scatterJobs_.size() * 4;
-        if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMapped(bytes * 2, false, "gv-jobs");
-        std::memcpy(jobsBuffer_.mapped(), scatterJobs_.data(), bytes);
-        stats.bytesUploaded += bytes;
+        uploadJobs(scatterJobs_.data(), scatterJobs_.size(), stats);
         bindPools();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
         staging_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_STAGING);

@@ -149,6 +149,7 @@ private:
     void produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats);
     void produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats);
     void publishOps(FrameStats& stats);
+    void uploadJobs(const uint32_t* words, size_t count, FrameStats& stats);
     void initRoot();
 
     TreeLayout layout_;
