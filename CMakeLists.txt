@@ -65,7 +65,7 @@ add_custom_command(
   OUTPUT ${GV_EMBEDDED_GLSL}
   COMMAND ${CMAKE_COMMAND} -DGLSL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/glsl -DOUTPUT=${GV_EMBEDDED_GLSL}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedGlsl.cmake
-  DEPENDS ${GV_GLSL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedGlsl.cmake
+  DEPENDS ${GV_GLSL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedGlsl.cmake ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedCommon.cmake
   COMMENT "Embedding glsl/ into the library")
 
 # ---- the library -------------------------------------------------------------------------------

@@ -1,10 +1,5 @@
-# Writes OUTPUT as a C++ raw string literal holding INPUT's text (for #include in a .cpp).
+# Writes OUTPUT as C++ raw string literals holding INPUT's text (for #include in a .cpp).
+include(${CMAKE_CURRENT_LIST_DIR}/EmbedCommon.cmake)
 file(READ ${INPUT} text)
-set(content "R\"gvtext(${text})gvtext\"\n")
-if(EXISTS ${OUTPUT})
-  file(READ ${OUTPUT} old)
-  if(old STREQUAL content)
-    return()
-  endif()
-endif()
-file(WRITE ${OUTPUT} "${content}")
+gv_raw_string_literals("${text}" pieces)
+gv_write_if_changed(${OUTPUT} "${pieces}")

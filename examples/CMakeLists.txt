@@ -6,7 +6,7 @@ foreach(name IN ITEMS sphere hypertexture)
     OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
     COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
             -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
-    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
 endforeach()
 
 add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp common/hypertexture.cpp

@@ -358,9 +358,9 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         }
         glEndQuery(GL_TIME_ELAPSED);
         stats.productionMs += nowMs() - productionStart;
-        GLuint64 productionNs = 0;  // waits for the production passes: statistics over overlap
-        glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);
-        stats.productionGpuMs += double(productionNs) * 1e-6;
+        // Read after the next render's fence, not here: waiting for the result now would make
+        // every frame wait for its own production instead of overlapping it with the caller.
+        productionQueryPending_ = true;
 
         const CacheStats& cs = cache_->stats();
         stats.requests += cs.requests;
@@ -446,6 +446,12 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     gl::checkGlError("render pass");
     GLuint64 elapsedNs = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed
+    if (productionQueryPending_) {  // the previous round's production, done before this render
+        GLuint64 productionNs = 0;
+        glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);
+        stats.productionGpuMs += double(productionNs) * 1e-6;
+        productionQueryPending_ = false;
+    }
     stats.renderGpuMs = double(elapsedNs) * 1e-6;
     if (options.collectRenderStats) {
         const uint32_t* c = renderStats_.mappedAs<const uint32_t>();

@@ -82,7 +82,9 @@ struct FrameStats {
     double planMs = 0.0;              // CacheManager::plan, all rounds
     double renderGpuMs = 0.0;         // GL_TIME_ELAPSED of the last render pass (0 where the
                                       // driver reports none, e.g. llvmpipe)
-    double productionGpuMs = 0.0;     // GL_TIME_ELAPSED of the production passes, all rounds
+    double productionGpuMs = 0.0;     // GL_TIME_ELAPSED of production passes, read after the next
+                                      // render's fence: a call reports the rounds produced since
+                                      // the previous call's last render
     // RenderOptions::collectRenderStats only, last round: rays that met the volume's box, and
     // their mean samples and node descents.
     uint64_t statRays = 0;
@@ -186,6 +188,7 @@ private:
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Fence fence_;
     GLuint timerQuery_ = 0, productionQuery_ = 0;
+    bool productionQueryPending_ = false;
 
     uint32_t frame_ = 0;
     uint32_t stagingCursor_ = 0;  // next brick of the staging ring

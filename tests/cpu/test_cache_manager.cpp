@@ -1217,8 +1217,8 @@ uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operatio
             const bool pickOld = percent(50);
             const std::vector<Subdivision>& subs = pickOld ? oldSubdivisions : subdivisions;
             const std::vector<BrickLoad>& lds = pickOld ? oldLoads : loads;
-            if (!subs.empty()) {
-                const Subdivision job = subs[below(subs.size())];
+            // A cancel must throw exactly when the reference says the job is not live.
+            auto checkCancel = [&](const auto& job, const char* what) {
                 bool threw = false;
                 const bool liveInRef = ref.cancel(job);
                 try {
@@ -1226,21 +1226,11 @@ uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operatio
                 } catch (const gv::Error&) {
                     threw = true;
                 }
-                REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(Subdivision) validity differs");
+                REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(" << what << ") validity differs");
                 ++done;
-            }
-            if (!lds.empty()) {
-                const BrickLoad job = lds[below(lds.size())];
-                bool threw = false;
-                const bool liveInRef = ref.cancel(job);
-                try {
-                    cm.cancel(job);
-                } catch (const gv::Error&) {
-                    threw = true;
-                }
-                REQUIRE_MESSAGE(threw != liveInRef, "frame " << frame << ": cancel(BrickLoad) validity differs");
-                ++done;
-            }
+            };
+            if (!subs.empty()) checkCancel(subs[below(subs.size())], "Subdivision");
+            if (!lds.empty()) checkCancel(lds[below(lds.size())], "BrickLoad");
         }
         oldSubdivisions = subdivisions;
         oldLoads = loads;
