@@ -75,6 +75,8 @@ add_library(gigavoxels
   src/gv/cache_manager.cpp
   src/gv/tree.cpp
   src/gv/producer.cpp
+  src/gv/shading.cpp
+  src/gv/noise.cpp
   src/gv/worker_pool.cpp
   src/gv/volume.cpp
   src/gv/gl/context.cpp

@@ -19,6 +19,7 @@ gv_set_warnings(gv_test_common)
 add_executable(gv_tests_cpu main.cpp
   cpu/test_cache_manager.cpp
   cpu/test_image.cpp
+  cpu/test_noise.cpp
   cpu/test_shader_assembler.cpp
   cpu/test_tree.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
@@ -34,7 +35,9 @@ if(GV_BUILD_GL_TESTS)
     gl/test_sphere.cpp
     gl/test_channels.cpp
     gl/test_requests.cpp
-    gl/test_fragment.cpp)
+    gl/test_fragment.cpp
+    gl/test_shading.cpp
+    gl/test_noise.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   gv_set_warnings(gv_tests_gl)
   set(GV_GL_TEST_BACKENDS egl)

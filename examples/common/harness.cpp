@@ -37,7 +37,17 @@ const char* modeName(gv::RenderMode m) {
 
 } // namespace
 
-ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary) {
+std::string parseNumber(const std::string& v, double lo, double hi, double& out) {
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0' || !(d >= lo && d <= hi))
+        return v + ": expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    out = d;
+    return "";
+}
+
+ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
+                            const std::vector<ExtraOption>& extras) {
     ExampleOptions o;
     o.name = name;
     auto value = [&](int& i) -> std::string {
@@ -61,6 +71,9 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                         "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
                         "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n",
                         name.c_str(), summary.c_str());
+            if (!extras.empty()) std::printf("\nOptions of this example:\n");
+            for (const ExtraOption& e : extras)
+                std::printf("  %s%s%s  %s\n", e.flag.c_str(), e.valueName.empty() ? "" : " ", e.valueName.c_str(), e.help.c_str());
             std::exit(0);
         } else if (a == "--headless") o.headless = true;
         else if (a == "--frames") o.frames = int(number(i, 1, 1e6));
@@ -88,7 +101,13 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             else if (m == "quality") o.mode = gv::RenderMode::Quality;
             else if (m == "budget") o.mode = gv::RenderMode::TimeBudget;
             else usageError(name, "--mode " + m + ": use progressive, quality or budget");
-        } else usageError(name, "unknown option " + a);
+        } else {
+            const auto extra = std::find_if(extras.begin(), extras.end(), [&](const ExtraOption& e) { return e.flag == a; });
+            if (extra == extras.end()) usageError(name, "unknown option " + a);
+            const std::string v = extra->valueName.empty() ? std::string() : value(i);
+            const std::string problem = extra->parse(v);
+            if (!problem.empty()) usageError(name, a + " " + problem);
+        }
     }
     if (!o.backend.empty() && !gv::gl::parseBackend(o.backend))
         usageError(name, "--backend " + o.backend + ": use egl, egl-device, osmesa or glfw");
@@ -133,6 +152,14 @@ gv::Image onBackground(const gv::Image& src, const glm::vec3& background) {
 }
 
 int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer) {
+    return runExample(o, [&] {
+        Scene scene;
+        scene.producer = makeProducer();
+        return scene;
+    });
+}
+
+int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene) {
     try {
         gv::gl::ContextDesc cd;
         cd.width = o.width;
@@ -158,7 +185,11 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
         std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
                     context->info().renderer.c_str());
 
-        gv::Volume volume(volumeDescFor(o), makeProducer());
+        const Scene scene = makeScene();
+        gv::VolumeDesc desc = volumeDescFor(o);
+        if (scene.configure) scene.configure(desc);
+        gv::Volume volume(desc, scene.producer);
+        if (scene.start) scene.start(volume);
         const gv::TreeLayout& l = volume.layout();
         std::printf("gv-%s: tree N=%u B=%u depth %u (%llu^3 virtual voxels), %u tiles, %u bricks, %s pools, %s bricks\n",
                     o.name.c_str(), l.desc.branching, l.desc.brickSize, l.desc.maxDepth,
@@ -181,8 +212,10 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
                 azimuth += 0.25f;
 #endif
             }
-            const gv::Camera camera = orbitCamera(azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
+            gv::Camera camera = orbitCamera(azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
+            if (scene.beforeFrame) scene.beforeFrame(volume, f, frames, camera, ro);
             const gv::FrameStats s = volume.renderFrame(camera, target, ro);
+            if (scene.afterFrame) scene.afterFrame(volume, f, s);
             if (headless || f % 60 == 0)
                 std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
                             "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
@@ -206,6 +239,7 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
 #endif
             }
         }
+        if (scene.finish) scene.finish(volume);
         if (!o.out.empty()) {
             gv::writePng(o.out, onBackground(gv::readTexture(target.color)));
             std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());

@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace gvexample {
 
@@ -42,9 +43,21 @@ struct ExampleOptions {
     gv::BrickStorage bricks = gv::BrickStorage::Auto;
 };
 
+// An option of one example only (e.g. --power of the Mandelbulb). `parse` gets the value (""
+// for a flag without one) and returns an error message, or "" when the value is fine.
+struct ExtraOption {
+    std::string flag;        // "--power"
+    std::string valueName;   // "P"; empty for a flag without a value
+    std::string help;        // one line
+    std::function<std::string(const std::string& value)> parse;
+};
+
 // Parses argv; prints usage and exits on --help; exits with status 2 and a message naming the
 // option on a bad one.
-ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary);
+ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
+                            const std::vector<ExtraOption>& extras = {});
+// Number parsing for ExtraOption::parse: "" on success, else a message naming the range.
+std::string parseNumber(const std::string& value, double lo, double hi, double& out);
 
 // A perspective orbit camera around the volume, which sits in world space [-1,1]^3.
 gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, float aspect);
@@ -55,8 +68,25 @@ gv::VolumeDesc volumeDescFor(const ExampleOptions& options);
 // Composites a premultiplied render over an opaque background (what the PNG shows).
 gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& background = glm::vec3(0.08f, 0.09f, 0.11f));
 
+// What an example plugs into the shared run loop. Only the producer is required.
+struct Scene {
+    std::shared_ptr<const gv::Producer> producer;
+    // Adjusts the tree made from the options (channels, shading, policy).
+    std::function<void(gv::VolumeDesc&)> configure;
+    // Called once the volume exists (e.g. to upload a transfer function).
+    std::function<void(gv::Volume&)> start;
+    // Called before every frame with the orbit camera of the options: scripted camera paths,
+    // parameter edits, invalidations. `frame` counts from 0 to frames - 1.
+    std::function<void(gv::Volume&, int frame, int frames, gv::Camera&, gv::RenderOptions&)> beforeFrame;
+    // Called after every frame with its statistics.
+    std::function<void(gv::Volume&, int frame, const gv::FrameStats&)> afterFrame;
+    // Called after the last frame, before the PNG is written (summaries).
+    std::function<void(gv::Volume&)> finish;
+};
+
 // Creates the context and the volume, runs the frames (headless or in a window), writes the PNG.
 // Returns the process exit status.
+int runExample(const ExampleOptions& options, const std::function<Scene()>& makeScene);
 int runExample(const ExampleOptions& options, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer);
 
 } // namespace gvexample

@@ -9,7 +9,9 @@
 // compositing is front to back with opacity correction for the step length.
 //
 // Hooks (see gv/config.glsl): GV_CUSTOM_SHADE -> vec4 gv_shade(GvSample s) returns the
-// straight (non-premultiplied) colour of a sample and its opacity per voxel.
+// straight (non-premultiplied) colour of a sample and its opacity per voxel of the sample's
+// level; it may call gv_shade_default(s), the library's shading (transfer function, Lambert and
+// Blinn-Phong specular), and define it before or after this file.
 #ifndef GV_CONE_MARCH_GLSL
 #define GV_CONE_MARCH_GLSL
 
@@ -26,10 +28,15 @@ struct GvRay {
 
 struct GvSample {
     vec4 color;         // straight colour, opacity per voxel length of `level`
-    vec3 normal;        // unit normal from channel 1 when GV_CHANNEL_COUNT >= 2, else 0
+                        // (R16F/R32F channel 0: (value, 0, 0, 1), see GV_TRANSFER_FUNCTION)
+    vec3 normal;        // unit shading normal (GV_NORMALS), 0 where there is none
     vec3 position;      // tree space
+    vec3 viewDir;       // unit, tree space, towards the eye
     float t;            // ray parameter
     uint level;
+    float voxelSize;    // tree-space voxel side of `level`
+    uint slot;          // brick sampled (0 for constant regions), for hooks that read more
+    vec3 brickCoord;    // brick coordinates of `position` in `slot` (gv_sample_brick)
 };
 
 struct GvMarchResult {
@@ -39,15 +46,64 @@ struct GvMarchResult {
     uint visits;        // node descents (each walks root -> node)
 };
 
-#ifndef GV_CUSTOM_SHADE
-// Default shading: Lambert from gv_light_dir (w = ambient) on the stored colour.
-vec4 gv_shade(GvSample s) {
-    if (GV_CHANNEL_COUNT < 2u) return s.color;
-    float ambient = gv_light_dir.w;
-    float diffuse = max(dot(s.normal, normalize(gv_light_dir.xyz)), 0.0);
-    return vec4(s.color.rgb * (ambient + (1.0 - ambient) * diffuse), s.color.a);
+#ifdef GV_TRANSFER_FUNCTION
+layout(binding = GV_TEXTURE_TRANSFER) uniform sampler2D gv_transfer_lut;
+
+// Public: the scalar a transfer function reads from a sample: R16F/R32F channel 0's value,
+// RGBA8 channel 0's opacity.
+float gv_sample_scalar(GvSample s) {
+    return GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? s.color.a : s.color.r;
+}
+
+// Public: transfer function of a scalar: straight colour and opacity per voxel of a level whose
+// voxels have side `voxelSize` (the LUT's opacity is given per gv_transfer.z tree units, so every
+// level is equally opaque per unit length).
+vec4 gv_apply_transfer(float value, float voxelSize) {
+    float u = clamp((value - gv_transfer.x) * gv_transfer.y, 0.0, 1.0);
+    vec4 lut = textureLod(gv_transfer_lut, vec2(u, 0.5), 0.0);
+    float alpha = 1.0 - pow(max(1.0 - lut.a, 0.0), voxelSize / gv_transfer.z);
+    return vec4(lut.rgb, alpha);
 }
 #endif
+
+// Public: the library's shading: transfer function (GV_TRANSFER_FUNCTION), then Lambert from
+// gv_light_dir (w = ambient) plus Blinn-Phong specular (gv_shading.x strength, .y exponent)
+// when the tree has normals (GV_NORMALS).
+vec4 gv_shade_default(GvSample s) {
+    vec4 c = s.color;
+#ifdef GV_TRANSFER_FUNCTION
+    c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
+#endif
+    if (GV_NORMALS == GV_NORMALS_NONE) return c;
+    vec3 l = normalize(gv_light_dir.xyz);
+    float ambient = gv_light_dir.w;
+    float diffuse = max(dot(s.normal, l), 0.0);
+    vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
+    if (gv_shading.x > 0.0 && diffuse > 0.0) {
+        vec3 h = normalize(l + s.viewDir);
+        rgb += vec3(gv_shading.x * pow(max(dot(s.normal, h), 0.0), gv_shading.y));
+    }
+    return vec4(rgb, c.a);
+}
+
+#ifdef GV_CUSTOM_SHADE
+vec4 gv_shade(GvSample s);  // the user's, defined before or after this file
+#else
+vec4 gv_shade(GvSample s) { return gv_shade_default(s); }
+#endif
+
+// Public: unit normal from central differences of channel 0's scalar around brick coordinates u
+// (one voxel each way; the brick border keeps the taps inside the brick).
+vec3 gv_gradient_normal(uint slot, vec3 u) {
+    const vec3 e = vec3(1.0, 0.0, 0.0);
+    bool rgba = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8;
+#define GV_SCALAR_AT_(o) (rgba ? gv_sample_brick(0u, slot, u + (o)).a : gv_sample_brick(0u, slot, u + (o)).r)
+    vec3 g = vec3(GV_SCALAR_AT_(e.xyz) - GV_SCALAR_AT_(-e.xyz), GV_SCALAR_AT_(e.yxz) - GV_SCALAR_AT_(-e.yxz),
+                  GV_SCALAR_AT_(e.zyx) - GV_SCALAR_AT_(-e.zyx));
+#undef GV_SCALAR_AT_
+    float len = length(g);
+    return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
+}
 
 #ifndef GV_CUSTOM_APERTURE
 float gv_cone_diameter(GvRay ray, float t) {
@@ -112,8 +168,12 @@ GvMarchResult gv_cone_march(GvRay ray) {
                 s.color = vec4(value.rgb / value.a, value.a);
                 s.normal = vec3(0.0);
                 s.position = p;
+                s.viewDir = -ray.dir;
                 s.t = t;
                 s.level = d.level;
+                s.voxelSize = d.boxSize / float(GV_BRICK_SIZE);
+                s.slot = 0u;
+                s.brickCoord = vec3(0.0);
                 gv_composite_(r, gv_shade(s), tExit - t, d.boxSize / float(GV_BRICK_SIZE), t);
             }
             t = tExit + nudge;
@@ -148,18 +208,26 @@ GvMarchResult gv_cone_march(GvRay ray) {
             if (premul.a > 1e-4) {
                 // Only samples that contribute pay for the other channels.
                 vec3 normal = vec3(0.0);
-                if (GV_CHANNEL_COUNT >= 2u) {
+                if (GV_NORMALS == GV_NORMALS_STORED) {
                     normal = gv_sample_brick(1u, d.slot, u).xyz * 2.0 - 1.0;
                     if (fineWeight < 1.0)
                         normal = mix(gv_sample_brick(1u, d.parentSlot, uCoarse).xyz * 2.0 - 1.0, normal, fineWeight);
+                } else if (GV_NORMALS == GV_NORMALS_GRADIENT) {
+                    // Not stored: the seed's trade-off of memory and production time for
+                    // render time (six more taps for samples that contribute only).
+                    normal = gv_gradient_normal(d.slot, u);
                 }
                 GvSample s;
                 s.color = vec4(premul.rgb / premul.a, premul.a);
                 float len = length(normal);
                 s.normal = len > 1e-6 ? normal / len : vec3(0.0);
                 s.position = p;
+                s.viewDir = -ray.dir;
                 s.t = t;
                 s.level = d.slotLevel;
+                s.voxelSize = voxelSize;
+                s.slot = d.slot;
+                s.brickCoord = u;
                 gv_composite_(r, gv_shade(s), min(dt, tExit - t), voxelSize, t);
             } else {
                 // Empty here: trilinear filtering spreads any non-empty voxel over two voxels

@@ -24,6 +24,17 @@
 //                           gv/cone_march.glsl (sample shading / transfer function hook)
 //   GV_CUSTOM_APERTURE      define it and provide `float gv_cone_diameter(GvRay ray, float t)`
 //                           after including gv/traversal.glsl (pixel footprint, depth of field)
+//   GV_NORMALS              GV_NORMALS_NONE / STORED / GRADIENT: where shading normals come from
+//                           default STORED when channel 1 is RGBA8, else NONE (gv::NormalSource)
+//   GV_GRADIENT_SIGN        normal = GV_GRADIENT_SIGN * gradient of channel 0's scalar:
+//                           -1.0 for densities (they grow inwards, the default), +1.0 for
+//                           signed distances
+//   GV_TRANSFER_FUNCTION    define it to colour samples in the renderer from the LUT
+//                           `gv_transfer_lut` (texture unit GV_TEXTURE_TRANSFER) indexed by
+//                           channel 0's scalar (R16F/R32F: the value; RGBA8: alpha); editing
+//                           the LUT never re-produces a brick (gv::TransferFunction)
+//   GV_RENDER_HOOK          the library's renderer includes "gv_render_hook.glsl" (the text of
+//                           gv::ShadingDesc::hookGlsl), which defines gv_shade (GV_CUSTOM_SHADE)
 //
 // Embedding in your own shaders: include gv/camera.glsl (rays) or gv/cone_march.glsl, call
 // Volume::bindPools() before drawing, and define GV_NO_FEEDBACK unless you want your shader to
@@ -50,6 +61,12 @@
 #endif
 #ifndef GV_TILE_COUNT
 #define GV_TILE_COUNT 1u
+#endif
+#ifndef GV_NORMALS
+#define GV_NORMALS (GV_CHANNEL_COUNT >= 2u && GV_CHANNEL1_FORMAT == GV_FORMAT_RGBA8 ? GV_NORMALS_STORED : GV_NORMALS_NONE)
+#endif
+#ifndef GV_GRADIENT_SIGN
+#define GV_GRADIENT_SIGN (-1.0)
 #endif
 
 #ifndef GV_ATLAS_BRICKS_X

@@ -14,7 +14,10 @@
 //      180     4  gv_lod_bias          added to the level chosen from the cone (+1 = finer)
 //      184     4  gv_step_factor       march step in voxels of the current level (default 0.5)
 //      188     4  gv_aperture_scale    multiplies the pixel footprint (1 = one pixel)
-//      192        (end)
+//      192    16  gv_shading           x specular strength, y Blinn-Phong exponent, zw reserved
+//      208    16  gv_transfer          transfer function: x domain min, y 1 / (max - min),
+//                                      z tree-space length its opacities are given for, w reserved
+//      224        (end)
 #ifndef GV_FRAME_GLSL
 #define GV_FRAME_GLSL
 
@@ -33,6 +36,8 @@ layout(std140, binding = GV_BINDING_FRAME_UBO) uniform GvFrame {
     float gv_lod_bias;
     float gv_step_factor;
     float gv_aperture_scale;
+    vec4 gv_shading;
+    vec4 gv_transfer;
 };
 
 #endif // GV_FRAME_GLSL

@@ -109,12 +109,18 @@ GV_CONST GV_BINDING_JOBS = 5u;          // producer job list / node ops
 GV_CONST GV_BINDING_STAGING = 6u;       // CPU producers' staging ring (mapped)
 GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
 GV_CONST GV_BINDING_RENDER_STATS = 8u;  // renderer counters (GV_RENDER_STATS builds): rays, samples, descents
+GV_CONST GV_BINDING_ORACLE_COUNTS = 9u; // GPU node oracle answers so far: [0] empty, [1] constant, [2] data
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;
 GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input depth
 GV_CONST GV_TEXTURE_ATLAS = 1u;         // atlas storage: channel c's 3D texture on unit 1 + c
 GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channel c on image unit c
+GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FUNCTION): after the atlas units
+// ---- render-time shading (gv/config.glsl GV_NORMALS) ------------------------------------------
+GV_CONST GV_NORMALS_NONE = 0u;          // unlit: the stored colour as is
+GV_CONST GV_NORMALS_STORED = 1u;        // channel 1 holds the normal (RGBA8, n * 0.5 + 0.5)
+GV_CONST GV_NORMALS_GRADIENT = 2u;      // central differences of channel 0's scalar in the renderer
 
 #undef GV_CONST
 #endif // GV_LAYOUT_GLSL

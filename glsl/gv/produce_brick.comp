@@ -4,11 +4,15 @@
 // a uniform brick turns its node CONSTANT (value = channel 0) and reports GV_BRICK_RESULT_CONSTANT
 // so the CPU frees the slot ("treat constant bricks like empty", seed §11).
 #include "gv/brick_write.glsl"
+// The node being produced, for producers that need more than the voxel (gv/parent.glsl).
+vec3 gv_brick_box_min;
+float gv_brick_box_size;
 #include "gv_producer.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
 layout(std430, binding = GV_BINDING_RESULTS) writeonly buffer GvResults { uint gv_results[]; };
+uniform uint u_job_base;  // first job of this dispatch (batches and per-level passes)
 
 shared uint s_uniform;
 
@@ -24,13 +28,15 @@ uint gv_pack_(uint format, vec4 a, vec4 b) {
 }
 
 void main() {
-    uint base = gl_WorkGroupID.x * GV_JOB_WORDS;
+    uint base = (u_job_base + gl_WorkGroupID.x) * GV_JOB_WORDS;
     uint node = gv_jobs[base];
     uint slot = gv_jobs[base + 1u];
     uint level = gv_jobs[base + 2u];
     uint resultIndex = gv_jobs[base + 3u];
     vec3 boxMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
     float voxelSize = uintBitsToFloat(gv_jobs[base + 7u]) / float(GV_BRICK_SIZE);
+    gv_brick_box_min = boxMin;
+    gv_brick_box_size = uintBitsToFloat(gv_jobs[base + 7u]);
     if (gl_LocalInvocationID.x == 0u) s_uniform = 1u;
     barrier();
 

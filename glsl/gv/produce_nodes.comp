@@ -2,10 +2,16 @@
 //   uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue)
 // returning GV_ANSWER_EMPTY / CONSTANT / DATA (| GV_ANSWER_TERMINAL_FLAG), and writes both node words.
 #include "gv/pools.glsl"
+// Set by produce_brick.comp for gv_produce_voxel; declared here too because both passes
+// compile the same producer text.
+vec3 gv_brick_box_min;
+float gv_brick_box_size;
 #include "gv_producer.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
+// Running totals of the answers (gv::Volume::producerTotals), e.g. the share of empty nodes.
+layout(std430, binding = GV_BINDING_ORACLE_COUNTS) buffer GvOracleCounts { uint gv_oracle_counts[]; };
 uniform uint u_job_count;
 uniform uint u_max_depth;
 
@@ -23,7 +29,8 @@ void main() {
 
     uint value = 0u;
     uint answer = gv_produce_node(boxMin, childSize, level, value);
-    uint kind = answer & 3u;
+    uint kind = min(answer & 3u, GV_ANSWER_DATA);
+    if (tile != GV_NULL_TILE || child == 0u) atomicAdd(gv_oracle_counts[kind], 1u);  // tile 0: the root only
     uvec2 words;
     if (kind == GV_ANSWER_DATA) {
         bool terminal = (answer & GV_ANSWER_TERMINAL_FLAG) != 0u || level >= u_max_depth;

@@ -1,6 +1,9 @@
 // The library's compute renderer: a thin main() around gv_pixel_ray and gv_cone_march.
 // Writes premultiplied RGBA and GL window-space depth (1 = nothing hit).
 #include "gv/camera.glsl"
+#ifdef GV_RENDER_HOOK
+#include "gv_render_hook.glsl"  // gv::ShadingDesc::hookGlsl: gv_shade and its uniforms
+#endif
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba8, binding = GV_IMAGE_COLOR) uniform writeonly image2D gv_out_color;

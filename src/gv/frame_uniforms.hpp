@@ -21,11 +21,14 @@ struct FrameUniforms {
     float lodBias;               // 4 bytes, offset 180
     float stepFactor;            // 4 bytes, offset 184
     float apertureScale;         // 4 bytes, offset 188
+    glm::vec4 shading;           // 16 bytes, offset 192 (specular, exponent, -, -)
+    glm::vec4 transfer;          // 16 bytes, offset 208 (domain min, 1/range, opacity length, -)
 };
 
-static_assert(sizeof(FrameUniforms) == 192, "GvFrame is 192 bytes in std140");
+static_assert(sizeof(FrameUniforms) == 224, "GvFrame is 224 bytes in std140");
 static_assert(offsetof(FrameUniforms, viewport) == 128, "std140 offset of gv_viewport");
 static_assert(offsetof(FrameUniforms, frame) == 160, "std140 offset of gv_frame");
 static_assert(offsetof(FrameUniforms, apertureScale) == 188, "std140 offset of gv_aperture_scale");
+static_assert(offsetof(FrameUniforms, transfer) == 208, "std140 offset of gv_transfer");
 
 } // namespace gv

@@ -101,9 +101,13 @@ public:
     // GLSL defining:
     //   uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue);
     //   void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4]);
-    // plus any uniforms they read (set them in setUniforms).
+    // plus any uniforms they read (set them in setUniforms). gv_produce_voxel may read
+    // gv_brick_box_min / gv_brick_box_size, the node being produced.
     virtual std::string glsl() const = 0;
     virtual void setUniforms(const gl::Program& program) const { (void)program; }
+    // True when gv_produce_voxel reads the parent's brick (gv/parent.glsl): bricks of one round
+    // are then produced level by level so parents are complete before their children read them.
+    virtual bool readsParentBrick() const { return false; }
 };
 
 // Packing helpers, identical to GLSL's packUnorm4x8 / packHalf2x16 / floatBitsToUint.

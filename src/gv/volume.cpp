@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <mutex>
@@ -180,8 +181,29 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     tileBox_.assign(layout_.tileCount, glm::vec4(0.0f));
     tileLevel_.assign(layout_.tileCount, 0);
 
+    shading_ = desc.shading;
+    if (shading_.normals == NormalSource::Auto)
+        shading_.normals = layout_.channelCount >= 2 && layout_.desc.channels[1].format == ChannelFormat::RGBA8
+                               ? NormalSource::Stored
+                               : NormalSource::None;
+    if (shading_.normals == NormalSource::Stored &&
+        (layout_.channelCount < 2 || layout_.desc.channels[1].format != ChannelFormat::RGBA8))
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.normals = Stored needs channel 1 in RGBA8 (the normal); "
+                                            "add that channel or choose NormalSource::Gradient");
+    if (shading_.transferFunction) {
+        transfer_ = TransferFunction::preset("grey");
+        transferLut_ = gl::Texture({GL_TEXTURE_2D, GL_RGBA32F, int(transfer_.table.size()), 1, 1, 1, GL_LINEAR, "gv-transfer"});
+        setTransferFunction(transfer_);
+    }
+    // The assembler resolves includes before the preprocessor runs: the file always exists.
+    assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl);
+    if (gpuProducer_) {
+        oracleCounts_ = makeMapped(4 * 4, true, "gv-oracle-counts");
+        std::memset(oracleCounts_.mapped(), 0, 4 * 4);
+    }
+
     const gl::Defines defines = layout_.glslDefines();
-    renderProgram_ = &programs_.compute("gv/render.comp", defines);
+    renderProgram_ = &programs_.compute("gv/render.comp", renderDefines());
     opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
     scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
     if (gpuProducer_) {
@@ -261,6 +283,7 @@ void Volume::initRoot() {
         uploadJobs(jobWords_.data(), jobWords_.size(), ignored);
         bindPools();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+        oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
         produceNodesProgram_->use();
         gpuProducer_->setUniforms(*produceNodesProgram_);
         glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
@@ -288,6 +311,110 @@ void Volume::clearCache() {
     for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
     FrameStats ignored;
     publishOps(ignored);
+}
+
+#if GV_CACHE_DROP_API  // TEMPORARY until CacheManager::dropChildren/dropBrick land
+void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
+    for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(boxMin[a]) || !std::isfinite(boxMax[a]) || boxMin[a] > boxMax[a])
+            throw Error(ErrorCode::BadArgument, "Volume::invalidate: the box must be finite with boxMin <= boxMax "
+                                                "on every axis (tree space)");
+    if (glm::any(glm::greaterThan(boxMin, glm::vec3(1.0f))) || glm::any(glm::lessThan(boxMax, glm::vec3(0.0f)))) return;
+    // Settle the GPU first: bricks of the last round report "uniform" only once they ran, and a
+    // brick dropped below must not be released again by that report.
+    glFinish();
+    collectGpuResults();
+    const std::vector<uint32_t> words = readNodes();
+    auto meets = [&](const NodeBox& b) {
+        return glm::all(glm::lessThanEqual(b.min, boxMax)) && glm::all(glm::greaterThanEqual(b.min + b.size, boxMin));
+    };
+    auto isConstant = [&](uint32_t node) { return (words[size_t(node) * GV_NODE_WORDS] & GV_NODE_CONSTANT_BIT) != 0u; };
+    auto emit = [&](const Plan& plan) {
+        for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
+        for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
+    };
+    uint32_t bricksDropped = 0, subtreesDropped = 0;
+    const uint32_t npt = layout_.nodesPerTile;
+    std::vector<uint32_t> stack{kRootNode.index};
+    bool reclassifyRoot = isConstant(kRootNode.index);
+    while (!stack.empty() && !reclassifyRoot) {
+        const NodeId node{stack.back()};
+        stack.pop_back();
+        if (cache_->brickSlot(node) != kNoSlot) {
+            emit(cache_->dropBrick(node));
+            ++bricksDropped;
+        }
+        const TileId tile = cache_->childTile(node);
+        if (tile == kNoTile) continue;
+        // An empty or constant child that meets the box may hold data now: only the oracle can
+        // tell, and it classifies whole tiles.
+        bool reclassify = false;
+        for (uint32_t c = 0; c < npt && !reclassify; ++c)
+            reclassify = isConstant(tile.index * npt + c) && meets(nodeBox(NodeId{tile.index * npt + c}));
+        if (reclassify) {
+            emit(cache_->dropChildren(node));
+            ++subtreesDropped;
+            continue;
+        }
+        for (uint32_t c = 0; c < npt; ++c)
+            if (meets(nodeBox(NodeId{tile.index * npt + c}))) stack.push_back(tile.index * npt + c);
+    }
+    FrameStats ignored;
+    publishOps(ignored);
+    if (reclassifyRoot) {  // the whole tree was one empty or constant node
+        emit(cache_->dropChildren(kRootNode));
+        publishOps(ignored);
+        initRoot();
+    }
+    logDebug("invalidate: " + std::to_string(bricksDropped) + " bricks and " + std::to_string(subtreesDropped) +
+             " subtrees dropped" + (reclassifyRoot ? ", root classified again" : ""));
+}
+#else
+void Volume::invalidate(const glm::vec3&, const glm::vec3&) { clearCache(); }
+#endif
+
+gl::Defines Volume::renderDefines() const {
+    gl::Defines d = layout_.glslDefines();
+    const uint32_t normals = shading_.normals == NormalSource::Stored     ? GV_NORMALS_STORED
+                             : shading_.normals == NormalSource::Gradient ? GV_NORMALS_GRADIENT
+                                                                          : GV_NORMALS_NONE;
+    d.emplace_back("GV_NORMALS", std::to_string(normals) + "u");
+    d.emplace_back("GV_GRADIENT_SIGN", std::string("(") + (shading_.gradientSign < 0.0f ? "-1.0" : "1.0") + ")");
+    if (shading_.transferFunction) d.emplace_back("GV_TRANSFER_FUNCTION", "1");
+    if (!shading_.hookGlsl.empty()) {
+        d.emplace_back("GV_RENDER_HOOK", "1");
+        d.emplace_back("GV_CUSTOM_SHADE", "1");
+    }
+    return d;
+}
+
+void Volume::setHookUniforms(const gl::Program& program) const {
+    if (shading_.setHookUniforms) shading_.setHookUniforms(program);
+}
+
+void Volume::setTransferFunction(const TransferFunction& tf) {
+    if (!shading_.transferFunction)
+        throw Error(ErrorCode::BadArgument, "Volume::setTransferFunction: this tree was made without "
+                                            "VolumeDesc::shading.transferFunction = true");
+    tf.validate();
+    if (transferLut_.width() != int(tf.table.size()))
+        transferLut_ = gl::Texture({GL_TEXTURE_2D, GL_RGBA32F, int(tf.table.size()), 1, 1, 1, GL_LINEAR, "gv-transfer"});
+    glTextureSubImage2D(transferLut_.id(), 0, 0, 0, GLsizei(tf.table.size()), 1, GL_RGBA, GL_FLOAT, tf.table.data());
+    gl::checkGlError("Volume::setTransferFunction");
+    transfer_ = tf;
+}
+
+ProducerTotals Volume::producerTotals() const {
+    ProducerTotals t = totals_;
+    if (oracleCounts_.id()) {
+        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+        glFinish();
+        const uint32_t* c = oracleCounts_.mappedAs<const uint32_t>();
+        t.nodesEmpty += c[0];
+        t.nodesConstant += c[1];
+        t.nodesData += c[2];
+    }
+    return t;
 }
 
 std::vector<uint32_t> Volume::readNodes() const {
@@ -399,6 +526,8 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
     u.apertureScale = options.apertureScale;
+    u.shading = glm::vec4(options.specular, options.shininess, 0.0f, 0.0f);
+    u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
     // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in their
     // shaders): wait for it before the CPU writes the mapped buffers.
     fence_.insert();
@@ -411,7 +540,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     const gl::Program* program = renderProgram_;
     if (options.collectRenderStats) {
         if (!renderStatsProgram_) {
-            gl::Defines defines = layout_.glslDefines();
+            gl::Defines defines = renderDefines();
             defines.emplace_back("GV_RENDER_STATS", "1");
             renderStatsProgram_ = &programs_.compute("gv/render.comp", defines);
             renderStats_ = makeMapped(4 * 4, true, "gv-render-stats");
@@ -421,6 +550,8 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         program = renderStatsProgram_;
     }
     program->use();
+    setHookUniforms(*program);
+    if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
     target.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
     target.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
     if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
@@ -472,6 +603,8 @@ uint32_t Volume::collectGpuResults() {
             cache_->releaseBrick(p.node);
             ++constant;
         }
+    totals_.bricksUniform += constant;
+    totals_.bricksData += pendingGpu_.size() - constant;
     pendingGpu_.clear();
     return constant;
 }
@@ -544,8 +677,13 @@ void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadlin
     for (size_t i = 0; i < count; ++i) {
         if (!done[i]) continue;
         const uint32_t first = plan.subdivisions[i].tile.index * npt;
-        for (uint32_t c = 0; c < npt; ++c)
-            ops_.push_back({first + c, GV_OP_SET_NODE, words[(i * npt + c) * 2], words[(i * npt + c) * 2 + 1]});
+        for (uint32_t c = 0; c < npt; ++c) {
+            const uint32_t x = words[(i * npt + c) * 2], y = words[(i * npt + c) * 2 + 1];
+            ops_.push_back({first + c, GV_OP_SET_NODE, x, y});
+            if (x & GV_NODE_HAS_DATA_BIT) ++totals_.nodesData;
+            else if (y != 0u) ++totals_.nodesConstant;
+            else ++totals_.nodesEmpty;
+        }
         stats.nodesProduced += npt;
     }
 }
@@ -562,6 +700,7 @@ void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& st
     uploadJobs(jobWords_.data(), jobWords_.size(), stats);
     bindPools();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+    oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
     produceNodesProgram_->use();
     gpuProducer_->setUniforms(*produceNodesProgram_);
     glUniform1ui(produceNodesProgram_->uniform("u_job_count"), uint32_t(count));
@@ -640,7 +779,9 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
                 stats.bytesUploaded += brickWords * 4;
             }
             ++stats.bricksProduced;
+            ++totals_.bricksData;
         } else {
+            ++totals_.bricksUniform;
             lateOps_.push_back({load.node.index, GV_OP_MAKE_CONSTANT, r.answer == BrickAnswer::Constant ? r.constantValue : 0u, 0u});
             cache_->releaseBrick(load.node);
             ++stats.bricksConstant;
@@ -652,11 +793,19 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
 void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats) {
     const size_t count = plan.loads.size();
     if (count == 0) return;
+    // Producers that read their parent's brick get the jobs level by level (coarse first), each
+    // level one pass behind a barrier; the rest keep the plan's priority order.
+    const bool byLevel = gpuProducer_->readsParentBrick();
+    std::vector<uint32_t> order(count);
+    for (size_t i = 0; i < count; ++i) order[i] = uint32_t(i);
+    if (byLevel)
+        std::stable_sort(order.begin(), order.end(),
+                         [&](uint32_t a, uint32_t b) { return plan.loads[a].level < plan.loads[b].level; });
     jobWords_.assign(count * GV_JOB_WORDS, 0u);
-    for (size_t i = 0; i < count; ++i) {
-        const BrickLoad& l = plan.loads[i];
+    for (size_t k = 0; k < count; ++k) {
+        const BrickLoad& l = plan.loads[order[k]];
         const NodeBox box = nodeBox(l.node);
-        encodeJob(&jobWords_[i * GV_JOB_WORDS], l.node.index, l.slot.index, l.level, uint32_t(i), box.min, box.size);
+        encodeJob(&jobWords_[k * GV_JOB_WORDS], l.node.index, l.slot.index, l.level, order[k], box.min, box.size);
     }
     if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMapped(count * 8, true, "gv-results");
     uploadJobs(jobWords_.data(), jobWords_.size(), stats);
@@ -666,11 +815,11 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
     bindAtlasImages();
     produceBrickProgram_->use();
     gpuProducer_->setUniforms(*produceBrickProgram_);
-    // Batches, so a time budget can stop between them; without a budget one dispatch does all.
+    const GLint jobBase = produceBrickProgram_->uniform("u_job_base");
+    // Batches, so a time budget can stop between them; without a budget one dispatch does all
+    // (up to the 65535 work groups GL guarantees per dimension).
     const bool budgeted = deadline < 1e299;
-    // 65472 = 1023 * 64 jobs: batch offsets stay multiples of 256 bytes (the largest SSBO offset
-    // alignment drivers ask for), and the count stays within the 65535 work groups GL guarantees.
-    const size_t batch = budgeted ? 64 : 65472;
+    const size_t batch = budgeted ? 64 : 65535;
     size_t issued = 0;
     while (issued < count) {
         if (budgeted && issued > 0) {
@@ -678,21 +827,29 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
             waitForGpu("brick production batch");
             if (nowMs() > deadline) break;
         }
-        const size_t n = std::min(batch, count - issued);
-        // The job index is the workgroup index: offset the binding instead of the shader.
-        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS, jobsBuffer_.id(),
-                          GLintptr(issued * GV_JOB_WORDS * 4), GLsizeiptr(n * GV_JOB_WORDS * 4));
+        size_t n = std::min(batch, count - issued);
+        if (byLevel) {
+            const uint32_t level = plan.loads[order[issued]].level;
+            size_t sameLevel = 1;
+            while (sameLevel < n && plan.loads[order[issued + sameLevel]].level == level) ++sameLevel;
+            n = sameLevel;
+        }
+        glUniform1ui(jobBase, uint32_t(issued));
         glDispatchCompute(GLuint(n), 1, 1);
         issued += n;
+        // The next level samples the bricks (and node words) this pass wrote.
+        if (byLevel && issued < count)
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT |
                     GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    for (size_t i = 0; i < count; ++i) {
-        if (i < issued) {
-            pendingGpu_.push_back({plan.loads[i].node, uint32_t(i)});
+    for (size_t k = 0; k < count; ++k) {
+        const BrickLoad& l = plan.loads[order[k]];
+        if (k < issued) {
+            pendingGpu_.push_back({l.node, order[k]});
             ++stats.bricksProduced;
         } else {
-            cache_->cancel(plan.loads[i]);
+            cache_->cancel(l);
         }
     }
 }

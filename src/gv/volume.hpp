@@ -14,6 +14,7 @@
 #include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
 #include "gv/producer.hpp"
+#include "gv/shading.hpp"
 #include "gv/tree.hpp"
 
 #include <glm/glm.hpp>
@@ -48,6 +49,8 @@ struct RenderOptions {
     float apertureScale = 1.0f;            // cone diameter = apertureScale * pixel footprint
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light
     float ambient = 0.25f;
+    float specular = 0.0f;                 // Blinn-Phong highlight strength (trees with normals)
+    float shininess = 32.0f;               // Blinn-Phong exponent
     uint32_t maxDepth = 0;                 // 0 = the tree's maxDepth
     const gl::Texture* inputDepth = nullptr;  // GL depth texture (window-space) that ends rays
     bool freezeCache = false;              // render what is cached: no requests, no production
@@ -97,6 +100,14 @@ struct VolumeDesc {
     uint32_t maxSubdivisionsPerFrame = 0;  // 0 = unlimited
     uint32_t maxLoadsPerFrame = 0;         // 0 = unlimited (CPU producers: capped by the staging ring)
     unsigned workerThreads = 0;            // CPU producers; 0 = hardware concurrency
+    ShadingDesc shading;                   // render-time shading of this tree (gv/shading.hpp)
+};
+
+// Running totals of what the producer answered since the volume was made.
+struct ProducerTotals {
+    uint64_t nodesEmpty = 0, nodesConstant = 0, nodesData = 0;  // node oracle answers
+    uint64_t bricksData = 0;       // bricks kept
+    uint64_t bricksUniform = 0;    // bricks found empty or uniform after production: no slot kept
 };
 
 class Volume {
@@ -112,6 +123,21 @@ public:
 
     // Drops every tile and brick but the root (the seed's "clear cache" key).
     void clearCache();
+    // The producer's data changed inside the tree-space box [boxMin, boxMax] (an edited
+    // parameter, a moved primitive): every cached node whose box meets it is produced again
+    // when rays next need it; data elsewhere stays. Coarse nodes covering the box lose their
+    // brick (re-loaded on demand); a tile holding an empty or constant node that meets the box is
+    // dropped with its subtree, so the oracle classifies it again. Stalls on the GPU once.
+    void invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax);
+
+    // Uploads the LUT the renderer applies (ShadingDesc::transferFunction). Produces nothing:
+    // the next frame shows it. Throws gv::Error (BadArgument) for an invalid table or when the
+    // tree was made without ShadingDesc::transferFunction.
+    void setTransferFunction(const TransferFunction& tf);
+    const TransferFunction& transferFunction() const { return transfer_; }
+
+    // Producer answers so far (waits for the GPU's counters).
+    ProducerTotals producerTotals() const;
 
     const TreeLayout& layout() const { return layout_; }
     const CacheManager& cache() const { return *cache_; }
@@ -185,6 +211,13 @@ private:
         return (requestsReadback_.id() ? requestsReadback_ : requests_).mappedAs<const uint32_t>();
     }
     gl::Buffer frameUbo_, staging_, renderStats_;
+    gl::Buffer oracleCounts_;         // GPU producers: GV_BINDING_ORACLE_COUNTS (mapped)
+    ProducerTotals totals_;           // CPU-side counts (GPU node answers live in oracleCounts_)
+    ShadingDesc shading_;
+    TransferFunction transfer_;
+    gl::Texture transferLut_;
+    void setHookUniforms(const gl::Program& program) const;
+    gl::Defines renderDefines() const;
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Fence fence_;
     GLuint timerQuery_ = 0, productionQuery_ = 0;

@@ -67,7 +67,8 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
                              "layout(std430, binding = 7) buffer Out { vec4 v[]; };\nvoid main() {\n"
                              "  v[0] = gv_tree_from_ndc[0] + gv_clip_from_tree[0] + gv_viewport + gv_light_dir;\n"
                              "  v[1] = vec4(gv_frame + gv_max_depth + gv_request_capacity + gv_flags);\n"
-                             "  v[2] = vec4(gv_opacity_threshold, gv_lod_bias, gv_step_factor, gv_aperture_scale);\n}\n";
+                             "  v[2] = vec4(gv_opacity_threshold, gv_lod_bias, gv_step_factor, gv_aperture_scale);\n"
+                             "  v[3] = gv_shading + gv_transfer;\n}\n";
     gv::gl::ProgramCache cache(gvtest::assembler());
     const gv::gl::Program& program = cache.computeFromText("frame_probe.comp", body);
     const std::vector<std::pair<const char*, size_t>> members = {
@@ -83,6 +84,8 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
         {"gv_lod_bias", offsetof(gv::FrameUniforms, lodBias)},
         {"gv_step_factor", offsetof(gv::FrameUniforms, stepFactor)},
         {"gv_aperture_scale", offsetof(gv::FrameUniforms, apertureScale)},
+        {"gv_shading", offsetof(gv::FrameUniforms, shading)},
+        {"gv_transfer", offsetof(gv::FrameUniforms, transfer)},
     };
     for (const auto& [name, offset] : members) {
         INFO(name);

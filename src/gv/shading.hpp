@@ -1,0 +1,70 @@
+// Render-time shading (seed §5.1, §9.1.4): what the renderer computes per sample instead of
+// what producers store. Everything here is applied while rays march, so changing it never
+// re-produces a brick — the other side of the producer-vs-renderer trade-off.
+//
+//   ShadingDesc        per tree, fixed when the Volume is made: where normals come from,
+//                      whether a transfer function colours the samples, and an optional GLSL
+//                      hook that replaces the sample shading (gv_shade) with the user's.
+//   TransferFunction   colour + opacity LUT over a scalar domain; Volume::setTransferFunction
+//                      uploads it between frames.
+//   RenderOptions      (volume.hpp) per frame: light, ambient, specular strength and exponent.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace gv {
+
+namespace gl { class Program; }
+
+enum class NormalSource {
+    Auto,      // Stored when channel 1 exists and is RGBA8, else None
+    None,      // unlit: the stored (or transfer-function) colour as is
+    Stored,    // channel 1 holds the normal (RGBA8, n * 0.5 + 0.5): memory and production time
+    Gradient,  // central differences of channel 0's scalar in the renderer: six taps per sample
+};
+
+struct ShadingDesc {
+    NormalSource normals = NormalSource::Auto;
+    // Gradient only: normal = gradientSign * gradient. Densities grow inwards (-1); signed
+    // distances grow outwards (+1).
+    float gradientSign = -1.0f;
+    // Colour samples from the LUT of Volume::setTransferFunction, indexed by channel 0's scalar
+    // (R16F/R32F: the value; RGBA8: alpha, read as a density).
+    bool transferFunction = false;
+    // Optional GLSL that defines `vec4 gv_shade(GvSample s)` (see glsl/gv/cone_march.glsl) and
+    // any uniforms it reads; it may call gv_shade_default(s), gv_sample_brick, gv_noise ... It is
+    // compiled into the library's renderer as "gv_render_hook.glsl".
+    std::string hookGlsl;
+    // Sets the hook's uniforms; called with the renderer bound before every render pass, so
+    // parameters it reads take effect in the next frame without touching the cache.
+    std::function<void(const gl::Program&)> setHookUniforms;
+};
+
+// A colour + opacity lookup table over [domainMin, domainMax], sampled linearly. Colours are
+// straight (not premultiplied). Opacity is given per `opacityLength` tree units, so the image
+// does not depend on the level of detail the renderer samples.
+struct TransferFunction {
+    std::vector<glm::vec4> table;  // >= 2 entries
+    float domainMin = 0.0f, domainMax = 1.0f;
+    float opacityLength = 1.0f / 256.0f;
+
+    // Piecewise linear through (position in [0,1] of the domain, rgba) points, resampled to
+    // `size` entries. Points need not be sorted; positions outside [0,1] are clamped.
+    static TransferFunction fromPoints(std::vector<std::pair<float, glm::vec4>> points, size_t size = 256);
+    // Named presets: "grey" (black transparent -> white opaque), "fire", "cool-warm", "bone".
+    // Throws gv::Error (BadArgument) listing the names for an unknown one.
+    static TransferFunction preset(const std::string& name);
+    static std::vector<std::string> presetNames();
+
+    // Linear lookup, as the GPU does it (for tests and CPU references).
+    glm::vec4 lookup(float value) const;
+    // Throws gv::Error (BadArgument) naming the field and the fix.
+    void validate() const;
+};
+
+} // namespace gv
