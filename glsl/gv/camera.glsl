@@ -6,32 +6,57 @@
 #include "gv/cone_march.glsl"
 
 // Internal: tree-space point of an NDC position.
-vec3 gv_unproject_(vec2 ndcXY, float ndcZ) {
-    vec4 h = gv_tree_from_ndc * vec4(ndcXY, ndcZ, 1.0);
+vec3 gv_unproject_with_(mat4 treeFromNdc, vec2 ndcXY, float ndcZ) {
+    vec4 h = treeFromNdc * vec4(ndcXY, ndcZ, 1.0);
     return h.xyz / h.w;
 }
+vec3 gv_unproject_(vec2 ndcXY, float ndcZ) { return gv_unproject_with_(gv_tree_from_ndc, ndcXY, ndcZ); }
 
-// Public: the cone through pixel centre `pixel` (window coordinates, +0.5 at centres), from the
-// near to the far plane, clipped to the unit cube. The cone is the pixel's footprint, measured
-// from the neighbouring pixel at both planes, so perspective and orthographic cameras both work.
-// tMin >= tMax when the ray misses the volume.
-GvRay gv_pixel_ray(vec2 pixel) {
-    vec2 ndc = pixel * gv_viewport.zw * 2.0 - 1.0;
-    vec2 ndcNext = ndc + vec2(2.0 * gv_viewport.z, 0.0);
-    vec3 near0 = gv_unproject_(ndc, -1.0), far0 = gv_unproject_(ndc, 1.0);
-    vec3 near1 = gv_unproject_(ndcNext, -1.0), far1 = gv_unproject_(ndcNext, 1.0);
-    float length0 = length(far0 - near0);
+// Public: a ray from a tree-space origin and direction; the cone's diameter is coneNear at t = 0
+// and grows by coneSlope per unit t. Clipped to the unit cube (tMin >= tMax: it misses).
+GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
     GvRay ray;
-    ray.origin = near0;
-    ray.dir = (far0 - near0) / length0;
+    ray.origin = origin;
+    ray.dir = normalize(dir);
     ray.dir = mix(ray.dir, vec3(1e-8), lessThan(abs(ray.dir), vec3(1e-8)));  // keep 1/dir finite
-    ray.coneNear = distance(near0, near1);
-    ray.coneSlope = (distance(far0, far1) - ray.coneNear) / length0;
+    ray.coneNear = coneNear;
+    ray.coneSlope = coneSlope;
     vec2 span = gv_unit_cube_span(ray.origin, 1.0 / ray.dir);
     ray.tMin = max(span.x, 0.0);
-    ray.tMax = min(span.y, length0);
+    ray.tMax = span.y;
     return ray;
 }
+
+// Public: the cone through pixel centre `pixel` (window coordinates, +0.5 at centres) of a
+// camera given by its NDC -> tree matrix (inverse of projection * view * model) and
+// 1 / viewport size: per-instance rays (one model matrix per instance) in users' shaders.
+// From the near to the far plane, clipped to the unit cube. The cone is the pixel's footprint,
+// measured from the neighbouring pixel at both planes, so perspective and orthographic cameras
+// both work. tMin >= tMax when the ray misses the volume.
+GvRay gv_pixel_ray_with(vec2 pixel, mat4 treeFromNdc, vec2 invViewport) {
+    vec2 ndc = pixel * invViewport * 2.0 - 1.0;
+    vec2 ndcNext = ndc + vec2(2.0 * invViewport.x, 0.0);
+    vec3 near0 = gv_unproject_with_(treeFromNdc, ndc, -1.0), far0 = gv_unproject_with_(treeFromNdc, ndc, 1.0);
+    vec3 near1 = gv_unproject_with_(treeFromNdc, ndcNext, -1.0), far1 = gv_unproject_with_(treeFromNdc, ndcNext, 1.0);
+    float length0 = length(far0 - near0);
+    float coneNear = distance(near0, near1);
+    GvRay ray = gv_ray(near0, far0 - near0, coneNear, (distance(far0, far1) - coneNear) / length0);
+    ray.tMax = min(ray.tMax, length0);
+    return ray;
+}
+
+// Public: restricts the ray to a tree-space box (one object of several sharing a tree, a
+// proxy box, a clip box).
+void gv_clip_ray_to_box(inout GvRay ray, vec3 boxMin, vec3 boxMax) {
+    vec3 invDir = 1.0 / ray.dir;
+    vec3 t0 = (boxMin - ray.origin) * invDir, t1 = (boxMax - ray.origin) * invDir;
+    vec3 lo = min(t0, t1), hi = max(t0, t1);
+    ray.tMin = max(ray.tMin, max(lo.x, max(lo.y, lo.z)));
+    ray.tMax = min(ray.tMax, min(hi.x, min(hi.y, hi.z)));
+}
+
+// Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame).
+GvRay gv_pixel_ray(vec2 pixel) { return gv_pixel_ray_with(pixel, gv_tree_from_ndc, gv_viewport.zw); }
 
 // Public: ends the ray at a GL window-space depth (e.g. from the scene's depth buffer).
 void gv_clip_ray_to_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
@@ -40,11 +65,22 @@ void gv_clip_ray_to_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
     ray.tMax = min(ray.tMax, dot(stop - ray.origin, ray.dir));
 }
 
-// Public: GL window-space depth of the point at parameter t (1 when t < 0: nothing hit).
-float gv_window_depth(GvRay ray, float t) {
+// Public: starts the ray at a GL window-space depth (the front layer of a proxy or clip pair).
+void gv_start_ray_at_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
+    vec2 ndc = pixel * gv_viewport.zw * 2.0 - 1.0;
+    vec3 start = gv_unproject_(ndc, windowDepth * 2.0 - 1.0);
+    ray.tMin = max(ray.tMin, dot(start - ray.origin, ray.dir));
+}
+
+// Public: GL window-space depth of the point at parameter t for a tree -> clip matrix
+// (projection * view * model); 1 when t < 0: nothing hit.
+float gv_window_depth_with(GvRay ray, float t, mat4 clipFromTree) {
     if (t < 0.0) return 1.0;
-    vec4 clip = gv_clip_from_tree * vec4(ray.origin + t * ray.dir, 1.0);
+    vec4 clip = clipFromTree * vec4(ray.origin + t * ray.dir, 1.0);
     return clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
 }
+
+// Public: the same for the frame block's camera.
+float gv_window_depth(GvRay ray, float t) { return gv_window_depth_with(ray, t, gv_clip_from_tree); }
 
 #endif // GV_CAMERA_GLSL

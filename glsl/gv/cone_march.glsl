@@ -105,6 +105,13 @@ vec3 gv_gradient_normal(uint slot, vec3 u) {
     return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
 }
 
+#ifdef GV_CUSTOM_STOP
+bool gv_stop(GvMarchResult r);  // the user's, defined before or after this file
+#else
+// Default stop criterion: early ray termination at gv_opacity_threshold.
+bool gv_stop(GvMarchResult r) { return r.color.a >= gv_opacity_threshold; }
+#endif
+
 #ifndef GV_CUSTOM_APERTURE
 float gv_cone_diameter(GvRay ray, float t) {
     return max((ray.coneNear + ray.coneSlope * t) * gv_aperture_scale, 1e-7);
@@ -142,7 +149,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     // in the request header), so a frame is never called converged while rays give up.
     const uint kMaxNodes = 4096u;
     uint visit = 0u;
-    for (; visit < kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold; ++visit) {
+    for (; visit < kMaxNodes && t < ray.tMax && !gv_stop(r); ++visit) {
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
@@ -189,7 +196,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
         float voxelSize = d.slotSize / float(GV_BRICK_SIZE);
         bool exact = d.slotLevel == target;  // blend only when the wanted level is present
         float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
-        while (t < tExit && r.color.a < gv_opacity_threshold) {
+        while (t < tExit && !gv_stop(r)) {
             p = ray.origin + t * ray.dir;
             float diameter = gv_cone_diameter(ray, t);
             float dt = max(voxelSize, diameter) * gv_step_factor;
@@ -240,7 +247,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
         if (t >= tExit) t = tExit + nudge;
     }
 #ifndef GV_NO_FEEDBACK
-    if (visit >= kMaxNodes && t < ray.tMax && r.color.a < gv_opacity_threshold &&
+    if (visit >= kMaxNodes && t < ray.tMax && !gv_stop(r) &&
         (gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u)
         atomicAdd(gv_requests[GV_REQUEST_TRUNCATED_WORD], 1u);
 #endif

@@ -98,6 +98,7 @@ GV_CONST GV_OP_MAKE_CONSTANT = 3u;      // brick was uniform: flags = CONSTANT|T
 // ---- renderer frame flags (GvFrame.gv_flags, gv/frame.glsl) -------------------------------
 GV_CONST GV_FRAME_FLAG_INPUT_DEPTH = 1u; // end rays at the input depth texture (GL interop)
 GV_CONST GV_FRAME_FLAG_NO_FEEDBACK = 2u; // render only: no requests, no usage stamps
+GV_CONST GV_FRAME_FLAG_INPUT_NEAR_DEPTH = 4u; // start rays at the input near-depth texture
 
 // ---- bindings -------------------------------------------------------------------------------
 GV_CONST GV_BINDING_NODES = 0u;
@@ -117,6 +118,7 @@ GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input de
 GV_CONST GV_TEXTURE_ATLAS = 1u;         // atlas storage: channel c's 3D texture on unit 1 + c
 GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channel c on image unit c
 GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FUNCTION): after the atlas units
+GV_CONST GV_TEXTURE_INPUT_NEAR_DEPTH = 6u; // texture unit of the optional near (start) depth
 // ---- render-time shading (gv/config.glsl GV_NORMALS) ------------------------------------------
 GV_CONST GV_NORMALS_NONE = 0u;          // unlit: the stored colour as is
 GV_CONST GV_NORMALS_STORED = 1u;        // channel 1 holds the normal (RGBA8, n * 0.5 + 0.5)

@@ -9,6 +9,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba8, binding = GV_IMAGE_COLOR) uniform writeonly image2D gv_out_color;
 layout(r32f, binding = GV_IMAGE_DEPTH) uniform writeonly image2D gv_out_depth;
 layout(binding = GV_TEXTURE_INPUT_DEPTH) uniform sampler2D gv_in_depth;
+layout(binding = GV_TEXTURE_INPUT_NEAR_DEPTH) uniform sampler2D gv_in_near_depth;
 #ifdef GV_RENDER_STATS
 layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv_render_stats[]; };
 #endif
@@ -21,6 +22,9 @@ void main() {
     // An OpenGL depth buffer ends the ray: opaque geometry hides what lies behind it.
     if ((gv_flags & GV_FRAME_FLAG_INPUT_DEPTH) != 0u)
         gv_clip_ray_to_depth(ray, centre, texelFetch(gv_in_depth, pixel, 0).r);
+    // A front layer starts it: depth peeling / clip pairs (several passes between layers).
+    if ((gv_flags & GV_FRAME_FLAG_INPUT_NEAR_DEPTH) != 0u)
+        gv_start_ray_at_depth(ray, centre, texelFetch(gv_in_near_depth, pixel, 0).r);
 
     GvMarchResult r;
     r.color = vec4(0.0);

@@ -431,6 +431,8 @@ void Volume::waitForGpu(const char* what) {
 
 // [SECTION] frame
 FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options) {
+    if (externalFrameOpen_)
+        throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
     const double start = nowMs();
     FrameStats stats;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
@@ -440,68 +442,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         const double renderStart = nowMs();
         render(camera, target, options, maxDepth, stats);
         stats.renderMs += nowMs() - renderStart;
-        ++stats.rounds;
-        stats.frame = frame_;
-        stats.bricksConstant += collectGpuResults();
-        if (options.freezeCache) {
-            stats.converged = true;
-            break;
-        }
-
-        // Requests and usage, straight from the mapped buffers (the fence made them visible).
-        const uint32_t* req = requestsCpu();
-        const uint32_t count = req[0];
-        const uint32_t capacity = layout_.desc.requestCapacity;
-        const uint32_t kept = std::min(count, capacity);
-        requestScratch_.resize(kept);
-        for (uint32_t i = 0; i < kept; ++i) {
-            const uint32_t w0 = req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS];
-            float distance;
-            std::memcpy(&distance, &req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS + 1], 4);
-            requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance};
-        }
-        stats.lastRequests = count;
-        stats.raysTruncated = req[GV_REQUEST_TRUNCATED_WORD];
-        if (count == 0 && stats.raysTruncated == 0) {
-            stats.converged = true;
-            break;
-        }
-        const uint32_t* usage = usageCpu();
-        FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(),
-                         count - kept, usage, usage + layout_.tileCount};
-        const double planStart = nowMs();
-        const Plan& plan = cache_->plan(input);
-        stats.planMs += nowMs() - planStart;
-        const double productionStart = nowMs();
-        if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
-        glBeginQuery(GL_TIME_ELAPSED, productionQuery_);
-        // Oracles mark nodes TERMINAL at the tree's depth, never at this call's maxDepth (a
-        // per-render limit must not become a permanent property of the nodes).
-        try {
-            produce(plan, options, layout_.desc.maxDepth, stats);
-        } catch (...) {
-            glEndQuery(GL_TIME_ELAPSED);
-            throw;
-        }
-        glEndQuery(GL_TIME_ELAPSED);
-        stats.productionMs += nowMs() - productionStart;
-        // Read after the next render's fence, not here: waiting for the result now would make
-        // every frame wait for its own production instead of overlapping it with the caller.
-        productionQueryPending_ = true;
-
-        const CacheStats& cs = cache_->stats();
-        stats.requests += cs.requests;
-        stats.served += cs.served;
-        stats.subdivisions += cs.subdivisions;
-        stats.loads += cs.loads;
-        stats.starved += cs.starved;
-        stats.deferred += cs.deferred;
-        stats.overflowed += cs.overflowed;
-        stats.cancelled += cs.cancelled;
-        stats.tilesEvicted += cs.tilesEvicted;
-        stats.slotsEvicted += cs.slotsEvicted;
-        // Nothing could be served (cache full of this frame's data): more rounds cannot help.
-        if (cs.served == 0) break;
+        if (!feedbackRound(options, stats)) break;
     }
     stats.tilesUsed = cache_->stats().tilesUsed;
     stats.slotsUsed = cache_->stats().slotsUsed;
@@ -509,19 +450,116 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     return stats;
 }
 
-void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
-                    FrameStats& stats) {
+void Volume::beginFrame(const Camera& camera, int width, int height, const RenderOptions& options) {
+    if (externalFrameOpen_) throw Error(ErrorCode::BadArgument, "Volume::beginFrame called twice; call endFrame in between");
+    if (width <= 0 || height <= 0)
+        throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
+    externalOptions_ = options;
+    externalStart_ = nowMs();
+    ++frame_;
+    const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
+    beginFrameBlock(camera, width, height, options, maxDepth);
+    externalFrameOpen_ = true;
+}
+
+FrameStats Volume::endFrame() {
+    if (!externalFrameOpen_) throw Error(ErrorCode::BadArgument, "Volume::endFrame without beginFrame");
+    externalFrameOpen_ = false;
+    FrameStats stats;
+    // The user's draws wrote usage stamps and requests through image/buffer stores.
+    glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    finishFeedback(stats, "the frame's draws");
+    stats.renderMs = nowMs() - externalStart_;
+    feedbackRound(externalOptions_, stats);
+    stats.tilesUsed = cache_->stats().tilesUsed;
+    stats.slotsUsed = cache_->stats().slotsUsed;
+    stats.totalMs = nowMs() - externalStart_;
+    return stats;
+}
+
+// One round's CPU side after a pass: read the feedback, plan, produce. False when the frame is
+// done (converged, frozen, or nothing could be served).
+bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
+    ++stats.rounds;
+    stats.frame = frame_;
+    stats.bricksConstant += collectGpuResults();
+    if (options.freezeCache) {
+        stats.converged = true;
+        return false;
+    }
+
+    // Requests and usage, straight from the mapped buffers (the fence made them visible).
+    const uint32_t* req = requestsCpu();
+    const uint32_t count = req[0];
+    const uint32_t capacity = layout_.desc.requestCapacity;
+    const uint32_t kept = std::min(count, capacity);
+    requestScratch_.resize(kept);
+    for (uint32_t i = 0; i < kept; ++i) {
+        const uint32_t w0 = req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS];
+        float distance;
+        std::memcpy(&distance, &req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS + 1], 4);
+        requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance};
+    }
+    stats.lastRequests = count;
+    stats.raysTruncated = req[GV_REQUEST_TRUNCATED_WORD];
+    if (count == 0 && stats.raysTruncated == 0) {
+        stats.converged = true;
+        return false;
+    }
+    const uint32_t* usage = usageCpu();
+    FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(), count - kept, usage, usage + layout_.tileCount};
+    const double planStart = nowMs();
+    const Plan& plan = cache_->plan(input);
+    stats.planMs += nowMs() - planStart;
+    const double productionStart = nowMs();
+    if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
+    glBeginQuery(GL_TIME_ELAPSED, productionQuery_);
+    // Oracles mark nodes TERMINAL at the tree's depth, never at this call's maxDepth (a
+    // per-render limit must not become a permanent property of the nodes).
+    try {
+        produce(plan, options, layout_.desc.maxDepth, stats);
+    } catch (...) {
+        glEndQuery(GL_TIME_ELAPSED);
+        throw;
+    }
+    glEndQuery(GL_TIME_ELAPSED);
+    stats.productionMs += nowMs() - productionStart;
+    // Read after the next pass's fence, not here: waiting for the result now would make
+    // every frame wait for its own production instead of overlapping it with the caller.
+    productionQueryPending_ = true;
+
+    const CacheStats& cs = cache_->stats();
+    stats.requests += cs.requests;
+    stats.served += cs.served;
+    stats.subdivisions += cs.subdivisions;
+    stats.loads += cs.loads;
+    stats.starved += cs.starved;
+    stats.deferred += cs.deferred;
+    stats.overflowed += cs.overflowed;
+    stats.cancelled += cs.cancelled;
+    stats.tilesEvicted += cs.tilesEvicted;
+    stats.slotsEvicted += cs.slotsEvicted;
+    // Nothing could be served (cache full of this frame's data): more rounds cannot help.
+    return cs.served != 0;
+}
+
+// Writes the frame block for a camera and a viewport, resets the request buffer and binds the
+// pools: what any pass that runs the GLSL library needs, the library's own or the user's.
+void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
+                             uint32_t maxDepth) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     u.treeFromNdc = glm::inverse(clipFromTree);
     u.clipFromTree = clipFromTree;
-    const float w = float(target.width()), h = float(target.height());
+    const float w = float(width), h = float(height);
     u.viewport = glm::vec4(w, h, 1.0f / w, 1.0f / h);
     u.lightDir = glm::vec4(glm::normalize(options.lightDirection), options.ambient);
     u.frame = frame_;
     u.maxDepth = maxDepth;
     u.requestCapacity = layout_.desc.requestCapacity;
-    u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) | (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u);
+    u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) |
+              (options.inputNearDepth ? GV_FRAME_FLAG_INPUT_NEAR_DEPTH : 0u) |
+              (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u);
     u.opacityThreshold = options.opacityThreshold;
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
@@ -535,8 +573,34 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     std::memcpy(frameUbo_.mapped(), &u, sizeof u);
     const uint32_t header[3] = {0u, layout_.desc.requestCapacity, 0u};
     requests_.upload(0, sizeof header, header);
-
     bindPools();
+    if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
+}
+
+// After the pass that wrote requests and usage stamps: brings them to the CPU and waits for them.
+void Volume::finishFeedback(FrameStats& stats, const char* what) {
+    if (usageReadback_.id()) {
+        // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
+        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(cache_->tileEnd()) * 4);
+        const GLintptr slots = GLintptr(layout_.tileCount) * 4;
+        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), slots, slots, GLsizeiptr(cache_->slotEnd()) * 4);
+        glCopyNamedBufferSubData(requests_.id(), requestsReadback_.id(), 0, 0, GLsizeiptr(requests_.size()));
+        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+    }
+    fence_.insert();
+    waitForGpu(what);
+    gl::checkGlError(what);
+    if (productionQueryPending_) {  // the previous round's production, done before this pass
+        GLuint64 productionNs = 0;
+        glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);
+        stats.productionGpuMs += double(productionNs) * 1e-6;
+        productionQueryPending_ = false;
+    }
+}
+
+void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
+                    FrameStats& stats) {
+    beginFrameBlock(camera, target.width(), target.height(), options, maxDepth);
     const gl::Program* program = renderProgram_;
     if (options.collectRenderStats) {
         if (!renderStatsProgram_) {
@@ -551,10 +615,10 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     }
     program->use();
     setHookUniforms(*program);
-    if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
     target.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
     target.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
     if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
+    if (options.inputNearDepth) options.inputNearDepth->bindUnit(GV_TEXTURE_INPUT_NEAR_DEPTH);
     if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
     glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
@@ -564,25 +628,9 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
                     GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT |
                     GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
-    if (usageReadback_.id()) {
-        // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
-        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(cache_->tileEnd()) * 4);
-        const GLintptr slots = GLintptr(layout_.tileCount) * 4;
-        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), slots, slots, GLsizeiptr(cache_->slotEnd()) * 4);
-        glCopyNamedBufferSubData(requests_.id(), requestsReadback_.id(), 0, 0, GLsizeiptr(requests_.size()));
-        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-    }
-    fence_.insert();
-    waitForGpu("render pass");
-    gl::checkGlError("render pass");
+    finishFeedback(stats, "render pass");
     GLuint64 elapsedNs = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed
-    if (productionQueryPending_) {  // the previous round's production, done before this render
-        GLuint64 productionNs = 0;
-        glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);
-        stats.productionGpuMs += double(productionNs) * 1e-6;
-        productionQueryPending_ = false;
-    }
     stats.renderGpuMs = double(elapsedNs) * 1e-6;
     if (options.collectRenderStats) {
         const uint32_t* c = renderStats_.mappedAs<const uint32_t>();

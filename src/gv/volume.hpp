@@ -53,6 +53,8 @@ struct RenderOptions {
     float shininess = 32.0f;               // Blinn-Phong exponent
     uint32_t maxDepth = 0;                 // 0 = the tree's maxDepth
     const gl::Texture* inputDepth = nullptr;  // GL depth texture (window-space) that ends rays
+    const gl::Texture* inputNearDepth = nullptr;  // GL depth texture where rays start (front layer
+                                              // of a proxy or of a clip pair; 0 = near plane)
     bool freezeCache = false;              // render what is cached: no requests, no production
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
@@ -121,6 +123,14 @@ public:
 
     FrameStats renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options = {});
 
+    // Rendering from your own shaders (docs/glsl-api.md): beginFrame writes the frame block for
+    // `camera` and a width x height viewport, resets the requests and binds the pools and the
+    // frame block; your draws call the GLSL API (gv/gigavoxels.glsl); endFrame reads the
+    // requests and usage stamps they wrote and produces what they asked for (one round, as in
+    // RenderMode::Progressive). Throws gv::Error (BadArgument) when the calls do not pair up.
+    void beginFrame(const Camera& camera, int width, int height, const RenderOptions& options = {});
+    FrameStats endFrame();
+
     // Drops every tile and brick but the root (the seed's "clear cache" key).
     void clearCache();
     // The producer's data changed inside the tree-space box [boxMin, boxMax] (an edited
@@ -168,6 +178,12 @@ private:
 
     void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
                 FrameStats& stats);
+    void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth);
+    void finishFeedback(FrameStats& stats, const char* what);
+    bool feedbackRound(const RenderOptions& options, FrameStats& stats);
+    bool externalFrameOpen_ = false;
+    RenderOptions externalOptions_;
+    double externalStart_ = 0.0;
     uint32_t collectGpuResults();
     void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);

@@ -5,6 +5,7 @@
 #include "harness.hpp"
 #include "sphere.hpp"
 
+#include "gv/error.hpp"
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
@@ -54,4 +55,60 @@ TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the comput
     // Same functions, same data: any difference is the fragment stage's arithmetic (derivative-
     // free here, so none expected on llvmpipe).
     gvtest::checkImage(fragment, compute, "fragment_vs_compute", {2, 0.05, 0.0});
+}
+
+TEST_CASE("fragment: requests from a user's fragment shader feed the cache until it converges") {
+    GV_REQUIRE_CONTEXT();
+    const int size = 96;
+    gv::VolumeDesc desc;
+    desc.tree.brickPoolBytes = size_t(24) << 20;
+    desc.tree.nodePoolBytes = size_t(1) << 20;
+    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+
+    // Reference: the library's compute renderer on its own volume.
+    gv::Volume reference(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(size, size);
+    gv::RenderOptions quality;
+    quality.mode = gv::RenderMode::Quality;
+    REQUIRE(reference.renderFrame(camera, target, quality).converged);
+    const gv::Image compute = gv::readTexture(target.color);
+
+    // The user's volume is only ever drawn by the fragment shader.
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"),
+        assembler.assembleFile("user_volume_feedback.frag", volume.layout().glslDefines()));
+    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "fragment-target"});
+    GLuint fbo = 0, vao = 0;
+    glCreateFramebuffers(1, &fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
+    glCreateVertexArrays(1, &vao);
+    int frames = 0;
+    uint64_t bricks = 0;
+    gv::FrameStats s;
+    for (; frames < 200; ++frames) {
+        volume.beginFrame(camera, size, size);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glViewport(0, 0, size, size);
+        glBindVertexArray(vao);
+        program.use();
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        s = volume.endFrame();
+        bricks += s.bricksProduced;
+        if (s.converged) break;
+    }
+    gv::gl::checkGlError("fragment feedback frames");
+    const gv::Image fragment = gv::readTexture(colour);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteFramebuffers(1, &fbo);
+    MESSAGE("fragment-shader feedback: converged after " << frames + 1 << " frames, " << bricks << " bricks");
+    CHECK(s.converged);
+    CHECK(bricks > 0);
+    CHECK_THROWS_AS(volume.endFrame(), gv::Error);
+    // Acceptance: mean <= 1/255 against the compute render of the same camera.
+    const gv::ImageDiff diff = gv::compareImages(fragment, compute);
+    MESSAGE("fragment vs compute: mean " << diff.meanAbs << " steps, max " << diff.maxAbs);
+    CHECK(diff.meanAbs <= 1.0);
 }

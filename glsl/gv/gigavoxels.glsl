@@ -1,0 +1,72 @@
+// GigaVoxels-GL: the one include for your own shaders (compute or fragment), in the manner of
+// PNanoVDB.h. docs/glsl-api.md has a minimal fragment shader to copy.
+//
+// ---- Configuration (define before this include; defaults in gv/config.glsl) -----------------
+//   Tree shape and pools   GV_BRANCHING, GV_BRICK_SIZE, GV_BRICK_BORDER, GV_CHANNEL_COUNT,
+//                          GV_CHANNELc_FORMAT/OFFSET/WORDS, GV_TILE_COUNT, GV_BRICK_ATLAS,
+//                          GV_ATLAS_BRICKS_X/Y/Z: take them from gv::TreeLayout::glslDefines()
+//                          (ShaderAssembler defines) so they match the Volume.
+//   Feedback               GV_NO_FEEDBACK: read-only traversal (no usage stamps, no requests).
+//                          Without it, your draws feed the cache between Volume::beginFrame
+//                          and Volume::endFrame.
+//   Shading                GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION.
+//   Bindings               GV_USER_POOLS to declare the pools yourself; otherwise the binding
+//                          points are GV_BINDING_* / GV_TEXTURE_* of gv/layout.glsl (set by
+//                          gv::Volume::bindPools()).
+//
+// ---- Hooks (define the macro, then the function anywhere in your shader) -------------------
+//   GV_CUSTOM_SHADE     vec4 gv_shade(GvSample s)          sample colour + opacity per voxel
+//                                                           (gv_shade_default(s) is available)
+//   GV_CUSTOM_APERTURE  float gv_cone_diameter(GvRay r, float t)   cone footprint (depth of
+//                                                           field, soft shadows); after the include
+//   GV_CUSTOM_STOP      bool gv_stop(GvMarchResult r)      stop criterion (default: opacity
+//                                                           >= gv_opacity_threshold)
+//
+// ---- Entry points ---------------------------------------------------------------------------
+//   Rays      GvRay gv_pixel_ray(vec2 fragCoord)                     frame block camera
+//             GvRay gv_pixel_ray_with(vec2 fragCoord, mat4 treeFromNdc, vec2 invViewport)
+//             GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope)   tree space
+//             void  gv_clip_ray_to_depth(inout GvRay, vec2 fragCoord, float windowDepth)
+//             void  gv_start_ray_at_depth(inout GvRay, vec2 fragCoord, float windowDepth)
+//             void  gv_clip_ray_to_box(inout GvRay, vec3 boxMin, vec3 boxMax)      tree space
+//   Tracing   GvMarchResult gv_cone_trace(GvRay ray)   premultiplied colour, hitT, statistics
+//             float gv_window_depth(GvRay, float t) / gv_window_depth_with(..., clipFromTree)
+//   Sampling  vec4 gv_sample_lod(vec3 p, float lod, bool ask)       premultiplied colour +
+//             vec4 gv_sample_region(vec3 centre, float size, bool ask)   opacity per voxel
+#ifndef GV_GIGAVOXELS_GLSL
+#define GV_GIGAVOXELS_GLSL
+
+#include "gv/camera.glsl"
+
+// Public: cone-traces a ray through the volume (the library's renderer calls the same).
+GvMarchResult gv_cone_trace(GvRay ray) { return gv_cone_march(ray); }
+
+// Public: the volume's colour + opacity (premultiplied, opacity per voxel of level ceil(lod))
+// at tree-space point p and a continuous level of detail (0 = the root's voxels), blended
+// between the two levels around lod like the renderer does. Missing data gives the nearest
+// loaded ancestor; with `ask` the missing level is requested (seen by the next endFrame).
+vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
+    if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return vec4(0.0);
+    uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
+    GvDescent d = gv_descend(p, target, 0.0, ask);
+    if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) return gv_constant_value(d.words.y);
+    if (d.slot == 0u) return vec4(0.0);
+    vec4 fine = gv_sample_brick(0u, d.slot, gv_brick_coord(p, d.slotMin, d.slotSize));
+    bool exact = d.slotLevel == target;
+    float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+    if (fineWeight >= 1.0) return fine;
+    vec4 coarse = gv_sample_brick(0u, d.parentSlot, gv_brick_coord(p, d.parentMin, d.parentSize));
+    // Opacity is per voxel of its own level: restate the coarse one per fine voxel.
+    float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
+    coarse = coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
+    return mix(coarse, fine, fineWeight);
+}
+
+// Public: the volume pre-filtered over a cube of side `size` around `centre` (tree space): the
+// level whose voxels are that large (collision and visibility queries, ambient occlusion).
+vec4 gv_sample_region(vec3 centre, float size, bool ask) {
+    float lod = log2(1.0 / (float(GV_BRICK_SIZE) * max(size, 1e-7))) / log2(float(GV_BRANCHING));
+    return gv_sample_lod(centre, max(lod, 0.0), ask);
+}
+
+#endif // GV_GIGAVOXELS_GLSL
