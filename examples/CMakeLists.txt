@@ -1,7 +1,7 @@
 # Numbered examples, one folder and one main.cpp each, sharing examples/common (the CLI and
 # run-loop harness, and the simple-sphere producers that several examples and tests use).
 set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
-foreach(name IN ITEMS sphere hypertexture)
+foreach(name IN ITEMS sphere hypertexture mandelbulb hypertexture_variants csg)
   add_custom_command(
     OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
     COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
@@ -9,11 +9,27 @@ foreach(name IN ITEMS sphere hypertexture)
     DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
 endforeach()
 
-add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp common/hypertexture.cpp
-            ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc ${GV_EXAMPLES_GENERATED}/hypertexture.glsl.inc)
+add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp common/hypertexture.cpp common/mandelbulb.cpp
+            common/hypertexture_variants.cpp ${GV_EXAMPLES_GENERATED}/hypertexture_variants.glsl.inc
+            common/csg.cpp ${GV_EXAMPLES_GENERATED}/csg.glsl.inc
+            ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc ${GV_EXAMPLES_GENERATED}/hypertexture.glsl.inc
+            ${GV_EXAMPLES_GENERATED}/mandelbulb.glsl.inc)
 target_include_directories(gv_examples_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common PRIVATE ${GV_EXAMPLES_GENERATED})
 target_link_libraries(gv_examples_common PUBLIC gigavoxels::gigavoxels)
 gv_set_warnings(gv_examples_common)
+
+# GL interop helpers of examples 07-09 (common/gl_scene.hpp: meshes, framebuffers, the voxel
+# composite pass, proxy volumes) and the density ball producer, GLSL embedded like sphere.glsl.
+foreach(name IN ITEMS gl_scene_mesh gl_scene_composite gl_scene_proxy density_ball)
+  add_custom_command(
+    OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
+            -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
+endforeach()
+target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp
+               ${GV_EXAMPLES_GENERATED}/gl_scene_mesh.glsl.inc ${GV_EXAMPLES_GENERATED}/gl_scene_composite.glsl.inc
+               ${GV_EXAMPLES_GENERATED}/gl_scene_proxy.glsl.inc ${GV_EXAMPLES_GENERATED}/density_ball.glsl.inc)
 
 function(gv_add_example folder)
   string(REGEX REPLACE "^([0-9]+)-.*" "\\1" number ${folder})
@@ -29,6 +45,11 @@ endfunction()
 if(GV_BUILD_EXAMPLES)
   gv_add_example(01-simple-sphere)
   gv_add_example(02-simple-sphere-cpu)
+  gv_add_example(03-mandelbulb)
+  gv_add_example(04-hypertexture)
+  gv_add_example(05-csg-scene)
+  gv_add_example(07-opengl-scene)
+  gv_add_example(08-proxy-geometry)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 

@@ -7,6 +7,7 @@
 // otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
 #include "harness.hpp"
 #include "hypertexture.hpp"
+#include "mandelbulb.hpp"
 #include "sphere.hpp"
 
 #include <gv/cache_manager.hpp>
@@ -549,6 +550,80 @@ int main(int argc, char** argv) {
             report.targets.push_back({"fuzzy hypertexture ahead of PNanoVDB on the same grid",
                                       std::string(sparse.ms < nanoT.ms ? "PASS " : "FAIL ") + fmt(nanoT.ms / sparse.ms, 2) + "x"});
 #endif
+        }
+
+        // Mandelbulb: an opaque fractal surface with much empty space inside its bounding box
+        // and normals computed in the renderer (gradient), converged and on a fly-in that ends
+        // at level 13 (the seed's "teleportation problem" on detail that never ends).
+        {
+            const int w = software ? 256 : 1024;
+            const std::string name = std::to_string(w) + "x" + std::to_string(w);
+            std::printf("\n[mandelbulb %s]\n", name.c_str());
+            const gvexample::MandelbulbParams mb;
+            const auto producer = std::make_shared<gvexample::MandelbulbGpuProducer>(mb);
+            gv::RenderTarget target(w, w);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+            const double pixels = double(w) * double(w);
+            uint32_t depth = 0;
+            while ((8u << depth) < uint32_t(denseRes)) ++depth;
+            auto mandelbulbDesc = [&](uint32_t maxDepth) {
+                gv::VolumeDesc d = benchDesc(maxDepth, poolMb);
+                gvexample::configureMandelbulbTree(d);
+                // Many DATA nodes come out uniform: about one node tile per kept brick.
+                d.tree.nodePoolBytes = std::max<size_t>((poolMb << 20) / 16, 1 << 20);
+                return d;
+            };
+            gv::Volume volume(mandelbulbDesc(depth), producer);
+            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
+            gv::RenderOptions statsOptions;
+            statsOptions.freezeCache = true;
+            statsOptions.collectRenderStats = true;
+            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
+            const Timing sparse = timeConverged(volume, target, cam, frames);
+            const gv::ProducerTotals totals = volume.producerTotals();
+            const double answers = double(totals.nodesEmpty + totals.nodesConstant + totals.nodesData);
+            if (!imagesDir.empty())
+                gv::writePng(imagesDir + "/gigavoxels-mandelbulb-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+            report.add({"mandelbulb " + name, "gigavoxels converged, " + std::to_string(8u << depth) + "^3 tree, gradient normals",
+                        {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
+                         {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
+                         {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
+                         {"empty node answers", fmt(answers > 0 ? 100.0 * double(totals.nodesEmpty) / answers : 0.0, 1) + " %"},
+                         {"bricks found uniform", std::to_string(totals.bricksUniform)},
+                         {"converged", conv.converged ? "yes" : "no"}}});
+            gv::gl::ShaderAssembler mbAssembler;
+            mbAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
+            DenseBaseline mbDense(mbAssembler, *producer, denseRes);
+            const Timing denseT = mbDense.render(target, cam, frames);
+            report.add({"mandelbulb " + name, "dense 3D texture " + std::to_string(denseRes) + "^3 (stored normals channel empty)",
+                        {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
+                         {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"},
+                         {"dense MiB", fmt(2.0 * double(denseRes) * denseRes * denseRes * 4 / 1048576.0, 0)}}});
+
+            // Fly-in to level 13, progressive: frame times while detail streams in.
+            const uint32_t endLevel = 13;
+            gv::Volume fly(mandelbulbDesc(14), producer);
+            const gvexample::ZoomPath path =
+                gvexample::makeZoomPath(mb, 30.0f, 20.0f, 3.2f, glm::vec3(0.47f, 0.56f, 0.52f), w, endLevel);
+            const int flyFrames = quick ? 20 : 120;
+            double sum = 0.0, worst = 0.0, prodMs = 0.0;
+            uint64_t bricks = 0, starved = 0;
+            uint32_t deepest = 0;
+            for (int f = 0; f < flyFrames; ++f) {
+                const gv::FrameStats s = fly.renderFrame(path.camera(float(f) / float(flyFrames - 1), 1.0f), target, {});
+                sum += s.totalMs;
+                worst = std::max(worst, s.totalMs);
+                prodMs += s.productionMs;
+                bricks += s.bricksProduced;
+                starved += s.starved;
+                deepest = std::max(deepest, gvexample::deepestBrickLevel(fly));
+            }
+            report.add({"mandelbulb " + name, "fly-in to level " + std::to_string(endLevel) + ", " + std::to_string(flyFrames) + " frames",
+                        {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
+                         {"bricks/frame", fmt(double(bricks) / flyFrames, 0)},
+                         {"production ms/frame", fmt(prodMs / flyFrames, 2)},
+                         {"deepest level", std::to_string(deepest)}, {"starved", std::to_string(starved)},
+                         {"occupancy", std::to_string(fly.cache().stats().slotsUsed)}}});
         }
 
         // Scaling: the same view at growing virtual resolution (B * 2^depth).

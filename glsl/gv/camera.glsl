@@ -58,18 +58,27 @@ void gv_clip_ray_to_box(inout GvRay ray, vec3 boxMin, vec3 boxMax) {
 // Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame).
 GvRay gv_pixel_ray(vec2 pixel) { return gv_pixel_ray_with(pixel, gv_tree_from_ndc, gv_viewport.zw); }
 
-// Public: ends the ray at a GL window-space depth (e.g. from the scene's depth buffer).
-void gv_clip_ray_to_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
-    vec2 ndc = pixel * gv_viewport.zw * 2.0 - 1.0;
-    vec3 stop = gv_unproject_(ndc, windowDepth * 2.0 - 1.0);
+// Public: ends the ray at a GL window-space depth (e.g. from the scene's depth buffer), for a
+// camera given by its NDC -> tree matrix and 1 / viewport size (per-instance rays).
+void gv_clip_ray_to_depth_with(inout GvRay ray, vec2 pixel, float windowDepth, mat4 treeFromNdc, vec2 invViewport) {
+    vec2 ndc = pixel * invViewport * 2.0 - 1.0;
+    vec3 stop = gv_unproject_with_(treeFromNdc, ndc, windowDepth * 2.0 - 1.0);
     ray.tMax = min(ray.tMax, dot(stop - ray.origin, ray.dir));
 }
 
 // Public: starts the ray at a GL window-space depth (the front layer of a proxy or clip pair).
-void gv_start_ray_at_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
-    vec2 ndc = pixel * gv_viewport.zw * 2.0 - 1.0;
-    vec3 start = gv_unproject_(ndc, windowDepth * 2.0 - 1.0);
+void gv_start_ray_at_depth_with(inout GvRay ray, vec2 pixel, float windowDepth, mat4 treeFromNdc, vec2 invViewport) {
+    vec2 ndc = pixel * invViewport * 2.0 - 1.0;
+    vec3 start = gv_unproject_with_(treeFromNdc, ndc, windowDepth * 2.0 - 1.0);
     ray.tMin = max(ray.tMin, dot(start - ray.origin, ray.dir));
+}
+
+// Public: the same two for the frame block's camera.
+void gv_clip_ray_to_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
+    gv_clip_ray_to_depth_with(ray, pixel, windowDepth, gv_tree_from_ndc, gv_viewport.zw);
+}
+void gv_start_ray_at_depth(inout GvRay ray, vec2 pixel, float windowDepth) {
+    gv_start_ray_at_depth_with(ray, pixel, windowDepth, gv_tree_from_ndc, gv_viewport.zw);
 }
 
 // Public: GL window-space depth of the point at parameter t for a tree -> clip matrix

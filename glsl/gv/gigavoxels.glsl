@@ -28,6 +28,7 @@
 //             GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope)   tree space
 //             void  gv_clip_ray_to_depth(inout GvRay, vec2 fragCoord, float windowDepth)
 //             void  gv_start_ray_at_depth(inout GvRay, vec2 fragCoord, float windowDepth)
+//             (and *_with(..., mat4 treeFromNdc, vec2 invViewport) for your own matrices)
 //             void  gv_clip_ray_to_box(inout GvRay, vec3 boxMin, vec3 boxMax)      tree space
 //   Tracing   GvMarchResult gv_cone_trace(GvRay ray)   premultiplied colour, hitT, statistics
 //             float gv_window_depth(GvRay, float t) / gv_window_depth_with(..., clipFromTree)

@@ -1,9 +1,9 @@
 // Index
-//   [SECTION] Index lists   : intrusive LRU list and lowest-first free list
+//   [SECTION] Index lists   : recency stamps with a lazily sorted victim queue, lowest-first free list
 //   [SECTION] Construction  : description validation
 //   [SECTION] Frame         : plan() and its phases, in the order plan() runs them
 //   [SECTION] Allocation    : taking free or least recently used tiles and slots, eviction
-//   [SECTION] After the plan: cancel, releaseBrick, clear
+//   [SECTION] After the plan: cancel, releaseBrick, clear, dropChildren, dropBrick
 //   [SECTION] Queries
 #include "gv/cache_manager.hpp"
 #include "gv/error.hpp"
@@ -16,43 +16,150 @@
 #include <stdexcept>
 #include <string>
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define GV_CACHE_SSE2 1
+#endif
+
 namespace gv {
+
+namespace {
+
+// A hint for the random reads of the per-frame paths (requests, victims): the pools are megabytes,
+// so each object's first touch would otherwise be a cache miss in sequence. A macro, not a
+// function: GCC takes a helper (or lambda) whose only effect is a prefetch for a pure function and
+// deletes its calls.
+#if defined(__GNUC__) || defined(__clang__)
+#define GV_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define GV_PREFETCH(p) ((void)(p))
+#endif
+
+inline bool testBit(const std::vector<uint64_t>& words, uint32_t i) { return (words[i / 64] >> (i % 64)) & 1u; }
+inline void setBit(std::vector<uint64_t>& words, uint32_t i) { words[i / 64] |= uint64_t{1} << (i % 64); }
+inline void clearBit(std::vector<uint64_t>& words, uint32_t i) { words[i / 64] &= ~(uint64_t{1} << (i % 64)); }
+
+inline unsigned countTrailingZeros(uint64_t x) {  // x != 0
+#if defined(__GNUC__) || defined(__clang__)
+    return static_cast<unsigned>(__builtin_ctzll(x));
+#else
+    unsigned n = 0;
+    while (!(x & 1u)) {
+        x >>= 1;
+        ++n;
+    }
+    return n;
+#endif
+}
+
+// How far ahead the serving loop prefetches requests and victims.
+constexpr size_t kPrefetchAhead = 16;
+
+// Bit j: usage[j] == frame and link[j] != kNoNode (an allocated tile or slot stamped this frame),
+// for j < count <= 64. Index 0 is never allocated (its link is always kNoNode), so it needs no
+// special case.
+inline uint64_t stampedMask(const uint32_t* usage, const uint32_t* link, uint32_t frame, uint32_t count) {
+#if defined(GV_CACHE_SSE2)
+    if (count == 64) {
+        const __m128i f = _mm_set1_epi32(static_cast<int>(frame)), none = _mm_set1_epi32(-1);
+        uint64_t bits = 0;
+        for (unsigned j = 0; j < 64; j += 4) {
+            const __m128i u = _mm_loadu_si128(reinterpret_cast<const __m128i*>(usage + j));
+            const __m128i l = _mm_loadu_si128(reinterpret_cast<const __m128i*>(link + j));
+            const __m128i m = _mm_andnot_si128(_mm_cmpeq_epi32(l, none), _mm_cmpeq_epi32(u, f));
+            bits |= uint64_t(static_cast<uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(m)))) << j;
+        }
+        return bits;
+    }
+#endif
+    uint64_t bits = 0;
+    for (uint32_t j = 0; j < count; ++j)
+        bits |= uint64_t((usage[j] == frame) & (link[j] != kNoNode.index)) << j;
+    return bits;
+}
+
+// Indices in [1, end) whose bit in `touched` is clear and that pass `keep`, in index order.
+template <class Keep>
+void gatherIdle(const std::vector<uint64_t>& touched, uint32_t end, Keep keep, std::vector<uint32_t>& out) {
+    out.clear();
+    for (uint32_t word = 0; word * 64 < end; ++word) {
+        uint64_t idle = ~touched[word];
+        if (word == 0) idle &= ~uint64_t{1};  // index 0 is the null tile / slot
+        const uint32_t rest = end - word * 64;
+        if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
+        while (idle != 0) {
+            const uint32_t i = word * 64 + static_cast<uint32_t>(countTrailingZeros(idle));
+            idle &= idle - 1;
+            if (keep(i)) out.push_back(i);
+        }
+    }
+}
+
+}  // namespace
 
 // [SECTION] Index lists
 
 namespace detail {
 
-IndexLru::IndexLru(uint32_t capacity) : prev_(capacity, kAbsent), next_(capacity, kAbsent) {
-    reset();
+RecencyQueue::RecencyQueue(uint32_t capacity) : stamp_(capacity, 0) {}
+
+void RecencyQueue::build() {
+    sortByStamp(candidates_);
+    queue_.swap(candidates_);
+    candidates_.clear();
+    head_ = 0;
+    builtAt_ = clock_;
 }
 
-void IndexLru::reset() {
-    std::fill(prev_.begin(), prev_.end(), kAbsent);
-    std::fill(next_.begin(), next_.end(), kAbsent);
-    prev_[0] = 0;
-    next_[0] = 0;
+uint32_t RecencyQueue::popUnstamped() {
+    while (head_ < queue_.size()) {
+        if (head_ + 2 * kPrefetchAhead < queue_.size()) GV_PREFETCH(&stamp_[queue_[head_ + 2 * kPrefetchAhead]]);
+        const uint32_t i = queue_[head_++];
+        if (stamp_[i] <= builtAt_) return i;
+    }
+    return 0;
 }
 
-void IndexLru::pushBack(uint32_t i) {
-    assert(i != 0 && !contains(i));
-    const uint32_t last = prev_[0];
-    prev_[i] = last;
-    next_[i] = 0;
-    next_[last] = i;
-    prev_[0] = i;
-}
-
-void IndexLru::remove(uint32_t i) {
-    assert(i != 0 && contains(i));
-    next_[prev_[i]] = next_[i];
-    prev_[next_[i]] = prev_[i];
-    prev_[i] = kAbsent;
-    next_[i] = kAbsent;
-}
-
-void IndexLru::moveToBack(uint32_t i) {
-    remove(i);
-    pushBack(i);
+// LSD radix sort on the stamps minus the smallest one, 11 bits a pass: a queue of 30 000 entries
+// whose stamps span a few million touches takes 2 or 3 passes.
+void RecencyQueue::sortByStamp(std::vector<uint32_t>& items) {
+    const size_t n = items.size();
+    if (n < 256) {
+        std::sort(items.begin(), items.end(), [this](uint32_t a, uint32_t b) { return stamp_[a] < stamp_[b]; });
+        return;
+    }
+    keys_.resize(n);
+    keysTmp_.resize(n);
+    itemsTmp_.resize(n);
+    uint64_t lo = ~uint64_t{0}, hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const uint64_t k = stamp_[items[i]];
+        keys_[i] = k;
+        lo = std::min(lo, k);
+        hi = std::max(hi, k);
+    }
+    for (uint64_t& k : keys_) k -= lo;
+    constexpr unsigned kDigitBits = 11;
+    constexpr uint32_t kBuckets = 1u << kDigitBits;
+    uint32_t count[kBuckets];
+    const uint64_t range = hi - lo;
+    for (unsigned shift = 0; shift < 64 && (range >> shift) != 0; shift += kDigitBits) {
+        std::fill(count, count + kBuckets, 0u);
+        for (size_t i = 0; i < n; ++i) ++count[(keys_[i] >> shift) & (kBuckets - 1)];
+        uint32_t sum = 0;
+        for (uint32_t& c : count) {
+            const uint32_t here = c;
+            c = sum;
+            sum += here;
+        }
+        for (size_t i = 0; i < n; ++i) {
+            const uint32_t at = count[(keys_[i] >> shift) & (kBuckets - 1)]++;
+            keysTmp_[at] = keys_[i];
+            itemsTmp_[at] = items[i];
+        }
+        keys_.swap(keysTmp_);
+        items.swap(itemsTmp_);
+    }
 }
 
 FreeIndices::FreeIndices(uint32_t capacity) : capacity_(capacity) {
@@ -115,27 +222,78 @@ const CacheDesc& validated(const CacheDesc& d) {
 
 }  // namespace
 
+namespace detail {
+
+// LSD radix sort of request keys on (high, low), 8-bit digits. Only the digits that
+// differ between keys get a pass, and the low word's passes are skipped when the keys already come
+// in node order (a GPU that deduplicates requests by sorting them hands them over that way). The
+// histograms of every digit are counted in one read.
+void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch) {
+    const size_t n = keys.size();
+    if (n < 2) return;
+    uint64_t varyHigh = 0, varyLow = 0;
+    bool lowSorted = true;
+    for (size_t i = 1; i < n; ++i) {
+        varyHigh |= keys[i].high ^ keys[0].high;
+        varyLow |= keys[i].low ^ keys[0].low;
+        lowSorted &= keys[i - 1].low <= keys[i].low;
+    }
+    if (lowSorted) varyLow = 0;
+    // Active digits, least significant first: bytes of low, then bytes of high.
+    bool inHigh[16];
+    unsigned shift[16];
+    unsigned passes = 0;
+    for (unsigned d = 0; d < 16; ++d) {
+        const bool high = d >= 8;
+        if ((((high ? varyHigh : varyLow) >> (8 * (d % 8))) & 0xFFu) == 0) continue;
+        inHigh[passes] = high;
+        shift[passes] = 8 * (d % 8);
+        ++passes;
+    }
+    uint32_t count[16][256] = {};
+    for (const RequestKey& k : keys)
+        for (unsigned p = 0; p < passes; ++p) ++count[p][((inHigh[p] ? k.high : k.low) >> shift[p]) & 0xFFu];
+    scratch.resize(n);
+    for (unsigned p = 0; p < passes; ++p) {
+        uint32_t* c = count[p];
+        uint32_t sum = 0;
+        for (unsigned b = 0; b < 256; ++b) {
+            const uint32_t here = c[b];
+            c[b] = sum;
+            sum += here;
+        }
+        const unsigned sh = shift[p];
+        if (inHigh[p])
+            for (const RequestKey& k : keys) scratch[c[(k.high >> sh) & 0xFFu]++] = k;
+        else
+            for (const RequestKey& k : keys) scratch[c[(k.low >> sh) & 0xFFu]++] = k;
+        keys.swap(scratch);
+    }
+}
+
+}  // namespace detail
+
 CacheManager::CacheManager(const CacheDesc& desc)
     : desc_(validated(desc)),
       nodesPerTile_(desc.branching * desc.branching * desc.branching),
       nodeCount_(desc.tileCapacity * nodesPerTile_),
-      childTile_(nodeCount_, 0),
-      nodeSlot_(nodeCount_, 0),
+      tileOfMagic_(((uint64_t{1} << 38) + nodesPerTile_ - 1) / nodesPerTile_),
+      nodes_(nodeCount_, NodeLinks{0, 0}),
       tileParent_(desc.tileCapacity, kNoNode.index),
       tileLevel_(desc.tileCapacity, 0),
-      tileLastUsed_(desc.tileCapacity, 0),
-      tileBornPlan_(desc.tileCapacity, 0),
       slotOwner_(desc.slotCapacity, kNoNode.index),
-      slotLastUsed_(desc.slotCapacity, 0),
-      slotBornPlan_(desc.slotCapacity, 0),
-      tileLru_(desc.tileCapacity),
-      slotLru_(desc.slotCapacity),
+      tileRecency_(desc.tileCapacity),
+      slotRecency_(desc.slotCapacity),
       freeTiles_(desc.tileCapacity),
       freeSlots_(desc.slotCapacity) {
     // The drop stack holds each tile at most once, so its worst case is small next to the node
     // arrays. The plan and request vectors are only cleared, never shrunk: they stop allocating
     // once they reach the largest frame seen (reserving their worst case would cost far more).
     dropStack_.reserve(desc.tileCapacity);
+    tileTouchedBits_.assign((desc.tileCapacity + 63) / 64, 0);
+    tileBornBits_.assign((desc.tileCapacity + 63) / 64, 0);
+    slotBornBits_.assign((desc.slotCapacity + 63) / 64, 0);
+    slotTouchedBits_.assign((desc.slotCapacity + 63) / 64, 0);
     refreshOccupancy();
 }
 
@@ -143,10 +301,18 @@ CacheManager::CacheManager(const CacheDesc& desc)
 
 const Plan& CacheManager::plan(const FrameInput& input) {
     checkInput(input);
+    if (!sawFrame_ || input.frame != frame_) {
+        // Stamps above these clocks are "used this frame"; a re-plan of the same frame keeps them.
+        tileRecency_.beginFrame();
+        slotRecency_.beginFrame();
+    }
     frame_ = input.frame;
     sawFrame_ = true;
-    ++planSerial_;
 
+    // Only this plan's allocations are "born in the latest plan" (cancel() checks it); cancel and
+    // the drops never edit plan_, so its lists still name every allocation of the previous plan.
+    for (const Subdivision& job : plan_.subdivisions) clearBit(tileBornBits_, job.tile.index);
+    for (const BrickLoad& job : plan_.loads) clearBit(slotBornBits_, job.slot.index);
     plan_.unlinkChild.clear();
     plan_.unlinkBrick.clear();
     plan_.subdivisions.clear();
@@ -180,40 +346,85 @@ void CacheManager::checkInput(const FrameInput& input) const {
 }
 
 void CacheManager::touchTile(uint32_t tile) {
-    tileLastUsed_[tile] = frame_;
-    tileLru_.moveToBack(tile);
+    tileRecency_.touch(tile);
+    tileTouchedBits_[tile / 64] |= uint64_t{1} << (tile % 64);
 }
 
 // Marks a tile and its ancestors used. It may stop at the first ancestor already used this frame:
 // that one's chain is complete, or will be when its own stamp is processed.
 void CacheManager::touchTileChain(uint32_t tile) {
-    while (tile != 0 && tileLastUsed_[tile] != frame_) {
+    while (tile != 0 && !((tileTouchedBits_[tile / 64] >> (tile % 64)) & 1u) && !tileRecency_.usedThisFrame(tile)) {
         touchTile(tile);
         tile = tileOf(tileParent_[tile]);
     }
 }
 
 void CacheManager::touchFromUsage(const FrameInput& input) {
-    const uint32_t pinned = nodeSlot_[kRootNode.index];
+    const uint32_t pinned = nodes_[kRootNode.index].slot;
+    const uint32_t frame = frame_;
     // Stamps first, in index order, so a consistent GPU frame gives exactly the stamped objects at
-    // the MRU end in index order; the closure passes below then change nothing. The stamped
-    // indices are kept so the closure walks them alone instead of scanning the pools again.
-    touchedTiles_.clear();
-    touchedSlots_.clear();
-    for (uint32_t t = 1; t < tileEnd_; ++t)
-        if (input.tileUsage[t] == frame_ && tileIsAllocated(t)) {
-            touchTile(t);
-            touchedTiles_.push_back(t);
-        }
-    for (uint32_t s = 1; s < slotEnd_; ++s) {
-        if (input.slotUsage[s] == frame_ && slotOwner_[s] != kNoNode.index && s != pinned) {
-            slotLastUsed_[s] = frame_;
-            slotLru_.moveToBack(s);
-            touchedSlots_.push_back(s);
+    // the MRU end in index order; the closure passes below then change nothing. Each pool is
+    // scanned 64 objects at a time: the stamped-and-allocated mask of a word is computed without a
+    // branch (about half of a view's objects are stamped, in no order a branch predictor could
+    // follow), and only its set bits are visited, in index order, to stamp them.
+    if (closureTiles_.size() < tileEnd_) closureTiles_.resize(tileEnd_);
+    if (orphanSlots_.size() < slotEnd_) orphanSlots_.resize(slotEnd_);
+    // Local pointers: a stamp store could otherwise alias members the loops read (tileOfMagic_).
+    const uint64_t magic = tileOfMagic_;
+    const auto tileOfNode = [magic](uint32_t node) { return static_cast<uint32_t>((uint64_t{node} * magic) >> 38); };
+    const uint32_t tileWords = (tileEnd_ + 63) / 64;
+    uint64_t* const tileBits = tileTouchedBits_.data();
+    std::fill(tileBits, tileBits + tileWords, uint64_t{0});
+    const uint32_t* const parents = tileParent_.data();
+    uint64_t* const tileStamp = tileRecency_.stamps();
+    uint32_t* const closureList = closureTiles_.data();
+    uint64_t clock = tileRecency_.clock();
+    size_t closures = 0;
+    for (uint32_t word = 0; word < tileWords; ++word) {
+        const uint32_t base = word * 64;
+        uint64_t bits = stampedMask(input.tileUsage + base, parents + base, frame, std::min(64u, tileEnd_ - base));
+        tileBits[word] = bits;
+        for (; bits != 0; bits &= bits - 1) {
+            const uint32_t t = base + countTrailingZeros(bits);
+            tileStamp[t] = ++clock;
+            // The closure only has work where the parent tile is not used. Bits of this word and
+            // the ones before are final for the scan, later ones still 0: this keeps a superset.
+            const uint32_t up = tileOfNode(parents[t]);
+            closureList[closures] = t;
+            closures += ((tileBits[up / 64] >> (up % 64)) & 1u) ^ 1u;
         }
     }
-    for (uint32_t t : touchedTiles_) touchTileChain(tileOf(tileParent_[t]));
-    for (uint32_t s : touchedSlots_) touchTileChain(tileOf(slotOwner_[s]));
+    tileRecency_.setClock(clock);
+    // Skipping tiles whose parent is already used skips only calls that would return at once, so
+    // the closure touches the same tiles in the same order as walking every stamped tile.
+    for (size_t i = 0; i < closures; ++i) touchTileChain(tileOf(tileParent_[closureList[i]]));
+
+    // The tiles are final but for the slots' closure, so the slot pass looks up each used slot's
+    // owner tile (one bit, in L1) and keeps only the slots whose owner tile is not used yet.
+    // Walking those after the stamps touches the same tiles in the same order as walking them all.
+    // (Slot stamps come from their own clock, so the slot pass may run after the tile closure.)
+    const uint32_t slotWords = (slotEnd_ + 63) / 64;
+    const uint32_t* const owners = slotOwner_.data();
+    uint64_t* const slotBits = slotTouchedBits_.data();
+    uint64_t* const slotStamp = slotRecency_.stamps();
+    uint32_t* const orphanList = orphanSlots_.data();
+    clock = slotRecency_.clock();
+    size_t orphans = 0;
+    for (uint32_t word = 0; word < slotWords; ++word) {
+        const uint32_t base = word * 64;
+        uint64_t bits = stampedMask(input.slotUsage + base, owners + base, frame, std::min(64u, slotEnd_ - base));
+        if (pinned / 64 == word) bits &= ~(uint64_t{1} << (pinned % 64));  // never stamped (pinned 0: no-op)
+        slotBits[word] = bits;
+        for (; bits != 0; bits &= bits - 1) {
+            const uint32_t s = base + countTrailingZeros(bits);
+            slotStamp[s] = ++clock;
+            const uint32_t tile = tileOfNode(owners[s]);
+            orphanList[orphans] = s;
+            orphans += ((tileBits[tile / 64] >> (tile % 64)) & 1u) ^ 1u;
+        }
+    }
+    slotRecency_.setClock(clock);
+    for (size_t i = 0; i < orphans; ++i) touchTileChain(tileOf(slotOwner_[orphanList[i]]));
 }
 
 bool CacheManager::isLiveNode(uint32_t node) const {
@@ -223,8 +434,30 @@ bool CacheManager::isLiveNode(uint32_t node) const {
 }
 
 void CacheManager::classifyRequests(const FrameInput& input) {
-    pending_.clear();
-    for (size_t i = 0; i < input.requestCount; ++i) {
+    sortKeys_.resize(input.requestCount);
+    size_t count = 0;
+    // Only ParentMissingFirst orders by the parent's brick, a read that would miss the cache.
+    const bool parentMatters = desc_.policy == PriorityPolicy::ParentMissingFirst;
+    // Requests name nodes all over the pools: prefetch what each one reads, in two steps (the
+    // tile's parent pointer first, then the parent's brick pointer it leads to).
+    const size_t requestCount = input.requestCount;
+    for (size_t i = 0; i < requestCount; ++i) {
+        if (i + 2 * kPrefetchAhead < requestCount) {
+            const Request& far = input.requests[i + 2 * kPrefetchAhead];
+            if (far.node.index < nodeCount_) {
+                const uint32_t tile = tileOf(far.node.index);
+                GV_PREFETCH(&tileParent_[tile]);
+                GV_PREFETCH(&tileLevel_[tile]);
+                GV_PREFETCH(far.kind == RequestKind::Subdivide ? &nodes_[far.node.index].child : &nodes_[far.node.index].slot);
+            }
+        }
+        if (parentMatters && i + kPrefetchAhead < requestCount) {
+            const Request& near = input.requests[i + kPrefetchAhead];
+            if (near.node.index < nodeCount_) {
+                const uint32_t tile = tileOf(near.node.index);
+                if (const uint32_t parent = tileParent_[tile]; tile != 0 && parent < nodeCount_) GV_PREFETCH(&nodes_[parent].slot);
+            }
+        }
         const Request& r = input.requests[i];
         const bool knownKind = r.kind == RequestKind::Subdivide || r.kind == RequestKind::LoadBrick;
         // NaN would break the strict weak order of the sort.
@@ -234,57 +467,73 @@ void CacheManager::classifyRequests(const FrameInput& input) {
         }
         // A ray reached this node, so its tile chain is in use: this keeps an earlier request of
         // this frame from evicting the node this one is about.
-        touchTileChain(tileOf(r.node.index));
-        const bool has = r.kind == RequestKind::Subdivide ? childTile_[r.node.index] != 0
-                                                          : nodeSlot_[r.node.index] != 0;
-        if (has) {
-            ++stats_.stale;
-            continue;
-        }
-        const uint32_t tile = tileOf(r.node.index);
-        const bool parentHasBrick = tile != 0 && nodeSlot_[tileParent_[tile]] != 0;
-        pending_.push_back(PendingRequest{r.node.index, tileLevel_[tile], r.distance, r.kind, parentHasBrick, 0, 0});
+        const uint32_t node = r.node.index;
+        const uint32_t tile = tileOf(node);
+        touchTileChain(tile);
+        // Stale or not is a coin toss for the branch predictor, so the request is written either
+        // way and only counted as pending when its node lacks what it asks for.
+        const NodeLinks& links = nodes_[node];
+        const bool has = (r.kind == RequestKind::Subdivide ? links.child : links.slot) != 0;
+        stats_.stale += has;
+        const bool parentHasBrick = parentMatters && tile != 0 && nodes_[tileParent_[tile]].slot != 0;
+        sortKeys_[count] = requestKey(node, tileLevel_[tile], r.distance, r.kind, parentHasBrick);
+        count += !has;
     }
+    sortKeys_.resize(count);
 }
 
-void CacheManager::sortRequests() {
-    // The policy's comparison folded into two integers per request, so the sort compares keys
-    // instead of branching on the policy (10 000 requests sort about 3x faster). Same order as a
-    // field-by-field comparison: non-negative floats order like their bit patterns (-0 is
-    // folded to +0; NaN never gets here, classifyRequests rejects it).
-    const PriorityPolicy policy = desc_.policy;
-    for (PendingRequest& r : pending_) {
-        float d = r.distance == 0.0f ? 0.0f : r.distance;
-        uint32_t bits;
-        std::memcpy(&bits, &d, sizeof bits);
-        const uint32_t ordered = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
-        const uint64_t level = r.level;
-        switch (policy) {
-            case PriorityPolicy::ParentMissingFirst:
-                r.keyHigh = (uint64_t(r.parentHasBrick ? 1u : 0u) << 63) | (level << 32) | ordered;
-                break;
-            case PriorityPolicy::CoarseFirst: r.keyHigh = (level << 32) | ordered; break;
-            case PriorityPolicy::NearestFirst: r.keyHigh = (uint64_t(ordered) << 32) | level; break;
-        }
-        r.keyLow = (uint64_t(r.node) << 1) | uint64_t(r.kind);
+// The policy's comparison folded into one 128-bit integer per request, so the sort compares keys
+// instead of branching on the policy, and serving reads nothing else. Same order as a
+// field-by-field comparison: floats order like their bit patterns once mapped to unsigned (-0 is
+// folded to +0; NaN never gets here, classifyRequests rejects it).
+detail::RequestKey CacheManager::requestKey(uint32_t node, uint32_t level, float distance, RequestKind kind,
+                                            bool parentHasBrick) const {
+    const float d = distance == 0.0f ? 0.0f : distance;
+    uint32_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    const uint32_t ordered = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
+    uint64_t high = 0;
+    switch (desc_.policy) {
+        case PriorityPolicy::ParentMissingFirst:
+            high = (uint64_t(parentHasBrick ? 1u : 0u) << 63) | (uint64_t{level} << 32) | ordered;
+            break;
+        case PriorityPolicy::CoarseFirst: high = (uint64_t{level} << 32) | ordered; break;
+        case PriorityPolicy::NearestFirst: high = (uint64_t(ordered) << 32) | level; break;
     }
-    std::sort(pending_.begin(), pending_.end(), [](const PendingRequest& a, const PendingRequest& b) {
-        return a.keyHigh != b.keyHigh ? a.keyHigh < b.keyHigh : a.keyLow < b.keyLow;
-    });
+    return detail::RequestKey{high, (uint64_t{node} << 1) | static_cast<uint32_t>(kind)};
 }
+
+uint32_t CacheManager::levelOfKey(const detail::RequestKey& key) const {
+    switch (desc_.policy) {
+        case PriorityPolicy::ParentMissingFirst: return static_cast<uint32_t>(key.high >> 32) & 0x7FFFFFFFu;
+        case PriorityPolicy::CoarseFirst: return static_cast<uint32_t>(key.high >> 32);
+        case PriorityPolicy::NearestFirst: break;
+    }
+    return static_cast<uint32_t>(key.high);
+}
+
+void CacheManager::sortRequests() { detail::radixSort(sortKeys_, sortScratch_); }
 
 void CacheManager::serveRequests() {
     bool starved[2] = {false, false};
     uint32_t served[2] = {0, 0};
     const uint32_t budget[2] = {desc_.maxSubdivisionsPerFrame, desc_.maxLoadsPerFrame};
 
-    for (const PendingRequest& p : pending_) {
-        const bool subdivide = p.kind == RequestKind::Subdivide;
+    const size_t count = sortKeys_.size();
+    for (size_t i = 0; i < count; ++i) {
+        if (i + kPrefetchAhead < count) {
+            const uint64_t low = sortKeys_[i + kPrefetchAhead].low;
+            const uint32_t node = static_cast<uint32_t>(low >> 1);
+            GV_PREFETCH(low & 1u ? &nodes_[node].slot : &nodes_[node].child);
+        }
+        const detail::RequestKey& key = sortKeys_[i];
+        const uint32_t node = static_cast<uint32_t>(key.low >> 1), level = levelOfKey(key);
+        const bool subdivide = (key.low & 1u) == static_cast<uint32_t>(RequestKind::Subdivide);
         const size_t k = subdivide ? 0 : 1;
         // The request's tile chain was touched, so no eviction of this frame can have freed it.
-        assert(isLiveNode(p.node));
+        assert(isLiveNode(node));
         // Stale now but not at frame start: a duplicate of a request served earlier in this loop.
-        if (subdivide ? childTile_[p.node] != 0 : nodeSlot_[p.node] != 0) {
+        if (subdivide ? nodes_[node].child != 0 : nodes_[node].slot != 0) {
             ++stats_.stale;
             continue;
         }
@@ -306,13 +555,12 @@ void CacheManager::serveRequests() {
                 ++stats_.starved;
                 continue;
             }
-            tileParent_[tile] = p.node;
-            tileLevel_[tile] = p.level + 1;
-            tileLastUsed_[tile] = frame_;
-            tileBornPlan_[tile] = planSerial_;
-            tileLru_.pushBack(tile);
-            childTile_[p.node] = tile;
-            plan_.subdivisions.push_back(Subdivision{NodeId{p.node}, TileId{tile}, p.level + 1});
+            tileParent_[tile] = node;
+            tileLevel_[tile] = level + 1;
+            setBit(tileBornBits_, tile);
+            tileRecency_.touch(tile);
+            nodes_[node].child = tile;
+            plan_.subdivisions.push_back(Subdivision{NodeId{node}, TileId{tile}, level + 1});
             ++stats_.subdivisions;
         } else {
             const uint32_t slot = takeSlot();
@@ -321,12 +569,11 @@ void CacheManager::serveRequests() {
                 ++stats_.starved;
                 continue;
             }
-            slotOwner_[slot] = p.node;
-            slotLastUsed_[slot] = frame_;
-            slotBornPlan_[slot] = planSerial_;
-            if (p.node != kRootNode.index) slotLru_.pushBack(slot);  // the root's brick is pinned
-            nodeSlot_[p.node] = slot;
-            plan_.loads.push_back(BrickLoad{NodeId{p.node}, SlotId{slot}, p.level});
+            slotOwner_[slot] = node;
+            setBit(slotBornBits_, slot);
+            slotRecency_.touch(slot);  // the root's brick too: harmless, its slot is never a candidate
+            nodes_[node].slot = slot;
+            plan_.loads.push_back(BrickLoad{NodeId{node}, SlotId{slot}, level});
             ++stats_.loads;
         }
         ++served[k];
@@ -339,7 +586,7 @@ void CacheManager::serveRequests() {
 void CacheManager::dropUnreachableUnlinks() {
     const auto gone = [this](NodeId n) {
         const uint32_t tile = tileOf(n.index);
-        return tile != 0 && (!tileIsAllocated(tile) || tileBornPlan_[tile] == planSerial_);
+        return tile != 0 && (!tileIsAllocated(tile) || testBit(tileBornBits_, tile));
     };
     plan_.unlinkChild.erase(std::remove_if(plan_.unlinkChild.begin(), plan_.unlinkChild.end(), gone),
                             plan_.unlinkChild.end());
@@ -354,16 +601,15 @@ void CacheManager::refreshOccupancy() {
 
 // [SECTION] Allocation
 
-// Returns a tile detached from everything (not free, not in the LRU list), or 0 when starved.
+// Returns a tile detached from everything (not free, not allocated), or 0 when starved.
 uint32_t CacheManager::takeTile() {
     if (!freeTiles_.empty()) {
         const uint32_t t = freeTiles_.pop();
         tileEnd_ = std::max(tileEnd_, t + 1);
         return t;
     }
-    const uint32_t victim = tileLru_.front();
-    // The list is ordered by last use, so a used front means everything is used this frame.
-    if (victim == 0 || tileLastUsed_[victim] == frame_) return 0;
+    const uint32_t victim = nextTileVictim();
+    if (victim == 0) return 0;
     evictTile(victim);
     return victim;
 }
@@ -374,52 +620,124 @@ uint32_t CacheManager::takeSlot() {
         slotEnd_ = std::max(slotEnd_, s + 1);
         return s;
     }
-    const uint32_t victim = slotLru_.front();
-    if (victim == 0 || slotLastUsed_[victim] == frame_) return 0;
+    const uint32_t victim = nextSlotVictim();
+    if (victim == 0) return 0;
     const uint32_t owner = slotOwner_[victim];
-    nodeSlot_[owner] = 0;
+    nodes_[owner].slot = 0;
     slotOwner_[victim] = kNoNode.index;
-    slotLru_.remove(victim);
     plan_.unlinkBrick.push_back(NodeId{owner});
     ++stats_.slotsEvicted;
     return victim;
 }
 
-// Drops the tile's whole subtree: descendants and every brick owned inside go to the free lists;
-// the tile itself is left detached for the caller to reuse. Only the subtree root's parent needs an
-// unlink, everything below it becomes unreachable with it. O(1) per freed object via the mirrors.
+// The least recently used allocated tile if it was not used this frame, else 0 (starved). This is
+// exactly the front of the recency list the manager used to keep (moved to the back on every
+// touch and allocation, removed when freed), so victims, and with them every plan, are unchanged:
+//   * Stamps. Every list move happened where a tile is now stamped with the next clock value, so
+//     the list order is the stamp order and its front is the allocated tile with the smallest
+//     stamp. Frames never decrease, so every tile not used this frame has a smaller stamp than
+//     every tile used this frame, and ties of the old "last used" frame keep the exact touch order
+//     (stamped tiles in index order, then the closure, then the requests' chains, then this plan's
+//     allocations in service order).
+//   * The queue. Built at clock B from tiles allocated and not used in the frame of the build,
+//     sorted by stamp. An entry becomes stale when its tile is stamped again (stamp > B) or freed;
+//     a freed tile is stamped when allocated again, so stale is for good, and entries behind the
+//     head are all stale (popped victims are freed or reused). Let x be the allocated tile with
+//     the smallest stamp now. If stamp(x) <= B, x has not changed since the build; if it was not
+//     used in the build's frame it is in the queue, current, and every current entry before it
+//     would have a smaller stamp: it is the first current entry. If x was used in that frame, or
+//     stamp(x) > B, every queued tile has a smaller stamp than x, so no current entry is left.
+//     Hence: a current entry, if any, is the front, and it was not used this frame.
+//   * Otherwise the queue is rebuilt from the tiles not used this frame; its first entry is the
+//     front if the front was not used this frame, and it is empty exactly when the old code found a
+//     used front (or an empty list) and starved.
+// Cost: one O(n) build serves every victim until the queue runs dry; a starved kind is not asked
+// again in the same plan, so a full cache of used tiles costs one gather per plan, not per request.
+uint32_t CacheManager::nextTileVictim() {
+    for (uint32_t t = tileRecency_.popUnstamped(); t != 0; t = tileRecency_.popUnstamped()) {
+        // What evictTile and the new subdivision will read and write, two steps ahead: the
+        // parent pointer first, then (once it has arrived) what it leads to.
+        if (const uint32_t far = tileRecency_.ahead(2 * kPrefetchAhead); far != 0) GV_PREFETCH(&tileParent_[far]);
+        if (const uint32_t near = tileRecency_.ahead(kPrefetchAhead); near != 0) {
+            GV_PREFETCH(&nodes_[near * nodesPerTile_]);
+            GV_PREFETCH(&tileLevel_[near]);
+            if (const uint32_t parent = tileParent_[near]; parent != kNoNode.index) GV_PREFETCH(&nodes_[parent].child);
+        }
+        if (tileIsAllocated(t)) return t;
+    }
+    // Candidates: every tile allocated and not used this frame. Tiles touched in this plan have
+    // their bit set, so only the others are looked at. Victims are only taken by serveRequests,
+    // after touchFromUsage of the same plan wrote the bits.
+    std::vector<uint32_t>& candidates = tileRecency_.candidates();
+    gatherIdle(tileTouchedBits_, tileEnd_, [this](uint32_t t) {
+        return tileIsAllocated(t) & !tileRecency_.usedThisFrame(t);
+    }, candidates);
+    tileRecency_.build();
+    return tileRecency_.popUnstamped();  // right after a build every entry is current
+}
+
+// Same argument as nextTileVictim, over the slots other than the pinned root brick: a slot becomes
+// or stops being the root's only by being allocated (stamped) or freed, so that never changes for
+// a current entry.
+uint32_t CacheManager::nextSlotVictim() {
+    for (uint32_t s = slotRecency_.popUnstamped(); s != 0; s = slotRecency_.popUnstamped()) {
+        if (const uint32_t far = slotRecency_.ahead(2 * kPrefetchAhead); far != 0) GV_PREFETCH(&slotOwner_[far]);
+        if (const uint32_t near = slotRecency_.ahead(kPrefetchAhead); near != 0) {
+            if (const uint32_t owner = slotOwner_[near]; owner != kNoNode.index) GV_PREFETCH(&nodes_[owner].slot);
+        }
+        if (slotOwner_[s] != kNoNode.index) return s;
+    }
+    const uint32_t pinned = nodes_[kRootNode.index].slot;
+    std::vector<uint32_t>& candidates = slotRecency_.candidates();
+    gatherIdle(slotTouchedBits_, slotEnd_, [this, pinned](uint32_t s) {
+        return (slotOwner_[s] != kNoNode.index) & (s != pinned) & !slotRecency_.usedThisFrame(s);
+    }, candidates);
+    slotRecency_.build();
+    return slotRecency_.popUnstamped();
+}
+
+// Recycles a tile: unlinks it from its parent and drops its subtree (dropSubtree), leaving the tile
+// itself detached for the caller to reuse.
 void CacheManager::evictTile(uint32_t victim) {
     const uint32_t parent = tileParent_[victim];
-    childTile_[parent] = 0;
+    nodes_[parent].child = 0;
     plan_.unlinkChild.push_back(NodeId{parent});
+    dropSubtree(victim);
+}
 
+// Drops a tile's whole subtree: descendants and every brick owned inside go to the free lists, the
+// tile itself is left detached (free, but not in the free list). Only the subtree root's parent
+// needs an unlink, everything below it becomes unreachable with it. O(1) per freed object via the
+// mirrors. Counts every freed tile (the root included) and slot.
+void CacheManager::dropSubtree(uint32_t root) {
     dropStack_.clear();
-    dropStack_.push_back(victim);
+    dropStack_.push_back(root);
     while (!dropStack_.empty()) {
         const uint32_t tile = dropStack_.back();
         dropStack_.pop_back();
         const uint32_t first = tile * nodesPerTile_;
         for (uint32_t n = first; n < first + nodesPerTile_; ++n) {
-            if (nodeSlot_[n] != 0) {
-                freeSlot(nodeSlot_[n]);
+            // freeSlot() without reading the owner back: it is n (the read would be a cache miss).
+            if (const uint32_t slot = nodes_[n].slot; slot != 0) {
+                nodes_[n].slot = 0;
+                slotOwner_[slot] = kNoNode.index;
+                freeSlots_.push(slot);
                 ++stats_.slotsEvicted;
             }
-            if (childTile_[n] != 0) {
-                dropStack_.push_back(childTile_[n]);
-                childTile_[n] = 0;
+            if (nodes_[n].child != 0) {
+                dropStack_.push_back(nodes_[n].child);
+                nodes_[n].child = 0;
             }
         }
         tileParent_[tile] = kNoNode.index;
-        tileLru_.remove(tile);
-        if (tile != victim) freeTiles_.push(tile);
+        if (tile != root) freeTiles_.push(tile);
         ++stats_.tilesEvicted;
     }
 }
 
 void CacheManager::freeSlot(uint32_t slot) {
     const uint32_t owner = slotOwner_[slot];
-    if (slotLru_.contains(slot)) slotLru_.remove(slot);  // the pinned root brick is not listed
-    nodeSlot_[owner] = 0;
+    nodes_[owner].slot = 0;
     slotOwner_[slot] = kNoNode.index;
     freeSlots_.push(slot);
 }
@@ -430,17 +748,16 @@ void CacheManager::cancel(const Subdivision& job) {
     const uint32_t tile = job.tile.index;
     const uint32_t parent = job.parent.index;
     const bool live = tile != 0 && tile < desc_.tileCapacity && parent < nodeCount_ &&
-                      tileParent_[tile] == parent && childTile_[parent] == tile &&
-                      tileBornPlan_[tile] == planSerial_ && tileLevel_[tile] == job.level;
+                      tileParent_[tile] == parent && nodes_[parent].child == tile &&
+                      testBit(tileBornBits_, tile) && tileLevel_[tile] == job.level;
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(Subdivision{parent " + std::to_string(parent) +
                                     ", tile " + std::to_string(tile) +
                                     "}): not a live job of the latest plan (cancelled twice, from an older "
                                     "plan, or after clear())");
     // Nodes of a tile made by this plan cannot have been asked for yet, so it has nothing below.
-    childTile_[parent] = 0;
+    nodes_[parent].child = 0;
     tileParent_[tile] = kNoNode.index;
-    tileLru_.remove(tile);
     freeTiles_.push(tile);
     ++stats_.cancelled;
     refreshOccupancy();
@@ -450,7 +767,7 @@ void CacheManager::cancel(const BrickLoad& job) {
     const uint32_t slot = job.slot.index;
     const uint32_t node = job.node.index;
     const bool live = slot != 0 && slot < desc_.slotCapacity && node < nodeCount_ && slotOwner_[slot] == node &&
-                      nodeSlot_[node] == slot && slotBornPlan_[slot] == planSerial_;
+                      nodes_[node].slot == slot && testBit(slotBornBits_, slot);
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(BrickLoad{node " + std::to_string(node) + ", slot " +
                                     std::to_string(slot) +
@@ -465,7 +782,7 @@ void CacheManager::releaseBrick(NodeId node) {
     if (!isLiveNode(node.index))
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " is not in an allocated tile");
-    const uint32_t slot = nodeSlot_[node.index];
+    const uint32_t slot = nodes_[node.index].slot;
     if (slot == 0)
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " has no brick to release");
@@ -476,22 +793,54 @@ void CacheManager::releaseBrick(NodeId node) {
 
 Plan CacheManager::clear() {
     Plan out;
-    if (childTile_[kRootNode.index] != 0) out.unlinkChild.push_back(kRootNode);
+    if (nodes_[kRootNode.index].child != 0) out.unlinkChild.push_back(kRootNode);
 
-    const uint32_t rootSlot = nodeSlot_[kRootNode.index];
-    std::fill(childTile_.begin(), childTile_.end(), 0u);
-    std::fill(nodeSlot_.begin(), nodeSlot_.end(), 0u);
+    const uint32_t rootSlot = nodes_[kRootNode.index].slot;
+    std::fill(nodes_.begin(), nodes_.end(), NodeLinks{0, 0});
     std::fill(tileParent_.begin(), tileParent_.end(), kNoNode.index);
     std::fill(slotOwner_.begin(), slotOwner_.end(), kNoNode.index);
-    tileLru_.reset();
-    slotLru_.reset();
+    tileRecency_.clearQueue();
+    slotRecency_.clearQueue();
     freeTiles_.refill();
     freeSlots_.refill();
     if (rootSlot != 0) {
-        nodeSlot_[kRootNode.index] = rootSlot;
+        nodes_[kRootNode.index].slot = rootSlot;
         slotOwner_[rootSlot] = kRootNode.index;
         freeSlots_.refill(rootSlot);
     }
+    refreshOccupancy();
+    return out;
+}
+
+void CacheManager::checkLive(NodeId node, const char* function) const {
+    if (!isLiveNode(node.index))
+        throw Error(ErrorCode::BadArgument,
+                    std::string("CacheManager::") + function + ": node " + std::to_string(node.index) +
+                        " is not live (out of range, in a free tile, or in tile 0 but not the root): pass the root or "
+                        "a node of an allocated tile, e.g. one the latest plan subdivided");
+}
+
+Plan CacheManager::dropChildren(NodeId node) {
+    checkLive(node, "dropChildren");
+    Plan out;
+    const uint32_t child = nodes_[node.index].child;
+    if (child == 0) return out;
+    nodes_[node.index].child = 0;
+    out.unlinkChild.push_back(node);
+    dropSubtree(child);
+    freeTiles_.push(child);
+    refreshOccupancy();
+    return out;
+}
+
+Plan CacheManager::dropBrick(NodeId node) {
+    checkLive(node, "dropBrick");
+    Plan out;
+    const uint32_t slot = nodes_[node.index].slot;
+    if (slot == 0) return out;
+    freeSlot(slot);  // for the root this unpins: the pinned brick is whatever nodes_[root].slot names
+    out.unlinkBrick.push_back(node);
+    ++stats_.slotsEvicted;
     refreshOccupancy();
     return out;
 }
@@ -510,12 +859,12 @@ void checkIndex(uint32_t index, uint32_t count, const char* what) {
 
 TileId CacheManager::childTile(NodeId node) const {
     checkIndex(node.index, nodeCount_, "node");
-    return TileId{childTile_[node.index]};
+    return TileId{nodes_[node.index].child};
 }
 
 SlotId CacheManager::brickSlot(NodeId node) const {
     checkIndex(node.index, nodeCount_, "node");
-    return SlotId{nodeSlot_[node.index]};
+    return SlotId{nodes_[node.index].slot};
 }
 
 NodeId CacheManager::tileParent(TileId tile) const {
@@ -539,15 +888,29 @@ bool CacheManager::isAllocated(TileId tile) const {
     return tile.index != 0 && tile.index < desc_.tileCapacity && tileIsAllocated(tile.index);
 }
 
+// Recency is kept as stamps, so the orders are sorted on demand (tests and the viewer only).
 std::vector<TileId> CacheManager::lruTiles() const {
+    std::vector<uint32_t> order;
+    for (uint32_t t = 1; t < tileEnd_; ++t)
+        if (tileIsAllocated(t)) order.push_back(t);
+    std::sort(order.begin(), order.end(),
+              [this](uint32_t a, uint32_t b) { return tileRecency_.stamp(a) < tileRecency_.stamp(b); });
     std::vector<TileId> out;
-    for (uint32_t t = tileLru_.front(); t != 0; t = tileLru_.next(t)) out.push_back(TileId{t});
+    out.reserve(order.size());
+    for (uint32_t t : order) out.push_back(TileId{t});
     return out;
 }
 
 std::vector<SlotId> CacheManager::lruSlots() const {
+    const uint32_t pinned = nodes_[kRootNode.index].slot;
+    std::vector<uint32_t> order;
+    for (uint32_t s = 1; s < slotEnd_; ++s)
+        if (slotOwner_[s] != kNoNode.index && s != pinned) order.push_back(s);
+    std::sort(order.begin(), order.end(),
+              [this](uint32_t a, uint32_t b) { return slotRecency_.stamp(a) < slotRecency_.stamp(b); });
     std::vector<SlotId> out;
-    for (uint32_t s = slotLru_.front(); s != 0; s = slotLru_.next(s)) out.push_back(SlotId{s});
+    out.reserve(order.size());
+    for (uint32_t s : order) out.push_back(SlotId{s});
     return out;
 }
 

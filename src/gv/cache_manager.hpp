@@ -128,7 +128,8 @@ struct Plan {
 };
 
 // Counts of the latest plan() (cancel/releaseBrick/clear update cancelled, released and
-// occupancy afterwards). Every request lands in exactly one bucket:
+// occupancy afterwards; dropChildren/dropBrick add what they free to tilesEvicted/slotsEvicted and
+// update occupancy). Every request lands in exactly one bucket:
 // requests == served + starved + deferred + invalid + stale.
 struct CacheStats {
     uint32_t frame;
@@ -143,31 +144,74 @@ struct CacheStats {
     uint32_t stale;         // node already has the child / brick asked for (incl. duplicates)
     uint32_t cancelled;     // jobs of this plan withdrawn through cancel()
     uint32_t released;      // bricks given back through releaseBrick() since this plan
-    uint32_t tilesEvicted;  // every tile freed by recycling, subtree descendants included
-    uint32_t slotsEvicted;  // every slot freed by recycling or by a subtree drop
+    uint32_t tilesEvicted;  // every tile freed by recycling or dropChildren(), subtree descendants included
+    uint32_t slotsEvicted;  // every slot freed by recycling, a subtree drop, dropChildren() or dropBrick()
     uint32_t tilesUsed;     // occupancy: allocated tiles (tile 0 not counted)
     uint32_t slotsUsed;     // occupancy: allocated slots (the pinned root brick counted)
 };
 
 namespace detail {
 
-// Intrusive doubly linked list over indices 1..capacity-1 with index 0 as the sentinel: tile 0 and
-// slot 0 are never cached objects, so the sentinel costs nothing. Front = least recently used.
-class IndexLru {
+// Recency order without a linked list. Every touch stamps the object with the next value of a 64-bit
+// clock (it cannot wrap: at 10^9 touches a second that takes 584 years), so "least recently used"
+// is "smallest stamp" and a touch is one store instead of six scattered list writes. The stamp is
+// also the object's "last used" record: beginFrame() notes the clock when a new frame number
+// starts, and an object was used this frame exactly when its stamp is above that (frames never go
+// backwards, so stamp order and frame-of-last-use order agree).
+//
+// Victims come from a queue built lazily: when one is needed and the queue holds no current entry,
+// the caller gathers its candidates (allocated, evictable, not used this frame) and build() sorts
+// them by stamp with an LSD radix sort (O(n), passes only over the stamp bits that differ). Popping
+// skips entries that went stale since the build: stamped again (stamp > the build's clock) or freed.
+// Why that pops exactly the object a recency list would have at its front is argued at
+// CacheManager::nextTileVictim in cache_manager.cpp.
+class RecencyQueue {
 public:
-    explicit IndexLru(uint32_t capacity);
-    void pushBack(uint32_t i);
-    void remove(uint32_t i);
-    void moveToBack(uint32_t i);
-    void reset();
-    uint32_t front() const { return next_[0]; }  // 0 when empty
-    uint32_t next(uint32_t i) const { return next_[i]; }
-    bool contains(uint32_t i) const { return next_[i] != kAbsent; }
+    explicit RecencyQueue(uint32_t capacity);
+    void touch(uint32_t i) { stamp_[i] = ++clock_; }
+    uint64_t stamp(uint32_t i) const { return stamp_[i]; }
+    void beginFrame() { frameStart_ = clock_; }
+    bool usedThisFrame(uint32_t i) const { return stamp_[i] > frameStart_; }
+    uint64_t frameStart() const { return frameStart_; }
+    // For the usage scans, which keep the clock in a register: stamp i with the clock after
+    // adding `used` (0 or 1) to it, without a branch.
+    uint64_t* stamps() { return stamp_.data(); }
+    uint64_t clock() const { return clock_; }
+    void setClock(uint64_t clock) { clock_ = clock; }
+
+    // The caller fills candidates() with the indices to queue, then build() replaces the queue by
+    // them in stamp order (stamps are distinct). The two buffers trade places, so nothing
+    // allocates once they reached the pool's size.
+    std::vector<uint32_t>& candidates() { return candidates_; }
+    void build();
+    // Next entry not stamped since build(), or 0 when there is none; the caller checks that it is
+    // still allocated (a freed entry is re-stamped when allocated again, so a stale one never comes
+    // back).
+    uint32_t popUnstamped();
+    // The entry `distance` places behind the head (0 past the end), for prefetching.
+    uint32_t ahead(size_t distance) const {
+        return head_ + distance < queue_.size() ? queue_[head_ + distance] : 0;
+    }
+    void clearQueue() { queue_.clear(); head_ = 0; }
 
 private:
-    static constexpr uint32_t kAbsent = 0xFFFFFFFFu;
-    std::vector<uint32_t> prev_, next_;
+    void sortByStamp(std::vector<uint32_t>& items);
+
+    std::vector<uint64_t> stamp_;
+    uint64_t clock_ = 0;
+    uint64_t frameStart_ = 0;  // clock_ when the current frame number started
+    std::vector<uint32_t> queue_, candidates_;
+    size_t head_ = 0;
+    uint64_t builtAt_ = 0;  // clock_ when the queue was built
+    std::vector<uint64_t> keys_, keysTmp_;
+    std::vector<uint32_t> itemsTmp_;
 };
+
+// A pending request's place in the priority order as one 128-bit integer (CacheManager::sortRequests).
+struct RequestKey {
+    uint64_t high, low;  // high: the policy's fields (level, distance, parent brick); low: node << 1 | kind
+};
+void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch);
 
 // Free indices 1..capacity-1, handed out lowest first (a min-heap over a reserved vector, so no
 // allocation after construction).
@@ -210,6 +254,24 @@ public:
     // The returned plan only unlinks the root's child; a previous plan must not be executed after.
     Plan clear();
 
+    // Cache invalidation for content that changed (a procedural-scene editor moved something):
+    // what is cached below or at a node is stale and must be produced again, while the rest of the
+    // tree stays. Same contract as clear(): execute the returned plan, and not a previous one (its
+    // jobs may name what was just freed; cancel() of them throws). Freed objects go back to the
+    // free lists, so they are reused lowest index first before anything is recycled, and are
+    // counted in stats().tilesEvicted / slotsEvicted. Both throw gv::Error (BadArgument) for a node
+    // that is not live (out of range, in a free tile, or in tile 0 but not the root).
+    //
+    // dropChildren frees the node's child tile and its whole subtree, tiles and the bricks their
+    // nodes own; the node keeps its own brick. The plan unlinks just `node` (empty if it had no
+    // children); rays then stop at the node and ask for its subdivision again. For the root this
+    // leaves what clear() leaves.
+    Plan dropChildren(NodeId node);
+    // dropBrick frees the node's brick slot (the root's too, which unpins it). The plan unlinks
+    // the node's brick (empty if it had none); rays then ask for the brick again and a LoadBrick
+    // request for the node is served like a first one.
+    Plan dropBrick(NodeId node);
+
     const CacheStats& stats() const { return stats_; }
     // One past the highest tile / slot index allocated so far: usage stamps beyond are never read.
     uint32_t tileEnd() const { return tileEnd_; }
@@ -228,52 +290,61 @@ public:
     std::vector<SlotId> lruSlots() const;   // LRU -> MRU, without the pinned root brick
 
 private:
-    struct PendingRequest {
-        uint32_t node;
-        uint32_t level;
-        float distance;
-        RequestKind kind;
-        bool parentHasBrick;
-        uint64_t keyHigh, keyLow;  // the policy's order as two integers (see sortRequests)
-    };
 
     void checkInput(const FrameInput& input) const;
     void touchFromUsage(const FrameInput& input);
     void touchTile(uint32_t tile);
     void touchTileChain(uint32_t tile);
     void classifyRequests(const FrameInput& input);
+    detail::RequestKey requestKey(uint32_t node, uint32_t level, float distance, RequestKind kind,
+                                  bool parentHasBrick) const;
+    uint32_t levelOfKey(const detail::RequestKey& key) const;
     void sortRequests();
     void serveRequests();
     uint32_t takeTile();
     uint32_t takeSlot();
+    uint32_t nextTileVictim();
+    uint32_t nextSlotVictim();
     void evictTile(uint32_t tile);
+    void dropSubtree(uint32_t tile);
+    void checkLive(NodeId node, const char* function) const;
     void freeSlot(uint32_t slot);
     void dropUnreachableUnlinks();
     void refreshOccupancy();
     bool isLiveNode(uint32_t node) const;
     bool tileIsAllocated(uint32_t tile) const { return tileParent_[tile] != kNoNode.index; }
-    uint32_t tileOf(uint32_t node) const { return node / nodesPerTile_; }
+    // node / nodesPerTile_ without a division (the divisor is only known at run time, and a 32-bit
+    // divide costs as much as a cache miss on the per-frame paths): m = ceil(2^38 / d) is exact for
+    // every node < 2^29 (the error term node * (m * d - 2^38) stays below 2^38) and node * m fits
+    // 64 bits for d >= 8. Checked exhaustively for every branching.
+    uint32_t tileOf(uint32_t node) const { return static_cast<uint32_t>((uint64_t{node} * tileOfMagic_) >> 38); }
     uint32_t levelOf(uint32_t node) const { return tileLevel_[tileOf(node)]; }
 
     CacheDesc desc_;
     uint32_t nodesPerTile_;
     uint32_t nodeCount_;
+    uint64_t tileOfMagic_;
 
-    // Per node (nodeCount_ entries): 0 = none.
-    std::vector<uint32_t> childTile_;
-    std::vector<uint32_t> nodeSlot_;
-    // Per tile: parent node (kNoNode = free), level of its nodes, last frame used, plan that made it.
+    // Per node (nodeCount_ entries), side by side: eviction reads and clears both for every node of
+    // a victim, so one cache line serves both. 0 = none.
+    struct NodeLinks {
+        uint32_t child, slot;
+    };
+    std::vector<NodeLinks> nodes_;
+    // Per tile: parent node (kNoNode = free), level of its nodes. When it was last used is its stamp
+    // in tileRecency_.
     std::vector<uint32_t> tileParent_;
     std::vector<uint32_t> tileLevel_;
-    std::vector<uint32_t> tileLastUsed_;
-    std::vector<uint32_t> tileBornPlan_;
-    // Per slot: owner node (kNoNode = free), last frame used, plan that made it.
+    // Per slot: owner node (kNoNode = free); last use in slotRecency_.
     std::vector<uint32_t> slotOwner_;
-    std::vector<uint32_t> slotLastUsed_;
-    std::vector<uint32_t> slotBornPlan_;
+    // One bit per tile / slot allocated by the latest plan (what cancel() accepts): bits, not a
+    // per-object plan number, because serving writes them for every allocation and a bitmap stays
+    // in cache where a pool-sized array would cost a miss each.
+    std::vector<uint64_t> tileBornBits_, slotBornBits_;
 
-    detail::IndexLru tileLru_;
-    detail::IndexLru slotLru_;
+    // Recency of allocated tiles and slots (the pinned root brick is never a victim and not listed).
+    detail::RecencyQueue tileRecency_;
+    detail::RecencyQueue slotRecency_;
     detail::FreeIndices freeTiles_;
     detail::FreeIndices freeSlots_;
 
@@ -283,13 +354,18 @@ private:
     uint32_t tileEnd_ = 1, slotEnd_ = 1;
     uint32_t frame_ = 0;
     bool sawFrame_ = false;
-    // Counts plan() calls; a frame number can repeat (quality mode), a plan cannot.
-    uint32_t planSerial_ = 0;
 
     Plan plan_;
     CacheStats stats_{};
-    std::vector<PendingRequest> pending_;
-    std::vector<uint32_t> touchedTiles_, touchedSlots_;  // this frame's stamped objects (scratch)
+    std::vector<detail::RequestKey> sortKeys_, sortScratch_;  // pending requests, in service order; scratch
+    // Scratch of touchFromUsage. One bit per tile / slot, set when it is touched this plan (for
+    // tiles also by the closure and the requests' chains): a filter that stays in L1 in front of
+    // the stamps (set implies used this frame), and what the victim gathers skip. Only the words
+    // below tileEnd_ / slotEnd_ are ever written, and the usage scan rewrites them every plan.
+    std::vector<uint64_t> tileTouchedBits_, slotTouchedBits_;
+    // Tiles whose closure may still have work (parent tile not known used during the scan), and
+    // stamped slots whose owner tile was not used yet; sized to tileEnd_ / slotEnd_, never shrunk.
+    std::vector<uint32_t> closureTiles_, orphanSlots_;
     std::vector<uint32_t> dropStack_;
 };
 

@@ -313,7 +313,6 @@ void Volume::clearCache() {
     publishOps(ignored);
 }
 
-#if GV_CACHE_DROP_API  // TEMPORARY until CacheManager::dropChildren/dropBrick land
 void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
     for (int a = 0; a < 3; ++a)
         if (!std::isfinite(boxMin[a]) || !std::isfinite(boxMax[a]) || boxMin[a] > boxMax[a])
@@ -369,11 +368,18 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
     logDebug("invalidate: " + std::to_string(bricksDropped) + " bricks and " + std::to_string(subtreesDropped) +
              " subtrees dropped" + (reclassifyRoot ? ", root classified again" : ""));
 }
-#else
-void Volume::invalidate(const glm::vec3&, const glm::vec3&) { clearCache(); }
-#endif
+
 
 gl::Defines Volume::renderDefines() const {
+    gl::Defines d = glslDefines();
+    if (!shading_.hookGlsl.empty()) {
+        d.emplace_back("GV_RENDER_HOOK", "1");
+        d.emplace_back("GV_CUSTOM_SHADE", "1");
+    }
+    return d;
+}
+
+gl::Defines Volume::glslDefines() const {
     gl::Defines d = layout_.glslDefines();
     const uint32_t normals = shading_.normals == NormalSource::Stored     ? GV_NORMALS_STORED
                              : shading_.normals == NormalSource::Gradient ? GV_NORMALS_GRADIENT
@@ -381,10 +387,6 @@ gl::Defines Volume::renderDefines() const {
     d.emplace_back("GV_NORMALS", std::to_string(normals) + "u");
     d.emplace_back("GV_GRADIENT_SIGN", std::string("(") + (shading_.gradientSign < 0.0f ? "-1.0" : "1.0") + ")");
     if (shading_.transferFunction) d.emplace_back("GV_TRANSFER_FUNCTION", "1");
-    if (!shading_.hookGlsl.empty()) {
-        d.emplace_back("GV_RENDER_HOOK", "1");
-        d.emplace_back("GV_CUSTOM_SHADE", "1");
-    }
     return d;
 }
 

@@ -150,6 +150,11 @@ public:
     ProducerTotals producerTotals() const;
 
     const TreeLayout& layout() const { return layout_; }
+    // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
+    // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION). The render hook is
+    // the library renderer's own and is not included.
+    gl::Defines glslDefines() const;
+    const ShadingDesc& shading() const { return shading_; }
     const CacheManager& cache() const { return *cache_; }
     PoolPlacement placement() const { return placement_; }
     BrickStorage brickStorage() const { return layout_.storage; }

@@ -933,6 +933,41 @@ public:
         updateOccupancy();
         return out;
     }
+    // Callers pass live nodes only.
+    Plan dropChildren(uint32_t node) {
+        Plan out;
+        const uint32_t child = childOf(node);
+        if (child == 0) return out;
+        out.unlinkChild.push_back(NodeId{node});
+        std::set<uint32_t> drop{child};
+        for (bool grew = true; grew;) {
+            grew = false;
+            for (const auto& [i, t] : tiles)
+                if (!drop.count(i) && drop.count(t.parent / npt)) grew = drop.insert(i).second;
+        }
+        for (auto it = slots.begin(); it != slots.end();) {
+            if (drop.count(it->second.owner / npt) && it->second.owner >= npt) {
+                it = slots.erase(it);
+                ++stats.slotsEvicted;
+            } else {
+                ++it;
+            }
+        }
+        for (uint32_t t : drop) tiles.erase(t);
+        stats.tilesEvicted += static_cast<uint32_t>(drop.size());
+        updateOccupancy();
+        return out;
+    }
+    Plan dropBrick(uint32_t node) {
+        Plan out;
+        const uint32_t slot = slotOf(node);
+        if (slot == 0) return out;
+        slots.erase(slot);
+        out.unlinkBrick.push_back(NodeId{node});
+        ++stats.slotsEvicted;
+        updateOccupancy();
+        return out;
+    }
     void updateOccupancy() {
         stats.tilesUsed = static_cast<uint32_t>(tiles.size());
         stats.slotsUsed = static_cast<uint32_t>(slots.size());
@@ -1282,4 +1317,314 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
     uint64_t total = 0;
     for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
     CHECK(total >= 100000);
+}
+
+// [SECTION] Cache invalidation: dropChildren and dropBrick
+
+TEST_CASE("cache: dropChildren frees a subtree in the middle of the tree and it grows back") {
+    CacheDesc d;
+    d.tileCapacity = 8;  // tiles 1..7
+    d.slotCapacity = 12;
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    cm.plan(f1.input());
+    const TileId t1 = cm.childTile(kRootNode);
+    const NodeId a = nodeIn(cm, t1, 0);
+    const NodeId b = nodeIn(cm, t1, 1);
+    FrameBuilder f2(cm, 2);
+    f2.subdivide(a).subdivide(b).load(a).load(b);
+    cm.plan(f2.input());
+    const TileId ta = cm.childTile(a);
+    const TileId tb = cm.childTile(b);
+    const NodeId c = nodeIn(cm, ta, 0);
+    const NodeId e = nodeIn(cm, ta, 7);
+    FrameBuilder f3(cm, 3);
+    f3.subdivide(c).load(c).load(e);
+    cm.plan(f3.input());
+    const TileId tc = cm.childTile(c);
+    const NodeId g = nodeIn(cm, tc, 2);
+    const NodeId keep = nodeIn(cm, tb, 0);
+    FrameBuilder f4(cm, 4);
+    f4.load(g).load(keep);
+    cm.plan(f4.input());
+    REQUIRE(indices(std::vector<TileId>{t1, ta, tb, tc}) == std::vector<uint32_t>{1, 2, 3, 4});
+    const SlotId sa = cm.brickSlot(a), sb = cm.brickSlot(b), sKeep = cm.brickSlot(keep);
+    const SlotId sc = cm.brickSlot(c), se = cm.brickSlot(e), sg = cm.brickSlot(g);
+    REQUIRE(cm.stats().tilesUsed == 4);
+    REQUIRE(cm.stats().slotsUsed == 7);
+
+    const Plan p = cm.dropChildren(a);
+    CHECK(p.unlinkChild == std::vector<NodeId>{a});
+    CHECK(p.unlinkBrick.empty());
+    CHECK(p.subdivisions.empty());
+    CHECK(p.loads.empty());
+    // The subtree below a is gone: its tiles, their links and the bricks their nodes owned.
+    CHECK(cm.childTile(a) == kNoTile);
+    CHECK_FALSE(cm.isAllocated(ta));
+    CHECK_FALSE(cm.isAllocated(tc));
+    CHECK(cm.tileParent(ta) == kNoNode);
+    CHECK(cm.tileParent(tc) == kNoNode);
+    CHECK(cm.childTile(c) == kNoTile);
+    for (const NodeId n : {c, e, g}) CHECK(cm.brickSlot(n) == kNoSlot);
+    for (const SlotId s : {sc, se, sg}) CHECK(cm.slotOwner(s) == kNoNode);
+    // a keeps its own brick; the sibling subtree and the root are untouched.
+    CHECK(cm.brickSlot(a) == sa);
+    CHECK(cm.slotOwner(sa) == a);
+    CHECK(cm.isAllocated(t1));
+    CHECK(cm.isAllocated(tb));
+    CHECK(cm.childTile(b) == tb);
+    CHECK(cm.tileParent(tb) == b);
+    CHECK(cm.brickSlot(b) == sb);
+    CHECK(cm.brickSlot(keep) == sKeep);
+    CHECK(cm.slotOwner(sKeep) == keep);
+    CHECK(cm.brickSlot(kRootNode) == SlotId{1});
+    CHECK(cm.stats().tilesEvicted == 2);
+    CHECK(cm.stats().slotsEvicted == 3);
+    CHECK(cm.stats().tilesUsed == 2);
+    CHECK(cm.stats().slotsUsed == 4);
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{t1.index, tb.index});
+    CHECK(cm.lruSlots().size() == 3);
+    CHECK(checkInvariants(cm).empty());
+    // A node without children: nothing to do.
+    const CacheStats before = cm.stats();
+    const Plan none = cm.dropChildren(keep);
+    CHECK(none.unlinkChild.empty());
+    CHECK(none.unlinkBrick.empty());
+    CHECK(cm.stats().tilesEvicted == before.tilesEvicted);
+    CHECK(cm.stats().tilesUsed == before.tilesUsed);
+
+    // Rays reach a again and ask for its children: the freed tiles and slots are reused lowest
+    // index first, before anything is recycled.
+    FrameBuilder f5(cm, 5);
+    visit(cm, f5, a);
+    f5.subdivide(a).subdivide(nodeIn(cm, tb, 1));  // level 1 before level 2 (coarse first)
+    f5.load(nodeIn(cm, t1, 2)).load(nodeIn(cm, t1, 3));
+    const Plan& p5 = cm.plan(f5.input());
+    REQUIRE(p5.subdivisions.size() == 2);
+    CHECK(p5.subdivisions[0].parent == a);
+    CHECK(p5.subdivisions[0].tile == ta);
+    CHECK(p5.subdivisions[0].level == 2);
+    CHECK(p5.subdivisions[1].tile == tc);
+    std::vector<uint32_t> freed = indices(std::vector<SlotId>{sc, se, sg});
+    std::sort(freed.begin(), freed.end());
+    REQUIRE(p5.loads.size() == 2);
+    CHECK(p5.loads[0].slot.index == freed[0]);
+    CHECK(p5.loads[1].slot.index == freed[1]);
+    CHECK(p5.unlinkChild.empty());
+    CHECK(p5.unlinkBrick.empty());
+    CHECK(cm.stats().tilesEvicted == 0);
+    CHECK(cm.stats().slotsEvicted == 0);
+    // The new tile's nodes start without bricks and load again.
+    const NodeId again = nodeIn(cm, ta, 0);
+    CHECK(cm.brickSlot(again) == kNoSlot);
+    CHECK(loadBrick(cm, 6, again).index == freed[2]);
+    CHECK(cm.nodeLevel(again) == 2);
+    CHECK(checkInvariants(cm).empty());
+}
+
+TEST_CASE("cache: a plan made before dropChildren is not live after it") {
+    CacheDesc d;
+    d.tileCapacity = 8;
+    d.slotCapacity = 8;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const NodeId a = nodeIn(cm, t1, 0);
+    FrameBuilder f2(cm, 2);
+    f2.subdivide(a);
+    const Plan& p2 = cm.plan(f2.input());
+    const Subdivision job = p2.subdivisions.at(0);
+    const NodeId inNew = nodeIn(cm, job.tile, 3);
+    cm.dropChildren(a);
+    CHECK_THROWS_WITH_AS(cm.cancel(job), doctest::Contains("not a live job"), gv::Error);
+    CHECK_THROWS_AS(cm.dropBrick(inNew), gv::Error);  // its tile is free again
+    CHECK(cm.stats().tilesEvicted == 1);
+    CHECK(cm.stats().tilesUsed == 1);
+}
+
+TEST_CASE("cache: dropChildren of the root leaves what clear() leaves") {
+    CacheDesc d;
+    d.tileCapacity = 6;
+    d.slotCapacity = 6;
+    const auto build = [&d]() {
+        CacheManager cm(d);
+        FrameBuilder f1(cm, 1);
+        f1.subdivide(kRootNode).load(kRootNode);
+        cm.plan(f1.input());
+        FrameBuilder f2(cm, 2);
+        f2.subdivide(NodeId{8}).subdivide(NodeId{9}).load(NodeId{8}).load(NodeId{10});
+        cm.plan(f2.input());
+        return cm;
+    };
+    CacheManager dropped = build();
+    CacheManager cleared = build();
+    const Plan p = dropped.dropChildren(kRootNode);
+    const Plan c = cleared.clear();
+    CHECK(p.unlinkChild == std::vector<NodeId>{kRootNode});
+    CHECK(p.unlinkChild == c.unlinkChild);
+    CHECK(p.unlinkBrick.empty());
+    CHECK(dropped.stats().tilesEvicted == 3);
+    CHECK(dropped.stats().slotsEvicted == 2);
+    CHECK(dropped.stats().tilesUsed == cleared.stats().tilesUsed);
+    CHECK(dropped.stats().slotsUsed == cleared.stats().slotsUsed);
+    CHECK(dropped.brickSlot(kRootNode) == cleared.brickSlot(kRootNode));
+    for (uint32_t t = 0; t < d.tileCapacity; ++t) CHECK(dropped.tileParent(TileId{t}) == cleared.tileParent(TileId{t}));
+    for (uint32_t s = 0; s < d.slotCapacity; ++s) CHECK(dropped.slotOwner(SlotId{s}) == cleared.slotOwner(SlotId{s}));
+    for (uint32_t n = 0; n < d.tileCapacity * 8; ++n) {
+        CHECK(dropped.childTile(NodeId{n}) == cleared.childTile(NodeId{n}));
+        CHECK(dropped.brickSlot(NodeId{n}) == cleared.brickSlot(NodeId{n}));
+    }
+    CHECK(dropped.lruTiles().empty());
+    CHECK(dropped.lruSlots().empty());
+    // From here on both serve the same frames the same way.
+    for (CacheManager* cm : {&dropped, &cleared}) {
+        CHECK(grow(*cm, 3, kRootNode) == TileId{1});
+        CHECK(loadBrick(*cm, 4, NodeId{8}) == SlotId{2});
+    }
+    CHECK(dropped.dropChildren(kRootNode).unlinkChild == std::vector<NodeId>{kRootNode});
+    CHECK(dropped.dropChildren(kRootNode).unlinkChild.empty());
+}
+
+TEST_CASE("cache: dropBrick frees a node's brick, which then loads again; the root's too") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 4;  // slots 1..3
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    cm.plan(f1.input());
+    const NodeId a{8}, b{9};
+    FrameBuilder f2(cm, 2);
+    f2.load(a).load(b);
+    cm.plan(f2.input());
+    const SlotId sa = cm.brickSlot(a), sb = cm.brickSlot(b);
+    REQUIRE(sa == SlotId{2});
+    REQUIRE(cm.stats().slotsUsed == 3);
+
+    const Plan p = cm.dropBrick(a);
+    CHECK(p.unlinkBrick == std::vector<NodeId>{a});
+    CHECK(p.unlinkChild.empty());
+    CHECK(p.subdivisions.empty());
+    CHECK(p.loads.empty());
+    CHECK(cm.brickSlot(a) == kNoSlot);
+    CHECK(cm.slotOwner(sa) == kNoNode);
+    CHECK(cm.brickSlot(b) == sb);
+    CHECK(cm.stats().slotsEvicted == 1);
+    CHECK(cm.stats().slotsUsed == 2);
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{sb.index});
+    // No brick, nothing to do.
+    CHECK(cm.dropBrick(a).unlinkBrick.empty());
+    CHECK(cm.stats().slotsEvicted == 1);
+
+    // The node asks again and is served, with the freed slot.
+    CHECK(loadBrick(cm, 3, a) == sa);
+    CHECK(cm.stats().slotsEvicted == 0);
+
+    // The root's brick: dropping it unpins it, reloading pins it again.
+    const SlotId rootSlot = cm.brickSlot(kRootNode);
+    REQUIRE(rootSlot == SlotId{1});
+    const Plan r = cm.dropBrick(kRootNode);
+    CHECK(r.unlinkBrick == std::vector<NodeId>{kRootNode});
+    CHECK(cm.brickSlot(kRootNode) == kNoSlot);
+    CHECK(cm.slotOwner(rootSlot) == kNoNode);
+    CHECK(cm.stats().slotsUsed == 2);
+    FrameBuilder f4(cm, 4);
+    f4.load(kRootNode);
+    const Plan& p4 = cm.plan(f4.input());
+    REQUIRE(p4.loads.size() == 1);
+    CHECK(p4.loads[0].node == kRootNode);
+    CHECK(p4.loads[0].slot == rootSlot);
+    CHECK(cm.slotOwner(rootSlot) == kRootNode);
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{sb.index, sa.index});  // pinned again: not listed
+    // Pinned: a full cache recycles the others, never the root's brick.
+    FrameBuilder f5(cm, 5);
+    f5.load(NodeId{10}).load(NodeId{11});
+    const Plan& p5 = cm.plan(f5.input());
+    CHECK(p5.loads.size() == 2);
+    CHECK(cm.brickSlot(kRootNode) == rootSlot);
+    CHECK(checkInvariants(cm).empty());
+}
+
+TEST_CASE("cache: dropChildren and dropBrick reject nodes that are not live") {
+    CacheDesc d;
+    d.tileCapacity = 4;  // 32 nodes
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const TileId t2 = grow(cm, 2, nodeIn(cm, t1, 0));
+    const NodeId deep = nodeIn(cm, t2, 5);
+    cm.dropChildren(nodeIn(cm, t1, 0));  // t2 is free now
+    for (const NodeId bad : {NodeId{32}, NodeId{0xFFFFFFFFu}, NodeId{3}, NodeId{24}, deep}) {
+        CAPTURE(bad.index);
+        CHECK_THROWS_WITH_AS(cm.dropChildren(bad), doctest::Contains("dropChildren: node"), gv::Error);
+        CHECK_THROWS_WITH_AS(cm.dropBrick(bad), doctest::Contains("is not live"), gv::Error);
+        try {
+            cm.dropBrick(bad);
+        } catch (const gv::Error& e) {
+            CHECK(e.code() == ErrorCode::BadArgument);
+        }
+    }
+    CHECK(cm.isAllocated(t1));
+    CHECK(cm.stats().tilesUsed == 1);
+}
+
+namespace {
+
+// Random frames with drops in between, checked against the reference model like playRandom.
+// Returns how many drops freed something.
+uint32_t playRandomDrops(const CacheDesc& desc, uint64_t seed, uint32_t frames) {
+    INFO("randomized drop test: seed " << seed);
+    std::mt19937_64 rng(seed);
+    const auto below = [&rng](uint64_t n) { return static_cast<uint32_t>(rng() % n); };
+    CacheManager cm(desc);
+    Reference ref(desc);
+    const uint32_t npt = cm.nodesPerTile();
+    uint32_t effective = 0;
+    for (uint32_t frame = 1; frame <= frames; ++frame) {
+        std::vector<uint32_t> live{0};
+        for (const auto& entry : ref.tiles)
+            for (uint32_t c = 0; c < npt; ++c) live.push_back(entry.first * npt + c);
+        FrameBuilder f(cm, frame);
+        for (uint32_t& u : f.tileUsage) u = below(frame);
+        for (uint32_t& u : f.slotUsage) u = below(frame);
+        for (uint32_t v = below(4); v > 0; --v) visit(cm, f, NodeId{live[below(live.size())]}, below(2) == 0);
+        for (uint32_t r = below(10); r > 0; --r)
+            f.requests.push_back(Request{NodeId{live[below(live.size())]},
+                                         below(2) ? RequestKind::Subdivide : RequestKind::LoadBrick,
+                                         static_cast<float>(below(8))});
+        const Plan& plan = cm.plan(f.input());
+        ref.runPlan(f.input());
+        std::string diff = comparePlans(plan, ref.plan) + compareState(cm, ref) + checkInvariants(cm);
+        REQUIRE_MESSAGE(diff.empty(), "after plan of frame " << frame << ": " << diff);
+
+        live.assign(1, 0);
+        for (const auto& entry : ref.tiles)
+            for (uint32_t c = 0; c < npt; ++c) live.push_back(entry.first * npt + c);
+        for (uint32_t k = below(3); k > 0; --k) {
+            // Mostly nodes that have something to drop, sometimes any live node.
+            const bool children = below(2) == 0;
+            std::vector<uint32_t> holders;
+            if (children)
+                for (const auto& entry : ref.tiles) holders.push_back(entry.second.parent);
+            else
+                for (const auto& entry : ref.slots) holders.push_back(entry.second.owner);
+            const uint32_t node = below(4) == 0 || holders.empty() ? live[below(live.size())] : holders[below(holders.size())];
+            if (!ref.live(node)) continue;  // dropped by the previous drop of this frame
+            const Plan got = children ? cm.dropChildren(NodeId{node}) : cm.dropBrick(NodeId{node});
+            const Plan expected = children ? ref.dropChildren(node) : ref.dropBrick(node);
+            effective += !got.unlinkChild.empty() || !got.unlinkBrick.empty();
+            diff = comparePlans(got, expected) + compareState(cm, ref) + checkInvariants(cm);
+            REQUIRE_MESSAGE(diff.empty(), "after " << (children ? "dropChildren" : "dropBrick") << "(" << node
+                                                   << ") of frame " << frame << ": " << diff);
+        }
+    }
+    return effective;
+}
+
+}  // namespace
+
+TEST_CASE("cache: randomized drops agree with the reference model") {
+    CHECK(playRandomDrops(makeDesc(2, 24, 20, PriorityPolicy::CoarseFirst, 0, 0), 0xD120Bull, 3000) > 1000);
+    CHECK(playRandomDrops(makeDesc(2, 6, 5, PriorityPolicy::NearestFirst, 0, 0), 0xD120Cull, 3000) > 1000);
+    CHECK(playRandomDrops(makeDesc(3, 10, 16, PriorityPolicy::ParentMissingFirst, 2, 3), 0xD120Dull, 2000) > 500);
 }

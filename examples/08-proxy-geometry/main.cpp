@@ -1,0 +1,128 @@
+// 08-proxy-geometry: proxies that decide where rays run (docs/tutorials/08-proxy-geometry.md).
+//
+//   --proxy box     (default) the volume is placed and rotated in the world by a model matrix and
+//                   drawn by rasterising its box: the fragment shader (gl_scene_proxy.glsl)
+//                   builds each pixel's cone from the draw's matrices and traces it with the
+//                   GLSL API; pixels outside the box's footprint run nothing. The fragments' rays
+//                   feed the cache through Volume::beginFrame / endFrame. --clip S draws a clip
+//                   box of side S instead (the volume's box scaled about its centre, rotating the
+//                   other way): the rays start and stop at its faces.
+//   --proxy mesh    a mesh proxy by depth peeling: a turned cube's front faces and back faces into
+//                   two depth textures, then renderFrame starts rays at the first and ends them at
+//                   the second (RenderOptions::inputNearDepth / inputDepth): the volume carved
+//                   into the cube (its corners rounded by the ball's own skin)
+//   --proxy layers  clipping by depth layers: the same two layers split each ray into three
+//                   intervals, drawn with their own transfer function (a faint glass outside the
+//                   cube, embers inside it) and blended front to back
+//
+// The volume is a density ball (examples/common/density_ball.hpp): an R16F scalar coloured only
+// by transfer functions, so all three layers come from one produced tree.
+#include "density_ball.hpp"
+#include "gl_scene.hpp"
+#include "harness.hpp"
+#include "proxy_scene.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+
+namespace {
+
+enum class Proxy { Box, Mesh, Layers };
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Proxy proxy = Proxy::Box;
+    float angle = 30.0f, spin = -1.0f, clip = 0.0f;
+    auto number = [](float& target, double lo, double hi) {
+        return [&target, lo, hi](const std::string& v) {
+            double d = 0.0;
+            const std::string e = gvexample::parseNumber(v, lo, hi, d);
+            target = float(d);
+            return e;
+        };
+    };
+    const std::vector<gvexample::ExtraOption> extras = {
+        {"--proxy", "box|mesh|layers", "proxy technique (default box)",
+         [&](const std::string& v) {
+             if (v == "box") proxy = Proxy::Box;
+             else if (v == "mesh") proxy = Proxy::Mesh;
+             else if (v == "layers") proxy = Proxy::Layers;
+             else return v + ": use box, mesh or layers";
+             return std::string();
+         }},
+        {"--angle", "DEG", "rotation of the volume (and of the cube) at frame 1 (default 30)", number(angle, -3600, 3600)},
+        {"--spin", "DEG", "rotation added per frame (default 0 headless, 0.5 in a window)", number(spin, -360, 360)},
+        {"--clip", "S", "box: a clip box of side S (0.2-1) of the volume's, rotating the other way", number(clip, 0.2, 1.0)},
+    };
+    gvexample::ExampleOptions options = gvexample::parseOptions(
+        argc, argv, "08-proxy-geometry", "proxy boxes, depth-peeled mesh proxies and clip layers", extras);
+    bool distanceGiven = false;
+    for (int i = 1; i < argc; ++i) distanceGiven = distanceGiven || std::strcmp(argv[i], "--distance") == 0;
+    if (!distanceGiven) options.distance = gvexample::ProxyDemo::kDistance;
+
+    using gvexample::ProxyDemo;
+    const gv::VolumeDesc desc = gvexample::densityBallTree(gvexample::volumeDescFor(options));
+    const gv::TransferFunction embers = ProxyDemo::embers(), glass = ProxyDemo::glass();
+
+    std::unique_ptr<gv::Volume> volume;
+    std::unique_ptr<gvexample::ProxyScene> scene;
+    std::unique_ptr<gvexample::Mesh> cutter;
+    gv::RenderOptions ro;
+    ro.mode = options.mode;
+    ro.productionBudgetMs = options.budgetMs;
+    ro.collectRenderStats = options.stats;
+    const gvexample::SceneLight light;
+
+    return gvexample::runGlExample(options, [&]() -> gvexample::GlFrame {
+        volume = std::make_unique<gv::Volume>(desc, std::make_shared<gvexample::DensityBallGpuProducer>(ProxyDemo::ball()));
+        volume->setTransferFunction(embers);
+        scene = std::make_unique<gvexample::ProxyScene>(*volume, desc.shading, options.width, options.height);
+        cutter = std::make_unique<gvexample::Mesh>(gvexample::cubeMesh());
+        std::printf("gv-08-proxy-geometry: proxy %s%s\n",
+                    proxy == Proxy::Box ? "box" : proxy == Proxy::Mesh ? "mesh (a depth-peeled cube)" : "layers (3 clip intervals)",
+                    proxy == Proxy::Box && clip > 0.0f ? ", clip box" : "");
+        return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
+            const float perFrame = spin >= 0.0f ? spin : (info.headless ? 0.0f : 0.5f);
+            const float a = glm::radians(angle + perFrame * float(info.frame));
+            const glm::mat4 I(1.0f);
+            const glm::mat4 volumeModel = ProxyDemo::volumeModel(a, info.camera.model);
+            const gv::Camera camera = gvexample::withModel(info.camera, volumeModel);
+            gv::RenderOptions o = ro;
+            o.lightDirection = gvexample::treeLightDirection(volumeModel, light.direction);
+            o.ambient = light.ambient;
+            const glm::mat4 box = clip > 0.0f ? ProxyDemo::clipBox(a, info.camera.model, clip) : volumeModel;
+            gv::FrameStats s;
+            const gv::gl::Texture* image = nullptr;
+            if (proxy == Proxy::Box) {
+                s = scene->drawBox(*volume, camera, box, o);
+                image = &scene->framebuffer.color();
+            } else if (proxy == Proxy::Mesh) {
+                s = scene->drawCarved(*volume, camera, *cutter, ProxyDemo::cutter(a), o);
+                image = &scene->target.color;
+            } else {
+                s = scene->drawLayers(*volume, camera, *cutter, ProxyDemo::cutter(a), {glass, embers, glass}, o);
+                image = &scene->framebuffer.color();
+            }
+            if (info.headless || info.frame % 60 == 0)
+                std::printf("frame %d: %s\n", info.frame + 1, gvexample::frameStatsLine(s).c_str());
+            if (info.headless && info.frame + 1 == info.frames && proxy == Proxy::Box) {
+                // The box's footprint: the only pixels that ran a fragment shader.
+                scene->front.bind();
+                scene->front.clear();
+                gvexample::Mesh cube(gvexample::cubeMesh());
+                scene->renderer.drawDepth(cube, box * glm::translate(I, glm::vec3(0.5f)), gvexample::clipFromWorld(camera),
+                                          gvexample::SceneRenderer::Faces::Back);
+                size_t covered = 0;
+                for (float d : scene->front.readDepth()) covered += d < 1.0f;
+                std::printf("gv-08-proxy-geometry: the box covers %zu of %d pixels (%.1f %%): only those run a ray\n", covered,
+                            options.width * options.height, 100.0 * double(covered) / double(options.width * options.height));
+            }
+            return *image;
+        };
+    });
+}
