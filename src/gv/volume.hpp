@@ -76,7 +76,9 @@ struct FrameStats {
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
     uint64_t nodesProduced = 0;       // node words written by oracles
-    uint64_t bricksProduced = 0;      // bricks kept
+    uint64_t bricksProduced = 0;      // bricks filled and kept, except that a GPU producer's bricks
+                                      // are counted when filled, before they may turn out uniform
+                                      // (exact totals: Volume::producerTotals())
     uint64_t bricksConstant = 0;      // bricks found uniform/empty: no slot kept (GPU producers:
                                       // known one round later, so counted in the next round)
     uint64_t bytesUploaded = 0;       // CPU -> GPU bytes (ops, jobs, staging)
