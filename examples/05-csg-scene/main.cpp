@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -84,7 +85,8 @@ int main(int argc, char** argv) {
     };
     if (!given("--elevation")) options.elevation = 28.0f;  // see the plinth's top
     if (!given("--distance")) options.distance = 2.7f;
-    if (edit && options.headless && options.frames == 0) options.frames = 25;  // the first frame, then 24 edits
+    // Headless (or no display to open a window on): the first frame, then 24 edits.
+    if (edit && options.frames == 0 && (options.headless || !std::getenv("DISPLAY"))) options.frames = 25;
 
     auto producer = std::make_shared<gvexample::CsgGpuProducer>();
     const gvexample::CsgScene base = producer->scene();
@@ -116,8 +118,8 @@ int main(int argc, char** argv) {
             ro.shininess = 40.0f;
             editedThisFrame = false;
             if (!edit || frame == 0) return;
-            // One period over the run (headless) or every 240 frames (window).
-            const int period = options.headless ? std::max(1, frames - 1) : 240;
+            // One period over the run, or every 240 frames in a window that runs until closed.
+            const int period = frames < 100000 ? std::max(1, frames - 1) : 240;
             const float phase = 6.2831853f * float((frame - 1) % period + 1) / float(period);
             const gvexample::CsgScene before = producer->scene();
             gvexample::CsgScene after = before;
@@ -165,7 +167,11 @@ int main(int argc, char** argv) {
             std::printf("gv-05-csg-scene: bricks produced %llu: kept %llu, uniform (slot freed) %llu; resident now %u\n",
                         (unsigned long long)(t.bricksData + t.bricksUniform), (unsigned long long)t.bricksData,
                         (unsigned long long)t.bricksUniform, volume.cache().stats().slotsUsed);
-            if (edits > 0) {
+            if (edits > 0 && options.mode != gv::RenderMode::Quality)
+                std::printf("gv-05-csg-scene: %llu edits: %.1f bricks per frame (frames do not converge in this mode; "
+                            "--mode quality compares edits with a full production)\n",
+                            (unsigned long long)edits, double(editBricks) / double(edits));
+            else if (edits > 0) {
                 const double n = double(edits), perEdit = double(editBricks) / n;
                 std::printf("gv-05-csg-scene: %llu edits (%s): per edit %.1f bricks, %.1f rounds, %.1f ms (%.1f producing, "
                             "%.2f in %s, %.1f calls); the first frame: %llu bricks, %u rounds, %.1f ms (%.1f producing); "

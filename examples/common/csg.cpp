@@ -488,8 +488,9 @@ CsgBox csgEditBox(const CsgScene& before, const CsgScene& after, uint32_t primit
 // AllLevels then gives each coarser node that only its own, wider margin reaches a call of its
 // own, at a point strictly inside it: such a point meets only the node, its ancestors (stale too:
 // they contain it) and the chain of descendants around the point, which is steered through
-// non-constant children so that it drops no tile (a constant node meeting the box makes
-// Volume::invalidate drop its parent's whole subtree for the oracle to classify it again).
+// non-constant children so that it drops no tile unless a whole tile on the way is constant (a
+// constant node meeting the box makes Volume::invalidate drop its parent's whole subtree for the
+// oracle to classify it again).
 uint32_t invalidateCsgEdit(gv::Volume& volume, const CsgScene& before, const CsgScene& after, uint32_t primitive,
                            CsgInvalidation mode, const CsgShadingParams& params) {
     const EditRegion e = editRegion(before, after, primitive, params);
@@ -524,7 +525,8 @@ uint32_t invalidateCsgEdit(gv::Volume& volume, const CsgScene& before, const Csg
         if (holds && stale && !meets(box, finest)) {
             // A constant node must be classified again: any point inside it drops its parent's
             // tile. A data node only loses its brick: follow non-constant children (nearest the
-            // edit first) down to a node without children, whose centre meets no constant node.
+            // edit first) down to a node without children; a point strictly inside that one
+            // meets no constant node.
             gv::NodeId at = node;
             gv::NodeBox atBox = box;
             for (gv::TileId t = constant ? gv::kNoTile : tile; t != gv::kNoTile;) {

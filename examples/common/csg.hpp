@@ -5,8 +5,8 @@
 // flat list of operations (union, intersection, subtraction, smooth union with radius k) whose
 // operands are primitives or earlier operations; the last operation is the root. It reaches the
 // GLSL producer (csg.glsl) as uniform arrays set in setUniforms, so editing a parameter never
-// recompiles a shader (16 primitives and 16 operations: 100 vec4 of uniforms, inside the 128 vec4
-// (GL_MAX_COMPUTE_UNIFORM_COMPONENTS >= 512) that every GL 4.5 driver has).
+// recompiles a shader (16 primitives and 16 operations: 342 uniform components, inside the 512
+// of GL_MAX_COMPUTE_UNIFORM_COMPONENTS that every GL 4.5 driver has).
 //
 // What is computed where:
 //   node oracle   the field at the node centre against the half-diagonal of the node grown by one
@@ -119,16 +119,16 @@ struct CsgShadingParams {
 };
 
 // Field at tree point p. With clampVoxel > 0, the distance of every primitive is first clamped
-// to +-(max(bandInside, bandOutside) * clampVoxel + reach of the primitive) (csgBlendReach), which
-// the voxels use so what they store depends only on the primitives within that reach (edits
-// stay local); the oracle evaluates unclamped (clampVoxel <= 0).
+// to +-(max(bandInside, bandOutside) * clampVoxel + its csgBlendReach): the voxels evaluate it so,
+// which keeps what they store a function of the primitives within that reach (edits stay local)
+// and changes nothing within the band. The oracle and csgTrace evaluate unclamped (clampVoxel <= 0).
 CsgValue csgEvaluate(const CsgScene& scene, const glm::vec3& p, float clampVoxel = 0.0f,
                      const CsgShadingParams& params = {});
 // What gv_produce_voxel writes: channel 0 premultiplied colour + coverage, channel 1 the
 // normal encoded as n * 0.5 + 0.5 (alpha 1).
 void csgVoxel(const CsgScene& scene, const glm::vec3& p, float voxelSize, glm::vec4& colour, glm::vec4& normal,
               const CsgShadingParams& params = {});
-// What gv_produce_node answers (brickSize: voxels per brick side).
+// What gv_produce_node answers for a node (box.voxelSize: its brick's voxel side).
 gv::NodeAnswer csgClassify(const CsgScene& scene, const gv::NodeBox& box, const CsgShadingParams& params = {});
 
 // Axis-aligned box in tree space; empty when min > max on some axis.

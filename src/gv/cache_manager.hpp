@@ -9,7 +9,7 @@
 //   Tile 0 is the null tile: never allocated, never cached, but its node 0 is the ROOT (level 0),
 //   which is permanent. Nodes of a tile made by subdividing a level-L node are at level L + 1.
 //   Slot 0 means "no brick". The root's brick, once loaded, is pinned: it is the fallback of last
-//   resort, so it is never recycled and is not in the slot LRU list.
+//   resort, so it is never recycled and is not in the slot LRU order (lruSlots()).
 //
 // Rules that make eviction safe
 //   * "Used this frame" = stamp == frame in the GPU's usage buffers, plus everything this plan
@@ -172,9 +172,7 @@ public:
     uint64_t stamp(uint32_t i) const { return stamp_[i]; }
     void beginFrame() { frameStart_ = clock_; }
     bool usedThisFrame(uint32_t i) const { return stamp_[i] > frameStart_; }
-    uint64_t frameStart() const { return frameStart_; }
-    // For the usage scans, which keep the clock in a register: stamp i with the clock after
-    // adding `used` (0 or 1) to it, without a branch.
+    // For the usage scans, which stamp in index order with the clock kept in a register.
     uint64_t* stamps() { return stamp_.data(); }
     uint64_t clock() const { return clock_; }
     void setClock(uint64_t clock) { clock_ = clock; }
@@ -290,7 +288,6 @@ public:
     std::vector<SlotId> lruSlots() const;   // LRU -> MRU, without the pinned root brick
 
 private:
-
     void checkInput(const FrameInput& input) const;
     void touchFromUsage(const FrameInput& input);
     void touchTile(uint32_t tile);

@@ -1608,7 +1608,8 @@ uint32_t playRandomDrops(const CacheDesc& desc, uint64_t seed, uint32_t frames) 
                 for (const auto& entry : ref.tiles) holders.push_back(entry.second.parent);
             else
                 for (const auto& entry : ref.slots) holders.push_back(entry.second.owner);
-            const uint32_t node = below(4) == 0 || holders.empty() ? live[below(live.size())] : holders[below(holders.size())];
+            const uint32_t node =
+                below(4) == 0 || holders.empty() ? live[below(live.size())] : holders[below(holders.size())];
             if (!ref.live(node)) continue;  // dropped by the previous drop of this frame
             const Plan got = children ? cm.dropChildren(NodeId{node}) : cm.dropBrick(NodeId{node});
             const Plan expected = children ? ref.dropChildren(node) : ref.dropBrick(node);
