@@ -4,6 +4,16 @@
 find_package(doctest REQUIRED)
 include(${doctest_DIR}/doctest.cmake)
 
+# doctest_discover_tests splits test names at ';' (a CMake list separator): such a case would
+# match nothing, run zero tests and still be reported as passed. Refuse them at configure time.
+file(GLOB_RECURSE GV_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(source IN LISTS GV_TEST_SOURCES)
+  file(STRINGS ${source} bad REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(bad)
+    message(FATAL_ERROR "${source}: a TEST_CASE name contains ';', which ctest cannot run; use ',' instead")
+  endif()
+endforeach()
+
 set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 

@@ -16,6 +16,10 @@
 //                 sphere's); channel 1: the unit normal, the analytic gradient of the field,
 //                 carried through every operation (forward mode), stored as n * 0.5 + 0.5.
 //                 Colours blend across smooth unions with the same weight as the distances.
+//                 The normal is stored rather than left to the renderer's gradient of coverage
+//                 (gv::NormalSource::Gradient), which exists only inside the one-voxel ramp and
+//                 blurs creases: against the sphere-traced reference at 96^2, 3.5 instead of 7.6
+//                 steps of mean error over opaque pixels, for twice the brick memory.
 // The C++ functions below are the twins of csg.glsl (same float arithmetic, same order): the
 // reference of the tests, the bounds of primitives and of edits.
 #pragma once

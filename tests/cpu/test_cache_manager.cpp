@@ -334,7 +334,7 @@ TEST_CASE("cache: evicting a tile drops its subtree and unlinks only the subtree
     CHECK(cm.stats().tilesEvicted == 0);
 }
 
-TEST_CASE("cache: what the current frame used is never recycled; a full cache starves") {
+TEST_CASE("cache: what the current frame used is never recycled, a full cache starves") {
     CacheDesc d;
     d.tileCapacity = 3;  // tiles 1, 2
     d.slotCapacity = 3;  // slots 1, 2
@@ -1485,7 +1485,7 @@ TEST_CASE("cache: dropChildren of the root leaves what clear() leaves") {
     CHECK(dropped.dropChildren(kRootNode).unlinkChild.empty());
 }
 
-TEST_CASE("cache: dropBrick frees a node's brick, which then loads again; the root's too") {
+TEST_CASE("cache: dropBrick frees a node's brick, which then loads again, the root's too") {
     CacheDesc d;
     d.tileCapacity = 4;
     d.slotCapacity = 4;  // slots 1..3

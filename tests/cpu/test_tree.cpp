@@ -21,7 +21,7 @@ TEST_CASE("tree: default layout sizes and channel regions") {
     CHECK(l.virtualResolution() == 8192);
 }
 
-TEST_CASE("tree: R16F channels pack two voxels a word; counts win over byte sizes") {
+TEST_CASE("tree: R16F channels pack two voxels a word, counts win over byte sizes") {
     TreeDesc d;
     d.brickSize = 3;  // 5^3 = 125 voxels: an odd count
     d.channels = {{gv::ChannelFormat::R16F, "density"}, {gv::ChannelFormat::R32F, "value"}};

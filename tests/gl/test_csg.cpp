@@ -328,12 +328,12 @@ TEST_CASE("csg: invalidating hidden data re-produces no brick and keeps the imag
 
     volume.clearCache();
     const Rendered cleared = render(volume, target);
-    MESSAGE("clearCache: " << cleared.stats.bricksProduced << " bricks against " << first.stats.bricksProduced
-                           << " for the first render");
     CHECK(cleared.stats.converged);
     CHECK(cleared.stats.bricksProduced > first.stats.bricksProduced / 2);
     // Brick slots differ after a clear; atlas filtering can round differently in the last bit.
-    gvtest::checkImage(cleared.image, first.image, "csg_clear_cache", {2, 0.05, 0.0});
+    const gv::ImageDiff d = gvtest::checkImage(cleared.image, first.image, "csg_clear_cache", {2, 0.05, 0.0});
+    MESSAGE("clearCache: " << cleared.stats.bricksProduced << " bricks against " << first.stats.bricksProduced
+                           << " for the first render; image max " << d.maxAbs << ", mean " << d.meanAbs << " steps");
 }
 
 TEST_CASE("csg: bad scenes are refused with the entry named") {

@@ -63,7 +63,7 @@ double emptyShare(const gv::ProducerTotals& t) {
 
 } // namespace
 
-TEST_CASE("mandelbulb: quality render at 96^2 matches its golden; uniform bricks free their slot") {
+TEST_CASE("mandelbulb: quality render at 96^2 matches its golden, uniform bricks free their slot") {
     GV_REQUIRE_CONTEXT();
     const auto start = std::chrono::steady_clock::now();
     gv::Volume volume(treeDesc(8), std::make_shared<MandelbulbGpuProducer>());

@@ -243,7 +243,7 @@ private:
 
 } // namespace
 
-TEST_CASE("requests: a throwing producer cancels its jobs; the volume stays consistent and converges") {
+TEST_CASE("requests: a throwing producer cancels its jobs, the volume stays consistent and converges") {
     GV_REQUIRE_CONTEXT();
     gv::VolumeDesc d = sphereTree(10);
     d.workerThreads = 2;

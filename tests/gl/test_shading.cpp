@@ -172,7 +172,7 @@ TEST_CASE("shading: Blinn-Phong specular is computed in the renderer") {
     CHECK(darker == 0);
 }
 
-TEST_CASE("shading: a GLSL hook replaces the sample shading; its uniforms change the image, not the cache") {
+TEST_CASE("shading: a GLSL hook replaces the sample shading, its uniforms change the image, not the cache") {
     GV_REQUIRE_CONTEXT();
     auto tint = std::make_shared<glm::vec3>(1.0f, 0.0f, 0.0f);
     gv::VolumeDesc d = smallTree();

@@ -292,7 +292,7 @@ TEST_CASE("sphere: depth output and an input depth texture follow GL window-spac
     CHECK(visible == 0);
 }
 
-TEST_CASE("sphere: time budget cancels what does not fit; clear cache rebuilds the same image") {
+TEST_CASE("sphere: time budget cancels what does not fit, clear cache rebuilds the same image") {
     GV_REQUIRE_CONTEXT();
     gv::Volume volume(treeDesc(), cpuSphere());
     gv::RenderTarget target(64, 64);
