@@ -198,8 +198,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     // The assembler resolves includes before the preprocessor runs: the file always exists.
     assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl);
     if (gpuProducer_) {
-        oracleCounts_ = makeMapped(4 * 4, true, "gv-oracle-counts");
-        std::memset(oracleCounts_.mapped(), 0, 4 * 4);
+        // Device-local: every node answer is an atomic on it, which in a mapped (host) buffer
+        // would cross the bus on a discrete GPU. Read back only when asked (producerTotals).
+        oracleCounts_ = gl::Buffer({4 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-oracle-counts"});
+        oracleCounts_.clearToZero();
     }
 
     const gl::Defines defines = layout_.glslDefines();
@@ -409,9 +411,9 @@ void Volume::setTransferFunction(const TransferFunction& tf) {
 ProducerTotals Volume::producerTotals() const {
     ProducerTotals t = totals_;
     if (oracleCounts_.id()) {
-        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-        glFinish();
-        const uint32_t* c = oracleCounts_.mappedAs<const uint32_t>();
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        uint32_t c[4] = {};
+        oracleCounts_.download(0, sizeof c, c);
         t.nodesEmpty += c[0];
         t.nodesConstant += c[1];
         t.nodesData += c[2];
