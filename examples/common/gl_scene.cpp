@@ -494,29 +494,8 @@ std::string frameStatsLine(const gv::FrameStats& s) {
 
 int runGlExample(const ExampleOptions& o, const std::function<GlFrame()>& setup) {
     try {
-        gv::gl::ContextDesc cd;
-        cd.width = o.width;
-        cd.height = o.height;
-        cd.title = o.name.c_str();
-        if (!o.backend.empty()) cd.backend = *gv::gl::parseBackend(o.backend);
         bool headless = o.headless;
-        if (!headless) {
-            cd.backend = gv::gl::Backend::Glfw;
-            cd.visible = true;
-        }
-        std::unique_ptr<gv::gl::Context> context;
-        try {
-            context = gv::gl::Context::create(cd);
-        } catch (const gv::Error& e) {
-            if (headless || e.code() != gv::ErrorCode::NoContext) throw;
-            std::fprintf(stderr, "gv-%s: no window (%s); running --headless\n", o.name.c_str(), e.what());
-            headless = true;
-            cd.backend = gv::gl::Backend::Auto;
-            cd.visible = false;
-            context = gv::gl::Context::create(cd);
-        }
-        std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
-                    context->info().renderer.c_str());
+        const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
         const GlFrame frame = setup();
         const int frames = o.frames > 0 ? o.frames : (headless ? 1 : 1 << 30);
         float azimuth = o.azimuth;

@@ -151,6 +151,32 @@ gv::Image onBackground(const gv::Image& src, const glm::vec3& background) {
     return out;
 }
 
+std::unique_ptr<gv::gl::Context> createExampleContext(const ExampleOptions& o, bool& headless) {
+    gv::gl::ContextDesc cd;
+    cd.width = o.width;
+    cd.height = o.height;
+    cd.title = o.name.c_str();
+    if (!o.backend.empty()) cd.backend = *gv::gl::parseBackend(o.backend);
+    if (!headless) {
+        cd.backend = gv::gl::Backend::Glfw;
+        cd.visible = true;
+    }
+    std::unique_ptr<gv::gl::Context> context;
+    try {
+        context = gv::gl::Context::create(cd);
+    } catch (const gv::Error& e) {
+        if (headless || e.code() != gv::ErrorCode::NoContext) throw;
+        std::fprintf(stderr, "gv-%s: no window (%s); running --headless\n", o.name.c_str(), e.what());
+        headless = true;
+        cd.backend = gv::gl::Backend::Auto;
+        cd.visible = false;
+        context = gv::gl::Context::create(cd);
+    }
+    std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
+                context->info().renderer.c_str());
+    return context;
+}
+
 int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer) {
     return runExample(o, [&] {
         Scene scene;
@@ -161,29 +187,8 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
 
 int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene) {
     try {
-        gv::gl::ContextDesc cd;
-        cd.width = o.width;
-        cd.height = o.height;
-        cd.title = o.name.c_str();
-        if (!o.backend.empty()) cd.backend = *gv::gl::parseBackend(o.backend);
         bool headless = o.headless;
-        if (!headless) {
-            cd.backend = gv::gl::Backend::Glfw;
-            cd.visible = true;
-        }
-        std::unique_ptr<gv::gl::Context> context;
-        try {
-            context = gv::gl::Context::create(cd);
-        } catch (const gv::Error& e) {
-            if (headless || e.code() != gv::ErrorCode::NoContext) throw;
-            std::fprintf(stderr, "gv-%s: no window (%s); running --headless\n", o.name.c_str(), e.what());
-            headless = true;
-            cd.backend = gv::gl::Backend::Auto;
-            cd.visible = false;
-            context = gv::gl::Context::create(cd);
-        }
-        std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
-                    context->info().renderer.c_str());
+        const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
 
         const Scene scene = makeScene();
         gv::VolumeDesc desc = volumeDescFor(o);

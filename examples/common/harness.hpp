@@ -16,6 +16,7 @@
 //   --bricks atlas|buffer brick storage (default: atlas, see gv::BrickStorage)
 #pragma once
 
+#include <gv/gl/context.hpp>
 #include <gv/image.hpp>
 #include <gv/volume.hpp>
 
@@ -67,6 +68,10 @@ gv::VolumeDesc volumeDescFor(const ExampleOptions& options);
 
 // Composites a premultiplied render over an opaque background (what the PNG shows).
 gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& background = glm::vec3(0.08f, 0.09f, 0.11f));
+
+// The example's GL context: a window unless `headless` (falls back to headless, setting it, when
+// no display exists), with the backend of --backend. Prints which one it got.
+std::unique_ptr<gv::gl::Context> createExampleContext(const ExampleOptions& options, bool& headless);
 
 // What an example plugs into the shared run loop. Only the producer is required.
 struct Scene {
