@@ -20,14 +20,15 @@ gv_set_warnings(gv_examples_common)
 
 # GL interop helpers of examples 07-09 (common/gl_scene.hpp: meshes, framebuffers, the voxel
 # composite pass, proxy volumes) and the density ball producer, GLSL embedded like sphere.glsl.
-foreach(name IN ITEMS gl_scene_mesh gl_scene_composite gl_scene_proxy density_ball)
+foreach(name IN ITEMS gl_scene_mesh gl_scene_composite gl_scene_proxy density_ball forest forest_shade)
   add_custom_command(
     OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
     COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
             -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
     DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
 endforeach()
-target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp
+target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp common/forest.cpp
+               ${GV_EXAMPLES_GENERATED}/forest.glsl.inc ${GV_EXAMPLES_GENERATED}/forest_shade.glsl.inc
                ${GV_EXAMPLES_GENERATED}/gl_scene_mesh.glsl.inc ${GV_EXAMPLES_GENERATED}/gl_scene_composite.glsl.inc
                ${GV_EXAMPLES_GENERATED}/gl_scene_proxy.glsl.inc ${GV_EXAMPLES_GENERATED}/density_ball.glsl.inc)
 
@@ -50,6 +51,7 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(05-csg-scene)
   gv_add_example(07-opengl-scene)
   gv_add_example(08-proxy-geometry)
+  gv_add_example(09-instancing)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 

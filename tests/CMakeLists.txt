@@ -53,7 +53,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_hypertexture.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
-  target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp)
+  target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp gl/test_instancing.cpp)
   target_include_directories(gv_tests_gl PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl)
   set(GV_GL_TEST_BACKENDS egl)

@@ -94,19 +94,9 @@ public:
     // (premultiplied over transparent black) and the voxels' depth.
     gv::FrameStats drawBox(gv::Volume& volume, const gv::Camera& camera, const glm::mat4& boxModel,
                            const gv::RenderOptions& options) {
-        const uint32_t rounds = options.mode == gv::RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
-        gv::FrameStats total;
-        for (uint32_t r = 0; r < rounds; ++r) {
-            volume.beginFrame(camera, framebuffer.width(), framebuffer.height(), options);
-            framebuffer.bind();
-            framebuffer.clear(glm::vec4(0.0f));
+        return drawFeedbackRounds(volume, camera, framebuffer, options, [&] {
             proxy.draw(camera, boxModel, framebuffer.width(), framebuffer.height());
-            const gv::FrameStats s = volume.endFrame();
-            accumulate(total, s);
-            total.converged = s.converged;  // rounds of one frame: the last one decides
-            if (s.converged) break;
-        }
-        return total;
+        });
     }
 
     // The nearest front and back faces of `mesh` (placed by meshModel) into `front` and `back`.

@@ -169,6 +169,11 @@ void Mesh::draw() const {
     glDrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
 }
 
+void Mesh::drawInstanced(GLsizei instances) const {
+    glBindVertexArray(vao_);
+    glDrawElementsInstanced(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr, instances);
+}
+
 // [SECTION] framebuffer
 Framebuffer::Framebuffer(int width, int height, bool withColor)
     : depth_({GL_TEXTURE_2D, GL_DEPTH_COMPONENT32F, width, height, 1, 1, GL_NEAREST, "gl-scene-depth"}) {
@@ -443,27 +448,49 @@ gv::FrameStats renderDepthLayers(gv::Volume& volume, const gv::Camera& camera, g
 }
 
 // [SECTION] proxy volume
+namespace {
+
+// std430 twin of GvxProxyInstance (gl_scene_proxy.glsl).
+struct GpuProxyInstance {
+    glm::mat4 clipFromMesh, treeFromNdc, clipFromTree, boxFromTree, worldFromTree;
+    glm::vec4 params;
+};
+static_assert(sizeof(GpuProxyInstance) == 5 * 64 + 16, "GvxProxyInstance is std430: 5 mat4 + vec4");
+
+GpuProxyInstance proxyMatrices(const glm::mat4& clipFromWorld, const glm::mat4& volumeModel, const glm::mat4& boxModel,
+                               const glm::vec4& params) {
+    GpuProxyInstance g;
+    g.clipFromTree = clipFromWorld * volumeModel;
+    g.treeFromNdc = glm::inverse(g.clipFromTree);
+    g.clipFromMesh = clipFromWorld * boxModel * glm::translate(glm::mat4(1.0f), glm::vec3(0.5f));
+    g.boxFromTree = glm::inverse(boxModel) * volumeModel;
+    g.worldFromTree = volumeModel;
+    g.params = params;
+    return g;
+}
+
+} // namespace
+
 ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, bool feedback,
                                        const gv::gl::ShaderAssembler* assembler)
+    : ProxyVolumeProgram(volume, shading, ProxyProgramDesc{feedback, {}, assembler}) {}
+
+ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading,
+                                       const ProxyProgramDesc& desc)
     : box_(std::make_unique<Mesh>(cubeMesh())) {
     gv::gl::Defines defines = volumeDefines(volume, shading);
-    if (!feedback) defines.emplace_back("GV_NO_FEEDBACK", "1");
-    program_ = buildStages(assembler ? *assembler : defaultAssembler(), "gl_scene_proxy", kProxyGlsl, defines);
+    if (!desc.feedback) defines.emplace_back("GV_NO_FEEDBACK", "1");
+    if (!desc.shadeHookGlsl.empty()) defines.emplace_back("GV_CUSTOM_SHADE", "1");
+    defines.emplace_back("GVX_BINDING_INSTANCES", std::to_string(kProxyInstanceBinding));
+    assembler_ = std::make_unique<gv::gl::ShaderAssembler>(desc.assembler ? *desc.assembler : defaultAssembler());
+    assembler_->addVirtualFile("gvx_proxy_hook.glsl", desc.shadeHookGlsl);
+    program_ = buildStages(*assembler_, "gl_scene_proxy", kProxyGlsl, defines);
+    defines_ = defines;
 }
 
 ProxyVolumeProgram::~ProxyVolumeProgram() = default;
 
-void ProxyVolumeProgram::draw(const gv::Camera& camera, const glm::mat4& boxModel, int width, int height) const {
-    const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
-    const glm::mat4 treeFromNdc = glm::inverse(clipFromTree);
-    const glm::mat4 clipFromMesh = camera.projection * camera.view * boxModel * glm::translate(glm::mat4(1.0f), glm::vec3(0.5f));
-    const glm::mat4 boxFromTree = glm::inverse(boxModel) * camera.model;
-    program_.use();
-    glUniformMatrix4fv(program_.uniform("u_clip_from_mesh"), 1, GL_FALSE, glm::value_ptr(clipFromMesh));
-    glUniformMatrix4fv(program_.uniform("u_tree_from_ndc"), 1, GL_FALSE, glm::value_ptr(treeFromNdc));
-    glUniformMatrix4fv(program_.uniform("u_clip_from_tree"), 1, GL_FALSE, glm::value_ptr(clipFromTree));
-    glUniformMatrix4fv(program_.uniform("u_box_from_tree"), 1, GL_FALSE, glm::value_ptr(boxFromTree));
-    glUniform2f(program_.uniform("u_inv_viewport"), 1.0f / float(width), 1.0f / float(height));
+void ProxyVolumeProgram::setDrawState() const {
     // Back faces: one fragment per covered pixel, also with the camera inside the box.
     glEnable(GL_CULL_FACE);
     glCullFace(GL_FRONT);
@@ -473,10 +500,85 @@ void ProxyVolumeProgram::draw(const gv::Camera& camera, const glm::mat4& boxMode
     glEnable(GL_BLEND);
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glColorMaski(0, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    box_->draw();
+}
+
+void ProxyVolumeProgram::resetDrawState() const {
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
     glDepthFunc(GL_LESS);
+}
+
+void ProxyVolumeProgram::draw(const gv::Camera& camera, const glm::mat4& boxModel, int width, int height,
+                              const glm::vec4& params) const {
+    const GpuProxyInstance g = proxyMatrices(clipFromWorld(camera), camera.model, boxModel, params);
+    program_.use();
+    glUniformMatrix4fv(program_.uniform("u_clip_from_mesh"), 1, GL_FALSE, glm::value_ptr(g.clipFromMesh));
+    glUniformMatrix4fv(program_.uniform("u_tree_from_ndc"), 1, GL_FALSE, glm::value_ptr(g.treeFromNdc));
+    glUniformMatrix4fv(program_.uniform("u_clip_from_tree"), 1, GL_FALSE, glm::value_ptr(g.clipFromTree));
+    glUniformMatrix4fv(program_.uniform("u_box_from_tree"), 1, GL_FALSE, glm::value_ptr(g.boxFromTree));
+    glUniformMatrix4fv(program_.uniform("u_world_from_tree"), 1, GL_FALSE, glm::value_ptr(g.worldFromTree));
+    glUniform4fv(program_.uniform("u_instance_params"), 1, glm::value_ptr(g.params));
+    glUniform2f(program_.uniform("u_inv_viewport"), 1.0f / float(width), 1.0f / float(height));
+    setDrawState();
+    box_->draw();
+    resetDrawState();
+}
+
+void ProxyVolumeProgram::drawInstances(const gv::Camera& camera, const std::vector<ProxyInstance>& instances, int width,
+                                       int height) const {
+    if (instances.empty()) return;
+    // Far to near: the eye is the view matrix's inverse translation.
+    const glm::vec3 eye = glm::vec3(glm::inverse(camera.view)[3]);
+    std::vector<std::pair<float, size_t>> order(instances.size());
+    for (size_t i = 0; i < instances.size(); ++i) {
+        const glm::vec3 centre = glm::vec3(instances[i].boxModel * glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
+        order[i] = {glm::length(centre - eye), i};
+    }
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<GpuProxyInstance> gpu;
+    gpu.reserve(instances.size());
+    const glm::mat4 cfw = clipFromWorld(camera);
+    for (const auto& [distance, i] : order) {
+        (void)distance;
+        gpu.push_back(proxyMatrices(cfw, instances[i].volumeModel, instances[i].boxModel, instances[i].params));
+    }
+    const size_t bytes = gpu.size() * sizeof(GpuProxyInstance);
+    if (instanceCapacity_ < bytes) {
+        gv::gl::BufferDesc desc;
+        desc.bytes = bytes;
+        desc.label = "gl-scene-proxy-instances";
+        instanceBuffer_ = gv::gl::Buffer(desc);
+        instanceCapacity_ = bytes;
+    }
+    instanceBuffer_.upload(0, bytes, gpu.data());
+    instanceBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, kProxyInstanceBinding);
+    if (!instanced_.id()) {  // compiled on first use: most users draw single boxes
+        gv::gl::Defines defines = defines_;
+        defines.emplace_back("GVX_INSTANCED", "1");
+        instanced_ = buildStages(*assembler_, "gl_scene_proxy", kProxyGlsl, defines);
+    }
+    instanced_.use();
+    glUniform2f(instanced_.uniform("u_inv_viewport"), 1.0f / float(width), 1.0f / float(height));
+    setDrawState();
+    box_->drawInstanced(GLsizei(gpu.size()));
+    resetDrawState();
+}
+
+gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
+                                  const gv::RenderOptions& options, const std::function<void()>& draw) {
+    const uint32_t rounds = options.mode == gv::RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
+    gv::FrameStats total;
+    for (uint32_t r = 0; r < rounds; ++r) {
+        volume.beginFrame(camera, target.width(), target.height(), options);
+        target.bind();
+        target.clear(glm::vec4(0.0f));
+        draw();
+        const gv::FrameStats s = volume.endFrame();
+        accumulate(total, s);
+        total.converged = s.converged;  // rounds of one frame: the last one decides
+        if (s.converged) break;
+    }
+    return total;
 }
 
 // [SECTION] run loop

@@ -10,7 +10,8 @@
 //                         window depth pair) into the bound framebuffer
 //   renderDepthLayers     clip layers: one renderFrame per interval between depth layers, each
 //                         with its own transfer function, blended front to back
-//   ProxyVolumeProgram    a volume drawn by a fragment shader over a proxy box (gv/gigavoxels.glsl)
+//   ProxyVolumeProgram    a volume drawn by a fragment shader over a proxy box (gv/gigavoxels.glsl),
+//                         one box per draw or many instances per draw, with per-instance shading
 //   runGlExample          the run loop of these examples (window or headless, PNG)
 //
 // Conventions (the same as the library's):
@@ -27,8 +28,9 @@
 //   * GL state: every draw sets what it needs (blend, depth test and function, culling, colour
 //     mask) and leaves blending and culling off and the depth function GL_LESS.
 //   * Texture units: the library uses 0..GV_TEXTURE_INPUT_NEAR_DEPTH (6); this file's
-//     programs sample on units 12 and 13 only, so they can run between Volume::beginFrame and
-//     endFrame without unbinding the pools.
+//     programs sample on units 12 and 13 only, and its one buffer (proxy instances) is bound
+//     at shader storage binding kProxyInstanceBinding (12), above the library's, so they can
+//     run between Volume::beginFrame and endFrame without unbinding the pools.
 #pragma once
 
 #include "harness.hpp"
@@ -46,6 +48,8 @@
 #include <vector>
 
 namespace gvexample {
+
+constexpr unsigned kProxyInstanceBinding = 12;  // GVX_BINDING_INSTANCES of gl_scene_proxy.glsl
 
 // [SECTION] meshes
 // Counter-clockwise front faces, outward normals.
@@ -71,6 +75,7 @@ public:
     Mesh& operator=(const Mesh&) = delete;
 
     void draw() const;  // binds the vertex array, draws every triangle
+    void drawInstanced(GLsizei instances) const;  // the same, `instances` times (gl_InstanceID)
     size_t triangleCount() const { return indexCount_ / 3; }
 
 private:
@@ -208,8 +213,28 @@ void accumulate(gv::FrameStats& a, const gv::FrameStats& b);
 // Output: premultiplied colour blended "over" the framebuffer; gl_FragDepth = the window
 // depth where opacity reached 0.5 (1 where it never did); GL_LEQUAL depth test with writes,
 // like Composite::DepthTested. Fully transparent fragments are discarded.
+// What a ProxyVolumeProgram is compiled with.
+struct ProxyProgramDesc {
+    // false compiles GV_NO_FEEDBACK: draws what is cached, outside beginFrame/endFrame.
+    bool feedback = true;
+    // GLSL defining `vec4 gv_shade(GvSample s)` (compiled with GV_CUSTOM_SHADE): per-sample
+    // shading that may read the drawn instance's `vec4 gvx_instance_params` (ProxyInstance::
+    // params, or draw's `params`) and `mat4 gvx_world_from_tree` (its volume model). Empty: the
+    // library's shading (gv_shade_default).
+    std::string shadeHookGlsl;
+    const gv::gl::ShaderAssembler* assembler = nullptr;  // null: the library's include paths
+};
+
+// One instance of ProxyVolumeProgram::drawInstances.
+struct ProxyInstance {
+    glm::mat4 volumeModel{1.0f};  // tree space [0,1]^3 -> world
+    glm::mat4 boxModel{1.0f};     // the proxy box [0,1]^3 -> world (volumeModel: the whole tree)
+    glm::vec4 params{0.0f};       // the shade hook's gvx_instance_params
+};
+
 class ProxyVolumeProgram {
 public:
+    ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, const ProxyProgramDesc& desc);
     // `feedback` false compiles GV_NO_FEEDBACK: draws what is cached, outside beginFrame/endFrame.
     ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, bool feedback = true,
                        const gv::gl::ShaderAssembler* assembler = nullptr);
@@ -224,13 +249,36 @@ public:
     // `camera.model` places the volume (tree space -> world); `boxModel` places the proxy box
     // [0,1]^3 -> world: the volume's own box when it equals camera.model, else a box that clips
     // the volume (it may be rotated against it).
-    void draw(const gv::Camera& camera, const glm::mat4& boxModel, int width, int height) const;
+    void draw(const gv::Camera& camera, const glm::mat4& boxModel, int width, int height,
+              const glm::vec4& params = glm::vec4(0.0f)) const;
     void draw(const gv::Camera& camera, int width, int height) const { draw(camera, camera.model, width, height); }
 
+    // Many placements of the volume in one instanced draw (camera.model is ignored): the same
+    // cached tree seen through each instance's box. Rays of every instance ask for the level
+    // their own footprint needs, so instances at the same distance share bricks. Instances are
+    // drawn far to near (by box centre), which "over" blending of overlapping translucent boxes
+    // needs.
+    void drawInstances(const gv::Camera& camera, const std::vector<ProxyInstance>& instances, int width, int height) const;
+
 private:
+    void setDrawState() const;
+    void resetDrawState() const;
+
+    std::unique_ptr<gv::gl::ShaderAssembler> assembler_;  // with the hook's virtual file
+    gv::gl::Defines defines_;
     gv::gl::Program program_;
+    mutable gv::gl::Program instanced_;  // GVX_INSTANCED, built by the first drawInstances
     std::unique_ptr<Mesh> box_;
+    mutable gv::gl::Buffer instanceBuffer_;
+    mutable size_t instanceCapacity_ = 0;
 };
+
+// Rounds of one frame drawn by the user's own shaders: beginFrame, `draw` (into `target`,
+// which is bound and cleared to transparent black first), endFrame; options.mode Quality
+// repeats rounds until the rays ask for nothing (at most options.maxQualityRounds), other modes
+// do one. Returns the rounds' statistics summed (converged: the last round's).
+gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
+                                  const gv::RenderOptions& options, const std::function<void()>& draw);
 
 // [SECTION] run loop
 struct GlFrameInfo {
