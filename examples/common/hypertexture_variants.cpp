@@ -262,6 +262,7 @@ void configureHyperTree(gv::VolumeDesc& desc, HyperVariant variant, std::shared_
         desc.tree.channels = {{gv::ChannelFormat::R16F, "base distance"}};
         desc.shading.normals = gv::NormalSource::None;  // the hook computes its own
         desc.shading.hookGlsl = hyperHookGlsl();
+        desc.shading.hookStops = true;  // rays march the whole skin: what they ask for is the same for every noise
         desc.shading.setHookUniforms = [live](const gv::gl::Program& program) { setHyperUniforms(program, *live); };
         break;
     }

@@ -308,11 +308,29 @@ void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
 
 float htv_base_at(GvSample s, vec3 du) { return gv_sample_brick(0u, s.slot, s.brickCoord + du).r; }
 
+// Where rays stop must not depend on the noise either, or a new setting would uncover nodes no
+// ray asked for under the old one (and produce them). So a ray does not stop where its opacity
+// saturates but where it has crossed the whole stored skin: at a base distance that every
+// amplitude up to u_htv_max_amplitude makes opaque. Samples after saturation are skipped in
+// gv_shade, so the image is the early-terminated one; the nodes asked for are the skin's along
+// the ray, the same for every noise. The cost: rays march the rest of the skin, and the cache
+// holds the skin's depth along each ray, not only its visible surface.
+bool htv_past_skin = false;
+float htv_ray_opacity = 0.0;
+
+bool gv_stop(GvMarchResult r) {
+    htv_ray_opacity = r.color.a;
+    return htv_past_skin;
+}
+
 vec4 gv_shade(GvSample s) {
     float base = s.color.r;
     // Constant regions (slot 0): EMPTY nodes decode as the value 0 of an R16F channel (the
     // library's "empty = 0"); the producer's solid interior constants are > 0.
     if (s.slot == 0u && base <= 0.0) return vec4(0.0);
+    if (base >= u_htv_max_amplitude * gv_fbm_bound(u_htv_octaves, u_htv_gain) + htv_full_above(s.voxelSize))
+        htv_past_skin = true;
+    if (htv_ray_opacity >= gv_opacity_threshold) return vec4(0.0);  // where the default stop ends the ray
     int n = htv_octaves_at(s.voxelSize);
     float empty = htv_empty_below(s.voxelSize);
     float d = base + u_htv_amplitude * htv_fbm_between(htv_noise_point(s.position), n,

@@ -40,6 +40,9 @@ struct ShadingDesc {
     // any uniforms it reads; it may call gv_shade_default(s), gv_sample_brick, gv_noise ... It is
     // compiled into the library's renderer as "gv_render_hook.glsl".
     std::string hookGlsl;
+    // The hook also defines `bool gv_stop(GvMarchResult r)` (GV_CUSTOM_STOP): where rays stop
+    // marching (and so which nodes they ask for), instead of the opacity threshold.
+    bool hookStops = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
     std::function<void(const gl::Program&)> setHookUniforms;

@@ -377,6 +377,7 @@ gl::Defines Volume::renderDefines() const {
     if (!shading_.hookGlsl.empty()) {
         d.emplace_back("GV_RENDER_HOOK", "1");
         d.emplace_back("GV_CUSTOM_SHADE", "1");
+        if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
     }
     return d;
 }

@@ -390,17 +390,18 @@ TEST_CASE("hypertexture: inherit with the sum kept everywhere inherits almost ev
 
 TEST_CASE("hypertexture: dynamic - switching the noise produces no brick and changes the image") {
     GV_REQUIRE_CONTEXT();
-    // The producer stores the plain sphere, so a new noise needs no brick where rays already
-    // found the stored skin: only places the new surface uncovers (it moved) are produced. Set A,
-    // then B (a few bricks where B's valleys uncover the skin behind A's surface), then A again:
-    // everything A needs is cached, so 0 bricks and A's image, unlike a producer that bakes the
-    // noise into its bricks (skin: every brick produced again after Volume::clearCache()).
+    // The producer stores the plain sphere within a skin wide enough for the largest amplitude,
+    // and rays march that whole skin (the hook's gv_stop), so what they ask for does not depend
+    // on the noise: after A converged, B (another offset, amplitude and frequency), then A
+    // again, produce nothing, unlike a producer that bakes the noise into its bricks (skin:
+    // every brick produced again after Volume::clearCache()).
     constexpr int kSize = 48;
     const auto start = std::chrono::steady_clock::now();
     const HyperParams a;
     HyperParams b = a;
     b.offset = glm::vec3(0.7f, 0.2f, 0.4f);
     b.amplitude = 0.6f * a.amplitude;  // the skin was made for the largest amplitude
+    b.frequency = 1.4f * a.frequency;
     b.maxAmplitude = a.amplitude;
     Scene scene(HyperVariant::Dynamic, a, 6);
     const Render first = render(scene, kSize);
@@ -413,17 +414,27 @@ TEST_CASE("hypertexture: dynamic - switching the noise produces no brick and cha
     const Render third = render(scene, kSize);
     const gv::ImageDiff changed = gv::compareImages(second.image, first.image);
     MESSAGE("A: " << describe("dynamic", first));
-    MESSAGE("B: " << second.stats.bricksProduced << " bricks, " << second.stats.subdivisions << " subdivisions; A again: "
-                  << third.stats.bricksProduced << " bricks, " << third.stats.requests << " requests; B vs A mean |difference| "
-                  << changed.meanAbs << " steps over " << changed.differingPixels << " pixels; " << seconds(start) << " s");
-    CHECK(second.stats.converged);
-    CHECK(second.stats.bricksProduced * 20 <= first.stats.bricksProduced);
+    MESSAGE("B: " << second.stats.bricksProduced << " bricks, " << second.stats.subdivisions << " subdivisions, "
+                  << second.stats.requests << " requests; A again: " << third.stats.bricksProduced << " bricks, "
+                  << third.stats.requests << " requests; B vs A mean |difference| " << changed.meanAbs << " steps over "
+                  << changed.differingPixels << " pixels; " << seconds(start) << " s");
+    for (const Render* r : {&second, &third}) {
+        CHECK(r->stats.converged);
+        CHECK(r->stats.bricksProduced == 0);
+        CHECK(r->stats.subdivisions == 0);
+        CHECK(r->stats.requests == 0);
+    }
     CHECK(changed.differingPixels > size_t(kSize * kSize / 10));
     CHECK(changed.meanAbs > 2.0);
-    CHECK(third.stats.converged);
-    CHECK(third.stats.bricksProduced == 0);
-    CHECK(third.stats.subdivisions == 0);
-    CHECK(third.stats.requests == 0);
     gvtest::checkImage(third.image, first.image, "hypertexture_dynamic_back_to_a", {1, 0.05, 0.0});
-    CHECK(gv::compareImages(third.image, second.image).meanAbs > 2.0);
+
+    // The image is the early-terminated one: the same noise baked by the skin producer, same
+    // tree depth, draws the same surface (the dynamic hook differentiates its own field, skin
+    // stores tetrahedral differences of the same field: equal up to filtering).
+    Scene skin(HyperVariant::Skin, a, 6);
+    const Render baked = render(skin, kSize);
+    const gv::ImageDiff d = gv::compareImages(first.image, baked.image);
+    MESSAGE("dynamic vs skin (same noise): mean " << d.meanAbs << " steps, max " << d.maxAbs << "; bricks " << first.computed()
+                                                << " vs " << baked.computed());
+    CHECK(d.meanAbs <= 3.0);
 }
