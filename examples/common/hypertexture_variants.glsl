@@ -286,10 +286,15 @@ void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
 #ifdef HTV_STORED_NORMALS
     vec3 g = vec3(0.0);
     if (coverage > 0.0 && d < htv_solid_above(voxelSize)) {
-        bool tapFound;  // the taps' sums are exact: (lo, hi) spans everything
-#define HTV_D_AT_(k) ((htv_sphere(p + h * (k)) + u_htv_amplitude * htv_inherited_sum(parent, parentOctaves, p + h * (k), n, -1e30, 1e30, tapFound)) * (k))
-        g = HTV_D_AT_(HTV_TETRA_0) + HTV_D_AT_(HTV_TETRA_1) + HTV_D_AT_(HTV_TETRA_2) + HTV_D_AT_(HTV_TETRA_3);
-#undef HTV_D_AT_
+        // One tap per statement: four calls with the same `out` argument in one expression
+        // crashed NVIDIA's GLSL compiler (internal error C9999 at link time).
+        const vec3 taps[4] = vec3[4](HTV_TETRA_0, HTV_TETRA_1, HTV_TETRA_2, HTV_TETRA_3);
+        for (int i = 0; i < 4; ++i) {
+            bool tapFound;  // the taps' sums are exact: (lo, hi) spans everything
+            vec3 k = taps[i];
+            g += (htv_sphere(p + h * k) +
+                  u_htv_amplitude * htv_inherited_sum(parent, parentOctaves, p + h * k, n, -1e30, 1e30, tapFound)) * k;
+        }
     }
     channels[1] = htv_pack_normal(g);
 #endif

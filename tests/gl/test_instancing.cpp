@@ -65,36 +65,51 @@ gv::Camera lookingAt(const glm::vec3& eye, const glm::vec3& target, float aspect
     return c;
 }
 
+// 100 trees in a 10 x 10 grid `spacingDeg` apart, every tree 5.5 from the eye and turned
+// to show it the same side, against the middle one alone, each in a fresh volume.
+struct GridCost {
+    gv::FrameStats one, hundred;
+    uint32_t levelOne = 0, levelHundred = 0;
+};
+
+GridCost gridCost(int size, float spacingDeg, float height) {
+    const glm::vec3 eye(0.0f, 0.0f, 5.5f), forward(0.0f, 0.0f, -1.0f);
+    const gv::Camera camera = lookingAt(eye, glm::vec3(0.0f), 1.0f);
+    Forest a(size, size), b(size, size);
+    GridCost c;
+    c.one = a.draw(camera, gvexample::forestFacingGrid(eye, forward, 1, 1, spacingDeg, 5.5f, height));
+    c.hundred = b.draw(camera, gvexample::forestFacingGrid(eye, forward, 10, 10, spacingDeg, 5.5f, height));
+    CHECK(c.one.converged);
+    CHECK(c.hundred.converged);
+    c.levelOne = gvexample::deepestBrickLevel(a.volume);
+    c.levelHundred = gvexample::deepestBrickLevel(b.volume);
+    MESSAGE(size << "^2, trees " << height << " tall, " << spacingDeg << " deg apart: 1 tree " << c.one.bricksProduced
+                 << " bricks produced, " << c.one.slotsUsed << " resident; 100 trees " << c.hundred.bricksProduced
+                 << " produced, " << c.hundred.slotsUsed << " resident (" << double(c.hundred.slotsUsed) / double(std::max(1u, c.one.slotsUsed))
+                 << "x); deepest level " << c.levelOne << " and " << c.levelHundred);
+    return c;
+}
+
 } // namespace
 
 TEST_CASE("instancing: 100 trees at one distance cost the bricks of one tree, not 100 times them") {
     GV_REQUIRE_CONTEXT();
-    const int size = 512;
-    const glm::vec3 eye(0.0f, 0.0f, 5.5f);
-    const gv::Camera camera = lookingAt(eye, glm::vec3(0.0f), 1.0f);
-    const glm::vec3 forward(0.0f, 0.0f, -1.0f);
-    // A 10 x 10 grid 3.6 degrees apart, every tree 5.5 from the eye and turned to show it the same
-    // side; and the middle one of a 1 x 1 grid alone.
-    const std::vector<gvexample::ProxyInstance> hundred = gvexample::forestFacingGrid(eye, forward, 10, 10, 3.6f, 5.5f, 0.4f);
-    const std::vector<gvexample::ProxyInstance> one = gvexample::forestFacingGrid(eye, forward, 1, 1, 3.6f, 5.5f, 0.4f);
-
-    Forest a(size, size), b(size, size);
-    const gv::FrameStats sa = a.draw(camera, one);
-    const gv::FrameStats sb = b.draw(camera, hundred);
-    REQUIRE(sa.converged);
-    REQUIRE(sb.converged);
-    const uint32_t la = gvexample::deepestBrickLevel(a.volume), lb = gvexample::deepestBrickLevel(b.volume);
-    MESSAGE("1 tree: " << sa.bricksProduced << " bricks produced, " << sa.slotsUsed << " resident; 100 trees: "
-                       << sb.bricksProduced << " produced, " << sb.slotsUsed << " resident ("
-                       << double(sb.slotsUsed) / double(std::max(1u, sa.slotsUsed)) << "x); deepest level " << la << " and " << lb);
-    // The trees share bricks: 100 separate volumes would hold 100x. What remains is the union of
-    // 100 slightly different pixel grids over each tree (rays graze different silhouette bricks,
-    // and corner trees are up to 19 degrees off-axis, where pixels subtend cos^2 less): at most
-    // a quarter more, at the same levels.
-    CHECK(sa.slotsUsed > 20u);
-    CHECK(sb.slotsUsed <= sa.slotsUsed + sa.slotsUsed / 4);
-    CHECK(sb.bricksProduced <= sa.bricksProduced + sa.bricksProduced / 4);
-    CHECK(la == lb);
+    // Small on screen (about 25 pixels): level 2, whose bricks are larger than a tree's
+    // silhouette wiggles between instances: exactly one tree's bricks.
+    const GridCost coarse = gridCost(320, 3.0f, 0.3f);
+    CHECK(coarse.hundred.bricksProduced == coarse.one.bricksProduced);
+    CHECK(coarse.hundred.slotsUsed == coarse.one.slotsUsed);
+    CHECK(coarse.levelHundred == coarse.levelOne);
+    // Twice as large (level 3): still shared, 100 separate volumes would hold 100x. What remains
+    // is the union of 100 slightly different pixel grids over the same tree: each instance's
+    // rays graze different bricks at the silhouette. The LOD is the same everywhere (the corner
+    // trees are 23 degrees off-axis, where cones are cos 23 = 0.92 narrower: 0.12 of a level,
+    // and the middle tree sits at 2.68, far from a level boundary). At most a quarter more.
+    const GridCost fine = gridCost(512, 3.6f, 0.4f);
+    CHECK(fine.one.slotsUsed > 50u);
+    CHECK(fine.hundred.slotsUsed <= fine.one.slotsUsed + fine.one.slotsUsed / 4);
+    CHECK(fine.hundred.bricksProduced <= fine.one.bricksProduced + fine.one.bricksProduced / 4);
+    CHECK(fine.levelHundred == fine.levelOne);
 }
 
 TEST_CASE("instancing: per-instance shading parameters change the image and produce no brick") {
