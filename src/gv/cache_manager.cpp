@@ -162,27 +162,38 @@ void RecencyQueue::sortByStamp(std::vector<uint32_t>& items) {
     }
 }
 
-FreeIndices::FreeIndices(uint32_t capacity) : capacity_(capacity) {
-    heap_.reserve(capacity);
+FreeIndices::FreeIndices(uint32_t capacity)
+    : capacity_(capacity), words_((capacity + 63) / 64, 0), summary_((words_.size() + 63) / 64, 0) {
     refill();
 }
 
 void FreeIndices::refill(uint32_t except) {
-    // An ascending sequence already is a min-heap.
-    heap_.clear();
+    std::fill(words_.begin(), words_.end(), 0);
+    std::fill(summary_.begin(), summary_.end(), 0);
+    count_ = 0;
+    firstSummary_ = 0;
     for (uint32_t i = 1; i < capacity_; ++i)
-        if (i != except) heap_.push_back(i);
+        if (i != except) push(i);
+    firstSummary_ = 0;
 }
 
 void FreeIndices::push(uint32_t i) {
-    heap_.push_back(i);
-    std::push_heap(heap_.begin(), heap_.end(), std::greater<uint32_t>());
+    const uint32_t w = i / 64;
+    assert((words_[w] >> (i % 64) & 1u) == 0 && "index pushed twice");
+    words_[w] |= uint64_t{1} << (i % 64);
+    summary_[w / 64] |= uint64_t{1} << (w % 64);
+    firstSummary_ = std::min(firstSummary_, w / 64);
+    ++count_;
 }
 
 uint32_t FreeIndices::pop() {
-    std::pop_heap(heap_.begin(), heap_.end(), std::greater<uint32_t>());
-    const uint32_t i = heap_.back();
-    heap_.pop_back();
+    assert(count_ != 0);
+    while (summary_[firstSummary_] == 0) ++firstSummary_;
+    const uint32_t w = firstSummary_ * 64 + countTrailingZeros(summary_[firstSummary_]);
+    const uint32_t i = w * 64 + countTrailingZeros(words_[w]);
+    words_[w] &= words_[w] - 1;  // clears the lowest bit: i
+    if (words_[w] == 0) summary_[firstSummary_] &= summary_[firstSummary_] - 1;  // w was its lowest bit
+    --count_;
     return i;
 }
 

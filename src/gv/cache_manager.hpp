@@ -211,20 +211,24 @@ struct RequestKey {
 };
 void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch);
 
-// Free indices 1..capacity-1, handed out lowest first (a min-heap over a reserved vector, so no
-// allocation after construction).
+// Free indices 1..capacity-1, handed out lowest first. A bitset (1 = free) with a summary bit per
+// word that has any free index, so pop and push are a few word operations instead of a heap's
+// log2(capacity) scattered moves, and nothing is allocated after construction.
 class FreeIndices {
 public:
     explicit FreeIndices(uint32_t capacity);
     void push(uint32_t i);
-    uint32_t pop();
+    uint32_t pop();  // !empty()
     void refill(uint32_t except = 0);  // all indices but `except`
-    bool empty() const { return heap_.empty(); }
-    size_t size() const { return heap_.size(); }
+    bool empty() const { return count_ == 0; }
+    size_t size() const { return count_; }
 
 private:
     uint32_t capacity_;
-    std::vector<uint32_t> heap_;
+    uint32_t count_ = 0;
+    uint32_t firstSummary_ = 0;          // no summary word below this one has a bit set
+    std::vector<uint64_t> words_;        // bit i % 64 of word i / 64: index i is free
+    std::vector<uint64_t> summary_;      // bit w % 64 of word w / 64: words_[w] != 0
 };
 
 }  // namespace detail
