@@ -271,7 +271,10 @@ void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
     int parentOctaves = htv_octaves_at(parent.boxSize / float(GV_BRICK_SIZE));
     if (gl_LocalInvocationID.x == 0u && !htv_counted) {
         htv_counted = true;
-        atomicAdd(htv_inherit_counts[parent.slot != 0u ? 0 : 1], 1u);
+        // Two calls, not one with a selected index: an atomic on htv_inherit_counts[c ? 0 : 1]
+        // made NVIDIA's GLSL compiler fail at link time (internal error C9999, driver 580).
+        if (parent.slot != 0u) atomicAdd(htv_inherit_counts[0], 1u);
+        else atomicAdd(htv_inherit_counts[1], 1u);
     }
     // Kept: the sum within u_htv_inherit_band voxels (in D) of the soft edge and the normal band
     // (< 0: everywhere), the sentinel beyond.
@@ -286,8 +289,7 @@ void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
 #ifdef HTV_STORED_NORMALS
     vec3 g = vec3(0.0);
     if (coverage > 0.0 && d < htv_solid_above(voxelSize)) {
-        // One tap per statement: four calls with the same `out` argument in one expression
-        // crashed NVIDIA's GLSL compiler (internal error C9999 at link time).
+        // One tap per statement, each with its own `out` flag.
         const vec3 taps[4] = vec3[4](HTV_TETRA_0, HTV_TETRA_1, HTV_TETRA_2, HTV_TETRA_3);
         for (int i = 0; i < 4; ++i) {
             bool tapFound;  // the taps' sums are exact: (lo, hi) spans everything
