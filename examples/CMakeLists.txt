@@ -31,6 +31,20 @@ target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_bal
                ${GV_EXAMPLES_GENERATED}/gl_scene_mesh.glsl.inc ${GV_EXAMPLES_GENERATED}/gl_scene_composite.glsl.inc
                ${GV_EXAMPLES_GENERATED}/gl_scene_proxy.glsl.inc ${GV_EXAMPLES_GENERATED}/density_ball.glsl.inc)
 
+# The viewer (common/viewer*.cpp: gv-viewer and the window of every example) draws its panels
+# with Dear ImGui, from Debian's libimgui-dev (a static library with the GLFW and OpenGL 3
+# backends).
+find_path(GV_IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui)
+find_library(GV_IMGUI_LIBRARY NAMES libimgui.a imgui)
+find_library(GV_STB_LIBRARY stb)  # libstb-dev: stb_truetype and stb_rect_pack for ImGui's fonts
+if(NOT GV_IMGUI_INCLUDE_DIR OR NOT GV_IMGUI_LIBRARY OR NOT GV_STB_LIBRARY OR NOT GV_HAVE_GLFW)
+  message(FATAL_ERROR "The viewer needs Dear ImGui and GLFW: install libimgui-dev and libglfw3-dev (./gv.sh deps)")
+endif()
+target_sources(gv_examples_common PRIVATE common/viewer.cpp common/viewer_input.cpp common/viewer_window.cpp
+               common/scene_list.cpp)
+target_include_directories(gv_examples_common SYSTEM PRIVATE ${GV_IMGUI_INCLUDE_DIR})
+target_link_libraries(gv_examples_common PRIVATE ${GV_IMGUI_LIBRARY} ${GV_STB_LIBRARY} ${CMAKE_DL_LIBS} PUBLIC glfw)
+
 function(gv_add_example folder)
   string(REGEX REPLACE "^([0-9]+)-.*" "\\1" number ${folder})
   string(REGEX REPLACE "^[0-9]+-" "" name ${folder})
@@ -52,6 +66,15 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(08-proxy-geometry)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
+
+# gv-viewer: the interactive viewer (docs/viewer.md).
+if(GV_BUILD_EXAMPLES)
+  add_executable(gv-viewer viewer/main.cpp)
+  target_link_libraries(gv-viewer PRIVATE gv_examples_common)
+  set_target_properties(gv-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+  gv_set_warnings(gv-viewer)
+  install(TARGETS gv-viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
 # gv-bench: the benchmark program (docs/performance.md).
 if(GV_BUILD_EXAMPLES)

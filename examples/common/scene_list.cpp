@@ -1,0 +1,118 @@
+#include "scene_list.hpp"
+
+#include "density_ball.hpp"
+#include "hypertexture_variants.hpp"
+#include "mandelbulb.hpp"
+#include "sphere.hpp"
+
+#include <algorithm>
+#include <memory>
+
+namespace gvexample {
+
+namespace {
+
+ViewerScene sphereScene(std::shared_ptr<const gv::Producer> producer) {
+    ViewerScene v;
+    v.scene.producer = std::move(producer);
+    return v;
+}
+
+ViewerScene mandelbulbScene() {
+    auto producer = std::make_shared<MandelbulbGpuProducer>();
+    ViewerScene v;
+    v.scene.producer = producer;
+    v.scene.configure = [](gv::VolumeDesc& desc) {
+        configureMandelbulbTree(desc);
+        // As in 03-mandelbulb: its oracle leaves more tiles than bricks, so a larger node pool.
+        desc.tree.nodePoolBytes = std::max(desc.tree.nodePoolBytes, desc.tree.brickPoolBytes / 32);
+    };
+    v.scene.beforeFrame = [](gv::Volume&, int, int, gv::Camera&, gv::RenderOptions& ro) {
+        ro.specular = 0.3f;
+        ro.shininess = 32.0f;
+    };
+    v.parameters.push_back({"power", 2.0f, 16.0f, 0.5f, [producer] { return producer->params().power; },
+                            [producer](float p) {
+                                MandelbulbParams m = producer->params();
+                                m.power = p;
+                                producer->setParams(m);
+                            },
+                            SceneParameter::Invalidation::Everything});
+    v.maxDepth = 14;
+    return v;
+}
+
+// Skin: the noise is in the bricks, so its parameters invalidate everything. Dynamic: the
+// producer stores the plain sphere and a renderer hook adds the noise, so the same parameters
+// change the image without producing a brick.
+ViewerScene hypertextureScene(HyperVariant variant) {
+    HyperParams params;
+    params.maxAmplitude = params.amplitude;
+    auto producer = std::make_shared<HyperProducer>(variant, params);
+    auto live = std::make_shared<HyperParams>(params);
+    ViewerScene v;
+    v.scene.producer = producer;
+    v.scene.configure = [variant, live](gv::VolumeDesc& desc) { configureHyperTree(desc, variant, live); };
+    v.scene.beforeFrame = [](gv::Volume&, int, int, gv::Camera&, gv::RenderOptions& ro) {
+        ro.specular = 0.25f;
+        ro.shininess = 32.0f;
+    };
+    const bool dynamic = variant == HyperVariant::Dynamic;
+    const auto invalidation = dynamic ? SceneParameter::Invalidation::None : SceneParameter::Invalidation::Everything;
+    auto edit = [producer, live, dynamic](auto change) {
+        return [producer, live, dynamic, change](float x) {
+            HyperParams p = producer->params();
+            change(p, x);
+            producer->setParams(p);  // params() stays the one value the panel reads
+            if (dynamic) *live = p;  // the hook's uniforms, read before every render
+        };
+    };
+    // Dynamic: the stored skin only holds amplitudes up to the initial one.
+    v.parameters.push_back({"amplitude", 0.01f, dynamic ? params.maxAmplitude : 0.2f, 0.01f,
+                            [producer] { return producer->params().amplitude; },
+                            edit([](HyperParams& p, float x) { p.amplitude = x; }), invalidation});
+    v.parameters.push_back({"frequency", 0.5f, 12.0f, 0.25f, [producer] { return producer->params().frequency; },
+                            edit([](HyperParams& p, float x) { p.frequency = x; }), invalidation});
+    return v;
+}
+
+ViewerScene densityBallScene() {
+    ViewerScene v;
+    v.scene.producer = std::make_shared<DensityBallGpuProducer>();
+    v.scene.configure = [](gv::VolumeDesc& desc) { desc = densityBallTree(desc); };
+    v.scene.start = [](gv::Volume& volume) { volume.setTransferFunction(gv::TransferFunction::preset("fire")); };
+    return v;
+}
+
+} // namespace
+
+const std::vector<SceneEntry>& sceneList() {
+    static const std::vector<SceneEntry> scenes = {
+        {"01-simple-sphere", "the simple sphere, GPU producer",
+         [] { return sphereScene(std::make_shared<SphereGpuProducer>()); }},
+        {"02-simple-sphere-cpu", "the simple sphere, CPU producer on worker threads",
+         [] { return sphereScene(std::make_shared<SphereCpuProducer>()); }},
+        {"03-mandelbulb", "the Mandelbulb from its distance estimate (PageUp/PageDown: power)", mandelbulbScene},
+        {"04-hypertexture", "noise in the bricks: a displaced skin (PageUp/PageDown: amplitude)",
+         [] { return hypertextureScene(HyperVariant::Skin); }},
+        {"04-hypertexture-dynamic", "noise added by a renderer hook: edits produce nothing",
+         [] { return hypertextureScene(HyperVariant::Dynamic); }},
+        {"08-density-ball", "an R16F density ball coloured by a transfer function (e: editor)", densityBallScene},
+    };
+    return scenes;
+}
+
+int findScene(const std::string& name) {
+    const auto& s = sceneList();
+    for (size_t i = 0; i < s.size(); ++i)
+        if (s[i].name == name) return int(i);
+    return -1;
+}
+
+std::string sceneNames() {
+    std::string names;
+    for (const SceneEntry& e : sceneList()) names += (names.empty() ? "" : ", ") + e.name;
+    return names;
+}
+
+} // namespace gvexample
