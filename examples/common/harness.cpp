@@ -1,15 +1,12 @@
 #include "harness.hpp"
 
+#include "viewer.hpp"
+
 #include <gv/error.hpp>
 #include <gv/gl/context.hpp>
 #include <gv/image.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
-
-#if GV_HAVE_GLFW
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
-#endif
 
 #include <algorithm>
 #include <cstdio>
@@ -189,6 +186,18 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
     try {
         bool headless = o.headless;
         const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
+        if (!headless) {
+            // In a window, the example is the viewer's one scene: its keys, camera and panels.
+            ViewerOptions viewerOptions;
+            viewerOptions.example = o;
+            viewerOptions.depthGiven = true;  // the example chose its depth already
+            const SceneEntry entry{o.name, "this example's scene", [&] {
+                                       ViewerScene v;
+                                       v.scene = makeScene();
+                                       return v;
+                                   }};
+            return runViewerIn(*context, false, viewerOptions, {entry}, 0, {});
+        }
 
         const Scene scene = makeScene();
         gv::VolumeDesc desc = volumeDescFor(o);
@@ -207,42 +216,21 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         ro.mode = o.mode;
         ro.productionBudgetMs = o.budgetMs;
         ro.collectRenderStats = o.stats;
-        const int frames = o.frames > 0 ? o.frames : (headless ? 1 : 1 << 30);
-        float azimuth = o.azimuth;
+        const int frames = o.frames > 0 ? o.frames : 1;
         for (int f = 0; f < frames; ++f) {
-            if (!headless) {
-#if GV_HAVE_GLFW
-                if (glfwWindowShouldClose(context->window())) break;
-                glfwPollEvents();
-                azimuth += 0.25f;
-#endif
-            }
-            gv::Camera camera = orbitCamera(azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
+            gv::Camera camera = orbitCamera(o.azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
             if (scene.beforeFrame) scene.beforeFrame(volume, f, frames, camera, ro);
             const gv::FrameStats s = volume.renderFrame(camera, target, ro);
             if (scene.afterFrame) scene.afterFrame(volume, f, s);
-            if (headless || f % 60 == 0)
-                std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
-                            "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
-                            f + 1, modeName(o.mode), s.rounds, (unsigned long long)s.requests,
-                            (unsigned long long)s.subdivisions, (unsigned long long)s.bricksProduced,
-                            (unsigned long long)s.bricksConstant, (unsigned long long)s.starved, s.tilesUsed,
-                            s.slotsUsed, s.totalMs, s.renderMs, s.productionMs, s.converged ? ", converged" : "");
-            if (o.stats && (headless || f % 60 == 0))
+            std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
+                        "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
+                        f + 1, modeName(o.mode), s.rounds, (unsigned long long)s.requests,
+                        (unsigned long long)s.subdivisions, (unsigned long long)s.bricksProduced,
+                        (unsigned long long)s.bricksConstant, (unsigned long long)s.starved, s.tilesUsed,
+                        s.slotsUsed, s.totalMs, s.renderMs, s.productionMs, s.converged ? ", converged" : "");
+            if (o.stats)
                 std::printf("  last render: %llu rays in the volume box, %.1f samples and %.1f node descents per ray\n",
                             (unsigned long long)s.statRays, s.samplesPerRay, s.descentsPerRay);
-            if (!headless) {
-#if GV_HAVE_GLFW
-                GLuint fbo = 0;
-                glCreateFramebuffers(1, &fbo);
-                glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, target.color.id(), 0);
-                int fw = 0, fh = 0;
-                glfwGetFramebufferSize(context->window(), &fw, &fh);
-                glBlitNamedFramebuffer(fbo, 0, 0, 0, o.width, o.height, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
-                glDeleteFramebuffers(1, &fbo);
-                context->swapBuffers();
-#endif
-            }
         }
         if (scene.finish) scene.finish(volume);
         if (!o.out.empty()) {

@@ -89,8 +89,9 @@ struct Scene {
     std::function<void(gv::Volume&)> finish;
 };
 
-// Creates the context and the volume, runs the frames (headless or in a window), writes the PNG.
-// Returns the process exit status.
+// Creates the context; in a window hands the scene to the viewer (viewer.hpp: the seed's keys,
+// orbit / fly camera, panels; --frames ends it early), headless makes the volume, renders
+// --frames frames (default 1) and writes the PNG. Returns the process exit status.
 int runExample(const ExampleOptions& options, const std::function<Scene()>& makeScene);
 int runExample(const ExampleOptions& options, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer);
 

@@ -392,7 +392,9 @@ const gv::FrameStats& Viewer::frame() {
     gv::RenderOptions ro = render_;
     ro.freezeCache = state_.frozen;
     ro.maxDepth = state_.maxLevel;
-    if (scene_->scene.beforeFrame) scene_->scene.beforeFrame(*volume_, frameCount_, 1 << 30, camera, ro);
+    // Scenes that animate over --frames (03's fly-in) get them; an open-ended session, a huge count.
+    const int frames = options_.example.frames > 0 ? options_.example.frames : 1 << 30;
+    if (scene_->scene.beforeFrame) scene_->scene.beforeFrame(*volume_, frameCount_, frames, camera, ro);
     last_ = volume_->renderFrame(camera, *target_, ro);
     if (scene_->scene.afterFrame) scene_->scene.afterFrame(*volume_, frameCount_, last_);
     ++frameCount_;
