@@ -31,7 +31,8 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_image.cpp
   cpu/test_noise.cpp
   cpu/test_shader_assembler.cpp
-  cpu/test_tree.cpp)
+  cpu/test_tree.cpp
+  cpu/test_viewer_input.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
@@ -50,7 +51,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_mandelbulb.cpp
     gl/test_csg.cpp
     gl/test_noise.cpp
-    gl/test_hypertexture.cpp)
+    gl/test_hypertexture.cpp
+    gl/test_viewer.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp)

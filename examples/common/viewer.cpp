@@ -196,6 +196,7 @@ namespace {
 const glm::vec4 kEmptyColour{0.45f, 0.45f, 0.5f, 0.25f};
 const glm::vec4 kConstantColour{0.3f, 0.5f, 1.0f, 0.8f};
 const glm::vec4 kDataColour{0.2f, 0.95f, 0.3f, 0.8f};
+const glm::vec4 kUnloadedColour{0.2f, 0.5f, 0.25f, 0.35f};
 const glm::vec4 kWaitingColour{1.0f, 0.85f, 0.1f, 0.9f};
 const glm::vec4 kStarvedColour{1.0f, 0.1f, 0.1f, 1.0f};
 
@@ -415,6 +416,7 @@ const gv::FrameStats& Viewer::frame() {
 void Viewer::drawOverlay(const gv::Camera& camera) {
     namespace L = gv::layout;
     const std::vector<uint32_t> nodes = volume_->readNodes();
+    const std::vector<uint32_t> stamps = volume_->readRequestStamps();
     const gv::TreeLayout& layout = volume_->layout();
     const uint32_t n = layout.desc.branching, perTile = layout.nodesPerTile;
     const uint32_t frame = volume_->frame();
@@ -430,7 +432,8 @@ void Viewer::drawOverlay(const gv::Camera& camera) {
         const Item it = stack.back();
         stack.pop_back();
         if (size_t(it.node) * 2 + 1 >= nodes.size()) continue;
-        if (overlay_.empty + overlay_.constant + overlay_.data + overlay_.waiting + overlay_.starved >= kMaxOverlayNodes) {
+        if (overlay_.empty + overlay_.constant + overlay_.data + overlay_.unloaded + overlay_.waiting + overlay_.starved >=
+            kMaxOverlayNodes) {
             overlay_.truncated = true;
             break;
         }
@@ -452,8 +455,14 @@ void Viewer::drawOverlay(const gv::Camera& camera) {
                 colour = ageColour(frame >= used ? frame - used : 0);
             }
         } else {
-            starvedFrame ? ++overlay_.starved : ++overlay_.waiting;
-            colour = starvedFrame ? kStarvedColour : kWaitingColour;
+            const bool asked = stamps[2 * size_t(it.node)] == frame || stamps[2 * size_t(it.node) + 1] == frame;
+            if (!asked) {
+                ++overlay_.unloaded;
+                colour = kUnloadedColour;
+            } else {
+                starvedFrame ? ++overlay_.starved : ++overlay_.waiting;
+                colour = starvedFrame ? kStarvedColour : kWaitingColour;
+            }
             draw = state_.overlayColours == OverlayColours::NodeStatus;
         }
         if (state_.overlayColours == OverlayColours::Level) colour = levelColour(it.level);

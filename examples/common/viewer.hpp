@@ -46,11 +46,16 @@ struct ViewerCamera {
 enum class OverlayColours { NodeStatus, BrickAge, Level };
 const char* overlayColoursName(OverlayColours c);
 
-// What the wireframe showed last frame: node boxes by status (the seed's "octree and node
-// status"). Waiting = the oracle said DATA and the brick is not loaded yet (requested); those
-// count as starved when the frame's cache could not serve every request (cache full).
+// What the wireframe showed last frame: cached nodes by status (the seed's "octree and node
+// status"), from the node words and the request stamps of the last render:
+//   empty, constant   the oracle's answers (no brick, no children)
+//   data              a brick is loaded
+//   unloaded          the oracle said DATA but no ray has asked for its brick (hidden, or finer
+//                     than any pixel needs)
+//   waiting           asked for in the last render and still missing (deferred by a budget)
+//   starved           the same in a frame whose cache could not serve every request (full)
 struct OverlayCounts {
-    uint32_t empty = 0, constant = 0, data = 0, waiting = 0, starved = 0;  // every node walked
+    uint32_t empty = 0, constant = 0, data = 0, unloaded = 0, waiting = 0, starved = 0;  // every node walked
     uint32_t boxes = 0;       // leaf boxes drawn (a subdivided node is its children's outline)
     bool truncated = false;   // the walk stopped at kMaxOverlayNodes
     uint32_t deepestLevel = 0;  // of the boxes drawn

@@ -253,6 +253,8 @@ void mainPanel(Viewer& v) {
         ImGui::TextColored(ImVec4(0.3f, 0.5f, 1, 1), "constant %u", c.constant);
         ImGui::SameLine();
         ImGui::TextColored(ImVec4(0.2f, 0.95f, 0.3f, 1), "data %u", c.data);
+        ImGui::TextColored(ImVec4(0.2f, 0.5f, 0.25f, 1), "unloaded %u", c.unloaded);
+        ImGui::SameLine();
         ImGui::TextColored(ImVec4(1, 0.85f, 0.1f, 1), "requested %u", c.waiting);
         ImGui::SameLine();
         ImGui::TextColored(ImVec4(1, 0.1f, 0.1f, 1), "starved %u", c.starved);

@@ -428,6 +428,13 @@ std::vector<uint32_t> Volume::readNodes() const {
     return words;
 }
 
+std::vector<uint32_t> Volume::readRequestStamps() const {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::vector<uint32_t> words(size_t(layout_.nodeCount) * 2);
+    requestStamps_.download(0, words.size() * 4, words.data());
+    return words;
+}
+
 void Volume::waitForGpu(const char* what) {
     if (!fence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, std::string(what) + " did not finish within 30 s (driver hang?)");

@@ -172,6 +172,10 @@ public:
     std::vector<uint32_t> readBrick(SlotId slot, uint32_t channel) const;
     // CPU copy of the node pool (test and tool use; stalls).
     std::vector<uint32_t> readNodes() const;
+    // CPU copy of the request stamps (test and tool use, e.g. the viewer's node-status overlay;
+    // stalls): word 2 * node + kind (RequestKind) holds the last frame() in which rays asked for
+    // that node and kind, 0 = never.
+    std::vector<uint32_t> readRequestStamps() const;
     // Tree-space box of a node that is live in the cache (the root: the unit cube).
     NodeBox nodeBox(NodeId node) const;
     // Last frame in which rays used a brick slot / node tile (the seed's "age of bricks" view).

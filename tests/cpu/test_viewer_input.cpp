@@ -1,0 +1,115 @@
+// The viewer's action layer without a window: the key table and the script parser
+// (examples/common/viewer_input.hpp). Bad scripts must fail with the file, the line and the fix.
+#include "viewer_input.hpp"
+
+#include "gv/error.hpp"
+
+#include <doctest/doctest.h>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <set>
+#include <string>
+
+using gvexample::Action;
+using gvexample::ScriptCommand;
+
+namespace {
+
+std::string scriptError(const std::string& text) {
+    try {
+        gvexample::parseScript(text, "tour.txt");
+    } catch (const gv::Error& e) {
+        CHECK(e.code() == gv::ErrorCode::BadFile);
+        return e.what();
+    }
+    FAIL("the script was accepted: " << text);
+    return "";
+}
+
+} // namespace
+
+TEST_CASE("viewer keys: every key of the seed is bound, names and codes round-trip") {
+    // Seed 3.1: +/-, t, d, c, f, i, u, h, l, r, e, page-up/down; plus screenshot and camera path.
+    const std::pair<const char*, Action> seed[] = {
+        {"+", Action::DeeperLevel},          {"-", Action::CoarserLevel},       {"t", Action::ToggleTree},
+        {"d", Action::ToggleFreeze},         {"c", Action::ClearCache},         {"f", Action::ToggleFps},
+        {"i", Action::ToggleTimings},        {"u", Action::ToggleCacheCounters}, {"h", Action::ToggleHelp},
+        {"l", Action::ToggleLightTuning},    {"r", Action::ResetLight},         {"e", Action::ToggleTransferEditor},
+        {"page-up", Action::SceneParameterUp}, {"page-down", Action::SceneParameterDown},
+        {"s", Action::Screenshot},           {"k", Action::ToggleRecordPath},   {"p", Action::ReplayPath},
+    };
+    for (const auto& [name, action] : seed) {
+        const int key = gvexample::keyForName(name);
+        INFO(name);
+        REQUIRE(key >= 0);
+        REQUIRE(gvexample::bindingForKey(key) != nullptr);
+        CHECK(gvexample::bindingForKey(key)->action == action);
+    }
+    CHECK(gvexample::keyForName("c") == GLFW_KEY_C);
+    CHECK(gvexample::keyForName("page-up") == GLFW_KEY_PAGE_UP);
+    // '+' without shift on a US keyboard is '=': both raise the level.
+    CHECK(gvexample::bindingForKey(GLFW_KEY_EQUAL)->action == Action::DeeperLevel);
+    std::set<int> keys;
+    for (const gvexample::KeyBinding& b : gvexample::keyBindings()) {
+        CHECK(gvexample::keyForName(b.name) == b.key);
+        CHECK(keys.insert(b.key).second);  // one action per key
+    }
+    CHECK(gvexample::bindingForKey(GLFW_KEY_F7) == nullptr);
+    CHECK(gvexample::keyForName("no-such-key") == -1);
+}
+
+TEST_CASE("viewer script: commands, counts, comments and blank lines") {
+    const auto c = gvexample::parseScript("# a tour\n\nkey c\nkey plus 3  # three levels\nframes 4\norbit 10 -5\n"
+                                          "zoom 0.5\nfly 0.1 0 -0.2\nlook 5 1\nscreenshot out.png\n",
+                                          "tour.txt");
+    REQUIRE(c.size() == 8);
+    CHECK(c[0].kind == ScriptCommand::Kind::Key);
+    CHECK(c[0].key == GLFW_KEY_C);
+    CHECK(c[0].line == 3);
+    CHECK(c[1].count == 3);
+    CHECK(c[1].key == GLFW_KEY_KP_ADD);
+    CHECK(c[2].kind == ScriptCommand::Kind::Frames);
+    CHECK(c[2].count == 4);
+    CHECK(c[3].move.kind == gvexample::CameraMove::Kind::Orbit);
+    CHECK(c[3].move.b == doctest::Approx(-5.0));
+    CHECK(c[4].move.kind == gvexample::CameraMove::Kind::Zoom);
+    CHECK(c[5].move.c == doctest::Approx(-0.2));
+    CHECK(c[6].move.kind == gvexample::CameraMove::Kind::Look);
+    CHECK(c[7].kind == ScriptCommand::Kind::Screenshot);
+    CHECK(c[7].path == "out.png");
+    CHECK(c[7].line == 10);
+}
+
+TEST_CASE("viewer script: bad lines name the file, the line and the fix") {
+    std::string e = scriptError("frames 1\nkey cc\n");
+    CHECK(e.find("tour.txt:2:") != std::string::npos);
+    CHECK(e.find("unknown key 'cc'") != std::string::npos);
+    CHECK(e.find("page-up") != std::string::npos);  // the list of names to use
+
+    e = scriptError("jump 3\n");
+    CHECK(e.find("tour.txt:1: unknown command 'jump'") != std::string::npos);
+    CHECK(e.find("screenshot") != std::string::npos);
+
+    e = scriptError("frames 0\n");
+    CHECK(e.find("tour.txt:1:") != std::string::npos);
+    CHECK(e.find("whole number from 1 to 100000") != std::string::npos);
+    CHECK(scriptError("frames 2.5\n").find("whole number") != std::string::npos);
+    CHECK(scriptError("key c x\n").find("the count must be a number, got 'x'") != std::string::npos);
+    CHECK(scriptError("orbit 10\n").find("'orbit' takes two angles") != std::string::npos);
+    CHECK(scriptError("orbit 10 north\n").find("got 'north'") != std::string::npos);
+    CHECK(scriptError("zoom -1\n").find("above 0") != std::string::npos);
+    CHECK(scriptError("zoom nan\n").find("must be a number") != std::string::npos);
+    CHECK(scriptError("screenshot\n").find("a file name") != std::string::npos);
+}
+
+TEST_CASE("viewer script: an unreadable file is an I/O error naming it") {
+    try {
+        gvexample::loadScript("no/such/dir/tour.txt");
+        FAIL("loadScript accepted a missing file");
+    } catch (const gv::Error& e) {
+        CHECK(e.code() == gv::ErrorCode::Io);
+        CHECK(std::string(e.what()).find("no/such/dir/tour.txt") != std::string::npos);
+    }
+}
