@@ -58,7 +58,7 @@ case "${1:-}" in
   goldens)
     deps; build
     cd "$BUILD_DIR"
-    GV_UPDATE_GOLDEN=1 ctest --parallel 1 -R '^(gl-egl/|package/consumer)' --output-on-failure
+    GV_UPDATE_GOLDEN=1 ctest --parallel 1 -R '^(gl-egl/|package/consumer|viewer/)' --output-on-failure
     echo "gv.sh: goldens rewritten; review 'git diff --stat tests/golden' before committing"
     ;;
   *)

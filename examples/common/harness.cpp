@@ -66,7 +66,8 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             std::printf("gv-%s: %s\n\nOptions:\n"
                         "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
                         "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
-                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n",
+                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
+                        "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n",
                         name.c_str(), summary.c_str());
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
@@ -85,6 +86,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--distance") o.distance = float(number(i, 0.01, 1000));
         else if (a == "--backend") o.backend = value(i);
         else if (a == "--stats") o.stats = true;
+        else if (a == "--script") o.script = value(i);
         else if (a == "--bricks") {
             const std::string b = value(i);
             if (b == "atlas") o.bricks = gv::BrickStorage::Atlas;
@@ -182,12 +184,23 @@ int runExample(const ExampleOptions& o, const std::function<std::shared_ptr<cons
     });
 }
 
+std::vector<ScriptCommand> loadScriptOrExit(const ExampleOptions& o) {
+    if (o.script.empty()) return {};
+    try {
+        return loadScript(o.script);
+    } catch (const gv::Error& e) {
+        usageError(o.name, std::string("--script ") + e.what());
+    }
+}
+
 int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene) {
+    const std::vector<ScriptCommand> script = loadScriptOrExit(o);
     try {
         bool headless = o.headless;
         const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
-        if (!headless) {
-            // In a window, the example is the viewer's one scene: its keys, camera and panels.
+        if (!headless || !script.empty()) {
+            // In a window (or replaying a script), the example is the viewer's one scene: its
+            // keys, camera and panels.
             ViewerOptions viewerOptions;
             viewerOptions.example = o;
             viewerOptions.depthGiven = true;  // the example chose its depth already
@@ -196,7 +209,7 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
                                        v.scene = makeScene();
                                        return v;
                                    }};
-            return runViewerIn(*context, false, viewerOptions, {entry}, 0, {});
+            return runViewerIn(*context, headless, viewerOptions, {entry}, 0, script);
         }
 
         const Scene scene = makeScene();

@@ -14,6 +14,8 @@
 //   --backend egl|egl-device|osmesa|glfw     GL backend (default: GV_GL_BACKEND or auto)
 //   --stats               also count samples and node descents per ray (slower)
 //   --bricks atlas|buffer brick storage (default: atlas, see gv::BrickStorage)
+//   --script FILE         replay key presses and camera moves in the viewer (docs/viewer.md),
+//                         in a window when a display exists, then exit
 #pragma once
 
 #include <gv/gl/context.hpp>
@@ -42,6 +44,7 @@ struct ExampleOptions {
     std::string backend;
     bool stats = false;
     gv::BrickStorage bricks = gv::BrickStorage::Auto;
+    std::string script;           // --script: viewer input file
 };
 
 // An option of one example only (e.g. --power of the Mandelbulb). `parse` gets the value (""
@@ -94,5 +97,10 @@ struct Scene {
 // --frames frames (default 1) and writes the PNG. Returns the process exit status.
 int runExample(const ExampleOptions& options, const std::function<Scene()>& makeScene);
 int runExample(const ExampleOptions& options, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer);
+
+struct ScriptCommand;
+// The --script file's commands (none without --script); exits with status 2 and the parser's
+// "FILE:LINE: ..." message on a bad file.
+std::vector<ScriptCommand> loadScriptOrExit(const ExampleOptions& options);
 
 } // namespace gvexample

@@ -193,7 +193,7 @@ void main() { o_colour = v_colour; }
 namespace {
 
 // Status colours: the seed's red for "cache full" (starved), and a cold-to-hot ramp for age.
-const glm::vec4 kEmptyColour{0.45f, 0.45f, 0.5f, 0.25f};
+const glm::vec4 kEmptyColour{0.45f, 0.45f, 0.5f, 0.12f};  // faint: empty space is most of the boxes
 const glm::vec4 kConstantColour{0.3f, 0.5f, 1.0f, 0.8f};
 const glm::vec4 kDataColour{0.2f, 0.95f, 0.3f, 0.8f};
 const glm::vec4 kUnloadedColour{0.2f, 0.5f, 0.25f, 0.35f};
@@ -493,7 +493,7 @@ void Viewer::writeScreenshot(const std::string& path) {
     gv::writePng(path, viewImage());
     ++screenshots_;
     lastScreenshot_ = path;
-    std::printf("gv-viewer: wrote %s\n", path.c_str());
+    std::printf("gv-%s: wrote %s\n", options_.example.name.c_str(), path.c_str());
 }
 
 std::vector<float> Viewer::histogram(size_t maxBricks) const {

@@ -1,28 +1,21 @@
 // gv-viewer: the interactive viewer (docs/viewer.md). Opens a window when a display exists;
-// --script replays a file of key presses and camera moves (the action layer the window's keys
-// use), so the same program is the viewer's test under Xvfb.
+// --script (an option of every example) replays a file of key presses and camera moves through
+// the action layer the window's keys use, so the same program is the viewer's test under Xvfb.
 //
-//   gv-viewer [--scene NAME] [--script FILE] [--out FILE.png] [the examples' options]
+//   gv-viewer [--scene NAME] [--script FILE] [--out FILE.png] [--window-out FILE.png] [the examples' options]
 #include "scene_list.hpp"
 #include "viewer.hpp"
-
-#include <gv/error.hpp>
 
 #include <cstdio>
 #include <cstring>
 
 int main(int argc, char** argv) {
-    std::string sceneName = gvexample::sceneList().front().name, scriptPath, prefix, windowOut;
+    std::string sceneName = gvexample::sceneList().front().name, prefix, windowOut;
     const std::vector<gvexample::ExtraOption> extras = {
         {"--scene", "NAME", "scene to open: " + gvexample::sceneNames(),
          [&](const std::string& v) {
              sceneName = v;
              return gvexample::findScene(v) < 0 ? v + ": unknown scene; use one of " + gvexample::sceneNames() : std::string();
-         }},
-        {"--script", "FILE", "replay key presses and camera moves from FILE, then exit (docs/viewer.md)",
-         [&](const std::string& v) {
-             scriptPath = v;
-             return std::string();
          }},
         {"--window-out", "FILE.png", "at exit, write the window with its panels (--out writes the view only)",
          [&](const std::string& v) {
@@ -45,14 +38,6 @@ int main(int argc, char** argv) {
     bool outGiven = false;
     for (int i = 1; i < argc; ++i) outGiven = outGiven || std::strcmp(argv[i], "--out") == 0;
     if (!outGiven) options.example.out.clear();
-    std::vector<gvexample::ScriptCommand> script;
-    if (!scriptPath.empty()) {
-        try {
-            script = gvexample::loadScript(scriptPath);
-        } catch (const gv::Error& e) {
-            std::fprintf(stderr, "gv-viewer: --script %s\n", e.what());
-            return 2;
-        }
-    }
+    const std::vector<gvexample::ScriptCommand> script = gvexample::loadScriptOrExit(options.example);
     return gvexample::runViewer(options, gvexample::sceneList(), size_t(gvexample::findScene(sceneName)), script);
 }
