@@ -37,8 +37,11 @@ void onCursor(GLFWwindow* window, double x, double y) {
     if (!gViewer || ImGui::GetIO().WantCaptureMouse) return;
     // 0.3 degrees per pixel: a drag across a 512-pixel window turns about half a circle.
     if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) gViewer->drag(0.3f * dx, -0.3f * dy);
-    if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS)
-        gViewer->move({CameraMove::Kind::Fly, -0.01f * dy, 0.01f * dx, 0.0f});
+    // Right drags: closer / farther in orbit mode, a move in fly mode.
+    if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS) {
+        if (gViewer->camera().mode == ViewerCamera::Mode::Orbit) gViewer->camera().zoom(std::pow(1.01f, dy));
+        else gViewer->move({CameraMove::Kind::Fly, -0.01f * dy, 0.01f * dx, 0.0f});
+    }
 }
 
 void onScroll(GLFWwindow*, double, double yOffset) {
@@ -313,8 +316,8 @@ void overlays(Viewer& v, double fps) {
             ImGui::SameLine(90);
             ImGui::TextUnformatted(b.help);
         }
-        ImGui::TextWrapped("Mouse: left drag orbits (fly: looks; light tuning: turns the light), wheel zooms, right drag "
-                           "moves. Arrows: orbit, or move in fly mode.");
+        ImGui::TextWrapped("Mouse: left drag orbits (fly: looks; light tuning: turns the light), wheel and right drag "
+                           "zoom (fly: move). Arrows: orbit, or move in fly mode.");
         ImGui::End();
     }
 }
