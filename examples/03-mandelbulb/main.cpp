@@ -10,6 +10,7 @@
 // on the CPU, down to where rays ask for level 13 (voxels of 1/65536 of the bulb's box).
 #include "harness.hpp"
 #include "mandelbulb.hpp"
+#include "scene_list.hpp"
 
 #include <gv/error.hpp>
 
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
             // for 20970 bricks at 256^2), and a full node pool evicts whole subtrees: two per slot.
             desc.tree.nodePoolBytes = std::max(desc.tree.nodePoolBytes, desc.tree.brickPoolBytes / 32);
         };
+        scene.parameters = {gvexample::mandelbulbPowerParameter(producer)};  // PageUp / PageDown in a window
         scene.start = [&](gv::Volume&) {
             std::printf("gv-03-mandelbulb: power %.2f, %d iterations, oracle safety %.2f, specular %.2f%s\n",
                         double(params.power), params.iterations, double(params.emptySafety), double(specular),

@@ -11,6 +11,7 @@
 // Band limit everywhere: a level keeps the octaves whose wavelength is at least 2 of its voxels.
 #include "harness.hpp"
 #include "hypertexture_variants.hpp"
+#include "scene_list.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -98,6 +99,7 @@ int main(int argc, char** argv) {
         producer = made.get();
         scene.producer = made;
         scene.configure = [&](gv::VolumeDesc& desc) { gvexample::configureHyperTree(desc, variant, live); };
+        scene.parameters = gvexample::hyperParameters(made, live, variant);  // PageUp / PageDown in a window
         scene.start = [&](gv::Volume&) {
             std::printf("gv-04-hypertexture: variant %s, radius %.3f, amplitude %.3f, frequency %.2f, %d octaves "
                         "(gain %.2f, lacunarity %.1f)%s\n",

@@ -76,6 +76,18 @@ gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& backgrou
 // no display exists), with the backend of --backend. Prints which one it got.
 std::unique_ptr<gv::gl::Context> createExampleContext(const ExampleOptions& options, bool& headless);
 
+// A producer parameter the viewer's Scene panel (and PageUp / PageDown for the first one) edits.
+struct SceneParameter {
+    std::string name;
+    float min = 0.0f, max = 1.0f, step = 0.1f;
+    std::function<float()> get;
+    std::function<void(float)> set;  // edits the producer's (or the renderer hook's) parameters
+    // What an edit makes stale: Everything for parameters that shape every brick (the viewer
+    // clears the cache), None for parameters the renderer applies at render time (no brick
+    // changes, so nothing is produced again).
+    enum class Invalidation { None, Everything } invalidation = Invalidation::Everything;
+};
+
 // What an example plugs into the shared run loop. Only the producer is required.
 struct Scene {
     std::shared_ptr<const gv::Producer> producer;
@@ -90,6 +102,8 @@ struct Scene {
     std::function<void(gv::Volume&, int frame, const gv::FrameStats&)> afterFrame;
     // Called after the last frame, before the PNG is written (summaries).
     std::function<void(gv::Volume&)> finish;
+    // Tunable in a window (viewer.hpp); headless runs ignore them.
+    std::vector<SceneParameter> parameters;
 };
 
 // Creates the context; in a window hands the scene to the viewer (viewer.hpp: the seed's keys,

@@ -1,8 +1,6 @@
 #include "scene_list.hpp"
 
 #include "density_ball.hpp"
-#include "hypertexture_variants.hpp"
-#include "mandelbulb.hpp"
 #include "sphere.hpp"
 
 #include <algorithm>
@@ -31,13 +29,7 @@ ViewerScene mandelbulbScene() {
         ro.specular = 0.3f;
         ro.shininess = 32.0f;
     };
-    v.parameters.push_back({"power", 2.0f, 16.0f, 0.5f, [producer] { return producer->params().power; },
-                            [producer](float p) {
-                                MandelbulbParams m = producer->params();
-                                m.power = p;
-                                producer->setParams(m);
-                            },
-                            SceneParameter::Invalidation::Everything});
+    v.scene.parameters = {mandelbulbPowerParameter(producer)};
     v.maxDepth = 14;
     return v;
 }
@@ -57,22 +49,7 @@ ViewerScene hypertextureScene(HyperVariant variant) {
         ro.specular = 0.25f;
         ro.shininess = 32.0f;
     };
-    const bool dynamic = variant == HyperVariant::Dynamic;
-    const auto invalidation = dynamic ? SceneParameter::Invalidation::None : SceneParameter::Invalidation::Everything;
-    auto edit = [producer, live, dynamic](auto change) {
-        return [producer, live, dynamic, change](float x) {
-            HyperParams p = producer->params();
-            change(p, x);
-            producer->setParams(p);  // params() stays the one value the panel reads
-            if (dynamic) *live = p;  // the hook's uniforms, read before every render
-        };
-    };
-    // Dynamic: the stored skin only holds amplitudes up to the initial one.
-    v.parameters.push_back({"amplitude", 0.01f, dynamic ? params.maxAmplitude : 0.2f, 0.01f,
-                            [producer] { return producer->params().amplitude; },
-                            edit([](HyperParams& p, float x) { p.amplitude = x; }), invalidation});
-    v.parameters.push_back({"frequency", 0.5f, 12.0f, 0.25f, [producer] { return producer->params().frequency; },
-                            edit([](HyperParams& p, float x) { p.frequency = x; }), invalidation});
+    v.scene.parameters = hyperParameters(producer, live, variant);
     return v;
 }
 
@@ -85,6 +62,35 @@ ViewerScene densityBallScene() {
 }
 
 } // namespace
+
+SceneParameter mandelbulbPowerParameter(std::shared_ptr<MandelbulbGpuProducer> producer) {
+    return {"power", 2.0f, 16.0f, 0.5f, [producer] { return producer->params().power; },
+            [producer](float p) {
+                MandelbulbParams m = producer->params();
+                m.power = p;
+                producer->setParams(m);
+            },
+            SceneParameter::Invalidation::Everything};
+}
+
+std::vector<SceneParameter> hyperParameters(std::shared_ptr<HyperProducer> producer, std::shared_ptr<HyperParams> live,
+                                            HyperVariant variant) {
+    const bool dynamic = variant == HyperVariant::Dynamic;
+    const auto invalidation = dynamic ? SceneParameter::Invalidation::None : SceneParameter::Invalidation::Everything;
+    auto edit = [producer, live, dynamic](auto change) {
+        return [producer, live, dynamic, change](float x) {
+            HyperParams p = producer->params();
+            change(p, x);
+            producer->setParams(p);  // params() stays the one value the panel reads
+            if (dynamic) *live = p;  // the hook's uniforms, read before every render
+        };
+    };
+    const HyperParams& p = producer->params();
+    return {{"amplitude", 0.01f, dynamic ? p.maxAmplitude : 0.2f, 0.01f, [producer] { return producer->params().amplitude; },
+             edit([](HyperParams& h, float x) { h.amplitude = x; }), invalidation},
+            {"frequency", 0.5f, 12.0f, 0.25f, [producer] { return producer->params().frequency; },
+             edit([](HyperParams& h, float x) { h.frequency = x; }), invalidation}};
+}
 
 const std::vector<SceneEntry>& sceneList() {
     static const std::vector<SceneEntry> scenes = {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include "harness.hpp"
+#include "hypertexture_variants.hpp"
+#include "mandelbulb.hpp"
 
 #include <functional>
 #include <string>
@@ -11,21 +13,8 @@
 
 namespace gvexample {
 
-// A producer parameter the viewer's panel (and PageUp / PageDown for the first one) may edit.
-struct SceneParameter {
-    std::string name;
-    float min = 0.0f, max = 1.0f, step = 0.1f;
-    std::function<float()> get;
-    std::function<void(float)> set;  // edits the producer's (or the renderer hook's) parameters
-    // What an edit makes stale: Everything for parameters that shape every brick (the viewer
-    // clears the cache), None for parameters the renderer applies at render time (no brick
-    // changes, so nothing is produced again).
-    enum class Invalidation { None, Everything } invalidation = Invalidation::Everything;
-};
-
 struct ViewerScene {
     Scene scene;
-    std::vector<SceneParameter> parameters;
     uint32_t maxDepth = 0;  // the scene's preferred tree depth (0: the options')
 };
 
@@ -36,6 +25,13 @@ struct SceneEntry {
 };
 
 const std::vector<SceneEntry>& sceneList();
+
+// Producer parameters shared by the scene list and the examples' own scenes (03, 04).
+SceneParameter mandelbulbPowerParameter(std::shared_ptr<MandelbulbGpuProducer> producer);
+// Amplitude and frequency. Dynamic: applied by the renderer hook through `live` (no invalidation,
+// amplitude up to the stored skin's HyperParams::maxAmplitude); other variants: in the bricks.
+std::vector<SceneParameter> hyperParameters(std::shared_ptr<HyperProducer> producer, std::shared_ptr<HyperParams> live,
+                                            HyperVariant variant);
 // Index of a scene by name, or -1.
 int findScene(const std::string& name);
 std::string sceneNames();  // "01-simple-sphere, ..." for messages

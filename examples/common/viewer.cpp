@@ -276,8 +276,8 @@ void Viewer::setPriority(gv::PriorityPolicy policy) {
 }
 
 void Viewer::setParameter(size_t index, float value) {
-    if (index >= scene_->parameters.size()) return;
-    const SceneParameter& p = scene_->parameters[index];
+    if (index >= scene_->scene.parameters.size()) return;
+    const SceneParameter& p = scene_->scene.parameters[index];
     const float v = std::clamp(value, p.min, p.max);
     if (v == p.get()) return;
     p.set(v);
@@ -327,8 +327,8 @@ void Viewer::apply(Action action) {
     case Action::ToggleTransferEditor: state_.showTransferEditor = !state_.showTransferEditor; break;
     case Action::SceneParameterUp:
     case Action::SceneParameterDown:
-        if (!scene_->parameters.empty()) {
-            const SceneParameter& p = scene_->parameters[0];
+        if (!scene_->scene.parameters.empty()) {
+            const SceneParameter& p = scene_->scene.parameters[0];
             setParameter(0, p.get() + (action == Action::SceneParameterUp ? p.step : -p.step));
         }
         break;

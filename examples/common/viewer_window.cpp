@@ -203,8 +203,8 @@ void mainPanel(Viewer& v) {
             ImGui::EndCombo();
         }
         ImGui::TextWrapped("%s", scenes[v.sceneIndex()].summary.c_str());
-        for (size_t i = 0; i < v.scene().parameters.size(); ++i) {
-            const SceneParameter& p = v.scene().parameters[i];
+        for (size_t i = 0; i < v.scene().scene.parameters.size(); ++i) {
+            const SceneParameter& p = v.scene().scene.parameters[i];
             float value = p.get();
             if (ImGui::SliderFloat(p.name.c_str(), &value, p.min, p.max)) v.setParameter(i, value);
             ImGui::SameLine();

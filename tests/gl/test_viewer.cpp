@@ -6,6 +6,7 @@
 #include "common/image_check.hpp"
 #include "mandelbulb.hpp"
 #include "scene_list.hpp"
+#include "sphere.hpp"
 #include "viewer.hpp"
 
 #include "gv/volume.hpp"
@@ -198,22 +199,22 @@ TEST_CASE("viewer: page-up edits the producer and clears what it made, a rendere
     {
         auto v = makeViewer("03-mandelbulb", gv::RenderMode::Quality, 5);
         frames(*v, 1);
-        const float power = v->scene().parameters.at(0).get();
+        const float power = v->scene().scene.parameters.at(0).get();
         REQUIRE(v->volume().cache().stats().slotsUsed > 1);
         press(*v, "page-up");
-        CHECK(v->scene().parameters[0].get() == doctest::Approx(power + 0.5f));
+        CHECK(v->scene().scene.parameters[0].get() == doctest::Approx(power + 0.5f));
         CHECK(v->volume().cache().stats().tilesUsed == 0);  // every brick held the old power
         press(*v, "page-down");
-        CHECK(v->scene().parameters[0].get() == doctest::Approx(power));
+        CHECK(v->scene().scene.parameters[0].get() == doctest::Approx(power));
     }
     {
         auto v = makeViewer("04-hypertexture-dynamic", gv::RenderMode::Quality, 5);
         const gv::FrameStats first = v->frame();
         const gv::Image before = v->viewImage();
         const uint32_t slots = v->volume().cache().stats().slotsUsed;
-        const float amplitude = v->scene().parameters.at(0).get();
+        const float amplitude = v->scene().scene.parameters.at(0).get();
         press(*v, "page-down");  // the amplitude: the renderer hook applies it
-        CHECK(v->scene().parameters[0].get() == doctest::Approx(amplitude - 0.01f));
+        CHECK(v->scene().scene.parameters[0].get() == doctest::Approx(amplitude - 0.01f));
         CHECK(v->volume().cache().stats().slotsUsed == slots);
         // The thinner skin uncovers a few bricks rays had not needed yet; nothing is made again.
         const gv::FrameStats& s = v->frame();
@@ -320,4 +321,40 @@ TEST_CASE("viewer: a priority change remakes the volume with that policy") {
     CHECK(v->priority() == gv::PriorityPolicy::NearestFirst);
     CHECK(v->volume().cache().desc().policy == gv::PriorityPolicy::NearestFirst);
     CHECK(v->volume().cache().stats().tilesUsed == 0);
+}
+
+TEST_CASE("viewer: an example's own scene (runExample in a window) gets the keys and its parameters") {
+    GV_REQUIRE_CONTEXT();
+    // What runExample hands the viewer: a one-scene list made from the example's Scene.
+    float radius = 0.4f;
+    int made = 0;
+    const gvexample::SceneEntry entry{"example", "an example's scene", [&] {
+                                          ++made;
+                                          gvexample::ViewerScene v;
+                                          v.scene.producer = std::make_shared<gvexample::SphereGpuProducer>();
+                                          v.scene.parameters.push_back({"radius", 0.1f, 0.45f, 0.05f, [&] { return radius; },
+                                                                        [&](float r) { radius = r; }});
+                                          return v;
+                                      }};
+    gvexample::ViewerOptions o;
+    o.example.name = "viewer-test";
+    o.example.width = o.example.height = kSize;
+    o.example.maxDepth = 6;
+    o.example.cacheMb = 16.0;
+    o.depthGiven = true;
+    gvexample::Viewer v(o, {entry}, 0);
+    frames(v, 2);
+    REQUIRE(v.volume().cache().stats().tilesUsed > 0);
+    press(v, "page-down");
+    CHECK(radius == doctest::Approx(0.35f));
+    CHECK(v.volume().cache().stats().tilesUsed == 0);  // Invalidation::Everything
+    press(v, "page-down");
+    press(v, "page-down");
+    press(v, "page-down");
+    press(v, "page-down");
+    press(v, "page-down");
+    CHECK(radius == doctest::Approx(0.1f));  // clamped to the parameter's range
+    press(v, "n");  // the list has one scene: n makes it again
+    CHECK(made == 2);
+    CHECK(v.sceneIndex() == 0);
 }
