@@ -79,14 +79,18 @@ if(GV_BUILD_GL_TESTS)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
   endif()
 
-  # The viewer in a GLFW window under Xvfb (tests/viewer/run_viewer.cmake), and its bad-input
-  # messages.
+  # The viewer in a GLFW window under Xvfb (tests/viewer/*.cmake): gv-viewer's tour against a
+  # golden, an example's own window; and the bad-input messages.
   if(GV_BUILD_EXAMPLES)
     add_test(NAME viewer/window-tour
       COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-viewer> -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/tour.txt
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DGOLDEN_DIR=${CMAKE_CURRENT_SOURCE_DIR}/golden
               -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer.cmake)
     set_tests_properties(viewer/window-tour PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    add_test(NAME viewer/example-window
+      COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-01-simple-sphere> -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/example.txt
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/example_window.cmake)
+    set_tests_properties(viewer/example-window PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
     add_test(NAME viewer/bad-input
       COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-viewer> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/bad_input.cmake)

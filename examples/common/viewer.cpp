@@ -272,7 +272,9 @@ void Viewer::selectScene(size_t index) {
 void Viewer::setPriority(gv::PriorityPolicy policy) {
     if (policy == policy_) return;
     policy_ = policy;
+    const uint32_t level = state_.maxLevel;
     makeVolume();  // the policy is the cache manager's, fixed when the volume is made
+    state_.maxLevel = level;
 }
 
 void Viewer::setParameter(size_t index, float value) {

@@ -45,10 +45,13 @@ void frames(gvexample::Viewer& v, int n) {
     for (int i = 0; i < n; ++i) v.frame();
 }
 
+// A key press as a script line: parser -> command -> Viewer::press -> action, the path of
+// --script files (and, from press() on, of the window's key callback).
 void press(gvexample::Viewer& v, const char* name) {
-    const int key = gvexample::keyForName(name);
-    REQUIRE(key >= 0);
-    REQUIRE(v.press(key));
+    const std::vector<gvexample::ScriptCommand> c = gvexample::parseScript(std::string("key ") + name, "test-script");
+    REQUIRE(c.size() == 1);
+    REQUIRE(gvexample::bindingForKey(c[0].key) != nullptr);
+    gvexample::runScriptCommand(v, c[0]);
 }
 
 double meanDifference(const gv::Image& a, const gv::Image& b) { return gv::compareImages(a, b).meanAbs; }

@@ -7,32 +7,13 @@
 #
 # Tolerance: max 24, mean 0.5 steps of 255 (the other llvmpipe goldens' bound; the image is
 # deterministic on one Mesa version, the margin covers rasteriser changes between versions).
-macro(unavailable why)
-  if("$ENV{GV_REQUIRE_GL}" STREQUAL "1")
-    message(FATAL_ERROR "${why} (GV_REQUIRE_GL=1: install xvfb and xauth, ./gv.sh deps)")
-  endif()
-  message("[gv-skip] ${why}")
-  return()
-endmacro()
+include(${CMAKE_CURRENT_LIST_DIR}/xvfb.cmake)
 
-find_program(XVFB_RUN xvfb-run)
-if(NOT XVFB_RUN)
-  unavailable("xvfb-run not found")
-endif()
 set(actual ${WORK_DIR}/viewer-tour.png)
 set(window ${WORK_DIR}/viewer-tour-window.png)
 file(REMOVE ${actual} ${window})
-execute_process(
-  COMMAND ${XVFB_RUN} -a -s "-screen 0 320x320x24" ${VIEWER} --width 256 --height 256 --mode quality
-          --max-depth 7 --cache-mb 128 --script ${SCRIPT} --out ${actual} --window-out ${window}
-  RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
-message("${out}${err}")
-if(err MATCHES "Xvfb failed to start" OR err MATCHES "xvfb-run: error")
-  unavailable("Xvfb did not start")
-endif()
-if(NOT out MATCHES "gv-viewer: glfw,")
-  unavailable("no GLFW window under Xvfb (the viewer fell back to headless)")
-endif()
+run_in_xvfb(gv-viewer ${VIEWER} --width 256 --height 256 --mode quality --max-depth 7 --cache-mb 128 --script ${SCRIPT}
+            --out ${actual} --window-out ${window})
 if(NOT r EQUAL 0)
   message(FATAL_ERROR "gv-viewer exited with ${r}")
 endif()
