@@ -12,6 +12,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace gvexample {
 
@@ -69,6 +72,77 @@ gv::Camera ViewerCamera::camera(float aspect) const {
     const glm::vec3 e = eye();
     c.view = glm::lookAt(e, e + forward(), glm::vec3(0.0f, 1.0f, 0.0f));
     return c;
+}
+
+// [SECTION] camera path files
+
+std::string formatCameraPath(const std::vector<ViewerCamera>& poses) {
+    std::string text = "# gv-viewer camera path: orbit AZIMUTH ELEVATION DISTANCE | fly X Y Z YAW PITCH\n";
+    char line[160];
+    for (const ViewerCamera& c : poses) {
+        if (c.mode == ViewerCamera::Mode::Orbit)
+            std::snprintf(line, sizeof line, "orbit %.9g %.9g %.9g\n", double(c.azimuth), double(c.elevation), double(c.distance));
+        else
+            std::snprintf(line, sizeof line, "fly %.9g %.9g %.9g %.9g %.9g\n", double(c.position.x), double(c.position.y),
+                          double(c.position.z), double(c.yaw), double(c.pitch));
+        text += line;
+    }
+    return text;
+}
+
+std::vector<ViewerCamera> parseCameraPath(const std::string& text, const std::string& file) {
+    std::vector<ViewerCamera> poses;
+    std::istringstream lines(text);
+    std::string raw;
+    for (int line = 1; std::getline(lines, raw); ++line) {
+        const size_t hash = raw.find('#');
+        if (hash != std::string::npos) raw.resize(hash);
+        std::istringstream words(raw);
+        std::string kind;
+        if (!(words >> kind)) continue;
+        auto fail = [&](const std::string& what) {
+            throw gv::Error(gv::ErrorCode::BadFile, file + ":" + std::to_string(line) + ": " + what);
+        };
+        std::vector<float> v;
+        for (std::string w; words >> w;) {
+            char* end = nullptr;
+            const float f = std::strtof(w.c_str(), &end);
+            if (end != w.c_str() + w.size() || !std::isfinite(f)) fail("'" + w + "' is not a number");
+            v.push_back(f);
+        }
+        ViewerCamera c;
+        if (kind == "orbit") {
+            if (v.size() != 3) fail("'orbit' takes AZIMUTH ELEVATION DISTANCE, got " + std::to_string(v.size()) + " numbers");
+            if (!(v[2] > 0.0f)) fail("the orbit distance must be above 0");
+            c.azimuth = v[0];
+            c.elevation = std::clamp(v[1], -89.0f, 89.0f);
+            c.distance = v[2];
+        } else if (kind == "fly") {
+            if (v.size() != 5) fail("'fly' takes X Y Z YAW PITCH, got " + std::to_string(v.size()) + " numbers");
+            c.mode = ViewerCamera::Mode::Fly;
+            c.position = glm::vec3(v[0], v[1], v[2]);
+            c.yaw = v[3];
+            c.pitch = std::clamp(v[4], -89.0f, 89.0f);
+        } else {
+            fail("unknown pose '" + kind + "'; use orbit or fly");
+        }
+        poses.push_back(c);
+    }
+    return poses;
+}
+
+std::vector<ViewerCamera> loadCameraPath(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw gv::Error(gv::ErrorCode::Io, path + ": cannot read the camera path (check --camera-path)");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parseCameraPath(text.str(), path);
+}
+
+void saveCameraPath(const std::string& path, const std::vector<ViewerCamera>& poses) {
+    std::ofstream out(path);
+    out << formatCameraPath(poses);
+    if (!out) throw gv::Error(gv::ErrorCode::Io, path + ": cannot write the camera path (check --camera-path)");
 }
 
 const char* overlayColoursName(OverlayColours c) {
@@ -237,6 +311,8 @@ Viewer::Viewer(const ViewerOptions& options, std::vector<SceneEntry> scenes, siz
     renderer_ = std::make_unique<SceneRenderer>();
     lines_ = std::make_unique<Lines>();
     updateLight();
+    if (!options_.cameraPath.empty() && std::filesystem::exists(options_.cameraPath))
+        path_ = loadCameraPath(options_.cameraPath);  // p replays it
     makeVolume();
 }
 
@@ -348,6 +424,9 @@ void Viewer::apply(Action action) {
         if (state_.recording) {
             path_.clear();
             state_.replaying = false;
+        } else if (!options_.cameraPath.empty()) {
+            saveCameraPath(options_.cameraPath, path_);
+            std::printf("gv-%s: wrote %s (%zu poses)\n", options_.example.name.c_str(), options_.cameraPath.c_str(), path_.size());
         }
         break;
     case Action::ReplayPath:

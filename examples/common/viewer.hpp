@@ -43,6 +43,14 @@ struct ViewerCamera {
     gv::Camera camera(float aspect) const;
 };
 
+// Camera path files (--camera-path, docs/viewer.md): one pose a line, '#' comments,
+//   orbit AZIMUTH ELEVATION DISTANCE      or      fly X Y Z YAW PITCH
+// parseCameraPath throws gv::Error (BadFile) "FILE:LINE: ..."; load throws Io when unreadable.
+std::string formatCameraPath(const std::vector<ViewerCamera>& poses);
+std::vector<ViewerCamera> parseCameraPath(const std::string& text, const std::string& fileName);
+std::vector<ViewerCamera> loadCameraPath(const std::string& path);
+void saveCameraPath(const std::string& path, const std::vector<ViewerCamera>& poses);
+
 enum class OverlayColours { NodeStatus, BrickAge, Level };
 const char* overlayColoursName(OverlayColours c);
 
@@ -86,6 +94,8 @@ struct ViewerOptions {
     bool depthGiven = false;         // --max-depth given: wins over the scene's preferred depth
     std::string screenshotPrefix;    // s key: <prefix><n>.png (default: the scene name + '-')
     std::string windowOut;           // at exit, the window with its panels to this PNG (windows only)
+    std::string cameraPath;          // k / p: the recorded path is written here when recording
+                                     // stops, and read from here at start when the file exists
 };
 
 // Brick pool MiB for the options: --cache-mb when given, else a quarter of the GPU memory the

@@ -193,7 +193,7 @@ void mainPanel(Viewer& v) {
     ViewerState& st = v.state();
     gv::RenderOptions& ro = v.renderOptions();
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(270, 0), ImGuiCond_FirstUseEver);
     ImGui::Begin("GigaVoxels (h: keys)");
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
         const auto& scenes = sceneList();

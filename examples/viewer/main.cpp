@@ -10,7 +10,7 @@
 #include <cstring>
 
 int main(int argc, char** argv) {
-    std::string sceneName = gvexample::sceneList().front().name, prefix, windowOut;
+    std::string sceneName = gvexample::sceneList().front().name, prefix, windowOut, cameraPath;
     const std::vector<gvexample::ExtraOption> extras = {
         {"--scene", "NAME", "scene to open: " + gvexample::sceneNames(),
          [&](const std::string& v) {
@@ -20,6 +20,11 @@ int main(int argc, char** argv) {
         {"--window-out", "FILE.png", "at exit, write the window with its panels (--out writes the view only)",
          [&](const std::string& v) {
              windowOut = v;
+             return std::string();
+         }},
+        {"--camera-path", "FILE", "k writes the recorded camera path to FILE; read at start when it exists (p replays it)",
+         [&](const std::string& v) {
+             cameraPath = v;
              return std::string();
          }},
         {"--screenshot-prefix", "P", "the s key writes P<n>.png (default <scene>-<n>.png)",
@@ -33,6 +38,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) options.depthGiven = options.depthGiven || std::strcmp(argv[i], "--max-depth") == 0;
     options.screenshotPrefix = prefix;
     options.windowOut = windowOut;
+    options.cameraPath = cameraPath;
     // parseOptions names a headless --out default after the program; the viewer writes --out
     // only when asked.
     bool outGiven = false;

@@ -1,5 +1,7 @@
-// The viewer's action layer without a window: the key table and the script parser
-// (examples/common/viewer_input.hpp). Bad scripts must fail with the file, the line and the fix.
+// The viewer's input without a window or a context: the key table, the script parser
+// (examples/common/viewer_input.hpp) and camera path files (viewer.hpp). Bad files must fail
+// with the file, the line and the fix.
+#include "viewer.hpp"
 #include "viewer_input.hpp"
 
 #include "gv/error.hpp"
@@ -112,4 +114,41 @@ TEST_CASE("viewer script: an unreadable file is an I/O error naming it") {
         CHECK(e.code() == gv::ErrorCode::Io);
         CHECK(std::string(e.what()).find("no/such/dir/tour.txt") != std::string::npos);
     }
+}
+
+TEST_CASE("viewer camera path files: poses round-trip, bad lines name the file and the line") {
+    gvexample::ViewerCamera orbit;
+    orbit.azimuth = 12.5f;
+    orbit.elevation = -30.0f;
+    orbit.distance = 2.25f;
+    gvexample::ViewerCamera fly;
+    fly.mode = gvexample::ViewerCamera::Mode::Fly;
+    fly.position = glm::vec3(0.1f, -0.2f, 3.0f);
+    fly.yaw = 170.0f;
+    fly.pitch = 5.0f;
+    const auto back = gvexample::parseCameraPath(gvexample::formatCameraPath({orbit, fly}), "path.txt");
+    REQUIRE(back.size() == 2);
+    CHECK(back[0].mode == gvexample::ViewerCamera::Mode::Orbit);
+    CHECK(back[0].azimuth == orbit.azimuth);
+    CHECK(back[0].elevation == orbit.elevation);
+    CHECK(back[0].distance == orbit.distance);
+    CHECK(back[1].mode == gvexample::ViewerCamera::Mode::Fly);
+    CHECK(back[1].position == fly.position);
+    CHECK(back[1].yaw == fly.yaw);
+    CHECK(back[1].pitch == fly.pitch);
+
+    auto error = [](const std::string& text) {
+        try {
+            gvexample::parseCameraPath(text, "path.txt");
+        } catch (const gv::Error& e) {
+            CHECK(e.code() == gv::ErrorCode::BadFile);
+            return std::string(e.what());
+        }
+        FAIL("accepted: " << text);
+        return std::string();
+    };
+    CHECK(error("orbit 1 2 3\nspin 1\n").find("path.txt:2: unknown pose 'spin'; use orbit or fly") != std::string::npos);
+    CHECK(error("orbit 1 2\n").find("path.txt:1: 'orbit' takes AZIMUTH ELEVATION DISTANCE, got 2") != std::string::npos);
+    CHECK(error("fly 1 2 3 x 5\n").find("'x' is not a number") != std::string::npos);
+    CHECK(error("orbit 1 2 0\n").find("distance must be above 0") != std::string::npos);
 }

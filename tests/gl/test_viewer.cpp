@@ -361,3 +361,36 @@ TEST_CASE("viewer: an example's own scene (runExample in a window) gets the keys
     CHECK(made == 2);
     CHECK(v.sceneIndex() == 0);
 }
+
+TEST_CASE("viewer: --camera-path keeps a recorded path for the next session") {
+    GV_REQUIRE_CONTEXT();
+    const std::string file = gvtest::outputPath("viewer-camera-path.txt");
+    std::filesystem::remove(file);
+    gvexample::ViewerOptions o;
+    o.example.name = "viewer-test";
+    o.example.width = o.example.height = kSize;
+    o.example.maxDepth = 5;
+    o.example.cacheMb = 16.0;
+    o.depthGiven = true;
+    o.cameraPath = file;
+    std::vector<glm::vec3> eyes;
+    {
+        gvexample::Viewer v(o, gvexample::sceneList(), 0);
+        CHECK(v.cameraPath().empty());
+        press(v, "k");
+        for (int i = 0; i < 2; ++i) {
+            v.move({gvexample::CameraMove::Kind::Orbit, 20.0f, 5.0f});
+            eyes.push_back(v.camera().eye());
+            v.frame();
+        }
+        press(v, "k");  // stops and writes the file
+    }
+    REQUIRE(std::filesystem::exists(file));
+    gvexample::Viewer v(o, gvexample::sceneList(), 0);
+    REQUIRE(v.cameraPath().size() == 2);
+    press(v, "p");
+    for (const glm::vec3& eye : eyes) {
+        v.frame();
+        CHECK(glm::length(v.camera().eye() - eye) < 1e-4f);
+    }
+}
