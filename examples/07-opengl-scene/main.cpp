@@ -59,30 +59,29 @@ int main(int argc, char** argv) {
     if (!distanceGiven) options.distance = gvexample::OpenGlScene::kDistance;
     if (!elevationGiven) options.elevation = gvexample::OpenGlScene::kElevation;
 
-    std::unique_ptr<gv::Volume> volume;
     std::unique_ptr<gvexample::OpenGlScene> scenes[2];
     std::unique_ptr<gvexample::Framebuffer> split;
-    gv::RenderOptions ro;
-    ro.mode = options.mode;
-    ro.productionBudgetMs = options.budgetMs;
-    ro.collectRenderStats = options.stats;
 
-    return gvexample::runGlExample(options, [&]() -> gvexample::GlFrame {
-        volume = std::make_unique<gv::Volume>(gvexample::volumeDescFor(options), std::make_shared<gvexample::SphereGpuProducer>());
-        for (auto& s : scenes) s = std::make_unique<gvexample::OpenGlScene>(options.width, options.height);
-        split = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
-        std::printf("gv-07-opengl-scene: %zu meshes, order %s\n", scenes[0]->objects.size(),
-                    order == Order::GlFirst ? "gl-first" : order == Order::VoxelsFirst ? "voxels-first" : "both");
-        return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
+    return gvexample::runExample(options, [&] {
+        gvexample::Scene scene;
+        scene.producer = std::make_shared<gvexample::SphereGpuProducer>();
+        scene.start = [&](gv::Volume&) {
+            for (auto& s : scenes) s = std::make_unique<gvexample::OpenGlScene>(options.width, options.height);
+            split = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
+            std::printf("gv-07-opengl-scene: %zu meshes, order %s\n", scenes[0]->objects.size(),
+                        order == Order::GlFirst ? "gl-first" : order == Order::VoxelsFirst ? "voxels-first" : "both");
+        };
+        scene.draw = [&](gv::Volume& volume, gv::Camera& camera, const gv::RenderOptions& ro, const gvexample::DrawInfo& info,
+                         gv::FrameStats& stats) -> const gv::gl::Texture& {
             const int frame = info.frame;
             const bool headless = info.headless;
-            const gv::Camera& camera = info.camera;
             const gvexample::CompositeOrder orders[2] = {gvexample::CompositeOrder::GlFirst,
                                                         gvexample::CompositeOrder::VoxelsFirst};
             for (int k = 0; k < 2; ++k) {
                 if ((order == Order::GlFirst && k == 1) || (order == Order::VoxelsFirst && k == 0)) continue;
                 const auto t0 = std::chrono::steady_clock::now();
-                const gv::FrameStats s = scenes[k]->render(*volume, camera, orders[k], ro);
+                const gv::FrameStats s = scenes[k]->render(volume, camera, orders[k], ro);
+                gvexample::accumulate(stats, s);
                 glFinish();
                 const double ms = msSince(t0);
                 if (headless || frame % 60 == 0)
@@ -113,5 +112,6 @@ int main(int argc, char** argv) {
             }
             return split->color();
         };
+        return scene;
     });
 }

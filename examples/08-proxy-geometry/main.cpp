@@ -66,50 +66,47 @@ int main(int argc, char** argv) {
     if (!distanceGiven) options.distance = gvexample::ProxyDemo::kDistance;
 
     using gvexample::ProxyDemo;
-    const gv::VolumeDesc desc = gvexample::densityBallTree(gvexample::volumeDescFor(options));
     const gv::TransferFunction embers = ProxyDemo::embers(), glass = ProxyDemo::glass();
 
-    std::unique_ptr<gv::Volume> volume;
     std::unique_ptr<gvexample::ProxyScene> scene;
     std::unique_ptr<gvexample::Mesh> cutter;
-    gv::RenderOptions ro;
-    ro.mode = options.mode;
-    ro.productionBudgetMs = options.budgetMs;
-    ro.collectRenderStats = options.stats;
     const gvexample::SceneLight light;
 
-    return gvexample::runGlExample(options, [&]() -> gvexample::GlFrame {
-        volume = std::make_unique<gv::Volume>(desc, std::make_shared<gvexample::DensityBallGpuProducer>(ProxyDemo::ball()));
-        volume->setTransferFunction(embers);
-        scene = std::make_unique<gvexample::ProxyScene>(*volume, desc.shading, options.width, options.height);
-        cutter = std::make_unique<gvexample::Mesh>(gvexample::cubeMesh());
-        std::printf("gv-08-proxy-geometry: proxy %s%s\n",
-                    proxy == Proxy::Box ? "box" : proxy == Proxy::Mesh ? "mesh (a depth-peeled cube)" : "layers (3 clip intervals)",
-                    proxy == Proxy::Box && clip > 0.0f ? ", clip box" : "");
-        return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
+    return gvexample::runExample(options, [&] {
+        gvexample::Scene example;
+        example.producer = std::make_shared<gvexample::DensityBallGpuProducer>(ProxyDemo::ball());
+        example.configure = [](gv::VolumeDesc& d) { d = gvexample::densityBallTree(d); };
+        example.start = [&](gv::Volume& volume) {
+            volume.setTransferFunction(embers);
+            scene = std::make_unique<gvexample::ProxyScene>(volume, volume.shading(), options.width, options.height);
+            cutter = std::make_unique<gvexample::Mesh>(gvexample::cubeMesh());
+            std::printf("gv-08-proxy-geometry: proxy %s%s\n",
+                        proxy == Proxy::Box ? "box" : proxy == Proxy::Mesh ? "mesh (a depth-peeled cube)" : "layers (3 clip intervals)",
+                        proxy == Proxy::Box && clip > 0.0f ? ", clip box" : "");
+        };
+        example.draw = [&](gv::Volume& volume, gv::Camera& worldCamera, const gv::RenderOptions& ro,
+                           const gvexample::DrawInfo& info, gv::FrameStats& stats) -> const gv::gl::Texture& {
             const float perFrame = spin >= 0.0f ? spin : (info.headless ? 0.0f : 0.5f);
             const float a = glm::radians(angle + perFrame * float(info.frame));
             const glm::mat4 I(1.0f);
-            const glm::mat4 volumeModel = ProxyDemo::volumeModel(a, info.camera.model);
-            const gv::Camera camera = gvexample::withModel(info.camera, volumeModel);
+            const glm::mat4 volumeModel = ProxyDemo::volumeModel(a, worldCamera.model);
+            const gv::Camera camera = gvexample::withModel(worldCamera, volumeModel);
             gv::RenderOptions o = ro;
             o.lightDirection = gvexample::treeLightDirection(volumeModel, light.direction);
             o.ambient = light.ambient;
-            const glm::mat4 box = clip > 0.0f ? ProxyDemo::clipBox(a, info.camera.model, clip) : volumeModel;
+            const glm::mat4 box = clip > 0.0f ? ProxyDemo::clipBox(a, worldCamera.model, clip) : volumeModel;
             gv::FrameStats s;
             const gv::gl::Texture* image = nullptr;
             if (proxy == Proxy::Box) {
-                s = scene->drawBox(*volume, camera, box, o);
+                s = scene->drawBox(volume, camera, box, o);
                 image = &scene->framebuffer.color();
             } else if (proxy == Proxy::Mesh) {
-                s = scene->drawCarved(*volume, camera, *cutter, ProxyDemo::cutter(a), o);
+                s = scene->drawCarved(volume, camera, *cutter, ProxyDemo::cutter(a), o);
                 image = &scene->target.color;
             } else {
-                s = scene->drawLayers(*volume, camera, *cutter, ProxyDemo::cutter(a), {glass, embers, glass}, o);
+                s = scene->drawLayers(volume, camera, *cutter, ProxyDemo::cutter(a), {glass, embers, glass}, o);
                 image = &scene->framebuffer.color();
             }
-            if (info.headless || info.frame % 60 == 0)
-                std::printf("frame %d: %s\n", info.frame + 1, gvexample::frameStatsLine(s).c_str());
             if (info.headless && info.frame + 1 == info.frames && proxy == Proxy::Box) {
                 // The box's footprint: the only pixels that ran a fragment shader.
                 scene->front.bind();
@@ -122,7 +119,10 @@ int main(int argc, char** argv) {
                 std::printf("gv-08-proxy-geometry: the box covers %zu of %d pixels (%.1f %%): only those run a ray\n", covered,
                             options.width * options.height, 100.0 * double(covered) / double(options.width * options.height));
             }
+            gvexample::accumulate(stats, s);
+            worldCamera = camera;  // the volume as drawn: the viewer's overlay follows its rotation
             return *image;
         };
+        return example;
     });
 }

@@ -1,16 +1,10 @@
 #include "gl_scene.hpp"
 
 #include <gv/error.hpp>
-#include <gv/gl/context.hpp>
 #include <gv/layout.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-
-#if GV_HAVE_GLFW
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
-#endif
 
 #include <algorithm>
 #include <cmath>
@@ -490,54 +484,6 @@ std::string frameStatsLine(const gv::FrameStats& s) {
                   (unsigned long long)s.starved, s.tilesUsed, s.slotsUsed, s.totalMs, s.renderMs, s.productionMs,
                   s.converged ? ", converged" : "");
     return line;
-}
-
-int runGlExample(const ExampleOptions& o, const std::function<GlFrame()>& setup) {
-    try {
-        bool headless = o.headless;
-        const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
-        const GlFrame frame = setup();
-        const int frames = o.frames > 0 ? o.frames : (headless ? 1 : 1 << 30);
-        float azimuth = o.azimuth;
-        const gv::gl::Texture* image = nullptr;
-        for (int f = 0; f < frames; ++f) {
-            if (!headless) {
-#if GV_HAVE_GLFW
-                if (glfwWindowShouldClose(context->window())) break;
-                glfwPollEvents();
-                azimuth += 0.25f;
-#endif
-            }
-            GlFrameInfo info;
-            info.frame = f;
-            info.frames = frames;
-            info.headless = headless;
-            info.camera = orbitCamera(azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
-            image = &frame(info);
-            if (!headless) {
-#if GV_HAVE_GLFW
-                GLuint fbo = 0;
-                glCreateFramebuffers(1, &fbo);
-                glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, image->id(), 0);
-                int fw = 0, fh = 0;
-                glfwGetFramebufferSize(context->window(), &fw, &fh);
-                glBlitNamedFramebuffer(fbo, 0, 0, 0, image->width(), image->height(), 0, 0, fw, fh, GL_COLOR_BUFFER_BIT,
-                                       GL_LINEAR);
-                glDeleteFramebuffers(1, &fbo);
-                context->swapBuffers();
-#endif
-            }
-        }
-        if (!o.out.empty() && image) {
-            glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-            gv::writePng(o.out, onBackground(gv::readTexture(*image)));
-            std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
-        }
-        return 0;
-    } catch (const gv::Error& e) {
-        std::fprintf(stderr, "gv-%s: error (%s): %s\n", o.name.c_str(), gv::errorCodeName(e.code()), e.what());
-        return 1;
-    }
 }
 
 } // namespace gvexample

@@ -11,7 +11,7 @@
 //   renderDepthLayers     clip layers: one renderFrame per interval between depth layers, each
 //                         with its own transfer function, blended front to back
 //   ProxyVolumeProgram    a volume drawn by a fragment shader over a proxy box (gv/gigavoxels.glsl)
-//   runGlExample          the run loop of these examples (window or headless, PNG)
+//   (the run loop is the harness's: a Scene whose draw function does the GL passes)
 //
 // Conventions (the same as the library's):
 //   * World space is whatever gv::Camera::view looks at; gv::Camera::model places a volume's
@@ -232,22 +232,7 @@ private:
     std::unique_ptr<Mesh> box_;
 };
 
-// [SECTION] run loop
-struct GlFrameInfo {
-    int frame = 0, frames = 1;  // frame counts from 0 to frames - 1
-    bool headless = true;       // false: in a window (progressive by default, orbiting)
-    gv::Camera camera;          // the harness's orbit camera (volume in world [-1,1]^3)
-};
-// The per-frame work of an example: draws one frame and returns the image to show (RGBA8, the
-// options' size; opaque, or premultiplied over the harness background).
-using GlFrame = std::function<const gv::gl::Texture&(const GlFrameInfo& info)>;
-
-// Like runExample for examples that draw with GL themselves: makes the context (a window unless
-// --headless; headless when no window can be made), calls `setup` once with it current, then
-// calls the frame function --frames times (headless default 1), shows its image in the window
-// or writes it to --out (over the harness background). Returns the exit status.
-int runGlExample(const ExampleOptions& options, const std::function<GlFrame()>& setup);
-
+// [SECTION] statistics
 // One line of frame statistics, as the harness prints them.
 std::string frameStatsLine(const gv::FrameStats& stats);
 

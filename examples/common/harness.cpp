@@ -230,10 +230,13 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         ro.productionBudgetMs = o.budgetMs;
         ro.collectRenderStats = o.stats;
         const int frames = o.frames > 0 ? o.frames : 1;
+        const gv::gl::Texture* image = &target.color;
         for (int f = 0; f < frames; ++f) {
             gv::Camera camera = orbitCamera(o.azimuth, o.elevation, o.distance, float(o.width) / float(o.height));
             if (scene.beforeFrame) scene.beforeFrame(volume, f, frames, camera, ro);
-            const gv::FrameStats s = volume.renderFrame(camera, target, ro);
+            gv::FrameStats s;
+            if (scene.draw) image = &scene.draw(volume, camera, ro, DrawInfo{f, frames, true}, s);
+            else s = volume.renderFrame(camera, target, ro);
             if (scene.afterFrame) scene.afterFrame(volume, f, s);
             std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
                         "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
@@ -247,7 +250,9 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         }
         if (scene.finish) scene.finish(volume);
         if (!o.out.empty()) {
-            gv::writePng(o.out, onBackground(gv::readTexture(target.color)));
+            // A draw's image may come from a framebuffer or a copy: make those writes visible.
+            glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+            gv::writePng(o.out, onBackground(gv::readTexture(*image)));
             std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
         }
         return 0;

@@ -88,6 +88,12 @@ struct SceneParameter {
     enum class Invalidation { None, Everything } invalidation = Invalidation::Everything;
 };
 
+// What Scene::draw gets besides the volume, camera and options.
+struct DrawInfo {
+    int frame = 0, frames = 1;  // frame counts from 0 to frames - 1 (open-ended in a window: a huge count)
+    bool headless = true;       // false: in a window, where examples may animate (08 spins its volume)
+};
+
 // What an example plugs into the shared run loop. Only the producer is required.
 struct Scene {
     std::shared_ptr<const gv::Producer> producer;
@@ -104,6 +110,15 @@ struct Scene {
     std::function<void(gv::Volume&)> finish;
     // Tunable in a window (viewer.hpp); headless runs ignore them.
     std::vector<SceneParameter> parameters;
+    // Examples that draw with GL themselves (07, 08): one frame of `volume` seen by `camera` with
+    // `options` (the run loop's, or the viewer's: freeze, max level, modes), its statistics added
+    // to `stats` (gl_scene.hpp accumulate), returns the image to show (the options' size; opaque,
+    // or premultiplied over the background). It may set `camera` to the one the volume was drawn
+    // with (its own model matrix), which the viewer's tree overlay then follows. Without it a
+    // frame is volume.renderFrame.
+    std::function<const gv::gl::Texture&(gv::Volume& volume, gv::Camera& camera, const gv::RenderOptions& options,
+                                         const DrawInfo& info, gv::FrameStats& stats)>
+        draw;
 };
 
 // Creates the context; in a window hands the scene to the viewer (viewer.hpp: the seed's keys,

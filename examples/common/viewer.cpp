@@ -477,7 +477,13 @@ const gv::FrameStats& Viewer::frame() {
     // Scenes that animate over --frames (03's fly-in) get them; an open-ended session, a huge count.
     const int frames = options_.example.frames > 0 ? options_.example.frames : 1 << 30;
     if (scene_->scene.beforeFrame) scene_->scene.beforeFrame(*volume_, frameCount_, frames, camera, ro);
-    last_ = volume_->renderFrame(camera, *target_, ro);
+    const gv::gl::Texture* image = &target_->color;
+    if (scene_->scene.draw) {
+        last_ = {};
+        image = &scene_->scene.draw(*volume_, camera, ro, DrawInfo{frameCount_, frames, options_.example.headless}, last_);
+    } else {
+        last_ = volume_->renderFrame(camera, *target_, ro);
+    }
     if (scene_->scene.afterFrame) scene_->scene.afterFrame(*volume_, frameCount_, last_);
     ++frameCount_;
     history_.push_back(last_);
@@ -485,7 +491,10 @@ const gv::FrameStats& Viewer::frame() {
 
     view_->bind();
     view_->clear(glm::vec4(kBackground, 1.0f));
-    renderer_->composite(*target_, Composite::Over);
+    // Premultiplied "over" the background. Over also keeps the nearer depth, for which a draw's
+    // image has none: the render target's stands in (the view's depth is not used after).
+    glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+    renderer_->composite(*image, &target_->depth, Composite::Over);
     overlay_ = {};
     if (state_.showTree) drawOverlay(camera);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
