@@ -87,10 +87,13 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DGOLDEN_DIR=${CMAKE_CURRENT_SOURCE_DIR}/golden
               -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer.cmake)
     set_tests_properties(viewer/window-tour PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
-    add_test(NAME viewer/example-window
-      COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-01-simple-sphere> -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/example.txt
-              -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/example_window.cmake)
-    set_tests_properties(viewer/example-window PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    # 01 renders through Volume::renderFrame, 07 through its own GL passes (Scene::draw).
+    foreach(example IN ITEMS 01-simple-sphere 07-opengl-scene)
+      add_test(NAME viewer/example-window-${example}
+        COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-${example}> -DNAME=${example}
+                -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/example.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/example_window.cmake)
+      set_tests_properties(viewer/example-window-${example} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    endforeach()
     add_test(NAME viewer/bad-input
       COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-viewer> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/bad_input.cmake)
