@@ -17,6 +17,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libstb-dev doctest-dev
   libegl-dev libegl-mesa0 libosmesa6-dev libgl1-mesa-dri
   python3-glad zlib1g-dev
+  libimgui-dev xvfb xauth
 )
 
 deps() {
@@ -57,7 +58,7 @@ case "${1:-}" in
   goldens)
     deps; build
     cd "$BUILD_DIR"
-    GV_UPDATE_GOLDEN=1 ctest --parallel 1 -R '^(gl-egl/|package/consumer)' --output-on-failure
+    GV_UPDATE_GOLDEN=1 ctest --parallel 1 -R '^(gl-egl/|package/consumer|viewer/)' --output-on-failure
     echo "gv.sh: goldens rewritten; review 'git diff --stat tests/golden' before committing"
     ;;
   *)

@@ -31,7 +31,8 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_image.cpp
   cpu/test_noise.cpp
   cpu/test_shader_assembler.cpp
-  cpu/test_tree.cpp)
+  cpu/test_tree.cpp
+  cpu/test_viewer_input.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
@@ -50,7 +51,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_mandelbulb.cpp
     gl/test_csg.cpp
     gl/test_noise.cpp
-    gl/test_hypertexture.cpp)
+    gl/test_hypertexture.cpp
+    gl/test_viewer.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp gl/test_instancing.cpp)
@@ -75,6 +77,26 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+  endif()
+
+  # The viewer in a GLFW window under Xvfb (tests/viewer/*.cmake): gv-viewer's tour against a
+  # golden, an example's own window; and the bad-input messages.
+  if(GV_BUILD_EXAMPLES)
+    add_test(NAME viewer/window-tour
+      COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-viewer> -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/tour.txt
+              -DDIFF=$<TARGET_FILE:gv_image_diff> -DGOLDEN_DIR=${CMAKE_CURRENT_SOURCE_DIR}/golden
+              -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer.cmake)
+    set_tests_properties(viewer/window-tour PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    # 01 renders through Volume::renderFrame, 07 through its own GL passes (Scene::draw).
+    foreach(example IN ITEMS 01-simple-sphere 07-opengl-scene)
+      add_test(NAME viewer/example-window-${example}
+        COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-${example}> -DNAME=${example}
+                -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/viewer/example.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/example_window.cmake)
+      set_tests_properties(viewer/example-window-${example} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    endforeach()
+    add_test(NAME viewer/bad-input
+      COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-viewer> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/bad_input.cmake)
   endif()
 
   # The installed package, used as a downstream project would use it.

@@ -67,32 +67,31 @@ int main(int argc, char** argv) {
     if (!given("--elevation")) options.elevation = 24.0f;
 
     const float extent = 2.2f;  // the forest covers the ground square [-extent, extent]^2
-    const gv::VolumeDesc desc = gvexample::forestTree(gvexample::volumeDescFor(options));
-    std::unique_ptr<gv::Volume> volume;
     std::unique_ptr<gvexample::ProxyVolumeProgram> proxy;
     std::unique_ptr<gvexample::SceneRenderer> renderer;
     std::unique_ptr<gvexample::Framebuffer> framebuffer;
     std::unique_ptr<gvexample::Mesh> ground;
     const gvexample::SceneLight light;
-    gv::RenderOptions ro;
-    ro.mode = options.mode;
-    ro.productionBudgetMs = options.budgetMs;
-    ro.collectRenderStats = options.stats;
-    ro.lightDirection = light.direction;  // world space: forest_shade.glsl lights in world space
-    ro.ambient = light.ambient;
 
-    return gvexample::runGlExample(options, [&]() -> gvexample::GlFrame {
-        volume = std::make_unique<gv::Volume>(desc, std::make_shared<gvexample::ForestProducer>());
-        gvexample::ProxyProgramDesc proxyDesc;
-        proxyDesc.shadeHookGlsl = gvexample::forestShadeHook();
-        proxy = std::make_unique<gvexample::ProxyVolumeProgram>(*volume, desc.shading, proxyDesc);
-        renderer = std::make_unique<gvexample::SceneRenderer>();
-        framebuffer = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
-        ground = std::make_unique<gvexample::Mesh>(gvexample::planeMesh());
-        std::printf("gv-09-instancing: %d instances (%s), one volume, one cache\n", instanceCount,
-                    grid ? "a grid at one distance" : "a forest of trees and rocks");
-        return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
-            const gv::Camera& camera = info.camera;
+    return gvexample::runExample(options, [&] {
+        gvexample::Scene scene;
+        scene.producer = std::make_shared<gvexample::ForestProducer>();
+        scene.configure = [](gv::VolumeDesc& d) { d = gvexample::forestTree(d); };
+        scene.start = [&](gv::Volume& volume) {
+            gvexample::ProxyProgramDesc proxyDesc;
+            proxyDesc.shadeHookGlsl = gvexample::forestShadeHook();
+            proxy = std::make_unique<gvexample::ProxyVolumeProgram>(volume, volume.shading(), proxyDesc);
+            renderer = std::make_unique<gvexample::SceneRenderer>();
+            framebuffer = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
+            ground = std::make_unique<gvexample::Mesh>(gvexample::planeMesh());
+            std::printf("gv-09-instancing: %d instances (%s), one volume, one cache\n", instanceCount,
+                        grid ? "a grid at one distance" : "a forest of trees and rocks");
+        };
+        scene.draw = [&](gv::Volume& volume, gv::Camera& camera, const gv::RenderOptions& frameOptions, const gvexample::DrawInfo&,
+                         gv::FrameStats& stats) -> const gv::gl::Texture& {
+            gv::RenderOptions ro = frameOptions;
+            ro.lightDirection = light.direction;  // world space: forest_shade.glsl lights in world space
+            ro.ambient = light.ambient;
             std::vector<gvexample::ProxyInstance> instances;
             if (grid) {
                 const glm::vec3 eye = glm::vec3(glm::inverse(camera.view)[3]);
@@ -110,13 +109,12 @@ int main(int argc, char** argv) {
             gvexample::Material soil;
             soil.color = glm::vec3(0.30f, 0.36f, 0.20f);
             soil.checker = 2.0f;
-            const gv::FrameStats s = gvexample::drawFeedbackRounds(*volume, camera, *framebuffer, ro, [&] {
+            gvexample::accumulate(stats, gvexample::drawFeedbackRounds(volume, camera, *framebuffer, ro, [&] {
                 if (!grid) renderer->drawLit(*ground, groundModel, soil, gvexample::clipFromWorld(camera), light);
                 proxy->drawInstances(camera, instances, framebuffer->width(), framebuffer->height());
-            });
-            if (info.headless || info.frame % 60 == 0)
-                std::printf("frame %d: %s\n", info.frame + 1, gvexample::frameStatsLine(s).c_str());
+            }));
             return framebuffer->color();
         };
+        return scene;
     });
 }

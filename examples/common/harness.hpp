@@ -14,6 +14,8 @@
 //   --backend egl|egl-device|osmesa|glfw     GL backend (default: GV_GL_BACKEND or auto)
 //   --stats               also count samples and node descents per ray (slower)
 //   --bricks atlas|buffer brick storage (default: atlas, see gv::BrickStorage)
+//   --script FILE         replay key presses and camera moves in the viewer (docs/viewer.md),
+//                         in a window when a display exists, then exit
 #pragma once
 
 #include <gv/gl/context.hpp>
@@ -42,6 +44,7 @@ struct ExampleOptions {
     std::string backend;
     bool stats = false;
     gv::BrickStorage bricks = gv::BrickStorage::Auto;
+    std::string script;           // --script: viewer input file
 };
 
 // An option of one example only (e.g. --power of the Mandelbulb). `parse` gets the value (""
@@ -73,6 +76,24 @@ gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& backgrou
 // no display exists), with the backend of --backend. Prints which one it got.
 std::unique_ptr<gv::gl::Context> createExampleContext(const ExampleOptions& options, bool& headless);
 
+// A producer parameter the viewer's Scene panel (and PageUp / PageDown for the first one) edits.
+struct SceneParameter {
+    std::string name;
+    float min = 0.0f, max = 1.0f, step = 0.1f;
+    std::function<float()> get;
+    std::function<void(float)> set;  // edits the producer's (or the renderer hook's) parameters
+    // What an edit makes stale: Everything for parameters that shape every brick (the viewer
+    // clears the cache), None for parameters the renderer applies at render time (no brick
+    // changes, so nothing is produced again).
+    enum class Invalidation { None, Everything } invalidation = Invalidation::Everything;
+};
+
+// What Scene::draw gets besides the volume, camera and options.
+struct DrawInfo {
+    int frame = 0, frames = 1;  // frame counts from 0 to frames - 1 (open-ended in a window: a huge count)
+    bool headless = true;       // false: in a window, where examples may animate (08 spins its volume)
+};
+
 // What an example plugs into the shared run loop. Only the producer is required.
 struct Scene {
     std::shared_ptr<const gv::Producer> producer;
@@ -87,11 +108,28 @@ struct Scene {
     std::function<void(gv::Volume&, int frame, const gv::FrameStats&)> afterFrame;
     // Called after the last frame, before the PNG is written (summaries).
     std::function<void(gv::Volume&)> finish;
+    // Tunable in a window (viewer.hpp); headless runs ignore them.
+    std::vector<SceneParameter> parameters;
+    // Examples that draw with GL themselves (07, 08): one frame of `volume` seen by `camera` with
+    // `options` (the run loop's, or the viewer's: freeze, max level, modes), its statistics added
+    // to `stats` (gl_scene.hpp accumulate), returns the image to show (the options' size; opaque,
+    // or premultiplied over the background). It may set `camera` to the one the volume was drawn
+    // with (its own model matrix), which the viewer's tree overlay then follows. Without it a
+    // frame is volume.renderFrame.
+    std::function<const gv::gl::Texture&(gv::Volume& volume, gv::Camera& camera, const gv::RenderOptions& options,
+                                         const DrawInfo& info, gv::FrameStats& stats)>
+        draw;
 };
 
-// Creates the context and the volume, runs the frames (headless or in a window), writes the PNG.
-// Returns the process exit status.
+// Creates the context; in a window hands the scene to the viewer (viewer.hpp: the seed's keys,
+// orbit / fly camera, panels; --frames ends it early), headless makes the volume, renders
+// --frames frames (default 1) and writes the PNG. Returns the process exit status.
 int runExample(const ExampleOptions& options, const std::function<Scene()>& makeScene);
 int runExample(const ExampleOptions& options, const std::function<std::shared_ptr<const gv::Producer>()>& makeProducer);
+
+struct ScriptCommand;
+// The --script file's commands (none without --script); exits with status 2 and the parser's
+// "FILE:LINE: ..." message on a bad file.
+std::vector<ScriptCommand> loadScriptOrExit(const ExampleOptions& options);
 
 } // namespace gvexample
