@@ -105,6 +105,20 @@ if(GV_HAVE_GLFW)
 endif()
 gv_set_warnings(gigavoxels)
 
+# ---- real volume data (docs/volume-file-format.md) ----------------------------------------------
+# Loaders (NIfTI-1, NRRD, raw), the brick-file converter and its streaming producer. A separate
+# library so the core keeps no compression dependency: zlib (gzip sources, checksums), zstd
+# (brick payloads) and nifti1.h (the NIfTI-1 header layout) are Debian packages of gv.sh.
+find_package(ZLIB REQUIRED)
+find_path(GV_ZSTD_INCLUDE_DIR zstd.h REQUIRED DOC "zstd (Debian package libzstd-dev)")
+find_library(GV_ZSTD_LIBRARY zstd REQUIRED)
+find_path(GV_NIFTI_INCLUDE_DIR nifti/nifti1.h REQUIRED DOC "nifti1.h (Debian package libnifti2-dev)")
+add_library(gigavoxels_volume STATIC src/gv/volume_source.cpp src/gv/brick_file.cpp src/gv/brick_file_producer.cpp)
+add_library(gigavoxels::volume ALIAS gigavoxels_volume)
+target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB ${GV_ZSTD_LIBRARY})
+target_include_directories(gigavoxels_volume PRIVATE ${GV_ZSTD_INCLUDE_DIR} ${GV_NIFTI_INCLUDE_DIR})
+gv_set_warnings(gigavoxels_volume)
+
 # ---- install + package config -------------------------------------------------------------------
 install(TARGETS gigavoxels gv_glad EXPORT gigavoxelsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -122,6 +136,8 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+
+add_subdirectory(tools)
 
 # ---- examples and tests -------------------------------------------------------------------------
 # examples/ also holds the harness and producers the tests use.

@@ -17,6 +17,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libstb-dev doctest-dev
   libegl-dev libegl-mesa0 libosmesa6-dev libgl1-mesa-dri
   python3-glad zlib1g-dev
+  libzstd-dev libnifti2-dev mricron-data
 )
 
 deps() {

@@ -3,7 +3,11 @@
 #include "gv/error.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace gv {
 
@@ -45,6 +49,63 @@ TransferFunction TransferFunction::preset(const std::string& name) {
     std::string names;
     for (const auto& n : presetNames()) names += (names.empty() ? "" : ", ") + n;
     throw Error(ErrorCode::BadArgument, "unknown transfer-function preset '" + name + "'; choose one of " + names);
+}
+
+TransferFunction TransferFunction::load(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw Error(ErrorCode::Io, path + ": cannot open (" + std::strerror(errno) + "); check the path");
+    std::vector<std::pair<float, glm::vec4>> points;
+    float domainMin = 0.0f, domainMax = 1.0f, opacityLength = 1.0f / 256.0f;
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+        line = line.substr(0, line.find('#'));
+        std::istringstream fields(line);
+        std::string first;
+        if (!(fields >> first)) continue;
+        const std::string where = path + ":" + std::to_string(number) + ": ";
+        std::string rest;
+        if (first == "domain") {
+            if (!(fields >> domainMin >> domainMax) || (fields >> rest))
+                throw Error(ErrorCode::BadFile, where + "\"domain\" needs two numbers: domain MIN MAX");
+        } else if (first == "opacity-length") {
+            if (!(fields >> opacityLength) || (fields >> rest))
+                throw Error(ErrorCode::BadFile, where + "\"opacity-length\" needs one number > 0");
+        } else {
+            std::istringstream row(line);
+            float x = 0.0f;
+            glm::vec4 c(0.0f);
+            if (!(row >> x >> c.r >> c.g >> c.b >> c.a) || (row >> rest) || !std::isfinite(x) || x < 0.0f || x > 1.0f)
+                throw Error(ErrorCode::BadFile, where + "a row is \"POSITION R G B A\" with POSITION in [0, 1]; got \"" + line + "\"");
+            for (int i = 0; i < 4; ++i)
+                if (!(c[i] >= 0.0f && c[i] <= 1.0f))
+                    throw Error(ErrorCode::BadFile, where + "colour and opacity must lie in [0, 1]; got \"" + line + "\"");
+            points.push_back({x, c});
+        }
+    }
+    if (points.size() < 2) throw Error(ErrorCode::BadFile, path + ": fewer than two \"POSITION R G B A\" rows; give at least two");
+    TransferFunction tf = fromPoints(points, std::max<size_t>(points.size(), 256));
+    tf.domainMin = domainMin;
+    tf.domainMax = domainMax;
+    tf.opacityLength = opacityLength;
+    try {
+        tf.validate();
+    } catch (const Error& e) {
+        throw Error(ErrorCode::BadFile, path + ": " + e.what());
+    }
+    return tf;
+}
+
+void TransferFunction::save(const std::string& path) const {
+    validate();
+    std::ofstream out(path);
+    if (!out) throw Error(ErrorCode::Io, path + ": cannot create (" + std::strerror(errno) + "); check the directory");
+    out.precision(9);
+    out << "# gigavoxels transfer function: POSITION R G B A (straight colour, opacity per opacity-length)\n";
+    out << "domain " << domainMin << " " << domainMax << "\nopacity-length " << opacityLength << "\n";
+    for (size_t i = 0; i < table.size(); ++i)
+        out << double(i) / double(table.size() - 1) << " " << table[i].r << " " << table[i].g << " " << table[i].b << " "
+            << table[i].a << "\n";
+    if (!out) throw Error(ErrorCode::Io, path + ": write failed; check the disk space");
 }
 
 glm::vec4 TransferFunction::lookup(float value) const {

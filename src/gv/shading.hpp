@@ -60,6 +60,12 @@ struct TransferFunction {
     // Throws gv::Error (BadArgument) listing the names for an unknown one.
     static TransferFunction preset(const std::string& name);
     static std::vector<std::string> presetNames();
+    // Text file: "domain MIN MAX", "opacity-length L", then "POSITION R G B A" rows (position in
+    // [0,1] of the domain, straight colour); '#' starts a comment. Throws gv::Error (Io, BadFile)
+    // naming the file, the line and the fix.
+    static TransferFunction load(const std::string& path);
+    // Writes every table entry as a row: load(save(tf)) gives the same table.
+    void save(const std::string& path) const;
 
     // Linear lookup, as the GPU does it (for tests and CPU references).
     glm::vec4 lookup(float value) const;

@@ -1,0 +1,96 @@
+#include "gv/brick_file_producer.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
+
+namespace gv {
+
+using namespace brickfile;
+
+BrickFileProducer::BrickFileProducer(std::shared_ptr<const BrickFile> file, BrickFileProducerOptions options)
+    : file_(std::move(file)), options_(options) {
+    if (!file_) throw Error(ErrorCode::BadArgument, "BrickFileProducer: no brick file given");
+    const Header& h = file_->header();
+    scale_ = h.valueMax > h.valueMin ? 1.0f / (h.valueMax - h.valueMin) : 0.0f;
+    read_.reset(new std::atomic<uint8_t>[size_t(file_->pyramid().brickCount)]());
+}
+
+float BrickFileProducer::normalise(float value) const { return (value - file_->header().valueMin) * scale_; }
+
+TransferFunction BrickFileProducer::withSourceDomain(TransferFunction tf, float lo, float hi) const {
+    tf.domainMin = normalise(lo);
+    tf.domainMax = normalise(hi);
+    return tf;
+}
+
+VolumeDesc BrickFileProducer::treeDesc(VolumeDesc base, bool lit) const {
+    base.tree.branching = 2;
+    base.tree.brickSize = file_->header().brickSize;
+    base.tree.brickBorder = file_->header().border;
+    base.tree.maxDepth = maxDepth();
+    base.tree.channels = {{ChannelFormat::R16F, "density"}};
+    base.shading.transferFunction = true;
+    base.shading.normals = lit ? NormalSource::Gradient : NormalSource::None;
+    base.shading.gradientSign = -1.0f;  // densities grow inwards
+    return base;
+}
+
+glm::mat4 BrickFileProducer::model() const {
+    const Pyramid& p = file_->pyramid();
+    const float cube = float(p.brickSize) * std::ldexp(1.0f, int(p.levels) - 1);  // level-0 voxels per tree side
+    const glm::vec3 extent = glm::vec3(file_->dims()) * file_->spacing();
+    const float s = 2.0f / std::max(extent.x, std::max(extent.y, extent.z));
+    const glm::mat4 I(1.0f);
+    return glm::translate(I, -0.5f * s * extent) * glm::scale(I, s * cube * file_->spacing());
+}
+
+bool BrickFileProducer::locate(const NodeBox& box, uint32_t& level, glm::uvec3& brick) const {
+    const Pyramid& p = file_->pyramid();
+    if (box.level >= p.levels) return false;
+    level = p.levels - 1 - box.level;
+    const glm::vec3 i = glm::floor(box.min / box.size + 0.5f);
+    if (i.x < 0.0f || i.y < 0.0f || i.z < 0.0f) return false;
+    brick = glm::uvec3(i);
+    const glm::uvec3 n = p.bricks[level];
+    return brick.x < n.x && brick.y < n.y && brick.z < n.z;
+}
+
+NodeAnswer BrickFileProducer::classify(const NodeBox& box) const {
+    uint32_t level = 0;
+    glm::uvec3 brick;
+    if (!locate(box, level, brick)) return NodeAnswer::empty();  // outside the volume: background
+    const IndexEntry& e = file_->entry(file_->pyramid().index(level, brick));
+    if ((e.flags & SubtreeEmpty) || e.subtreeMax < options_.threshold) return NodeAnswer::empty();
+    if (e.flags & SubtreeConstant) return NodeAnswer::constant(packVoxel(ChannelFormat::R16F, glm::vec4(normalise(e.subtreeMin))));
+    return NodeAnswer::data(level == 0);
+}
+
+BrickResult BrickFileProducer::produceBrick(const NodeBox& box, BrickVoxels& voxels) const {
+    const Pyramid& p = file_->pyramid();
+    if (voxels.side() != p.side())
+        throw Error(ErrorCode::BadArgument, file_->path() + ": bricks are " + std::to_string(p.side()) + " voxels a side but the tree's are " +
+                                                std::to_string(voxels.side()) + ": make the tree with BrickFileProducer::treeDesc");
+    uint32_t level = 0;
+    glm::uvec3 brick;
+    if (!locate(box, level, brick)) return {BrickAnswer::Empty, 0};
+    const uint64_t index = p.index(level, brick);
+    const IndexEntry& e = file_->entry(index);
+    if ((e.flags & SubtreeEmpty) || e.subtreeMax < options_.threshold) return {BrickAnswer::Empty, 0};
+    thread_local std::vector<float> values;
+    file_->readBrick(level, brick, values);
+    if (!(e.flags & Uniform)) read_[size_t(index)].store(1, std::memory_order_relaxed);
+    const float background = file_->header().background;
+    bool empty = true;
+    const uint32_t s = p.side();
+    for (uint32_t z = 0, i = 0; z < s; ++z)
+        for (uint32_t y = 0; y < s; ++y)
+            for (uint32_t x = 0; x < s; ++x, ++i) {
+                const float v = values[i] < options_.threshold ? background : values[i];
+                empty = empty && v == background;
+                voxels.set(0, x, y, z, glm::vec4(normalise(v)));
+            }
+    return {empty ? BrickAnswer::Empty : BrickAnswer::Data, 0};
+}
+
+} // namespace gv

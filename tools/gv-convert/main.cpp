@@ -1,0 +1,178 @@
+// gv-convert: a scalar volume (NIfTI-1, NRRD, raw, or a generated one) -> a brick file (.gvb) of
+// pre-filtered mip levels, read on demand by gv::BrickFileProducer (docs/volume-file-format.md).
+//
+//   gv-convert INPUT OUTPUT.gvb [options]
+//   gv-convert --generate shells:SIDE OUTPUT.gvb [options]   a procedural SIDE^3 volume, never
+//                                                            held whole (benchmarks)
+// The source is read slab by slab: --max-memory bounds what the converter holds, so volumes
+// larger than memory convert; the output does not depend on it.
+#include <gv/brick_file.hpp>
+#include <gv/error.hpp>
+#include <gv/volume_source.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+void usage() {
+    std::printf(
+        "usage: gv-convert INPUT OUTPUT.gvb [options]\n"
+        "       gv-convert --generate shells:SIDE OUTPUT.gvb [options]\n"
+        "  INPUT                 .nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw data with --raw\n"
+        "  --raw DXxDYxDZ        read INPUT as headerless raw voxels of these dims\n"
+        "  --type u8|i16|u16|f32 raw voxel type (default u8)\n"
+        "  --endian little|big   raw byte order (default little)\n"
+        "  --spacing SX,SY,SZ    raw voxel spacing (default 1,1,1)\n"
+        "  --header-bytes N      raw bytes to skip before the voxels (default 0)\n"
+        "  --brick-size B        interior voxels per brick side (default 8, the tree's B)\n"
+        "  --border N            border voxels per side (default 1)\n"
+        "  --background V        value outside the volume, and of empty bricks (default 0)\n"
+        "  --no-compress         store payloads raw instead of zstd\n"
+        "  --max-memory MB       memory the converter may hold (default: unlimited)\n"
+        "  --quiet               no progress bar\n");
+}
+
+[[noreturn]] void fail(const std::string& message) {
+    std::fprintf(stderr, "gv-convert: %s\n", message.c_str());
+    std::exit(2);
+}
+
+double number(const char* flag, const std::string& v, double lo, double hi) {
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end || !(d >= lo && d <= hi))
+        fail(std::string(flag) + " " + v + ": give a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return d;
+}
+
+// A procedural field for out-of-core benchmarks: nested noisy spherical shells that fill part of
+// the cube, so most bricks are empty and a few are dense.
+float shells(uint32_t side, uint32_t x, uint32_t y, uint32_t z) {
+    const float s = float(side);
+    const float px = (float(x) + 0.5f) / s - 0.5f, py = (float(y) + 0.5f) / s - 0.5f, pz = (float(z) + 0.5f) / s - 0.5f;
+    const float r = std::sqrt(px * px + py * py + pz * pz);
+    const float wobble = 0.01f * std::sin(40.0f * px) * std::sin(40.0f * py) * std::sin(40.0f * pz);
+    const float shell = std::fabs(std::fmod(r + wobble, 0.1f) - 0.05f);
+    return r < 0.45f && shell < 0.01f ? 255.0f * (1.0f - shell / 0.01f) : 0.0f;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string input, output, generate;
+    bool raw = false, quiet = false;
+    gv::RawVolumeDesc rawDesc;
+    gv::ConvertOptions options;
+    std::vector<std::string> positional;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) fail(a + " needs a value (see --help)");
+            return argv[++i];
+        };
+        if (a == "--help" || a == "-h") {
+            usage();
+            return 0;
+        } else if (a == "--raw") {
+            const std::string v = value();
+            unsigned x = 0, y = 0, z = 0;
+            char tail = 0;
+            if (std::sscanf(v.c_str(), "%ux%ux%u%c", &x, &y, &z, &tail) != 3) fail("--raw " + v + ": give dims as DXxDYxDZ, e.g. 256x256x128");
+            rawDesc.dims = {x, y, z};
+            raw = true;
+        } else if (a == "--type") {
+            try {
+                rawDesc.type = gv::parseScalarType(value());
+            } catch (const gv::Error& e) {
+                fail(std::string("--type: ") + e.what());
+            }
+        } else if (a == "--endian") {
+            const std::string v = value();
+            if (v == "little") rawDesc.endian = gv::Endian::Little;
+            else if (v == "big") rawDesc.endian = gv::Endian::Big;
+            else fail("--endian " + v + ": use little or big");
+        } else if (a == "--spacing") {
+            const std::string v = value();
+            char tail = 0;
+            if (std::sscanf(v.c_str(), "%f,%f,%f%c", &rawDesc.spacing.x, &rawDesc.spacing.y, &rawDesc.spacing.z, &tail) != 3)
+                fail("--spacing " + v + ": give SX,SY,SZ, e.g. 1,1,2.5");
+        } else if (a == "--header-bytes") {
+            rawDesc.headerBytes = uint64_t(number("--header-bytes", value(), 0, 1e12));
+        } else if (a == "--brick-size") {
+            options.brickSize = uint32_t(number("--brick-size", value(), 2, 64));
+        } else if (a == "--border") {
+            options.border = uint32_t(number("--border", value(), 1, 4));
+        } else if (a == "--background") {
+            options.background = float(number("--background", value(), -1e30, 1e30));
+        } else if (a == "--no-compress") {
+            options.compress = false;
+        } else if (a == "--max-memory") {
+            options.maxMemory = uint64_t(number("--max-memory", value(), 1, 1e9) * 1048576.0);
+        } else if (a == "--generate") {
+            generate = value();
+        } else if (a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            fail("unknown option " + a + " (see --help)");
+        } else {
+            positional.push_back(a);
+        }
+    }
+    if (positional.size() != (generate.empty() ? 2u : 1u)) {
+        usage();
+        return 2;
+    }
+    output = positional.back();
+    try {
+        std::unique_ptr<gv::VolumeSource> source;
+        if (!generate.empty()) {
+            unsigned side = 0;
+            if (std::sscanf(generate.c_str(), "shells:%u", &side) != 1 || side < 2)
+                fail("--generate " + generate + ": use shells:SIDE, e.g. shells:2048");
+            gv::VolumeInfo info;
+            info.path = "generated " + generate;
+            info.dims = glm::uvec3(side);
+            info.type = gv::ScalarType::U8;
+            source = gv::makeGeneratedVolume(info, [side](uint32_t z, float* slice) {
+                for (uint32_t y = 0; y < side; ++y)
+                    for (uint32_t x = 0; x < side; ++x) slice[size_t(y) * side + x] = shells(side, x, y, z);
+            });
+        } else {
+            input = positional[0];
+            source = raw ? gv::openRawVolume(input, rawDesc) : gv::openVolume(input);
+        }
+        const gv::VolumeInfo& info = source->info();
+        std::printf("gv-convert: %s: %u x %u x %u %s, spacing %g x %g x %g\n", info.path.c_str(), info.dims.x, info.dims.y,
+                    info.dims.z, gv::scalarTypeName(info.type), double(info.spacing.x), double(info.spacing.y), double(info.spacing.z));
+        const auto start = std::chrono::steady_clock::now();
+        const bool bar = !quiet && isatty(2);
+        if (!quiet) {
+            options.progress = [start, bar](uint32_t done, uint32_t total) {
+                const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                const double eta = done > 0 ? s * double(total - done) / double(done) : 0.0;
+                const int width = 40, filled = int(width * double(done) / double(total));
+                std::fprintf(stderr, "%s[%.*s%*s] %3d%% slice %u/%u, %.1f s, ETA %.1f s%s", bar ? "\r" : "", filled,
+                             "========================================", width - filled, "", int(100.0 * done / total), done,
+                             total, s, eta, bar ? "" : "\n");
+            };
+        }
+        const gv::ConvertStats stats = gv::convertVolume(*source, output, options);
+        if (bar) std::fprintf(stderr, "\n");
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf("gv-convert: wrote %s: %llu bricks (%llu uniform, %llu in empty subtrees), %.1f MiB payload, %.1f MiB file, "
+                    "peak %.1f MiB held, %u slices per read, %.2f s\n",
+                    output.c_str(), (unsigned long long)stats.bricks, (unsigned long long)stats.bricksUniform,
+                    (unsigned long long)stats.bricksEmpty, double(stats.payloadBytes) / 1048576.0,
+                    double(stats.fileBytes) / 1048576.0, double(stats.peakBytes) / 1048576.0, stats.sliceBatch, seconds);
+    } catch (const gv::Error& e) {
+        std::fprintf(stderr, "gv-convert: error (%s): %s\n", gv::errorCodeName(e.code()), e.what());
+        return 1;
+    }
+    return 0;
+}
