@@ -27,7 +27,7 @@ foreach(name IN ITEMS gl_scene_mesh gl_scene_composite gl_scene_proxy density_ba
             -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
     DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
 endforeach()
-target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp
+target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp common/volume_scene.cpp
                ${GV_EXAMPLES_GENERATED}/gl_scene_mesh.glsl.inc ${GV_EXAMPLES_GENERATED}/gl_scene_composite.glsl.inc
                ${GV_EXAMPLES_GENERATED}/gl_scene_proxy.glsl.inc ${GV_EXAMPLES_GENERATED}/density_ball.glsl.inc)
 
@@ -48,10 +48,23 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(03-mandelbulb)
   gv_add_example(04-hypertexture)
   gv_add_example(05-csg-scene)
+  gv_add_example(06-volume-viewer)
   gv_add_example(07-opengl-scene)
   gv_add_example(08-proxy-geometry)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
+
+# The volume viewer (06) and its test stream brick files (gigavoxels::volume). Its default volume
+# is the ch2 MRI template of the Debian package mricron-data, found where the package put it.
+target_link_libraries(gv_examples_common PUBLIC gigavoxels::volume)
+execute_process(COMMAND dpkg -L mricron-data OUTPUT_VARIABLE GV_MRICRON_FILES ERROR_QUIET)
+string(REGEX MATCH "[^\n]*/ch2\\.nii\\.gz" GV_DEFAULT_VOLUME "${GV_MRICRON_FILES}")
+if(GV_DEFAULT_VOLUME)
+  target_compile_definitions(gv_examples_common PUBLIC GV_DEFAULT_VOLUME="${GV_DEFAULT_VOLUME}")
+  message(STATUS "06-volume-viewer: default volume ${GV_DEFAULT_VOLUME}")
+else()
+  message(STATUS "06-volume-viewer: mricron-data not installed (no default volume; ./gv.sh deps installs it)")
+endif()
 
 # gv-bench: the benchmark program (docs/performance.md).
 if(GV_BUILD_EXAMPLES)

@@ -1,0 +1,105 @@
+// 06-volume-viewer: real volume data streamed from disk (docs/tutorials/06-volume-viewer.md).
+//
+// The default volume is the Colin27 "ch2" T1 MRI template (Debian package mricron-data):
+// converted once into a brick file (gv-convert's pyramid of bordered bricks, see
+// docs/volume-file-format.md), then rendered by cone tracing while gv::BrickFileProducer reads
+// only the bricks the rays ask for: the node oracle answers empty and constant regions from the
+// file's index, so the air around the head is never read.
+//
+//   --volume FILE     .gvb, .nii, .nii.gz, .nrrd or .nhdr (converted into --cache-dir first)
+//   --tf NAME|FILE    transfer function: mri (default), grey, fire, cool-warm, bone, or a file
+//   --clip NX,NY,NZ,D cut away the world half-space n.p > D: rays start or stop at the plane
+//   --clip-tf NAME|FILE  draw the cut-away side with this transfer function instead (clip layers)
+//   --threshold V     production-time threshold in source units: voxels below it are not
+//                     produced at all (a render-time threshold is a --tf whose opacity starts later)
+//   --unlit           no gradient shading
+#include "gl_scene.hpp"
+#include "harness.hpp"
+#include "volume_scene.hpp"
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+int main(int argc, char** argv) {
+    std::string volumePath = gvexample::defaultVolumePath(), tfName = "mri", clipTfName, cacheDir = ".";
+    gvexample::ClipPlane clip;
+    float threshold = -INFINITY;
+    bool lit = true;
+    const std::vector<gvexample::ExtraOption> extras = {
+        {"--volume", "FILE", "volume to show (default: the ch2 MRI template of mricron-data)",
+         [&](const std::string& v) { volumePath = v; return std::string(); }},
+        {"--tf", "NAME|FILE", "transfer function: mri, grey, fire, cool-warm, bone or a file (default mri)",
+         [&](const std::string& v) { tfName = v; return std::string(); }},
+        {"--clip", "NX,NY,NZ,D", "cut away the world half-space n.p > D", [&](const std::string& v) { return gvexample::parseClipPlane(v, clip); }},
+        {"--clip-tf", "NAME|FILE", "draw the cut-away side with this transfer function", [&](const std::string& v) { clipTfName = v; return std::string(); }},
+        {"--threshold", "V", "production-time threshold (source units)",
+         [&](const std::string& v) {
+             double d = 0.0;
+             const std::string e = gvexample::parseNumber(v, -1e30, 1e30, d);
+             threshold = float(d);
+             return e;
+         }},
+        {"--cache-dir", "DIR", "where converted volumes go (default .)", [&](const std::string& v) { cacheDir = v; return std::string(); }},
+        {"--unlit", "", "no gradient shading", [&](const std::string&) { lit = false; return std::string(); }},
+    };
+    gvexample::ExampleOptions options =
+        gvexample::parseOptions(argc, argv, "06-volume-viewer", "real volume data (NIfTI, NRRD, brick files) streamed from disk", extras);
+    bool distanceGiven = false;
+    for (int i = 1; i < argc; ++i) distanceGiven = distanceGiven || std::string(argv[i]) == "--distance";
+    if (!distanceGiven) options.distance = 4.4f;  // the whole head in view
+    if (volumePath.empty()) {
+        std::fprintf(stderr, "gv-06-volume-viewer: no --volume given and the MRI template is not installed "
+                             "(install the Debian package mricron-data, or pass --volume FILE)\n");
+        return 2;
+    }
+    std::shared_ptr<const gv::BrickFile> file;
+    gv::TransferFunction tf, clipTf;
+    try {
+        file = gvexample::openBrickFile(volumePath, cacheDir);
+        tf = gvexample::viewerTransferFunction(tfName);
+        if (!clipTfName.empty()) clipTf = gvexample::viewerTransferFunction(clipTfName);
+    } catch (const gv::Error& e) {
+        std::fprintf(stderr, "gv-06-volume-viewer: %s\n", e.what());
+        return 1;
+    }
+    gv::BrickFileProducerOptions po;
+    po.threshold = threshold;
+    auto producer = std::make_shared<gv::BrickFileProducer>(file, po);
+    const glm::mat4 model = gvexample::viewerModel(*producer);
+    const gv::VolumeDesc desc = producer->treeDesc(gvexample::volumeDescFor(options), lit);
+    const glm::uvec3 d = file->dims();
+    std::printf("gv-06-volume-viewer: %s, %u x %u x %u voxels, spacing %g x %g x %g, %u levels, %llu bricks in the file\n",
+                file->path().c_str(), d.x, d.y, d.z, double(file->spacing().x), double(file->spacing().y),
+                double(file->spacing().z), file->pyramid().levels, (unsigned long long)file->pyramid().brickCount);
+
+    std::unique_ptr<gv::Volume> volume;
+    std::unique_ptr<gvexample::SceneRenderer> renderer;
+    std::unique_ptr<gvexample::Framebuffer> planeDepth, out;
+    std::unique_ptr<gv::RenderTarget> scratch;
+    const gvexample::SceneLight light;
+    gv::RenderOptions ro;
+    ro.mode = options.mode;
+    ro.productionBudgetMs = options.budgetMs;
+    ro.collectRenderStats = options.stats;
+    return gvexample::runGlExample(options, [&]() -> gvexample::GlFrame {
+        volume = std::make_unique<gv::Volume>(desc, producer);
+        renderer = std::make_unique<gvexample::SceneRenderer>();
+        planeDepth = std::make_unique<gvexample::Framebuffer>(options.width, options.height, false);
+        out = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
+        scratch = std::make_unique<gv::RenderTarget>(options.width, options.height);
+        return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
+            const gv::Camera camera = gvexample::withModel(info.camera, model);
+            gv::RenderOptions o = ro;
+            o.lightDirection = gvexample::treeLightDirection(model, light.direction);
+            o.ambient = light.ambient;
+            const gv::FrameStats s = gvexample::renderClipped(*volume, camera, clip, tf, clipTfName.empty() ? nullptr : &clipTf, o,
+                                                              *renderer, *scratch, *planeDepth, *out);
+            if (info.headless || info.frame % 60 == 0)
+                std::printf("frame %d: %s; bricks read from the file so far: %llu (%.1f MiB)\n", info.frame + 1,
+                            gvexample::frameStatsLine(s).c_str(), (unsigned long long)file->payloadReads(),
+                            double(file->payloadBytesRead()) / 1048576.0);
+            return out->color();
+        };
+    });
+}

@@ -1,0 +1,117 @@
+#include "volume_scene.hpp"
+
+#include <gv/error.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace gvexample {
+
+std::string defaultVolumePath() {
+#ifdef GV_DEFAULT_VOLUME
+    struct stat st {};
+    if (::stat(GV_DEFAULT_VOLUME, &st) == 0) return GV_DEFAULT_VOLUME;
+#endif
+    return "";
+}
+
+namespace {
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string baseName(const std::string& path) {
+    const size_t slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+} // namespace
+
+std::shared_ptr<const gv::BrickFile> openBrickFile(const std::string& path, const std::string& cacheDir, uint64_t maxMemory) {
+    if (endsWith(path, ".gvb")) return std::make_shared<gv::BrickFile>(path);
+    // Converting a template-sized volume takes well under a second; a cached copy keyed by the
+    // source's size and time would save it, at the price of stale-cache questions.
+    const std::string out = (cacheDir.empty() ? std::string(".") : cacheDir) + "/" + baseName(path) + ".gvb";
+    auto source = gv::openVolume(path);
+    gv::ConvertOptions options;
+    options.maxMemory = maxMemory;
+    const gv::ConvertStats s = gv::convertVolume(*source, out, options);
+    std::printf("converted %s -> %s: %llu bricks, %llu uniform, %.1f MiB\n", path.c_str(), out.c_str(),
+                (unsigned long long)s.bricks, (unsigned long long)s.bricksUniform, double(s.fileBytes) / 1048576.0);
+    return std::make_shared<gv::BrickFile>(out);
+}
+
+gv::TransferFunction viewerTransferFunction(const std::string& nameOrFile) {
+    if (nameOrFile == "mri")
+        // ch2 (T1): background and CSF below ~0.2, grey matter ~0.3-0.4, white matter ~0.45.
+        return gv::TransferFunction::fromPoints({{0.0f, {0, 0, 0, 0}},
+                                                 {0.12f, {0.6f, 0.45f, 0.35f, 0.0f}},
+                                                 {0.2f, {0.85f, 0.65f, 0.55f, 0.08f}},
+                                                 {0.3f, {0.8f, 0.55f, 0.5f, 0.3f}},
+                                                 {0.42f, {0.95f, 0.9f, 0.8f, 0.9f}},
+                                                 {1.0f, {1, 1, 1, 1}}});
+    for (const std::string& preset : gv::TransferFunction::presetNames())
+        if (nameOrFile == preset) return gv::TransferFunction::preset(preset);
+    return gv::TransferFunction::load(nameOrFile);
+}
+
+glm::mat4 viewerModel(const gv::BrickFileProducer& producer) {
+    glm::mat4 turn(0.0f);
+    turn[0] = glm::vec4(-1, 0, 0, 0);  // volume x -> world -x (keeps the turn a rotation)
+    turn[1] = glm::vec4(0, 0, 1, 0);   // volume y -> world +z (towards the default camera)
+    turn[2] = glm::vec4(0, 1, 0, 0);   // volume z -> world +y (up)
+    turn[3] = glm::vec4(0, 0, 0, 1);
+    return turn * producer.model();
+}
+
+std::string parseClipPlane(const std::string& text, ClipPlane& plane) {
+    glm::vec4 v(0.0f);
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &v.x, &v.y, &v.z, &v.w, &tail) != 4)
+        return text + ": give the plane as NX,NY,NZ,D (world space, the side n.p > D is cut away)";
+    const float len = glm::length(glm::vec3(v));
+    if (!(len > 1e-6f) || !std::isfinite(len) || !std::isfinite(v.w)) return text + ": the normal must be a non-zero vector";
+    plane.normal = glm::vec3(v) / len;
+    plane.offset = v.w / len;
+    plane.enabled = true;
+    return "";
+}
+
+gv::FrameStats renderClipped(gv::Volume& volume, const gv::Camera& camera, const ClipPlane& plane,
+                             const gv::TransferFunction& tf, const gv::TransferFunction* removedSide,
+                             const gv::RenderOptions& options, const SceneRenderer& renderer, gv::RenderTarget& scratch,
+                             const Framebuffer& planeDepth, const Framebuffer& out) {
+    if (!plane.enabled) return renderDepthLayers(volume, camera, scratch, {nullptr, nullptr}, {tf}, options, renderer, out);
+    // The plane as a large quad (planeMesh: y = 0, normal +y) turned onto the normal.
+    const glm::mat4 I(1.0f);
+    const glm::vec3 up(0, 1, 0);
+    const glm::vec3 axis = glm::cross(up, plane.normal);
+    const float angle = std::acos(glm::clamp(glm::dot(up, plane.normal), -1.0f, 1.0f));
+    const glm::mat4 turn = glm::length(axis) > 1e-6f ? glm::rotate(I, angle, glm::normalize(axis))
+                                                     : (plane.normal.y < 0.0f ? glm::rotate(I, glm::radians(180.0f), glm::vec3(1, 0, 0)) : I);
+    const glm::mat4 planeModel = glm::translate(I, plane.offset * plane.normal) * turn * glm::scale(I, glm::vec3(100.0f));
+    const Mesh quad(planeMesh());
+    planeDepth.bind();
+    planeDepth.clear();
+    renderer.drawDepth(quad, planeModel, clipFromWorld(camera), SceneRenderer::Faces::Both);
+    const glm::vec3 eye = glm::vec3(glm::inverse(camera.view) * glm::vec4(0, 0, 0, 1));
+    const bool eyeRemoved = glm::dot(plane.normal, eye) > plane.offset;
+    const gv::gl::Texture* at = &planeDepth.depth();
+    // Front-to-back intervals [near, plane] and [plane, far]: the removed one is the first when
+    // the eye is on the removed side.
+    if (removedSide)
+        return renderDepthLayers(volume, camera, scratch, {nullptr, at, nullptr},
+                                 eyeRemoved ? std::vector<gv::TransferFunction>{*removedSide, tf}
+                                            : std::vector<gv::TransferFunction>{tf, *removedSide},
+                                 options, renderer, out);
+    return renderDepthLayers(volume, camera, scratch, eyeRemoved ? std::vector<const gv::gl::Texture*>{at, nullptr}
+                                                                 : std::vector<const gv::gl::Texture*>{nullptr, at},
+                             {tf}, options, renderer, out);
+}
+
+} // namespace gvexample
