@@ -17,8 +17,10 @@ endforeach()
 set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 
-add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp)
-target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest)
+add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp
+            common/volume_files.cpp)
+target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest ZLIB::ZLIB)
+target_include_directories(gv_test_common SYSTEM PUBLIC ${GV_NIFTI_INCLUDE_DIR})
 target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gv_test_common PUBLIC
   GV_TEST_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
@@ -31,7 +33,9 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_image.cpp
   cpu/test_noise.cpp
   cpu/test_shader_assembler.cpp
-  cpu/test_tree.cpp)
+  cpu/test_tree.cpp
+  cpu/test_volume_loaders.cpp
+  cpu/test_brick_file.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")

@@ -64,10 +64,11 @@ void checkDims(const std::string& path, const std::string& field, const glm::uve
         badFile(path, field + " gives more than 2^42 voxels: fix the header's sizes");
 }
 
-void checkSpacing(const std::string& path, const std::string& field, const glm::vec3& spacing) {
+// `firstIndex`: how the format numbers the first axis (NIfTI's pixdim[1] is x).
+void checkSpacing(const std::string& path, const std::string& field, const glm::vec3& spacing, int firstIndex = 0) {
     for (int a = 0; a < 3; ++a)
         if (!(spacing[a] > 0.0f) || !std::isfinite(spacing[a]))
-            badFile(path, field + "[" + std::to_string(a) + "] is " + std::to_string(spacing[a]) +
+            badFile(path, field + "[" + std::to_string(a + firstIndex) + "] is " + std::to_string(spacing[a]) +
                               "; voxel spacing must be a finite number > 0: set it in the header");
 }
 
@@ -316,7 +317,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         badFile(path, "bitpix is " + std::to_string(h.bitpix) + " but datatype " + std::to_string(h.datatype) + " has " +
                           std::to_string(8 * scalarTypeBytes(info.type)) + " bits: the header is inconsistent; fix bitpix");
     info.spacing = glm::vec3(h.pixdim[1], h.pixdim[2], h.pixdim[3]);
-    checkSpacing(path, "pixdim", info.spacing);
+    checkSpacing(path, "pixdim", info.spacing, 1);
     if (!std::isfinite(h.scl_slope) || !std::isfinite(h.scl_inter))
         badFile(path, "scl_slope / scl_inter are not finite: set scl_slope to 0 (no scaling) or a real factor");
     if (h.scl_slope != 0.0f) {

@@ -1,0 +1,240 @@
+// The brick-file converter and reader (gv/brick_file.hpp): level 0 reads back bit-exact, coarser
+// levels equal an independent box filter, the index bounds every subtree, the file does not
+// depend on --max-memory, and damaged files are refused naming the field (or the brick).
+#include "common/image_check.hpp"
+#include "common/volume_files.hpp"
+
+#include <gv/brick_file.hpp>
+#include <gv/error.hpp>
+
+#include <doctest/doctest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace {
+
+using namespace gv::brickfile;
+
+std::string path(const std::string& name) { return gvtest::outputPath("brick_file_" + name); }
+
+std::unique_ptr<gv::VolumeSource> memorySource(const glm::uvec3& dims, const std::vector<float>& values, glm::vec3 spacing = glm::vec3(1.0f)) {
+    gv::VolumeInfo info;
+    info.path = "test volume";
+    info.dims = dims;
+    info.spacing = spacing;
+    return gv::makeGeneratedVolume(info, [dims, &values](uint32_t z, float* slice) {
+        std::memcpy(slice, values.data() + size_t(z) * dims.x * dims.y, size_t(dims.x) * dims.y * 4);
+    });
+}
+
+// Level k of the pyramid straight from level 0: the mean of each 2^k-sided block, voxels outside
+// the volume counting as the background (not the converter's level-by-level recursion).
+std::vector<float> boxFiltered(const std::vector<float>& level0, const glm::uvec3& dims, uint32_t k, float background,
+                               glm::uvec3& outDims) {
+    const uint32_t f = 1u << k;
+    outDims = (dims + glm::uvec3(f - 1)) / f;
+    std::vector<float> out(size_t(outDims.x) * outDims.y * outDims.z);
+    for (uint32_t z = 0; z < outDims.z; ++z)
+        for (uint32_t y = 0; y < outDims.y; ++y)
+            for (uint32_t x = 0; x < outDims.x; ++x) {
+                double sum = 0.0;
+                for (uint32_t dz = 0; dz < f; ++dz)
+                    for (uint32_t dy = 0; dy < f; ++dy)
+                        for (uint32_t dx = 0; dx < f; ++dx) {
+                            const glm::uvec3 p(x * f + dx, y * f + dy, z * f + dz);
+                            sum += p.x < dims.x && p.y < dims.y && p.z < dims.z ? double(level0[(size_t(p.z) * dims.y + p.y) * dims.x + p.x])
+                                                                                : double(background);
+                        }
+                out[(size_t(z) * outDims.y + y) * outDims.x + x] = float(sum / double(f * f * f));
+            }
+    return out;
+}
+
+template <typename F> void expectError(F f, gv::ErrorCode code, std::initializer_list<const char*> fragments) {
+    bool threw = false;
+    try {
+        f();
+    } catch (const gv::Error& e) {
+        threw = true;
+        const std::string m = e.what();
+        INFO("message: " << m);
+        CHECK(e.code() == code);
+        for (const char* frag : fragments) CHECK_MESSAGE(m.find(frag) != std::string::npos, "missing \"" << frag << "\"");
+    }
+    CHECK_MESSAGE(threw, "no gv::Error thrown");
+}
+
+uint32_t crcOf(const void* p, size_t n) { return uint32_t(crc32(crc32(0L, Z_NULL, 0), static_cast<const Bytef*>(p), uInt(n))); }
+
+} // namespace
+
+TEST_CASE("brick file: level 0 reads back bit-exact and coarser levels equal a box filter, compressed or not") {
+    const glm::uvec3 dims(37, 20, 29);  // neither powers of two nor multiples of B
+    const std::vector<float> values = gvtest::testVolume(dims, true);
+    for (bool compress : {true, false})
+        for (float background : {0.0f, 3.5f}) {
+            CAPTURE(compress);
+            CAPTURE(background);
+            auto source = memorySource(dims, values, {0.8f, 1.0f, 2.2f});
+            gv::ConvertOptions o;
+            o.compress = compress;
+            o.background = background;
+            const std::string file = path(compress ? "roundtrip_zstd.gvb" : "roundtrip_raw.gvb");
+            const gv::ConvertStats stats = gv::convertVolume(*source, file, o);
+            const gv::BrickFile f(file);
+            CHECK(f.dims() == dims);
+            CHECK(f.spacing() == glm::vec3(0.8f, 1.0f, 2.2f));
+            CHECK(f.header().valueMin == 0.0f);
+            CHECK(f.header().valueMax == *std::max_element(values.begin(), values.end()));
+            const Pyramid& p = f.pyramid();
+            CHECK(p.levels == 4);  // 37 -> 19 -> 10 -> 5 voxels: 5, 3, 2, 1 bricks
+            CHECK(p.bricks[0] == glm::uvec3(5, 3, 4));
+            CHECK(stats.bricks == p.brickCount);
+            if (compress) CHECK(stats.payloadBytes < (p.brickCount - stats.bricksUniform) * 4000);
+            const uint32_t S = p.side(), B = p.brickSize;
+            std::vector<float> brick;
+            for (uint32_t level = 0; level < p.levels; ++level) {
+                glm::uvec3 d;
+                const std::vector<float> ref = level == 0 ? values : boxFiltered(values, dims, level, background, d);
+                if (level == 0) d = dims;
+                REQUIRE(d == p.dims[level]);
+                size_t mismatches = 0;
+                double worst = 0.0;
+                for (uint32_t bz = 0; bz < p.bricks[level].z; ++bz)
+                    for (uint32_t by = 0; by < p.bricks[level].y; ++by)
+                        for (uint32_t bx = 0; bx < p.bricks[level].x; ++bx) {
+                            f.readBrick(level, {bx, by, bz}, brick);
+                            for (uint32_t z = 0; z < S; ++z)
+                                for (uint32_t y = 0; y < S; ++y)
+                                    for (uint32_t x = 0; x < S; ++x) {
+                                        const glm::ivec3 g = glm::ivec3(int(bx * B + x), int(by * B + y), int(bz * B + z)) - 1;
+                                        const bool in = g.x >= 0 && g.y >= 0 && g.z >= 0 && uint32_t(g.x) < d.x && uint32_t(g.y) < d.y &&
+                                                        uint32_t(g.z) < d.z;
+                                        const float want = in ? ref[(size_t(g.z) * d.y + size_t(g.y)) * d.x + size_t(g.x)] : background;
+                                        const float got = brick[(size_t(z) * S + y) * S + x];
+                                        if (level == 0) mismatches += std::memcmp(&want, &got, 4) != 0;
+                                        else worst = std::max(worst, double(std::fabs(want - got)));
+                                    }
+                        }
+                CAPTURE(level);
+                CHECK(mismatches == 0);
+                // Recursion in float vs one block mean in double: rounding of values <= 200.
+                CHECK(worst < 1e-4);
+            }
+        }
+}
+
+TEST_CASE("brick file: the index bounds every subtree and flags empty and constant ones") {
+    const glm::uvec3 dims(40, 33, 24);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    auto source = memorySource(dims, values);
+    gv::convertVolume(*source, path("index.gvb"));
+    const gv::BrickFile f(path("index.gvb"));
+    const Pyramid& p = f.pyramid();
+    uint64_t empty = 0, data = 0;
+    std::vector<float> brick;
+    for (uint32_t level = 0; level < p.levels; ++level)
+        for (uint32_t bz = 0; bz < p.bricks[level].z; ++bz)
+            for (uint32_t by = 0; by < p.bricks[level].y; ++by)
+                for (uint32_t bx = 0; bx < p.bricks[level].x; ++bx) {
+                    const IndexEntry& e = f.entry(p.index(level, {bx, by, bz}));
+                    f.readBrick(level, {bx, by, bz}, brick);
+                    CHECK(*std::min_element(brick.begin(), brick.end()) == e.min);
+                    CHECK(*std::max_element(brick.begin(), brick.end()) == e.max);
+                    CHECK(((e.flags & Uniform) != 0) == (e.min == e.max));
+                    CHECK(((e.flags & SubtreeEmpty) != 0) == (e.subtreeMin == 0.0f && e.subtreeMax == 0.0f));
+                    empty += (e.flags & SubtreeEmpty) != 0;
+                    data += (e.flags & SubtreeEmpty) == 0;
+                    if (level == 0) continue;
+                    for (uint32_t c = 0; c < 8; ++c) {
+                        const glm::uvec3 child(2 * bx + (c & 1), 2 * by + ((c >> 1) & 1), 2 * bz + (c >> 2));
+                        if (child.x >= p.bricks[level - 1].x || child.y >= p.bricks[level - 1].y || child.z >= p.bricks[level - 1].z) continue;
+                        const IndexEntry& ce = f.entry(p.index(level - 1, child));
+                        CHECK(ce.subtreeMin >= e.subtreeMin);
+                        CHECK(ce.subtreeMax <= e.subtreeMax);
+                    }
+                }
+    CHECK(empty > 0);  // the blob leaves corners of background
+    CHECK(data > 0);
+}
+
+TEST_CASE("brick file: converting under a memory bound far below the volume gives the same file") {
+    // A tall volume read through the raw loader: slabs are a few slices, the volume hundreds.
+    const glm::uvec3 dims(40, 36, 300);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    gvtest::writeFile(path("tall.raw"), gvtest::encodeVoxels(values, gv::ScalarType::U8, gv::Endian::Little));
+    gv::RawVolumeDesc raw;
+    raw.dims = dims;
+    auto convert = [&](uint64_t maxMemory, const std::string& out) {
+        auto source = gv::openRawVolume(path("tall.raw"), raw);
+        gv::ConvertOptions o;
+        o.maxMemory = maxMemory;
+        return gv::convertVolume(*source, out, o);
+    };
+    const gv::ConvertStats unlimited = convert(0, path("tall_unlimited.gvb"));
+    const uint64_t minimum = gv::minimumConvertMemory(dims, 8, 1);
+    const uint64_t volumeBytes = uint64_t(values.size()) * 4;
+    MESSAGE("minimum converter memory " << minimum << " bytes for a " << volumeBytes << "-byte (float) volume");
+    CHECK(minimum * 8 < volumeBytes);
+    const gv::ConvertStats bounded = convert(minimum, path("tall_bounded.gvb"));
+    CHECK(unlimited.sliceBatch == dims.z);
+    CHECK(bounded.sliceBatch == 1);
+    CHECK(bounded.peakBytes <= minimum);
+    CHECK(unlimited.peakBytes > volumeBytes);  // it read the whole volume at once
+    CHECK(gvtest::readFile(path("tall_unlimited.gvb")) == gvtest::readFile(path("tall_bounded.gvb")));
+    expectError([&] { convert(minimum - 1, path("tall_small.gvb")); }, gv::ErrorCode::BadArgument, {"--max-memory", "raise --max-memory"});
+}
+
+TEST_CASE("brick file: damaged files are refused naming the field, a corrupt payload naming the brick") {
+    const glm::uvec3 dims(20, 18, 17);
+    const std::vector<float> values = gvtest::testVolume(dims, true);
+    auto source = memorySource(dims, values);
+    gv::convertVolume(*source, path("good.gvb"));
+    const std::vector<uint8_t> good = gvtest::readFile(path("good.gvb"));
+    Header h;
+    std::memcpy(&h, good.data(), sizeof h);
+    auto variant = [&](const std::string& name, const std::function<void(std::vector<uint8_t>&)>& edit) {
+        std::vector<uint8_t> b = good;
+        edit(b);
+        gvtest::writeFile(path(name), b);
+        return path(name);
+    };
+    // Edits a header field and recomputes the header checksum, so the field's own check fires.
+    auto header = [&](const std::string& name, const std::function<void(Header&)>& edit) {
+        return variant(name, [&](std::vector<uint8_t>& b) {
+            Header x = h;
+            edit(x);
+            x.headerCrc = 0;
+            x.headerCrc = crcOf(&x, sizeof x);
+            std::memcpy(b.data(), &x, sizeof x);
+        });
+    };
+    auto open = [](const std::string& file) { return [file] { gv::BrickFile f(file); }; };
+    expectError(open(path("missing.gvb")), gv::ErrorCode::Io, {"missing.gvb", "cannot open"});
+    expectError(open(variant("short.gvb", [](std::vector<uint8_t>& b) { b.resize(60); })), gv::ErrorCode::BadFile,
+                {"short.gvb", "128-byte header", "truncated"});
+    expectError(open(variant("cut.gvb", [](std::vector<uint8_t>& b) { b.resize(b.size() - 100); })), gv::ErrorCode::BadFile,
+                {"cut.gvb", "index", "truncated"});
+    expectError(open(variant("magic.gvb", [](std::vector<uint8_t>& b) { b[0] = 'X'; })), gv::ErrorCode::BadFile, {"magic.gvb", "magic", "gv-convert"});
+    expectError(open(header("version.gvb", [](Header& x) { x.version = 7; })), gv::ErrorCode::BadFile, {"version.gvb", "version is 7", "convert"});
+    expectError(open(variant("headercrc.gvb", [](std::vector<uint8_t>& b) { b[30] ^= 1; })), gv::ErrorCode::BadFile,
+                {"headercrc.gvb", "headerCrc"});
+    expectError(open(header("dims.gvb", [](Header& x) { x.dims[1] = 300; })), gv::ErrorCode::BadFile,
+                {"dims.gvb", "levels / brickCount", "inconsistent"});
+    expectError(open(header("absurd.gvb", [](Header& x) { x.dims[0] = 4000000; })), gv::ErrorCode::BadFile, {"absurd.gvb", "dims[0]"});
+    expectError(open(header("brick.gvb", [](Header& x) { x.brickSize = 1000; })), gv::ErrorCode::BadFile, {"brick.gvb", "brickSize"});
+    expectError(open(variant("indexcrc.gvb", [&](std::vector<uint8_t>& b) { b[size_t(h.indexOffset) + 17] ^= 4; })), gv::ErrorCode::BadFile,
+                {"indexcrc.gvb", "indexCrc"});
+    // A flipped payload byte: the file opens (the index is intact), the brick read says which.
+    const gv::BrickFile goodFile(path("good.gvb"));
+    uint64_t victim = 0;
+    while (goodFile.entry(victim).flags & Uniform) ++victim;
+    const std::string corrupt = variant("payload.gvb", [&](std::vector<uint8_t>& b) { b[size_t(goodFile.entry(victim).offset) + 3] ^= 0x10; });
+    const gv::BrickFile f(corrupt);
+    std::vector<float> out;
+    expectError([&] { f.readBrick(0, {uint32_t(victim % f.pyramid().bricks[0].x), uint32_t(victim / f.pyramid().bricks[0].x % f.pyramid().bricks[0].y),
+                                     uint32_t(victim / (f.pyramid().bricks[0].x * f.pyramid().bricks[0].y))}, out); },
+                gv::ErrorCode::BadFile, {"payload.gvb", ("brick " + std::to_string(victim)).c_str(), "checksum", "convert"});
+}
