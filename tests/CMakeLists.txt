@@ -54,7 +54,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_mandelbulb.cpp
     gl/test_csg.cpp
     gl/test_noise.cpp
-    gl/test_hypertexture.cpp)
+    gl/test_hypertexture.cpp
+    gl/test_volume_viewer.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp)

@@ -1,0 +1,310 @@
+// Real volume data on the GPU (issue "Real volume data"): the ch2 MRI template (mricron-data),
+// halved, converted to a brick file and streamed by gv::BrickFileProducer, must converge to the
+// image of a brute-force dense ray march of the same voxels and transfer function computed
+// here; rendering reads only bricks the index calls non-empty; thresholds at production time
+// and at render time both work; a clipping plane starts the rays.
+#include "common/gl_fixture.hpp"
+#include "common/image_check.hpp"
+#include "common/volume_files.hpp"
+
+#include "gl_scene.hpp"
+#include "harness.hpp"
+#include "volume_scene.hpp"
+
+#include <gv/brick_file_producer.hpp>
+#include <gv/image.hpp>
+#include <gv/volume.hpp>
+
+#include <doctest/doctest.h>
+#include <glm/gtc/packing.hpp>
+#define GLM_ENABLE_EXPERIMENTAL
+#include <glm/gtx/component_wise.hpp>
+
+#include <cmath>
+#include <memory>
+
+namespace {
+
+constexpr int kSize = 96;
+
+// The MRI halved by a 2x2x2 box filter (91 x 109 x 91): a real volume at test cost. Empty
+// without mricron-data (the caller fails the test: the package is a declared dependency).
+struct HalfMri {
+    glm::uvec3 dims{0};
+    std::vector<float> voxels;
+    std::string brickFile;
+};
+
+const HalfMri& halfMri() {
+    static HalfMri mri = [] {
+        HalfMri m;
+        const std::string path = gvexample::defaultVolumePath();
+        if (path.empty()) return m;
+        auto source = gv::openVolume(path);
+        const glm::uvec3 full = source->info().dims;
+        const std::vector<float> all = gvtest::readAll(*source);
+        m.dims = (full + glm::uvec3(1)) / 2u;
+        m.voxels.assign(size_t(m.dims.x) * m.dims.y * m.dims.z, 0.0f);
+        for (uint32_t z = 0; z < m.dims.z; ++z)
+            for (uint32_t y = 0; y < m.dims.y; ++y)
+                for (uint32_t x = 0; x < m.dims.x; ++x) {
+                    float sum = 0.0f;
+                    for (uint32_t c = 0; c < 8; ++c) {
+                        const glm::uvec3 p(2 * x + (c & 1), 2 * y + ((c >> 1) & 1), 2 * z + (c >> 2));
+                        if (p.x < full.x && p.y < full.y && p.z < full.z) sum += all[(size_t(p.z) * full.y + p.y) * full.x + p.x];
+                    }
+                    m.voxels[(size_t(z) * m.dims.y + y) * m.dims.x + x] = sum / 8.0f;
+                }
+        gv::VolumeInfo info;
+        info.path = "ch2 halved";
+        info.dims = m.dims;
+        info.spacing = source->info().spacing * 2.0f;
+        auto half = gv::makeGeneratedVolume(info, [&m](uint32_t z, float* slice) {
+            std::copy_n(m.voxels.data() + size_t(z) * m.dims.x * m.dims.y, size_t(m.dims.x) * m.dims.y, slice);
+        });
+        m.brickFile = gvtest::outputPath("volume_viewer_ch2_half.gvb");
+        gv::convertVolume(*half, m.brickFile);
+        return m;
+    }();
+    return mri;
+}
+
+gv::VolumeDesc baseDesc() {
+    gv::VolumeDesc d;
+    d.tree.brickPoolBytes = size_t(16) << 20;
+    d.tree.nodePoolBytes = size_t(2) << 20;
+    d.workerThreads = 2;
+    return d;
+}
+
+gv::RenderOptions finestQuality() {
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    // Cones far narrower than a pixel: the renderer samples level 0 every half voxel, like the
+    // dense reference (which knows no mip levels).
+    o.apertureScale = 0.05f;
+    o.lodBias = 8.0f;
+    return o;
+}
+
+// The brute-force reference: every pixel's ray (gv/camera.glsl's, through the pixel centre from
+// the near plane) marched in tree space in quarter-voxel steps through the level-0 voxels
+// (stored as the renderer stores them: normalised, rounded to half floats), trilinear with the
+// background (0) outside, the transfer function's opacity per opacityLength tree units,
+// composited front to back until 0.99 opacity. No tree, no bricks, no mip levels.
+// `clip` (w = offset, world space) starts or stops the rays at the plane, like renderClipped.
+gv::Image denseReference(const HalfMri& mri, const gv::BrickFileProducer& producer, const gv::Camera& camera,
+                         const gv::TransferFunction& tf, const glm::vec4* clip = nullptr) {
+    const float cube = float(producer.file().pyramid().brickSize) * std::ldexp(1.0f, int(producer.maxDepth()));
+    std::vector<float> v(mri.voxels.size());
+    for (size_t i = 0; i < v.size(); ++i) v[i] = glm::unpackHalf1x16(glm::packHalf1x16(producer.normalise(mri.voxels[i])));
+    const glm::uvec3 d = mri.dims;
+    auto at = [&](int x, int y, int z) {
+        return x < 0 || y < 0 || z < 0 || x >= int(d.x) || y >= int(d.y) || z >= int(d.z) ? 0.0f : v[(size_t(z) * d.y + size_t(y)) * d.x + size_t(x)];
+    };
+    const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
+    const glm::mat4 worldFromTree = camera.model;
+    const glm::vec3 boxMax = glm::vec3(d) / cube;  // the volume's part of the tree cube
+    const float dt = 0.25f / cube;
+    gv::Image image(kSize, kSize);
+    for (int yTop = 0; yTop < kSize; ++yTop)
+        for (int x = 0; x < kSize; ++x) {
+            const glm::vec2 ndc((float(x) + 0.5f) / kSize * 2.0f - 1.0f, (float(kSize - 1 - yTop) + 0.5f) / kSize * 2.0f - 1.0f);
+            glm::vec4 n = treeFromNdc * glm::vec4(ndc, -1, 1), f = treeFromNdc * glm::vec4(ndc, 1, 1);
+            const glm::vec3 o = glm::vec3(n) / n.w, dir = glm::normalize(glm::vec3(f) / f.w - o);
+            const glm::vec3 inv = 1.0f / dir;
+            const glm::vec3 t0 = (glm::vec3(0.0f) - o) * inv, t1 = (boxMax - o) * inv;
+            float tMin = std::max(0.0f, glm::compMax(glm::min(t0, t1))), tMax = glm::compMin(glm::max(t0, t1));
+            if (clip) {
+                // The plane n.p = w in world space; the side n.p > w is removed.
+                const glm::vec3 wo = glm::vec3(worldFromTree * glm::vec4(o, 1)), wd = glm::vec3(worldFromTree * glm::vec4(dir, 0));
+                const float side = glm::dot(glm::vec3(*clip), wo) - clip->w, rate = glm::dot(glm::vec3(*clip), wd);
+                const float tPlane = std::abs(rate) > 1e-12f ? -side / rate : INFINITY;
+                if (side > 0.0f) tMin = tPlane > 0.0f ? std::max(tMin, tPlane) : INFINITY;
+                else if (tPlane > 0.0f) tMax = std::min(tMax, tPlane);
+            }
+            glm::vec4 acc(0.0f);
+            for (float t = tMin; t < tMax && acc.a < 0.99f; t += dt) {
+                const glm::vec3 u = (o + t * dir) * cube - 0.5f;
+                const glm::vec3 fl = glm::floor(u), w = u - fl;
+                const glm::ivec3 i(fl);
+                float s = 0.0f;
+                for (int c = 0; c < 8; ++c) {
+                    const glm::ivec3 k(c & 1, (c >> 1) & 1, c >> 2);
+                    const float weight = (k.x ? w.x : 1 - w.x) * (k.y ? w.y : 1 - w.y) * (k.z ? w.z : 1 - w.z);
+                    s += weight * at(i.x + k.x, i.y + k.y, i.z + k.z);
+                }
+                const glm::vec4 c = tf.lookup(s);
+                const float alpha = 1.0f - std::pow(std::max(1.0f - c.a, 0.0f), dt / tf.opacityLength);
+                acc += (1.0f - acc.a) * glm::vec4(glm::vec3(c) * alpha, alpha);
+            }
+            uint8_t* p = image.pixel(x, yTop);
+            for (int c = 0; c < 4; ++c) p[c] = uint8_t(std::lround(std::clamp(acc[c], 0.0f, 1.0f) * 255.0f));
+        }
+    return image;
+}
+
+} // namespace
+
+TEST_CASE("volume viewer: the real MRI converges to a dense ray march of the same voxels (PSNR >= 35 dB)") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE_MESSAGE(!mri.voxels.empty(), "the ch2 MRI template is missing: install the Debian package mricron-data (./gv.sh deps)");
+    auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
+    const gv::TransferFunction tf = gvexample::viewerTransferFunction("mri");
+    volume.setTransferFunction(tf);
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+    gv::RenderTarget target(kSize, kSize);
+    const gv::FrameStats s = volume.renderFrame(camera, target, finestQuality());
+    CHECK(s.converged);
+    const gv::Image actual = gvexample::onBackground(gv::readTexture(target.color));
+    const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf));
+    // PSNR over the composited image; a few pixels on silhouettes may differ by a step's worth
+    // of opacity (half-voxel renderer steps against quarter-voxel reference steps).
+    const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_dense", {255, 3.0, 35.0});
+    size_t covered = 0;
+    const gv::Image raw = gv::readTexture(target.color);
+    for (int i = 0; i < kSize * kSize; ++i) covered += raw.rgba[size_t(i) * 4 + 3] > 128;
+    MESSAGE("PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs << "; " << covered << " opaque pixels; "
+                    << s.rounds << " rounds, " << s.bricksProduced << " bricks, " << file->payloadReads() << " payload reads");
+    CHECK(covered > kSize * kSize / 5);  // the head fills a good part of the view
+}
+
+TEST_CASE("volume viewer: rendering reads only bricks the index calls non-empty, each once") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE(!mri.voxels.empty());
+    auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
+    volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(-50.0f, 10.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+    gv::RenderTarget target(kSize, kSize);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    const gv::FrameStats s = volume.renderFrame(camera, target, o);
+    CHECK(s.converged);
+    const gv::brickfile::Pyramid& p = file->pyramid();
+    uint64_t read = 0, readEmpty = 0, readUniform = 0, nonEmpty = 0, empty = 0;
+    for (uint64_t i = 0; i < p.brickCount; ++i) {
+        const auto& e = file->entry(i);
+        const bool isEmpty = (e.flags & gv::brickfile::SubtreeEmpty) != 0;
+        empty += isEmpty;
+        nonEmpty += !isEmpty && !(e.flags & gv::brickfile::Uniform);
+        if (!producer->wasRead(i)) continue;
+        ++read;
+        readEmpty += isEmpty;
+        readUniform += (e.flags & gv::brickfile::Uniform) != 0;
+    }
+    const gv::ProducerTotals totals = volume.producerTotals();
+    MESSAGE(file->payloadReads() << " payload reads of " << nonEmpty << " non-empty bricks in the index (" << empty
+                                 << " empty); oracle: " << totals.nodesEmpty << " empty nodes answered without a read");
+    CHECK(read > 0);
+    CHECK(readEmpty == 0);
+    CHECK(readUniform == 0);
+    CHECK(file->payloadReads() == read);  // no brick read twice: the cache holds them all
+    CHECK(read <= nonEmpty);
+    CHECK(read == s.bricksProduced + s.bricksConstant);
+    CHECK(totals.nodesEmpty > 0);
+}
+
+TEST_CASE("volume viewer: a production-time threshold skips bricks, a render-time threshold only edits the transfer function") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE(!mri.voxels.empty());
+    const gv::Camera base = gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    const float threshold = 80.0f;  // source units: above the scalp's soft tissue
+    // A render-time threshold: a transfer function whose opacity starts at the threshold.
+    auto cutTf = [&](const gv::BrickFileProducer& producer) {
+        const float cut = producer.normalise(threshold);
+        return gv::TransferFunction::fromPoints({{0.0f, {0, 0, 0, 0}}, {cut, {0, 0, 0, 0}}, {cut + 1e-3f, {cut, cut, cut, cut}}, {1.0f, {1, 1, 1, 1}}});
+    };
+    uint64_t readsRenderThreshold = 0, readsProductionThreshold = 0, readsBelow = 0;
+    gv::Image renderThresholdImage;
+    {
+        auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+        auto producer = std::make_shared<gv::BrickFileProducer>(file);
+        gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
+        const gv::Camera camera = gvexample::withModel(base, gvexample::viewerModel(*producer));
+        gv::RenderTarget target(kSize, kSize);
+        volume.setTransferFunction(gvexample::viewerTransferFunction("grey"));
+        CHECK(volume.renderFrame(camera, target, o).converged);
+        const uint64_t reads = file->payloadReads();
+        const gv::Image greyImage = gv::readTexture(target.color);
+        // Editing the transfer function over the cached bricks: no production, a new image.
+        volume.setTransferFunction(cutTf(*producer));
+        o.freezeCache = true;
+        const gv::FrameStats s = volume.renderFrame(camera, target, o);
+        o.freezeCache = false;
+        CHECK(s.bricksProduced == 0);
+        CHECK(file->payloadReads() == reads);
+        CHECK(gv::compareImages(gv::readTexture(target.color), greyImage).meanAbs > 1.0);
+    }
+    for (bool atProduction : {false, true}) {
+        auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+        gv::BrickFileProducerOptions po;
+        if (atProduction) po.threshold = threshold;
+        auto producer = std::make_shared<gv::BrickFileProducer>(file, po);
+        gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
+        const gv::Camera camera = gvexample::withModel(base, gvexample::viewerModel(*producer));
+        gv::RenderTarget target(kSize, kSize);
+        volume.setTransferFunction(cutTf(*producer));
+        CHECK(volume.renderFrame(camera, target, o).converged);
+        const gv::Image image = gv::readTexture(target.color);
+        uint64_t belowThreshold = 0;  // bricks read although nothing in their subtree reaches the threshold
+        for (uint64_t i = 0; i < file->pyramid().brickCount; ++i)
+            belowThreshold += producer->wasRead(i) && file->entry(i).subtreeMax < threshold;
+        if (!atProduction) {
+            CHECK(belowThreshold > 0);
+            readsBelow = belowThreshold;
+            readsRenderThreshold = file->payloadReads();
+            renderThresholdImage = image;
+            continue;
+        }
+        readsProductionThreshold = file->payloadReads();
+        CHECK(belowThreshold == 0);
+        // The same surfaces, up to where trilinear filtering meets the cut (thresholded voxels
+        // against a thresholded interpolation).
+        const gv::ImageDiff d = gv::compareImages(gvexample::onBackground(image), gvexample::onBackground(renderThresholdImage));
+        MESSAGE("production vs render-time threshold: PSNR " << d.psnr << " dB, mean " << d.meanAbs);
+        CHECK(d.psnr > 25.0);
+    }
+    // Which bricks are read depends on how deep rays go (the cut changes the partial-volume
+    // surfaces), so the totals are not compared; what the production threshold saves is every
+    // brick below the threshold, which the render-time threshold still reads.
+    MESSAGE("payload reads with the threshold " << threshold << ": " << readsRenderThreshold << " at render time ("
+                                                << readsBelow << " of bricks entirely below it), " << readsProductionThreshold
+                                                << " at production time (none below it)");
+}
+
+TEST_CASE("volume viewer: a clipping plane starts the rays at the plane like the dense reference") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE(!mri.voxels.empty());
+    auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
+    const gv::TransferFunction tf = gvexample::viewerTransferFunction("mri");
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+    gvexample::ClipPlane plane;
+    REQUIRE(gvexample::parseClipPlane("0,0,1,0.1", plane).empty());  // cut the face away: the eye is on that side
+    gvexample::SceneRenderer renderer;
+    gvexample::Framebuffer planeDepth(kSize, kSize, false), out(kSize, kSize);
+    gv::RenderTarget scratch(kSize, kSize);
+    const gv::FrameStats s = gvexample::renderClipped(volume, camera, plane, tf, nullptr, finestQuality(), renderer, scratch, planeDepth, out);
+    CHECK(s.converged);
+    const glm::vec4 clip(plane.normal, plane.offset);
+    const gv::Image actual = gvexample::onBackground(out.readColor());
+    const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf, &clip));
+    const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_clipped", {255, 3.0, 35.0});
+    MESSAGE("clipped: PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs);
+    // Not the unclipped image: the cut shows the inside.
+    gv::RenderTarget full(kSize, kSize);
+    volume.setTransferFunction(tf);
+    volume.renderFrame(camera, full, finestQuality());
+    CHECK(gv::compareImages(gvexample::onBackground(gv::readTexture(full.color)), actual).meanAbs > 5.0);
+}
