@@ -35,8 +35,11 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_shader_assembler.cpp
   cpu/test_tree.cpp
   cpu/test_volume_loaders.cpp
-  cpu/test_brick_file.cpp)
+  cpu/test_brick_file.cpp
+  cpu/test_fuzz_corpus.cpp
+  fuzz/fuzz_parsers.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
+target_compile_definitions(gv_tests_cpu PRIVATE GV_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
 
@@ -88,4 +91,25 @@ if(GV_BUILD_GL_TESTS)
             -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check -DGENERATOR=${CMAKE_GENERATOR}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)
   set_tests_properties(package/consumer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" TIMEOUT 600)
+endif()
+
+# libFuzzer targets of the parsers (not in CI; docs/volume-file-format.md, "Fuzzing"). Configure a
+# separate build with clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DGV_BUILD_FUZZERS=ON.
+option(GV_BUILD_FUZZERS "Build the libFuzzer targets of the file parsers (clang only)" OFF)
+if(GV_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GV_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The parsers are instrumented for coverage and checked by ASan and UBSan.
+  target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  foreach(parser IN ITEMS Nifti NiftiGz Nrrd BrickFile TransferFunction)
+    string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name ${parser})
+    string(TOLOWER ${name} name)
+    add_executable(gv_fuzz_${name} fuzz/fuzz_target.cpp fuzz/fuzz_parsers.cpp)
+    target_compile_definitions(gv_fuzz_${name} PRIVATE GV_FUZZ_PARSER=${parser})
+    target_compile_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(gv_fuzz_${name} PRIVATE gigavoxels::volume)
+    target_include_directories(gv_fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
 endif()

@@ -13,6 +13,7 @@
 //   --threshold V     production-time threshold in source units: voxels below it are not
 //                     produced at all (a render-time threshold is a --tf whose opacity starts later)
 //   --unlit           no gradient shading
+//   --spin DEG        turn the camera by DEG per frame (headless too: streaming benchmarks)
 #include "gl_scene.hpp"
 #include "harness.hpp"
 #include "volume_scene.hpp"
@@ -24,7 +25,7 @@
 int main(int argc, char** argv) {
     std::string volumePath = gvexample::defaultVolumePath(), tfName = "mri", clipTfName, cacheDir = ".";
     gvexample::ClipPlane clip;
-    float threshold = -INFINITY;
+    float threshold = -INFINITY, spin = 0.0f;
     bool lit = true;
     const std::vector<gvexample::ExtraOption> extras = {
         {"--volume", "FILE", "volume to show (default: the ch2 MRI template of mricron-data)",
@@ -42,6 +43,13 @@ int main(int argc, char** argv) {
          }},
         {"--cache-dir", "DIR", "where converted volumes go (default .)", [&](const std::string& v) { cacheDir = v; return std::string(); }},
         {"--unlit", "", "no gradient shading", [&](const std::string&) { lit = false; return std::string(); }},
+        {"--spin", "DEG", "turn the camera by DEG per frame",
+         [&](const std::string& v) {
+             double d = 0.0;
+             const std::string e = gvexample::parseNumber(v, -360, 360, d);
+             spin = float(d);
+             return e;
+         }},
     };
     gvexample::ExampleOptions options =
         gvexample::parseOptions(argc, argv, "06-volume-viewer", "real volume data (NIfTI, NRRD, brick files) streamed from disk", extras);
@@ -89,16 +97,21 @@ int main(int argc, char** argv) {
         out = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
         scratch = std::make_unique<gv::RenderTarget>(options.width, options.height);
         return [&](const gvexample::GlFrameInfo& info) -> const gv::gl::Texture& {
-            const gv::Camera camera = gvexample::withModel(info.camera, model);
+            gv::Camera orbit = info.camera;
+            if (spin != 0.0f)
+                orbit = gvexample::orbitCamera(options.azimuth + spin * float(info.frame), options.elevation, options.distance,
+                                               float(options.width) / float(options.height));
+            const gv::Camera camera = gvexample::withModel(orbit, model);
+            const uint64_t readsBefore = file->payloadReads(), bytesBefore = file->payloadBytesRead();
             gv::RenderOptions o = ro;
             o.lightDirection = gvexample::treeLightDirection(model, light.direction);
             o.ambient = light.ambient;
             const gv::FrameStats s = gvexample::renderClipped(*volume, camera, clip, tf, clipTfName.empty() ? nullptr : &clipTf, o,
                                                               *renderer, *scratch, *planeDepth, *out);
             if (info.headless || info.frame % 60 == 0)
-                std::printf("frame %d: %s; bricks read from the file so far: %llu (%.1f MiB)\n", info.frame + 1,
-                            gvexample::frameStatsLine(s).c_str(), (unsigned long long)file->payloadReads(),
-                            double(file->payloadBytesRead()) / 1048576.0);
+                std::printf("frame %d: %s; file reads this frame: %llu bricks, %.2f MiB (total %.1f MiB)\n", info.frame + 1,
+                            gvexample::frameStatsLine(s).c_str(), (unsigned long long)(file->payloadReads() - readsBefore),
+                            double(file->payloadBytesRead() - bytesBefore) / 1048576.0, double(file->payloadBytesRead()) / 1048576.0);
             return out->color();
         };
     });

@@ -10,6 +10,7 @@
 #include <gv/error.hpp>
 #include <gv/volume_source.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -51,15 +52,21 @@ double number(const char* flag, const std::string& v, double lo, double hi) {
     return d;
 }
 
-// A procedural field for out-of-core benchmarks: nested noisy spherical shells that fill part of
-// the cube, so most bricks are empty and a few are dense.
-float shells(uint32_t side, uint32_t x, uint32_t y, uint32_t z) {
+// A procedural field for out-of-core benchmarks: four concentric spherical shells, each 2 % of
+// the side thick, so most bricks are empty and the rest dense. Rows that miss the outer shell
+// are skipped whole: generating 2048^3 voxels stays far cheaper than converting them.
+void shellsRow(uint32_t side, uint32_t y, uint32_t z, float* row) {
     const float s = float(side);
-    const float px = (float(x) + 0.5f) / s - 0.5f, py = (float(y) + 0.5f) / s - 0.5f, pz = (float(z) + 0.5f) / s - 0.5f;
-    const float r = std::sqrt(px * px + py * py + pz * pz);
-    const float wobble = 0.01f * std::sin(40.0f * px) * std::sin(40.0f * py) * std::sin(40.0f * pz);
-    const float shell = std::fabs(std::fmod(r + wobble, 0.1f) - 0.05f);
-    return r < 0.45f && shell < 0.01f ? 255.0f * (1.0f - shell / 0.01f) : 0.0f;
+    const float py = (float(y) + 0.5f) / s - 0.5f, pz = (float(z) + 0.5f) / s - 0.5f;
+    const float axis2 = py * py + pz * pz;
+    std::fill(row, row + side, 0.0f);
+    if (axis2 >= 0.45f * 0.45f) return;
+    for (uint32_t x = 0; x < side; ++x) {
+        const float px = (float(x) + 0.5f) / s - 0.5f;
+        const float r = std::sqrt(px * px + axis2);
+        const float shell = std::fabs(std::fmod(r, 0.1f) - 0.05f);  // distance to the shell at 0.05 + k * 0.1
+        if (r < 0.45f && shell < 0.01f) row[x] = std::round(255.0f * (1.0f - shell / 0.01f));
+    }
 }
 
 } // namespace
@@ -140,8 +147,7 @@ int main(int argc, char** argv) {
             info.dims = glm::uvec3(side);
             info.type = gv::ScalarType::U8;
             source = gv::makeGeneratedVolume(info, [side](uint32_t z, float* slice) {
-                for (uint32_t y = 0; y < side; ++y)
-                    for (uint32_t x = 0; x < side; ++x) slice[size_t(y) * side + x] = shells(side, x, y, z);
+                for (uint32_t y = 0; y < side; ++y) shellsRow(side, y, z, slice + size_t(y) * side);
             });
         } else {
             input = positional[0];
@@ -150,6 +156,7 @@ int main(int argc, char** argv) {
         const gv::VolumeInfo& info = source->info();
         std::printf("gv-convert: %s: %u x %u x %u %s, spacing %g x %g x %g\n", info.path.c_str(), info.dims.x, info.dims.y,
                     info.dims.z, gv::scalarTypeName(info.type), double(info.spacing.x), double(info.spacing.y), double(info.spacing.z));
+        std::fflush(stdout);
         const auto start = std::chrono::steady_clock::now();
         const bool bar = !quiet && isatty(2);
         if (!quiet) {
