@@ -83,6 +83,10 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+    add_test(NAME examples/06-volume-viewer
+      COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-06-volume-viewer> -DCONVERT=$<TARGET_FILE:gv-convert>
+              -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/volume_viewer_smoke.cmake)
+    set_tests_properties(examples/06-volume-viewer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
   endif()
 
   # The installed package, used as a downstream project would use it.

@@ -5,9 +5,12 @@
 #include "common/volume_files.hpp"
 
 #include <gv/brick_file.hpp>
+#include <gv/brick_file_producer.hpp>
 #include <gv/error.hpp>
+#include <gv/tree.hpp>
 
 #include <doctest/doctest.h>
+#include <glm/gtc/packing.hpp>
 #include <zlib.h>
 
 #include <cmath>
@@ -237,4 +240,77 @@ TEST_CASE("brick file: damaged files are refused naming the field, a corrupt pay
     expectError([&] { f.readBrick(0, {uint32_t(victim % f.pyramid().bricks[0].x), uint32_t(victim / f.pyramid().bricks[0].x % f.pyramid().bricks[0].y),
                                      uint32_t(victim / (f.pyramid().bricks[0].x * f.pyramid().bricks[0].y))}, out); },
                 gv::ErrorCode::BadFile, {"payload.gvb", ("brick " + std::to_string(victim)).c_str(), "checksum", "convert"});
+}
+
+TEST_CASE("brick file producer: the oracle answers from the index alone, bricks read once each, the model keeps the physical shape") {
+    const glm::uvec3 dims(30, 21, 12);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    auto source = memorySource(dims, values, {1.0f, 1.0f, 2.5f});
+    gv::convertVolume(*source, path("producer.gvb"));
+    auto file = std::make_shared<gv::BrickFile>(path("producer.gvb"));
+    gv::BrickFileProducer producer(file);
+    const Pyramid& p = file->pyramid();
+    gv::VolumeDesc base;
+    const gv::VolumeDesc desc = producer.treeDesc(base);
+    CHECK(desc.tree.maxDepth == p.levels - 1);
+    CHECK(desc.tree.brickSize == p.brickSize);
+    const gv::TreeLayout layout = gv::TreeLayout::make(desc.tree);
+    std::vector<uint32_t> words(layout.wordsPerBrick[0]);
+    uint32_t* channels[gv::layout::GV_MAX_CHANNELS] = {words.data()};
+    uint64_t data = 0, empty = 0, constant = 0, produced = 0;
+    for (uint32_t t = 0; t < p.levels; ++t) {
+        const uint32_t n = 1u << t;
+        for (uint32_t z = 0; z < n; ++z)
+            for (uint32_t y = 0; y < n; ++y)
+                for (uint32_t x = 0; x < n; ++x) {
+                    gv::NodeBox box;
+                    box.level = t;
+                    box.size = 1.0f / float(n);
+                    box.min = glm::vec3(float(x), float(y), float(z)) * box.size;
+                    box.voxelSize = box.size / float(p.brickSize);
+                    const gv::NodeAnswer a = producer.classify(box);
+                    const uint32_t level = p.levels - 1 - t;
+                    const bool inside = x < p.bricks[level].x && y < p.bricks[level].y && z < p.bricks[level].z;
+                    if (!inside) {
+                        CHECK(a.kind == gv::NodeKind::Empty);  // the tree cube beyond the volume
+                        ++empty;
+                        continue;
+                    }
+                    const IndexEntry& e = file->entry(p.index(level, {x, y, z}));
+                    const gv::NodeKind want = (e.flags & SubtreeEmpty) ? gv::NodeKind::Empty
+                                              : (e.flags & SubtreeConstant) ? gv::NodeKind::Constant : gv::NodeKind::Data;
+                    CHECK(a.kind == want);
+                    CHECK(a.terminal == (want == gv::NodeKind::Data && level == 0));
+                    empty += want == gv::NodeKind::Empty;
+                    constant += want == gv::NodeKind::Constant;
+                    if (want != gv::NodeKind::Data) continue;
+                    ++data;
+                    CHECK(file->payloadReads() == 2 * produced);  // classify read nothing (2: the test reads each brick too)
+                    gv::BrickVoxels voxels(layout, box, channels);
+                    const gv::BrickResult r = producer.produceBrick(box, voxels);
+                    CHECK(r.answer == gv::BrickAnswer::Data);
+                    produced += (e.flags & Uniform) == 0;
+                    // Voxel (1, 1, 1) is the brick's first interior voxel: level voxel (x*B, y*B, z*B).
+                    std::vector<float> brick;
+                    file->readBrick(level, {x, y, z}, brick);
+                    const uint32_t S = p.side();
+                    const float stored = glm::unpackHalf2x16(voxels.word(0, (1 * S + 1) * S + 1) & 0xffffu).x;
+                    CHECK(stored == doctest::Approx(producer.normalise(brick[(1 * S + 1) * S + 1])).epsilon(1e-3));
+                }
+    }
+    CHECK(data > 0);
+    CHECK(empty > 0);
+    MESSAGE(data << " data, " << empty << " empty, " << constant << " constant nodes; " << file->payloadReads() << " payload reads");
+    // The test's own readBrick read each data brick once more: two reads per non-uniform one.
+    CHECK(file->payloadReads() == 2 * produced);
+
+    // World extent of the volume: dims * spacing, largest side 2, centred.
+    const glm::mat4 m = producer.model();
+    const float cube = float(p.brickSize) * float(1u << (p.levels - 1));
+    const glm::vec3 lo = glm::vec3(m * glm::vec4(0, 0, 0, 1)), hi = glm::vec3(m * glm::vec4(glm::vec3(dims) / cube, 1));
+    const glm::vec3 extent = hi - lo;
+    CHECK(extent.x == doctest::Approx(2.0f));
+    CHECK(extent.y == doctest::Approx(2.0f * 21.0f / 30.0f));
+    CHECK(extent.z == doctest::Approx(2.0f * 12.0f * 2.5f / 30.0f));
+    CHECK(glm::length(lo + hi) == doctest::Approx(0.0f).epsilon(1e-5));
 }

@@ -29,7 +29,7 @@ TEST_CASE("fuzz corpus: every kept input of every parser parses or is refused wi
             const std::vector<uint8_t> bytes = gvtest::readFile(f);
             parsed += gvfuzz::parse(p.parser, bytes.data(), bytes.size());
         }
-        MESSAGE(p.name << ": " << files.size() << " inputs, " << parsed << " parsed, " << files.size() - parsed << " refused");
+        MESSAGE(std::string(p.name) << ": " << files.size() << " inputs, " << parsed << " parsed, " << files.size() - parsed << " refused");
         CHECK(files.size() > 0);
         total += files.size();
     }
