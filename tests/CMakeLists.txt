@@ -104,8 +104,10 @@ if(GV_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "GV_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # The parsers are instrumented for coverage and checked by ASan and UBSan.
+  # The parsers (the volume library, and the core's transfer-function reader) are instrumented
+  # for coverage and checked by ASan and UBSan.
   target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_compile_options(gigavoxels PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
   foreach(parser IN ITEMS Nifti NiftiGz Nrrd BrickFile TransferFunction)
     string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name ${parser})
     string(TOLOWER ${name} name)
