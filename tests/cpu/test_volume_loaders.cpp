@@ -72,6 +72,33 @@ TEST_CASE("volume loaders: NIfTI-1 .nii and .nii.gz read every type in both byte
             }
 }
 
+TEST_CASE("volume loaders: NIfTI .hdr/.img pairs, plain and gzip") {
+    const glm::uvec3 dims(5, 6, 4);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    for (bool gz : {false, true}) {
+        gvtest::NiftiDesc d;
+        d.dims = dims;
+        d.type = ScalarType::I16;
+        std::vector<uint8_t> single = gvtest::niftiBytes(d, values);
+        nifti_1_header h;
+        std::memcpy(&h, single.data(), sizeof h);
+        std::memcpy(h.magic, "ni1\0", 4);
+        h.vox_offset = 0.0f;  // voxels start the image file
+        std::vector<uint8_t> header(sizeof h);
+        std::memcpy(header.data(), &h, sizeof h);
+        const std::vector<uint8_t> image(single.begin() + 352, single.end());
+        const std::string stem = path(gz ? "pair_gz" : "pair");
+        gvtest::writeFile(stem + (gz ? ".hdr.gz" : ".hdr"), gz ? gvtest::gzipBytes(header) : header);
+        gvtest::writeFile(stem + (gz ? ".img.gz" : ".img"), gz ? gvtest::gzipBytes(image) : image);
+        auto source = gv::openVolume(stem + (gz ? ".hdr.gz" : ".hdr"));
+        CHECK(source->info().path == stem + (gz ? ".img.gz" : ".img"));
+        CHECK(gvtest::readAll(*source) == values);
+    }
+    // A header without its image: the message names the image file.
+    gvtest::writeFile(path("orphan.hdr"), gvtest::readFile(path("pair.hdr")));
+    expectOpenError(path("orphan.hdr"), gv::ErrorCode::Io, {"volume_loaders_orphan.img", "cannot open"});
+}
+
 TEST_CASE("volume loaders: NIfTI scl_slope and scl_inter scale the stored values") {
     gvtest::NiftiDesc d;
     d.dims = {3, 3, 3};
@@ -134,6 +161,22 @@ TEST_CASE("volume loaders: NRRD attached and detached, raw and gzip, spacings an
                 CHECK(source->info().spacing.z == doctest::Approx(3.0f));
                 CHECK(gvtest::readAll(*source) == values);
             }
+}
+
+TEST_CASE("volume loaders: NRRD byte skip before detached raw data") {
+    gvtest::NrrdDesc d;
+    d.dims = {3, 4, 5};
+    d.type = ScalarType::U16;
+    d.dataFile = "volume_loaders_skip.raw";
+    const std::vector<float> values = gvtest::testVolume(d.dims);
+    std::vector<uint8_t> data(7, 0xEE);
+    const auto voxels = gvtest::encodeVoxels(values, d.type, d.endian);
+    data.insert(data.end(), voxels.begin(), voxels.end());
+    gvtest::writeFile(path("skip.raw"), data);
+    const std::string header = gvtest::nrrdHeader(d) + "byte skip: 7\n";
+    gvtest::writeFile(path("skip.nhdr"), std::vector<uint8_t>(header.begin(), header.end()));
+    auto source = gv::openVolume(path("skip.nhdr"));
+    CHECK(gvtest::readAll(*source) == values);
 }
 
 TEST_CASE("volume loaders: raw data with explicit dims, type, endianness and header bytes") {

@@ -92,15 +92,35 @@ gv::RenderOptions finestQuality() {
 // (stored as the renderer stores them: normalised, rounded to half floats), trilinear with the
 // background (0) outside, the transfer function's opacity per opacityLength tree units,
 // composited front to back until 0.99 opacity. No tree, no bricks, no mip levels.
-// `clip` (w = offset, world space) starts or stops the rays at the plane, like renderClipped.
+// `clip` (w = offset, world space) starts or stops the rays at the plane, like renderClipped, or,
+// with `removedTf`, draws the removed side with that transfer function. `light` (tree space, w =
+// ambient) lights samples by central differences one voxel each way (gv_gradient_normal).
+struct ReferenceOptions {
+    const glm::vec4* clip = nullptr;
+    const gv::TransferFunction* removedTf = nullptr;
+    const glm::vec4* light = nullptr;
+};
+
 gv::Image denseReference(const HalfMri& mri, const gv::BrickFileProducer& producer, const gv::Camera& camera,
-                         const gv::TransferFunction& tf, const glm::vec4* clip = nullptr) {
+                         const gv::TransferFunction& tf, const ReferenceOptions& ro = {}) {
+    const glm::vec4* clip = ro.clip;
     const float cube = float(producer.file().pyramid().brickSize) * std::ldexp(1.0f, int(producer.maxDepth()));
     std::vector<float> v(mri.voxels.size());
     for (size_t i = 0; i < v.size(); ++i) v[i] = glm::unpackHalf1x16(glm::packHalf1x16(producer.normalise(mri.voxels[i])));
     const glm::uvec3 d = mri.dims;
     auto at = [&](int x, int y, int z) {
         return x < 0 || y < 0 || z < 0 || x >= int(d.x) || y >= int(d.y) || z >= int(d.z) ? 0.0f : v[(size_t(z) * d.y + size_t(y)) * d.x + size_t(x)];
+    };
+    auto trilinear = [&](const glm::vec3& u) {
+        const glm::vec3 fl = glm::floor(u), w = u - fl;
+        const glm::ivec3 i(fl);
+        float s = 0.0f;
+        for (int c = 0; c < 8; ++c) {
+            const glm::ivec3 k(c & 1, (c >> 1) & 1, c >> 2);
+            const float weight = (k.x ? w.x : 1 - w.x) * (k.y ? w.y : 1 - w.y) * (k.z ? w.z : 1 - w.z);
+            s += weight * at(i.x + k.x, i.y + k.y, i.z + k.z);
+        }
+        return s;
     };
     const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
     const glm::mat4 worldFromTree = camera.model;
@@ -115,7 +135,15 @@ gv::Image denseReference(const HalfMri& mri, const gv::BrickFileProducer& produc
             const glm::vec3 inv = 1.0f / dir;
             const glm::vec3 t0 = (glm::vec3(0.0f) - o) * inv, t1 = (boxMax - o) * inv;
             float tMin = std::max(0.0f, glm::compMax(glm::min(t0, t1))), tMax = glm::compMin(glm::max(t0, t1));
-            if (clip) {
+            float tSwitch = INFINITY;  // where a ray crosses into (or out of) the removed side
+            bool startRemoved = false;
+            if (clip && ro.removedTf) {
+                const glm::vec3 wo = glm::vec3(worldFromTree * glm::vec4(o, 1)), wd = glm::vec3(worldFromTree * glm::vec4(dir, 0));
+                const float side = glm::dot(glm::vec3(*clip), wo) - clip->w, rate = glm::dot(glm::vec3(*clip), wd);
+                startRemoved = side > 0.0f;
+                const float tPlane = std::abs(rate) > 1e-12f ? -side / rate : INFINITY;
+                if (tPlane > 0.0f) tSwitch = tPlane;
+            } else if (clip) {
                 // The plane n.p = w in world space; the side n.p > w is removed.
                 const glm::vec3 wo = glm::vec3(worldFromTree * glm::vec4(o, 1)), wd = glm::vec3(worldFromTree * glm::vec4(dir, 0));
                 const float side = glm::dot(glm::vec3(*clip), wo) - clip->w, rate = glm::dot(glm::vec3(*clip), wd);
@@ -126,15 +154,18 @@ gv::Image denseReference(const HalfMri& mri, const gv::BrickFileProducer& produc
             glm::vec4 acc(0.0f);
             for (float t = tMin; t < tMax && acc.a < 0.99f; t += dt) {
                 const glm::vec3 u = (o + t * dir) * cube - 0.5f;
-                const glm::vec3 fl = glm::floor(u), w = u - fl;
-                const glm::ivec3 i(fl);
-                float s = 0.0f;
-                for (int c = 0; c < 8; ++c) {
-                    const glm::ivec3 k(c & 1, (c >> 1) & 1, c >> 2);
-                    const float weight = (k.x ? w.x : 1 - w.x) * (k.y ? w.y : 1 - w.y) * (k.z ? w.z : 1 - w.z);
-                    s += weight * at(i.x + k.x, i.y + k.y, i.z + k.z);
+                const float s = trilinear(u);
+                const bool removed = startRemoved != (t >= tSwitch);
+                glm::vec4 c = (removed ? *ro.removedTf : tf).lookup(s);
+                if (ro.light && c.a > 0.0f) {
+                    const glm::vec3 g(trilinear(u + glm::vec3(1, 0, 0)) - trilinear(u - glm::vec3(1, 0, 0)),
+                                      trilinear(u + glm::vec3(0, 1, 0)) - trilinear(u - glm::vec3(0, 1, 0)),
+                                      trilinear(u + glm::vec3(0, 0, 1)) - trilinear(u - glm::vec3(0, 0, 1)));
+                    const float len = glm::length(g);
+                    const glm::vec3 normal = len > 1e-6f ? -g / len : glm::vec3(0.0f);
+                    const float diffuse = std::max(glm::dot(normal, glm::normalize(glm::vec3(*ro.light))), 0.0f);
+                    c = glm::vec4(glm::vec3(c) * (ro.light->w + (1.0f - ro.light->w) * diffuse), c.a);
                 }
-                const glm::vec4 c = tf.lookup(s);
                 const float alpha = 1.0f - std::pow(std::max(1.0f - c.a, 0.0f), dt / tf.opacityLength);
                 acc += (1.0f - acc.a) * glm::vec4(glm::vec3(c) * alpha, alpha);
             }
@@ -299,7 +330,7 @@ TEST_CASE("volume viewer: a clipping plane starts the rays at the plane like the
     CHECK(s.converged);
     const glm::vec4 clip(plane.normal, plane.offset);
     const gv::Image actual = gvexample::onBackground(out.readColor());
-    const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf, &clip));
+    const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf, {&clip, nullptr, nullptr}));
     const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_clipped", {255, 3.0, 35.0});
     MESSAGE("clipped: PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs);
     // Not the unclipped image: the cut shows the inside.
@@ -307,4 +338,42 @@ TEST_CASE("volume viewer: a clipping plane starts the rays at the plane like the
     volume.setTransferFunction(tf);
     volume.renderFrame(camera, full, finestQuality());
     CHECK(gv::compareImages(gvexample::onBackground(gv::readTexture(full.color)), actual).meanAbs > 5.0);
+}
+
+TEST_CASE("volume viewer: gradient lighting and a second transfer function on the clipped side match the dense reference") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE(!mri.voxels.empty());
+    auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
+    const gv::TransferFunction tf = gvexample::viewerTransferFunction("mri"), glass = gvexample::viewerTransferFunction("cool-warm");
+    const glm::mat4 model = gvexample::viewerModel(*producer);
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), model);
+    gv::RenderOptions o = finestQuality();
+    const gvexample::SceneLight sceneLight;
+    o.lightDirection = gvexample::treeLightDirection(model, sceneLight.direction);
+    o.ambient = sceneLight.ambient;
+    const glm::vec4 light(o.lightDirection, o.ambient);
+    gvexample::ClipPlane plane;
+    REQUIRE(gvexample::parseClipPlane("1,0,1,0", plane).empty());
+    gvexample::SceneRenderer renderer;
+    gvexample::Framebuffer planeDepth(kSize, kSize, false), out(kSize, kSize);
+    gv::RenderTarget scratch(kSize, kSize);
+    const glm::vec4 clip(plane.normal, plane.offset);
+    {
+        gv::RenderTarget target(kSize, kSize);
+        volume.setTransferFunction(tf);
+        CHECK(volume.renderFrame(camera, target, o).converged);
+        const gv::Image actual = gvexample::onBackground(gv::readTexture(target.color));
+        const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf, {nullptr, nullptr, &light}));
+        const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_lit", {255, 3.0, 35.0});
+        MESSAGE("lit: PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs);
+    }
+    const gv::FrameStats s = gvexample::renderClipped(volume, camera, plane, tf, &glass, o, renderer, scratch, planeDepth, out);
+    CHECK(s.converged);
+    const gv::Image actual = gvexample::onBackground(out.readColor());
+    const gv::Image expected = gvexample::onBackground(denseReference(mri, *producer, camera, tf, {&clip, &glass, &light}));
+    const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_two_layers", {255, 3.0, 35.0});
+    MESSAGE("two clip layers, lit: PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs);
 }
