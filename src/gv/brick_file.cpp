@@ -4,13 +4,13 @@
 #include <zstd.h>
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <memory>
@@ -78,12 +78,30 @@ void checkGeometry(const std::string& where, uint32_t brickSize, uint32_t border
         throw Error(ErrorCode::BadArgument, where + ": brick border " + std::to_string(border) + " must be 1..4 and below the brick size");
 }
 
-// The streaming pyramid builder: each level keeps the few z-slices its next brick row needs;
-// every second slice of level k makes one slice of level k+1.
+// Writes `bytes` at `offset` of the output, all or an error naming the file.
+void writeAt(int fd, const std::string& path, const void* data, size_t bytes, uint64_t offset) {
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    while (bytes > 0) {
+        const ssize_t n = ::pwrite(fd, p, bytes, off_t(offset));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw Error(ErrorCode::Io, path + ": write failed (" + std::strerror(errno) + "); check the disk space");
+        p += n;
+        bytes -= size_t(n);
+        offset += uint64_t(n);
+    }
+}
+
+// The streaming pyramid builder. Each level keeps the few z-slices its next brick row needs;
+// every second slice of level k makes one slice of level k+1. Index entries go straight to
+// their place in the file (the index size is known from the dims), so the converter holds no
+// index: a parent's subtree range is its own range widened by its children's entries, read
+// back from the file, which are always written first (a row of level k is emitted before the
+// slice that completes it is passed on to level k+1, and a level-k+1 row needs level-k slices
+// past the end of its children's rows).
 class PyramidWriter {
 public:
-    PyramidWriter(const Pyramid& pyramid, const ConvertOptions& options, std::FILE* out, const std::string& outPath)
-        : p_(pyramid), options_(options), out_(out), outPath_(outPath), levels_(pyramid.levels), index_(pyramid.brickCount) {
+    PyramidWriter(const Pyramid& pyramid, const ConvertOptions& options, int fd, const std::string& outPath)
+        : p_(pyramid), options_(options), fd_(fd), outPath_(outPath), levels_(pyramid.levels) {
         const uint32_t s = p_.side();
         voxels_.resize(size_t(s) * s * s);
         if (options.compress) {
@@ -91,22 +109,29 @@ public:
             cctx_ = ZSTD_createCCtx();
             if (!cctx_) throw Error(ErrorCode::OutOfMemory, "gv-convert: zstd could not allocate a compression context");
         }
-        held_ = uint64_t(index_.size()) * sizeof(IndexEntry) + voxels_.size() * 4 + compressed_.size();
+        offset_ = payloadStart(p_);
+        held_ = voxels_.size() * 4 + compressed_.size();
         peak_ = held_;
     }
     ~PyramidWriter() {
         if (cctx_) ZSTD_freeCCtx(cctx_);
     }
+    PyramidWriter(const PyramidWriter&) = delete;
+    PyramidWriter& operator=(const PyramidWriter&) = delete;
+
+    static uint64_t payloadStart(const Pyramid& p) { return sizeof(Header) + p.brickCount * sizeof(IndexEntry); }
 
     void pushSlice(uint32_t level, uint32_t z, std::vector<float> slice) {
         Level& L = levels_[level];
         hold(int64_t(slice.size() * 4));
+        std::vector<float> next;
+        const bool makesNext = level + 1 < p_.levels && z % 2 == 1;
         if (level + 1 < p_.levels) {
             if (z % 2 == 0) {
                 L.pending = slice;
                 hold(int64_t(L.pending.size() * 4));
             } else {
-                pushSlice(level + 1, z / 2, downsample(level, L.pending, &slice));
+                next = downsample(level, L.pending, &slice);
                 hold(-int64_t(L.pending.size() * 4));
                 L.pending.clear();
                 L.pending.shrink_to_fit();
@@ -116,25 +141,28 @@ public:
         L.slices.push_back(std::move(slice));
         ++L.received;
         emitReadyRows(level, false);
+        if (makesNext) pushSlice(level + 1, z / 2, std::move(next));
     }
 
     // The source has no more slices: finish every level from the finest up.
     void finish() {
         for (uint32_t level = 0; level < p_.levels; ++level) {
             Level& L = levels_[level];
+            emitReadyRows(level, true);
             if (level + 1 < p_.levels && !L.pending.empty()) {
-                pushSlice(level + 1, L.received / 2, downsample(level, L.pending, nullptr));
+                std::vector<float> next = downsample(level, L.pending, nullptr);
                 hold(-int64_t(L.pending.size() * 4));
                 L.pending.clear();
+                pushSlice(level + 1, L.received / 2, std::move(next));
             }
-            emitReadyRows(level, true);
         }
     }
 
-    std::vector<IndexEntry>& index() { return index_; }
     uint64_t payloadBytes() const { return payloadBytes_; }
     uint64_t peak() const { return peak_; }
-    uint64_t fileOffset() const { return offset_; }
+    uint64_t fileEnd() const { return offset_; }
+    uint64_t uniform() const { return uniform_; }
+    uint64_t empty() const { return empty_; }
 
 private:
     struct Level {
@@ -187,6 +215,36 @@ private:
         }
     }
 
+    uint64_t entryOffset(uint32_t level, const glm::uvec3& brick) const {
+        return sizeof(Header) + p_.index(level, brick) * sizeof(IndexEntry);
+    }
+
+    // Subtree range: the brick's own range widened by its children's subtree ranges (children
+    // outside the finer level's grid lie outside the volume: background).
+    void subtreeRange(uint32_t level, const glm::uvec3& brick, IndexEntry& e) const {
+        e.subtreeMin = e.min;
+        e.subtreeMax = e.max;
+        if (level == 0) return;
+        const glm::uvec3 fine = p_.bricks[level - 1];
+        for (uint32_t c = 0; c < 8; ++c) {
+            const glm::uvec3 child(2 * brick.x + (c & 1), 2 * brick.y + ((c >> 1) & 1), 2 * brick.z + (c >> 2));
+            float lo = options_.background, hi = options_.background;
+            if (child.x < fine.x && child.y < fine.y && child.z < fine.z) {
+                IndexEntry ce{};
+                if (::pread(fd_, &ce, sizeof ce, off_t(entryOffset(level - 1, child))) != ssize_t(sizeof ce))
+                    throw Error(ErrorCode::Io, outPath_ + ": reading back an index entry failed (" + std::strerror(errno) + ")");
+                // Written entries have a payload offset or a flag; a hole of zeros would mean the
+                // child came after its parent, which the emission order rules out.
+                if (ce.offset == 0 && ce.flags == 0)
+                    throw Error(ErrorCode::BadArgument, outPath_ + ": internal error, a brick was written before its children");
+                lo = ce.subtreeMin;
+                hi = ce.subtreeMax;
+            }
+            e.subtreeMin = std::min(e.subtreeMin, lo);
+            e.subtreeMax = std::max(e.subtreeMax, hi);
+        }
+    }
+
     void emitRow(uint32_t level, uint32_t bz) {
         const Level& L = levels_[level];
         const uint32_t B = p_.brickSize, b = p_.border, s = p_.side();
@@ -212,88 +270,63 @@ private:
                         }
                     }
                 }
-                IndexEntry& e = index_[p_.index(level, glm::uvec3(bx, by, bz))];
-                e = IndexEntry{};
+                const glm::uvec3 brick(bx, by, bz);
+                IndexEntry e{};
                 e.min = lo;
                 e.max = hi;
+                subtreeRange(level, brick, e);
+                if (e.subtreeMin == e.subtreeMax) {
+                    e.flags |= SubtreeConstant;
+                    if (e.subtreeMin == bg) e.flags |= SubtreeEmpty;
+                }
+                empty_ += (e.flags & SubtreeEmpty) != 0;
                 // Bit equality, not ==: -0 and +0 differ in the payload.
                 bool uniform = true;
                 for (size_t i = 1; i < voxels_.size() && uniform; ++i) uniform = std::memcmp(&voxels_[i], &voxels_[0], 4) == 0;
                 if (uniform) {
-                    e.flags = Uniform;
-                    continue;
-                }
-                const size_t rawBytes = voxels_.size() * 4;
-                const void* payload = voxels_.data();
-                size_t bytes = rawBytes;
-                if (cctx_) {
-                    const size_t n = ZSTD_compressCCtx(cctx_, compressed_.data(), compressed_.size(), voxels_.data(), rawBytes, 3);
-                    if (!ZSTD_isError(n) && n < rawBytes) {
-                        payload = compressed_.data();
-                        bytes = n;
-                        e.flags |= Compressed;
+                    e.flags |= Uniform;
+                    ++uniform_;
+                } else {
+                    const size_t rawBytes = voxels_.size() * 4;
+                    const void* payload = voxels_.data();
+                    size_t bytes = rawBytes;
+                    if (cctx_) {
+                        const size_t n = ZSTD_compressCCtx(cctx_, compressed_.data(), compressed_.size(), voxels_.data(), rawBytes, 3);
+                        if (!ZSTD_isError(n) && n < rawBytes) {
+                            payload = compressed_.data();
+                            bytes = n;
+                            e.flags |= Compressed;
+                        }
                     }
+                    e.offset = offset_;
+                    e.storedBytes = uint32_t(bytes);
+                    e.crc = crc(payload, bytes);
+                    writeAt(fd_, outPath_, payload, bytes, offset_);
+                    offset_ += bytes;
+                    payloadBytes_ += bytes;
                 }
-                e.offset = offset_;
-                e.storedBytes = uint32_t(bytes);
-                e.crc = crc(payload, bytes);
-                if (std::fwrite(payload, 1, bytes, out_) != bytes)
-                    throw Error(ErrorCode::Io, outPath_ + ": write failed (" + std::strerror(errno) + "); check the disk space");
-                offset_ += bytes;
-                payloadBytes_ += bytes;
+                writeAt(fd_, outPath_, &e, sizeof e, entryOffset(level, brick));
             }
     }
 
     const Pyramid& p_;
     const ConvertOptions& options_;
-    std::FILE* out_;
+    int fd_;
     const std::string& outPath_;
     std::vector<Level> levels_;
-    std::vector<IndexEntry> index_;
     std::vector<float> voxels_;
     std::vector<uint8_t> compressed_;
     ZSTD_CCtx* cctx_ = nullptr;
-    uint64_t offset_ = sizeof(Header), payloadBytes_ = 0, held_ = 0, peak_ = 0;
+    uint64_t offset_ = 0, payloadBytes_ = 0, held_ = 0, peak_ = 0, uniform_ = 0, empty_ = 0;
 };
 
-// Subtree ranges bottom-up: a brick's own stored range plus its children's subtree ranges
-// (children outside the previous level's grid lie outside the volume: background).
-void fillSubtreeRanges(const Pyramid& p, std::vector<IndexEntry>& index, float background) {
-    for (uint32_t level = 0; level < p.levels; ++level) {
-        const glm::uvec3 n = p.bricks[level];
-        for (uint32_t z = 0; z < n.z; ++z)
-            for (uint32_t y = 0; y < n.y; ++y)
-                for (uint32_t x = 0; x < n.x; ++x) {
-                    IndexEntry& e = index[p.index(level, {x, y, z})];
-                    e.subtreeMin = e.min;
-                    e.subtreeMax = e.max;
-                    if (level > 0) {
-                        const glm::uvec3 fine = p.bricks[level - 1];
-                        for (uint32_t c = 0; c < 8; ++c) {
-                            const glm::uvec3 child(2 * x + (c & 1), 2 * y + ((c >> 1) & 1), 2 * z + (c >> 2));
-                            float lo = background, hi = background;
-                            if (child.x < fine.x && child.y < fine.y && child.z < fine.z) {
-                                const IndexEntry& ce = index[p.index(level - 1, child)];
-                                lo = ce.subtreeMin;
-                                hi = ce.subtreeMax;
-                            }
-                            e.subtreeMin = std::min(e.subtreeMin, lo);
-                            e.subtreeMax = std::max(e.subtreeMax, hi);
-                        }
-                    }
-                    if (e.subtreeMin == e.subtreeMax) {
-                        e.flags |= SubtreeConstant;
-                        if (e.subtreeMin == background) e.flags |= SubtreeEmpty;
-                    }
-                }
-    }
-}
+constexpr uint64_t kCrcChunk = uint64_t(1) << 16;  // bytes of index read back at a time
 
 } // namespace
 
 uint64_t minimumConvertMemory(const glm::uvec3& dims, uint32_t brickSize, uint32_t border) {
     const Pyramid p = makePyramid(dims, brickSize, border);
-    uint64_t bytes = p.brickCount * sizeof(IndexEntry);
+    uint64_t bytes = std::min<uint64_t>(kCrcChunk, p.brickCount * sizeof(IndexEntry));  // the index read back for its checksum
     for (uint32_t level = 0; level < p.levels; ++level)
         bytes += uint64_t(p.dims[level].x) * p.dims[level].y * 4 * (p.side() + 1);  // a row's slabs + the pending slice
     const uint64_t brickBytes = uint64_t(p.side()) * p.side() * p.side() * 4;
@@ -312,7 +345,7 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     if (options.maxMemory != 0 && options.maxMemory < minimum)
         throw Error(ErrorCode::BadArgument, "gv-convert: --max-memory " + std::to_string(options.maxMemory >> 20) + " MiB is below the " +
                                                 std::to_string((minimum + (1u << 20) - 1) >> 20) + " MiB that " + info.path +
-                                                " needs (brick-row slabs of every level and the index); raise --max-memory");
+                                                " needs (brick-row slabs of every level); raise --max-memory");
     ConvertStats stats;
     // Unlimited: read the whole volume at once. Limited: as many slices per read as the budget
     // leaves after the slabs (the file is the same either way; only the read pattern differs).
@@ -321,12 +354,14 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
                            : uint32_t(std::clamp<uint64_t>((options.maxMemory - minimum) / sliceBytes + 1, 1, info.dims.z));
 
     const std::string partial = outPath + ".partial";
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(std::fopen(partial.c_str(), "wb"), &std::fclose);
-    if (!out) throw Error(ErrorCode::Io, partial + ": cannot create (" + std::strerror(errno) + "); check the directory");
-    Header h{};
-    if (std::fwrite(&h, sizeof h, 1, out.get()) != 1) throw Error(ErrorCode::Io, partial + ": write failed; check the disk space");
+    const int fd = ::open(partial.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error(ErrorCode::Io, partial + ": cannot create (" + std::strerror(errno) + "); check the directory");
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
 
-    PyramidWriter writer(p, options, out.get(), partial);
+    PyramidWriter writer(p, options, fd, partial);
     std::vector<float> batch(size_t(stats.sliceBatch) * info.sliceVoxels());
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t z0 = 0; z0 < info.dims.z; z0 += stats.sliceBatch) {
@@ -345,9 +380,7 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     }
     writer.finish();
 
-    std::vector<IndexEntry>& index = writer.index();
-    fillSubtreeRanges(p, index, options.background);
-    h = Header{};
+    Header h{};
     std::memcpy(h.magic, kMagic, sizeof kMagic);
     h.version = kVersion;
     h.headerBytes = sizeof(Header);
@@ -363,25 +396,30 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     h.valueMax = hi;
     h.background = options.background;
     h.sourceType = uint32_t(info.type);
-    h.indexOffset = writer.fileOffset();
+    h.indexOffset = sizeof(Header);
     h.brickCount = p.brickCount;
-    h.indexCrc = crc(index.data(), index.size() * sizeof(IndexEntry));
+    // The index's checksum, read back from the file a chunk at a time.
+    uLong indexCrc = crc32(0L, Z_NULL, 0);
+    std::vector<uint8_t> chunk(size_t(std::min<uint64_t>(kCrcChunk, p.brickCount * sizeof(IndexEntry))));
+    for (uint64_t at = 0, total = p.brickCount * sizeof(IndexEntry); at < total;) {
+        const size_t n = size_t(std::min<uint64_t>(chunk.size(), total - at));
+        if (::pread(fd, chunk.data(), n, off_t(h.indexOffset + at)) != ssize_t(n))
+            throw Error(ErrorCode::Io, partial + ": reading the index back failed (" + std::strerror(errno) + ")");
+        indexCrc = crc32(indexCrc, chunk.data(), uInt(n));
+        at += n;
+    }
+    h.indexCrc = uint32_t(indexCrc);
     h.headerCrc = headerCrc(h);
-    if (std::fwrite(index.data(), sizeof(IndexEntry), index.size(), out.get()) != index.size() ||
-        std::fseek(out.get(), 0, SEEK_SET) != 0 || std::fwrite(&h, sizeof h, 1, out.get()) != 1 || std::fflush(out.get()) != 0)
-        throw Error(ErrorCode::Io, partial + ": write failed (" + std::strerror(errno) + "); check the disk space");
-    out.reset();
+    writeAt(fd, partial, &h, sizeof h, 0);
     if (std::rename(partial.c_str(), outPath.c_str()) != 0)
         throw Error(ErrorCode::Io, outPath + ": cannot rename the finished " + partial + " (" + std::strerror(errno) + ")");
 
-    for (const IndexEntry& e : index) {
-        stats.bricksUniform += (e.flags & Uniform) != 0;
-        stats.bricksEmpty += (e.flags & SubtreeEmpty) != 0;
-    }
     stats.bricks = p.brickCount;
+    stats.bricksUniform = writer.uniform();
+    stats.bricksEmpty = writer.empty();
     stats.payloadBytes = writer.payloadBytes();
-    stats.fileBytes = h.indexOffset + index.size() * sizeof(IndexEntry);
-    stats.peakBytes = writer.peak() + batch.size() * 4;
+    stats.fileBytes = writer.fileEnd();
+    stats.peakBytes = writer.peak() + batch.size() * 4 + chunk.size();
     return stats;
 }
 
@@ -425,34 +463,43 @@ BrickFile::BrickFile(const std::string& path) : path_(path) {
         if (!std::isfinite(h.valueMin) || !std::isfinite(h.valueMax) || h.valueMin > h.valueMax || !std::isfinite(h.background))
             badFile(path, "valueMin / valueMax / background are not a finite range; convert again");
         const uint64_t indexBytes = h.brickCount * sizeof(IndexEntry);
-        if (h.indexOffset < sizeof(Header) || h.indexOffset > size || size - h.indexOffset < indexBytes)
+        if (h.indexOffset != sizeof(Header) || size - sizeof(Header) < indexBytes)
             badFile(path, "the index (indexOffset " + std::to_string(h.indexOffset) + ", " + std::to_string(indexBytes) +
-                              " bytes) lies past the end of the " + std::to_string(size) + "-byte file: it is truncated; convert again");
-        index_.resize(size_t(h.brickCount));
-        if (::pread(fd_, index_.data(), size_t(indexBytes), off_t(h.indexOffset)) != ssize_t(indexBytes))
-            badFile(path, "reading the index failed: the file is truncated; convert again");
-        if (crc(index_.data(), size_t(indexBytes)) != h.indexCrc)
+                              " bytes) does not fit the " + std::to_string(size) + "-byte file: it is truncated; convert again");
+        // Mapped, not copied: a 2048^3 volume's index is most of a gigabyte, and pages of it that
+        // rays never need need not stay in memory.
+        mapBytes_ = size_t(sizeof(Header) + indexBytes);
+        void* map = ::mmap(nullptr, mapBytes_, PROT_READ, MAP_SHARED, fd_, 0);
+        if (map == MAP_FAILED) throw Error(ErrorCode::OutOfMemory, path + ": cannot map the index (" + std::strerror(errno) + ")");
+        map_ = map;
+        index_ = reinterpret_cast<const IndexEntry*>(static_cast<const uint8_t*>(map) + sizeof(Header));
+        if (crc(index_, size_t(indexBytes)) != h.indexCrc)
             badFile(path, "the index checksum (indexCrc) does not match: the index is corrupt; convert again");
+        const uint64_t payloadStart = sizeof(Header) + indexBytes;
         const uint64_t rawBytes = uint64_t(pyramid_.side()) * pyramid_.side() * pyramid_.side() * 4;
-        for (uint64_t i = 0; i < index_.size(); ++i) {
+        for (uint64_t i = 0; i < h.brickCount; ++i) {
             const IndexEntry& e = index_[size_t(i)];
             const std::string where = "index entry " + std::to_string(i);
             if (!std::isfinite(e.min) || !std::isfinite(e.max) || e.min > e.max || !(e.subtreeMin <= e.min) || !(e.subtreeMax >= e.max))
                 badFile(path, where + ": min / max / subtreeMin / subtreeMax are not nested finite ranges; convert again");
             if (e.flags & Uniform) continue;
             const bool compressed = (e.flags & Compressed) != 0;
-            if (e.offset < sizeof(Header) || e.offset > h.indexOffset || h.indexOffset - e.offset < e.storedBytes || e.storedBytes == 0 ||
+            if (e.offset < payloadStart || e.offset > size || size - e.offset < e.storedBytes || e.storedBytes == 0 ||
                 (!compressed && e.storedBytes != rawBytes) || (compressed && e.storedBytes > ZSTD_compressBound(size_t(rawBytes))))
                 badFile(path, where + ": offset / storedBytes (" + std::to_string(e.offset) + ", " + std::to_string(e.storedBytes) +
-                                  ") do not fit the file's payload area: the index is corrupt; convert again");
+                                  ") do not fit the file's payload area: the file is truncated or its index corrupt; convert again");
         }
     } catch (...) {
+        if (map_) ::munmap(map_, mapBytes_);
         ::close(fd_);
         throw;
     }
 }
 
-BrickFile::~BrickFile() { ::close(fd_); }
+BrickFile::~BrickFile() {
+    if (map_) ::munmap(map_, mapBytes_);
+    ::close(fd_);
+}
 
 void BrickFile::readBrick(uint32_t level, const glm::uvec3& brick, std::vector<float>& out) const {
     const uint32_t s = pyramid_.side();

@@ -2,9 +2,11 @@
 // by gv-convert, read on demand by BrickFileProducer. This header is the one definition of the
 // layout; docs/volume-file-format.md explains it.
 //
-//   offset 0          BrickFileHeader (128 bytes)
-//   offset 128        brick payloads, in the order the converter finished them
-//   header.indexOffset  BrickIndexEntry[brickCount] (40 bytes each), level 0 first, then z, y, x
+//   offset 0          Header (128 bytes)
+//   offset 128        IndexEntry[brickCount] (40 bytes each), level 0 first, then z, y, x
+//                     (header.indexOffset = 128: its size follows from dims and B, so the
+//                     converter writes each entry in place as soon as its brick is done)
+//   after the index   brick payloads, in the order the converter finished them
 //
 // Level k's grid has ceil(dims / 2^k) voxels per axis: voxel i of level k is the mean of the
 // 2x2x2 voxels 2i, 2i+1 of level k-1, where voxels outside the volume count as `background`.
@@ -59,7 +61,7 @@ struct Header {                // 128 bytes
     float valueMin, valueMax;  // 56, 60: over level-0 voxels
     float background;          // 64: value outside the volume
     uint32_t sourceType;       // 68: ScalarType of the source
-    uint64_t indexOffset;      // 72
+    uint64_t indexOffset;      // 72: 128 (sizeof(Header))
     uint64_t brickCount;       // 80: index entries
     uint32_t indexCrc;         // 88: CRC-32 of the index bytes
     uint32_t headerCrc;        // 92: CRC-32 of the header with this field 0
@@ -68,7 +70,7 @@ struct Header {                // 128 bytes
 static_assert(sizeof(Header) == 128, "brick file header is 128 bytes");
 
 struct IndexEntry {            // 40 bytes
-    uint64_t offset;           // 0: payload position in the file (0: no payload)
+    uint64_t offset;           // 0: payload position in the file, after the index (0: no payload)
     uint32_t storedBytes;      // 8: payload bytes as stored
     uint32_t flags;            // 12: BrickFlags
     float min, max;            // 16, 20: over the S^3 stored voxels
@@ -114,11 +116,12 @@ struct ConvertStats {
 // Streams `source` into a brick file at `outPath`. Throws gv::Error (BadArgument when maxMemory
 // is below what one slab of every level needs: the message gives the minimum).
 ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, const ConvertOptions& options = {});
-// The memory convertVolume needs at least for `dims` (slabs of every level, the index).
+// The memory convertVolume needs at least for `dims`: brick-row slabs of every level and one
+// source slice (the index goes straight to the file).
 uint64_t minimumConvertMemory(const glm::uvec3& dims, uint32_t brickSize, uint32_t border);
 
-// A brick file opened for reading: header and index in memory, payloads read on demand with
-// pread (thread-safe: any number of threads may call readBrick at once).
+// A brick file opened for reading: header in memory, index mapped (mmap), payloads read on demand
+// with pread (thread-safe: any number of threads may call readBrick at once).
 class BrickFile {
 public:
     // Validates magic, version, header and index checksums, geometry and every index entry;
@@ -147,7 +150,9 @@ private:
     int fd_ = -1;
     brickfile::Header header_{};
     brickfile::Pyramid pyramid_;
-    std::vector<brickfile::IndexEntry> index_;
+    void* map_ = nullptr;  // header + index, mapped read-only
+    size_t mapBytes_ = 0;
+    const brickfile::IndexEntry* index_ = nullptr;
     mutable std::atomic<uint64_t> reads_{0}, bytesRead_{0};
 };
 

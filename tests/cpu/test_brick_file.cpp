@@ -218,8 +218,10 @@ TEST_CASE("brick file: damaged files are refused naming the field, a corrupt pay
     expectError(open(path("missing.gvb")), gv::ErrorCode::Io, {"missing.gvb", "cannot open"});
     expectError(open(variant("short.gvb", [](std::vector<uint8_t>& b) { b.resize(60); })), gv::ErrorCode::BadFile,
                 {"short.gvb", "128-byte header", "truncated"});
-    expectError(open(variant("cut.gvb", [](std::vector<uint8_t>& b) { b.resize(b.size() - 100); })), gv::ErrorCode::BadFile,
+    expectError(open(variant("cut.gvb", [](std::vector<uint8_t>& b) { b.resize(200); })), gv::ErrorCode::BadFile,
                 {"cut.gvb", "index", "truncated"});
+    expectError(open(variant("cutpayload.gvb", [](std::vector<uint8_t>& b) { b.resize(b.size() - 100); })), gv::ErrorCode::BadFile,
+                {"cutpayload.gvb", "index entry", "payload area", "truncated"});
     expectError(open(variant("magic.gvb", [](std::vector<uint8_t>& b) { b[0] = 'X'; })), gv::ErrorCode::BadFile, {"magic.gvb", "magic", "gv-convert"});
     expectError(open(header("version.gvb", [](Header& x) { x.version = 7; })), gv::ErrorCode::BadFile, {"version.gvb", "version is 7", "convert"});
     expectError(open(variant("headercrc.gvb", [](std::vector<uint8_t>& b) { b[30] ^= 1; })), gv::ErrorCode::BadFile,
