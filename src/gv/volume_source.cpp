@@ -98,10 +98,15 @@ public:
         fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd_ < 0) throw Error(ErrorCode::Io, path_ + ": cannot open (" + std::strerror(errno) + "); check the path");
         if (gzip_) {
-            if (::lseek(fd_, off_t(fileOffset_), SEEK_SET) < 0)
+            if (::lseek(fd_, off_t(fileOffset_), SEEK_SET) < 0) {
+                ::close(fd_);
                 badFile(path_, "data offset " + std::to_string(fileOffset_) + " lies past the end of the file");
+            }
             gz_ = gzdopen(fd_, "rb");
-            if (!gz_) throw Error(ErrorCode::OutOfMemory, path_ + ": zlib could not start decompressing");
+            if (!gz_) {
+                ::close(fd_);
+                throw Error(ErrorCode::OutOfMemory, path_ + ": zlib could not start decompressing");
+            }
             fd_ = -1;  // owned by gz_
             gzbuffer(gz_, 1u << 17);
         }
