@@ -110,17 +110,18 @@ gv_set_warnings(gigavoxels)
 # library so the core keeps no compression dependency: zlib (gzip sources, checksums), zstd
 # (brick payloads) and nifti1.h (the NIfTI-1 header layout) are Debian packages of gv.sh.
 find_package(ZLIB REQUIRED)
-find_path(GV_ZSTD_INCLUDE_DIR zstd.h REQUIRED DOC "zstd (Debian package libzstd-dev)")
-find_library(GV_ZSTD_LIBRARY zstd REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GV_ZSTD REQUIRED IMPORTED_TARGET libzstd)  # Debian package libzstd-dev
 find_path(GV_NIFTI_INCLUDE_DIR nifti/nifti1.h REQUIRED DOC "nifti1.h (Debian package libnifti2-dev)")
 add_library(gigavoxels_volume STATIC src/gv/volume_source.cpp src/gv/brick_file.cpp src/gv/brick_file_producer.cpp)
 add_library(gigavoxels::volume ALIAS gigavoxels_volume)
-target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB ${GV_ZSTD_LIBRARY})
-target_include_directories(gigavoxels_volume PRIVATE ${GV_ZSTD_INCLUDE_DIR} ${GV_NIFTI_INCLUDE_DIR})
+set_target_properties(gigavoxels_volume PROPERTIES EXPORT_NAME volume)
+target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB PkgConfig::GV_ZSTD)
+target_include_directories(gigavoxels_volume PRIVATE ${GV_NIFTI_INCLUDE_DIR})
 gv_set_warnings(gigavoxels_volume)
 
 # ---- install + package config -------------------------------------------------------------------
-install(TARGETS gigavoxels gv_glad EXPORT gigavoxelsTargets
+install(TARGETS gigavoxels gigavoxels_volume gv_glad EXPORT gigavoxelsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
