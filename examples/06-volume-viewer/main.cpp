@@ -11,13 +11,16 @@
 //   --clip NX,NY,NZ,D cut away the world half-space n.p > D: rays start or stop at the plane
 //   --clip-tf NAME|FILE  draw the cut-away side with this transfer function instead (clip layers)
 //   --threshold V     production-time threshold in source units: voxels below it are not
-//                     produced at all (a render-time threshold is a --tf whose opacity starts later)
+//                     produced at all, bricks entirely below it never read
+//   --render-threshold V  the same cut at render time: the transfer function's opacity is zero
+//                     below V (no production when it changes; bricks below V are still read)
 //   --unlit           no gradient shading
 //   --spin DEG        turn the camera by DEG per frame (headless too: streaming benchmarks)
 #include "gl_scene.hpp"
 #include "harness.hpp"
 #include "volume_scene.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -25,7 +28,7 @@
 int main(int argc, char** argv) {
     std::string volumePath = gvexample::defaultVolumePath(), tfName = "mri", clipTfName, cacheDir = ".";
     gvexample::ClipPlane clip;
-    float threshold = -INFINITY, spin = 0.0f;
+    float threshold = -INFINITY, renderThreshold = -INFINITY, spin = 0.0f;
     bool lit = true;
     const std::vector<gvexample::ExtraOption> extras = {
         {"--volume", "FILE", "volume to show (default: the ch2 MRI template of mricron-data)",
@@ -39,6 +42,13 @@ int main(int argc, char** argv) {
              double d = 0.0;
              const std::string e = gvexample::parseNumber(v, -1e30, 1e30, d);
              threshold = float(d);
+             return e;
+         }},
+        {"--render-threshold", "V", "render-time threshold (source units): no opacity below V",
+         [&](const std::string& v) {
+             double d = 0.0;
+             const std::string e = gvexample::parseNumber(v, -1e30, 1e30, d);
+             renderThreshold = float(d);
              return e;
          }},
         {"--cache-dir", "DIR", "where converted volumes go (default .)", [&](const std::string& v) { cacheDir = v; return std::string(); }},
@@ -74,6 +84,10 @@ int main(int argc, char** argv) {
     gv::BrickFileProducerOptions po;
     po.threshold = threshold;
     auto producer = std::make_shared<gv::BrickFileProducer>(file, po);
+    if (std::isfinite(renderThreshold)) {
+        tf = gvexample::thresholdTransferFunction(tf, producer->normalise(renderThreshold));
+        if (!clipTfName.empty()) clipTf = gvexample::thresholdTransferFunction(clipTf, producer->normalise(renderThreshold));
+    }
     const glm::mat4 model = gvexample::viewerModel(*producer);
     const gv::VolumeDesc desc = producer->treeDesc(gvexample::volumeDescFor(options), lit);
     const glm::uvec3 d = file->dims();

@@ -60,6 +60,15 @@ gv::TransferFunction viewerTransferFunction(const std::string& nameOrFile) {
     return gv::TransferFunction::load(nameOrFile);
 }
 
+gv::TransferFunction thresholdTransferFunction(gv::TransferFunction tf, float cut) {
+    const float u = (cut - tf.domainMin) / (tf.domainMax - tf.domainMin);
+    // Table entry i sits at u = (i + 0.5) / size (gv::TransferFunction::lookup); the cut is
+    // sharp to one entry.
+    for (size_t i = 0; i < tf.table.size(); ++i)
+        if ((float(i) + 0.5f) / float(tf.table.size()) < u) tf.table[i].a = 0.0f;
+    return tf;
+}
+
 glm::mat4 viewerModel(const gv::BrickFileProducer& producer) {
     glm::mat4 turn(0.0f);
     turn[0] = glm::vec4(-1, 0, 0, 0);  // volume x -> world -x (keeps the turn a rotation)

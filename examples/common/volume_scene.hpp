@@ -28,6 +28,11 @@ std::shared_ptr<const gv::BrickFile> openBrickFile(const std::string& path, cons
 // Transfer function by preset name or file; "mri" shows skin faintly and brain tissue opaque.
 gv::TransferFunction viewerTransferFunction(const std::string& nameOrFile);
 
+// A render-time threshold: `tf` with zero opacity for values below `cut` (the transfer function's
+// domain units). Takes effect next frame, produces nothing; bricks below the cut are still read
+// (compare BrickFileProducerOptions::threshold, which never reads them).
+gv::TransferFunction thresholdTransferFunction(gv::TransferFunction tf, float cut);
+
 // Tree space -> world of the viewer: the producer's centred extent turned so the volume's z axis
 // points up (world +y) and its y axis towards the default camera (medical volumes: superior up,
 // anterior facing the viewer).

@@ -251,8 +251,7 @@ TEST_CASE("volume viewer: a production-time threshold skips bricks, a render-tim
     const float threshold = 80.0f;  // source units: above the scalp's soft tissue
     // A render-time threshold: a transfer function whose opacity starts at the threshold.
     auto cutTf = [&](const gv::BrickFileProducer& producer) {
-        const float cut = producer.normalise(threshold);
-        return gv::TransferFunction::fromPoints({{0.0f, {0, 0, 0, 0}}, {cut, {0, 0, 0, 0}}, {cut + 1e-3f, {cut, cut, cut, cut}}, {1.0f, {1, 1, 1, 1}}});
+        return gvexample::thresholdTransferFunction(gvexample::viewerTransferFunction("grey"), producer.normalise(threshold));
     };
     uint64_t readsRenderThreshold = 0, readsProductionThreshold = 0, readsBelow = 0;
     gv::Image renderThresholdImage;
