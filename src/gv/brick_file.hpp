@@ -36,7 +36,7 @@ namespace gv {
 namespace brickfile {
 
 constexpr char kMagic[8] = {'G', 'V', 'B', 'R', 'I', 'C', 'K', 'S'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the index right after the header (1: at the end)
 
 enum Codec : uint32_t { CodecNone = 0, CodecZstd = 1 };
 
