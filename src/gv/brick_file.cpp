@@ -353,7 +353,8 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
                            ? info.dims.z
                            : uint32_t(std::clamp<uint64_t>((options.maxMemory - minimum) / sliceBytes + 1, 1, info.dims.z));
 
-    const std::string partial = outPath + ".partial";
+    // Per process, so two conversions to one name never write into each other's partial file.
+    const std::string partial = outPath + ".partial." + std::to_string(::getpid());
     const int fd = ::open(partial.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw Error(ErrorCode::Io, partial + ": cannot create (" + std::strerror(errno) + "); check the directory");
     struct Closer {

@@ -20,7 +20,10 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtx/component_wise.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 namespace {
@@ -33,6 +36,11 @@ struct HalfMri {
     glm::uvec3 dims{0};
     std::vector<float> voxels;
     std::string brickFile;
+    HalfMri() = default;
+    HalfMri(HalfMri&&) = default;
+    ~HalfMri() {
+        if (!brickFile.empty()) std::remove(brickFile.c_str());  // one per process: do not pile up
+    }
 };
 
 const HalfMri& halfMri() {
@@ -62,7 +70,8 @@ const HalfMri& halfMri() {
         auto half = gv::makeGeneratedVolume(info, [&m](uint32_t z, float* slice) {
             std::copy_n(m.voxels.data() + size_t(z) * m.dims.x * m.dims.y, size_t(m.dims.x) * m.dims.y, slice);
         });
-        m.brickFile = gvtest::outputPath("volume_viewer_ch2_half.gvb");
+        // Per process: ctest runs the cases of both backends at once.
+        m.brickFile = gvtest::outputPath("volume_viewer_ch2_half_" + std::to_string(::getpid()) + ".gvb");
         gv::convertVolume(*half, m.brickFile);
         return m;
     }();
