@@ -346,12 +346,19 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
         throw Error(ErrorCode::BadArgument, "gv-convert: --max-memory " + std::to_string(options.maxMemory >> 20) + " MiB is below the " +
                                                 std::to_string((minimum + (1u << 20) - 1) >> 20) + " MiB that " + info.path +
                                                 " needs (brick-row slabs of every level); raise --max-memory");
+    // "Unlimited" still means this machine's memory: half of it, so that a volume larger than
+    // memory streams instead of failing on one huge read.
+    const uint64_t physical = uint64_t(std::max(0L, ::sysconf(_SC_PHYS_PAGES))) * uint64_t(std::max(0L, ::sysconf(_SC_PAGESIZE)));
+    const uint64_t budget = options.maxMemory != 0 ? options.maxMemory : (physical > 0 ? physical / 2 : ~uint64_t(0));
+    if (minimum > budget)
+        throw Error(ErrorCode::OutOfMemory, "gv-convert: " + info.path + " needs at least " + std::to_string(minimum >> 20) +
+                                                " MiB (brick-row slabs of every level for " + std::to_string(info.dims.x) + " x " +
+                                                std::to_string(info.dims.y) + " slices), more than half of this machine's " +
+                                                std::to_string(physical >> 20) + " MiB: convert on a larger machine or with a larger brick size");
     ConvertStats stats;
-    // Unlimited: read the whole volume at once. Limited: as many slices per read as the budget
-    // leaves after the slabs (the file is the same either way; only the read pattern differs).
-    stats.sliceBatch = options.maxMemory == 0
-                           ? info.dims.z
-                           : uint32_t(std::clamp<uint64_t>((options.maxMemory - minimum) / sliceBytes + 1, 1, info.dims.z));
+    // Unlimited: read the whole volume at once when it fits. Limited: as many slices per read as
+    // the budget leaves after the slabs (the file is the same either way; only reads differ).
+    stats.sliceBatch = uint32_t(std::clamp<uint64_t>((budget - minimum) / sliceBytes + 1, 1, info.dims.z));
 
     // Per process, so two conversions to one name never write into each other's partial file.
     const std::string partial = outPath + ".partial." + std::to_string(::getpid());
@@ -363,7 +370,13 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     } closer{fd};
 
     PyramidWriter writer(p, options, fd, partial);
-    std::vector<float> batch(size_t(stats.sliceBatch) * info.sliceVoxels());
+    std::vector<float> batch;
+    try {
+        batch.resize(size_t(stats.sliceBatch) * info.sliceVoxels());
+    } catch (const std::bad_alloc&) {
+        throw Error(ErrorCode::OutOfMemory, "gv-convert: " + std::to_string(stats.sliceBatch) + " slices of " + info.path +
+                                                " do not fit in memory: pass a smaller --max-memory");
+    }
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t z0 = 0; z0 < info.dims.z; z0 += stats.sliceBatch) {
         const uint32_t count = std::min(stats.sliceBatch, info.dims.z - z0);

@@ -102,7 +102,8 @@ struct ConvertOptions {
     uint32_t border = 1;
     bool compress = true;         // zstd (level 3) where it makes a payload smaller
     float background = 0.0f;      // the value outside the volume (and of "empty" bricks)
-    uint64_t maxMemory = 0;       // bytes the converter may hold; 0 = as much as helps (reads the whole volume)
+    uint64_t maxMemory = 0;       // bytes the converter may hold; 0 = half of the machine's memory
+                                  // (the whole volume in one read when it fits)
     // Called after each source slab with (slices read, total slices); may print a progress bar.
     std::function<void(uint32_t, uint32_t)> progress;
 };
@@ -113,8 +114,9 @@ struct ConvertStats {
     uint32_t sliceBatch = 0;      // source slices per read
 };
 
-// Streams `source` into a brick file at `outPath`. Throws gv::Error (BadArgument when maxMemory
-// is below what one slab of every level needs: the message gives the minimum).
+// Streams `source` into a brick file at `outPath`. Throws gv::Error: BadArgument when maxMemory
+// is below what one slab of every level needs (the message gives the minimum), OutOfMemory when
+// that minimum exceeds half of the machine's memory.
 ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, const ConvertOptions& options = {});
 // The memory convertVolume needs at least for `dims`: brick-row slabs of every level and one
 // source slice (the index goes straight to the file).

@@ -188,6 +188,16 @@ TEST_CASE("brick file: converting under a memory bound far below the volume give
     CHECK(unlimited.peakBytes > volumeBytes);  // it read the whole volume at once
     CHECK(gvtest::readFile(path("tall_unlimited.gvb")) == gvtest::readFile(path("tall_bounded.gvb")));
     expectError([&] { convert(minimum - 1, path("tall_small.gvb")); }, gv::ErrorCode::BadArgument, {"--max-memory", "raise --max-memory"});
+    // Consistent but absurd: 65536^2 slices need hundreds of GiB of slabs. Refused before any
+    // buffer is allocated (and before the source is read), with or without a memory bound.
+    gv::VolumeInfo huge;
+    huge.path = "huge generated volume";
+    huge.dims = glm::uvec3(65536, 65536, 2);
+    bool read = false;
+    auto source = gv::makeGeneratedVolume(huge, [&read](uint32_t, float*) { read = true; });
+    expectError([&] { gv::convertVolume(*source, path("huge.gvb")); }, gv::ErrorCode::OutOfMemory,
+                {"huge generated volume", "needs at least", "larger brick size"});
+    CHECK_FALSE(read);
 }
 
 TEST_CASE("brick file: damaged files are refused naming the field, a corrupt payload naming the brick") {

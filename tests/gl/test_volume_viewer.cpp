@@ -385,3 +385,41 @@ TEST_CASE("volume viewer: gradient lighting and a second transfer function on th
     const gv::ImageDiff d = gvtest::checkImage(actual, expected, "volume_viewer_mri_two_layers", {255, 3.0, 35.0});
     MESSAGE("two clip layers, lit: PSNR " << d.psnr << " dB, max " << d.maxAbs << ", mean " << d.meanAbs);
 }
+
+TEST_CASE("volume viewer: a corrupt brick met while rendering stops the frame with an error naming the brick") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = halfMri();
+    REQUIRE(!mri.voxels.empty());
+    // The root brick (the last entry) is the first one any view reads: flip a byte of its payload.
+    std::vector<uint8_t> bytes = gvtest::readFile(mri.brickFile);
+    const std::string corrupt = gvtest::outputPath("volume_viewer_corrupt_" + std::to_string(::getpid()) + ".gvb");
+    {
+        const gv::BrickFile good(mri.brickFile);
+        const gv::brickfile::IndexEntry& root = good.entry(good.pyramid().brickCount - 1);
+        REQUIRE((root.flags & gv::brickfile::Uniform) == 0);
+        bytes[size_t(root.offset) + root.storedBytes / 2] ^= 0x40;
+    }
+    gvtest::writeFile(corrupt, bytes);
+    auto file = std::make_shared<gv::BrickFile>(corrupt);  // the index is intact: it opens
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
+    volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+    gv::RenderTarget target(kSize, kSize);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    bool threw = false;
+    try {
+        volume.renderFrame(camera, target, o);
+    } catch (const gv::Error& e) {
+        threw = true;
+        const std::string m = e.what();
+        INFO(m);
+        CHECK(e.code() == gv::ErrorCode::BadFile);
+        CHECK(m.find("volume_viewer_corrupt_") != std::string::npos);
+        CHECK(m.find("brick " + std::to_string(file->pyramid().brickCount - 1)) != std::string::npos);
+        CHECK(m.find("checksum") != std::string::npos);
+    }
+    CHECK(threw);
+    std::remove(corrupt.c_str());
+}

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <new>
 #include <string>
 #include <unistd.h>
 
@@ -35,7 +36,7 @@ void usage() {
         "  --border N            border voxels per side (default 1)\n"
         "  --background V        value outside the volume, and of empty bricks (default 0)\n"
         "  --no-compress         store payloads raw instead of zstd\n"
-        "  --max-memory MB       memory the converter may hold (default: unlimited)\n"
+        "  --max-memory MB       memory the converter may hold (default: half of this machine's)\n"
         "  --quiet               no progress bar\n");
 }
 
@@ -179,6 +180,10 @@ int main(int argc, char** argv) {
                     double(stats.fileBytes) / 1048576.0, double(stats.peakBytes) / 1048576.0, stats.sliceBatch, seconds);
     } catch (const gv::Error& e) {
         std::fprintf(stderr, "gv-convert: error (%s): %s\n", gv::errorCodeName(e.code()), e.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "gv-convert: error (OutOfMemory): %s: out of memory; pass a smaller --max-memory\n",
+                     positional[0].c_str());
         return 1;
     }
     return 0;
