@@ -37,29 +37,12 @@ int main(int argc, char** argv) {
          [&](const std::string& v) { tfName = v; return std::string(); }},
         {"--clip", "NX,NY,NZ,D", "cut away the world half-space n.p > D", [&](const std::string& v) { return gvexample::parseClipPlane(v, clip); }},
         {"--clip-tf", "NAME|FILE", "draw the cut-away side with this transfer function", [&](const std::string& v) { clipTfName = v; return std::string(); }},
-        {"--threshold", "V", "production-time threshold (source units)",
-         [&](const std::string& v) {
-             double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, -1e30, 1e30, d);
-             threshold = float(d);
-             return e;
-         }},
+        {"--threshold", "V", "production-time threshold (source units)", gvexample::numberInto(threshold, -1e30, 1e30)},
         {"--render-threshold", "V", "render-time threshold (source units): no opacity below V",
-         [&](const std::string& v) {
-             double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, -1e30, 1e30, d);
-             renderThreshold = float(d);
-             return e;
-         }},
+         gvexample::numberInto(renderThreshold, -1e30, 1e30)},
         {"--cache-dir", "DIR", "where converted volumes go (default .)", [&](const std::string& v) { cacheDir = v; return std::string(); }},
         {"--unlit", "", "no gradient shading", [&](const std::string&) { lit = false; return std::string(); }},
-        {"--spin", "DEG", "turn the camera by DEG per frame",
-         [&](const std::string& v) {
-             double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, -360, 360, d);
-             spin = float(d);
-             return e;
-         }},
+        {"--spin", "DEG", "turn the camera by DEG per frame", gvexample::numberInto(spin, -360, 360)},
     };
     gvexample::ExampleOptions options =
         gvexample::parseOptions(argc, argv, "06-volume-viewer", "real volume data (NIfTI, NRRD, brick files) streamed from disk", extras);

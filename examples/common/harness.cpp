@@ -46,6 +46,15 @@ std::string parseNumber(const std::string& v, double lo, double hi, double& out)
     return "";
 }
 
+std::function<std::string(const std::string&)> numberInto(float& target, double lo, double hi) {
+    return [&target, lo, hi](const std::string& v) {
+        double d = 0.0;
+        const std::string e = parseNumber(v, lo, hi, d);
+        if (e.empty()) target = float(d);
+        return e;
+    };
+}
+
 ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
                             const std::vector<ExtraOption>& extras) {
     ExampleOptions o;

@@ -59,6 +59,8 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                             const std::vector<ExtraOption>& extras = {});
 // Number parsing for ExtraOption::parse: "" on success, else a message naming the range.
 std::string parseNumber(const std::string& value, double lo, double hi, double& out);
+// An ExtraOption::parse that stores a number in [lo, hi] into `target` (which must outlive it).
+std::function<std::string(const std::string&)> numberInto(float& target, double lo, double hi);
 
 // A perspective orbit camera around the volume, which sits in world space [-1,1]^3.
 gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, float aspect);
