@@ -53,15 +53,14 @@ namespace {
     throw Error(ErrorCode::BadFile, path + ": " + what);
 }
 
-// Refuses dims no volume can have before any buffer is sized from them.
-void checkDims(const std::string& path, const std::string& field, const glm::uvec3& dims) {
+// Refuses dims no volume can have before any buffer is sized from them. `fix` says what to change.
+void checkDims(const std::string& path, const std::string& field, const glm::uvec3& dims,
+               const std::string& fix = "fix the header's sizes") {
     for (int a = 0; a < 3; ++a)
         if (dims[a] == 0 || dims[a] > kMaxVolumeSide)
             badFile(path, field + " gives " + std::to_string(dims.x) + " x " + std::to_string(dims.y) + " x " +
-                              std::to_string(dims.z) + " voxels; every side must be 1.." + std::to_string(kMaxVolumeSide) +
-                              ": fix the header's sizes");
-    if (uint64_t(dims.x) * dims.y * dims.z > kMaxVolumeVoxels)
-        badFile(path, field + " gives more than 2^42 voxels: fix the header's sizes");
+                              std::to_string(dims.z) + " voxels; every side must be 1.." + std::to_string(kMaxVolumeSide) + ": " + fix);
+    if (uint64_t(dims.x) * dims.y * dims.z > kMaxVolumeVoxels) badFile(path, field + " gives more than 2^42 voxels: " + fix);
 }
 
 // `firstIndex`: how the format numbers the first axis (NIfTI's pixdim[1] is x).
@@ -552,7 +551,7 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& path) {
 }
 
 std::unique_ptr<VolumeSource> openRawVolume(const std::string& path, const RawVolumeDesc& desc) {
-    checkDims(path, "the raw dims", desc.dims);
+    checkDims(path, "the raw dims", desc.dims, "give the volume's real dims");
     checkSpacing(path, "the raw spacing", desc.spacing);
     if (scalarTypeBytes(desc.type) == 0) throw Error(ErrorCode::BadArgument, path + ": unknown scalar type; use u8, i16, u16 or f32");
     const uint64_t size = fileSize(path);
@@ -571,7 +570,7 @@ std::unique_ptr<VolumeSource> openRawVolume(const std::string& path, const RawVo
 }
 
 std::unique_ptr<VolumeSource> makeGeneratedVolume(const VolumeInfo& info, std::function<void(uint32_t, float*)> fillSlice) {
-    checkDims(info.path, "the generated dims", info.dims);
+    checkDims(info.path, "the generated dims", info.dims, "generate a smaller volume");
     return std::make_unique<GeneratedVolume>(info, std::move(fillSlice));
 }
 
