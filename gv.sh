@@ -18,6 +18,7 @@ PACKAGES=(
   libegl-dev libegl-mesa0 libosmesa6-dev libgl1-mesa-dri
   python3-glad zlib1g-dev
   libimgui-dev xvfb xauth
+  libzstd-dev libnifti2-dev mricron-data
 )
 
 deps() {

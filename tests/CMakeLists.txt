@@ -17,8 +17,10 @@ endforeach()
 set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 
-add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp)
-target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest)
+add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp
+            common/volume_files.cpp)
+target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest ZLIB::ZLIB)
+target_include_directories(gv_test_common SYSTEM PUBLIC ${GV_NIFTI_INCLUDE_DIR})
 target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gv_test_common PUBLIC
   GV_TEST_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
@@ -32,8 +34,13 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_noise.cpp
   cpu/test_shader_assembler.cpp
   cpu/test_tree.cpp
-  cpu/test_viewer_input.cpp)
+  cpu/test_viewer_input.cpp
+  cpu/test_volume_loaders.cpp
+  cpu/test_brick_file.cpp
+  cpu/test_fuzz_corpus.cpp
+  fuzz/fuzz_parsers.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
+target_compile_definitions(gv_tests_cpu PRIVATE GV_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
 
@@ -52,7 +59,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_csg.cpp
     gl/test_noise.cpp
     gl/test_hypertexture.cpp
-    gl/test_viewer.cpp)
+    gl/test_viewer.cpp
+    gl/test_volume_viewer.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp gl/test_instancing.cpp)
@@ -77,6 +85,10 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+    add_test(NAME examples/06-volume-viewer
+      COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-06-volume-viewer> -DCONVERT=$<TARGET_FILE:gv-convert>
+              -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/volume_viewer_smoke.cmake)
+    set_tests_properties(examples/06-volume-viewer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
   endif()
 
   # The viewer in a GLFW window under Xvfb (tests/viewer/*.cmake): gv-viewer's tour against a
@@ -105,4 +117,27 @@ if(GV_BUILD_GL_TESTS)
             -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check -DGENERATOR=${CMAKE_GENERATOR}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)
   set_tests_properties(package/consumer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" TIMEOUT 600)
+endif()
+
+# libFuzzer targets of the parsers (not in CI; docs/volume-file-format.md, "Fuzzing"). Configure a
+# separate build with clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DGV_BUILD_FUZZERS=ON.
+option(GV_BUILD_FUZZERS "Build the libFuzzer targets of the file parsers (clang only)" OFF)
+if(GV_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GV_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The parsers (the volume library, and the core's transfer-function reader) are instrumented
+  # for coverage and checked by ASan and UBSan.
+  target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_compile_options(gigavoxels PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  foreach(parser IN ITEMS Nifti NiftiGz Nrrd BrickFile TransferFunction)
+    string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name ${parser})
+    string(TOLOWER ${name} name)
+    add_executable(gv_fuzz_${name} fuzz/fuzz_target.cpp fuzz/fuzz_parsers.cpp)
+    target_compile_definitions(gv_fuzz_${name} PRIVATE GV_FUZZ_PARSER=${parser})
+    target_compile_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(gv_fuzz_${name} PRIVATE gigavoxels::volume)
+    target_include_directories(gv_fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
 endif()
