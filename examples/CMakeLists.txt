@@ -97,9 +97,13 @@ endif()
 
 # gv-bench: the benchmark program (docs/performance.md).
 if(GV_BUILD_EXAMPLES)
+  # The commit gv-bench reports; GV_BENCH_COMMIT overrides it for trees copied without their
+  # git history (a benchmark machine gets the working tree only).
   find_package(Git QUIET)
   set(GV_GIT_COMMIT unknown)
-  if(GIT_FOUND)
+  if(GV_BENCH_COMMIT)
+    set(GV_GIT_COMMIT ${GV_BENCH_COMMIT})
+  elseif(GIT_FOUND)
     execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                     OUTPUT_VARIABLE GV_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   endif()
