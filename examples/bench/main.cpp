@@ -9,7 +9,9 @@
 #include "hypertexture.hpp"
 #include "mandelbulb.hpp"
 #include "sphere.hpp"
+#include "volume_scene.hpp"
 
+#include <gv/brick_file_producer.hpp>
 #include <gv/cache_manager.hpp>
 #include <gv/error.hpp>
 #include <gv/gl/context.hpp>
@@ -17,6 +19,7 @@
 #include <gv/gl/shader.hpp>
 #include <gv/image.hpp>
 #include <gv/volume.hpp>
+#include <gv/volume_source.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -177,6 +180,58 @@ private:
     GLuint query_ = 0;
 };
 
+// The dense baseline of a scalar volume shown through a transfer function (the MRI scene):
+// the source's voxels, normalised like the brick-file producer's channel, in one R16F 3D
+// texture at full resolution; the LUT in a 2D texture (dense_march_scalar.comp).
+class DenseScalarBaseline {
+public:
+    DenseScalarBaseline(gv::gl::ShaderAssembler& assembler, gv::VolumeSource& source, const gv::BrickFileProducer& producer,
+                        const gv::TransferFunction& tf)
+        : programs_(assembler), tf_(tf) {
+        const gv::VolumeInfo& info = source.info();
+        dims_ = info.dims;
+        std::vector<float> voxels(size_t(info.voxelCount()));
+        source.readSlices(0, info.dims.z, voxels.data());
+        for (float& v : voxels) v = producer.normalise(v);
+        scalar_ = gv::gl::Texture({GL_TEXTURE_3D, GL_R16F, int(dims_.x), int(dims_.y), int(dims_.z), 1, GL_LINEAR, "dense-scalar"});
+        glTextureSubImage3D(scalar_.id(), 0, 0, 0, 0, GLsizei(dims_.x), GLsizei(dims_.y), GLsizei(dims_.z), GL_RED, GL_FLOAT,
+                            voxels.data());
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTextureParameteri(scalar_.id(), wrap, GL_CLAMP_TO_EDGE);
+        lut_ = gv::gl::Texture({GL_TEXTURE_2D, GL_RGBA32F, int(tf.table.size()), 1, 1, 1, GL_LINEAR, "dense-lut"});
+        glTextureSubImage2D(lut_.id(), 0, 0, 0, GLsizei(tf.table.size()), 1, GL_RGBA, GL_FLOAT, tf.table.data());
+        glTextureParameteri(lut_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        const gv::brickfile::Pyramid& pyramid = producer.file().pyramid();
+        resolution_ = int(pyramid.brickSize << (pyramid.levels - 1));
+        march_ = &programs_.compute("dense_march_scalar.comp");
+        glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
+    }
+    ~DenseScalarBaseline() { glDeleteQueries(1, &query_); }
+    size_t bytes() const { return size_t(dims_.x) * dims_.y * dims_.z * 2; }
+
+    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
+        useMarch(*march_, camera, resolution_);
+        const glm::vec3 box = glm::vec3(dims_) / float(resolution_);
+        glUniform3fv(march_->uniform("u_box"), 1, &box.x);
+        glUniform3f(march_->uniform("u_transfer"), tf_.domainMin, 1.0f / (tf_.domainMax - tf_.domainMin), tf_.opacityLength);
+        scalar_.bindUnit(0);
+        lut_.bindUnit(1);
+        target.color.bindImage(0, GL_WRITE_ONLY);
+        const Timing t = timeDispatch(query_, target, frames);
+        gv::gl::checkGlError("dense scalar baseline");
+        return t;
+    }
+
+private:
+    gv::gl::ProgramCache programs_;
+    gv::TransferFunction tf_;
+    glm::uvec3 dims_{0};
+    int resolution_ = 0;
+    gv::gl::Texture scalar_, lut_;
+    const gv::gl::Program* march_ = nullptr;
+    GLuint query_ = 0;
+};
+
 #if GV_HAVE_NANOVDB
 // The sphere's coverage as a NanoVDB float grid at resolution R: the same data the dense
 // baseline and the sparse tree hold, stored the way a NanoVDB user would (sparse: only the
@@ -303,7 +358,7 @@ double cacheManagerMsPerFrame(uint32_t requests, int frames) {
 
 int main(int argc, char** argv) {
     bool quick = false;
-    std::string jsonPath, mdPath, backend, imagesDir;
+    std::string jsonPath, mdPath, backend, imagesDir, volumePath = gvexample::defaultVolumePath();
     int denseRes = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -317,9 +372,13 @@ int main(int argc, char** argv) {
         else if (a == "--dense-res") denseRes = std::atoi(next().c_str());
         else if (a == "--backend") backend = next();
         else if (a == "--images") imagesDir = next();
+        else if (a == "--volume") volumePath = next();
         else if (a == "--help" || a == "-h") {
             std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--images DIR] [--dense-res R] [--backend egl|egl-device|osmesa]\n"
-                        "  --images DIR  also write each method's image of the converged views (same data, same view)\n");
+                        "         [--volume FILE]\n"
+                        "  --images DIR  also write each method's image of the converged views (same data, same view)\n"
+                        "  --volume FILE the real-data scene (NIfTI, NRRD or .gvb; default: the ch2 MRI template of\n"
+                        "                mricron-data when installed; none: the scene is left out)\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -672,6 +731,57 @@ int main(int argc, char** argv) {
                 if (gpu && !software)
                     report.targets.push_back({"GPU sphere producer >= 100000 bricks/s",
                                               std::string(rate >= 1e5 ? "PASS " : "FAIL ") + fmt(rate, 0) + " bricks/s"});
+            }
+        }
+
+        // Real data: the ch2 MRI template (or --volume), streamed from its brick file by the CPU
+        // producer, through the "mri" transfer function with gradient lighting, against a dense
+        // march of the same voxels and transfer function.
+        if (!volumePath.empty()) {
+            const int w = software ? 256 : 1024;
+            const std::string name = std::to_string(w) + "x" + std::to_string(w);
+            std::printf("\n[mri %s]\n", name.c_str());
+            const std::shared_ptr<const gv::BrickFile> file = gvexample::openBrickFile(volumePath, "");
+            const auto producer = std::make_shared<gv::BrickFileProducer>(file);
+            const gv::TransferFunction tf = gvexample::viewerTransferFunction("mri");
+            gv::Volume volume(producer->treeDesc(benchDesc(producer->maxDepth(), poolMb)), producer);
+            volume.setTransferFunction(tf);
+            gv::RenderTarget target(w, w);
+            const gv::Camera cam = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+            const double pixels = double(w) * double(w);
+            const double start = nowMs();
+            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
+            const double convergeMs = nowMs() - start;
+            gv::RenderOptions statsOptions;
+            statsOptions.freezeCache = true;
+            statsOptions.collectRenderStats = true;
+            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
+            const Timing sparse = timeConverged(volume, target, cam, frames);
+            if (!imagesDir.empty())
+                gv::writePng(imagesDir + "/gigavoxels-mri-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+            const glm::uvec3 d = file->dims();
+            report.add({"mri " + name, "gigavoxels converged, " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" +
+                                           std::to_string(d.z) + " voxels streamed from a brick file (CPU producer)",
+                        {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
+                         {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
+                         {"rounds to converge", std::to_string(conv.rounds)}, {"converge ms", fmt(convergeMs, 1)},
+                         {"bricks", std::to_string(conv.slotsUsed)}, {"bricks read", std::to_string(producer->bricksRead())},
+                         {"MiB read", fmt(double(file->payloadBytesRead()) / 1048576.0, 2)},
+                         {"converged", conv.converged ? "yes" : "no"}}});
+            gv::gl::ShaderAssembler mriAssembler;
+            mriAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
+            // A .gvb holds the pyramid only; the dense baseline needs the source's voxels.
+            const bool brickFileOnly = volumePath.size() >= 4 && volumePath.compare(volumePath.size() - 4, 4, ".gvb") == 0;
+            const std::unique_ptr<gv::VolumeSource> source = brickFileOnly ? nullptr : gv::openVolume(volumePath);
+            if (source) {
+                DenseScalarBaseline mriDense(mriAssembler, *source, *producer, tf);
+                const Timing denseT = mriDense.render(target, cam, frames);
+                if (!imagesDir.empty())
+                    gv::writePng(imagesDir + "/dense-mri-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
+                report.add({"mri " + name, "dense 3D texture " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z),
+                            {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
+                             {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"},
+                             {"dense MiB", fmt(double(mriDense.bytes()) / 1048576.0, 1)}}});
             }
         }
 
