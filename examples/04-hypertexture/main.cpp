@@ -27,14 +27,7 @@ int main(int argc, char** argv) {
     float specular = 0.25f;
     std::string variantList;
     for (const std::string& n : gvexample::hyperVariantNames()) variantList += (variantList.empty() ? "" : "|") + n;
-    auto number = [](float& target, double lo, double hi) {
-        return [&target, lo, hi](const std::string& v) {
-            double d = 0.0;
-            const std::string e = gvexample::parseNumber(v, lo, hi, d);
-            target = float(d);
-            return e;
-        };
-    };
+    const auto number = gvexample::numberInto;  // the harness's float option parser
     const std::vector<gvexample::ExtraOption> extras = {
         {"--variant", "NAME", variantList + " (default skin)",
          [&](const std::string& v) {

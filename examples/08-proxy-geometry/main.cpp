@@ -38,14 +38,7 @@ enum class Proxy { Box, Mesh, Layers };
 int main(int argc, char** argv) {
     Proxy proxy = Proxy::Box;
     float angle = 30.0f, spin = -1.0f, clip = 0.0f;
-    auto number = [](float& target, double lo, double hi) {
-        return [&target, lo, hi](const std::string& v) {
-            double d = 0.0;
-            const std::string e = gvexample::parseNumber(v, lo, hi, d);
-            target = float(d);
-            return e;
-        };
-    };
+    const auto number = gvexample::numberInto;  // the harness's float option parser
     const std::vector<gvexample::ExtraOption> extras = {
         {"--proxy", "box|mesh|layers", "proxy technique (default box)",
          [&](const std::string& v) {

@@ -49,12 +49,7 @@ int main(int argc, char** argv) {
              return std::string();
          }},
         {"--season", "S", "every tree's season, 0 summer .. 1 autumn (default: each its own)",
-         [&](const std::string& v) {
-             double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, 0, 1, d);
-             season = float(d);
-             return e;
-         }},
+         gvexample::numberInto(season, 0, 1)},
     };
     gvexample::ExampleOptions options =
         gvexample::parseOptions(argc, argv, "09-instancing", "many instances of one volume, two objects in one cache", extras);

@@ -300,6 +300,29 @@ gv::RenderOptions qualityOptions() {
 
 std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
 
+// A scene's converged view, measured the same way for every scene: quality rounds from an empty
+// cache (timed by the wall clock), one frozen render that counts samples and node descents per
+// ray, then the best of `frames` converged frames (timeConverged).
+struct ConvergedView {
+    gv::FrameStats converge, counted;
+    double convergeMs = 0.0;
+    Timing time{0.0, false};
+};
+
+ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames) {
+    ConvergedView v;
+    const double start = nowMs();
+    v.converge = volume.renderFrame(camera, target, qualityOptions());
+    v.convergeMs = nowMs() - start;
+    gv::RenderOptions statsOptions;
+    statsOptions.freezeCache = true;
+    statsOptions.collectRenderStats = true;
+    v.counted = volume.renderFrame(camera, target, statsOptions);
+    v.time = timeConverged(volume, target, camera, frames);
+    return v;
+}
+
+
 // CPU cache manager alone: plan() for `requests` requests per frame on a full cache, fed the
 // way the renderer feeds it: a working set of half the tiles is stamped with its ancestor chain
 // (rays walk from the root), the bricks of those tiles' nodes are stamped, and the requests come
@@ -436,14 +459,11 @@ int main(int argc, char** argv) {
 
             // Static converged view, GPU producer.
             gv::Volume volume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
-            const double convergeStart = nowMs();
-            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
-            const double convergeMs = nowMs() - convergeStart;
-            gv::RenderOptions statsOptions;
-            statsOptions.freezeCache = true;
-            statsOptions.collectRenderStats = true;
-            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
-            const Timing sparse = timeConverged(volume, target, cam, frames);
+            const ConvergedView view = measureConverged(volume, target, cam, frames);
+            const gv::FrameStats& conv = view.converge;
+            const gv::FrameStats& counted = view.counted;
+            const Timing sparse = view.time;
+            const double convergeMs = view.convergeMs;
             auto saveImage = [&](const std::string& method) {
                 if (!imagesDir.empty())
                     gv::writePng(imagesDir + "/" + method + "-" + size.name + ".png",
@@ -570,12 +590,10 @@ int main(int argc, char** argv) {
             uint32_t depth = 0;
             while ((8u << depth) < uint32_t(denseRes)) ++depth;
             gv::Volume volume(benchDesc(depth, poolMb), producer);
-            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
-            gv::RenderOptions statsOptions;
-            statsOptions.freezeCache = true;
-            statsOptions.collectRenderStats = true;
-            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
-            const Timing sparse = timeConverged(volume, target, cam, frames);
+            const ConvergedView view = measureConverged(volume, target, cam, frames);
+            const gv::FrameStats& conv = view.converge;
+            const gv::FrameStats& counted = view.counted;
+            const Timing sparse = view.time;
             if (!imagesDir.empty())
                 gv::writePng(imagesDir + "/gigavoxels-hypertexture-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
             report.add({"hypertexture " + name, "gigavoxels converged, " + std::to_string(8u << depth) + "^3 tree",
@@ -633,12 +651,10 @@ int main(int argc, char** argv) {
                 return d;
             };
             gv::Volume volume(mandelbulbDesc(depth), producer);
-            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
-            gv::RenderOptions statsOptions;
-            statsOptions.freezeCache = true;
-            statsOptions.collectRenderStats = true;
-            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
-            const Timing sparse = timeConverged(volume, target, cam, frames);
+            const ConvergedView view = measureConverged(volume, target, cam, frames);
+            const gv::FrameStats& conv = view.converge;
+            const gv::FrameStats& counted = view.counted;
+            const Timing sparse = view.time;
             const gv::ProducerTotals totals = volume.producerTotals();
             const double answers = double(totals.nodesEmpty + totals.nodesConstant + totals.nodesData);
             if (!imagesDir.empty())
@@ -749,14 +765,11 @@ int main(int argc, char** argv) {
             gv::RenderTarget target(w, w);
             const gv::Camera cam = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
             const double pixels = double(w) * double(w);
-            const double start = nowMs();
-            const gv::FrameStats conv = volume.renderFrame(cam, target, qualityOptions());
-            const double convergeMs = nowMs() - start;
-            gv::RenderOptions statsOptions;
-            statsOptions.freezeCache = true;
-            statsOptions.collectRenderStats = true;
-            const gv::FrameStats counted = volume.renderFrame(cam, target, statsOptions);
-            const Timing sparse = timeConverged(volume, target, cam, frames);
+            const ConvergedView view = measureConverged(volume, target, cam, frames);
+            const gv::FrameStats& conv = view.converge;
+            const gv::FrameStats& counted = view.counted;
+            const Timing sparse = view.time;
+            const double convergeMs = view.convergeMs;
             if (!imagesDir.empty())
                 gv::writePng(imagesDir + "/gigavoxels-mri-" + name + ".png", gvexample::onBackground(gv::readTexture(target.color)));
             const glm::uvec3 d = file->dims();
