@@ -45,11 +45,11 @@ int main(int argc, char** argv) {
          }},
         {"--gain", "G", "amplitude ratio of successive octaves (default 0.5)", number(params.gain, 0.1, 0.9)},
         {"--radius", "R", "sphere radius in tree units (default 0.3)", number(params.radius, 0.05, 0.45)},
-        {"--lazy-split", "K", "lazy oracle: bound each node box as K^3 cells (default 1: its centre only)",
+        {"--lazy-depth", "L", "lazy oracle: bisect a box the interval bound leaves open up to L times (default 4; 0-5, 0: interval only)",
          [&](const std::string& v) {
              double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, 1.0, 8.0, d);
-             params.lazySplit = int(d);
+             const std::string e = gvexample::parseNumber(v, 0.0, 5.0, d);
+             params.lazyDepth = int(d);
              return e;
          }},
         {"--inherit-band", "W", "inherit: keep the sum within W voxels (in D) of the soft edge (default 0; -1: everywhere)",

@@ -98,34 +98,100 @@ glm::vec2 hyperSkinInterval(const HyperParams& h, const gv::NodeBox& box, uint32
 glm::vec2 hyperLazyInterval(const HyperParams& h, const gv::NodeBox& box, uint32_t brickSize) {
     const float voxelSize = box.size / float(brickSize);
     const int n = hyperOctavesAt(h, voxelSize);
-    const int k = std::max(1, h.lazySplit);
-    // The bordered box cut into k^3 cells; the bound is the union of the cells' bounds.
-    const float outer = box.size + 2.0f * voxelSize;
-    const float cell = outer / float(k);
-    const float halfDiagonal = 1.7320508f * (0.5f * cell);
-    glm::vec2 total(1e30f, -1e30f);
-    for (int z = 0; z < k; ++z)
-        for (int y = 0; y < k; ++y)
-            for (int x = 0; x < k; ++x) {
-                const glm::vec3 centre = box.min - voxelSize + (glm::vec3(float(x), float(y), float(z)) + 0.5f) * cell;
-                const float d = sphere(h, centre);
-                glm::vec2 range(d - halfDiagonal, d + halfDiagonal);
-                const glm::vec3 q = noisePoint(h, centre);
-                float frequency = 1.0f, amplitude = 1.0f;
-                for (int o = 0; o < n; ++o) {
-                    const float value = amplitude * gv::noise::perlin(q * frequency);
-                    const float a = std::abs(amplitude);
-                    const float spread =
-                        std::min(2.0f * a, a * (h.frequency * frequency) * gv::noise::kLipschitz * halfDiagonal);
-                    range += h.amplitude * glm::vec2(std::max(-a, value - spread), std::min(a, value + spread));
-                    frequency *= h.lacunarity;
-                    amplitude *= h.gain;
-                }
-                total = glm::vec2(std::min(total.x, range.x), std::max(total.y, range.y));
-            }
-    total += h.amplitude * remainingBound(h, n) * glm::vec2(-1.0f, 1.0f);
+    const float halfDiagonal = 1.7320508f * (0.5f * (box.size + 2.0f * voxelSize));
+    const glm::vec3 centre = box.min + 0.5f * box.size;
+    const float d = sphere(h, centre);
+    glm::vec2 range(d - halfDiagonal, d + halfDiagonal);
+    const glm::vec3 q = noisePoint(h, centre);
+    float frequency = 1.0f, amplitude = 1.0f;
+    for (int o = 0; o < n; ++o) {
+        const float value = amplitude * gv::noise::perlin(q * frequency);
+        const float a = std::abs(amplitude);
+        const float spread = std::min(2.0f * a, a * (h.frequency * frequency) * gv::noise::kLipschitz * halfDiagonal);
+        range += h.amplitude * glm::vec2(std::max(-a, value - spread), std::min(a, value + spread));
+        frequency *= h.lacunarity;
+        amplitude *= h.gain;
+    }
+    range += h.amplitude * remainingBound(h, n) * glm::vec2(-1.0f, 1.0f);
     const glm::vec2 skin = hyperSkinInterval(h, box, brickSize);
-    return {std::max(total.x, skin.x), std::min(total.y, skin.y)};
+    return {std::max(range.x, skin.x), std::min(range.y, skin.y)};
+}
+
+gv::NodeKind hyperLazyRefine(const HyperParams& h, const gv::NodeBox& box, uint32_t brickSize) {
+    // Mirrors htv_lazy_refine in hypertexture_variants.glsl expression by expression.
+    const float voxelSize = box.size / float(brickSize);
+    const int n = hyperOctavesAt(h, voxelSize);
+    const int depth = std::clamp(h.lazyDepth, 0, kHyperLazyMaxDepth);
+    if (depth == 0 || n > kHyperMaxOctaves) return gv::NodeKind::Data;
+    const glm::vec3 lo = box.min - voxelSize;
+    const float extent = box.size + 2.0f * voxelSize;
+    const float emptyLine = emptyBelow(h, voxelSize), solidLine = solidAbove(h, voxelSize);
+    // The sphere term's pure second derivatives are at most 1 / |p - c|: no proof near the centre.
+    const glm::vec3 nearest = glm::clamp(h.centre, lo, lo + extent);
+    const float nearestDistance = glm::length(nearest - h.centre);
+    if (nearestDistance < 0.25f * h.radius) return gv::NodeKind::Data;
+    // Per octave prefix m: the interpolation error coefficient (times h^2 / 8) of D_m and what the
+    // octaves from m on can add, at this level and every finer one.
+    float curvature[kHyperMaxOctaves + 1], rest[kHyperMaxOctaves + 1];
+    for (int m = 0; m <= n; ++m) {
+        float c = 3.0f / nearestDistance, r = 0.0f, frequency = h.frequency, amplitude = 1.0f;
+        for (int o = 0; o < h.octaves; ++o) {
+            if (o < m) c += 3.0f * std::abs(h.amplitude * amplitude) * frequency * frequency * gv::noise::kCurvature;
+            else r += std::abs(h.amplitude * amplitude);
+            frequency *= h.lacunarity;
+            amplitude *= h.gain;
+        }
+        curvature[m] = c;
+        rest[m] = r;
+    }
+    const float step = extent / float(1 << depth);  // the finest lattice
+    // D_0 .. D_n at a lattice point; the last is the level's field.
+    const auto sums = [&](const glm::ivec3& at, float* out) {
+        const glm::vec3 p = lo + glm::vec3(at) * step;
+        const glm::vec3 q = noisePoint(h, p);
+        float d = sphere(h, p), frequency = 1.0f, amplitude = 1.0f;
+        out[0] = d;
+        for (int o = 0; o < n; ++o) {
+            d += h.amplitude * (amplitude * gv::noise::perlin(q * frequency));
+            out[o + 1] = d;
+            frequency *= h.lacunarity;
+            amplitude *= h.gain;
+        }
+    };
+    // What to prove follows the field at the centre: a box without the surface is on one side.
+    float s[kHyperMaxOctaves + 1];
+    sums(glm::ivec3(1 << (depth - 1)), s);
+    const bool empty = s[n] <= emptyLine;
+    if (!empty && s[n] < solidLine) return gv::NodeKind::Data;
+    // Depth-first over cells; a cell is proven when its corners' extreme D_m, plus the
+    // interpolation error over the cell, plus the octaves left, stays on the side (any m).
+    struct Cell { glm::ivec3 at; int span; };
+    Cell stack[kHyperLazyStack];
+    int top = 0;
+    stack[top++] = Cell{glm::ivec3(0), 1 << depth};
+    while (top > 0) {
+        const Cell cell = stack[--top];
+        float extreme[kHyperMaxOctaves + 1];
+        for (int m = 0; m <= n; ++m) extreme[m] = empty ? -1e30f : 1e30f;
+        for (int corner = 0; corner < 8; ++corner) {
+            sums(cell.at + cell.span * glm::ivec3(corner & 1, (corner >> 1) & 1, corner >> 2), s);
+            // A corner on the other side: the surface is in the box at this level.
+            if (empty ? s[n] > emptyLine : s[n] < solidLine) return gv::NodeKind::Data;
+            for (int m = 0; m <= n; ++m) extreme[m] = empty ? std::max(extreme[m], s[m]) : std::min(extreme[m], s[m]);
+        }
+        const float side = step * float(cell.span);
+        bool proven = false;
+        for (int m = 0; m <= n && !proven; ++m) {
+            const float slack = side * side * 0.125f * curvature[m] + rest[m];
+            proven = empty ? extreme[m] + slack <= emptyLine : extreme[m] - slack >= solidLine;
+        }
+        if (proven) continue;
+        if (cell.span == 1) return gv::NodeKind::Data;
+        const int half = cell.span / 2;
+        for (int child = 0; child < 8; ++child)
+            stack[top++] = Cell{cell.at + half * glm::ivec3(child & 1, (child >> 1) & 1, child >> 2), half};
+    }
+    return empty ? gv::NodeKind::Empty : gv::NodeKind::Constant;
 }
 
 gv::NodeKind hyperClassify(const HyperParams& h, HyperVariant variant, const gv::NodeBox& box, uint32_t brickSize) {
@@ -134,7 +200,10 @@ gv::NodeKind hyperClassify(const HyperParams& h, HyperVariant variant, const gv:
         return distanceRange(h, box, voxelSize).x >= h.radius ? gv::NodeKind::Empty : gv::NodeKind::Data;
     glm::vec2 range;
     if (variant == HyperVariant::Skin || variant == HyperVariant::Inherit) range = hyperSkinInterval(h, box, brickSize);
-    else if (variant == HyperVariant::Lazy) range = hyperLazyInterval(h, box, brickSize);
+    else if (variant == HyperVariant::Lazy) {
+        range = hyperLazyInterval(h, box, brickSize);
+        if (range.y > emptyBelow(h, voxelSize) && range.x < solidAbove(h, voxelSize)) return hyperLazyRefine(h, box, brickSize);
+    }
     else {
         HyperParams wide = h;
         wide.amplitude = h.maxAmplitude > 0.0f ? h.maxAmplitude : h.amplitude;
@@ -201,7 +270,7 @@ void setHyperUniforms(const gv::gl::Program& program, const HyperParams& h) {
     glUniform3fv(program.uniform("u_htv_colour"), 1, &h.colour.x);
     glUniform1f(program.uniform("u_htv_extinction"), h.extinction);
     glUniform1f(program.uniform("u_htv_max_amplitude"), h.maxAmplitude > 0.0f ? h.maxAmplitude : h.amplitude);
-    glUniform1i(program.uniform("u_htv_lazy_split"), std::max(1, h.lazySplit));
+    glUniform1i(program.uniform("u_htv_lazy_depth"), std::clamp(h.lazyDepth, 0, kHyperLazyMaxDepth));
     glUniform1f(program.uniform("u_htv_inherit_band"), h.inheritBand);
     glUniform1i(program.uniform("u_htv_count_sums"), h.countSums ? 1 : 0);
 }

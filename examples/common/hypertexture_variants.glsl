@@ -31,7 +31,7 @@ uniform float u_htv_ramp_offset;
 uniform vec3 u_htv_colour;         // straight albedo
 uniform float u_htv_extinction;    // density: opacity per tree unit at density 1
 uniform float u_htv_max_amplitude; // dynamic: the stored skin holds every amplitude up to this
-uniform int u_htv_lazy_split;      // lazy oracle: k^3 cells per node box (1: the centre only)
+uniform int u_htv_lazy_depth;      // lazy oracle: bisections of the bordered box (0: interval only)
 uniform float u_htv_inherit_band;  // inherit: keep the sum within this many voxels (in D) of the edge (< 0: everywhere)
 uniform bool u_htv_count_sums;     // inherit: count inherited / fresh sums (one atomic each)
 
@@ -119,34 +119,25 @@ const vec3 HTV_TETRA_2 = vec3(-1.0, 1.0, -1.0), HTV_TETRA_3 = vec3(1.0, 1.0, 1.0
 // centre, the sphere term's Lipschitz constant 1 times the half-diagonal, per included octave
 // its value at the centre +- min(2 a, a F GV_NOISE_LIPSCHITZ r) clipped to [-a, a], plus the
 // amplitude bound of the octaves this level leaves out; intersected with the skin interval.
-// u_htv_lazy_split = k > 1 bounds k^3 cells of the box the same way and takes their union.
 vec2 htv_lazy_interval(vec3 boxMin, float boxSize, float voxelSize) {
     int n = htv_octaves_at(voxelSize);
-    int k = max(u_htv_lazy_split, 1);
-    float cell = (boxSize + 2.0 * voxelSize) / float(k);
-    float halfDiagonal = 1.7320508 * (0.5 * cell);
-    vec2 total = vec2(1e30, -1e30);
-    for (int z = 0; z < k; ++z)
-        for (int y = 0; y < k; ++y)
-            for (int x = 0; x < k; ++x) {
-                vec3 centre = boxMin - voxelSize + (vec3(float(x), float(y), float(z)) + 0.5) * cell;
-                float d = htv_sphere(centre);
-                vec2 range = vec2(d - halfDiagonal, d + halfDiagonal);
-                vec3 q = htv_noise_point(centre);
-                float frequency = 1.0, amplitude = 1.0;
-                for (int o = 0; o < n; ++o) {
-                    float value = amplitude * gv_noise(q * frequency);
-                    float a = abs(amplitude);
-                    float spread = min(2.0 * a, a * (u_htv_frequency * frequency) * GV_NOISE_LIPSCHITZ * halfDiagonal);
-                    range += u_htv_amplitude * vec2(max(-a, value - spread), min(a, value + spread));
-                    frequency *= u_htv_lacunarity;
-                    amplitude *= u_htv_gain;
-                }
-                total = vec2(min(total.x, range.x), max(total.y, range.y));
-            }
-    total += u_htv_amplitude * htv_remaining_bound(n) * vec2(-1.0, 1.0);
+    float halfDiagonal = 1.7320508 * (0.5 * (boxSize + 2.0 * voxelSize));
+    vec3 centre = boxMin + 0.5 * boxSize;
+    float d = htv_sphere(centre);
+    vec2 range = vec2(d - halfDiagonal, d + halfDiagonal);
+    vec3 q = htv_noise_point(centre);
+    float frequency = 1.0, amplitude = 1.0;
+    for (int o = 0; o < n; ++o) {
+        float value = amplitude * gv_noise(q * frequency);
+        float a = abs(amplitude);
+        float spread = min(2.0 * a, a * (u_htv_frequency * frequency) * GV_NOISE_LIPSCHITZ * halfDiagonal);
+        range += u_htv_amplitude * vec2(max(-a, value - spread), min(a, value + spread));
+        frequency *= u_htv_lacunarity;
+        amplitude *= u_htv_gain;
+    }
+    range += u_htv_amplitude * htv_remaining_bound(n) * vec2(-1.0, 1.0);
     vec2 skin = htv_skin_interval(boxMin, boxSize, voxelSize, u_htv_amplitude);
-    return vec2(max(total.x, skin.x), min(total.y, skin.y));
+    return vec2(max(range.x, skin.x), min(range.y, skin.y));
 }
 
 // Stored normals (skin, lazy, inherit) are written where coverage > 0 and D is below this: the
@@ -165,6 +156,94 @@ uint htv_classify(vec2 range, float voxelSize, out uint constantValue) {
         return GV_ANSWER_CONSTANT;
     }
     return GV_ANSWER_DATA;
+}
+
+// The lazy oracle's second stage, for boxes the interval leaves open: branch and bound. The
+// bordered box is cut into a lattice of 2^depth cells per axis; a cell is settled when, for some
+// octave prefix m, the extreme of D_m over its 8 corners (the extreme of D_m's trilinear
+// interpolant over the cell), plus the interpolation error h^2 / 8 * sum of |second derivatives|
+// (GV_NOISE_CURVATURE per octave, 1 / |p - c| for the sphere), plus what the octaves from m on can
+// add at any finer level, stays on one side of the coverage ramp; else it is cut in 8. A corner
+// on the other side ends it: the surface is in the box. Which side to prove follows the centre.
+// The C++ twin is hyperLazyRefine (examples/common/hypertexture_variants.cpp).
+const int HTV_LAZY_MAX_DEPTH = 5;
+const int HTV_MAX_OCTAVES = 12;
+const int HTV_LAZY_STACK = 7 * HTV_LAZY_MAX_DEPTH + 1;
+
+vec3 htv_lazy_lo_ = vec3(0.0);
+float htv_lazy_step_ = 0.0;
+int htv_lazy_n_ = 0;
+float htv_lazy_sums_[HTV_MAX_OCTAVES + 1];
+
+void htv_lazy_sums_at_(ivec3 at) {
+    vec3 p = htv_lazy_lo_ + vec3(at) * htv_lazy_step_;
+    vec3 q = htv_noise_point(p);
+    float d = htv_sphere(p), frequency = 1.0, amplitude = 1.0;
+    htv_lazy_sums_[0] = d;
+    for (int o = 0; o < htv_lazy_n_; ++o) {
+        d += u_htv_amplitude * (amplitude * gv_noise(q * frequency));
+        htv_lazy_sums_[o + 1] = d;
+        frequency *= u_htv_lacunarity;
+        amplitude *= u_htv_gain;
+    }
+}
+
+uint htv_lazy_refine(vec3 boxMin, float boxSize, float voxelSize, out uint constantValue) {
+    constantValue = 0u;
+    int n = htv_octaves_at(voxelSize);
+    int depth = clamp(u_htv_lazy_depth, 0, HTV_LAZY_MAX_DEPTH);
+    if (depth == 0 || n > HTV_MAX_OCTAVES) return GV_ANSWER_DATA;
+    htv_lazy_lo_ = boxMin - voxelSize;
+    float extent = boxSize + 2.0 * voxelSize;
+    float emptyLine = htv_empty_below(voxelSize), solidLine = htv_solid_above(voxelSize);
+    vec3 nearest = clamp(u_htv_centre, htv_lazy_lo_, htv_lazy_lo_ + extent);
+    float nearestDistance = length(nearest - u_htv_centre);
+    if (nearestDistance < 0.25 * u_htv_radius) return GV_ANSWER_DATA;
+    float curvature[HTV_MAX_OCTAVES + 1], rest[HTV_MAX_OCTAVES + 1];
+    for (int m = 0; m <= n; ++m) {
+        float c = 3.0 / nearestDistance, r = 0.0, frequency = u_htv_frequency, amplitude = 1.0;
+        for (int o = 0; o < u_htv_octaves; ++o) {
+            if (o < m) c += 3.0 * abs(u_htv_amplitude * amplitude) * frequency * frequency * GV_NOISE_CURVATURE;
+            else r += abs(u_htv_amplitude * amplitude);
+            frequency *= u_htv_lacunarity;
+            amplitude *= u_htv_gain;
+        }
+        curvature[m] = c;
+        rest[m] = r;
+    }
+    htv_lazy_step_ = extent / float(1 << depth);
+    htv_lazy_n_ = n;
+    htv_lazy_sums_at_(ivec3(1 << (depth - 1)));
+    bool empty = htv_lazy_sums_[n] <= emptyLine;
+    if (!empty && htv_lazy_sums_[n] < solidLine) return GV_ANSWER_DATA;
+    ivec4 stack[HTV_LAZY_STACK];  // xyz: the cell's first corner on the lattice, w: its span
+    int top = 0;
+    stack[top++] = ivec4(0, 0, 0, 1 << depth);
+    while (top > 0) {
+        ivec4 cell = stack[--top];
+        float extreme[HTV_MAX_OCTAVES + 1];
+        for (int m = 0; m <= n; ++m) extreme[m] = empty ? -1e30 : 1e30;
+        for (int corner = 0; corner < 8; ++corner) {
+            htv_lazy_sums_at_(cell.xyz + cell.w * ivec3(corner & 1, (corner >> 1) & 1, corner >> 2));
+            if (empty ? htv_lazy_sums_[n] > emptyLine : htv_lazy_sums_[n] < solidLine) return GV_ANSWER_DATA;
+            for (int m = 0; m <= n; ++m)
+                extreme[m] = empty ? max(extreme[m], htv_lazy_sums_[m]) : min(extreme[m], htv_lazy_sums_[m]);
+        }
+        float side = htv_lazy_step_ * float(cell.w);
+        bool proven = false;
+        for (int m = 0; m <= n && !proven; ++m) {
+            float slack = side * side * 0.125 * curvature[m] + rest[m];
+            proven = empty ? extreme[m] + slack <= emptyLine : extreme[m] - slack >= solidLine;
+        }
+        if (proven) continue;
+        if (cell.w == 1) return GV_ANSWER_DATA;
+        int halfSpan = cell.w / 2;
+        for (int child = 0; child < 8; ++child)
+            stack[top++] = ivec4(cell.xyz + halfSpan * ivec3(child & 1, (child >> 1) & 1, child >> 2), halfSpan);
+    }
+    if (empty) return GV_ANSWER_EMPTY;
+    constantValue = packUnorm4x8(vec4(u_htv_colour, 1.0));  // what an opaque brick holds
+    return GV_ANSWER_CONSTANT;
 }
 
 #ifdef HTV_STORED_NORMALS
@@ -225,7 +304,8 @@ uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantVa
 #elif HTV_VARIANT == 1 || HTV_VARIANT == 3
     return htv_classify(htv_skin_interval(boxMin, boxSize, voxelSize, u_htv_amplitude), voxelSize, constantValue);
 #elif HTV_VARIANT == 2
-    return htv_classify(htv_lazy_interval(boxMin, boxSize, voxelSize), voxelSize, constantValue);
+    uint answer = htv_classify(htv_lazy_interval(boxMin, boxSize, voxelSize), voxelSize, constantValue);
+    return answer == GV_ANSWER_DATA ? htv_lazy_refine(boxMin, boxSize, voxelSize, constantValue) : answer;
 #else
     // Dynamic: the skin must hold every displacement up to u_htv_max_amplitude.
     vec2 range = htv_skin_interval(boxMin, boxSize, voxelSize, u_htv_max_amplitude);

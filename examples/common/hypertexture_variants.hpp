@@ -5,8 +5,9 @@
 //   skin      Perlin & Hoffert's model: D(p) = R - |p - c| + s * fbm(p * f), an opaque surface
 //             where D > 0 with a one-voxel soft edge. Node oracle: the full amplitude bound only.
 //   lazy      the same field and image; the oracle also bounds the noise over the node box
-//             (value at the centre + Lipschitz spread per octave) and answers EMPTY / CONSTANT
-//             where the surface cannot be.
+//             (value at the centre + Lipschitz spread per octave, then, where that cannot decide,
+//             branch and bound on a lattice with the noise's curvature bound) and answers
+//             EMPTY / CONSTANT where the surface cannot be: about a third fewer bricks.
 //   inherit   the same field; each level adds its new octaves to the sum its parent stored in an
 //             R32F channel (gv/parent.glsl) instead of recomputing all of them.
 //   dynamic   the producer stores only the base sphere (R16F signed distance within a skin wide
@@ -52,7 +53,7 @@ struct HyperParams {
     glm::vec3 colour{0.80f, 0.66f, 0.50f};
     float extinction = 40.0f;    // density: opacity per tree unit at density 1
     float maxAmplitude = 0.0f;   // dynamic: the stored skin holds amplitudes up to this (0: amplitude)
-    int lazySplit = 1;           // lazy oracle: bound the bordered box as k^3 cells (1: one centre)
+    int lazyDepth = 4;           // lazy oracle: bisect the bordered box up to this often (0: interval only)
     // inherit: keep the sum in the bricks within this many voxels (in D) of the soft edge and its
     // normal band, a "compute it yourself" sentinel beyond; < 0: everywhere. Kept sums make a
     // brick non-uniform (the library turns only bricks uniform in every channel constant), so
@@ -76,6 +77,14 @@ float hyperCoverage(const HyperParams& h, float d, float voxelSize);
 // every finer one (x = lower, y = upper bound): skin (full amplitude bound) and lazy.
 glm::vec2 hyperSkinInterval(const HyperParams& h, const gv::NodeBox& box, uint32_t brickSize = 8);
 glm::vec2 hyperLazyInterval(const HyperParams& h, const gv::NodeBox& box, uint32_t brickSize = 8);
+// The lazy oracle's second stage, for boxes its interval leaves open: branch and bound over the
+// bordered box (hypertexture_variants.glsl, htv_lazy_refine). Empty or Constant only when that
+// holds at this level and every finer one, else Data.
+gv::NodeKind hyperLazyRefine(const HyperParams& h, const gv::NodeBox& box, uint32_t brickSize = 8);
+// Limits of the lazy refinement (HTV_LAZY_MAX_DEPTH, HTV_MAX_OCTAVES, HTV_LAZY_STACK in the GLSL).
+inline constexpr int kHyperLazyMaxDepth = 5;
+inline constexpr int kHyperMaxOctaves = 12;
+inline constexpr int kHyperLazyStack = 7 * kHyperLazyMaxDepth + 1;
 // What the oracle of `variant` answers for a node (Empty / Constant / Data).
 gv::NodeKind hyperClassify(const HyperParams& h, HyperVariant variant, const gv::NodeBox& box, uint32_t brickSize = 8);
 // Density of the density variant (0..1): clamp((R - r) / s, 0, 1) * clamp(0.35 + 2 fbm, 0, 1).

@@ -52,6 +52,18 @@ const float GV_NOISE_SCALE_ = 0.81649658;
 // both at a cell centre along an axis; random pairs in tests/cpu/test_noise.cpp see about 2.2.
 const float GV_NOISE_LIPSCHITZ = 3.902;
 
+// Public: an upper bound on each pure second derivative, |d2 gv_noise / dx_a^2| <= GV_NOISE_CURVATURE
+// for a = x, y, z (the noise is C2: the fade's second derivative vanishes on cell faces). So the
+// trilinear interpolant of the noise on a lattice of spacing h (any alignment) misses it by at
+// most h^2 / 8 * 3 * GV_NOISE_CURVATURE: the 1D linear-interpolation error h^2 / 8 |f''| once per
+// axis. Derivation, along x in one cell: pairing the corners (0, y, z) and (1, y, z) with weights
+// W_yz (products of y and z fades, sum 1), n_xx = sum_yz W_yz [s''(x) (g1.v1 - g0.v0) + 2 s'(x)
+// (g1x - g0x)], whose sup over the 12 edge gradients per corner is sum_yz W_yz max_{g0,g1} |...|;
+// that is 12.034 on a 121^3 grid of the cell, and its gradient (|s'''| <= 60, |s''| <= 5.774,
+// |s'| <= 1.875, |g.v| <= 2) is below 330, so between grid points it is at most 330 * sqrt(3) /
+// 240 = 2.38 higher: 14.42, times the scale sqrt(2/3): 11.77, rounded up.
+const float GV_NOISE_CURVATURE = 12.0;
+
 // Internal: Wellons' lowbias32 integer finaliser.
 uint gv_noise_hash_(uint h) {
     h ^= h >> 16u;

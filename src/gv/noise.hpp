@@ -29,4 +29,9 @@ float octave(const glm::vec3& p, int index, float lacunarity, float gain);
 // rounded up; a numerical search puts the true sup near 3.06). fbm's constant is kLipschitz * sum_o |gain|^o lacunarity^o.
 inline constexpr float kLipschitz = 3.902f;
 
+// Upper bound on each pure second derivative |d2 perlin / dx_a^2|, GV_NOISE_CURVATURE (derivation in
+// glsl/gv/noise.glsl): a trilinear interpolant of the noise on a lattice of spacing h misses it by at
+// most h^2 / 8 * 3 * kCurvature.
+inline constexpr float kCurvature = 12.0f;
+
 } // namespace gv::noise

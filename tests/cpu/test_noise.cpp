@@ -111,6 +111,25 @@ TEST_CASE("noise: continuity, |n(p) - n(q)| <= kLipschitz |p - q| over random pa
     CHECK(maxRatio > 0.5 * gv::noise::kLipschitz);  // the bound is not absurdly loose
 }
 
+TEST_CASE("noise: curvature, second differences along an axis stay within kCurvature") {
+    // (n(p + h e) - 2 n(p) + n(p - h e)) / h^2 is n_aa at a point between p - h e and p + h e,
+    // so it is bounded by kCurvature; h = 1e-2 keeps float rounding (~1e-7 / h^2 = 1e-3) small.
+    PointGen gen(11);
+    const float h = 1e-2f;
+    double maxSecond = 0.0;
+    for (int i = 0; i < 300000; ++i) {
+        const glm::vec3 p = i % 2 ? gen.next() : gen.uniform3(-8.0f, 8.0f);
+        glm::vec3 e(0.0f);
+        e[i % 3] = h;
+        const double second = (double(gv::noise::perlin(p + e)) - 2.0 * double(gv::noise::perlin(p)) +
+                               double(gv::noise::perlin(p - e))) / (double(h) * h);
+        maxSecond = std::max(maxSecond, std::abs(second));
+        REQUIRE(std::abs(second) <= double(gv::noise::kCurvature) + 0.01);
+    }
+    MESSAGE("kCurvature " << gv::noise::kCurvature << ", largest |second difference| seen " << maxSecond);
+    CHECK(maxSecond > 0.5 * gv::noise::kCurvature);  // the bound is not absurdly loose
+}
+
 TEST_CASE("noise: octave terms summed in order equal fbm") {
     struct Params { int octaves; float lacunarity, gain; };
     const Params params[] = {{6, 2.0f, 0.5f}, {5, 1.9f, 0.6f}, {8, 2.37f, -0.45f}, {1, 3.0f, 0.5f}};

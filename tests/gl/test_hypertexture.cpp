@@ -1,6 +1,6 @@
 // The hypertexture variants of examples/04-hypertexture (issue: Procedural producers, item 2;
 // docs/tutorials/04-hypertexture.md): a golden image per variant; skin against a CPU march of the
-// same field (gv::noise); lazy against skin (same image, never more bricks, a sound oracle);
+// same field (gv::noise); lazy against skin (same image, >= 30 % fewer bricks, a sound oracle);
 // inherit against skin; dynamic's parameter edits without production.
 // Images are 96^2 or smaller and trees shallow: llvmpipe on 2 cores.
 #include "common/gl_fixture.hpp"
@@ -215,7 +215,7 @@ TEST_CASE("hypertexture: skin's silhouette and depth agree with a CPU march of D
     CHECK(depthErrorFootprints / double(both) < 2.0);
 }
 
-TEST_CASE("hypertexture: lazy gives skin's image, never more bricks, and node answers that match the C++ twin") {
+TEST_CASE("hypertexture: lazy gives skin's image with >= 30 % fewer bricks, and node answers that match the C++ twin") {
     GV_REQUIRE_CONTEXT();
     constexpr int kSize = 96;
     constexpr uint32_t kDepth = 8;
@@ -228,23 +228,21 @@ TEST_CASE("hypertexture: lazy gives skin's image, never more bricks, and node an
     CHECK(a.stats.converged);
     CHECK(b.stats.converged);
     const double reduction = 1.0 - double(b.computed()) / double(a.computed());
-    MESSAGE("lazy computes " << reduction * 100.0 << " % fewer bricks than skin (the issue asks for 30 %: the "
-            "library already turns skin's bricks without surface into constant nodes, and the Lipschitz bound "
-            "cannot prove those empty; see docs/tutorials/04-hypertexture.md); " << seconds(start) << " s");
-    CHECK(b.computed() <= a.computed());
+    MESSAGE("lazy computes " << reduction * 100.0 << " % fewer bricks than skin (the issue asks for >= 30 %); "
+            << seconds(start) << " s");
+    CHECK(reduction >= 0.30);
     CHECK(b.totals.nodesEmpty + b.totals.nodesConstant >= a.totals.nodesEmpty + a.totals.nodesConstant);
     const gv::ImageDiff same = gvtest::checkImage(b.image, a.image, "hypertexture_lazy_vs_skin", {8, 1.0, 0.0});
     MESSAGE("lazy vs skin: mean " << same.meanAbs << " steps, max " << same.maxAbs << ", " << same.differingPixels
                                   << " pixels differ");
 
-    // Why the bound saves nothing here: skin's bricks without surface (uniform, turned constant by
-    // the library) lie next to the surface; count how many of them the lazy bound proves, with
-    // the box bounded as k^3 cells (k = 1 is the oracle; k = 8 costs half a brick of noise).
+    // Where the saving comes from: skin's bricks that came out uniform (the library turned them
+    // into constant nodes after computing them) and how many of them the lazy oracle proves
+    // without a brick, by refinement depth (0: the interval bound alone).
     {
         const std::vector<uint32_t> words = skin.volume->readNodes();
         const gv::CacheManager& cache = skin.volume->cache();
-        uint32_t uniform = 0, proven[4] = {0, 0, 0, 0};
-        const int splits[4] = {1, 2, 4, 8};
+        uint32_t uniform = 0, proven[5] = {0, 0, 0, 0, 0};
         for (uint32_t tile = 1; tile < cache.tileEnd(); ++tile) {
             if (!cache.isAllocated(gv::TileId{tile})) continue;
             for (uint32_t c = 0; c < cache.nodesPerTile(); ++c) {
@@ -254,16 +252,18 @@ TEST_CASE("hypertexture: lazy gives skin's image, never more bricks, and node an
                     gvexample::hyperClassify(params, HyperVariant::Skin, box) != gv::NodeKind::Data)
                     continue;
                 ++uniform;  // the oracle said DATA, the brick came out uniform
-                for (int k = 0; k < 4; ++k) {
-                    HyperParams split = params;
-                    split.lazySplit = splits[k];
-                    proven[k] += gvexample::hyperClassify(split, HyperVariant::Lazy, box) != gv::NodeKind::Data;
+                for (int depth = 0; depth < 5; ++depth) {
+                    HyperParams refined = params;
+                    refined.lazyDepth = depth;
+                    proven[depth] += gvexample::hyperClassify(refined, HyperVariant::Lazy, box) != gv::NodeKind::Data;
                 }
             }
         }
-        MESSAGE("skin's " << uniform << " uniform bricks: the lazy bound proves " << proven[0] << " (1 cell), "
-                          << proven[1] << " (2^3), " << proven[2] << " (4^3), " << proven[3] << " (8^3 cells)");
+        MESSAGE("skin's " << uniform << " uniform bricks: the lazy oracle proves " << proven[0] << " (interval), "
+                          << proven[1] << ", " << proven[2] << ", " << proven[3] << ", " << proven[4]
+                          << " (refinement depth 1..4)");
         CHECK(uniform > 0);
+        CHECK(proven[3] > proven[0]);
     }
 
     // The GPU oracle agrees with hyperClassify for every node of the cache: an EMPTY / CONSTANT
@@ -294,13 +294,14 @@ TEST_CASE("hypertexture: lazy gives skin's image, never more bricks, and node an
 }
 
 TEST_CASE("hypertexture: the lazy oracle's EMPTY / CONSTANT answers hold for the field at every finer level") {
-    // No GL: random boxes around the surface at levels 1..8; where the lazy oracle answers EMPTY
-    // or CONSTANT, the band-limited field of that level and of every finer one, sampled inside the
-    // bordered box, must stay on the answered side of the coverage ramp.
+    // No GL: random boxes around the surface at levels 1..8, half of them within the skin's
+    // displacement (where the interval bound cannot decide and the refinement answers); where
+    // the lazy oracle answers EMPTY or CONSTANT, the band-limited field of that level and of every
+    // finer one, sampled inside the bordered box, must stay on the answered side of the ramp.
     const HyperParams params;
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    uint32_t empty = 0, constant = 0, data = 0, violations = 0;
+    uint32_t empty = 0, constant = 0, data = 0, refined = 0, violations = 0;
     for (int i = 0; i < 4000; ++i) {
         const uint32_t level = 1 + uint32_t(i % 8);
         gv::NodeBox box;
@@ -310,7 +311,8 @@ TEST_CASE("hypertexture: the lazy oracle's EMPTY / CONSTANT answers hold for the
         // Boxes near the sphere: a random direction at a radius within the skin.
         glm::vec3 dir(unit(rng) - 0.5f, unit(rng) - 0.5f, unit(rng) - 0.5f);
         dir = glm::normalize(dir + glm::vec3(1e-4f));
-        const float radius = params.radius + (unit(rng) - 0.5f) * 0.5f;
+        const float spread = i % 2 == 0 ? 0.5f : 0.12f;
+        const float radius = params.radius + (unit(rng) - 0.5f) * spread;
         const glm::vec3 p = params.centre + radius * dir;
         box.min = glm::floor(p / box.size) * box.size;
         const gv::NodeKind kind = gvexample::hyperClassify(params, HyperVariant::Lazy, box);
@@ -319,7 +321,11 @@ TEST_CASE("hypertexture: the lazy oracle's EMPTY / CONSTANT answers hold for the
             continue;
         }
         (kind == gv::NodeKind::Empty ? empty : constant)++;
-        for (int s = 0; s < 64; ++s) {
+        HyperParams intervalOnly = params;
+        intervalOnly.lazyDepth = 0;
+        const bool byRefinement = gvexample::hyperClassify(intervalOnly, HyperVariant::Lazy, box) == gv::NodeKind::Data;
+        refined += byRefinement;
+        for (int s = 0; s < (byRefinement ? 512 : 64); ++s) {
             const glm::vec3 q = box.min - box.voxelSize + glm::vec3(unit(rng), unit(rng), unit(rng)) * (box.size + 2.0f * box.voxelSize);
             for (uint32_t l = level; l <= 12; ++l) {
                 const float voxel = 1.0f / (8.0f * float(1u << l));
@@ -330,10 +336,12 @@ TEST_CASE("hypertexture: the lazy oracle's EMPTY / CONSTANT answers hold for the
             }
         }
     }
-    MESSAGE("lazy oracle on 4000 boxes: " << empty << " empty, " << constant << " constant, " << data << " data; "
-                                          << violations << " samples on the wrong side");
+    MESSAGE("lazy oracle on 4000 boxes: " << empty << " empty, " << constant << " constant (" << refined
+                                          << " of them by the refinement), " << data << " data; " << violations
+                                          << " samples on the wrong side");
     CHECK(empty > 100);
     CHECK(constant > 100);
+    CHECK(refined > 200);
     CHECK(violations == 0);
 }
 
