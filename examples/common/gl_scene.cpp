@@ -575,17 +575,4 @@ gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, 
     return total;
 }
 
-// [SECTION] run loop
-std::string frameStatsLine(const gv::FrameStats& s) {
-    char line[320];
-    std::snprintf(line, sizeof line,
-                  "%u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), %llu starved, "
-                  "cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s",
-                  s.rounds, (unsigned long long)s.requests, (unsigned long long)s.subdivisions,
-                  (unsigned long long)s.bricksProduced, (unsigned long long)s.bricksConstant,
-                  (unsigned long long)s.starved, s.tilesUsed, s.slotsUsed, s.totalMs, s.renderMs, s.productionMs,
-                  s.converged ? ", converged" : "");
-    return line;
-}
-
 } // namespace gvexample

@@ -281,8 +281,4 @@ private:
 gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
                                   const gv::RenderOptions& options, const std::function<void()>& draw);
 
-// [SECTION] statistics
-// One line of frame statistics, as the harness prints them.
-std::string frameStatsLine(const gv::FrameStats& stats);
-
 } // namespace gvexample

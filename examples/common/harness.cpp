@@ -34,6 +34,18 @@ const char* modeName(gv::RenderMode m) {
 
 } // namespace
 
+std::string frameStatsLine(const gv::FrameStats& s) {
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "%u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), %llu starved, "
+                  "cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s",
+                  s.rounds, (unsigned long long)s.requests, (unsigned long long)s.subdivisions,
+                  (unsigned long long)s.bricksProduced, (unsigned long long)s.bricksConstant,
+                  (unsigned long long)s.starved, s.tilesUsed, s.slotsUsed, s.totalMs, s.renderMs, s.productionMs,
+                  s.converged ? ", converged" : "");
+    return line;
+}
+
 std::string parseNumber(const std::string& v, double lo, double hi, double& out) {
     char* end = nullptr;
     const double d = std::strtod(v.c_str(), &end);
@@ -247,12 +259,7 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
             if (scene.draw) image = &scene.draw(volume, camera, ro, DrawInfo{f, frames, true}, s);
             else s = volume.renderFrame(camera, target, ro);
             if (scene.afterFrame) scene.afterFrame(volume, f, s);
-            std::printf("frame %d (%s): %u rounds, %llu requests, %llu subdivisions, %llu bricks (+%llu constant), "
-                        "%llu starved, cache %u tiles / %u bricks, %.1f ms (render %.1f, produce %.1f)%s\n",
-                        f + 1, modeName(o.mode), s.rounds, (unsigned long long)s.requests,
-                        (unsigned long long)s.subdivisions, (unsigned long long)s.bricksProduced,
-                        (unsigned long long)s.bricksConstant, (unsigned long long)s.starved, s.tilesUsed,
-                        s.slotsUsed, s.totalMs, s.renderMs, s.productionMs, s.converged ? ", converged" : "");
+            std::printf("frame %d (%s): %s\n", f + 1, modeName(o.mode), frameStatsLine(s).c_str());
             if (o.stats)
                 std::printf("  last render: %llu rays in the volume box, %.1f samples and %.1f node descents per ray\n",
                             (unsigned long long)s.statRays, s.samplesPerRay, s.descentsPerRay);

@@ -68,6 +68,9 @@ std::function<std::string(const std::string&)> numberInto(float& target, double 
 // A perspective orbit camera around the volume, which sits in world space [-1,1]^3.
 gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, float aspect);
 
+// One line of frame statistics: rounds, requests, production, cache occupancy, times.
+std::string frameStatsLine(const gv::FrameStats& stats);
+
 // Tree description from the options (depth and cache size), sphere-friendly defaults.
 gv::VolumeDesc volumeDescFor(const ExampleOptions& options);
 

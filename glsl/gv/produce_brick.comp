@@ -5,8 +5,8 @@
 // so the CPU frees the slot ("treat constant bricks like empty", seed §11).
 #include "gv/brick_write.glsl"
 // The node being produced, for producers that need more than the voxel (gv/parent.glsl).
-vec3 gv_brick_box_min;
-float gv_brick_box_size;
+vec3 gv_brick_box_min = vec3(0.0);  // set first thing in main()
+float gv_brick_box_size = 1.0;
 #include "gv_producer.glsl"
 
 layout(local_size_x = 64) in;
