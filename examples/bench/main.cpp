@@ -92,11 +92,25 @@ struct Report {
 struct Timing { double ms; bool gpu; };
 bool g_gpuTimers = true;
 
+// Untimed work before every timed loop on a GPU: sub-millisecond dispatches timed right after the
+// CPU-side work between measurements (convergence, grid builds) caught the card at lower clocks,
+// and the same 512^2 view measured 0.49, 1.3 and 2.2 ms in three runs while its 1080p figure held
+// to 1 %. A software rasterizer's frames are long enough and need none.
+double g_warmUpMs = 0.0;
+template <class Work>
+void warmUp(Work&& work) {
+    if (g_warmUpMs <= 0.0) return;
+    const double until = nowMs() + g_warmUpMs;
+    for (int i = 0; i < 1000 && nowMs() < until; ++i) work();
+    glFinish();
+}
+
 Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames,
                      gv::FrameStats* last = nullptr) {
     // Progressive with feedback on, as an application renders a converged view: usage stamps
     // are written (the LRU needs them) and nothing is left to produce.
     gv::RenderOptions o;
+    warmUp([&] { volume.renderFrame(camera, target, o); });
     double best = 1e30;
     bool gpu = false;
     for (int i = 0; i < frames; ++i) {
@@ -125,12 +139,14 @@ void useMarch(const gv::gl::Program& march, const gv::Camera& camera, int resolu
 
 // Best of `frames` dispatches of the bound compute program over the target's pixels.
 Timing timeDispatch(GLuint query, const gv::RenderTarget& target, int frames) {
+    const GLuint groupsX = GLuint((target.width() + 7) / 8), groupsY = GLuint((target.height() + 7) / 8);
+    warmUp([&] { glDispatchCompute(groupsX, groupsY, 1); });
     double best = 1e30;
     bool gpu = false;
     for (int i = 0; i < frames; ++i) {
         const double start = nowMs();
         glBeginQuery(GL_TIME_ELAPSED, query);
-        glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+        glDispatchCompute(groupsX, groupsY, 1);
         glEndQuery(GL_TIME_ELAPSED);
         glFinish();
         const double wall = nowMs() - start;
@@ -419,6 +435,7 @@ int main(int argc, char** argv) {
         const gv::gl::ContextInfo& info = context->info();
         const bool software = info.isSoftware;
         g_gpuTimers = !software;
+        g_warmUpMs = software ? 0.0 : 200.0;
         if (denseRes == 0) denseRes = software ? 256 : 512;
         const int frames = quick ? 3 : 10;
         char date[32];
