@@ -78,6 +78,13 @@ const HalfMri& halfMri() {
     return mri;
 }
 
+// halfMri(), required: names the package to install when the template is missing.
+const HalfMri& requireHalfMri() {
+    const HalfMri& mri = halfMri();
+    REQUIRE_MESSAGE(!mri.voxels.empty(), "the ch2 MRI template is missing: install the Debian package mricron-data (./gv.sh deps)");
+    return mri;
+}
+
 gv::VolumeDesc baseDesc() {
     gv::VolumeDesc d;
     d.tree.brickPoolBytes = size_t(16) << 20;
@@ -188,8 +195,7 @@ gv::Image denseReference(const HalfMri& mri, const gv::BrickFileProducer& produc
 
 TEST_CASE("volume viewer: the real MRI converges to a dense ray march of the same voxels (PSNR >= 35 dB)") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE_MESSAGE(!mri.voxels.empty(), "the ch2 MRI template is missing: install the Debian package mricron-data (./gv.sh deps)");
+    const HalfMri& mri = requireHalfMri();
     auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
     auto producer = std::make_shared<gv::BrickFileProducer>(file);
     gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
@@ -214,8 +220,7 @@ TEST_CASE("volume viewer: the real MRI converges to a dense ray march of the sam
 
 TEST_CASE("volume viewer: rendering reads only bricks the index calls non-empty, each once") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE(!mri.voxels.empty());
+    const HalfMri& mri = requireHalfMri();
     auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
     auto producer = std::make_shared<gv::BrickFileProducer>(file);
     gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
@@ -252,8 +257,7 @@ TEST_CASE("volume viewer: rendering reads only bricks the index calls non-empty,
 
 TEST_CASE("volume viewer: a production-time threshold skips bricks, a render-time threshold only edits the transfer function") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE(!mri.voxels.empty());
+    const HalfMri& mri = requireHalfMri();
     const gv::Camera base = gvexample::orbitCamera(30.0f, 20.0f, 4.4f, 1.0f);
     gv::RenderOptions o;
     o.mode = gv::RenderMode::Quality;
@@ -322,8 +326,7 @@ TEST_CASE("volume viewer: a production-time threshold skips bricks, a render-tim
 
 TEST_CASE("volume viewer: a clipping plane starts the rays at the plane like the dense reference") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE(!mri.voxels.empty());
+    const HalfMri& mri = requireHalfMri();
     auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
     auto producer = std::make_shared<gv::BrickFileProducer>(file);
     gv::Volume volume(producer->treeDesc(baseDesc(), false), producer);
@@ -350,8 +353,7 @@ TEST_CASE("volume viewer: a clipping plane starts the rays at the plane like the
 
 TEST_CASE("volume viewer: gradient lighting and a second transfer function on the clipped side match the dense reference") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE(!mri.voxels.empty());
+    const HalfMri& mri = requireHalfMri();
     auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
     auto producer = std::make_shared<gv::BrickFileProducer>(file);
     gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
@@ -388,8 +390,7 @@ TEST_CASE("volume viewer: gradient lighting and a second transfer function on th
 
 TEST_CASE("volume viewer: a corrupt brick met while rendering stops the frame with an error naming the brick") {
     GV_REQUIRE_CONTEXT();
-    const HalfMri& mri = halfMri();
-    REQUIRE(!mri.voxels.empty());
+    const HalfMri& mri = requireHalfMri();
     // The root brick (the last entry) is the first one any view reads: flip a byte of its payload.
     std::vector<uint8_t> bytes = gvtest::readFile(mri.brickFile);
     const std::string corrupt = gvtest::outputPath("volume_viewer_corrupt_" + std::to_string(::getpid()) + ".gvb");
