@@ -401,6 +401,7 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     for (int a = 0; a < 3; ++a) {
         h.dims[a] = info.dims[a];
         h.spacing[a] = info.spacing[a];
+        h.axes[a] = int8_t(info.axes[a]);
     }
     h.brickSize = options.brickSize;
     h.border = options.border;
@@ -464,6 +465,10 @@ BrickFile::BrickFile(const std::string& path) : path_(path) {
         for (int a = 0; a < 3; ++a)
             if (!(h.spacing[a] > 0.0f) || !std::isfinite(h.spacing[a]))
                 badFile(path, "spacing[" + std::to_string(a) + "] is not a finite number > 0; convert again");
+        const glm::ivec3 axes(h.axes[0], h.axes[1], h.axes[2]);
+        if (axes != glm::ivec3(0) && !validAxes(axes))
+            badFile(path, "axes (" + std::to_string(axes.x) + ", " + std::to_string(axes.y) + ", " + std::to_string(axes.z) +
+                              ") is not a signed permutation of 1, 2, 3: the header is corrupt; convert again");
         try {
             checkGeometry(path, h.brickSize, h.border);
         } catch (const Error& e) {
@@ -513,6 +518,11 @@ BrickFile::BrickFile(const std::string& path) : path_(path) {
 BrickFile::~BrickFile() {
     if (map_) ::munmap(map_, mapBytes_);
     ::close(fd_);
+}
+
+glm::ivec3 BrickFile::axes() const {
+    const glm::ivec3 a(header_.axes[0], header_.axes[1], header_.axes[2]);
+    return a == glm::ivec3(0) ? glm::ivec3(1, 2, 3) : a;
 }
 
 void BrickFile::readBrick(uint32_t level, const glm::uvec3& brick, std::vector<float>& out) const {

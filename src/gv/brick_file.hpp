@@ -65,7 +65,8 @@ struct Header {                // 128 bytes
     uint64_t brickCount;       // 80: index entries
     uint32_t indexCrc;         // 88: CRC-32 of the index bytes
     uint32_t headerCrc;        // 92: CRC-32 of the header with this field 0
-    uint8_t reserved[32];      // 96: zero
+    int8_t axes[3];            // 96: VolumeInfo::axes of the source; 0 0 0 (older files): voxel order
+    uint8_t reserved[29];      // 99: zero
 };
 static_assert(sizeof(Header) == 128, "brick file header is 128 bytes");
 
@@ -139,6 +140,8 @@ public:
     const brickfile::IndexEntry& entry(uint64_t index) const { return index_[index]; }
     glm::uvec3 dims() const { return glm::uvec3(header_.dims[0], header_.dims[1], header_.dims[2]); }
     glm::vec3 spacing() const { return glm::vec3(header_.spacing[0], header_.spacing[1], header_.spacing[2]); }
+    // VolumeInfo::axes of the source: how voxel axes run in its world frame ({1, 2, 3}: voxel order).
+    glm::ivec3 axes() const;
 
     // The S^3 floats of a brick (uniform bricks are filled, nothing is read). Verifies the
     // payload's CRC; throws gv::Error (BadFile) naming the brick on a mismatch.

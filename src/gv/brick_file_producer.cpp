@@ -42,7 +42,13 @@ glm::mat4 BrickFileProducer::model() const {
     const glm::vec3 extent = glm::vec3(file_->dims()) * file_->spacing();
     const float s = 2.0f / std::max(extent.x, std::max(extent.y, extent.z));
     const glm::mat4 I(1.0f);
-    return glm::translate(I, -0.5f * s * extent) * glm::scale(I, s * cube * file_->spacing());
+    // The file's orientation last, about the volume's centre: voxel axis a becomes world axis
+    // |axes[a]| - 1, reversed where negative (a rotation or a reflection).
+    glm::mat4 orient(0.0f);
+    const glm::ivec3 axes = file_->axes();
+    for (int a = 0; a < 3; ++a) orient[a][std::abs(axes[a]) - 1] = axes[a] < 0 ? -1.0f : 1.0f;
+    orient[3][3] = 1.0f;
+    return orient * glm::translate(I, -0.5f * s * extent) * glm::scale(I, s * cube * file_->spacing());
 }
 
 bool BrickFileProducer::locate(const NodeBox& box, uint32_t& level, glm::uvec3& brick) const {

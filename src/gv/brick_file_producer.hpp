@@ -41,7 +41,8 @@ public:
     // one R16F channel, transfer-function shading and gradient normals (`lit` false: none).
     VolumeDesc treeDesc(VolumeDesc base, bool lit = true) const;
     uint32_t maxDepth() const { return file_->pyramid().levels - 1; }
-    // Tree space -> world: the volume's extent centred in [-1, 1]^3.
+    // Tree space -> world: the volume's extent centred in [-1, 1]^3, voxel axes turned to the
+    // file's world frame (BrickFile::axes(): x right, y anterior, z superior for NIfTI).
     glm::mat4 model() const;
     // Source value -> the channel's normalised value (what transfer functions see).
     float normalise(float value) const;

@@ -256,6 +256,31 @@ void swapInPlace(float& v) {
 
 static_assert(sizeof(nifti_1_header) == 348, "nifti1.h's header is 348 bytes on disk");
 
+// NIfTI-1's orientation (nifti1.h, "3D IMAGE (VOLUME) ORIENTATION AND LOCATION IN SPACE"): method 3
+// (sform_code > 0, the srow_* affine) is preferred, then method 2 (qform_code > 0, the quaternion
+// with qfac = pixdim[0]), else method 1 (voxel order, ANALYZE 7.5 compatibility).
+glm::ivec3 niftiAxes(const std::string& path, const nifti_1_header& h) {
+    glm::mat3 m(1.0f);
+    if (h.sform_code > 0) {
+        for (int a = 0; a < 3; ++a) m[a] = glm::vec3(h.srow_x[a], h.srow_y[a], h.srow_z[a]);
+        for (int a = 0; a < 3; ++a)
+            if (!std::isfinite(m[a].x) || !std::isfinite(m[a].y) || !std::isfinite(m[a].z) || glm::length(m[a]) == 0.0f)
+                badFile(path, "srow_x/y/z[" + std::to_string(a) + "] (voxel axis " + std::to_string(a) +
+                                  " of the sform) is zero or not finite: fix the header, or set sform_code to 0 to use the qform");
+    } else if (h.qform_code > 0) {
+        const float b = h.quatern_b, c = h.quatern_c, d = h.quatern_d;
+        if (!std::isfinite(b) || !std::isfinite(c) || !std::isfinite(d) || b * b + c * c + d * d > 1.0001f)
+            badFile(path, "quatern_b/c/d are not a unit quaternion's (b^2 + c^2 + d^2 must be <= 1): fix the header, "
+                          "or set qform_code to 0 to draw the voxels in file order");
+        const float a = std::sqrt(std::max(0.0f, 1.0f - (b * b + c * c + d * d)));
+        const float qfac = h.pixdim[0] < 0.0f ? -1.0f : 1.0f;  // 0 is read as 1, as nifti1.h says
+        m[0] = glm::vec3(a * a + b * b - c * c - d * d, 2 * (b * c + a * d), 2 * (b * d - a * c));
+        m[1] = glm::vec3(2 * (b * c - a * d), a * a + c * c - b * b - d * d, 2 * (c * d + a * b));
+        m[2] = qfac * glm::vec3(2 * (b * d + a * c), 2 * (c * d - a * b), a * a + d * d - c * c - b * b);
+    }
+    return nearestAxes(m);
+}
+
 std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     const uint64_t size = fileSize(path);
     const bool gzip = endsWith(path, ".gz");
@@ -289,6 +314,11 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         swapInPlace(h.vox_offset);
         swapInPlace(h.scl_slope);
         swapInPlace(h.scl_inter);
+        swapInPlace(h.qform_code);
+        swapInPlace(h.sform_code);
+        for (float* f : {&h.quatern_b, &h.quatern_c, &h.quatern_d}) swapInPlace(*f);
+        for (float* row : {h.srow_x, h.srow_y, h.srow_z})
+            for (int i = 0; i < 4; ++i) swapInPlace(row[i]);
     }
     const bool single = std::memcmp(h.magic, "n+1\0", 4) == 0;
     const bool pair = std::memcmp(h.magic, "ni1\0", 4) == 0;
@@ -322,6 +352,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
                           std::to_string(8 * scalarTypeBytes(info.type)) + " bits: the header is inconsistent; fix bitpix");
     info.spacing = glm::vec3(h.pixdim[1], h.pixdim[2], h.pixdim[3]);
     checkSpacing(path, "pixdim", info.spacing, 1);
+    info.axes = niftiAxes(path, h);
     if (!std::isfinite(h.scl_slope) || !std::isfinite(h.scl_inter))
         badFile(path, "scl_slope / scl_inter are not finite: set scl_slope to 0 (no scaling) or a real factor");
     if (h.scl_slope != 0.0f) {
@@ -540,6 +571,48 @@ private:
 };
 
 } // namespace
+
+glm::ivec3 nearestAxes(const glm::mat3& directions) {
+    glm::ivec3 axes(0);
+    bool voxelUsed[3] = {false, false, false}, worldUsed[3] = {false, false, false};
+    for (int pick = 0; pick < 3; ++pick) {
+        int bestVoxel = 0, bestWorld = 0;
+        float best = -1.0f;
+        for (int v = 0; v < 3; ++v) {
+            if (voxelUsed[v]) continue;
+            const glm::vec3 column = directions[v] / glm::length(directions[v]);
+            for (int w = 0; w < 3; ++w)
+                if (!worldUsed[w] && std::abs(column[w]) > best) {
+                    best = std::abs(column[w]);
+                    bestVoxel = v;
+                    bestWorld = w;
+                }
+        }
+        voxelUsed[bestVoxel] = worldUsed[bestWorld] = true;
+        axes[bestVoxel] = (directions[bestVoxel][bestWorld] < 0.0f ? -1 : 1) * (bestWorld + 1);
+    }
+    return axes;
+}
+
+std::string orientationName(const glm::ivec3& axes) {
+    static const char positive[] = "RAS", negative[] = "LPI";
+    std::string name;
+    for (int a = 0; a < 3; ++a) {
+        const int w = std::abs(axes[a]) - 1;
+        name += w < 0 || w > 2 ? '?' : (axes[a] < 0 ? negative[w] : positive[w]);
+    }
+    return name;
+}
+
+bool validAxes(const glm::ivec3& axes) {
+    bool seen[3] = {false, false, false};
+    for (int a = 0; a < 3; ++a) {
+        const int w = std::abs(axes[a]) - 1;
+        if (w < 0 || w > 2 || seen[w]) return false;
+        seen[w] = true;
+    }
+    return true;
+}
 
 std::unique_ptr<VolumeSource> openVolume(const std::string& path) {
     const std::string l = lower(path);

@@ -42,6 +42,11 @@ struct VolumeInfo {
     glm::vec3 spacing{1.0f};          // voxel side per axis (any unit, NIfTI: mm); > 0
     ScalarType type = ScalarType::F32;  // as stored
     float slope = 1.0f, intercept = 0.0f;  // value = stored * slope + intercept
+    // Which way each voxel axis runs in the world frame the file records (NIfTI: the sform, else the
+    // qform, reduced to the nearest axes; x = right, y = anterior, z = superior): voxel axis a runs
+    // along world axis |axes[a]| - 1, towards the negative side when axes[a] < 0. {1, 2, 3}: voxel
+    // order is already that frame, or the file records none (NRRD's space directions and raw data).
+    glm::ivec3 axes{1, 2, 3};
     uint64_t voxelCount() const { return uint64_t(dims.x) * dims.y * dims.z; }
     uint64_t sliceVoxels() const { return uint64_t(dims.x) * dims.y; }
 };
@@ -57,6 +62,17 @@ public:
 };
 
 std::unique_ptr<VolumeSource> openVolume(const std::string& path);
+
+// The signed axis permutation nearest to the direction matrix whose column a is voxel axis a's
+// direction in the world frame (VolumeInfo::axes): the largest |entry| first, each voxel and
+// world axis used once, so an oblique scan maps to the axes it is closest to. The columns must
+// be finite and non-zero (the caller checks).
+glm::ivec3 nearestAxes(const glm::mat3& directions);
+// Whether `axes` is a signed permutation of {1, 2, 3}.
+bool validAxes(const glm::ivec3& axes);
+// The radiological three-letter code of `axes`: the direction each voxel axis runs towards, R/L,
+// A/P, S/I ("RAS" for {1, 2, 3}, "LAS" for {-1, 2, 3}).
+std::string orientationName(const glm::ivec3& axes);
 
 struct RawVolumeDesc {
     glm::uvec3 dims{0};

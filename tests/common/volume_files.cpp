@@ -111,12 +111,22 @@ std::vector<uint8_t> niftiBytes(const NiftiDesc& d, const std::vector<float>& va
     for (int a = 4; a < 8; ++a) h.dim[a] = 1;
     h.datatype = niftiType(d.type);
     h.bitpix = int16_t(8 * gv::scalarTypeBytes(d.type));
-    h.pixdim[0] = 1.0f;
+    h.pixdim[0] = d.qfac;
     for (int a = 0; a < 3; ++a) h.pixdim[a + 1] = d.spacing[a];
     h.vox_offset = 352.0f;
     h.scl_slope = d.slope;
     h.scl_inter = d.intercept;
     std::memcpy(h.magic, "n+1\0", 4);
+    h.qform_code = d.qformCode;
+    h.sform_code = d.sformCode;
+    h.quatern_b = d.quatern.x;
+    h.quatern_c = d.quatern.y;
+    h.quatern_d = d.quatern.z;
+    for (int i = 0; i < 4; ++i) {
+        h.srow_x[i] = d.srow[0][i];
+        h.srow_y[i] = d.srow[1][i];
+        h.srow_z[i] = d.srow[2][i];
+    }
     if (d.endian == gv::Endian::Big) {
         swapBytes(h.sizeof_hdr);
         for (auto& x : h.dim) swapBytes(x);
@@ -126,6 +136,11 @@ std::vector<uint8_t> niftiBytes(const NiftiDesc& d, const std::vector<float>& va
         swapBytes(h.vox_offset);
         swapBytes(h.scl_slope);
         swapBytes(h.scl_inter);
+        swapBytes(h.qform_code);
+        swapBytes(h.sform_code);
+        for (float* f : {&h.quatern_b, &h.quatern_c, &h.quatern_d}) swapBytes(*f);
+        for (float* row : {h.srow_x, h.srow_y, h.srow_z})
+            for (int i = 0; i < 4; ++i) swapBytes(row[i]);
     }
     std::vector<uint8_t> out(352, 0);
     std::memcpy(out.data(), &h, sizeof h);

@@ -30,6 +30,12 @@ struct NiftiDesc {
     gv::Endian endian = gv::Endian::Little;
     glm::vec3 spacing{1.0f};
     float slope = 0.0f, intercept = 0.0f;  // scl_slope 0: no scaling
+    // Orientation (0: not recorded). srow[r] is the sform's row r (srow_x, srow_y, srow_z); quatern
+    // is (quatern_b, c, d) and qfac goes to pixdim[0].
+    int16_t qformCode = 0, sformCode = 0;
+    glm::vec4 srow[3] = {glm::vec4(1, 0, 0, 0), glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, 1, 0)};
+    glm::vec3 quatern{0.0f};
+    float qfac = 1.0f;
 };
 // A single-file NIfTI-1 (.nii) image: 348-byte header, 4 extension bytes, voxels at 352.
 std::vector<uint8_t> niftiBytes(const NiftiDesc& desc, const std::vector<float>& values);

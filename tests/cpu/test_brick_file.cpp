@@ -326,3 +326,60 @@ TEST_CASE("brick file producer: the oracle answers from the index alone, bricks 
     CHECK(extent.z == doctest::Approx(2.0f * 12.0f * 2.5f / 30.0f));
     CHECK(glm::length(lo + hi) == doctest::Approx(0.0f).epsilon(1e-5));
 }
+
+TEST_CASE("brick file: the source's orientation is kept, and the producer's model turns voxel axes to it") {
+    const glm::uvec3 dims(20, 12, 8);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    auto source = memorySource(dims, values, {1.0f, 1.0f, 2.0f});
+    gv::convertVolume(*source, path("orient_ras.gvb"));
+    CHECK(gv::BrickFile(path("orient_ras.gvb")).axes() == glm::ivec3(1, 2, 3));
+
+    // NIfTI, radiological (x reversed) and the y and z voxel axes swapped: LSA.
+    gvtest::NiftiDesc d;
+    d.dims = dims;
+    d.spacing = {1.0f, 1.0f, 2.0f};
+    d.sformCode = 1;
+    d.srow[0] = glm::vec4(-1.0f, 0.0f, 0.0f, 0.0f);
+    d.srow[1] = glm::vec4(0.0f, 0.0f, 2.0f, 0.0f);
+    d.srow[2] = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);
+    gvtest::writeFile(path("orient_lsa.nii"), gvtest::niftiBytes(d, values));
+    auto nifti = gv::openVolume(path("orient_lsa.nii"));
+    CHECK(nifti->info().axes == glm::ivec3(-1, 3, 2));
+    gv::convertVolume(*nifti, path("orient_lsa.gvb"));
+    auto file = std::make_shared<gv::BrickFile>(path("orient_lsa.gvb"));
+    CHECK(file->axes() == glm::ivec3(-1, 3, 2));
+
+    // The model: voxel x runs to world -x, voxel y to +z, voxel z to +y; the physical extents
+    // (20, 12, 16 voxel units) land on those world axes, centred.
+    const gv::BrickFileProducer producer(file);
+    const Pyramid& p = file->pyramid();
+    const glm::mat4 m = producer.model();
+    const float cube = float(p.brickSize) * float(1u << (p.levels - 1));
+    const glm::vec3 lo = glm::vec3(m * glm::vec4(0, 0, 0, 1)), hi = glm::vec3(m * glm::vec4(glm::vec3(dims) / cube, 1));
+    const glm::vec3 extent = hi - lo;
+    CHECK(extent.x == doctest::Approx(-2.0f));
+    CHECK(extent.y == doctest::Approx(2.0f * 16.0f / 20.0f));
+    CHECK(extent.z == doctest::Approx(2.0f * 12.0f / 20.0f));
+    CHECK(glm::length(lo + hi) == doctest::Approx(0.0f).epsilon(1e-5));
+
+    // A damaged orientation field is refused (the header checksum is recomputed so only the
+    // field is wrong).
+    std::vector<uint8_t> bytes = gvtest::readFile(path("orient_lsa.gvb"));
+    gv::brickfile::Header h;
+    std::memcpy(&h, bytes.data(), sizeof h);
+    h.axes[1] = 1;  // x twice
+    h.headerCrc = 0;
+    h.headerCrc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(&h), sizeof h));
+    std::memcpy(bytes.data(), &h, sizeof h);
+    gvtest::writeFile(path("orient_bad.gvb"), bytes);
+    bool threw = false;
+    try {
+        gv::BrickFile bad(path("orient_bad.gvb"));
+    } catch (const gv::Error& e) {
+        threw = true;
+        const std::string message = e.what();
+        CHECK(message.find("axes") != std::string::npos);
+        CHECK(message.find("orient_bad.gvb") != std::string::npos);
+    }
+    CHECK(threw);
+}

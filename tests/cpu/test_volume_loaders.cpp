@@ -112,6 +112,74 @@ TEST_CASE("volume loaders: NIfTI scl_slope and scl_inter scale the stored values
     for (size_t i = 0; i < got.size(); ++i) CHECK(got[i] == stored[i] * 0.5f - 10.0f);
 }
 
+TEST_CASE("volume loaders: NIfTI orientation, the sform before the qform, reduced to the nearest axes") {
+    gvtest::NiftiDesc d;
+    d.dims = {3, 3, 3};
+    const std::vector<float> values = gvtest::testVolume(d.dims);
+    const auto axesOf = [&](const gvtest::NiftiDesc& desc, const std::string& name) {
+        gvtest::writeFile(path(name), gvtest::niftiBytes(desc, values));
+        return gv::openVolume(path(name))->info().axes;
+    };
+    SUBCASE("none recorded: voxel order") { CHECK(axesOf(d, "orient_none.nii") == glm::ivec3(1, 2, 3)); }
+    SUBCASE("sform: x reversed (radiological LAS), in both byte orders, scaled by the spacing") {
+        gvtest::NiftiDesc f = d;
+        f.sformCode = 4;  // MNI
+        f.srow[0] = glm::vec4(-2.0f, 0.0f, 0.0f, 90.0f);
+        f.srow[1] = glm::vec4(0.0f, 2.0f, 0.0f, -126.0f);
+        f.srow[2] = glm::vec4(0.0f, 0.0f, 2.0f, -72.0f);
+        CHECK(axesOf(f, "orient_las.nii") == glm::ivec3(-1, 2, 3));
+        f.endian = Endian::Big;
+        CHECK(axesOf(f, "orient_las_big.nii") == glm::ivec3(-1, 2, 3));
+        CHECK(gv::orientationName(glm::ivec3(-1, 2, 3)) == "LAS");
+    }
+    SUBCASE("sform: a permutation (voxel x runs anterior, y superior, z right)") {
+        gvtest::NiftiDesc f = d;
+        f.sformCode = 1;
+        f.srow[0] = glm::vec4(0.0f, 0.0f, 1.0f, 0.0f);
+        f.srow[1] = glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
+        f.srow[2] = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);
+        CHECK(axesOf(f, "orient_perm.nii") == glm::ivec3(2, 3, 1));
+        CHECK(gv::orientationName(glm::ivec3(2, 3, 1)) == "ASR");
+    }
+    SUBCASE("qform: 180 degrees about z, then qfac -1 reverses z; the sform wins when both are set") {
+        gvtest::NiftiDesc q = d;
+        q.qformCode = 1;
+        q.quatern = glm::vec3(0.0f, 0.0f, 1.0f);
+        CHECK(axesOf(q, "orient_q.nii") == glm::ivec3(-1, -2, 3));
+        q.qfac = -1.0f;
+        CHECK(axesOf(q, "orient_qfac.nii") == glm::ivec3(-1, -2, -3));
+        q.sformCode = 2;  // identity srow
+        CHECK(axesOf(q, "orient_both.nii") == glm::ivec3(1, 2, 3));
+    }
+    SUBCASE("oblique matrices map to the axes they are closest to") {
+        const auto rotatedZ = [](float degrees) {
+            const float r = glm::radians(degrees);
+            glm::mat3 m(1.0f);
+            m[0] = glm::vec3(std::cos(r), std::sin(r), 0.0f);
+            m[1] = glm::vec3(-std::sin(r), std::cos(r), 0.0f);
+            return m;
+        };
+        CHECK(gv::nearestAxes(rotatedZ(20.0f)) == glm::ivec3(1, 2, 3));
+        CHECK(gv::nearestAxes(rotatedZ(70.0f)) == glm::ivec3(2, -1, 3));
+        CHECK(gv::nearestAxes(rotatedZ(-160.0f)) == glm::ivec3(-1, -2, 3));
+    }
+    SUBCASE("a degenerate sform or a quaternion longer than 1 is refused naming the field") {
+        gvtest::NiftiDesc f = d;
+        f.sformCode = 1;
+        f.srow[0] = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        f.srow[1] = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);
+        f.srow[2] = glm::vec4(0.0f, 0.0f, 1.0f, 0.0f);
+        gvtest::writeFile(path("orient_bad_sform.nii"), gvtest::niftiBytes(f, values));
+        expectOpenError(path("orient_bad_sform.nii"), gv::ErrorCode::BadFile,
+                        {"orient_bad_sform.nii", "srow_x/y/z[0]", "sform_code to 0"});
+        gvtest::NiftiDesc q = d;
+        q.qformCode = 1;
+        q.quatern = glm::vec3(1.0f, 1.0f, 0.0f);
+        gvtest::writeFile(path("orient_bad_q.nii"), gvtest::niftiBytes(q, values));
+        expectOpenError(path("orient_bad_q.nii"), gv::ErrorCode::BadFile, {"orient_bad_q.nii", "quatern_b/c/d", "qform_code to 0"});
+    }
+}
+
 TEST_CASE("volume loaders: slices can be read in any order, the compressed stream rewinds") {
     const glm::uvec3 dims(6, 4, 9);
     const std::vector<float> values = gvtest::testVolume(dims);

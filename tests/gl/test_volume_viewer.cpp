@@ -424,3 +424,65 @@ TEST_CASE("volume viewer: a corrupt brick met while rendering stops the frame wi
     CHECK(threw);
     std::remove(corrupt.c_str());
 }
+
+TEST_CASE("volume viewer: a NIfTI stored mirrored and transposed, with the sform saying so, renders like the original") {
+    GV_REQUIRE_CONTEXT();
+    // An asymmetric scene: a ball off-centre and a bar along x, in RAS voxel order.
+    const glm::uvec3 dims(40, 32, 24);
+    std::vector<float> ras(size_t(dims.x) * dims.y * dims.z, 0.0f);
+    for (uint32_t z = 0; z < dims.z; ++z)
+        for (uint32_t y = 0; y < dims.y; ++y)
+            for (uint32_t x = 0; x < dims.x; ++x) {
+                const float ball = glm::length(glm::vec3(x, y, z) - glm::vec3(11.0f, 18.0f, 13.0f));
+                const bool bar = x >= 20 && x < 36 && y >= 6 && y < 11 && z >= 4 && z < 9;
+                ras[(size_t(z) * dims.y + y) * dims.x + x] = ball < 7.0f ? 200.0f : bar ? 120.0f : 0.0f;
+            }
+    // The same voxels stored with x reversed and y, z swapped: voxel (i, j, k) of the stored file
+    // is RAS voxel (W - 1 - i, k, j). Its sform maps it back: column 0 -x, column 1 +z, column 2 +y.
+    const glm::uvec3 stored(dims.x, dims.z, dims.y);
+    std::vector<float> las(ras.size());
+    for (uint32_t k = 0; k < stored.z; ++k)
+        for (uint32_t j = 0; j < stored.y; ++j)
+            for (uint32_t i = 0; i < stored.x; ++i)
+                las[(size_t(k) * stored.y + j) * stored.x + i] = ras[(size_t(j) * dims.y + k) * dims.x + (dims.x - 1 - i)];
+    gvtest::NiftiDesc a;
+    a.dims = dims;
+    gvtest::NiftiDesc b;
+    b.dims = stored;
+    b.sformCode = 1;
+    b.srow[0] = glm::vec4(-1.0f, 0.0f, 0.0f, 0.0f);
+    b.srow[1] = glm::vec4(0.0f, 0.0f, 1.0f, 0.0f);
+    b.srow[2] = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);
+    gvtest::NiftiDesc ignored = b;
+    ignored.sformCode = 0;  // the same stored voxels drawn in file order
+    const std::string tag = std::to_string(::getpid());
+    const auto render = [&](const gvtest::NiftiDesc& desc, const std::vector<float>& voxels, const std::string& name) {
+        const std::string nii = gvtest::outputPath("volume_viewer_orient_" + name + "_" + tag + ".nii");
+        const std::string gvb = gvtest::outputPath("volume_viewer_orient_" + name + "_" + tag + ".gvb");
+        gvtest::writeFile(nii, gvtest::niftiBytes(desc, voxels));
+        gv::convertVolume(*gv::openVolume(nii), gvb);
+        auto producer = std::make_shared<gv::BrickFileProducer>(std::make_shared<gv::BrickFile>(gvb));
+        gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
+        volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+        const glm::mat4 model = gvexample::viewerModel(*producer);
+        const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.0f, 1.0f), model);
+        gv::RenderTarget target(kSize, kSize);
+        gv::RenderOptions o;
+        o.mode = gv::RenderMode::Quality;
+        // The light is fixed in the world, as the example keeps it: gradient normals are in tree
+        // space, which the orientation turns (and mirrors).
+        o.lightDirection = gvexample::treeLightDirection(model, glm::vec3(0.4f, 0.7f, 0.6f));
+        CHECK(volume.renderFrame(camera, target, o).converged);
+        std::remove(nii.c_str());
+        std::remove(gvb.c_str());
+        return gvexample::onBackground(gv::readTexture(target.color));
+    };
+    const gv::Image original = render(a, ras, "ras");
+    const gv::Image oriented = render(b, las, "lsa");
+    const gv::Image fileOrder = render(ignored, las, "file_order");
+    const gv::ImageDiff same = gvtest::checkImage(oriented, original, "volume_viewer_orientation", {16, 0.25, 45.0});
+    const gv::ImageDiff other = gv::compareImages(fileOrder, original);
+    MESSAGE("stored LSA with its sform vs RAS: PSNR " << same.psnr << " dB, mean " << same.meanAbs
+                                                      << "; the same voxels in file order: mean " << other.meanAbs);
+    CHECK(other.meanAbs > 10.0 * std::max(same.meanAbs, 0.1));  // the orientation is what makes them agree
+}

@@ -155,8 +155,9 @@ int main(int argc, char** argv) {
             source = raw ? gv::openRawVolume(input, rawDesc) : gv::openVolume(input);
         }
         const gv::VolumeInfo& info = source->info();
-        std::printf("gv-convert: %s: %u x %u x %u %s, spacing %g x %g x %g\n", info.path.c_str(), info.dims.x, info.dims.y,
-                    info.dims.z, gv::scalarTypeName(info.type), double(info.spacing.x), double(info.spacing.y), double(info.spacing.z));
+        std::printf("gv-convert: %s: %u x %u x %u %s, spacing %g x %g x %g, voxel axes towards %s\n", info.path.c_str(),
+                    info.dims.x, info.dims.y, info.dims.z, gv::scalarTypeName(info.type), double(info.spacing.x),
+                    double(info.spacing.y), double(info.spacing.z), gv::orientationName(info.axes).c_str());
         std::fflush(stdout);
         const auto start = std::chrono::steady_clock::now();
         const bool bar = !quiet && isatty(2);
