@@ -742,6 +742,45 @@ int main(int argc, char** argv) {
                                       std::string(last / first <= 1.5 ? "PASS " : "FAIL ") + fmt(last / first, 2) + "x"});
         }
 
+        // Workgroup shape of the compute renderer (VolumeDesc::renderGroupWidth/Height), on the
+        // converged sphere (coherent rays, early opaque exits) and the fuzzy hypertexture (long
+        // semi-transparent marches): the same views as above, every shape side by side.
+        {
+            std::printf("\n[workgroup shape]\n");
+            struct Shape { uint32_t w, h; };
+            std::vector<Shape> shapes = {{8, 8}, {16, 8}, {8, 16}, {16, 16}, {32, 4}, {32, 8}, {4, 4}};
+            if (software && quick) shapes = {{8, 8}, {16, 16}, {4, 4}};
+            const int sw = software ? 256 : 1920, sh = software ? 256 : 1080, hw = software ? 256 : 1024;
+            uint32_t htDepth = 0;
+            while ((8u << htDepth) < uint32_t(denseRes)) ++htDepth;
+            double sphereBase = 0.0, hyperBase = 0.0;
+            for (const Shape& shape : shapes) {
+                const auto measure = [&](std::shared_ptr<const gv::Producer> producer, uint32_t depth, int w, int h) {
+                    gv::VolumeDesc d = benchDesc(depth, poolMb);
+                    d.renderGroupWidth = shape.w;
+                    d.renderGroupHeight = shape.h;
+                    gv::Volume v(d, std::move(producer));
+                    gv::RenderTarget target(w, h);
+                    const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h));
+                    v.renderFrame(cam, target, qualityOptions());
+                    return timeConverged(v, target, cam, frames);
+                };
+                const Timing sphereTime = measure(std::make_shared<gvexample::SphereGpuProducer>(), 10, sw, sh);
+                const Timing hyperTime = measure(
+                    std::make_shared<gvexample::HypertextureGpuProducer>(gvexample::HypertextureParams{}), htDepth, hw, hw);
+                if (sphereBase == 0.0) {
+                    sphereBase = sphereTime.ms;
+                    hyperBase = hyperTime.ms;
+                }
+                report.add({"workgroup shape", std::to_string(shape.w) + "x" + std::to_string(shape.h),
+                            {{"sphere " + std::to_string(sw) + "x" + std::to_string(sh) + " ms", fmt(sphereTime.ms, 3)},
+                             {"sphere vs 8x8", fmt(sphereTime.ms / sphereBase, 2) + "x"},
+                             {"hypertexture " + std::to_string(hw) + "^2 ms", fmt(hyperTime.ms, 3)},
+                             {"hypertexture vs 8x8", fmt(hyperTime.ms / hyperBase, 2) + "x"},
+                             {"timing", timingName(sphereTime)}}});
+            }
+        }
+
         // Producers: bricks per second from an empty cache (quality rounds).
         {
             std::printf("\n[producers]\n");

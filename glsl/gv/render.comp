@@ -5,7 +5,12 @@
 #include "gv_render_hook.glsl"  // gv::ShadingDesc::hookGlsl: gv_shade and its uniforms
 #endif
 
-layout(local_size_x = 8, local_size_y = 8) in;
+// Pixels per workgroup: VolumeDesc::renderGroupWidth / renderGroupHeight.
+#ifndef GV_RENDER_GROUP_X
+#define GV_RENDER_GROUP_X 8
+#define GV_RENDER_GROUP_Y 8
+#endif
+layout(local_size_x = GV_RENDER_GROUP_X, local_size_y = GV_RENDER_GROUP_Y) in;
 layout(rgba8, binding = GV_IMAGE_COLOR) uniform writeonly image2D gv_out_color;
 layout(r32f, binding = GV_IMAGE_DEPTH) uniform writeonly image2D gv_out_depth;
 layout(binding = GV_TEXTURE_INPUT_DEPTH) uniform sampler2D gv_in_depth;

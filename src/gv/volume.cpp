@@ -109,6 +109,15 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
       producer_(std::move(producer)), assembler_(assembler ? *assembler : gl::ShaderAssembler()),
       programs_(assembler_) {
     if (!producer_) throw Error(ErrorCode::BadArgument, "Volume needs a producer (got null)");
+    if (desc.renderGroupWidth == 0 || desc.renderGroupHeight == 0 ||
+        uint64_t{desc.renderGroupWidth} * desc.renderGroupHeight > 1024)
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::renderGroupWidth x renderGroupHeight = " +
+                                                std::to_string(desc.renderGroupWidth) + " x " +
+                                                std::to_string(desc.renderGroupHeight) +
+                                                ": each must be >= 1 and their product <= 1024 (OpenGL's guaranteed "
+                                                "workgroup size); the default is 8 x 8");
+    renderGroupWidth_ = desc.renderGroupWidth;
+    renderGroupHeight_ = desc.renderGroupHeight;
     if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
     else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
 
@@ -379,6 +388,8 @@ gl::Defines Volume::renderDefines() const {
         d.emplace_back("GV_CUSTOM_SHADE", "1");
         if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
     }
+    d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));
+    d.emplace_back("GV_RENDER_GROUP_Y", std::to_string(renderGroupHeight_));
     return d;
 }
 
@@ -633,7 +644,8 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     if (options.inputNearDepth) options.inputNearDepth->bindUnit(GV_TEXTURE_INPUT_NEAR_DEPTH);
     if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
-    glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
+    glDispatchCompute(GLuint((uint32_t(target.width()) + renderGroupWidth_ - 1) / renderGroupWidth_),
+                      GLuint((uint32_t(target.height()) + renderGroupHeight_ - 1) / renderGroupHeight_), 1);
     glEndQuery(GL_TIME_ELAPSED);
     // Outputs are read next by texture fetches (another volume's input depth, user shaders),
     // framebuffer blits, readbacks and the feedback copies below.

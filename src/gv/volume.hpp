@@ -105,6 +105,9 @@ struct VolumeDesc {
     uint32_t maxLoadsPerFrame = 0;         // 0 = unlimited (CPU producers: capped by the staging ring)
     unsigned workerThreads = 0;            // CPU producers; 0 = hardware concurrency
     ShadingDesc shading;                   // render-time shading of this tree (gv/shading.hpp)
+    // Pixels per workgroup of the compute renderer (render.comp), width x height; at most 1024
+    // in all. 8 x 8 measured best of the shapes in docs/performance.md ("Workgroup shape").
+    uint32_t renderGroupWidth = 8, renderGroupHeight = 8;
 };
 
 // Running totals of what the producer answered since the volume was made.
@@ -241,6 +244,7 @@ private:
     gl::Buffer oracleCounts_;         // GPU producers: GV_BINDING_ORACLE_COUNTS (mapped)
     ProducerTotals totals_;           // CPU-side counts (GPU node answers live in oracleCounts_)
     ShadingDesc shading_;
+    uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;
     TransferFunction transfer_;
     gl::Texture transferLut_;
     void setHookUniforms(const gl::Program& program) const;

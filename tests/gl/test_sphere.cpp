@@ -94,6 +94,46 @@ TEST_CASE("sphere: quality mode converges to zero requests and matches the analy
     gvtest::checkGolden(image, "core/sphere_gpu_quality", {24, 0.5, 0.0});
 }
 
+TEST_CASE("sphere: any renderer workgroup shape gives the same image; impossible shapes are refused") {
+    GV_REQUIRE_CONTEXT();
+    // 100^2 is not a multiple of any shape below but 4 x 4: the edge groups run partly outside.
+    gv::RenderTarget target(100, 100);
+    gv::Image images[4];
+    const uint32_t shapes[4][2] = {{8, 8}, {16, 4}, {3, 5}, {32, 32}};
+    for (int i = 0; i < 4; ++i) {
+        gv::VolumeDesc d = treeDesc();
+        d.renderGroupWidth = shapes[i][0];
+        d.renderGroupHeight = shapes[i][1];
+        gv::Volume volume(d, gpuSphere());
+        gv::FrameStats s;
+        images[i] = renderImage(volume, target, camera(), quality(), &s);
+        CHECK(s.converged);
+    }
+    for (int i = 1; i < 4; ++i) {
+        const gv::ImageDiff d = gv::compareImages(images[i], images[0]);
+        MESSAGE("shape " << shapes[i][0] << " x " << shapes[i][1] << ": max " << d.maxAbs << ", mean " << d.meanAbs
+                         << ", " << d.differingPixels << " pixels differ");
+        // Not bit-exact: which rays share a SIMD batch changes with the shape, and llvmpipe's
+        // rounding with it (one step in a handful of pixels).
+        CHECK(d.maxAbs <= 1);
+        CHECK(d.differingPixels <= 20);
+    }
+    for (const auto& bad : {std::pair<uint32_t, uint32_t>{0, 8}, {64, 32}}) {
+        gv::VolumeDesc d = treeDesc();
+        d.renderGroupWidth = bad.first;
+        d.renderGroupHeight = bad.second;
+        bool threw = false;
+        try {
+            gv::Volume volume(d, gpuSphere());
+        } catch (const gv::Error& e) {
+            threw = true;
+            CHECK(std::string(e.what()).find("renderGroupWidth") != std::string::npos);
+            CHECK(e.code() == gv::ErrorCode::BadArgument);
+        }
+        CHECK(threw);
+    }
+}
+
 TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give the same image") {
     GV_REQUIRE_CONTEXT();
     gv::RenderTarget target(96, 96);
