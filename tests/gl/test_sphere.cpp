@@ -94,7 +94,7 @@ TEST_CASE("sphere: quality mode converges to zero requests and matches the analy
     gvtest::checkGolden(image, "core/sphere_gpu_quality", {24, 0.5, 0.0});
 }
 
-TEST_CASE("sphere: any renderer workgroup shape gives the same image; impossible shapes are refused") {
+TEST_CASE("sphere: any renderer workgroup shape gives the same image, impossible shapes are refused") {
     GV_REQUIRE_CONTEXT();
     // 100^2 is not a multiple of any shape below but 4 x 4: the edge groups run partly outside.
     gv::RenderTarget target(100, 100);
