@@ -396,7 +396,7 @@ double cacheManagerMsPerFrame(uint32_t requests, int frames) {
 } // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
+    bool quick = false, cacheManagerOnly = false;
     std::string jsonPath, mdPath, backend, imagesDir, volumePath = gvexample::defaultVolumePath();
     int denseRes = 0;
     for (int i = 1; i < argc; ++i) {
@@ -406,6 +406,7 @@ int main(int argc, char** argv) {
             return argv[++i];
         };
         if (a == "--quick") quick = true;
+        else if (a == "--cache-manager") cacheManagerOnly = true;
         else if (a == "--json") jsonPath = next();
         else if (a == "--md") mdPath = next();
         else if (a == "--dense-res") denseRes = std::atoi(next().c_str());
@@ -414,15 +415,22 @@ int main(int argc, char** argv) {
         else if (a == "--volume") volumePath = next();
         else if (a == "--help" || a == "-h") {
             std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--images DIR] [--dense-res R] [--backend egl|egl-device|osmesa]\n"
-                        "         [--volume FILE]\n"
+                        "         [--volume FILE] [--cache-manager]\n"
                         "  --images DIR  also write each method's image of the converged views (same data, same view)\n"
                         "  --volume FILE the real-data scene (NIfTI, NRRD or .gvb; default: the ch2 MRI template of\n"
-                        "                mricron-data when installed; none: the scene is left out)\n");
+                        "                mricron-data when installed; none: the scene is left out)\n"
+                        "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
             return 2;
         }
+    }
+    if (cacheManagerOnly) {
+        // The CPU section alone, repeated: its spread on a shared host is the figure to read.
+        for (int run = 0; run < 5; ++run)
+            std::printf("cache manager, 10000 requests: %.3f ms/frame\n", cacheManagerMsPerFrame(10000, quick ? 60 : 300));
+        return 0;
     }
     try {
         gv::gl::ContextDesc cd;
