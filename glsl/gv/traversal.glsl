@@ -129,6 +129,12 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
     // tile makes its ancestors used), so stamping every tile of every descent was redundant
     // memory traffic (each ray repeats the upper levels on every descent).
     gv_touch_tile(d.node);
+    // Read again, not kept from the loop: after a `break`, llvmpipe (Mesa 22.3) returned d.words
+    // as (0, 0) for some descents while feedback was on (14 079 of them while a 96^2 sphere
+    // converged; none in a frozen frame, none for constant nodes), so the brick request below
+    // was lost and the marcher took a data node for an empty one: 914 bricks instead of 920.
+    // The node's line is in the cache already.
+    d.words = gv_nodes[d.node];
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
