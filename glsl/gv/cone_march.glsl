@@ -43,7 +43,8 @@ struct GvMarchResult {
     vec4 color;         // premultiplied, front-to-back composited
     float hitT;         // parameter where opacity first reached 0.5, or -1
     uint steps;         // samples taken (for statistics / heat maps)
-    uint visits;        // node descents (each walks root -> node)
+    uint visits;        // node descents (each walks root -> node, or parent -> node: GV_PARENT_RESTART)
+    uint nodeReads;     // node words read by those descents
 };
 
 #ifdef GV_TRANSFER_FUNCTION
@@ -138,6 +139,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.hitT = -1.0;
     r.steps = 0u;
     r.visits = 0u;
+    r.nodeReads = 0u;
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
     // Missing data might be opaque: once a ray meets a region whose data is not there at the
@@ -149,13 +151,33 @@ GvMarchResult gv_cone_march(GvRay ray) {
     // in the request header), so a frame is never called converged while rays give up.
     const uint kMaxNodes = 4096u;
     uint visit = 0u;
+#ifdef GV_PARENT_RESTART
+    GvDescent resume = gv_descent_at_root();
+    resume.level = 0xFFFFFFFFu;  // nothing to resume yet
+#endif
     for (; visit < kMaxNodes && t < ray.tMax && !gv_stop(r); ++visit) {
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
         uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
+#ifdef GV_PARENT_RESTART
+        // Restart from the last node's parent where the point is still inside it (a depth-1
+        // short stack: VolumeDesc::traversal), else from the root.
+        GvDescent start = gv_descent_at_root();
+        if (gv_can_resume(resume, p, target)) {
+            start = resume;
+            start.incomplete = false;
+        }
+        GvDescent d = gv_descend_from(start, p, target, t, ask, resume);
+#else
         GvDescent d = gv_descend(p, target, t, ask);
+#endif
         r.visits += 1u;
+#ifdef GV_PARENT_RESTART
+        r.nodeReads += d.level - start.level + 1u;
+#else
+        r.nodeReads += d.level + 1u;
+#endif
         if (d.incomplete) ask = false;
         // max(): a point that rounding put just outside its node's box (the child index is
         // clamped into the parent) would otherwise exit behind t and walk backwards for ever.

@@ -73,15 +73,14 @@ uint gv_child_of(vec3 p, inout vec3 boxMin, inout float boxSize) {
     return c.x + GV_BRANCHING * (c.y + GV_BRANCHING * c.z);
 }
 
-// Public: descends from the root towards `targetLevel` at tree-space point p. With `ask`, it
-// emits requests for what is missing (subdivision of the deepest node when it is too coarse,
-// its brick, and the brick one level above it for blending).
-GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
+// Public: the state of a descent on entering the root, where gv_descend starts.
+GvDescent gv_descent_at_root() {
     GvDescent d;
     d.node = GV_ROOT_NODE;
     d.level = 0u;
     d.boxMin = vec3(0.0);
     d.boxSize = 1.0;
+    d.words = uvec2(0u);
     d.slot = 0u;
     d.slotLevel = 0u;
     d.slotMin = vec3(0.0);
@@ -90,9 +89,24 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
     d.parentSlot = 0u;
     d.parentMin = vec3(0.0);
     d.parentSize = 1.0;
+    return d;
+}
+
+// Public: descends towards `targetLevel` at tree-space point p from `start`, the state on
+// entering some node on p's path (gv_descent_at_root(), or the `resume` of an earlier descent).
+// With `ask`, it emits requests for what is missing (subdivision of the deepest node when it is
+// too coarse, its brick, and the brick one level above it for blending). `resume` receives the
+// state on entering the returned node's parent (level 0xFFFFFFFF when the descent did not leave
+// `start`): a later descent whose point lies in that parent's box and whose target level is
+// deeper may start there (gv_can_resume), and reads the same nodes below it, without the levels
+// above (a short stack of depth one).
+GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float distance, bool ask, out GvDescent resume) {
+    GvDescent d = start;
+    GvDescent entered = start;  // the state on entering d.node
+    resume = start;
+    resume.level = 0xFFFFFFFFu;
     for (;;) {
         uvec2 w = gv_nodes[d.node];
-        d.words = w;
         bool hasData = (w.x & GV_NODE_HAS_DATA_BIT) != 0u;
         if (hasData && w.y != GV_NULL_SLOT) {
             gv_touch_brick(w.y);
@@ -113,6 +127,7 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
             // yet with `break` llvmpipe's converged sphere took 17.3 samples/ray instead of
             // 12.1 (measured with --stats; cause not found, likely code generation).
             gv_touch_tile(d.node);
+            d.words = w;
             return d;
         }
         if (d.level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
@@ -122,24 +137,43 @@ GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
             if (ask) gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
             break;
         }
+        resume = entered;
         d.node = child * GV_NODES_PER_TILE + gv_child_of(p, d.boxMin, d.boxSize);
         d.level += 1u;
+        entered = d;
     }
     // Only the deepest tile is stamped: the CPU cache manager closes "used" upwards (a used
     // tile makes its ancestors used), so stamping every tile of every descent was redundant
     // memory traffic (each ray repeats the upper levels on every descent).
     gv_touch_tile(d.node);
-    // Read again, not kept from the loop: after a `break`, llvmpipe (Mesa 22.3) returned d.words
-    // as (0, 0) for some descents while feedback was on (14 079 of them while a 96^2 sphere
-    // converged; none in a frozen frame, none for constant nodes), so the brick request below
-    // was lost and the marcher took a data node for an empty one: 914 bricks instead of 920.
-    // The node's line is in the cache already.
+    // Read again, not kept from the loop: kept in `d` through the loop, llvmpipe (Mesa 22.3)
+    // returned d.words as (0, 0) after a `break` for some descents while feedback was on
+    // (14 079 of them while a 96^2 sphere converged; none in a frozen frame, none for constant
+    // nodes), so the brick request below was lost and the marcher took a data node for an
+    // empty one: 914 bricks instead of 920. The node's line is in the cache already.
     d.words = gv_nodes[d.node];
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
     }
     return d;
+}
+
+// Public: descends from the root towards `targetLevel` at tree-space point p (see
+// gv_descend_from; every node on the path is read).
+GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
+    GvDescent unused;
+    return gv_descend_from(gv_descent_at_root(), p, targetLevel, distance, ask, unused);
+}
+
+// Public: whether a later descent at p towards `targetLevel` may start from `resume` (see
+// gv_descend_from): p inside its box and the target deeper than it. A resumed descent owes
+// nothing to the levels above: they were read, stamped and asked for by the descent that left
+// it, and only the level just above the target asks for a brick (the blend partner), which is
+// at or below `resume` here; so its `incomplete` starts false.
+bool gv_can_resume(GvDescent resume, vec3 p, uint targetLevel) {
+    return resume.level < targetLevel && all(greaterThanEqual(p, resume.boxMin)) &&
+           all(lessThan(p, resume.boxMin + vec3(resume.boxSize)));
 }
 
 // Public: ray parameter where the ray leaves the box (ray origin o, inverse direction invDir).

@@ -118,6 +118,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                                 "workgroup size); the default is 8 x 8");
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
+    if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::traversal is not a Traversal value: use Restart or ParentRestart");
+    traversal_ = desc.traversal;
     if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
     else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
 
@@ -388,6 +391,7 @@ gl::Defines Volume::renderDefines() const {
         d.emplace_back("GV_CUSTOM_SHADE", "1");
         if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
     }
+    if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));
     d.emplace_back("GV_RENDER_GROUP_Y", std::to_string(renderGroupHeight_));
     return d;
@@ -661,6 +665,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         stats.statRays = c[0];
         stats.samplesPerRay = c[0] ? double(c[1]) / c[0] : 0.0;
         stats.descentsPerRay = c[0] ? double(c[2]) / c[0] : 0.0;
+        stats.nodeReadsPerRay = c[0] ? double(c[3]) / c[0] : 0.0;
     }
 }
 

@@ -93,10 +93,12 @@ struct FrameStats {
                                       // render's fence: a call reports the rounds produced since
                                       // the previous call's last render
     // RenderOptions::collectRenderStats only, last round: rays that met the volume's box, and
-    // their mean samples and node descents.
+    // their mean samples, node descents and node words read by those descents.
     uint64_t statRays = 0;
-    double samplesPerRay = 0.0, descentsPerRay = 0.0;
+    double samplesPerRay = 0.0, descentsPerRay = 0.0, nodeReadsPerRay = 0.0;
 };
+
+enum class Traversal { Restart, ParentRestart };
 
 struct VolumeDesc {
     TreeDesc tree;
@@ -108,6 +110,12 @@ struct VolumeDesc {
     // Pixels per workgroup of the compute renderer (render.comp), width x height; at most 1024
     // in all. 8 x 8 measured best of the shapes in docs/performance.md ("Workgroup shape").
     uint32_t renderGroupWidth = 8, renderGroupHeight = 8;
+    // How the compute renderer finds the next node after leaving one: from the root every time
+    // (Restart), or from the left node's parent while the ray is still inside it (ParentRestart,
+    // a short stack of depth one). Both find the same nodes and give the same image; the parent
+    // restart reads a third fewer node words but measured no faster on llvmpipe, where sampling
+    // dominates (docs/performance.md, "Traversal"), so Restart stays the default.
+    Traversal traversal = Traversal::Restart;
 };
 
 // Running totals of what the producer answered since the volume was made.
@@ -245,6 +253,7 @@ private:
     ProducerTotals totals_;           // CPU-side counts (GPU node answers live in oracleCounts_)
     ShadingDesc shading_;
     uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;
+    Traversal traversal_ = Traversal::Restart;
     TransferFunction transfer_;
     gl::Texture transferLut_;
     void setHookUniforms(const gl::Program& program) const;

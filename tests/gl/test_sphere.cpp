@@ -134,6 +134,47 @@ TEST_CASE("sphere: any renderer workgroup shape gives the same image, impossible
     }
 }
 
+TEST_CASE("sphere: descents restarted from the left node's parent read fewer nodes for the same image, requests and bricks") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(96, 96);
+    gv::Image images[2];
+    gv::FrameStats converge[2], counted[2];
+    const gv::Traversal traversals[2] = {gv::Traversal::Restart, gv::Traversal::ParentRestart};
+    for (int i = 0; i < 2; ++i) {
+        gv::VolumeDesc d = treeDesc();
+        d.traversal = traversals[i];
+        gv::Volume volume(d, gpuSphere());
+        images[i] = renderImage(volume, target, camera(), quality(), &converge[i]);
+        gv::RenderOptions stats;
+        stats.freezeCache = true;
+        stats.collectRenderStats = true;
+        renderImage(volume, target, camera(), stats, &counted[i]);
+        CHECK(converge[i].converged);
+    }
+    const gv::ImageDiff diff = gv::compareImages(images[1], images[0]);
+    MESSAGE("restart: " << counted[0].descentsPerRay << " descents, " << counted[0].nodeReadsPerRay
+                        << " node reads per ray; parent restart: " << counted[1].descentsPerRay << " descents, "
+                        << counted[1].nodeReadsPerRay << " node reads; images: max " << diff.maxAbs << ", "
+                        << diff.differingPixels << " pixels differ; " << converge[0].requests << " / "
+                        << converge[1].requests << " requests, " << converge[0].bricksProduced << " / "
+                        << converge[1].bricksProduced << " bricks");
+    // The same nodes are found, so everything downstream is identical, not merely close.
+    CHECK(diff.maxAbs == 0);
+    CHECK(converge[1].requests == converge[0].requests);
+    CHECK(converge[1].bricksProduced == converge[0].bricksProduced);
+    CHECK(counted[1].descentsPerRay == counted[0].descentsPerRay);
+    CHECK(counted[1].nodeReadsPerRay < 0.75 * counted[0].nodeReadsPerRay);
+
+    gv::VolumeDesc bad = treeDesc();
+    bad.traversal = static_cast<gv::Traversal>(7);
+    try {
+        gv::Volume volume(bad, gpuSphere());
+        FAIL("a traversal that is not a Traversal value was accepted");
+    } catch (const gv::Error& e) {
+        CHECK(std::string(e.what()).find("VolumeDesc::traversal") != std::string::npos);
+    }
+}
+
 TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give the same image") {
     GV_REQUIRE_CONTEXT();
     gv::RenderTarget target(96, 96);
