@@ -397,6 +397,7 @@ double cacheManagerMsPerFrame(uint32_t requests, int frames) {
 
 int main(int argc, char** argv) {
     bool quick = false, cacheManagerOnly = false;
+    std::string only;  // comma-separated section names, empty = all
     std::string jsonPath, mdPath, backend, imagesDir, volumePath = gvexample::defaultVolumePath();
     int denseRes = 0;
     for (int i = 1; i < argc; ++i) {
@@ -407,6 +408,7 @@ int main(int argc, char** argv) {
         };
         if (a == "--quick") quick = true;
         else if (a == "--cache-manager") cacheManagerOnly = true;
+        else if (a == "--only") only = "," + next() + ",";
         else if (a == "--json") jsonPath = next();
         else if (a == "--md") mdPath = next();
         else if (a == "--dense-res") denseRes = std::atoi(next().c_str());
@@ -415,11 +417,13 @@ int main(int argc, char** argv) {
         else if (a == "--volume") volumePath = next();
         else if (a == "--help" || a == "-h") {
             std::printf("gv-bench [--quick] [--json FILE] [--md FILE] [--images DIR] [--dense-res R] [--backend egl|egl-device|osmesa]\n"
-                        "         [--volume FILE] [--cache-manager]\n"
+                        "         [--volume FILE] [--cache-manager] [--only SECTIONS]\n"
                         "  --images DIR  also write each method's image of the converged views (same data, same view)\n"
                         "  --volume FILE the real-data scene (NIfTI, NRRD or .gvb; default: the ch2 MRI template of\n"
                         "                mricron-data when installed; none: the scene is left out)\n"
-                        "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n");
+                        "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
+                        "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
+                        "                traversal, producers, mri, cache\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -452,6 +456,9 @@ int main(int argc, char** argv) {
         std::printf("gv-bench: %s | %s | %s | %s | commit %s\n", gv::gl::backendName(info.backend), info.renderer.c_str(),
                     info.version.c_str(), date, GV_GIT_COMMIT);
         Report report;
+        const auto runs = [&only](const char* section) {
+            return only.empty() || only.find("," + std::string(section) + ",") != std::string::npos;
+        };
 
         struct Size { const char* name; int w, h; };
         std::vector<Size> sizes = {{"512x512", 512, 512}, {"1920x1080", 1920, 1080}};
@@ -475,7 +482,7 @@ int main(int argc, char** argv) {
         std::printf("NanoVDB grid %d^3: %.1f MiB, built in %.0f ms\n", denseRes, double(nano.bytes()) / 1048576.0, nano.buildMs());
 #endif
 
-        for (const Size& size : sizes) {
+        for (const Size& size : runs("sphere") ? sizes : std::vector<Size>{}) {
             std::printf("\n[sphere %s]\n", size.name);
             const float aspect = float(size.w) / float(size.h);
             const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, aspect);
@@ -602,7 +609,7 @@ int main(int argc, char** argv) {
 
         // Fuzzy hypertexture: semi-transparent, so rays take many samples before they saturate:
         // the case where a dense march pays least for its lack of a tree.
-        {
+        if (runs("hypertexture")) {
             const int w = software ? 256 : 1024;
             const std::string name = std::to_string(w) + "x" + std::to_string(w);
             std::printf("\n[hypertexture %s]\n", name.c_str());
@@ -657,7 +664,7 @@ int main(int argc, char** argv) {
         // Mandelbulb: an opaque fractal surface with much empty space inside its bounding box
         // and normals computed in the renderer (gradient), converged and on a fly-in that ends
         // at level 13 (the seed's "teleportation problem" on detail that never ends).
-        {
+        if (runs("mandelbulb")) {
             const int w = software ? 256 : 1024;
             const std::string name = std::to_string(w) + "x" + std::to_string(w);
             std::printf("\n[mandelbulb %s]\n", name.c_str());
@@ -727,7 +734,7 @@ int main(int argc, char** argv) {
         }
 
         // Scaling: the same view at growing virtual resolution (B * 2^depth).
-        {
+        if (runs("scaling")) {
             std::printf("\n[scaling]\n");
             // 512^2: the sphere spans ~360 pixels, which 512^3 virtual voxels already resolve;
             // every finer tree holds detail below the pixel that rays must not pay for.
@@ -753,7 +760,7 @@ int main(int argc, char** argv) {
         // Workgroup shape of the compute renderer (VolumeDesc::renderGroupWidth/Height), on the
         // converged sphere (coherent rays, early opaque exits) and the fuzzy hypertexture (long
         // semi-transparent marches): the same views as above, every shape side by side.
-        {
+        if (runs("workgroup")) {
             std::printf("\n[workgroup shape]\n");
             struct Shape { uint32_t w, h; };
             std::vector<Shape> shapes = {{8, 8}, {16, 8}, {8, 16}, {16, 16}, {32, 4}, {32, 8}, {4, 4}};
@@ -789,8 +796,49 @@ int main(int argc, char** argv) {
             }
         }
 
+        // Traversal (VolumeDesc::traversal): every descent from the root, against descents that
+        // restart from the left node's parent while the ray is still inside it (a short stack of
+        // depth one). Same views as the workgroup shapes; both must give the same image.
+        if (runs("traversal")) {
+            std::printf("\n[traversal]\n");
+            const int sw = software ? 256 : 1920, sh = software ? 256 : 1080, hw = software ? 256 : 1024;
+            uint32_t htDepth = 0;
+            while ((8u << htDepth) < uint32_t(denseRes)) ++htDepth;
+            struct Run { Timing time; double nodeReads; gv::Image image; };
+            const auto measure = [&](gv::Traversal traversal, std::shared_ptr<const gv::Producer> producer, uint32_t depth,
+                                     int w, int h) {
+                gv::VolumeDesc d = benchDesc(depth, poolMb);
+                d.traversal = traversal;
+                gv::Volume v(d, std::move(producer));
+                gv::RenderTarget target(w, h);
+                const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h));
+                v.renderFrame(cam, target, qualityOptions());
+                gv::RenderOptions statsOptions;
+                statsOptions.freezeCache = true;
+                statsOptions.collectRenderStats = true;
+                const gv::FrameStats counted = v.renderFrame(cam, target, statsOptions);
+                Run run{timeConverged(v, target, cam, frames), counted.nodeReadsPerRay, {}};
+                run.image = gv::readTexture(target.color);
+                return run;
+            };
+            const auto scene = [&](const std::string& name, auto makeProducer, uint32_t depth, int w, int h) {
+                const Run restart = measure(gv::Traversal::Restart, makeProducer(), depth, w, h);
+                const Run parent = measure(gv::Traversal::ParentRestart, makeProducer(), depth, w, h);
+                const gv::ImageDiff diff = gv::compareImages(parent.image, restart.image);
+                report.add({"traversal", name + " " + std::to_string(w) + "x" + std::to_string(h),
+                            {{"restart ms", fmt(restart.time.ms, 3)}, {"parent restart ms", fmt(parent.time.ms, 3)},
+                             {"parent restart vs restart", fmt(parent.time.ms / restart.time.ms, 2) + "x the time"},
+                             {"node reads/ray", fmt(restart.nodeReads, 1) + " vs " + fmt(parent.nodeReads, 1)},
+                             {"image max diff", std::to_string(diff.maxAbs)}, {"timing", timingName(restart.time)}}});
+            };
+            scene("sphere", [] { return std::make_shared<gvexample::SphereGpuProducer>(); }, 10, sw, sh);
+            scene("hypertexture", [] {
+                return std::make_shared<gvexample::HypertextureGpuProducer>(gvexample::HypertextureParams{});
+            }, htDepth, hw, hw);
+        }
+
         // Producers: bricks per second from an empty cache (quality rounds).
-        {
+        if (runs("producers")) {
             std::printf("\n[producers]\n");
             const int w = software ? 256 : 1920, h = software ? 256 : 1080;
             gv::RenderTarget target(w, h);
@@ -817,7 +865,7 @@ int main(int argc, char** argv) {
         // Real data: the ch2 MRI template (or --volume), streamed from its brick file by the CPU
         // producer, through the "mri" transfer function with gradient lighting, against a dense
         // march of the same voxels and transfer function.
-        if (!volumePath.empty()) {
+        if (!volumePath.empty() && runs("mri")) {
             const int w = software ? 256 : 1024;
             const std::string name = std::to_string(w) + "x" + std::to_string(w);
             std::printf("\n[mri %s]\n", name.c_str());
@@ -863,7 +911,7 @@ int main(int argc, char** argv) {
         }
 
         // CPU cache manager alone.
-        {
+        if (runs("cache")) {
             std::printf("\n[cache manager]\n");
             const double ms = cacheManagerMsPerFrame(10000, quick ? 60 : 300);
             report.add({"cache manager", "plan() with 10000 requests, full cache (65535 tiles, 131071 bricks)",
