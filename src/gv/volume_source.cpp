@@ -438,7 +438,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     std::string type, encoding = "raw", endianText, dataFile;
     int dimension = -1;
     std::vector<std::string> sizes, spacings;
-    std::string directions;
+    std::string directions, space;
     int64_t byteSkip = 0, lineSkip = 0;
     for (size_t i = 1; i < lines.size(); ++i) {
         const std::string& l = lines[i];
@@ -466,6 +466,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
             std::istringstream in(value);
             for (std::string s; in >> s;) spacings.push_back(s);
         } else if (field == "space directions") directions = value;
+        else if (field == "space") space = lower(value);
         else if (field == "encoding") encoding = lower(value);
         else if (field == "endian") endianText = lower(value);
         else if (field == "data file" || field == "datafile") dataFile = value;
@@ -500,14 +501,9 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
         info.dims[a] = uint32_t(v);
     }
     checkDims(path, "field \"sizes\"", info.dims);
-    if (!spacings.empty()) {
-        if (spacings.size() != 3)
-            badFile(path, "field \"spacings\" has " + std::to_string(spacings.size()) + " entries, not 3: fix the header");
-        for (int a = 0; a < 3; ++a) info.spacing[a] = std::strtof(spacings[size_t(a)].c_str(), nullptr);
-        checkSpacing(path, "field \"spacings\"", info.spacing);
-    } else if (!directions.empty()) {
-        // "(dx,dy,dz) (..) (..)": the spacing of an axis is the length of its direction vector.
-        std::vector<glm::vec3> dirs;
+    // "(dx,dy,dz) (..) (..)": one vector per voxel axis, in the frame "space" names.
+    std::vector<glm::vec3> dirs;
+    if (!directions.empty()) {
         size_t at = 0;
         while ((at = directions.find('(', at)) != std::string::npos) {
             glm::vec3 v(0.0f);
@@ -517,8 +513,36 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
             ++at;
         }
         if (dirs.size() != 3) badFile(path, "field \"space directions\" has " + std::to_string(dirs.size()) + " vectors, not 3");
+        for (const glm::vec3& v : dirs)
+            if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z) || glm::length(v) == 0.0f)
+                badFile(path, "field \"space directions\" has a zero or non-finite vector: fix the header");
+    }
+    if (!spacings.empty()) {
+        if (spacings.size() != 3)
+            badFile(path, "field \"spacings\" has " + std::to_string(spacings.size()) + " entries, not 3: fix the header");
+        for (int a = 0; a < 3; ++a) info.spacing[a] = std::strtof(spacings[size_t(a)].c_str(), nullptr);
+        checkSpacing(path, "field \"spacings\"", info.spacing);
+    } else if (!dirs.empty()) {
+        // The spacing of an axis is the length of its direction vector.
         for (int a = 0; a < 3; ++a) info.spacing[a] = glm::length(dirs[size_t(a)]);
         checkSpacing(path, "field \"space directions\"", info.spacing);
+    }
+    // Orientation: the directions turned into our frame (x right, y anterior, z superior) when
+    // "space" names an anatomical one, then reduced to the nearest axes like a NIfTI sform. Other
+    // spaces (scanner-xyz, 3D-right-handed, none) say nothing about anatomy: voxel order.
+    if (!dirs.empty()) {
+        glm::vec3 toRas(0.0f);
+        if (space == "right-anterior-superior" || space == "ras" || space == "right-anterior-superior-time" || space == "rast")
+            toRas = glm::vec3(1.0f, 1.0f, 1.0f);
+        else if (space == "left-anterior-superior" || space == "las" || space == "left-anterior-superior-time" || space == "last")
+            toRas = glm::vec3(-1.0f, 1.0f, 1.0f);
+        else if (space == "left-posterior-superior" || space == "lps" || space == "left-posterior-superior-time" || space == "lpst")
+            toRas = glm::vec3(-1.0f, -1.0f, 1.0f);
+        if (toRas != glm::vec3(0.0f)) {
+            glm::mat3 m;
+            for (int a = 0; a < 3; ++a) m[a] = dirs[size_t(a)] * toRas;
+            info.axes = nearestAxes(m);
+        }
     }
     Endian endian = Endian::Little;
     if (endianText == "big") endian = Endian::Big;

@@ -247,6 +247,54 @@ TEST_CASE("volume loaders: NRRD byte skip before detached raw data") {
     CHECK(gvtest::readAll(*source) == values);
 }
 
+TEST_CASE("volume loaders: NRRD orientation from space and space directions, reduced to the nearest axes") {
+    const glm::uvec3 dims(3, 3, 3);
+    const std::vector<float> values = gvtest::testVolume(dims);
+    const auto axesOf = [&](const std::string& name, const std::string& orientation) {
+        const std::string header = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 3 3 3\nencoding: raw\n" + orientation + "\n\n";
+        std::vector<uint8_t> bytes(header.begin(), header.end());
+        const auto voxels = gvtest::encodeVoxels(values, ScalarType::U8, Endian::Little);
+        bytes.insert(bytes.end(), voxels.begin(), voxels.end());
+        gvtest::writeFile(path(name), bytes);
+        const auto source = gv::openVolume(path(name));
+        CHECK(gvtest::readAll(*source) == values);
+        return source->info();
+    };
+    SUBCASE("spacings only: voxel order") {
+        CHECK(axesOf("orient_spacings.nrrd", "spacings: 1 1 1").axes == glm::ivec3(1, 2, 3));
+    }
+    SUBCASE("LPS with positive directions is left, posterior, superior in RAS terms") {
+        const gv::VolumeInfo info = axesOf("orient_lps.nrrd", "space: left-posterior-superior\n"
+                                                              "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)");
+        CHECK(info.axes == glm::ivec3(-1, -2, 3));
+        CHECK(gv::orientationName(info.axes) == "LPS");
+        CHECK(info.spacing.z == doctest::Approx(2.0f));
+    }
+    SUBCASE("LPS with negated x and y directions is RAS") {
+        CHECK(axesOf("orient_lps_ras.nrrd", "space: LPS\nspace directions: (-1,0,0) (0,-1,0) (0,0,1)").axes == glm::ivec3(1, 2, 3));
+    }
+    SUBCASE("RAS, a permutation with a slight obliquity (voxel x runs anterior, y superior, z right)") {
+        CHECK(axesOf("orient_ras_perm.nrrd", "space: right-anterior-superior\n"
+                                             "space directions: (0.05,1,0) (0,0,1) (1,0,0.1)").axes == glm::ivec3(2, 3, 1));
+    }
+    SUBCASE("LAS mirrors x") {
+        CHECK(axesOf("orient_las.nrrd", "space: left-anterior-superior\nspace directions: (1,0,0) (0,1,0) (0,0,1)").axes ==
+              glm::ivec3(-1, 2, 3));
+    }
+    SUBCASE("a space without anatomy (scanner-xyz) keeps voxel order") {
+        CHECK(axesOf("orient_scanner.nrrd", "space: scanner-xyz\nspace directions: (0,1,0) (1,0,0) (0,0,-1)").axes ==
+              glm::ivec3(1, 2, 3));
+    }
+    SUBCASE("a zero direction is refused naming the field") {
+        const std::string header = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 3 3 3\nencoding: raw\nspace: RAS\n"
+                                   "space directions: (1,0,0) (0,0,0) (0,0,1)\n\n";
+        std::vector<uint8_t> bytes(header.begin(), header.end());
+        bytes.resize(bytes.size() + 27, 0);
+        gvtest::writeFile(path("orient_zero.nrrd"), bytes);
+        expectOpenError(path("orient_zero.nrrd"), gv::ErrorCode::BadFile, {"orient_zero.nrrd", "\"space directions\"", "zero"});
+    }
+}
+
 TEST_CASE("volume loaders: raw data with explicit dims, type, endianness and header bytes") {
     const glm::uvec3 dims(9, 2, 4);
     for (ScalarType type : kTypes)
