@@ -113,7 +113,10 @@ bool gv_stop(GvMarchResult r);  // the user's, defined before or after this file
 bool gv_stop(GvMarchResult r) { return r.color.a >= gv_opacity_threshold; }
 #endif
 
-#ifndef GV_CUSTOM_APERTURE
+#ifdef GV_CUSTOM_APERTURE
+float gv_cone_diameter(GvRay ray, float t);  // the user's, defined after this file (GvRay is declared here)
+#else
+// Default cone: the pixel footprint times gv_aperture_scale.
 float gv_cone_diameter(GvRay ray, float t) {
     return max((ray.coneNear + ray.coneSlope * t) * gv_aperture_scale, 1e-7);
 }

@@ -23,7 +23,8 @@
 //   GV_CUSTOM_SHADE         define it and provide `vec4 gv_shade(GvSample s)` before including
 //                           gv/cone_march.glsl (sample shading / transfer function hook)
 //   GV_CUSTOM_APERTURE      define it and provide `float gv_cone_diameter(GvRay ray, float t)`
-//                           after including gv/traversal.glsl (pixel footprint, depth of field)
+//                           after including gv/cone_march.glsl, which declares GvRay (pixel
+//                           footprint, depth of field); it must stay > 0
 //   GV_NORMALS              GV_NORMALS_NONE / STORED / GRADIENT: where shading normals come from
 //                           default STORED when channel 1 is RGBA8, else NONE (gv::NormalSource)
 //   GV_GRADIENT_SIGN        normal = GV_GRADIENT_SIGN * gradient of channel 0's scalar:

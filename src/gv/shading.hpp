@@ -40,9 +40,16 @@ struct ShadingDesc {
     // any uniforms it reads; it may call gv_shade_default(s), gv_sample_brick, gv_noise ... It is
     // compiled into the library's renderer as "gv_render_hook.glsl".
     std::string hookGlsl;
+    // The hook defines gv_shade (GV_CUSTOM_SHADE); false for a hook that only sets the stop or the
+    // aperture below.
+    bool hookShades = true;
     // The hook also defines `bool gv_stop(GvMarchResult r)` (GV_CUSTOM_STOP): where rays stop
     // marching (and so which nodes they ask for), instead of the opacity threshold.
     bool hookStops = false;
+    // The hook also defines `float gv_cone_diameter(GvRay ray, float t)` (GV_CUSTOM_APERTURE): the
+    // cone's tree-space diameter at t, which picks the level of detail rays sample and ask for
+    // (depth of field, soft shadows), instead of the pixel footprint times apertureScale.
+    bool hookAperture = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
     std::function<void(const gl::Program&)> setHookUniforms;

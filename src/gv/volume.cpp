@@ -207,6 +207,13 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         transferLut_ = gl::Texture({GL_TEXTURE_2D, GL_RGBA32F, int(transfer_.table.size()), 1, 1, 1, GL_LINEAR, "gv-transfer"});
         setTransferFunction(transfer_);
     }
+    const bool hookDefinesSomething = shading_.hookShades || shading_.hookStops || shading_.hookAperture;
+    if (!shading_.hookGlsl.empty() && !hookDefinesSomething)
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops and hookAperture "
+                                            "are all false: say which functions the hook defines");
+    if (shading_.hookGlsl.empty() && (shading_.hookStops || shading_.hookAperture))
+        throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") + (shading_.hookStops ? "hookStops" : "hookAperture") +
+                                            " is true but hookGlsl is empty: give the hook's GLSL");
     // The assembler resolves includes before the preprocessor runs: the file always exists.
     assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl);
     if (gpuProducer_) {
@@ -388,8 +395,9 @@ gl::Defines Volume::renderDefines() const {
     gl::Defines d = glslDefines();
     if (!shading_.hookGlsl.empty()) {
         d.emplace_back("GV_RENDER_HOOK", "1");
-        d.emplace_back("GV_CUSTOM_SHADE", "1");
+        if (shading_.hookShades) d.emplace_back("GV_CUSTOM_SHADE", "1");
         if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
+        if (shading_.hookAperture) d.emplace_back("GV_CUSTOM_APERTURE", "1");
     }
     if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));

@@ -207,6 +207,51 @@ vec4 gv_shade(GvSample s) {
     CHECK(greenR == 0);
 }
 
+TEST_CASE("shading: a GLSL aperture hook sets the cone, so wider cones sample and ask for coarser levels") {
+    GV_REQUIRE_CONTEXT();
+    // The hook alone (no gv_shade): the default footprint times u_widen.
+    const auto render = [](float widen, bool hook, gv::FrameStats& stats) {
+        gv::VolumeDesc d = smallTree();
+        if (hook) {
+            d.shading.hookGlsl = R"(
+uniform float u_widen;
+float gv_cone_diameter(GvRay ray, float t) {
+    return max((ray.coneNear + ray.coneSlope * t) * gv_aperture_scale * u_widen, 1e-7);
+}
+)";
+            d.shading.hookShades = false;
+            d.shading.hookAperture = true;
+            d.shading.setHookUniforms = [widen](const gv::gl::Program& p) { glUniform1f(p.uniform("u_widen"), widen); };
+        }
+        gv::Volume volume(d, std::make_shared<gvexample::SphereGpuProducer>());
+        gv::RenderTarget target(64, 64);
+        stats = volume.renderFrame(camera(), target, quality());
+        CHECK(stats.converged);
+        return gv::readTexture(target.color);
+    };
+    gv::FrameStats plain, same, wide;
+    const gv::Image plainImage = render(1.0f, false, plain);
+    const gv::Image sameImage = render(1.0f, true, same);
+    const gv::Image wideImage = render(8.0f, true, wide);
+    MESSAGE("bricks: no hook " << plain.slotsUsed << ", hook x1 " << same.slotsUsed << ", hook x8 " << wide.slotsUsed);
+    // The hook giving the default cone changes nothing.
+    CHECK(gv::compareImages(sameImage, plainImage).maxAbs == 0);
+    CHECK(same.slotsUsed == plain.slotsUsed);
+    // Cones 8x wider want voxels 8x larger: three levels coarser, far fewer bricks, a softer image.
+    CHECK(wide.slotsUsed * 4 < plain.slotsUsed);
+    CHECK(gv::compareImages(wideImage, plainImage).maxAbs > 8);
+
+    gv::VolumeDesc noGlsl = smallTree();
+    noGlsl.shading.hookAperture = true;
+    CHECK_THROWS_WITH_AS(gv::Volume(noGlsl, std::make_shared<gvexample::SphereGpuProducer>()),
+                         doctest::Contains("hookAperture"), gv::Error);
+    gv::VolumeDesc nothing = smallTree();
+    nothing.shading.hookGlsl = "// nothing";
+    nothing.shading.hookShades = false;
+    CHECK_THROWS_WITH_AS(gv::Volume(nothing, std::make_shared<gvexample::SphereGpuProducer>()),
+                         doctest::Contains("hookGlsl"), gv::Error);
+}
+
 TEST_CASE("shading: bad shading descriptions are refused with the field named") {
     GV_REQUIRE_CONTEXT();
     gv::VolumeDesc d = smallTree();
