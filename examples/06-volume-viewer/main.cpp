@@ -71,45 +71,17 @@ int main(int argc, char** argv) {
         tf = gvexample::thresholdTransferFunction(tf, producer->normalise(renderThreshold));
         if (!clipTfName.empty()) clipTf = gvexample::thresholdTransferFunction(clipTf, producer->normalise(renderThreshold));
     }
-    const glm::mat4 model = gvexample::viewerModel(*producer);
-    const gv::VolumeDesc desc = producer->treeDesc(gvexample::volumeDescFor(options), lit);
+    auto view = std::make_shared<gvexample::VolumeView>();
+    view->file = file;
+    view->producer = producer;
+    view->tf = tf;
+    if (!clipTfName.empty()) view->removedSide = clipTf;
+    view->clip = clip;
+    view->lit = lit;
+    view->spin = spin;
     const glm::uvec3 d = file->dims();
     std::printf("gv-06-volume-viewer: %s, %u x %u x %u voxels, spacing %g x %g x %g, %u levels, %llu bricks in the file\n",
                 file->path().c_str(), d.x, d.y, d.z, double(file->spacing().x), double(file->spacing().y),
                 double(file->spacing().z), file->pyramid().levels, (unsigned long long)file->pyramid().brickCount);
-
-    std::unique_ptr<gvexample::SceneRenderer> renderer;
-    std::unique_ptr<gvexample::Framebuffer> planeDepth, out;
-    std::unique_ptr<gv::RenderTarget> scratch;
-    const gvexample::SceneLight light;
-    return gvexample::runExample(options, [&] {
-        gvexample::Scene scene;
-        scene.producer = producer;
-        scene.configure = [&](gv::VolumeDesc& tree) { tree = producer->treeDesc(tree, lit); };
-        scene.start = [&](gv::Volume&) {
-            renderer = std::make_unique<gvexample::SceneRenderer>();
-            planeDepth = std::make_unique<gvexample::Framebuffer>(options.width, options.height, false);
-            out = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
-            scratch = std::make_unique<gv::RenderTarget>(options.width, options.height);
-        };
-        scene.draw = [&](gv::Volume& volume, gv::Camera& orbit, const gv::RenderOptions& frameOptions,
-                         const gvexample::DrawInfo& info, gv::FrameStats& stats) -> const gv::gl::Texture& {
-            if (spin != 0.0f && info.headless)
-                orbit = gvexample::orbitCamera(options.azimuth + spin * float(info.frame), options.elevation, options.distance,
-                                               float(options.width) / float(options.height));
-            orbit = gvexample::withModel(orbit, model);
-            const uint64_t readsBefore = file->payloadReads(), bytesBefore = file->payloadBytesRead();
-            gv::RenderOptions o = frameOptions;
-            o.lightDirection = gvexample::treeLightDirection(model, light.direction);
-            o.ambient = light.ambient;
-            gvexample::accumulate(stats, gvexample::renderClipped(volume, orbit, clip, tf, clipTfName.empty() ? nullptr : &clipTf,
-                                                                  o, *renderer, *scratch, *planeDepth, *out));
-            if (info.headless || info.frame % 60 == 0)
-                std::printf("frame %d: file reads %llu bricks, %.2f MiB (total %.1f MiB)\n", info.frame + 1,
-                            (unsigned long long)(file->payloadReads() - readsBefore),
-                            double(file->payloadBytesRead() - bytesBefore) / 1048576.0, double(file->payloadBytesRead()) / 1048576.0);
-            return out->color();
-        };
-        return scene;
-    });
+    return gvexample::runExample(options, [&] { return gvexample::volumeViewerScene(view, options); });
 }

@@ -225,7 +225,7 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
             ViewerOptions viewerOptions;
             viewerOptions.example = o;
             viewerOptions.depthGiven = true;  // the example chose its depth already
-            const SceneEntry entry{o.name, "this example's scene", [&] {
+            const SceneEntry entry{o.name, "this example's scene", [&](const ExampleOptions&) {
                                        ViewerScene v;
                                        v.scene = makeScene();
                                        return v;

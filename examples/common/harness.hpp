@@ -115,6 +115,10 @@ struct Scene {
     std::function<void(gv::Volume&)> finish;
     // Tunable in a window (viewer.hpp); headless runs ignore them.
     std::vector<SceneParameter> parameters;
+    // Scenes that set the volume's transfer function themselves every frame (06: one per clip
+    // layer) give the one they draw with here, so the viewer's editor shows and edits it instead
+    // of the volume's (which the next frame would overwrite).
+    std::function<gv::TransferFunction&()> transferFunction;
     // Examples that draw with GL themselves (07, 08): one frame of `volume` seen by `camera` with
     // `options` (the run loop's, or the viewer's: freeze, max level, modes), its statistics added
     // to `stats` (gl_scene.hpp accumulate), returns the image to show (the options' size; opaque,

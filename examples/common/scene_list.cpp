@@ -1,7 +1,9 @@
 #include "scene_list.hpp"
 
+#include "csg.hpp"
 #include "density_ball.hpp"
 #include "sphere.hpp"
+#include "volume_scene.hpp"
 
 #include <algorithm>
 #include <memory>
@@ -53,6 +55,23 @@ ViewerScene hypertextureScene(HyperVariant variant) {
     return v;
 }
 
+ViewerScene csgScene() {
+    ViewerScene v;
+    v.scene.producer = std::make_shared<CsgGpuProducer>();
+    v.scene.beforeFrame = [](gv::Volume&, int, int, gv::Camera&, gv::RenderOptions& ro) {
+        ro.specular = 0.25f;
+        ro.shininess = 40.0f;
+    };
+    return v;
+}
+
+// 06-volume-viewer's own scene on the ch2 MRI (converted once into the temp folder).
+ViewerScene mriScene(const ExampleOptions& options) {
+    auto view = mriView();
+    view->printReads = false;
+    return ViewerScene{volumeViewerScene(view, options)};
+}
+
 ViewerScene densityBallScene() {
     ViewerScene v;
     v.scene.producer = std::make_shared<DensityBallGpuProducer>();
@@ -93,17 +112,21 @@ std::vector<SceneParameter> hyperParameters(std::shared_ptr<HyperProducer> produ
 }
 
 const std::vector<SceneEntry>& sceneList() {
+    // Scenes that need no options take none.
+    const auto plain = [](ViewerScene (*make)()) { return [make](const ExampleOptions&) { return make(); }; };
     static const std::vector<SceneEntry> scenes = {
         {"01-simple-sphere", "the simple sphere, GPU producer",
-         [] { return sphereScene(std::make_shared<SphereGpuProducer>()); }},
+         [](const ExampleOptions&) { return sphereScene(std::make_shared<SphereGpuProducer>()); }},
         {"02-simple-sphere-cpu", "the simple sphere, CPU producer on worker threads",
-         [] { return sphereScene(std::make_shared<SphereCpuProducer>()); }},
-        {"03-mandelbulb", "the Mandelbulb from its distance estimate (PageUp/PageDown: power)", mandelbulbScene},
+         [](const ExampleOptions&) { return sphereScene(std::make_shared<SphereCpuProducer>()); }},
+        {"03-mandelbulb", "the Mandelbulb from its distance estimate (PageUp/PageDown: power)", plain(mandelbulbScene)},
         {"04-hypertexture", "noise in the bricks: a displaced skin (PageUp/PageDown: amplitude)",
-         [] { return hypertextureScene(HyperVariant::Skin); }},
+         [](const ExampleOptions&) { return hypertextureScene(HyperVariant::Skin); }},
         {"04-hypertexture-dynamic", "noise added by a renderer hook: edits produce nothing",
-         [] { return hypertextureScene(HyperVariant::Dynamic); }},
-        {"08-density-ball", "an R16F density ball coloured by a transfer function (e: editor)", densityBallScene},
+         [](const ExampleOptions&) { return hypertextureScene(HyperVariant::Dynamic); }},
+        {"05-csg-scene", "signed-distance primitives combined by CSG, colours from the producer", plain(csgScene)},
+        {"06-volume-viewer", "the ch2 MRI template streamed from its brick file (e: transfer function)", mriScene},
+        {"08-density-ball", "an R16F density ball coloured by a transfer function (e: editor)", plain(densityBallScene)},
     };
     return scenes;
 }

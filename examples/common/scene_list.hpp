@@ -21,7 +21,7 @@ struct ViewerScene {
 struct SceneEntry {
     std::string name;     // e.g. "01-simple-sphere": the example it comes from
     std::string summary;  // one line
-    std::function<ViewerScene()> make;
+    std::function<ViewerScene(const ExampleOptions&)> make;  // with the viewer's options (image size)
 };
 
 const std::vector<SceneEntry>& sceneList();

@@ -324,9 +324,11 @@ Viewer::~Viewer() {
 }
 
 void Viewer::makeVolume() {
+    // Made before the current scene goes: a scene whose data is missing throws with nothing changed.
+    auto next = std::make_unique<ViewerScene>(scenes_[sceneIndex_].make(options_.example));
     if (scene_ && scene_->scene.finish && volume_) scene_->scene.finish(*volume_);
     volume_.reset();
-    scene_ = std::make_unique<ViewerScene>(scenes_[sceneIndex_].make());
+    scene_ = std::move(next);
     ExampleOptions o = options_.example;
     if (!options_.depthGiven && scene_->maxDepth) o.maxDepth = scene_->maxDepth;
     o.cacheMb = cacheMb_;
@@ -341,8 +343,16 @@ void Viewer::makeVolume() {
 }
 
 void Viewer::selectScene(size_t index) {
+    const size_t previous = sceneIndex_;
     sceneIndex_ = index % scenes_.size();
-    makeVolume();
+    try {
+        makeVolume();
+    } catch (const gv::Error& e) {
+        // A scene that cannot be made (its data is not installed) is skipped, not fatal.
+        std::fprintf(stderr, "gv-viewer: scene %s: %s\n", scenes_[sceneIndex_].name.c_str(), e.what());
+        sceneIndex_ = previous;
+        if (!volume_) makeVolume();
+    }
 }
 
 void Viewer::setPriority(gv::PriorityPolicy policy) {
@@ -364,7 +374,14 @@ void Viewer::setParameter(size_t index, float value) {
 
 bool Viewer::hasTransferFunction() const { return volume_->shading().transferFunction; }
 
-void Viewer::setTransferFunction(const gv::TransferFunction& tf) { volume_->setTransferFunction(tf); }
+void Viewer::setTransferFunction(const gv::TransferFunction& tf) {
+    if (scene_->scene.transferFunction) scene_->scene.transferFunction() = tf;
+    volume_->setTransferFunction(tf);
+}
+
+const gv::TransferFunction& Viewer::transferFunction() const {
+    return scene_->scene.transferFunction ? scene_->scene.transferFunction() : volume_->transferFunction();
+}
 
 void Viewer::updateLight() {
     const glm::vec3 d = glm::normalize(gv::RenderOptions{}.lightDirection);

@@ -156,6 +156,8 @@ public:
     // normalised to the fullest bin); reads up to `maxBricks` bricks back (stalls).
     std::vector<float> histogram(size_t maxBricks = 256) const;
     bool hasTransferFunction() const;
+    // The scene's transfer function (Scene::transferFunction) when it keeps one, else the volume's.
+    const gv::TransferFunction& transferFunction() const;
     double cacheMb() const { return cacheMb_; }
     const std::string& cacheSource() const { return cacheSource_; }
 

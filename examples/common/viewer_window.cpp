@@ -126,10 +126,11 @@ struct TransferEditor {
     int framesSinceHistogram = 1 << 20;
     const gv::Volume* volume = nullptr;  // the points belong to this volume
 
-    void sync(const gv::Volume& v) {
+    void sync(const Viewer& viewer) {
+        const gv::Volume& v = viewer.volume();
         if (volume == &v) return;
         volume = &v;
-        const gv::TransferFunction& tf = v.transferFunction();
+        const gv::TransferFunction& tf = viewer.transferFunction();
         points.clear();
         for (int i = 0; i <= 4; ++i) {
             const float pos = float(i) / 4.0f;
@@ -152,7 +153,7 @@ void transferEditorPanel(Viewer& v, TransferEditor& editor) {
         ImGui::End();
         return;
     }
-    editor.sync(v.volume());
+    editor.sync(v);
     // The histogram reads bricks back: refresh it every 10 frames, not every frame.
     if (++editor.framesSinceHistogram >= 10) {
         editor.histogram = v.histogram();
@@ -179,7 +180,7 @@ void transferEditorPanel(Viewer& v, TransferEditor& editor) {
         changed = true;
     }
     if (changed) {
-        const gv::TransferFunction& current = v.volume().transferFunction();
+        const gv::TransferFunction& current = v.transferFunction();
         gv::TransferFunction tf = gv::TransferFunction::fromPoints(editor.points, current.table.size());
         tf.domainMin = current.domainMin;
         tf.domainMax = current.domainMax;
@@ -196,7 +197,7 @@ void mainPanel(Viewer& v) {
     ImGui::SetNextWindowSize(ImVec2(270, 0), ImGuiCond_FirstUseEver);
     ImGui::Begin("GigaVoxels (h: keys)");
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
-        const auto& scenes = sceneList();
+        const auto& scenes = v.scenes();  // gv-viewer's list, or an example's own scene
         if (ImGui::BeginCombo("scene", scenes[v.sceneIndex()].name.c_str())) {
             for (size_t i = 0; i < scenes.size(); ++i)
                 if (ImGui::Selectable(scenes[i].name.c_str(), i == v.sceneIndex())) v.selectScene(i);

@@ -132,4 +132,56 @@ gv::FrameStats renderClipped(gv::Volume& volume, const gv::Camera& camera, const
                              {tf}, options, renderer, out);
 }
 
+std::shared_ptr<VolumeView> mriView() {
+    const std::string path = defaultVolumePath();
+    if (path.empty())
+        throw gv::Error(gv::ErrorCode::Io, "the MRI template is not installed: install the Debian package mricron-data "
+                                           "(or give gv-06-volume-viewer --volume FILE)");
+    auto view = std::make_shared<VolumeView>();
+    view->file = openBrickFile(path, "");
+    view->producer = std::make_shared<gv::BrickFileProducer>(view->file);
+    view->tf = viewerTransferFunction("mri");
+    return view;
+}
+
+Scene volumeViewerScene(std::shared_ptr<VolumeView> view, const ExampleOptions& options) {
+    // GL objects of the draw, made once the context and the volume exist.
+    struct Gpu {
+        SceneRenderer renderer;
+        Framebuffer planeDepth, out;
+        gv::RenderTarget scratch;
+        Gpu(int w, int h) : planeDepth(w, h, false), out(w, h), scratch(w, h) {}
+    };
+    auto gpu = std::make_shared<std::unique_ptr<Gpu>>();
+    const glm::mat4 model = viewerModel(*view->producer);
+    Scene scene;
+    scene.producer = view->producer;
+    scene.configure = [view](gv::VolumeDesc& tree) { tree = view->producer->treeDesc(tree, view->lit); };
+    scene.transferFunction = [view]() -> gv::TransferFunction& { return view->tf; };
+    scene.start = [gpu, w = options.width, h = options.height](gv::Volume&) { *gpu = std::make_unique<Gpu>(w, h); };
+    scene.draw = [view, gpu, model, options](gv::Volume& volume, gv::Camera& orbit, const gv::RenderOptions& frameOptions,
+                                            const DrawInfo& info, gv::FrameStats& stats) -> const gv::gl::Texture& {
+        if (view->spin != 0.0f && info.headless)
+            orbit = orbitCamera(options.azimuth + view->spin * float(info.frame), options.elevation, options.distance,
+                                float(options.width) / float(options.height));
+        orbit = withModel(orbit, model);
+        const gv::BrickFile& file = *view->file;
+        const uint64_t readsBefore = file.payloadReads(), bytesBefore = file.payloadBytesRead();
+        gv::RenderOptions o = frameOptions;
+        // The options' light (the viewer's l / r turn it) is a world direction here, so the head
+        // is lit the same however its file stores the voxels.
+        o.lightDirection = treeLightDirection(model, frameOptions.lightDirection);
+        o.ambient = SceneLight{}.ambient;
+        Gpu& g = **gpu;
+        accumulate(stats, renderClipped(volume, orbit, view->clip, view->tf, view->removedSide ? &*view->removedSide : nullptr, o,
+                                        g.renderer, g.scratch, g.planeDepth, g.out));
+        if (view->printReads && (info.headless || info.frame % 60 == 0))
+            std::printf("frame %d: file reads %llu bricks, %.2f MiB (total %.1f MiB)\n", info.frame + 1,
+                        (unsigned long long)(file.payloadReads() - readsBefore),
+                        double(file.payloadBytesRead() - bytesBefore) / 1048576.0, double(file.payloadBytesRead()) / 1048576.0);
+        return g.out.color();
+    };
+    return scene;
+}
+
 } // namespace gvexample

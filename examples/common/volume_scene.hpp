@@ -11,10 +11,12 @@
 #pragma once
 
 #include "gl_scene.hpp"
+#include "harness.hpp"
 
 #include <gv/brick_file_producer.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace gvexample {
@@ -52,5 +54,24 @@ gv::FrameStats renderClipped(gv::Volume& volume, const gv::Camera& camera, const
                              const gv::TransferFunction& tf, const gv::TransferFunction* removedSide,
                              const gv::RenderOptions& options, const SceneRenderer& renderer, gv::RenderTarget& scratch,
                              const Framebuffer& planeDepth, const Framebuffer& out);
+
+// What 06-volume-viewer shows, shared with gv-viewer's scene list: a brick file's volume, turned
+// upright (viewerModel), lit by a light fixed in the world, through `tf`, with an optional clip
+// plane whose removed side may be drawn with a transfer function of its own.
+struct VolumeView {
+    std::shared_ptr<const gv::BrickFile> file;
+    std::shared_ptr<gv::BrickFileProducer> producer;
+    gv::TransferFunction tf;  // what the viewer's transfer-function editor (e) edits
+    std::optional<gv::TransferFunction> removedSide;
+    ClipPlane clip;
+    bool lit = true;     // gradient shading
+    float spin = 0.0f;   // degrees per frame around the orbit, headless runs
+    bool printReads = true;  // a line of file I/O per frame headless, every 60 frames in a window
+};
+// The view of the ch2 MRI template (defaultVolumePath, converted once into the temp folder)
+// with the "mri" transfer function; throws gv::Error (Io) naming the package when it is missing.
+std::shared_ptr<VolumeView> mriView();
+// The run-loop scene of a view (harness.hpp); its framebuffers have the options' size.
+Scene volumeViewerScene(std::shared_ptr<VolumeView> view, const ExampleOptions& options);
 
 } // namespace gvexample

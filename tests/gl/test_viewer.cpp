@@ -8,6 +8,7 @@
 #include "scene_list.hpp"
 #include "sphere.hpp"
 #include "viewer.hpp"
+#include "volume_scene.hpp"
 
 #include "gv/volume.hpp"
 
@@ -315,6 +316,34 @@ TEST_CASE("viewer: the transfer-function scene's histogram counts cached voxels,
     CHECK_FALSE(sphere->hasTransferFunction());
 }
 
+TEST_CASE("viewer: the MRI scene of 06 - the editor edits the transfer function it draws with, l turns its light") {
+    GV_REQUIRE_CONTEXT();
+    REQUIRE_MESSAGE(!gvexample::defaultVolumePath().empty(),
+                    "the ch2 MRI template is missing: install the Debian package mricron-data (./gv.sh deps)");
+    auto v = makeViewer("06-volume-viewer", gv::RenderMode::Quality, 5);
+    REQUIRE(v->hasTransferFunction());
+    frames(*v, 1);
+    const gv::Image head = v->viewImage();
+    CHECK(v->volume().cache().stats().slotsUsed > 1);
+    // The scene sets the volume's transfer function before every pass (06's clip layers): an edit
+    // must land in the scene's, or the next frame would undo it. Colours only, the same opacity:
+    // rays stop where they stopped, so nothing new is produced.
+    gv::TransferFunction recoloured = v->transferFunction();
+    for (glm::vec4& entry : recoloured.table) entry = glm::vec4(entry.b, entry.r, entry.g, entry.a);
+    v->setTransferFunction(recoloured);
+    CHECK(v->transferFunction().table == recoloured.table);
+    const gv::FrameStats& edited = v->frame();
+    CHECK(edited.bricksProduced == 0);
+    CHECK(meanDifference(v->viewImage(), head) > 1.0);
+    CHECK(v->volume().transferFunction().table == recoloured.table);
+    // The light is a world direction for this scene too.
+    const gv::Image recolouredImage = v->viewImage();
+    press(*v, "l");
+    v->drag(80.0f, 0.0f);
+    frames(*v, 1);
+    CHECK(meanDifference(v->viewImage(), recolouredImage) > 0.5);
+}
+
 TEST_CASE("viewer: a priority change remakes the volume with that policy") {
     GV_REQUIRE_CONTEXT();
     auto v = makeViewer("01-simple-sphere");
@@ -331,7 +360,7 @@ TEST_CASE("viewer: an example's own scene (runExample in a window) gets the keys
     // What runExample hands the viewer: a one-scene list made from the example's Scene.
     float radius = 0.4f;
     int made = 0;
-    const gvexample::SceneEntry entry{"example", "an example's scene", [&] {
+    const gvexample::SceneEntry entry{"example", "an example's scene", [&](const gvexample::ExampleOptions&) {
                                           ++made;
                                           gvexample::ViewerScene v;
                                           v.scene.producer = std::make_shared<gvexample::SphereGpuProducer>();
