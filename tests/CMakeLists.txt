@@ -89,6 +89,23 @@ if(GV_BUILD_GL_TESTS)
       COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-06-volume-viewer> -DCONVERT=$<TARGET_FILE:gv-convert>
               -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/volume_viewer_smoke.cmake)
     set_tests_properties(examples/06-volume-viewer PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+    # Every other example, headless to a PNG as its usage says (the hypertexture in each variant).
+    # Each run: test name, example, its flags joined by commas ("-": none).
+    set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
+        08-proxy-geometry:08-proxy-geometry:- 09-instancing:09-instancing:-)
+    foreach(variant IN ITEMS density skin lazy inherit dynamic)
+      list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
+    endforeach()
+    foreach(run IN LISTS headless_runs)
+      string(REPLACE ":" ";" fields "${run}")
+      list(GET fields 0 name)
+      list(GET fields 1 example)
+      list(GET fields 2 args)
+      add_test(NAME examples/${name}
+        COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-${example}> -DNAME=${name} -DARGS=${args}
+                -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_headless.cmake)
+      set_tests_properties(examples/${name} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
+    endforeach()
   endif()
 
   # The viewer in a GLFW window under Xvfb (tests/viewer/*.cmake): gv-viewer's tour against a

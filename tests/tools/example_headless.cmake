@@ -1,0 +1,29 @@
+# ctest driver: one example executable run headless to a PNG, as a user runs it
+# (tests/CMakeLists.txt: examples/<name>). It must exit 0, say it wrote the file, and the file
+# must be a PNG. The pictures themselves are checked against goldens and references by the GL
+# tests, which render the same scenes through the same harness code.
+#   -DEXAMPLE=<executable> -DNAME=<test name> -DWORK_DIR=<dir> -DARGS=<extra flags, comma-separated, or ->
+set(out ${WORK_DIR}/example-${NAME}.png)
+if(ARGS STREQUAL "-")
+  set(ARGS "")
+endif()
+string(REPLACE "," ";" ARGS "${ARGS}")
+file(REMOVE ${out})
+execute_process(COMMAND ${EXAMPLE} --headless --width 64 --height 64 ${ARGS} --out ${out}
+                RESULT_VARIABLE r OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+if(NOT r EQUAL 0)
+  if(stderr MATCHES "NoContext" AND NOT "$ENV{GV_REQUIRE_GL}" STREQUAL "1")
+    message("[gv-skip] no GL context for the example")
+    return()
+  endif()
+  message(FATAL_ERROR "${NAME} exited with ${r}:\n${stdout}\n${stderr}")
+endif()
+if(NOT EXISTS ${out} OR NOT stdout MATCHES "wrote ${out}")
+  message(FATAL_ERROR "${NAME} did not write ${out}:\n${stdout}\n${stderr}")
+endif()
+file(READ ${out} magic LIMIT 8 HEX)
+if(NOT magic STREQUAL "89504e470d0a1a0a")
+  message(FATAL_ERROR "${out} is not a PNG (starts with ${magic})")
+endif()
+string(REGEX MATCH "[^\n]*\n[^\n]*\n$" last "${stdout}")
+message("${NAME}: ${last}")
