@@ -62,6 +62,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_viewer.cpp
     gl/test_volume_viewer.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
+  # test_fragment.cpp compiles the minimal fragment shader of docs/glsl-api.md as printed there.
+  target_compile_definitions(gv_tests_gl PRIVATE GV_GLSL_API_DOC="${PROJECT_SOURCE_DIR}/docs/glsl-api.md")
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp gl/test_instancing.cpp)
   target_include_directories(gv_tests_gl PRIVATE ${PROJECT_SOURCE_DIR}/examples)
@@ -92,7 +94,8 @@ if(GV_BUILD_GL_TESTS)
     # Every other example, headless to a PNG as its usage says (the hypertexture in each variant).
     # Each run: test name, example, its flags joined by commas ("-": none).
     set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
-        08-proxy-geometry:08-proxy-geometry:- 09-instancing:09-instancing:-)
+        08-proxy-geometry:08-proxy-geometry:- 08-proxy-geometry-torus:08-proxy-geometry:--proxy,torus
+        09-instancing:09-instancing:-)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)
       list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
     endforeach()

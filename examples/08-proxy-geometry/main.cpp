@@ -11,6 +11,9 @@
 //                   two depth textures, then renderFrame starts rays at the first and ends them at
 //                   the second (RenderOptions::inputNearDepth / inputDepth): the volume carved
 //                   into the cube (its corners rounded by the ball's own skin)
+//   --proxy torus   the same for a concave mesh, a torus through the ball: depth peeling into as
+//                   many front / back pairs as its rays have intervals inside it (3 pairs), one
+//                   renderFrame per interval, composited front to back
 //   --proxy layers  clipping by depth layers: the same two layers split each ray into three
 //                   intervals, drawn with their own transfer function (a faint glass outside the
 //                   cube, embers inside it) and blended front to back
@@ -31,7 +34,7 @@
 
 namespace {
 
-enum class Proxy { Box, Mesh, Layers };
+enum class Proxy { Box, Mesh, Torus, Layers };
 
 } // namespace
 
@@ -40,12 +43,13 @@ int main(int argc, char** argv) {
     float angle = 30.0f, spin = -1.0f, clip = 0.0f;
     const auto number = gvexample::numberInto;  // the harness's float option parser
     const std::vector<gvexample::ExtraOption> extras = {
-        {"--proxy", "box|mesh|layers", "proxy technique (default box)",
+        {"--proxy", "box|mesh|torus|layers", "proxy technique (default box)",
          [&](const std::string& v) {
              if (v == "box") proxy = Proxy::Box;
              else if (v == "mesh") proxy = Proxy::Mesh;
+             else if (v == "torus") proxy = Proxy::Torus;
              else if (v == "layers") proxy = Proxy::Layers;
-             else return v + ": use box, mesh or layers";
+             else return v + ": use box, mesh, torus or layers";
              return std::string();
          }},
         {"--angle", "DEG", "rotation of the volume (and of the cube) at frame 1 (default 30)", number(angle, -3600, 3600)},
@@ -62,7 +66,7 @@ int main(int argc, char** argv) {
     const gv::TransferFunction embers = ProxyDemo::embers(), glass = ProxyDemo::glass();
 
     std::unique_ptr<gvexample::ProxyScene> scene;
-    std::unique_ptr<gvexample::Mesh> cutter;
+    std::unique_ptr<gvexample::Mesh> cutter, torus;
     const gvexample::SceneLight light;
 
     return gvexample::runExample(options, [&] {
@@ -73,8 +77,12 @@ int main(int argc, char** argv) {
             volume.setTransferFunction(embers);
             scene = std::make_unique<gvexample::ProxyScene>(volume, volume.shading(), options.width, options.height);
             cutter = std::make_unique<gvexample::Mesh>(gvexample::cubeMesh());
+            torus = std::make_unique<gvexample::Mesh>(gvexample::torusMesh(0.2f, 64, 24));
             std::printf("gv-08-proxy-geometry: proxy %s%s\n",
-                        proxy == Proxy::Box ? "box" : proxy == Proxy::Mesh ? "mesh (a depth-peeled cube)" : "layers (3 clip intervals)",
+                        proxy == Proxy::Box    ? "box"
+                        : proxy == Proxy::Mesh ? "mesh (a depth-peeled cube)"
+                        : proxy == Proxy::Torus ? "torus (depth-peeled into 3 interval pairs)"
+                                               : "layers (3 clip intervals)",
                         proxy == Proxy::Box && clip > 0.0f ? ", clip box" : "");
         };
         example.draw = [&](gv::Volume& volume, gv::Camera& worldCamera, const gv::RenderOptions& ro,
@@ -96,6 +104,13 @@ int main(int argc, char** argv) {
             } else if (proxy == Proxy::Mesh) {
                 s = scene->drawCarved(volume, camera, *cutter, ProxyDemo::cutter(a), o);
                 image = &scene->target.color;
+            } else if (proxy == Proxy::Torus) {
+                // Turned like the cube and tipped a little: rays near the hole's rim cross the ring
+                // twice, and the ball shows through the hole.
+                const glm::mat4 ring = ProxyDemo::cutter(a) * glm::rotate(I, glm::radians(15.0f), glm::vec3(1.0f, 0.0f, 0.0f)) *
+                                       glm::scale(I, glm::vec3(1.2f));
+                s = scene->drawCarvedPeeled(volume, camera, *torus, ring, o, 3);
+                image = &scene->framebuffer.color();
             } else {
                 s = scene->drawLayers(volume, camera, *cutter, ProxyDemo::cutter(a), {glass, embers, glass}, o);
                 image = &scene->framebuffer.color();

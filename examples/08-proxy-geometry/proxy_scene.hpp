@@ -7,6 +7,8 @@
 //   drawCarved  a mesh proxy by depth peeling: the mesh's nearest front faces and nearest back
 //               faces into two depth textures, then renderFrame with inputNearDepth = front and
 //               inputDepth = back: the volume carved into the mesh's shape
+//   drawCarvedPeeled  the same for a mesh of any shape (concave: a torus): depth peeling, one
+//               pair of layers per interval of the rays inside the mesh, composited front to back
 //   drawLayers  clipping by depth layers: the same two layers split every ray into three
 //               intervals (before, inside, behind the mesh), each drawn with its own transfer
 //               function and blended front to back (gvexample::renderDepthLayers)
@@ -121,6 +123,37 @@ public:
         return volume.renderFrame(camera, target, options);
     }
 
+    // The volume inside a closed mesh of any shape: depth peeling gives the k-th nearest front
+    // face and the k-th nearest back face of every pixel, which bound the k-th interval of its
+    // ray inside the mesh (a torus seen through its ring has two). Each of the `layers`
+    // intervals is one renderFrame, composited front to back into `framebuffer` (premultiplied
+    // over transparent black). A pixel whose ray has fewer intervals gets cleared layers (depth
+    // 1) for the rest: rays that start at the far plane, which cost nothing. With layers = 1 it
+    // is drawCarved's image.
+    gv::FrameStats drawCarvedPeeled(gv::Volume& volume, const gv::Camera& camera, const Mesh& mesh,
+                                    const glm::mat4& meshModel, gv::RenderOptions options, int layers) {
+        while (int(peeled.size()) < 2 * layers) peeled.emplace_back(framebuffer.width(), framebuffer.height(), false);
+        for (int k = 0; k < layers; ++k)
+            for (int side = 0; side < 2; ++side) {
+                const Framebuffer& layer = peeled[size_t(2 * k + side)];
+                layer.bind();
+                layer.clear();
+                renderer.drawDepth(mesh, meshModel, clipFromWorld(camera), side == 0 ? SceneRenderer::Faces::Front : SceneRenderer::Faces::Back,
+                                   k == 0 ? nullptr : &peeled[size_t(2 * (k - 1) + side)].depth());
+            }
+        framebuffer.bind();
+        framebuffer.clear(glm::vec4(0.0f));
+        gv::FrameStats total;
+        for (int k = 0; k < layers; ++k) {
+            options.inputNearDepth = &peeled[size_t(2 * k)].depth();
+            options.inputDepth = &peeled[size_t(2 * k + 1)].depth();
+            accumulate(total, volume.renderFrame(camera, target, options));
+            framebuffer.bind();
+            renderer.composite(target.color, nullptr, Composite::Under);
+        }
+        return total;
+    }
+
     // Three clip layers from the mesh: [near, front] with tfs[0], [front, back] with tfs[1],
     // [back, far] with tfs[2], composited front to back into `framebuffer`.
     gv::FrameStats drawLayers(gv::Volume& volume, const gv::Camera& camera, const Mesh& mesh, const glm::mat4& meshModel,
@@ -133,6 +166,7 @@ public:
     SceneRenderer renderer;
     Framebuffer framebuffer;  // colour + depth (drawBox, drawLayers)
     Framebuffer front, back;  // depth layers (drawCarved, drawLayers)
+    std::vector<Framebuffer> peeled;  // drawCarvedPeeled: front and back of layer k at 2k, 2k + 1
     gv::RenderTarget target;  // the volume's own renders (drawCarved; scratch of drawLayers)
     ProxyVolumeProgram proxy;
 };

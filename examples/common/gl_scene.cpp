@@ -268,6 +268,7 @@ void SceneRenderer::drawLit(const Mesh& mesh, const glm::mat4& model, const Mate
     glUniform1f(p.uniform("u_ambient"), light.ambient);
     glUniform1f(p.uniform("u_checker"), material.checker);
     glUniform1i(p.uniform("u_unlit"), material.unlit ? 1 : 0);
+    glUniform1i(p.uniform("u_peel"), 0);
     glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -280,9 +281,14 @@ void SceneRenderer::drawLit(const Mesh& mesh, const glm::mat4& model, const Mate
 }
 
 void SceneRenderer::drawDepth(const Mesh& mesh, const glm::mat4& model, const glm::mat4& clipFromWorld,
-                              Faces faces) const {
+                              Faces faces, const gv::gl::Texture* peelAfter) const {
     const gv::gl::Program& p = p_->mesh;
     p.use();
+    glUniform1i(p.uniform("u_peel"), peelAfter ? 1 : 0);
+    if (peelAfter) {
+        peelAfter->bindUnit(0);
+        glUniform1i(p.uniform("u_peel_after"), 0);
+    }
     const glm::mat4 clip = clipFromWorld * model;
     glUniformMatrix4fv(p.uniform("u_clip_from_object"), 1, GL_FALSE, glm::value_ptr(clip));
     glUniformMatrix4fv(p.uniform("u_world_from_object"), 1, GL_FALSE, glm::value_ptr(model));

@@ -163,7 +163,10 @@ public:
     // Depth only (colour writes off), GL_LESS: Front gives the nearest front face, Back the
     // nearest back face: for a closed convex mesh seen from outside, where rays enter and
     // leave it (the pair of a depth-peeled proxy or of a clip layer).
-    void drawDepth(const Mesh& mesh, const glm::mat4& model, const glm::mat4& clipFromWorld, Faces faces) const;
+    // With `peelAfter` (a depth texture of the framebuffer's size), only faces behind its depth
+    // count: called with the previous layer, the next layer of a depth peel.
+    void drawDepth(const Mesh& mesh, const glm::mat4& model, const glm::mat4& clipFromWorld, Faces faces,
+                   const gv::gl::Texture* peelAfter = nullptr) const;
 
     // Full-screen pass: premultiplied `color` and window `depth` (a RenderTarget's R32F depth
     // or a depth texture; may be null for Under), both the size of the bound framebuffer.

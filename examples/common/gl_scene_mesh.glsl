@@ -22,9 +22,14 @@ uniform vec3 u_light_dir;   // world space, unit, towards the light
 uniform float u_ambient;
 uniform float u_checker;    // squares per world unit in x and z; 0 = plain
 uniform int u_unlit;
+uniform int u_peel;                // 1: keep only fragments behind u_peel_after (depth peeling)
+uniform sampler2D u_peel_after;    // the previous layer's window depth
 layout(location = 0) out vec4 o_colour;
 
 void main() {
+    // The same triangle gives the same depth in every pass of one program, so "not behind"
+    // discards exactly the surfaces of the layers already peeled.
+    if (u_peel != 0 && gl_FragCoord.z <= texelFetch(u_peel_after, ivec2(gl_FragCoord.xy), 0).r) discard;
     vec3 albedo = u_colour;
     if (u_checker > 0.0) {
         vec2 cell = floor(v_world_position.xz * u_checker);

@@ -9,6 +9,11 @@
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <fstream>
+#include <sstream>
+#include <string>
 
 TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the compute renderer") {
     GV_REQUIRE_CONTEXT();
@@ -55,6 +60,119 @@ TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the comput
     // Same functions, same data: any difference is the fragment stage's arithmetic (derivative-
     // free here, so none expected on llvmpipe).
     gvtest::checkImage(fragment, compute, "fragment_vs_compute", {2, 0.05, 0.0});
+}
+
+TEST_CASE("fragment: the minimal fragment shader of docs/glsl-api.md, as printed, draws the compute renderer's image") {
+    GV_REQUIRE_CONTEXT();
+    std::ifstream doc(GV_GLSL_API_DOC);
+    REQUIRE_MESSAGE(doc, "cannot read " << GV_GLSL_API_DOC);
+    std::stringstream text;
+    text << doc.rdbuf();
+    const std::string page = text.str();
+    const size_t begin = page.find("```glsl\n");
+    REQUIRE(begin != std::string::npos);
+    const size_t end = page.find("```", begin + 8);
+    REQUIRE(end != std::string::npos);
+    const std::string snippet = page.substr(begin + 8, end - begin - 8);
+    REQUIRE(snippet.find("gv_cone_trace") != std::string::npos);
+
+    const int size = 96;
+    gv::VolumeDesc desc;
+    desc.tree.brickPoolBytes = size_t(24) << 20;
+    desc.tree.nodePoolBytes = size_t(1) << 20;
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(size, size);
+    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    gv::RenderOptions quality;
+    quality.mode = gv::RenderMode::Quality;
+    REQUIRE(volume.renderFrame(camera, target, quality).converged);
+    gv::RenderOptions frozen;
+    frozen.freezeCache = true;
+    volume.renderFrame(camera, target, frozen);  // the frame block now says: no feedback
+    const gv::Image compute = gv::readTexture(target.color);
+
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleText("glsl-api.md.frag", snippet, volume.layout().glslDefines()));
+    const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
+    const glm::mat4 treeFromNdc = glm::inverse(clipFromTree);
+    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "doc-snippet-target"});
+    GLuint fbo = 0, vao = 0;
+    glCreateFramebuffers(1, &fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
+    REQUIRE(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+    glCreateVertexArrays(1, &vao);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, size, size);
+    const float clear[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, clear);
+    glBindVertexArray(vao);
+    volume.bindPools();
+    program.use();
+    glUniformMatrix4fv(program.uniform("u_tree_from_ndc"), 1, GL_FALSE, glm::value_ptr(treeFromNdc));
+    glUniformMatrix4fv(program.uniform("u_clip_from_tree"), 1, GL_FALSE, glm::value_ptr(clipFromTree));
+    glUniform2f(program.uniform("u_inv_viewport"), 1.0f / float(size), 1.0f / float(size));
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    gv::gl::checkGlError("the glsl-api.md fragment shader");
+    const gv::Image fragment = gv::readTexture(colour);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteFramebuffers(1, &fbo);
+    // The snippet discards empty pixels (the clear colour stays) and writes the premultiplied
+    // colour: the compute renderer's image, whose empty pixels are transparent black too.
+    gvtest::checkImage(fragment, compute, "glsl_api_doc_vs_compute", {2, 0.05, 0.0});
+}
+
+TEST_CASE("fragment: gv_sample_lod and gv_sample_region from a compute shader: inside, outside, and a region across the surface") {
+    GV_REQUIRE_CONTEXT();
+    gv::VolumeDesc desc;
+    desc.tree.maxDepth = 6;
+    desc.tree.brickPoolBytes = size_t(24) << 20;
+    desc.tree.nodePoolBytes = size_t(1) << 20;
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(96, 96);
+    gv::RenderOptions quality;
+    quality.mode = gv::RenderMode::Quality;
+    REQUIRE(volume.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f), target, quality).converged);
+    const gvexample::SphereParams sphere;
+    const glm::vec3 surface = sphere.centre + glm::vec3(sphere.radius, 0.0f, 0.0f);
+    // (point, level of detail) for gv_sample_lod, then (point, cube side) for gv_sample_region.
+    const std::vector<glm::vec4> lodQueries = {
+        {sphere.centre + glm::vec3(0.0f, 0.0f, 0.3f), 5.0f},   // inside, where rays reached (front of the sphere)
+        {glm::vec3(0.03f), 5.0f},                               // the empty corner of the tree
+        {glm::vec3(1.5f), 5.0f},                                // outside the tree
+    };
+    const std::vector<glm::vec4> regionQueries = {
+        {surface, 0.5f},                                        // half the tree: the root's voxels
+        {surface - glm::vec3(0.15f, 0.0f, 0.0f), 0.02f},        // a small cube inside, near the surface
+    };
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildComputeProgram(assembler.assembleFile("sample_queries.comp", volume.layout().glslDefines()));
+    const auto run = [&](const std::vector<glm::vec4>& queries, int region) {
+        gv::gl::Buffer buffer({queries.size() * sizeof(glm::vec4), gv::gl::BufferMapping::None, false, queries.data(), true,
+                               "sample-queries"});
+        buffer.bindBase(GL_SHADER_STORAGE_BUFFER, 15);
+        volume.bindPools();
+        program.use();
+        glUniform1i(program.uniform("u_region"), region);
+        glDispatchCompute(GLuint(queries.size()), 1, 1);
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        std::vector<glm::vec4> out(queries.size());
+        buffer.download(0, out.size() * sizeof(glm::vec4), out.data());
+        gv::gl::checkGlError("sample queries");
+        return out;
+    };
+    const std::vector<glm::vec4> lod = run(lodQueries, 0), region = run(regionQueries, 1);
+    MESSAGE("inside " << lod[0].a << ", corner " << lod[1].a << ", outside " << lod[2].a << "; region across the surface "
+                      << region[0].a << ", small region inside " << region[1].a);
+    CHECK(lod[0].a > 0.99f);  // premultiplied: the producer's colour at full opacity
+    CHECK(lod[0].r == doctest::Approx(sphere.colour.r).epsilon(0.02));
+    CHECK(lod[1] == glm::vec4(0.0f));
+    CHECK(lod[2] == glm::vec4(0.0f));
+    // The root's voxel around the surface point is partly inside: pre-filtered, neither full nor empty.
+    CHECK(region[0].a > 0.05f);
+    CHECK(region[0].a < 0.95f);
+    CHECK(region[1].a > 0.99f);
 }
 
 TEST_CASE("fragment: requests from a user's fragment shader feed the cache until it converges") {

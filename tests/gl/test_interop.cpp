@@ -369,6 +369,86 @@ TEST_CASE("interop: a depth-peeled mesh proxy carves the volume into the mesh") 
     CHECK(a.disagreeInside == 0);
 }
 
+// Every t where a ray crosses a mesh placed by `model`, sorted (Moller-Trumbore on each triangle).
+std::vector<float> rayMeshCrossings(const Ray& r, const gvexample::MeshData& mesh, const glm::mat4& model) {
+    std::vector<float> ts;
+    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+        const glm::vec3 a = glm::vec3(model * glm::vec4(mesh.positions[mesh.indices[i]], 1.0f));
+        const glm::vec3 b = glm::vec3(model * glm::vec4(mesh.positions[mesh.indices[i + 1]], 1.0f));
+        const glm::vec3 c = glm::vec3(model * glm::vec4(mesh.positions[mesh.indices[i + 2]], 1.0f));
+        const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(r.dir, e2);
+        const float det = glm::dot(e1, p);
+        if (std::abs(det) < 1e-12f) continue;
+        const glm::vec3 tv = r.origin - a;
+        const float u = glm::dot(tv, p) / det;
+        if (u < 0.0f || u > 1.0f) continue;
+        const glm::vec3 q = glm::cross(tv, e1);
+        const float v = glm::dot(r.dir, q) / det;
+        if (v < 0.0f || u + v > 1.0f) continue;
+        const float t = glm::dot(e2, q) / det;
+        if (t > 0.0f) ts.push_back(t);
+    }
+    std::sort(ts.begin(), ts.end());
+    return ts;
+}
+
+TEST_CASE("interop: a depth-peeled torus carves the volume into every interval of the rays inside it") {
+    GV_REQUIRE_CONTEXT();
+    const gv::VolumeDesc desc = treeDesc();
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+    gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
+    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    // A thick torus in the sphere's equatorial plane, seen 20 degrees above it and moved towards
+    // the eye: rays through the near side of its ring (outside the sphere) leave it, cross the
+    // hole and enter its far side (inside the sphere). Their voxels are in the second interval,
+    // which a single front / back pair never draws.
+    const gvexample::MeshData torus = gvexample::torusMesh(0.22f, 64, 24);
+    const gvexample::Mesh torusMesh(torus);
+    const glm::vec3 eye = glm::vec3(glm::inverse(camera.view) * glm::vec4(0, 0, 0, 1));
+    const glm::vec3 towardsEye = glm::normalize(glm::vec3(eye.x, 0.0f, eye.z));
+    const glm::mat4 meshModel = glm::translate(glm::mat4(1.0f), 0.55f * towardsEye) * glm::scale(glm::mat4(1.0f), glm::vec3(1.3f));
+    const gv::FrameStats peeled = scene.drawCarvedPeeled(volume, camera, torusMesh, meshModel, quality(), 3);
+    CHECK(peeled.converged);
+    const gv::Image image = scene.framebuffer.readColor();
+    scene.drawCarved(volume, camera, torusMesh, meshModel, quality());
+    const gv::Image single = gv::readTexture(scene.target.color);
+
+    std::vector<int> actual(size_t(kSize * kSize)), expected(actual.size()), singleActual(actual.size()), firstOnly(actual.size());
+    size_t twoIntervals = 0, onlyLaterIntervals = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const size_t i = size_t(y * kSize + x);
+            const Ray r = pixelRay(camera, kSize, kSize, x, y);
+            const std::vector<float> ts = rayMeshCrossings(r, torus, meshModel);
+            const glm::vec2 sp = raySphere(r, glm::vec3(0.0f), 0.8f);
+            bool any = false, first = false;
+            size_t intervalsInSphere = 0;
+            for (size_t k = 0; k + 1 < ts.size(); k += 2) {
+                const bool overlaps = sp.x != kInf && std::max(ts[k], sp.x) < std::min(ts[k + 1], sp.y);
+                intervalsInSphere += overlaps;
+                any = any || overlaps;
+                if (k == 0) first = overlaps;
+            }
+            twoIntervals += intervalsInSphere >= 2;
+            onlyLaterIntervals += any && !first;
+            expected[i] = any;
+            firstOnly[i] = first;
+            actual[i] = image.rgba[i * 4 + 3] >= 128;
+            singleActual[i] = single.rgba[i * 4 + 3] >= 128;
+        }
+    const Agreement a = agreement(actual, expected, kSize, kSize), s = agreement(singleActual, firstOnly, kSize, kSize);
+    const Agreement missed = agreement(singleActual, expected, kSize, kSize);
+    MESSAGE(twoIntervals << " pixels cross the sphere in two torus intervals, " << onlyLaterIntervals
+                         << " meet it only in a later one; peeled vs analytic: " << 100.0 * a.share() << " % agree, "
+                         << a.disagreeInside << " away from edges; one pair vs its first interval: " << 100.0 * s.share()
+                         << " %; one pair vs every interval: " << missed.disagreeInside << " pixels wrong away from edges");
+    CHECK(onlyLaterIntervals > 100);
+    CHECK(a.share() >= 0.98);
+    CHECK(a.disagreeInside == 0);
+    CHECK(s.disagreeInside == 0);          // drawCarved: exactly the first interval
+    CHECK(missed.disagreeInside > 50);     // ... which misses what only the later ones hold
+}
+
 TEST_CASE("interop: clip layers draw each depth interval with its own transfer function") {
     GV_REQUIRE_CONTEXT();
     // A density ball (1 at the centre, 0 at tree radius 0.4), unlit, and a plane through its
