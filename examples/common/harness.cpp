@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -88,7 +89,8 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                         "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
                         "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
                         "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
-                        "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n",
+                        "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n"
+                        "  --cut NX,NY,NZ,D (repeatable, up to 6: cut away the world half-space n.p > D)\n",
                         name.c_str(), summary.c_str());
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
@@ -108,6 +110,17 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--backend") o.backend = value(i);
         else if (a == "--stats") o.stats = true;
         else if (a == "--script") o.script = value(i);
+        else if (a == "--cut") {
+            const std::string v = value(i);
+            glm::vec4 p(0.0f);
+            char tail = 0;
+            if (std::sscanf(v.c_str(), "%f,%f,%f,%f%c", &p.x, &p.y, &p.z, &p.w, &tail) != 4 || !std::isfinite(p.w) ||
+                !(glm::length(glm::vec3(p)) > 0.0f) || !std::isfinite(glm::length(glm::vec3(p))))
+                usageError(name, "--cut " + v + ": give the plane as NX,NY,NZ,D with a non-zero normal");
+            if (o.cuts.size() == gv::layout::GV_MAX_CLIP_PLANES)
+                usageError(name, "--cut: at most " + std::to_string(gv::layout::GV_MAX_CLIP_PLANES) + " planes");
+            o.cuts.push_back(p);
+        }
         else if (a == "--bricks") {
             const std::string b = value(i);
             if (b == "atlas") o.bricks = gv::BrickStorage::Atlas;
@@ -250,6 +263,7 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         ro.mode = o.mode;
         ro.productionBudgetMs = o.budgetMs;
         ro.collectRenderStats = o.stats;
+        ro.clipPlanes = o.cuts;
         const int frames = o.frames > 0 ? o.frames : 1;
         const gv::gl::Texture* image = &target.color;
         for (int f = 0; f < frames; ++f) {

@@ -45,6 +45,7 @@ struct ExampleOptions {
     bool stats = false;
     gv::BrickStorage bricks = gv::BrickStorage::Auto;
     std::string script;           // --script: viewer input file
+    std::vector<glm::vec4> cuts;  // --cut: world half-spaces cut away (gv::RenderOptions::clipPlanes)
 };
 
 // An option of one example only (e.g. --power of the Mandelbulb). `parse` gets the value (""

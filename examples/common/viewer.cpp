@@ -306,6 +306,7 @@ Viewer::Viewer(const ViewerOptions& options, std::vector<SceneEntry> scenes, siz
     render_.mode = o.mode;
     render_.productionBudgetMs = o.budgetMs;
     render_.collectRenderStats = o.stats;
+    render_.clipPlanes = o.cuts;
     target_ = std::make_unique<gv::RenderTarget>(o.width, o.height);
     view_ = std::make_unique<Framebuffer>(o.width, o.height);
     renderer_ = std::make_unique<SceneRenderer>();

@@ -55,8 +55,32 @@ void gv_clip_ray_to_box(inout GvRay ray, vec3 boxMin, vec3 boxMax) {
     ray.tMax = min(ray.tMax, min(hi.x, min(hi.y, hi.z)));
 }
 
-// Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame).
-GvRay gv_pixel_ray(vec2 pixel) { return gv_pixel_ray_with(pixel, gv_tree_from_ndc, gv_viewport.zw); }
+// Public: restricts the ray to the side of a tree-space plane where dot(plane.xyz, p) + plane.w
+// <= 0 (the other side is cut away: tMin >= tMax when nothing is left).
+void gv_clip_ray_to_plane(inout GvRay ray, vec4 plane) {
+    float at0 = dot(plane.xyz, ray.origin) + plane.w, slope = dot(plane.xyz, ray.dir);
+    if (abs(slope) < 1e-12) {
+        if (at0 > 0.0) ray.tMax = ray.tMin;  // parallel, on the removed side
+        return;
+    }
+    float t = -at0 / slope;
+    if (slope > 0.0) ray.tMax = min(ray.tMax, t);
+    else ray.tMin = max(ray.tMin, t);
+}
+
+// Public: the frame block's clip planes (gv::RenderOptions::clipPlanes), applied to a ray of
+// the frame block's tree space.
+void gv_clip_ray_to_frame_planes(inout GvRay ray) {
+    for (uint i = 0u; i < min(gv_clip_info.x, GV_MAX_CLIP_PLANES); ++i) gv_clip_ray_to_plane(ray, gv_clip_planes[i]);
+}
+
+// Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame),
+// clipped to the frame block's planes too.
+GvRay gv_pixel_ray(vec2 pixel) {
+    GvRay ray = gv_pixel_ray_with(pixel, gv_tree_from_ndc, gv_viewport.zw);
+    gv_clip_ray_to_frame_planes(ray);
+    return ray;
+}
 
 // Public: ends the ray at a GL window-space depth (e.g. from the scene's depth buffer), for a
 // camera given by its NDC -> tree matrix and 1 / viewport size (per-instance rays).

@@ -17,7 +17,9 @@
 //      192    16  gv_shading           x specular strength, y Blinn-Phong exponent, zw reserved
 //      208    16  gv_transfer          transfer function: x domain min, y 1 / (max - min),
 //                                      z tree-space length its opacities are given for, w reserved
-//      224        (end)
+//      224    16  gv_clip_info         x: clip planes in use (<= GV_MAX_CLIP_PLANES), yzw reserved
+//      240    96  gv_clip_planes[6]    tree-space half-spaces cut away: dot(xyz, p) + w > 0
+//      336        (end)
 #ifndef GV_FRAME_GLSL
 #define GV_FRAME_GLSL
 
@@ -38,6 +40,8 @@ layout(std140, binding = GV_BINDING_FRAME_UBO) uniform GvFrame {
     float gv_aperture_scale;
     vec4 gv_shading;
     vec4 gv_transfer;
+    uvec4 gv_clip_info;
+    vec4 gv_clip_planes[GV_MAX_CLIP_PLANES];
 };
 
 #endif // GV_FRAME_GLSL

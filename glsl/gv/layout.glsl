@@ -99,6 +99,7 @@ GV_CONST GV_OP_MAKE_CONSTANT = 3u;      // brick was uniform: flags = CONSTANT|T
 GV_CONST GV_FRAME_FLAG_INPUT_DEPTH = 1u; // end rays at the input depth texture (GL interop)
 GV_CONST GV_FRAME_FLAG_NO_FEEDBACK = 2u; // render only: no requests, no usage stamps
 GV_CONST GV_FRAME_FLAG_INPUT_NEAR_DEPTH = 4u; // start rays at the input near-depth texture
+GV_CONST GV_MAX_CLIP_PLANES = 6u;       // GvFrame.gv_clip_planes (RenderOptions::clipPlanes)
 
 // ---- bindings -------------------------------------------------------------------------------
 GV_CONST GV_BINDING_NODES = 0u;

@@ -1,6 +1,8 @@
 // C++ mirror of the GvFrame uniform block in glsl/gv/frame.glsl (std140 layout).
 #pragma once
 
+#include "gv/layout.hpp"
+
 #include <glm/glm.hpp>
 
 #include <cstddef>
@@ -23,9 +25,13 @@ struct FrameUniforms {
     float apertureScale;         // 4 bytes, offset 188
     glm::vec4 shading;           // 16 bytes, offset 192 (specular, exponent, -, -)
     glm::vec4 transfer;          // 16 bytes, offset 208 (domain min, 1/range, opacity length, -)
+    glm::uvec4 clipInfo;         // 16 bytes, offset 224 (x: planes in use)
+    glm::vec4 clipPlanes[layout::GV_MAX_CLIP_PLANES];  // 96 bytes, offset 240 (tree space, cut where > 0)
 };
 
-static_assert(sizeof(FrameUniforms) == 224, "GvFrame is 224 bytes in std140");
+static_assert(sizeof(FrameUniforms) == 336, "GvFrame is 336 bytes in std140");
+static_assert(offsetof(FrameUniforms, clipInfo) == 224, "std140 offset of gv_clip_info");
+static_assert(offsetof(FrameUniforms, clipPlanes) == 240, "std140 offset of gv_clip_planes");
 static_assert(offsetof(FrameUniforms, viewport) == 128, "std140 offset of gv_viewport");
 static_assert(offsetof(FrameUniforms, frame) == 160, "std140 offset of gv_frame");
 static_assert(offsetof(FrameUniforms, apertureScale) == 188, "std140 offset of gv_aperture_scale");

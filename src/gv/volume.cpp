@@ -582,6 +582,17 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
 // pools: what any pass that runs the GLSL library needs, the library's own or the user's.
 void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
                              uint32_t maxDepth) {
+    if (options.clipPlanes.size() > GV_MAX_CLIP_PLANES)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes has " + std::to_string(options.clipPlanes.size()) +
+                                            " planes; at most " + std::to_string(GV_MAX_CLIP_PLANES) +
+                                            " (a box) are supported: merge or drop some");
+    for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
+        const glm::vec4& p = options.clipPlanes[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.w) ||
+            glm::length(glm::vec3(p)) == 0.0f)
+            throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
+                                                "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
+    }
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     u.treeFromNdc = glm::inverse(clipFromTree);
@@ -601,6 +612,13 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.apertureScale = options.apertureScale;
     u.shading = glm::vec4(options.specular, options.shininess, 0.0f, 0.0f);
     u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
+    // World planes to tree space: a point x_w = M x_t is cut where dot(n, x_w) - d > 0, that is
+    // where dot(transpose(M) (n, -d), (x_t, 1)) > 0.
+    u.clipInfo = glm::uvec4(uint32_t(options.clipPlanes.size()), 0u, 0u, 0u);
+    for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
+        const glm::vec4& p = options.clipPlanes[i];
+        u.clipPlanes[i] = glm::transpose(camera.model) * glm::vec4(glm::vec3(p), -p.w);
+    }
     // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in their
     // shaders): wait for it before the CPU writes the mapped buffers.
     fence_.insert();

@@ -55,6 +55,10 @@ struct RenderOptions {
     const gl::Texture* inputDepth = nullptr;  // GL depth texture (window-space) that ends rays
     const gl::Texture* inputNearDepth = nullptr;  // GL depth texture where rays start (front layer
                                               // of a proxy or of a clip pair; 0 = near plane)
+    // Half-spaces cut away, world space of the camera (Camera::model maps tree space there):
+    // (nx, ny, nz, d) removes the side n.p > d. Rays start and stop at the planes, so what they
+    // cut away is never sampled, asked for or produced. At most GV_MAX_CLIP_PLANES (6: a box).
+    std::vector<glm::vec4> clipPlanes;
     bool freezeCache = false;              // render what is cached: no requests, no production
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };

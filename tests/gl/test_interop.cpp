@@ -13,6 +13,7 @@
 #include "harness.hpp"
 #include "sphere.hpp"
 
+#include "gv/error.hpp"
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
@@ -447,6 +448,60 @@ TEST_CASE("interop: a depth-peeled torus carves the volume into every interval o
     CHECK(a.disagreeInside == 0);
     CHECK(s.disagreeInside == 0);          // drawCarved: exactly the first interval
     CHECK(missed.disagreeInside > 50);     // ... which misses what only the later ones hold
+}
+
+TEST_CASE("interop: clip planes cut the sphere like the analytic half-spaces, and what they cut is never produced") {
+    GV_REQUIRE_CONTEXT();
+    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    // World space (the orbit camera's model maps the tree onto [-1, 1]^3): cut away x > 0.2 and
+    // the half-space above a tilted plane.
+    const std::vector<glm::vec4> planes = {{1.0f, 0.0f, 0.0f, 0.2f}, {0.0f, 1.0f, 0.5f, 0.3f}};
+    gv::RenderOptions clipped = quality();
+    clipped.clipPlanes = planes;
+    gv::Volume cut(treeDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::Volume whole(treeDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(kSize, kSize), wholeTarget(kSize, kSize);
+    const gv::FrameStats s = cut.renderFrame(camera, target, clipped);
+    const gv::FrameStats w = whole.renderFrame(camera, wholeTarget, quality());
+    CHECK(s.converged);
+    const gv::Image image = gv::readTexture(target.color);
+    std::vector<int> actual(size_t(kSize * kSize)), expected(actual.size());
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const size_t i = size_t(y * kSize + x);
+            const Ray r = pixelRay(camera, kSize, kSize, x, y);
+            glm::vec2 span = raySphere(r, glm::vec3(0.0f), 0.8f);
+            for (const glm::vec4& p : planes) {  // keep n.p <= d
+                const glm::vec3 n(p);
+                const float at0 = glm::dot(n, r.origin) - p.w, slope = glm::dot(n, r.dir);
+                if (std::abs(slope) < 1e-12f) {
+                    if (at0 > 0.0f) span = {kInf, kInf};
+                } else if (slope > 0.0f) {
+                    span.y = std::min(span.y, -at0 / slope);
+                } else {
+                    span.x = std::max(span.x, -at0 / slope);
+                }
+            }
+            expected[i] = span.x != kInf && span.x < span.y;
+            actual[i] = image.rgba[i * 4 + 3] >= 128;
+        }
+    const Agreement a = agreement(actual, expected, kSize, kSize);
+    MESSAGE("clipped sphere vs analytic: " << 100.0 * a.share() << " % agree, " << a.disagreeInside << " away from edges; "
+                                           << cut.cache().stats().slotsUsed << " bricks resident against "
+                                           << whole.cache().stats().slotsUsed << " unclipped");
+    CHECK(a.share() >= 0.98);
+    CHECK(a.disagreeInside == 0);
+    // The cut-away part (a visible wedge and whatever it uncovered behind it) costs no brick of
+    // its own: the clipped sphere holds fewer than the whole one.
+    CHECK(cut.cache().stats().slotsUsed < whole.cache().stats().slotsUsed);
+    CHECK(w.converged);
+
+    gv::RenderOptions tooMany = quality();
+    tooMany.clipPlanes.assign(gv::layout::GV_MAX_CLIP_PLANES + 1, glm::vec4(1.0f, 0.0f, 0.0f, 0.0f));
+    CHECK_THROWS_WITH_AS(cut.renderFrame(camera, target, tooMany), doctest::Contains("RenderOptions::clipPlanes"), gv::Error);
+    gv::RenderOptions zero = quality();
+    zero.clipPlanes = {glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)};
+    CHECK_THROWS_WITH_AS(cut.renderFrame(camera, target, zero), doctest::Contains("clipPlanes[0]"), gv::Error);
 }
 
 TEST_CASE("interop: clip layers draw each depth interval with its own transfer function") {
