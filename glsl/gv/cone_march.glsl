@@ -69,20 +69,27 @@ vec4 gv_apply_transfer(float value, float voxelSize) {
 
 // Public: the library's shading: transfer function (GV_TRANSFER_FUNCTION), then Lambert from
 // gv_light_dir (w = ambient) plus Blinn-Phong specular (gv_shading.x strength, .y exponent)
-// when the tree has normals (GV_NORMALS).
+// when the tree has normals (GV_NORMALS). Lit in world space: the tree-space normal goes
+// through gv_normal_from_tree (the inverse transpose of the model), the light and view
+// directions through gv_world_from_tree, so a model that stretches an axis (anisotropic
+// voxels) is lit like the object it shows. For rotations and uniform scales this is the
+// tree-space dot product.
 vec4 gv_shade_default(GvSample s) {
     vec4 c = s.color;
 #ifdef GV_TRANSFER_FUNCTION
     c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
 #endif
     if (GV_NORMALS == GV_NORMALS_NONE) return c;
-    vec3 l = normalize(gv_light_dir.xyz);
+    vec3 nWorld = mat3(gv_normal_from_tree) * s.normal;
+    float nLength = length(nWorld);
+    vec3 n = nLength > 1e-12 ? nWorld / nLength : vec3(0.0);
+    vec3 l = normalize(mat3(gv_world_from_tree) * gv_light_dir.xyz);
     float ambient = gv_light_dir.w;
-    float diffuse = max(dot(s.normal, l), 0.0);
+    float diffuse = max(dot(n, l), 0.0);
     vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
     if (gv_shading.x > 0.0 && diffuse > 0.0) {
-        vec3 h = normalize(l + s.viewDir);
-        rgb += vec3(gv_shading.x * pow(max(dot(s.normal, h), 0.0), gv_shading.y));
+        vec3 h = normalize(l + normalize(mat3(gv_world_from_tree) * s.viewDir));
+        rgb += vec3(gv_shading.x * pow(max(dot(n, h), 0.0), gv_shading.y));
     }
     return vec4(rgb, c.a);
 }

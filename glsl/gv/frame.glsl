@@ -19,7 +19,9 @@
 //                                      z tree-space length its opacities are given for, w reserved
 //      224    16  gv_clip_info         x: clip planes in use (<= GV_MAX_CLIP_PLANES), yzw reserved
 //      240    96  gv_clip_planes[6]    tree-space half-spaces cut away: dot(xyz, p) + w > 0
-//      336        (end)
+//      336    64  gv_world_from_tree   the camera's model (tree -> world): directions to shade in
+//      400    64  gv_normal_from_tree  its inverse transpose (upper 3x3): normals to world
+//      464        (end)
 #ifndef GV_FRAME_GLSL
 #define GV_FRAME_GLSL
 
@@ -42,6 +44,8 @@ layout(std140, binding = GV_BINDING_FRAME_UBO) uniform GvFrame {
     vec4 gv_transfer;
     uvec4 gv_clip_info;
     vec4 gv_clip_planes[GV_MAX_CLIP_PLANES];
+    mat4 gv_world_from_tree;
+    mat4 gv_normal_from_tree;
 };
 
 #endif // GV_FRAME_GLSL

@@ -27,9 +27,12 @@ struct FrameUniforms {
     glm::vec4 transfer;          // 16 bytes, offset 208 (domain min, 1/range, opacity length, -)
     glm::uvec4 clipInfo;         // 16 bytes, offset 224 (x: planes in use)
     glm::vec4 clipPlanes[layout::GV_MAX_CLIP_PLANES];  // 96 bytes, offset 240 (tree space, cut where > 0)
+    glm::mat4 worldFromTree;     // 64 bytes, offset 336 (the camera's model)
+    glm::mat4 normalFromTree;    // 64 bytes, offset 400 (inverse transpose of its 3x3)
 };
 
-static_assert(sizeof(FrameUniforms) == 336, "GvFrame is 336 bytes in std140");
+static_assert(sizeof(FrameUniforms) == 464, "GvFrame is 464 bytes in std140");
+static_assert(offsetof(FrameUniforms, worldFromTree) == 336, "std140 offset of gv_world_from_tree");
 static_assert(offsetof(FrameUniforms, clipInfo) == 224, "std140 offset of gv_clip_info");
 static_assert(offsetof(FrameUniforms, clipPlanes) == 240, "std140 offset of gv_clip_planes");
 static_assert(offsetof(FrameUniforms, viewport) == 128, "std140 offset of gv_viewport");

@@ -614,6 +614,11 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
     // World planes to tree space: a point x_w = M x_t is cut where dot(n, x_w) - d > 0, that is
     // where dot(transpose(M) (n, -d), (x_t, 1)) > 0.
+    // Shading happens in world space: a model that stretches an axis (anisotropic voxels) tilts
+    // tree-space gradients, which only the inverse transpose turns back into surface normals.
+    u.worldFromTree = camera.model;
+    const glm::mat3 m3(camera.model);
+    u.normalFromTree = glm::determinant(m3) != 0.0f ? glm::mat4(glm::transpose(glm::inverse(m3))) : glm::mat4(1.0f);
     u.clipInfo = glm::uvec4(uint32_t(options.clipPlanes.size()), 0u, 0u, 0u);
     for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
         const glm::vec4& p = options.clipPlanes[i];

@@ -69,7 +69,8 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
                              "  v[1] = vec4(gv_frame + gv_max_depth + gv_request_capacity + gv_flags);\n"
                              "  v[2] = vec4(gv_opacity_threshold, gv_lod_bias, gv_step_factor, gv_aperture_scale);\n"
                              "  v[3] = gv_shading + gv_transfer;\n"
-                             "  v[4] = vec4(gv_clip_info) + gv_clip_planes[0];\n}\n";
+                             "  v[4] = vec4(gv_clip_info) + gv_clip_planes[0];\n"
+                             "  v[5] = gv_world_from_tree[0] + gv_normal_from_tree[0];\n}\n";
     gv::gl::ProgramCache cache(gvtest::assembler());
     const gv::gl::Program& program = cache.computeFromText("frame_probe.comp", body);
     const std::vector<std::pair<const char*, size_t>> members = {
@@ -89,6 +90,8 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
         {"gv_transfer", offsetof(gv::FrameUniforms, transfer)},
         {"gv_clip_info", offsetof(gv::FrameUniforms, clipInfo)},
         {"gv_clip_planes[0]", offsetof(gv::FrameUniforms, clipPlanes)},
+        {"gv_world_from_tree", offsetof(gv::FrameUniforms, worldFromTree)},
+        {"gv_normal_from_tree", offsetof(gv::FrameUniforms, normalFromTree)},
     };
     for (const auto& [name, offset] : members) {
         INFO(name);

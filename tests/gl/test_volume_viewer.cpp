@@ -486,3 +486,54 @@ TEST_CASE("volume viewer: a NIfTI stored mirrored and transposed, with the sform
                                                       << "; the same voxels in file order: mean " << other.meanAbs);
     CHECK(other.meanAbs > 10.0 * std::max(same.meanAbs, 0.1));  // the orientation is what makes them agree
 }
+
+TEST_CASE("volume viewer: anisotropic voxels are lit like isotropic ones of the same object (normals by the inverse transpose)") {
+    GV_REQUIRE_CONTEXT();
+    // One ball of radius 15 mm, sampled at 1 mm in x and y and at 1 mm or 2 mm in z: the model
+    // stretches the second tree by 2 in z, so its gradient normals must be turned by the inverse
+    // transpose to light it like the first.
+    const auto ballVoxels = [](glm::uvec3 dims, glm::vec3 spacing) {
+        std::vector<float> v(size_t(dims.x) * dims.y * dims.z, 0.0f);
+        const glm::vec3 centre = glm::vec3(dims) * spacing * 0.5f;
+        for (uint32_t z = 0; z < dims.z; ++z)
+            for (uint32_t y = 0; y < dims.y; ++y)
+                for (uint32_t x = 0; x < dims.x; ++x) {
+                    const float r = glm::length((glm::vec3(x, y, z) + 0.5f) * spacing - centre);
+                    v[(size_t(z) * dims.y + y) * dims.x + x] = 200.0f * glm::clamp(15.5f - r, 0.0f, 1.0f);
+                }
+        return v;
+    };
+    const std::string tag = std::to_string(::getpid());
+    const auto render = [&](glm::uvec3 dims, glm::vec3 spacing, const std::string& name) {
+        gvtest::NiftiDesc d;
+        d.dims = dims;
+        d.spacing = spacing;
+        const std::string nii = gvtest::outputPath("volume_viewer_aniso_" + name + "_" + tag + ".nii");
+        const std::string gvb = gvtest::outputPath("volume_viewer_aniso_" + name + "_" + tag + ".gvb");
+        gvtest::writeFile(nii, gvtest::niftiBytes(d, ballVoxels(dims, spacing)));
+        gv::convertVolume(*gv::openVolume(nii), gvb);
+        auto producer = std::make_shared<gv::BrickFileProducer>(std::make_shared<gv::BrickFile>(gvb));
+        gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
+        volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+        const glm::mat4 model = gvexample::viewerModel(*producer);
+        const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 35.0f, 4.0f, 1.0f), model);
+        gv::RenderTarget target(kSize, kSize);
+        gv::RenderOptions o;
+        o.mode = gv::RenderMode::Quality;
+        o.lightDirection = gvexample::treeLightDirection(model, glm::vec3(0.4f, 0.7f, 0.6f));
+        o.ambient = 0.1f;
+        CHECK(volume.renderFrame(camera, target, o).converged);
+        std::remove(nii.c_str());
+        std::remove(gvb.c_str());
+        return gvexample::onBackground(gv::readTexture(target.color));
+    };
+    const gv::Image iso = render({40, 40, 40}, {1.0f, 1.0f, 1.0f}, "iso");
+    const gv::Image aniso = render({40, 40, 20}, {1.0f, 1.0f, 2.0f}, "aniso");
+    const gv::ImageDiff d = gv::compareImages(aniso, iso);
+    MESSAGE("1 x 1 x 2 mm voxels vs 1 mm voxels of the same ball: PSNR " << d.psnr << " dB, mean " << d.meanAbs << " steps, max "
+                                                                         << d.maxAbs);
+    // What is left is the coarser z sampling (rings on the 2 mm ball). Normals normalised in
+    // tree space, as before the inverse transpose, lit it visibly differently: 25.9 dB, mean 4.4.
+    CHECK(d.psnr >= 29.0);
+    CHECK(d.meanAbs <= 3.0);
+}
