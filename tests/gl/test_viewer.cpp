@@ -344,6 +344,35 @@ TEST_CASE("viewer: the MRI scene of 06 - the editor edits the transfer function 
     CHECK(meanDifference(v->viewImage(), recolouredImage) > 0.5);
 }
 
+TEST_CASE("viewer: the cache size comes from --cache-mb, else from the driver's free GPU memory, else the image size") {
+    GV_REQUIRE_CONTEXT();
+    gvexample::ExampleOptions o;
+    o.cacheMb = 96.0;
+    std::string source;
+    CHECK(gvexample::viewerCacheMb(o, source) == 96.0);
+    CHECK(source == "--cache-mb");
+    o.cacheMb = 0.0;
+    const double mb = gvexample::viewerCacheMb(o, source);
+    MESSAGE("default: " << mb << " MiB from " << source);
+    GLint extensions = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &extensions);
+    bool reports = false;
+    for (GLint i = 0; i < extensions; ++i) {
+        const std::string e = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, GLuint(i)));
+        reports = reports || e == "GL_NVX_gpu_memory_info" || e == "GL_ATI_meminfo";
+    }
+    if (reports) {  // a GPU driver: a quarter of what is free, within the bounds
+        CHECK(mb >= 64.0);
+        CHECK(mb <= 4096.0);
+        CHECK(source.find("free GPU memory") != std::string::npos);
+    } else {  // llvmpipe: the harness scales the pool with the image (volumeDescFor)
+        CHECK(mb == 0.0);
+        CHECK(source.find("image size") != std::string::npos);
+        const gv::VolumeDesc desc = gvexample::volumeDescFor(o);
+        CHECK(desc.tree.brickPoolBytes > 0);
+    }
+}
+
 TEST_CASE("viewer: a priority change remakes the volume with that policy") {
     GV_REQUIRE_CONTEXT();
     auto v = makeViewer("01-simple-sphere");
