@@ -31,3 +31,9 @@ execute_process(COMMAND ${DIFF} ${actual} ${golden} 24 0.5 RESULT_VARIABLE r)
 if(NOT r EQUAL 0)
   message(FATAL_ERROR "the tour's last view differs from ${golden} (actual: ${actual})")
 endif()
+# The panels the tour opened (h, f, i, u, e) are drawn over the window: its image must differ
+# from the view by far more than the golden tolerance (mean 73 steps at 256^2, against 0 without).
+execute_process(COMMAND ${DIFF} ${window} ${actual} 255 10 RESULT_VARIABLE r OUTPUT_QUIET)
+if(r EQUAL 0)
+  message(FATAL_ERROR "the window image ${window} is the view without its panels (mean difference below 10 steps)")
+endif()
