@@ -804,7 +804,7 @@ int main(int argc, char** argv) {
             const int sw = software ? 256 : 1920, sh = software ? 256 : 1080, hw = software ? 256 : 1024;
             uint32_t htDepth = 0;
             while ((8u << htDepth) < uint32_t(denseRes)) ++htDepth;
-            struct Run { Timing time; double nodeReads; gv::Image image; };
+            struct Run { Timing time; double nodeVisits; gv::Image image; };
             const auto measure = [&](gv::Traversal traversal, std::shared_ptr<const gv::Producer> producer, uint32_t depth,
                                      int w, int h) {
                 gv::VolumeDesc d = benchDesc(depth, poolMb);
@@ -817,7 +817,7 @@ int main(int argc, char** argv) {
                 statsOptions.freezeCache = true;
                 statsOptions.collectRenderStats = true;
                 const gv::FrameStats counted = v.renderFrame(cam, target, statsOptions);
-                Run run{timeConverged(v, target, cam, frames), counted.nodeReadsPerRay, {}};
+                Run run{timeConverged(v, target, cam, frames), counted.nodeVisitsPerRay, {}};
                 run.image = gv::readTexture(target.color);
                 return run;
             };
@@ -828,7 +828,7 @@ int main(int argc, char** argv) {
                 report.add({"traversal", name + " " + std::to_string(w) + "x" + std::to_string(h),
                             {{"restart ms", fmt(restart.time.ms, 3)}, {"parent restart ms", fmt(parent.time.ms, 3)},
                              {"parent restart vs restart", fmt(parent.time.ms / restart.time.ms, 2) + "x the time"},
-                             {"node reads/ray", fmt(restart.nodeReads, 1) + " vs " + fmt(parent.nodeReads, 1)},
+                             {"node visits/ray", fmt(restart.nodeVisits, 1) + " vs " + fmt(parent.nodeVisits, 1)},
                              {"image max diff", std::to_string(diff.maxAbs)}, {"timing", timingName(restart.time)}}});
             };
             scene("sphere", [] { return std::make_shared<gvexample::SphereGpuProducer>(); }, 10, sw, sh);

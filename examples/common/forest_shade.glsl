@@ -14,5 +14,5 @@ vec4 gv_shade(GvSample s) {
     mat3 worldFromTree = mat3(gvx_world_from_tree);
     if (dot(s.normal, s.normal) > 0.0) s.normal = normalize(worldFromTree * s.normal);
     s.viewDir = normalize(worldFromTree * s.viewDir);
-    return gv_shade_default(s);
+    return gv_shade_lit(s, mat3(1.0), mat3(1.0));  // already in the world, where the light is
 }

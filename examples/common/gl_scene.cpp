@@ -369,8 +369,8 @@ gv::Camera withModel(gv::Camera camera, const glm::mat4& model) {
 }
 
 glm::vec3 treeLightDirection(const glm::mat4& model, const glm::vec3& worldDirection) {
-    // Normals go tree -> world by the inverse transpose, so dot(n_world, l_world) =
-    // dot(n_tree, inverse(M) l_world).
+    // RenderOptions::lightDirection is a tree-space direction that the renderer turns into the
+    // world by the model (gv_world_from_tree) before lighting there: its inverse, normalised.
     return glm::normalize(glm::inverse(glm::mat3(model)) * worldDirection);
 }
 

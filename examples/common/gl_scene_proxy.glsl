@@ -81,6 +81,7 @@ void main() {
 #endif
     GvRay ray = gv_pixel_ray_with(gl_FragCoord.xy, treeFromNdc, u_inv_viewport);
     clip_to_proxy_box(ray);
+    gv_clip_ray_to_world_planes(ray, gvx_world_from_tree);  // RenderOptions::clipPlanes, per instance
     if (!(ray.tMin < ray.tMax)) discard;
     GvMarchResult r = gv_cone_trace(ray);
     if (r.color.a <= 0.0) discard;

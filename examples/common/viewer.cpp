@@ -344,16 +344,23 @@ void Viewer::makeVolume() {
 }
 
 void Viewer::selectScene(size_t index) {
-    const size_t previous = sceneIndex_;
-    sceneIndex_ = index % scenes_.size();
-    try {
-        makeVolume();
-    } catch (const gv::Error& e) {
-        // A scene that cannot be made (its data is not installed) is skipped, not fatal.
-        std::fprintf(stderr, "gv-viewer: scene %s: %s\n", scenes_[sceneIndex_].name.c_str(), e.what());
-        sceneIndex_ = previous;
-        if (!volume_) makeVolume();
+    // A scene that cannot be made (its data is not installed) is skipped, not fatal: the next
+    // one in the same direction is tried (n goes forwards, b backwards), the current one last.
+    const size_t previous = sceneIndex_, count = scenes_.size();
+    const size_t step = (index % count + count - previous % count) % count == count - 1 ? count - 1 : 1;
+    size_t candidate = index % count;
+    for (size_t tries = 0; tries < count; ++tries, candidate = (candidate + step) % count) {
+        sceneIndex_ = candidate;
+        try {
+            makeVolume();
+            return;
+        } catch (const gv::Error& e) {
+            std::fprintf(stderr, "gv-viewer: scene %s skipped: %s\n", scenes_[candidate].name.c_str(), e.what());
+            if (candidate == previous) throw;  // not even the scene shown before can be made again
+        }
     }
+    sceneIndex_ = previous;
+    if (!volume_) makeVolume();
 }
 
 void Viewer::setPriority(gv::PriorityPolicy policy) {

@@ -68,11 +68,16 @@ void gv_clip_ray_to_plane(inout GvRay ray, vec4 plane) {
     else ray.tMin = max(ray.tMin, t);
 }
 
-// Public: the frame block's clip planes (gv::RenderOptions::clipPlanes), applied to a ray of
-// the frame block's tree space.
-void gv_clip_ray_to_frame_planes(inout GvRay ray) {
-    for (uint i = 0u; i < min(gv_clip_info.x, GV_MAX_CLIP_PLANES); ++i) gv_clip_ray_to_plane(ray, gv_clip_planes[i]);
+// Public: the frame block's clip planes (gv::RenderOptions::clipPlanes, world space) applied to
+// a ray of the tree space that `worldFromTree` places in the world (an instance's model). A point
+// x_w = M x_t is cut where dot(plane, M (x_t, 1)) > 0, so the tree-space plane is transpose(M) plane.
+void gv_clip_ray_to_world_planes(inout GvRay ray, mat4 worldFromTree) {
+    for (uint i = 0u; i < min(gv_clip_info.x, GV_MAX_CLIP_PLANES); ++i)
+        gv_clip_ray_to_plane(ray, transpose(worldFromTree) * gv_clip_planes[i]);
 }
+
+// Public: the same for the frame block's camera (its model, gv_world_from_tree).
+void gv_clip_ray_to_frame_planes(inout GvRay ray) { gv_clip_ray_to_world_planes(ray, gv_world_from_tree); }
 
 // Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame),
 // clipped to the frame block's planes too.

@@ -44,7 +44,7 @@ struct GvMarchResult {
     float hitT;         // parameter where opacity first reached 0.5, or -1
     uint steps;         // samples taken (for statistics / heat maps)
     uint visits;        // node descents (each walks root -> node, or parent -> node: GV_PARENT_RESTART)
-    uint nodeReads;     // node words read by those descents
+    uint nodeVisits;    // nodes those descents passed through (each read once, the last one twice)
 };
 
 #ifdef GV_TRANSFER_FUNCTION
@@ -74,25 +74,31 @@ vec4 gv_apply_transfer(float value, float voxelSize) {
 // directions through gv_world_from_tree, so a model that stretches an axis (anisotropic
 // voxels) is lit like the object it shows. For rotations and uniform scales this is the
 // tree-space dot product.
-vec4 gv_shade_default(GvSample s) {
+// Public: gv_shade_default with the matrices given: `normalFromTree` turns the sample's normal,
+// `worldFromTree` the light (gv_light_dir) and view directions, into the space lit. Hooks that
+// light in a space of their own (an instance's world) turn the sample themselves and pass
+// mat3(1.0) for both.
+vec4 gv_shade_lit(GvSample s, mat3 normalFromTree, mat3 worldFromTree) {
     vec4 c = s.color;
 #ifdef GV_TRANSFER_FUNCTION
     c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
 #endif
     if (GV_NORMALS == GV_NORMALS_NONE) return c;
-    vec3 nWorld = mat3(gv_normal_from_tree) * s.normal;
-    float nLength = length(nWorld);
-    vec3 n = nLength > 1e-12 ? nWorld / nLength : vec3(0.0);
-    vec3 l = normalize(mat3(gv_world_from_tree) * gv_light_dir.xyz);
+    vec3 nLit = normalFromTree * s.normal;
+    float nLength = length(nLit);
+    vec3 n = nLength > 1e-12 ? nLit / nLength : vec3(0.0);
+    vec3 l = normalize(worldFromTree * gv_light_dir.xyz);
     float ambient = gv_light_dir.w;
     float diffuse = max(dot(n, l), 0.0);
     vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
     if (gv_shading.x > 0.0 && diffuse > 0.0) {
-        vec3 h = normalize(l + normalize(mat3(gv_world_from_tree) * s.viewDir));
+        vec3 h = normalize(l + normalize(worldFromTree * s.viewDir));
         rgb += vec3(gv_shading.x * pow(max(dot(n, h), 0.0), gv_shading.y));
     }
     return vec4(rgb, c.a);
 }
+
+vec4 gv_shade_default(GvSample s) { return gv_shade_lit(s, mat3(gv_normal_from_tree), mat3(gv_world_from_tree)); }
 
 #ifdef GV_CUSTOM_SHADE
 vec4 gv_shade(GvSample s);  // the user's, defined before or after this file
@@ -149,7 +155,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.hitT = -1.0;
     r.steps = 0u;
     r.visits = 0u;
-    r.nodeReads = 0u;
+    r.nodeVisits = 0u;
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
     // Missing data might be opaque: once a ray meets a region whose data is not there at the
@@ -184,9 +190,9 @@ GvMarchResult gv_cone_march(GvRay ray) {
 #endif
         r.visits += 1u;
 #ifdef GV_PARENT_RESTART
-        r.nodeReads += d.level - start.level + 1u;
+        r.nodeVisits += d.level - start.level + 1u;
 #else
-        r.nodeReads += d.level + 1u;
+        r.nodeVisits += d.level + 1u;
 #endif
         if (d.incomplete) ask = false;
         // max(): a point that rounding put just outside its node's box (the child index is

@@ -18,7 +18,7 @@
 //      208    16  gv_transfer          transfer function: x domain min, y 1 / (max - min),
 //                                      z tree-space length its opacities are given for, w reserved
 //      224    16  gv_clip_info         x: clip planes in use (<= GV_MAX_CLIP_PLANES), yzw reserved
-//      240    96  gv_clip_planes[6]    tree-space half-spaces cut away: dot(xyz, p) + w > 0
+//      240    96  gv_clip_planes[6]    world half-spaces cut away: dot(xyz, p) + w > 0
 //      336    64  gv_world_from_tree   the camera's model (tree -> world): directions to shade in
 //      400    64  gv_normal_from_tree  its inverse transpose (upper 3x3): normals to world
 //      464        (end)

@@ -40,7 +40,7 @@ void main() {
         atomicAdd(gv_render_stats[0], 1u);
         atomicAdd(gv_render_stats[1], r.steps);
         atomicAdd(gv_render_stats[2], r.visits);
-        atomicAdd(gv_render_stats[3], r.nodeReads);
+        atomicAdd(gv_render_stats[3], r.nodeVisits);
     }
 #endif
     imageStore(gv_out_color, pixel, r.color);

@@ -2,7 +2,8 @@
 //
 // Frames and invariants
 //   Tree space is [0,1]^3; a node at level L has side N^-L and its brick voxels have side
-//   N^-L / B. Every node on a ray's path is read from the root down. The tile of the deepest
+//   N^-L / B. A descent reads every node on its path from the root down (gv_descend), or from
+//   an ancestor an earlier descent of the same ray passed (gv_descend_from, GV_PARENT_RESTART). The tile of the deepest
 //   node of each descent is stamped with the frame number; the CPU cache manager closes the
 //   stamps upwards (ancestors of a used tile are used), so a tile is never older than its
 //   descendants and evicting whole subtrees is safe.

@@ -26,7 +26,7 @@ struct FrameUniforms {
     glm::vec4 shading;           // 16 bytes, offset 192 (specular, exponent, -, -)
     glm::vec4 transfer;          // 16 bytes, offset 208 (domain min, 1/range, opacity length, -)
     glm::uvec4 clipInfo;         // 16 bytes, offset 224 (x: planes in use)
-    glm::vec4 clipPlanes[layout::GV_MAX_CLIP_PLANES];  // 96 bytes, offset 240 (tree space, cut where > 0)
+    glm::vec4 clipPlanes[layout::GV_MAX_CLIP_PLANES];  // 96 bytes, offset 240 (world space, cut where > 0)
     glm::mat4 worldFromTree;     // 64 bytes, offset 336 (the camera's model)
     glm::mat4 normalFromTree;    // 64 bytes, offset 400 (inverse transpose of its 3x3)
 };

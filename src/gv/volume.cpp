@@ -116,6 +116,13 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                                 std::to_string(desc.renderGroupHeight) +
                                                 ": each must be >= 1 and their product <= 1024 (OpenGL's guaranteed "
                                                 "workgroup size); the default is 8 x 8");
+    const ShadingDesc& sd = desc.shading;
+    if (!sd.hookGlsl.empty() && !(sd.hookShades || sd.hookStops || sd.hookAperture))
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops and hookAperture "
+                                            "are all false: say which functions the hook defines");
+    if (sd.hookGlsl.empty() && (sd.hookStops || sd.hookAperture))
+        throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") + (sd.hookStops ? "hookStops" : "hookAperture") +
+                                            " is true but hookGlsl is empty: give the hook's GLSL");
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
     if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
@@ -207,13 +214,6 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         transferLut_ = gl::Texture({GL_TEXTURE_2D, GL_RGBA32F, int(transfer_.table.size()), 1, 1, 1, GL_LINEAR, "gv-transfer"});
         setTransferFunction(transfer_);
     }
-    const bool hookDefinesSomething = shading_.hookShades || shading_.hookStops || shading_.hookAperture;
-    if (!shading_.hookGlsl.empty() && !hookDefinesSomething)
-        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops and hookAperture "
-                                            "are all false: say which functions the hook defines");
-    if (shading_.hookGlsl.empty() && (shading_.hookStops || shading_.hookAperture))
-        throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") + (shading_.hookStops ? "hookStops" : "hookAperture") +
-                                            " is true but hookGlsl is empty: give the hook's GLSL");
     // The assembler resolves includes before the preprocessor runs: the file always exists.
     assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl);
     if (gpuProducer_) {
@@ -465,9 +465,29 @@ void Volume::waitForGpu(const char* what) {
 }
 
 // [SECTION] frame
+namespace {
+
+// What a render cannot check later without having started: refused before the frame counter moves.
+void checkRenderOptions(const RenderOptions& options) {
+    if (options.clipPlanes.size() > GV_MAX_CLIP_PLANES)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes has " + std::to_string(options.clipPlanes.size()) +
+                                            " planes; at most " + std::to_string(GV_MAX_CLIP_PLANES) +
+                                            " (a box) are supported: merge or drop some");
+    for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
+        const glm::vec4& p = options.clipPlanes[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.w) ||
+            glm::length(glm::vec3(p)) == 0.0f)
+            throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
+                                                "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
+    }
+}
+
+} // namespace
+
 FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options) {
     if (externalFrameOpen_)
         throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
+    checkRenderOptions(options);
     const double start = nowMs();
     FrameStats stats;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
@@ -487,6 +507,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
 
 void Volume::beginFrame(const Camera& camera, int width, int height, const RenderOptions& options) {
     if (externalFrameOpen_) throw Error(ErrorCode::BadArgument, "Volume::beginFrame called twice; call endFrame in between");
+    checkRenderOptions(options);
     if (width <= 0 || height <= 0)
         throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
     externalOptions_ = options;
@@ -582,17 +603,6 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
 // pools: what any pass that runs the GLSL library needs, the library's own or the user's.
 void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
                              uint32_t maxDepth) {
-    if (options.clipPlanes.size() > GV_MAX_CLIP_PLANES)
-        throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes has " + std::to_string(options.clipPlanes.size()) +
-                                            " planes; at most " + std::to_string(GV_MAX_CLIP_PLANES) +
-                                            " (a box) are supported: merge or drop some");
-    for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
-        const glm::vec4& p = options.clipPlanes[i];
-        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.w) ||
-            glm::length(glm::vec3(p)) == 0.0f)
-            throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
-                                                "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
-    }
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     u.treeFromNdc = glm::inverse(clipFromTree);
@@ -612,17 +622,18 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.apertureScale = options.apertureScale;
     u.shading = glm::vec4(options.specular, options.shininess, 0.0f, 0.0f);
     u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
-    // World planes to tree space: a point x_w = M x_t is cut where dot(n, x_w) - d > 0, that is
-    // where dot(transpose(M) (n, -d), (x_t, 1)) > 0.
     // Shading happens in world space: a model that stretches an axis (anisotropic voxels) tilts
     // tree-space gradients, which only the inverse transpose turns back into surface normals.
     u.worldFromTree = camera.model;
     const glm::mat3 m3(camera.model);
     u.normalFromTree = glm::determinant(m3) != 0.0f ? glm::mat4(glm::transpose(glm::inverse(m3))) : glm::mat4(1.0f);
+    // World planes as (n, -d): a point is cut where dot(plane, (x, 1)) > 0. They stay in world
+    // space so that every draw turns them into its own tree space (gv_clip_ray_to_world_planes
+    // with its model: the frame camera's, or an instance's).
     u.clipInfo = glm::uvec4(uint32_t(options.clipPlanes.size()), 0u, 0u, 0u);
     for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
         const glm::vec4& p = options.clipPlanes[i];
-        u.clipPlanes[i] = glm::transpose(camera.model) * glm::vec4(glm::vec3(p), -p.w);
+        u.clipPlanes[i] = glm::vec4(glm::vec3(p), -p.w);
     }
     // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in their
     // shaders): wait for it before the CPU writes the mapped buffers.
@@ -696,7 +707,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         stats.statRays = c[0];
         stats.samplesPerRay = c[0] ? double(c[1]) / c[0] : 0.0;
         stats.descentsPerRay = c[0] ? double(c[2]) / c[0] : 0.0;
-        stats.nodeReadsPerRay = c[0] ? double(c[3]) / c[0] : 0.0;
+        stats.nodeVisitsPerRay = c[0] ? double(c[3]) / c[0] : 0.0;
     }
 }
 

@@ -99,9 +99,9 @@ struct FrameStats {
                                       // render's fence: a call reports the rounds produced since
                                       // the previous call's last render
     // RenderOptions::collectRenderStats only, last round: rays that met the volume's box, and
-    // their mean samples, node descents and node words read by those descents.
+    // their mean samples, node descents and nodes those descents passed through.
     uint64_t statRays = 0;
-    double samplesPerRay = 0.0, descentsPerRay = 0.0, nodeReadsPerRay = 0.0;
+    double samplesPerRay = 0.0, descentsPerRay = 0.0, nodeVisitsPerRay = 0.0;
 };
 
 enum class Traversal { Restart, ParentRestart };
@@ -119,7 +119,7 @@ struct VolumeDesc {
     // How the compute renderer finds the next node after leaving one: from the root every time
     // (Restart), or from the left node's parent while the ray is still inside it (ParentRestart,
     // a short stack of depth one). Both find the same nodes and give the same image; the parent
-    // restart reads a third fewer node words but measured no faster on llvmpipe, where sampling
+    // restart visits a third fewer nodes but measured no faster on llvmpipe, where sampling
     // dominates (docs/performance.md, "Traversal"), so Restart stays the default.
     Traversal traversal = Traversal::Restart;
 };

@@ -496,6 +496,16 @@ TEST_CASE("interop: clip planes cut the sphere like the analytic half-spaces, an
     CHECK(cut.cache().stats().slotsUsed < whole.cache().stats().slotsUsed);
     CHECK(w.converged);
 
+    // The fragment path of a proxy box (08, and each instance of 09) cuts by the same planes.
+    gvexample::ProxyScene scene(cut, gv::VolumeDesc{}.shading, kSize, kSize);
+    gv::RenderOptions frozenCut;
+    frozenCut.freezeCache = true;
+    frozenCut.clipPlanes = planes;
+    scene.drawBox(cut, camera, camera.model, frozenCut);
+    const gv::ImageDiff fragment = gv::compareImages(scene.framebuffer.readColor(), image);
+    MESSAGE("proxy-box fragment path with the same planes vs compute: mean " << fragment.meanAbs << ", max " << fragment.maxAbs);
+    CHECK(fragment.meanAbs <= 1.0);
+
     gv::RenderOptions tooMany = quality();
     tooMany.clipPlanes.assign(gv::layout::GV_MAX_CLIP_PLANES + 1, glm::vec4(1.0f, 0.0f, 0.0f, 0.0f));
     CHECK_THROWS_WITH_AS(cut.renderFrame(camera, target, tooMany), doctest::Contains("RenderOptions::clipPlanes"), gv::Error);

@@ -134,7 +134,7 @@ TEST_CASE("sphere: any renderer workgroup shape gives the same image, impossible
     }
 }
 
-TEST_CASE("sphere: descents restarted from the left node's parent read fewer nodes for the same image, requests and bricks") {
+TEST_CASE("sphere: descents restarted from the left node's parent visit fewer nodes for the same image, requests and bricks") {
     GV_REQUIRE_CONTEXT();
     gv::RenderTarget target(96, 96);
     gv::Image images[2];
@@ -152,9 +152,9 @@ TEST_CASE("sphere: descents restarted from the left node's parent read fewer nod
         CHECK(converge[i].converged);
     }
     const gv::ImageDiff diff = gv::compareImages(images[1], images[0]);
-    MESSAGE("restart: " << counted[0].descentsPerRay << " descents, " << counted[0].nodeReadsPerRay
-                        << " node reads per ray; parent restart: " << counted[1].descentsPerRay << " descents, "
-                        << counted[1].nodeReadsPerRay << " node reads; images: max " << diff.maxAbs << ", "
+    MESSAGE("restart: " << counted[0].descentsPerRay << " descents, " << counted[0].nodeVisitsPerRay
+                        << " node visits per ray; parent restart: " << counted[1].descentsPerRay << " descents, "
+                        << counted[1].nodeVisitsPerRay << " node visits; images: max " << diff.maxAbs << ", "
                         << diff.differingPixels << " pixels differ; " << converge[0].requests << " / "
                         << converge[1].requests << " requests, " << converge[0].bricksProduced << " / "
                         << converge[1].bricksProduced << " bricks");
@@ -163,7 +163,7 @@ TEST_CASE("sphere: descents restarted from the left node's parent read fewer nod
     CHECK(converge[1].requests == converge[0].requests);
     CHECK(converge[1].bricksProduced == converge[0].bricksProduced);
     CHECK(counted[1].descentsPerRay == counted[0].descentsPerRay);
-    CHECK(counted[1].nodeReadsPerRay < 0.75 * counted[0].nodeReadsPerRay);
+    CHECK(counted[1].nodeVisitsPerRay < 0.75 * counted[0].nodeVisitsPerRay);
 
     gv::VolumeDesc bad = treeDesc();
     bad.traversal = static_cast<gv::Traversal>(7);

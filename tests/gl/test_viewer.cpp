@@ -352,24 +352,20 @@ TEST_CASE("viewer: the cache size comes from --cache-mb, else from the driver's 
     CHECK(gvexample::viewerCacheMb(o, source) == 96.0);
     CHECK(source == "--cache-mb");
     o.cacheMb = 0.0;
+    o.width = 1024;
+    o.height = 512;
     const double mb = gvexample::viewerCacheMb(o, source);
     MESSAGE("default: " << mb << " MiB from " << source);
-    GLint extensions = 0;
-    glGetIntegerv(GL_NUM_EXTENSIONS, &extensions);
-    bool reports = false;
-    for (GLint i = 0; i < extensions; ++i) {
-        const std::string e = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, GLuint(i)));
-        reports = reports || e == "GL_NVX_gpu_memory_info" || e == "GL_ATI_meminfo";
-    }
-    if (reports) {  // a GPU driver: a quarter of what is free, within the bounds
+    if (source.find("a quarter of the free GPU memory") != std::string::npos) {  // a GPU driver, bounded
         CHECK(mb >= 64.0);
         CHECK(mb <= 4096.0);
-        CHECK(source.find("free GPU memory") != std::string::npos);
-    } else {  // llvmpipe: the harness scales the pool with the image (volumeDescFor)
-        CHECK(mb == 0.0);
+    } else {  // llvmpipe reports nothing: the pool scales with the image, 320 MiB per 512^2 pixels
         CHECK(source.find("image size") != std::string::npos);
-        const gv::VolumeDesc desc = gvexample::volumeDescFor(o);
-        CHECK(desc.tree.brickPoolBytes > 0);
+        CHECK(mb == 0.0);
+        o.cacheMb = mb;
+        CHECK(gvexample::volumeDescFor(o).tree.brickPoolBytes == size_t(640) << 20);
+        o.width = o.height = 128;  // a small image: the 64 MiB floor
+        CHECK(gvexample::volumeDescFor(o).tree.brickPoolBytes == size_t(64) << 20);
     }
 }
 
