@@ -79,11 +79,15 @@ void gv_clip_ray_to_world_planes(inout GvRay ray, mat4 worldFromTree) {
 // Public: the same for the frame block's camera (its model, gv_world_from_tree).
 void gv_clip_ray_to_frame_planes(inout GvRay ray) { gv_clip_ray_to_world_planes(ray, gv_world_from_tree); }
 
-// Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame),
-// clipped to the frame block's planes too.
+// Public: the same for the frame block's camera (gv::Volume::renderFrame / beginFrame); with
+// GV_CLIP_PLANES defined, clipped to the frame block's planes too. A compile-time choice: the
+// plane loop, even run zero times, costs 5 % of a converged llvmpipe sphere frame, so the
+// library's renderer compiles it in only for renders that have planes.
 GvRay gv_pixel_ray(vec2 pixel) {
     GvRay ray = gv_pixel_ray_with(pixel, gv_tree_from_ndc, gv_viewport.zw);
+#ifdef GV_CLIP_PLANES
     gv_clip_ray_to_frame_planes(ray);
+#endif
     return ray;
 }
 

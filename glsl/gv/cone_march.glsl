@@ -84,9 +84,9 @@ vec4 gv_shade_lit(GvSample s, mat3 normalFromTree, mat3 worldFromTree) {
     c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
 #endif
     if (GV_NORMALS == GV_NORMALS_NONE) return c;
-    vec3 nLit = normalFromTree * s.normal;
-    float nLength = length(nLit);
-    vec3 n = nLength > 1e-12 ? nLit / nLength : vec3(0.0);
+    vec3 n = normalFromTree * s.normal;  // s.normal is unit or 0; a stretch changes its length
+    float nLength = length(n);
+    n = nLength > 1e-12 ? n / nLength : vec3(0.0);
     vec3 l = normalize(worldFromTree * gv_light_dir.xyz);
     float ambient = gv_light_dir.w;
     float diffuse = max(dot(n, l), 0.0);
@@ -98,7 +98,30 @@ vec4 gv_shade_lit(GvSample s, mat3 normalFromTree, mat3 worldFromTree) {
     return vec4(rgb, c.a);
 }
 
-vec4 gv_shade_default(GvSample s) { return gv_shade_lit(s, mat3(gv_normal_from_tree), mat3(gv_world_from_tree)); }
+vec4 gv_shade_default(GvSample s) {
+#ifdef GV_STRETCHED_MODEL
+    // A stretched model (anisotropic voxels) is lit in world space.
+    return gv_shade_lit(s, mat3(gv_normal_from_tree), mat3(gv_world_from_tree));
+#else
+    // A rotation times a uniform scale keeps angles: tree-space normals and light give the
+    // world's dot products. A compile-time choice: llvmpipe runs both sides of a branch, and the
+    // world path's two matrix products per sample cost 12 % of a converged sphere frame there.
+    vec4 c = s.color;
+#ifdef GV_TRANSFER_FUNCTION
+    c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
+#endif
+    if (GV_NORMALS == GV_NORMALS_NONE) return c;
+    vec3 l = normalize(gv_light_dir.xyz);
+    float ambient = gv_light_dir.w;
+    float diffuse = max(dot(s.normal, l), 0.0);
+    vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
+    if (gv_shading.x > 0.0 && diffuse > 0.0) {
+        vec3 h = normalize(l + s.viewDir);
+        rgb += vec3(gv_shading.x * pow(max(dot(s.normal, h), 0.0), gv_shading.y));
+    }
+    return vec4(rgb, c.a);
+#endif
+}
 
 #ifdef GV_CUSTOM_SHADE
 vec4 gv_shade(GvSample s);  // the user's, defined before or after this file

@@ -224,7 +224,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     }
 
     const gl::Defines defines = layout_.glslDefines();
-    renderProgram_ = &programs_.compute("gv/render.comp", renderDefines());
+    renderPrograms_[0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
     opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
     scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
     if (gpuProducer_) {
@@ -465,6 +465,17 @@ void Volume::waitForGpu(const char* what) {
 }
 
 // [SECTION] frame
+bool modelStretches(const glm::mat4& model) {
+    // Conformal: M^T M = s^2 I (then tree-space dot products of unit vectors are the world's).
+    const glm::mat3 m(model);
+    const glm::mat3 gram = glm::transpose(m) * m;
+    const float scale2 = (gram[0][0] + gram[1][1] + gram[2][2]) / 3.0f;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (std::abs(gram[i][j] - (i == j ? scale2 : 0.0f)) > 1e-4f * scale2) return true;
+    return false;
+}
+
 namespace {
 
 // What a render cannot check later without having started: refused before the frame counter moves.
@@ -605,6 +616,11 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
                              uint32_t maxDepth) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
+    // Shading happens in world space: a model that stretches an axis (anisotropic voxels) tilts
+    // tree-space gradients, which only the inverse transpose turns back into surface normals.
+    u.worldFromTree = camera.model;
+    const glm::mat3 m3(camera.model);
+    u.normalFromTree = glm::determinant(m3) != 0.0f ? glm::mat4(glm::transpose(glm::inverse(m3))) : glm::mat4(1.0f);
     u.treeFromNdc = glm::inverse(clipFromTree);
     u.clipFromTree = clipFromTree;
     const float w = float(width), h = float(height);
@@ -622,11 +638,6 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.apertureScale = options.apertureScale;
     u.shading = glm::vec4(options.specular, options.shininess, 0.0f, 0.0f);
     u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
-    // Shading happens in world space: a model that stretches an axis (anisotropic voxels) tilts
-    // tree-space gradients, which only the inverse transpose turns back into surface normals.
-    u.worldFromTree = camera.model;
-    const glm::mat3 m3(camera.model);
-    u.normalFromTree = glm::determinant(m3) != 0.0f ? glm::mat4(glm::transpose(glm::inverse(m3))) : glm::mat4(1.0f);
     // World planes as (n, -d): a point is cut where dot(plane, (x, 1)) > 0. They stay in world
     // space so that every draw turns them into its own tree space (gv_clip_ray_to_world_planes
     // with its model: the frame camera's, or an instance's).
@@ -670,17 +681,23 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
 void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
                     FrameStats& stats) {
     beginFrameBlock(camera, target.width(), target.height(), options, maxDepth);
-    const gl::Program* program = renderProgram_;
-    if (options.collectRenderStats) {
-        if (!renderStatsProgram_) {
-            gl::Defines defines = renderDefines();
-            defines.emplace_back("GV_RENDER_STATS", "1");
-            renderStatsProgram_ = &programs_.compute("gv/render.comp", defines);
-            renderStats_ = makeMapped(4 * 4, true, "gv-render-stats");
-        }
+    // The renderer in variants made when first needed (llvmpipe runs both sides of a branch, so
+    // what a render does not use is compiled out): with statistics, lit in world space for a
+    // model that stretches an axis (GV_STRETCHED_MODEL), with clip planes (GV_CLIP_PLANES).
+    const bool withStats = options.collectRenderStats, stretched = modelStretches(camera.model),
+               clipped = !options.clipPlanes.empty();
+    const gl::Program*& program = renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0];
+    if (!program) {
+        gl::Defines defines = renderDefines();
+        if (withStats) defines.emplace_back("GV_RENDER_STATS", "1");
+        if (stretched) defines.emplace_back("GV_STRETCHED_MODEL", "1");
+        if (clipped) defines.emplace_back("GV_CLIP_PLANES", "1");
+        program = &programs_.compute("gv/render.comp", defines);
+    }
+    if (withStats) {
+        if (!renderStats_.id()) renderStats_ = makeMapped(4 * 4, true, "gv-render-stats");
         std::memset(renderStats_.mapped(), 0, 4 * 4);
         renderStats_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RENDER_STATS);
-        program = renderStatsProgram_;
     }
     program->use();
     setHookUniforms(*program);

@@ -35,6 +35,12 @@ struct Camera {
     glm::mat4 projection{1.0f};
 };
 
+// Whether a tree -> world model stretches some direction more than another (anisotropic voxels),
+// rather than being a rotation (or mirror) times a uniform scale. Such a model needs shading in
+// world space: the library's renderer then compiles with GV_STRETCHED_MODEL, and a user's shader
+// drawing that volume should define it too (docs/glsl-api.md).
+bool modelStretches(const glm::mat4& model);
+
 enum class RenderMode { Progressive, Quality, TimeBudget };
 
 // Default configuration: progressive, early termination at 0.99 opacity, one-pixel cones,
@@ -233,8 +239,7 @@ private:
     std::unique_ptr<WorkerPool> workers_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
-    const gl::Program* renderProgram_ = nullptr;
-    const gl::Program* renderStatsProgram_ = nullptr;
+    const gl::Program* renderPrograms_[2][2][2] = {};  // [statistics][stretched model][clip planes]
     const gl::Program* opsProgram_ = nullptr;
     const gl::Program* scatterProgram_ = nullptr;
     const gl::Program* produceNodesProgram_ = nullptr;
