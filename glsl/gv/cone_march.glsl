@@ -104,8 +104,8 @@ vec4 gv_shade_default(GvSample s) {
     return gv_shade_lit(s, mat3(gv_normal_from_tree), mat3(gv_world_from_tree));
 #else
     // A rotation times a uniform scale keeps angles: tree-space normals and light give the
-    // world's dot products. A compile-time choice: llvmpipe runs both sides of a branch, and the
-    // world path's two matrix products per sample cost 12 % of a converged sphere frame there.
+    // world's dot products. A compile-time choice: behind a uniform branch, the unused world path
+    // still cost 12 % of a converged llvmpipe sphere frame (docs/performance.md).
     vec4 c = s.color;
 #ifdef GV_TRANSFER_FUNCTION
     c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);

@@ -681,9 +681,10 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
 void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
                     FrameStats& stats) {
     beginFrameBlock(camera, target.width(), target.height(), options, maxDepth);
-    // The renderer in variants made when first needed (llvmpipe runs both sides of a branch, so
-    // what a render does not use is compiled out): with statistics, lit in world space for a
-    // model that stretches an axis (GV_STRETCHED_MODEL), with clip planes (GV_CLIP_PLANES).
+    // The renderer in variants made when first needed, so that what a render does not use is
+    // compiled out (on llvmpipe, unused code behind a uniform branch still cost 12 %): with
+    // statistics, lit in world space for a model that stretches an axis (GV_STRETCHED_MODEL),
+    // with clip planes (GV_CLIP_PLANES).
     const bool withStats = options.collectRenderStats, stretched = modelStretches(camera.model),
                clipped = !options.clipPlanes.empty();
     const gl::Program*& program = renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0];
