@@ -12,47 +12,74 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
-TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the compute renderer") {
-    GV_REQUIRE_CONTEXT();
-    const int size = 96;
+namespace {
+
+constexpr int kSize = 96;
+
+gv::VolumeDesc sphereDesc() {
     gv::VolumeDesc desc;
     desc.tree.brickPoolBytes = size_t(24) << 20;
     desc.tree.nodePoolBytes = size_t(1) << 20;
-    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
-    gv::RenderTarget target(size, size);
-    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    return desc;
+}
+
+gv::Camera testCamera() { return gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f); }
+
+// Converges `volume` for the camera in quality mode, then renders a frozen frame, which leaves
+// the frame block holding this camera with feedback off: the compute renderer's image.
+gv::Image convergedComputeImage(gv::Volume& volume, const gv::Camera& camera) {
+    gv::RenderTarget target(kSize, kSize);
     gv::RenderOptions quality;
     quality.mode = gv::RenderMode::Quality;
     REQUIRE(volume.renderFrame(camera, target, quality).converged);
-    // A frozen frame leaves the frame block holding this camera, with feedback off.
     gv::RenderOptions frozen;
     frozen.freezeCache = true;
     volume.renderFrame(camera, target, frozen);
-    const gv::Image compute = gv::readTexture(target.color);
+    return gv::readTexture(target.color);
+}
 
-    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
-    gv::gl::Program program = gv::gl::buildGraphicsProgram(
-        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume.frag", volume.layout().glslDefines()));
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "fragment-target"});
+// One full-screen triangle of `program` (fullscreen.vert + a user's fragment shader) over a
+// transparent RGBA8 target, with the volume's pools bound and `uniforms` set after use().
+gv::Image drawFullScreen(const gv::gl::Program& program, const gv::Volume& volume,
+                         const std::function<void()>& uniforms = {}) {
+    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, kSize, kSize, 1, 1, GL_NEAREST, "fragment-target"});
     GLuint fbo = 0, vao = 0;
     glCreateFramebuffers(1, &fbo);
     glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
     REQUIRE(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
     glCreateVertexArrays(1, &vao);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, size, size);
+    glViewport(0, 0, kSize, kSize);
+    const float clear[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, clear);
     glBindVertexArray(vao);
     volume.bindPools();
     program.use();
+    if (uniforms) uniforms();
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    gv::gl::checkGlError("fragment pass");
-    const gv::Image fragment = gv::readTexture(colour);
+    gv::gl::checkGlError("full-screen fragment pass");
+    gv::Image image = gv::readTexture(colour);
     glDeleteVertexArrays(1, &vao);
     glDeleteFramebuffers(1, &fbo);
+    return image;
+}
+
+} // namespace
+
+TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the compute renderer") {
+    GV_REQUIRE_CONTEXT();
+    const int size = kSize;
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    const gv::Image compute = convergedComputeImage(volume, testCamera());
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume.frag", volume.layout().glslDefines()));
+    const gv::Image fragment = drawFullScreen(program, volume);
 
     size_t covered = 0;
     for (size_t i = 3; i < fragment.rgba.size(); i += 4) covered += fragment.rgba[i] > 128;
@@ -76,48 +103,19 @@ TEST_CASE("fragment: the minimal fragment shader of docs/glsl-api.md, as printed
     const std::string snippet = page.substr(begin + 8, end - begin - 8);
     REQUIRE(snippet.find("gv_cone_trace") != std::string::npos);
 
-    const int size = 96;
-    gv::VolumeDesc desc;
-    desc.tree.brickPoolBytes = size_t(24) << 20;
-    desc.tree.nodePoolBytes = size_t(1) << 20;
-    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
-    gv::RenderTarget target(size, size);
-    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
-    gv::RenderOptions quality;
-    quality.mode = gv::RenderMode::Quality;
-    REQUIRE(volume.renderFrame(camera, target, quality).converged);
-    gv::RenderOptions frozen;
-    frozen.freezeCache = true;
-    volume.renderFrame(camera, target, frozen);  // the frame block now says: no feedback
-    const gv::Image compute = gv::readTexture(target.color);
-
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    const gv::Camera camera = testCamera();
+    const gv::Image compute = convergedComputeImage(volume, camera);
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(
         assembler.assembleFile("fullscreen.vert"), assembler.assembleText("glsl-api.md.frag", snippet, volume.layout().glslDefines()));
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     const glm::mat4 treeFromNdc = glm::inverse(clipFromTree);
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "doc-snippet-target"});
-    GLuint fbo = 0, vao = 0;
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
-    REQUIRE(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
-    glCreateVertexArrays(1, &vao);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, size, size);
-    const float clear[4] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, clear);
-    glBindVertexArray(vao);
-    volume.bindPools();
-    program.use();
-    glUniformMatrix4fv(program.uniform("u_tree_from_ndc"), 1, GL_FALSE, glm::value_ptr(treeFromNdc));
-    glUniformMatrix4fv(program.uniform("u_clip_from_tree"), 1, GL_FALSE, glm::value_ptr(clipFromTree));
-    glUniform2f(program.uniform("u_inv_viewport"), 1.0f / float(size), 1.0f / float(size));
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    gv::gl::checkGlError("the glsl-api.md fragment shader");
-    const gv::Image fragment = gv::readTexture(colour);
-    glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &fbo);
+    const gv::Image fragment = drawFullScreen(program, volume, [&] {
+        glUniformMatrix4fv(program.uniform("u_tree_from_ndc"), 1, GL_FALSE, glm::value_ptr(treeFromNdc));
+        glUniformMatrix4fv(program.uniform("u_clip_from_tree"), 1, GL_FALSE, glm::value_ptr(clipFromTree));
+        glUniform2f(program.uniform("u_inv_viewport"), 1.0f / float(kSize), 1.0f / float(kSize));
+    });
     // The snippet discards empty pixels (the clear colour stays) and writes the premultiplied
     // colour: the compute renderer's image, whose empty pixels are transparent black too.
     gvtest::checkImage(fragment, compute, "glsl_api_doc_vs_compute", {2, 0.05, 0.0});

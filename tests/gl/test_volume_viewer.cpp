@@ -425,6 +425,32 @@ TEST_CASE("volume viewer: a corrupt brick met while rendering stops the frame wi
     std::remove(corrupt.c_str());
 }
 
+// Writes `voxels` as a NIfTI file, converts it, and renders it as the example does: the "mri"
+// transfer function, gradient lighting, the viewer's model and a light fixed in the world (so
+// what the file stores about orientation or spacing is what decides the image).
+gv::Image renderNiftiLikeTheViewer(const gvtest::NiftiDesc& desc, const std::vector<float>& voxels, const std::string& name,
+                                   float elevation = 20.0f, float ambient = gv::RenderOptions{}.ambient) {
+    const std::string tag = std::to_string(::getpid());
+    const std::string nii = gvtest::outputPath("volume_viewer_" + name + "_" + tag + ".nii");
+    const std::string gvb = gvtest::outputPath("volume_viewer_" + name + "_" + tag + ".gvb");
+    gvtest::writeFile(nii, gvtest::niftiBytes(desc, voxels));
+    gv::convertVolume(*gv::openVolume(nii), gvb);
+    auto producer = std::make_shared<gv::BrickFileProducer>(std::make_shared<gv::BrickFile>(gvb));
+    gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
+    volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+    const glm::mat4 model = gvexample::viewerModel(*producer);
+    const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, elevation, 4.0f, 1.0f), model);
+    gv::RenderTarget target(kSize, kSize);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.lightDirection = gvexample::treeLightDirection(model, glm::vec3(0.4f, 0.7f, 0.6f));
+    o.ambient = ambient;
+    CHECK(volume.renderFrame(camera, target, o).converged);
+    std::remove(nii.c_str());
+    std::remove(gvb.c_str());
+    return gvexample::onBackground(gv::readTexture(target.color));
+}
+
 TEST_CASE("volume viewer: a NIfTI stored mirrored and transposed, with the sform saying so, renders like the original") {
     GV_REQUIRE_CONTEXT();
     // An asymmetric scene: a ball off-centre and a bar along x, in RAS voxel order.
@@ -455,31 +481,9 @@ TEST_CASE("volume viewer: a NIfTI stored mirrored and transposed, with the sform
     b.srow[2] = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);
     gvtest::NiftiDesc ignored = b;
     ignored.sformCode = 0;  // the same stored voxels drawn in file order
-    const std::string tag = std::to_string(::getpid());
-    const auto render = [&](const gvtest::NiftiDesc& desc, const std::vector<float>& voxels, const std::string& name) {
-        const std::string nii = gvtest::outputPath("volume_viewer_orient_" + name + "_" + tag + ".nii");
-        const std::string gvb = gvtest::outputPath("volume_viewer_orient_" + name + "_" + tag + ".gvb");
-        gvtest::writeFile(nii, gvtest::niftiBytes(desc, voxels));
-        gv::convertVolume(*gv::openVolume(nii), gvb);
-        auto producer = std::make_shared<gv::BrickFileProducer>(std::make_shared<gv::BrickFile>(gvb));
-        gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
-        volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
-        const glm::mat4 model = gvexample::viewerModel(*producer);
-        const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 20.0f, 4.0f, 1.0f), model);
-        gv::RenderTarget target(kSize, kSize);
-        gv::RenderOptions o;
-        o.mode = gv::RenderMode::Quality;
-        // The light is fixed in the world, as the example keeps it: gradient normals are in tree
-        // space, which the orientation turns (and mirrors).
-        o.lightDirection = gvexample::treeLightDirection(model, glm::vec3(0.4f, 0.7f, 0.6f));
-        CHECK(volume.renderFrame(camera, target, o).converged);
-        std::remove(nii.c_str());
-        std::remove(gvb.c_str());
-        return gvexample::onBackground(gv::readTexture(target.color));
-    };
-    const gv::Image original = render(a, ras, "ras");
-    const gv::Image oriented = render(b, las, "lsa");
-    const gv::Image fileOrder = render(ignored, las, "file_order");
+    const gv::Image original = renderNiftiLikeTheViewer(a, ras, "orient_ras");
+    const gv::Image oriented = renderNiftiLikeTheViewer(b, las, "orient_lsa");
+    const gv::Image fileOrder = renderNiftiLikeTheViewer(ignored, las, "orient_file_order");
     const gv::ImageDiff same = gvtest::checkImage(oriented, original, "volume_viewer_orientation", {16, 0.25, 45.0});
     const gv::ImageDiff other = gv::compareImages(fileOrder, original);
     MESSAGE("stored LSA with its sform vs RAS: PSNR " << same.psnr << " dB, mean " << same.meanAbs
@@ -503,32 +507,14 @@ TEST_CASE("volume viewer: anisotropic voxels are lit like isotropic ones of the 
                 }
         return v;
     };
-    const std::string tag = std::to_string(::getpid());
     const auto render = [&](glm::uvec3 dims, glm::vec3 spacing, const std::string& name) {
         gvtest::NiftiDesc d;
         d.dims = dims;
         d.spacing = spacing;
-        const std::string nii = gvtest::outputPath("volume_viewer_aniso_" + name + "_" + tag + ".nii");
-        const std::string gvb = gvtest::outputPath("volume_viewer_aniso_" + name + "_" + tag + ".gvb");
-        gvtest::writeFile(nii, gvtest::niftiBytes(d, ballVoxels(dims, spacing)));
-        gv::convertVolume(*gv::openVolume(nii), gvb);
-        auto producer = std::make_shared<gv::BrickFileProducer>(std::make_shared<gv::BrickFile>(gvb));
-        gv::Volume volume(producer->treeDesc(baseDesc(), true), producer);
-        volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
-        const glm::mat4 model = gvexample::viewerModel(*producer);
-        const gv::Camera camera = gvexample::withModel(gvexample::orbitCamera(30.0f, 35.0f, 4.0f, 1.0f), model);
-        gv::RenderTarget target(kSize, kSize);
-        gv::RenderOptions o;
-        o.mode = gv::RenderMode::Quality;
-        o.lightDirection = gvexample::treeLightDirection(model, glm::vec3(0.4f, 0.7f, 0.6f));
-        o.ambient = 0.1f;
-        CHECK(volume.renderFrame(camera, target, o).converged);
-        std::remove(nii.c_str());
-        std::remove(gvb.c_str());
-        return gvexample::onBackground(gv::readTexture(target.color));
+        return renderNiftiLikeTheViewer(d, ballVoxels(dims, spacing), name, 35.0f, 0.1f);
     };
-    const gv::Image iso = render({40, 40, 40}, {1.0f, 1.0f, 1.0f}, "iso");
-    const gv::Image aniso = render({40, 40, 20}, {1.0f, 1.0f, 2.0f}, "aniso");
+    const gv::Image iso = render({40, 40, 40}, {1.0f, 1.0f, 1.0f}, "aniso_iso");
+    const gv::Image aniso = render({40, 40, 20}, {1.0f, 1.0f, 2.0f}, "aniso_aniso");
     const gv::ImageDiff d = gv::compareImages(aniso, iso);
     MESSAGE("1 x 1 x 2 mm voxels vs 1 mm voxels of the same ball: PSNR " << d.psnr << " dB, mean " << d.meanAbs << " steps, max "
                                                                          << d.maxAbs);
