@@ -53,9 +53,9 @@ struct RenderOptions {
     float lodBias = 0.0f;                  // +1 = one level finer than the pixel footprint
     float stepFactor = 0.5f;               // march step in voxels of the sampled level
     float apertureScale = 1.0f;            // cone diameter = apertureScale * pixel footprint
-    glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light (shaded in world
-                                           // space: turned by the camera's model, normals by its
-                                           // inverse transpose)
+    glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light (a stretched
+                                           // model is shaded in world space: the light turned by
+                                           // the model, normals by its inverse transpose)
     float ambient = 0.25f;
     float specular = 0.0f;                 // Blinn-Phong highlight strength (trees with normals)
     float shininess = 32.0f;               // Blinn-Phong exponent
