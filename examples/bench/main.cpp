@@ -338,6 +338,17 @@ ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, con
     return v;
 }
 
+// measureConverged on a fresh volume of `desc` seen from the benchmarks' orbit view at w x h;
+// `image`, when given, receives the converged frame (the comparisons of renderer variants).
+ConvergedView measureFresh(const gv::VolumeDesc& desc, std::shared_ptr<const gv::Producer> producer, int w, int h,
+                           int frames, gv::Image* image = nullptr) {
+    gv::Volume volume(desc, std::move(producer));
+    gv::RenderTarget target(w, h);
+    const ConvergedView v = measureConverged(volume, target, gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h)), frames);
+    if (image) *image = gv::readTexture(target.color);
+    return v;
+}
+
 
 // CPU cache manager alone: plan() for `requests` requests per frame on a full cache, fed the
 // way the renderer feeds it: a working set of half the tiles is stamped with its ancestor chain
@@ -774,11 +785,7 @@ int main(int argc, char** argv) {
                     gv::VolumeDesc d = benchDesc(depth, poolMb);
                     d.renderGroupWidth = shape.w;
                     d.renderGroupHeight = shape.h;
-                    gv::Volume v(d, std::move(producer));
-                    gv::RenderTarget target(w, h);
-                    const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h));
-                    v.renderFrame(cam, target, qualityOptions());
-                    return timeConverged(v, target, cam, frames);
+                    return measureFresh(d, std::move(producer), w, h, frames).time;
                 };
                 const Timing sphereTime = measure(std::make_shared<gvexample::SphereGpuProducer>(), 10, sw, sh);
                 const Timing hyperTime = measure(
@@ -809,16 +816,10 @@ int main(int argc, char** argv) {
                                      int w, int h) {
                 gv::VolumeDesc d = benchDesc(depth, poolMb);
                 d.traversal = traversal;
-                gv::Volume v(d, std::move(producer));
-                gv::RenderTarget target(w, h);
-                const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, float(w) / float(h));
-                v.renderFrame(cam, target, qualityOptions());
-                gv::RenderOptions statsOptions;
-                statsOptions.freezeCache = true;
-                statsOptions.collectRenderStats = true;
-                const gv::FrameStats counted = v.renderFrame(cam, target, statsOptions);
-                Run run{timeConverged(v, target, cam, frames), counted.nodeVisitsPerRay, {}};
-                run.image = gv::readTexture(target.color);
+                Run run;
+                const ConvergedView v = measureFresh(d, std::move(producer), w, h, frames, &run.image);
+                run.time = v.time;
+                run.nodeVisits = v.counted.nodeVisitsPerRay;
                 return run;
             };
             const auto scene = [&](const std::string& name, auto makeProducer, uint32_t depth, int w, int h) {

@@ -113,10 +113,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--cut") {
             const std::string v = value(i);
             glm::vec4 p(0.0f);
-            char tail = 0;
-            if (std::sscanf(v.c_str(), "%f,%f,%f,%f%c", &p.x, &p.y, &p.z, &p.w, &tail) != 4 || !std::isfinite(p.w) ||
-                !(glm::length(glm::vec3(p)) > 0.0f) || !std::isfinite(glm::length(glm::vec3(p))))
-                usageError(name, "--cut " + v + ": give the plane as NX,NY,NZ,D with a non-zero normal");
+            if (const std::string problem = parsePlane(v, p); !problem.empty()) usageError(name, "--cut " + problem);
             if (o.cuts.size() == gv::layout::GV_MAX_CLIP_PLANES)
                 usageError(name, "--cut: at most " + std::to_string(gv::layout::GV_MAX_CLIP_PLANES) + " planes");
             o.cuts.push_back(p);
@@ -157,6 +154,17 @@ gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, flo
     c.view = glm::lookAt(eye, glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f));
     c.projection = glm::perspective(glm::radians(40.0f), aspect, 0.05f, 50.0f);
     return c;
+}
+
+std::string parsePlane(const std::string& text, glm::vec4& plane) {
+    glm::vec4 v(0.0f);
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &v.x, &v.y, &v.z, &v.w, &tail) != 4)
+        return text + ": give the plane as NX,NY,NZ,D (world space, the side n.p > D is cut away)";
+    const float len = glm::length(glm::vec3(v));
+    if (!(len > 1e-6f) || !std::isfinite(len) || !std::isfinite(v.w)) return text + ": the normal must be a non-zero vector";
+    plane = v;
+    return "";
 }
 
 gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {

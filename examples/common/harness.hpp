@@ -63,6 +63,9 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                             const std::vector<ExtraOption>& extras = {});
 // Number parsing for ExtraOption::parse: "" on success, else a message naming the range.
 std::string parseNumber(const std::string& value, double lo, double hi, double& out);
+// A plane given as "NX,NY,NZ,D" (the half-space n.p > D): "" on success, else the fix. The normal
+// must be non-zero and finite; it is not normalised.
+std::string parsePlane(const std::string& text, glm::vec4& plane);
 // An ExtraOption::parse that stores a number in [lo, hi] into `target` (which must outlive it).
 std::function<std::string(const std::string&)> numberInto(float& target, double lo, double hi);
 

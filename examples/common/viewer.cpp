@@ -343,13 +343,11 @@ void Viewer::makeVolume() {
     history_.clear();
 }
 
-void Viewer::selectScene(size_t index) {
-    // A scene that cannot be made (its data is not installed) is skipped, not fatal: the next
-    // one in the same direction is tried (n goes forwards, b backwards), the current one last.
-    const size_t previous = sceneIndex_, count = scenes_.size();
-    const size_t step = (index % count + count - previous % count) % count == count - 1 ? count - 1 : 1;
-    size_t candidate = index % count;
-    for (size_t tries = 0; tries < count; ++tries, candidate = (candidate + step) % count) {
+void Viewer::selectScene(size_t index, bool backwards) {
+    // A scene that cannot be made (its data is not installed) is skipped, not fatal: the next one
+    // in the same direction is tried, and at worst the scene shown before, which was made once.
+    const size_t previous = sceneIndex_, count = scenes_.size(), step = backwards ? count - 1 : 1;
+    for (size_t candidate = index % count;; candidate = (candidate + step) % count) {
         sceneIndex_ = candidate;
         try {
             makeVolume();
@@ -359,8 +357,6 @@ void Viewer::selectScene(size_t index) {
             if (candidate == previous) throw;  // not even the scene shown before can be made again
         }
     }
-    sceneIndex_ = previous;
-    if (!volume_) makeVolume();
 }
 
 void Viewer::setPriority(gv::PriorityPolicy policy) {
@@ -460,7 +456,7 @@ void Viewer::apply(Action action) {
         replayIndex_ = 0;
         break;
     case Action::NextScene: selectScene(sceneIndex_ + 1); break;
-    case Action::PreviousScene: selectScene(sceneIndex_ + scenes_.size() - 1); break;
+    case Action::PreviousScene: selectScene(sceneIndex_ + scenes_.size() - 1, true); break;
     case Action::ToggleUi: state_.showUi = !state_.showUi; break;
     case Action::Quit: state_.quit = true; break;
     }

@@ -127,7 +127,8 @@ public:
     const gv::FrameStats& frame();
 
     // Scene and tuning (the panels call these as the keys do).
-    void selectScene(size_t index);
+    // A scene that cannot be made is skipped, going on forwards (or backwards: b).
+    void selectScene(size_t index, bool backwards = false);
     void setPriority(gv::PriorityPolicy policy);  // remakes the volume: the cache restarts
     void setParameter(size_t index, float value);  // clamps; invalidates as the parameter says
     void setTransferFunction(const gv::TransferFunction& tf);

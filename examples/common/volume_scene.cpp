@@ -89,11 +89,8 @@ glm::mat4 viewerModel(const gv::BrickFileProducer& producer) {
 
 std::string parseClipPlane(const std::string& text, ClipPlane& plane) {
     glm::vec4 v(0.0f);
-    char tail = 0;
-    if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &v.x, &v.y, &v.z, &v.w, &tail) != 4)
-        return text + ": give the plane as NX,NY,NZ,D (world space, the side n.p > D is cut away)";
+    if (std::string problem = parsePlane(text, v); !problem.empty()) return problem;
     const float len = glm::length(glm::vec3(v));
-    if (!(len > 1e-6f) || !std::isfinite(len) || !std::isfinite(v.w)) return text + ": the normal must be a non-zero vector";
     plane.normal = glm::vec3(v) / len;
     plane.offset = v.w / len;
     plane.enabled = true;
