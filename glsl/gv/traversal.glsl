@@ -3,10 +3,10 @@
 // Frames and invariants
 //   Tree space is [0,1]^3; a node at level L has side N^-L and its brick voxels have side
 //   N^-L / B. A descent reads every node on its path from the root down (gv_descend), or from
-//   an ancestor an earlier descent of the same ray passed (gv_descend_from, GV_PARENT_RESTART). The tile of the deepest
-//   node of each descent is stamped with the frame number; the CPU cache manager closes the
-//   stamps upwards (ancestors of a used tile are used), so a tile is never older than its
-//   descendants and evicting whole subtrees is safe.
+//   an ancestor an earlier descent of the same ray passed (gv_descend_from, GV_PARENT_RESTART).
+//   The tile of the deepest node of each descent is stamped with the frame number; the CPU
+//   cache manager closes the stamps upwards (ancestors of a used tile are used), so a tile is
+//   never older than its descendants and evicting whole subtrees is safe.
 //   Requests are deduplicated per node and kind with gv_request_stamps (one atomicExchange),
 //   so a node asks at most once per frame however many rays meet it.
 #ifndef GV_TRAVERSAL_GLSL

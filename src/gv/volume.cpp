@@ -616,8 +616,9 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
                              uint32_t maxDepth) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
-    // Shading happens in world space: a model that stretches an axis (anisotropic voxels) tilts
-    // tree-space gradients, which only the inverse transpose turns back into surface normals.
+    // For the world-space shading of a model that stretches an axis (GV_STRETCHED_MODEL):
+    // stretching tilts tree-space gradients, which only the inverse transpose turns back into
+    // surface normals.
     u.worldFromTree = camera.model;
     const glm::mat3 m3(camera.model);
     u.normalFromTree = glm::determinant(m3) != 0.0f ? glm::mat4(glm::transpose(glm::inverse(m3))) : glm::mat4(1.0f);
