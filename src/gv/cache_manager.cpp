@@ -107,17 +107,44 @@ void RecencyQueue::build() {
     sortByStamp(candidates_);
     queue_.swap(candidates_);
     candidates_.clear();
-    head_ = 0;
+    head_ = filtered_ = scanned_ = 0;
     builtAt_ = clock_;
 }
 
+// About half of a queue goes stale between builds, in no order a branch predictor could follow, so
+// popping entry by entry would mispredict on every other one. This moves the next chunk's current
+// entries forward without a branch, reading its stamps side by side instead of one at a time.
+void RecencyQueue::filterAhead() {
+    constexpr size_t kChunk = 64;
+    const size_t end = std::min(queue_.size(), scanned_ + kChunk);
+    const uint64_t builtAt = builtAt_;
+    uint32_t* const q = queue_.data();
+    const uint64_t* const stamp = stamp_.data();
+    size_t out = filtered_;
+    for (size_t i = scanned_; i < end; ++i) {
+        if (i + kChunk < queue_.size()) GV_PREFETCH(&stamp[q[i + kChunk]]);
+        const uint32_t entry = q[i];
+        q[out] = entry;
+        out += stamp[entry] <= builtAt;
+    }
+    filtered_ = out;
+    scanned_ = end;
+}
+
 uint32_t RecencyQueue::popUnstamped() {
-    while (head_ < queue_.size()) {
-        if (head_ + 2 * kPrefetchAhead < queue_.size()) GV_PREFETCH(&stamp_[queue_[head_ + 2 * kPrefetchAhead]]);
+    for (;;) {
+        if (head_ == filtered_) {
+            if (scanned_ == queue_.size()) return 0;
+            // Entries already filtered are moved to the front of what is left, so filtering
+            // restarts right behind the head.
+            filtered_ = head_;
+            filterAhead();
+            continue;
+        }
+        // Filtered current, but an entry freed and allocated again since then was stamped.
         const uint32_t i = queue_[head_++];
         if (stamp_[i] <= builtAt_) return i;
     }
-    return 0;
 }
 
 // LSD radix sort on the stamps minus the smallest one, 11 bits a pass: a queue of 30 000 entries

@@ -190,16 +190,19 @@ public:
     uint32_t ahead(size_t distance) const {
         return head_ + distance < queue_.size() ? queue_[head_ + distance] : 0;
     }
-    void clearQueue() { queue_.clear(); head_ = 0; }
+    void clearQueue() { queue_.clear(); head_ = filtered_ = scanned_ = 0; }
 
 private:
     void sortByStamp(std::vector<uint32_t>& items);
+    void filterAhead();
 
     std::vector<uint64_t> stamp_;
     uint64_t clock_ = 0;
     uint64_t frameStart_ = 0;  // clock_ when the current frame number started
     std::vector<uint32_t> queue_, candidates_;
-    size_t head_ = 0;
+    // queue_[head_, filtered_) are the entries of queue_[head_, scanned_) that were not stamped when
+    // filterAhead() looked at them, moved forward in order; queue_[scanned_, end) is not looked at yet.
+    size_t head_ = 0, filtered_ = 0, scanned_ = 0;
     uint64_t builtAt_ = 0;  // clock_ when the queue was built
     std::vector<uint64_t> keys_, keysTmp_;
     std::vector<uint32_t> itemsTmp_;

@@ -1151,7 +1151,7 @@ struct RandomConfig {
 // Plays random frames on both models; returns the number of operations done (requests, cancels,
 // releases, clears).
 uint64_t playRandom(const RandomConfig& config, uint64_t seed, uint64_t operations) {
-    INFO("randomized cache test: config " << config.name << ", seed " << seed);
+    INFO("randomized cache test: config " << std::string(config.name) << ", seed " << seed);
     std::mt19937_64 rng(seed);  // fully specified engine: same sequence on every platform
     const auto below = [&rng](uint64_t n) { return static_cast<uint32_t>(rng() % n); };
     const auto percent = [&below](uint32_t p) { return below(100) < p; };
@@ -1308,11 +1308,14 @@ CacheDesc makeDesc(uint32_t n, uint32_t tiles, uint32_t slots, PriorityPolicy po
 TEST_CASE("cache: randomized operations agree with a simple reference model") {
     constexpr uint64_t kSeed = 0x6756C0FFEE2024ull;
     const RandomConfig configs[] = {
-        {"octree, roomy, coarse-first", makeDesc(2, 24, 20, PriorityPolicy::CoarseFirst, 0, 0)},
+        {"octree, roomy, coarse-first", makeDesc(2, 200, 280, PriorityPolicy::CoarseFirst, 0, 0)},
         {"octree, tiny", makeDesc(2, 3, 3, PriorityPolicy::NearestFirst, 0, 0)},
         {"27-tree, parent-missing, subdivision budget", makeDesc(3, 12, 24, PriorityPolicy::ParentMissingFirst, 3, 0)},
         {"64-tree, nearest, load budget", makeDesc(4, 8, 12, PriorityPolicy::NearestFirst, 0, 2)},
         {"octree, large, both budgets", makeDesc(2, 48, 40, PriorityPolicy::ParentMissingFirst, 4, 4)},
+        // Victim queues longer than the chunk their stale entries are filtered in (64) and than
+        // the size the stamp sort switches to radix passes at (256).
+        {"octree, pools of hundreds", makeDesc(2, 200, 280, PriorityPolicy::CoarseFirst, 0, 0)},
     };
     uint64_t total = 0;
     for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
