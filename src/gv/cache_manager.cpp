@@ -133,14 +133,9 @@ void RecencyQueue::filterAhead() {
 
 uint32_t RecencyQueue::popUnstamped() {
     for (;;) {
-        if (head_ == filtered_) {
-            if (scanned_ == queue_.size()) return 0;
-            // Entries already filtered are moved to the front of what is left, so filtering
-            // restarts right behind the head.
-            filtered_ = head_;
-            filterAhead();
-            continue;
-        }
+        // Filtered far enough ahead that the callers' prefetches (ahead()) name current entries.
+        while (filtered_ - head_ <= 2 * kPrefetchAhead && scanned_ < queue_.size()) filterAhead();
+        if (head_ == filtered_) return 0;
         // Filtered current, but an entry freed and allocated again since then was stamped.
         const uint32_t i = queue_[head_++];
         if (stamp_[i] <= builtAt_) return i;

@@ -186,9 +186,10 @@ public:
     // still allocated (a freed entry is re-stamped when allocated again, so a stale one never comes
     // back).
     uint32_t popUnstamped();
-    // The entry `distance` places behind the head (0 past the end), for prefetching.
+    // The entry `distance` places behind the head among those filtered (0 past them), for
+    // prefetching; popUnstamped() keeps twice the serving loop's prefetch distance filtered.
     uint32_t ahead(size_t distance) const {
-        return head_ + distance < queue_.size() ? queue_[head_ + distance] : 0;
+        return head_ + distance < filtered_ ? queue_[head_ + distance] : 0;
     }
     void clearQueue() { queue_.clear(); head_ = filtered_ = scanned_ = 0; }
 
