@@ -20,6 +20,19 @@
 #include <emmintrin.h>
 #define GV_CACHE_SSE2 1
 #endif
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+// GCC 12 warns inside its own AVX-512 headers (their _mm512_undefined_* values) wherever they are
+// inlined; the warning points into the header, so it is silenced there.
+#if defined(__clang__)
+#include <immintrin.h>
+#else
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#endif
+#define GV_CACHE_AVX512 1
+#endif
 
 namespace gv {
 
@@ -95,11 +108,74 @@ void gatherIdle(const std::vector<uint64_t>& touched, uint32_t end, Keep keep, s
     }
 }
 
+
+#if defined(GV_CACHE_AVX512)
+// The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage).
+// Pass 1: bits[w] = stampedMask of objects 64w .. 64w + 63 (below end).
+__attribute__((target("avx512f"))) void maskWordsWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
+                                                      uint32_t frame, uint64_t* bits) {
+    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame)), none = _mm512_set1_epi32(-1);
+    const uint32_t full = end / 64;
+    for (uint32_t word = 0; word < full; ++word) {
+        uint64_t m = 0;
+        for (unsigned g = 0; g < 4; ++g) {
+            const uint32_t at = word * 64 + g * 16;
+            const __m512i u = _mm512_loadu_si512(usage + at), l = _mm512_loadu_si512(link + at);
+            m |= uint64_t(_mm512_mask_cmpneq_epi32_mask(_mm512_cmpeq_epi32_mask(u, f), l, none)) << (16 * g);
+        }
+        bits[word] = m;
+    }
+    if (full * 64 < end) bits[full] = stampedMask(usage + full * 64, link + full * 64, frame, end - full * 64);
+}
+
+// Pass 2: every object i with its bit set gets the stamp first + i, and is appended to `list`, in
+// index order, when the tile its link names (link >> shift) has its bit in `tileBits` clear (the
+// bits are gathered: they stay in L1). Returns the count. Masked stores replace the per-object loop.
+__attribute__((target("avx512f"))) size_t stampAndListWide(const uint64_t* bits, uint32_t end, const uint32_t* link,
+                                                            uint64_t first, uint64_t* stamp, const uint64_t* tileBits,
+                                                            unsigned shift, uint32_t* list) {
+    const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512i one = _mm512_set1_epi32(1), low5 = _mm512_set1_epi32(31);
+    const __m128i sh = _mm_cvtsi32_si128(static_cast<int>(shift));
+    const __m512i firstWide = _mm512_set1_epi64(static_cast<long long>(first));
+    size_t n = 0;
+    for (uint32_t word = 0; word * 64 < end; ++word) {
+        const uint64_t b = bits[word];
+        if (b == 0) continue;
+        for (unsigned g = 0; g < 4; ++g) {
+            const __mmask16 m = static_cast<__mmask16>(b >> (16 * g));
+            if (m == 0) continue;
+            const uint32_t at = word * 64 + g * 16;
+            const __m512i index = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(at)), iota);
+            _mm512_mask_storeu_epi64(stamp + at, static_cast<__mmask8>(m),
+                                     _mm512_add_epi64(firstWide, _mm512_cvtepu32_epi64(_mm512_castsi512_si256(index))));
+            _mm512_mask_storeu_epi64(stamp + at + 8, static_cast<__mmask8>(m >> 8),
+                                     _mm512_add_epi64(firstWide, _mm512_cvtepu32_epi64(_mm512_extracti64x4_epi64(index, 1))));
+            // Lanes outside m may hold kNoNode: the masked gather never reads for them.
+            const __m512i tile = _mm512_srl_epi32(_mm512_maskz_loadu_epi32(m, link + at), sh);
+            const __m512i words = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, _mm512_srli_epi32(tile, 5),
+                                                              tileBits, 4);
+            const __mmask16 clear = _mm512_mask_testn_epi32_mask(m, _mm512_srlv_epi32(words, _mm512_and_si512(tile, low5)), one);
+            _mm512_mask_compressstoreu_epi32(list + n, clear, index);
+            n += static_cast<size_t>(__builtin_popcount(clear));
+        }
+    }
+    return n;
+}
+
+bool cpuHasAvx512() {
+    static const bool has = __builtin_cpu_supports("avx512f");
+    return has;
+}
+#endif
+
 }  // namespace
 
 // [SECTION] Index lists
 
 namespace detail {
+
+bool scalarUsageScanForTests = false;
 
 RecencyQueue::RecencyQueue(uint32_t capacity) : stamp_(capacity, 0) {}
 
@@ -345,55 +421,74 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     const uint32_t pinned = nodes_[kRootNode.index].slot;
     const uint32_t frame = frame_;
     // Stamps first, in index order, so a consistent GPU frame gives exactly the stamped objects at
-    // the MRU end in index order; the closure passes below then change nothing. Each pool is
-    // scanned 64 objects at a time: the stamped-and-allocated mask of a word is computed without a
-    // branch (about half of a view's objects are stamped, in no order a branch predictor could
-    // follow), and only its set bits are visited, in index order, to stamp them.
+    // the MRU end in index order; the closure passes below then change nothing. A stamped object
+    // gets the clock + 1 + its index, and the clock then moves past the pool's end: stamps only
+    // need to be distinct and ordered, and no running counter chains one store to the next.
     if (closureTiles_.size() < tileEnd_) closureTiles_.resize(tileEnd_);
     if (orphanSlots_.size() < slotEnd_) orphanSlots_.resize(slotEnd_);
-    // Local pointers: a stamp store could otherwise alias members the loops read (tileOfMagic_).
-    const uint64_t magic = tileOfMagic_;
+    const uint64_t firstTile = tileRecency_.clock() + 1, firstSlot = slotRecency_.clock() + 1;
+    tileRecency_.setClock(firstTile + tileEnd_);
+    slotRecency_.setClock(firstSlot + slotEnd_);
+    // The owner or parent tile by a shift when N^3 is a power of two (branching 2 and 4).
+    const bool powerOfTwo = (nodesPerTile_ & (nodesPerTile_ - 1)) == 0;
+    unsigned shift = 0;
+    while ((1u << shift) < nodesPerTile_) ++shift;
+    uint64_t* const tileBits = tileTouchedBits_.data();
+    uint64_t* const slotBits = slotTouchedBits_.data();
+    const uint32_t* const parents = tileParent_.data();
+    const uint32_t* const owners = slotOwner_.data();
+    uint64_t* const tileStamp = tileRecency_.stamps();
+    uint64_t* const slotStamp = slotRecency_.stamps();
+    uint32_t* const closureList = closureTiles_.data();
+    uint32_t* const orphanList = orphanSlots_.data();
+    size_t closures = 0, orphans = 0;
+    // Slots whose owner tile is not used yet: the tiles are final by then but for the slots' own
+    // closure, so the check reads one bit (in L1), and walking those after the stamps touches the
+    // same tiles in the same order as walking them all. (Slot stamps come from their own clock,
+    // so the slot pass may run after the tile closure.)
+    const auto closeTiles = [&] {
+        // Skipping tiles whose parent is already used skips only calls that would return at once,
+        // so the closure touches the same tiles in the same order as walking every stamped tile.
+        for (size_t i = 0; i < closures; ++i) touchTileChain(tileOf(tileParent_[closureList[i]]));
+    };
+#if defined(GV_CACHE_AVX512)
+    if (powerOfTwo && cpuHasAvx512() && !detail::scalarUsageScanForTests) {
+        // Two passes 16 objects at a time: the masks of every word, then stamps and lists from
+        // the final bits.
+        maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tileBits);
+        closures = stampAndListWide(tileBits, tileEnd_, parents, firstTile, tileStamp, tileBits, shift, closureList);
+        closeTiles();
+        maskWordsWide(input.slotUsage, owners, slotEnd_, frame, slotBits);
+        if (pinned != 0) slotBits[pinned / 64] &= ~(uint64_t{1} << (pinned % 64));  // never stamped
+        orphans = stampAndListWide(slotBits, slotEnd_, owners, firstSlot, slotStamp, tileBits, shift, orphanList);
+        for (size_t i = 0; i < orphans; ++i) touchTileChain(tileOf(slotOwner_[orphanList[i]]));
+        return;
+    }
+#endif
+    // Portable: one pass, 64 objects at a time. The stamped-and-allocated mask of a word is
+    // computed without a branch (about half of a view's objects are stamped, in no order a branch
+    // predictor could follow), and only its set bits are visited, in index order.
+    const uint64_t magic = tileOfMagic_;  // local: a stamp store could otherwise alias the member
     const auto tileOfNode = [magic](uint32_t node) { return static_cast<uint32_t>((uint64_t{node} * magic) >> 38); };
     const uint32_t tileWords = (tileEnd_ + 63) / 64;
-    uint64_t* const tileBits = tileTouchedBits_.data();
     std::fill(tileBits, tileBits + tileWords, uint64_t{0});
-    const uint32_t* const parents = tileParent_.data();
-    uint64_t* const tileStamp = tileRecency_.stamps();
-    uint32_t* const closureList = closureTiles_.data();
-    uint64_t clock = tileRecency_.clock();
-    size_t closures = 0;
     for (uint32_t word = 0; word < tileWords; ++word) {
         const uint32_t base = word * 64;
         uint64_t bits = stampedMask(input.tileUsage + base, parents + base, frame, std::min(64u, tileEnd_ - base));
         tileBits[word] = bits;
         for (; bits != 0; bits &= bits - 1) {
             const uint32_t t = base + countTrailingZeros(bits);
-            tileStamp[t] = ++clock;
-            // The closure only has work where the parent tile is not used. Bits of this word and
-            // the ones before are final for the scan, later ones still 0: this keeps a superset.
+            tileStamp[t] = firstTile + t;
+            // Bits of this word and the ones before are final for the scan, later ones still 0:
+            // this keeps a superset of the tiles whose parent tile is not used.
             const uint32_t up = tileOfNode(parents[t]);
             closureList[closures] = t;
             closures += ((tileBits[up / 64] >> (up % 64)) & 1u) ^ 1u;
         }
     }
-    tileRecency_.setClock(clock);
-    // Skipping tiles whose parent is already used skips only calls that would return at once, so
-    // the closure touches the same tiles in the same order as walking every stamped tile.
-    for (size_t i = 0; i < closures; ++i) touchTileChain(tileOf(tileParent_[closureList[i]]));
-
-    // The tiles are final but for the slots' closure, so the slot pass looks up each used slot's
-    // owner tile (one bit, in L1) and keeps only the slots whose owner tile is not used yet.
-    // Walking those after the stamps touches the same tiles in the same order as walking them all.
-    // (Slot stamps come from their own clock, so the slot pass may run after the tile closure.)
+    closeTiles();
     const uint32_t slotWords = (slotEnd_ + 63) / 64;
-    const uint32_t* const owners = slotOwner_.data();
-    uint64_t* const slotBits = slotTouchedBits_.data();
-    uint64_t* const slotStamp = slotRecency_.stamps();
-    uint32_t* const orphanList = orphanSlots_.data();
-    clock = slotRecency_.clock();
-    size_t orphans = 0;
-    // The per-slot work is the hot loop of the scan: a shift finds the owner tile when N^3 is a
-    // power of two, and orphans are rare enough for a branch.
+    // The per-slot work is the hot loop of the scan; orphans are rare enough for a branch.
     const auto scanSlots = [&](auto ownerTile) {
         for (uint32_t word = 0; word < slotWords; ++word) {
             const uint32_t base = word * 64;
@@ -402,20 +497,14 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
             slotBits[word] = bits;
             for (; bits != 0; bits &= bits - 1) {
                 const uint32_t s = base + countTrailingZeros(bits);
-                slotStamp[s] = ++clock;
+                slotStamp[s] = firstSlot + s;
                 const uint32_t tile = ownerTile(owners[s]);
                 if (!((tileBits[tile / 64] >> (tile % 64)) & 1u)) orphanList[orphans++] = s;
             }
         }
     };
-    if ((nodesPerTile_ & (nodesPerTile_ - 1)) == 0) {
-        unsigned shift = 0;
-        while ((1u << shift) < nodesPerTile_) ++shift;
-        scanSlots([shift](uint32_t node) { return node >> shift; });
-    } else {
-        scanSlots(tileOfNode);
-    }
-    slotRecency_.setClock(clock);
+    if (powerOfTwo) scanSlots([shift](uint32_t node) { return node >> shift; });
+    else scanSlots(tileOfNode);
     for (size_t i = 0; i < orphans; ++i) touchTileChain(tileOf(slotOwner_[orphanList[i]]));
 }
 

@@ -152,6 +152,10 @@ struct CacheStats {
 
 namespace detail {
 
+// Tests set this to compare the usage scan's AVX-512 path (taken where the CPU has it) with the
+// portable one; it is not meant for anything else.
+extern bool scalarUsageScanForTests;
+
 // Recency order without a linked list. Every touch stamps the object with the next value of a 64-bit
 // clock (it cannot wrap: at 10^9 touches a second that takes 584 years), so "least recently used"
 // is "smallest stamp" and a touch is one store instead of six scattered list writes. The stamp is

@@ -1317,9 +1317,16 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
         // the size the stamp sort switches to radix passes at (256).
         {"octree, pools of hundreds", makeDesc(2, 200, 280, PriorityPolicy::CoarseFirst, 0, 0)},
     };
-    uint64_t total = 0;
-    for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
-    CHECK(total >= 100000);
+    // Both usage scans: the AVX-512 one (taken for branching 2 and 4 where the CPU has it; elsewhere
+    // both runs take the portable one) and the portable one.
+    for (const bool portable : {false, true}) {
+        INFO("portable usage scan forced: " << portable);
+        gv::detail::scalarUsageScanForTests = portable;
+        uint64_t total = 0;
+        for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
+        gv::detail::scalarUsageScanForTests = false;
+        CHECK(total >= 100000);
+    }
 }
 
 // [SECTION] Cache invalidation: dropChildren and dropBrick
