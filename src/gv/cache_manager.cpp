@@ -91,23 +91,27 @@ inline uint64_t stampedMask(const uint32_t* usage, const uint32_t* link, uint32_
     return bits;
 }
 
-// Indices in [1, end) whose bit in `touched` is clear and that pass `keep`, in index order.
-template <class Keep>
-void gatherIdle(const std::vector<uint64_t>& touched, uint32_t end, Keep keep, std::vector<uint32_t>& out) {
-    out.clear();
+// The victim queue's candidates: indices i in [1, end) whose bit in `touched` is clear, with
+// link[i] != kNoNode (allocated), i != skip and stamp[i] <= frameStart (not used this frame), in
+// index order, written to `out`; returns the count. Written either way and counted only when kept
+// (whether a gathered object is evictable is a coin toss for a branch predictor).
+size_t gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, const uint64_t* stamp,
+                  uint64_t frameStart, uint32_t skip, uint32_t* out) {
+    size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t idle = ~touched[word];
         if (word == 0) idle &= ~uint64_t{1};  // index 0 is the null tile / slot
+        if (skip / 64 == word) idle &= ~(uint64_t{1} << (skip % 64));
         const uint32_t rest = end - word * 64;
         if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
-        while (idle != 0) {
+        for (; idle != 0; idle &= idle - 1) {
             const uint32_t i = word * 64 + static_cast<uint32_t>(countTrailingZeros(idle));
-            idle &= idle - 1;
-            if (keep(i)) out.push_back(i);
+            out[n] = i;
+            n += (link[i] != kNoNode.index) & (stamp[i] <= frameStart);
         }
     }
+    return n;
 }
-
 
 #if defined(GV_CACHE_AVX512)
 // The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage).
@@ -163,6 +167,38 @@ __attribute__((target("avx512f"))) size_t stampAndListWide(const uint64_t* bits,
     return n;
 }
 
+// gatherIdle 16 objects at a time: masked compares instead of the per-object checks, and a
+// compressed store of the kept indices.
+__attribute__((target("avx512f"))) size_t gatherIdleWide(const uint64_t* touched, uint32_t end, const uint32_t* link,
+                                                          const uint64_t* stamp, uint64_t frameStart, uint32_t skip,
+                                                          uint32_t* out) {
+    const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512i none = _mm512_set1_epi32(-1);
+    const __m512i start = _mm512_set1_epi64(static_cast<long long>(frameStart));
+    size_t n = 0;
+    for (uint32_t word = 0; word * 64 < end; ++word) {
+        uint64_t idle = ~touched[word];
+        if (word == 0) idle &= ~uint64_t{1};
+        if (skip / 64 == word) idle &= ~(uint64_t{1} << (skip % 64));
+        const uint32_t rest = end - word * 64;
+        if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
+        for (unsigned g = 0; idle != 0 && g < 4; ++g) {
+            __mmask16 m = static_cast<__mmask16>(idle >> (16 * g));
+            if (m == 0) continue;
+            const uint32_t at = word * 64 + g * 16;
+            // Masked loads: lanes past the pool's end are never read.
+            m = _mm512_mask_cmpneq_epi32_mask(m, _mm512_maskz_loadu_epi32(m, link + at), none);
+            const __mmask8 lo = static_cast<__mmask8>(m), hi = static_cast<__mmask8>(m >> 8);
+            const __mmask8 keepLo = _mm512_mask_cmple_epu64_mask(lo, _mm512_maskz_loadu_epi64(lo, stamp + at), start);
+            const __mmask8 keepHi = _mm512_mask_cmple_epu64_mask(hi, _mm512_maskz_loadu_epi64(hi, stamp + at + 8), start);
+            const __mmask16 keep = static_cast<__mmask16>(keepLo | (unsigned(keepHi) << 8));
+            _mm512_mask_compressstoreu_epi32(out + n, keep, _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(at)), iota));
+            n += static_cast<size_t>(__builtin_popcount(keep));
+        }
+    }
+    return n;
+}
+
 bool cpuHasAvx512() {
     static const bool has = __builtin_cpu_supports("avx512f");
     return has;
@@ -175,14 +211,15 @@ bool cpuHasAvx512() {
 
 namespace detail {
 
-bool scalarUsageScanForTests = false;
+bool portableScansForTests = false;
 
-RecencyQueue::RecencyQueue(uint32_t capacity) : stamp_(capacity, 0) {}
+RecencyQueue::RecencyQueue(uint32_t capacity)
+    : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), itemsTmp_(capacity) {}
 
-void RecencyQueue::build() {
-    sortByStamp(candidates_);
+void RecencyQueue::build(size_t count) {
+    sortByStamp(candidates_, count);
     queue_.swap(candidates_);
-    candidates_.clear();
+    queueSize_ = count;
     head_ = filtered_ = scanned_ = 0;
     builtAt_ = clock_;
 }
@@ -192,13 +229,13 @@ void RecencyQueue::build() {
 // entries forward without a branch, reading its stamps side by side instead of one at a time.
 void RecencyQueue::filterAhead() {
     constexpr size_t kChunk = 64;
-    const size_t end = std::min(queue_.size(), scanned_ + kChunk);
+    const size_t end = std::min(queueSize_, scanned_ + kChunk);
     const uint64_t builtAt = builtAt_;
     uint32_t* const q = queue_.data();
     const uint64_t* const stamp = stamp_.data();
     size_t out = filtered_;
     for (size_t i = scanned_; i < end; ++i) {
-        if (i + kChunk < queue_.size()) GV_PREFETCH(&stamp[q[i + kChunk]]);
+        if (i + kChunk < queueSize_) GV_PREFETCH(&stamp[q[i + kChunk]]);
         const uint32_t entry = q[i];
         q[out] = entry;
         out += stamp[entry] <= builtAt;
@@ -210,7 +247,7 @@ void RecencyQueue::filterAhead() {
 uint32_t RecencyQueue::popUnstamped() {
     for (;;) {
         // Filtered far enough ahead that the callers' prefetches (ahead()) name current entries.
-        while (filtered_ - head_ <= 2 * kPrefetchAhead && scanned_ < queue_.size()) filterAhead();
+        while (filtered_ - head_ <= 2 * kPrefetchAhead && scanned_ < queueSize_) filterAhead();
         if (head_ == filtered_) return 0;
         // Filtered current, but an entry freed and allocated again since then was stamped.
         const uint32_t i = queue_[head_++];
@@ -220,15 +257,14 @@ uint32_t RecencyQueue::popUnstamped() {
 
 // LSD radix sort on the stamps minus the smallest one, 11 bits a pass: a queue of 30 000 entries
 // whose stamps span a few million touches takes 2 or 3 passes.
-void RecencyQueue::sortByStamp(std::vector<uint32_t>& items) {
-    const size_t n = items.size();
+void RecencyQueue::sortByStamp(std::vector<uint32_t>& items, size_t n) {
     if (n < 256) {
-        std::sort(items.begin(), items.end(), [this](uint32_t a, uint32_t b) { return stamp_[a] < stamp_[b]; });
+        std::sort(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(n),
+                  [this](uint32_t a, uint32_t b) { return stamp_[a] < stamp_[b]; });
         return;
     }
     keys_.resize(n);
     keysTmp_.resize(n);
-    itemsTmp_.resize(n);
     uint64_t lo = ~uint64_t{0}, hi = 0;
     for (size_t i = 0; i < n; ++i) {
         const uint64_t k = stamp_[items[i]];
@@ -452,7 +488,7 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
         for (size_t i = 0; i < closures; ++i) touchTileChain(tileOf(tileParent_[closureList[i]]));
     };
 #if defined(GV_CACHE_AVX512)
-    if (powerOfTwo && cpuHasAvx512() && !detail::scalarUsageScanForTests) {
+    if (powerOfTwo && cpuHasAvx512() && !detail::portableScansForTests) {
         // Two passes 16 objects at a time: the masks of every word, then stamps and lists from
         // the final bits.
         maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tileBits);
@@ -765,6 +801,20 @@ uint32_t CacheManager::takeSlot() {
     return victim;
 }
 
+namespace {
+
+// One pool's victim candidates into its queue's buffer (see gatherIdle); returns the count.
+size_t gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t* link, detail::RecencyQueue& queue,
+                        uint32_t skip) {
+#if defined(GV_CACHE_AVX512)
+    if (cpuHasAvx512() && !detail::portableScansForTests)
+        return gatherIdleWide(touched, end, link, queue.stamps(), queue.frameStart(), skip, queue.candidates());
+#endif
+    return gatherIdle(touched, end, link, queue.stamps(), queue.frameStart(), skip, queue.candidates());
+}
+
+}  // namespace
+
 // The least recently used allocated tile if it was not used this frame, else 0 (starved). This is
 // exactly the front of the recency list the manager used to keep (moved to the back on every
 // touch and allocation, removed when freed), so victims, and with them every plan, are unchanged:
@@ -803,11 +853,7 @@ uint32_t CacheManager::nextTileVictim() {
     // Candidates: every tile allocated and not used this frame. Tiles touched in this plan have
     // their bit set, so only the others are looked at. Victims are only taken by serveRequests,
     // after touchFromUsage of the same plan wrote the bits.
-    std::vector<uint32_t>& candidates = tileRecency_.candidates();
-    gatherIdle(tileTouchedBits_, tileEnd_, [this](uint32_t t) {
-        return tileIsAllocated(t) && !tileRecency_.usedThisFrame(t);
-    }, candidates);
-    tileRecency_.build();
+    tileRecency_.build(gatherCandidates(tileTouchedBits_.data(), tileEnd_, tileParent_.data(), tileRecency_, 0));
     return tileRecency_.popUnstamped();  // right after a build every entry is current
 }
 
@@ -822,12 +868,9 @@ uint32_t CacheManager::nextSlotVictim() {
         }
         if (slotOwner_[s] != kNoNode.index) return s;
     }
-    const uint32_t pinned = nodes_[kRootNode.index].slot;
-    std::vector<uint32_t>& candidates = slotRecency_.candidates();
-    gatherIdle(slotTouchedBits_, slotEnd_, [this, pinned](uint32_t s) {
-        return slotOwner_[s] != kNoNode.index && s != pinned && !slotRecency_.usedThisFrame(s);
-    }, candidates);
-    slotRecency_.build();
+    // The pinned root brick is never a victim.
+    slotRecency_.build(gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
+                                        nodes_[kRootNode.index].slot));
     return slotRecency_.popUnstamped();
 }
 

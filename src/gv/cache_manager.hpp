@@ -152,9 +152,9 @@ struct CacheStats {
 
 namespace detail {
 
-// Tests set this to compare the usage scan's AVX-512 path (taken where the CPU has it) with the
-// portable one; it is not meant for anything else.
-extern bool scalarUsageScanForTests;
+// Tests set this to compare the AVX-512 paths of the per-frame scans (the usage scan and the victim
+// gathers, taken where the CPU has AVX-512) with the portable ones; it is not meant for anything else.
+extern bool portableScansForTests;
 
 // Recency order without a linked list. Every touch stamps the object with the next value of a 64-bit
 // clock (it cannot wrap: at 10^9 touches a second that takes 584 years), so "least recently used"
@@ -175,17 +175,18 @@ public:
     void touch(uint32_t i) { stamp_[i] = ++clock_; }
     uint64_t stamp(uint32_t i) const { return stamp_[i]; }
     void beginFrame() { frameStart_ = clock_; }
+    uint64_t frameStart() const { return frameStart_; }
     bool usedThisFrame(uint32_t i) const { return stamp_[i] > frameStart_; }
     // For the usage scans, which stamp in index order with the clock kept in a register.
     uint64_t* stamps() { return stamp_.data(); }
     uint64_t clock() const { return clock_; }
     void setClock(uint64_t clock) { clock_ = clock; }
 
-    // The caller fills candidates() with the indices to queue, then build() replaces the queue by
-    // them in stamp order (stamps are distinct). The two buffers trade places, so nothing
-    // allocates once they reached the pool's size.
-    std::vector<uint32_t>& candidates() { return candidates_; }
-    void build();
+    // The caller writes the indices to queue to candidates() (room for the pool's capacity), then
+    // build(count) replaces the queue by them in stamp order (stamps are distinct). The buffers
+    // trade places and are sized once, at construction, so nothing allocates or clears per build.
+    uint32_t* candidates() { return candidates_.data(); }
+    void build(size_t count);
     // Next entry not stamped since build(), or 0 when there is none; the caller checks that it is
     // still allocated (a freed entry is re-stamped when allocated again, so a stale one never comes
     // back).
@@ -195,18 +196,20 @@ public:
     uint32_t ahead(size_t distance) const {
         return head_ + distance < filtered_ ? queue_[head_ + distance] : 0;
     }
-    void clearQueue() { queue_.clear(); head_ = filtered_ = scanned_ = 0; }
+    void clearQueue() { queueSize_ = head_ = filtered_ = scanned_ = 0; }
 
 private:
-    void sortByStamp(std::vector<uint32_t>& items);
+    void sortByStamp(std::vector<uint32_t>& items, size_t n);
     void filterAhead();
 
     std::vector<uint64_t> stamp_;
     uint64_t clock_ = 0;
     uint64_t frameStart_ = 0;  // clock_ when the current frame number started
-    std::vector<uint32_t> queue_, candidates_;
+    std::vector<uint32_t> queue_, candidates_;  // capacity entries each; the queue is queue_[0, queueSize_)
+    size_t queueSize_ = 0;
     // queue_[head_, filtered_) are the entries of queue_[head_, scanned_) that were not stamped when
-    // filterAhead() looked at them, moved forward in order; queue_[scanned_, end) is not looked at yet.
+    // filterAhead() looked at them, moved forward in order; queue_[scanned_, queueSize_) is not
+    // looked at yet.
     size_t head_ = 0, filtered_ = 0, scanned_ = 0;
     uint64_t builtAt_ = 0;  // clock_ when the queue was built
     std::vector<uint64_t> keys_, keysTmp_;

@@ -1317,14 +1317,14 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
         // the size the stamp sort switches to radix passes at (256).
         {"octree, pools of hundreds", makeDesc(2, 200, 280, PriorityPolicy::CoarseFirst, 0, 0)},
     };
-    // Both usage scans: the AVX-512 one (taken for branching 2 and 4 where the CPU has it; elsewhere
-    // both runs take the portable one) and the portable one.
+    // Both ways of scanning: the AVX-512 one (taken where the CPU has it, the usage scan for
+    // branching 2 and 4; elsewhere both runs take the portable one) and the portable one.
     for (const bool portable : {false, true}) {
-        INFO("portable usage scan forced: " << portable);
-        gv::detail::scalarUsageScanForTests = portable;
+        INFO("portable scans forced: " << portable);
+        gv::detail::portableScansForTests = portable;
         uint64_t total = 0;
         for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
-        gv::detail::scalarUsageScanForTests = false;
+        gv::detail::portableScansForTests = false;
         CHECK(total >= 100000);
     }
 }
