@@ -42,6 +42,15 @@ gv::VolumeDesc treeDesc(uint32_t maxDepth = 7, size_t brickMiB = 24) {
     return d;
 }
 
+// The default sphere in a ProxyScene, seen from the tests' orbit view: what most proxy cases
+// start from (built after GV_REQUIRE_CONTEXT, it makes GL objects).
+struct SphereBehindProxy {
+    gv::VolumeDesc desc = treeDesc();
+    gv::Volume volume{desc, std::make_shared<gvexample::SphereGpuProducer>()};
+    gvexample::ProxyScene scene{volume, desc.shading, kSize, kSize};
+    gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+};
+
 gv::RenderOptions quality() {
     gv::RenderOptions o;
     o.mode = gv::RenderMode::Quality;
@@ -266,10 +275,8 @@ TEST_CASE("interop: rotating a proxy clip box after convergence produces no bric
 
 TEST_CASE("interop: the proxy box's fragment path equals the compute renderer") {
     GV_REQUIRE_CONTEXT();
-    const gv::VolumeDesc desc = treeDesc();
-    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
-    gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
-    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    SphereBehindProxy setup;
+    auto& [desc, volume, scene, camera] = setup;
 
     // Fragment path, feeding its own cache: the proxy is the volume's own box (identity: box
     // model = volume model).
@@ -317,10 +324,8 @@ TEST_CASE("interop: the proxy box's fragment path equals the compute renderer") 
 
 TEST_CASE("interop: a depth-peeled mesh proxy carves the volume into the mesh") {
     GV_REQUIRE_CONTEXT();
-    const gv::VolumeDesc desc = treeDesc();
-    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
-    gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
-    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    SphereBehindProxy setup;
+    auto& [desc, volume, scene, camera] = setup;
     const gvexample::Mesh cube(gvexample::cubeMesh());
     const glm::mat4 I(1.0f);
     const glm::mat4 meshModel = glm::translate(I, glm::vec3(0.35f, 0.3f, 0.3f)) *
@@ -395,10 +400,8 @@ std::vector<float> rayMeshCrossings(const Ray& r, const gvexample::MeshData& mes
 
 TEST_CASE("interop: a depth-peeled torus carves the volume into every interval of the rays inside it") {
     GV_REQUIRE_CONTEXT();
-    const gv::VolumeDesc desc = treeDesc();
-    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
-    gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
-    const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    SphereBehindProxy setup;
+    auto& [desc, volume, scene, camera] = setup;
     // A thick torus in the sphere's equatorial plane, seen 20 degrees above it and moved towards
     // the eye: rays through the near side of its ring (outside the sphere) leave it, cross the
     // hole and enter its far side (inside the sphere). Their voxels are in the second interval,
