@@ -3,21 +3,14 @@
 # must be a PNG. The pictures themselves are checked against goldens and references by the GL
 # tests, which render the same scenes through the same harness code.
 #   -DEXAMPLE=<executable> -DNAME=<test name> -DWORK_DIR=<dir> -DARGS=<extra flags, comma-separated, or ->
+include(${CMAKE_CURRENT_LIST_DIR}/run_headless.cmake)
 set(out ${WORK_DIR}/example-${NAME}.png)
 if(ARGS STREQUAL "-")
   set(ARGS "")
 endif()
 string(REPLACE "," ";" ARGS "${ARGS}")
 file(REMOVE ${out})
-execute_process(COMMAND ${EXAMPLE} --headless --width 64 --height 64 ${ARGS} --out ${out}
-                RESULT_VARIABLE r OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
-if(NOT r EQUAL 0)
-  if(stderr MATCHES "NoContext" AND NOT "$ENV{GV_REQUIRE_GL}" STREQUAL "1")
-    message("[gv-skip] no GL context for the example")
-    return()
-  endif()
-  message(FATAL_ERROR "${NAME} exited with ${r}:\n${stdout}\n${stderr}")
-endif()
+gv_run_headless("${NAME}" stdout stderr ${EXAMPLE} --headless --width 64 --height 64 ${ARGS} --out ${out})
 string(FIND "${stdout}" "wrote ${out}" said)
 if(NOT EXISTS ${out} OR said EQUAL -1)
   message(FATAL_ERROR "${NAME} did not write ${out}:\n${stdout}\n${stderr}")

@@ -6,6 +6,7 @@
 # file as an unbounded run, holding at most 4 MiB; a bound below what the slabs need is refused
 # naming the flag. Example 06 renders the file at the end, with its own transfer function, a clip
 # plane and a second function for the removed side.
+include(${CMAKE_CURRENT_LIST_DIR}/run_headless.cmake)
 foreach(bound IN ITEMS unbounded 4)
   set(args --generate shells:256 ${WORK_DIR}/volume_viewer_shells_${bound}.gvb)
   if(NOT bound STREQUAL "unbounded")
@@ -31,15 +32,8 @@ execute_process(COMMAND ${CONVERT} --generate shells:256 ${WORK_DIR}/unused.gvb 
 if(r EQUAL 0 OR NOT err MATCHES "raise --max-memory")
   message(FATAL_ERROR "gv-convert --max-memory 2: expected a refusal naming the flag, got ${r}:\n${out}\n${err}")
 endif()
-execute_process(COMMAND ${VIEWER} --headless --width 64 --height 64 --cache-dir ${WORK_DIR} --out ${WORK_DIR}/volume_viewer_smoke.png
-                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT r EQUAL 0)
-  if(err MATCHES "NoContext" AND NOT "$ENV{GV_REQUIRE_GL}" STREQUAL "1")
-    message("[gv-skip] no GL context for the example")
-    return()
-  endif()
-  message(FATAL_ERROR "gv-06-volume-viewer failed (${r}):\n${out}\n${err}")
-endif()
+gv_run_headless(gv-06-volume-viewer out err ${VIEWER} --headless --width 64 --height 64 --cache-dir ${WORK_DIR}
+                --out ${WORK_DIR}/volume_viewer_smoke.png)
 if(NOT EXISTS ${WORK_DIR}/volume_viewer_smoke.png OR NOT out MATCHES "converged")
   message(FATAL_ERROR "gv-06-volume-viewer wrote no converged image:\n${out}")
 endif()
