@@ -91,6 +91,16 @@ inline uint64_t stampedMask(const uint32_t* usage, const uint32_t* link, uint32_
     return bits;
 }
 
+// Bit j: index 64 * word + j is in [1, end), not `skip`, and its bit in `touched` is clear.
+inline uint64_t idleBits(const uint64_t* touched, uint32_t word, uint32_t end, uint32_t skip) {
+    uint64_t idle = ~touched[word];
+    if (word == 0) idle &= ~uint64_t{1};  // index 0 is the null tile / slot
+    if (skip / 64 == word) idle &= ~(uint64_t{1} << (skip % 64));
+    const uint32_t rest = end - word * 64;
+    if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
+    return idle;
+}
+
 // The victim queue's candidates: indices i in [1, end) whose bit in `touched` is clear, with
 // link[i] != kNoNode (allocated), i != skip and stamp[i] <= frameStart (not used this frame), in
 // index order, written to `out`; returns the count. Written either way and counted only when kept
@@ -99,11 +109,7 @@ size_t gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, c
                   uint64_t frameStart, uint32_t skip, uint32_t* out) {
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
-        uint64_t idle = ~touched[word];
-        if (word == 0) idle &= ~uint64_t{1};  // index 0 is the null tile / slot
-        if (skip / 64 == word) idle &= ~(uint64_t{1} << (skip % 64));
-        const uint32_t rest = end - word * 64;
-        if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
+        uint64_t idle = idleBits(touched, word, end, skip);
         for (; idle != 0; idle &= idle - 1) {
             const uint32_t i = word * 64 + static_cast<uint32_t>(countTrailingZeros(idle));
             out[n] = i;
@@ -177,11 +183,7 @@ __attribute__((target("avx512f"))) size_t gatherIdleWide(const uint64_t* touched
     const __m512i start = _mm512_set1_epi64(static_cast<long long>(frameStart));
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
-        uint64_t idle = ~touched[word];
-        if (word == 0) idle &= ~uint64_t{1};
-        if (skip / 64 == word) idle &= ~(uint64_t{1} << (skip % 64));
-        const uint32_t rest = end - word * 64;
-        if (rest < 64) idle &= (uint64_t{1} << rest) - 1;
+        uint64_t idle = idleBits(touched, word, end, skip);
         for (unsigned g = 0; idle != 0 && g < 4; ++g) {
             __mmask16 m = static_cast<__mmask16>(idle >> (16 * g));
             if (m == 0) continue;
