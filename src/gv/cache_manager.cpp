@@ -820,7 +820,7 @@ size_t gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t* l
 // The least recently used allocated tile if it was not used this frame, else 0 (starved). This is
 // exactly the front of the recency list the manager used to keep (moved to the back on every
 // touch and allocation, removed when freed), so victims, and with them every plan, are unchanged:
-//   * Stamps. Every list move happened where a tile is now stamped with the next clock value, so
+//   * Stamps. Every list move happened where a tile is now stamped above every earlier stamp, so
 //     the list order is the stamp order and its front is the allocated tile with the smallest
 //     stamp. Frames never decrease, so every tile not used this frame has a smaller stamp than
 //     every tile used this frame, and ties of the old "last used" frame keep the exact touch order

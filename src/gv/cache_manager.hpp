@@ -156,8 +156,10 @@ namespace detail {
 // gathers, taken where the CPU has AVX-512) with the portable ones; it is not meant for anything else.
 extern bool portableScansForTests;
 
-// Recency order without a linked list. Every touch stamps the object with the next value of a 64-bit
-// clock (it cannot wrap: at 10^9 touches a second that takes 584 years), so "least recently used"
+// Recency order without a linked list. Every touch stamps the object with a value of a 64-bit clock
+// above every earlier stamp: the next one for a single touch, clock + 1 + index for the usage scan,
+// which then moves the clock past the pool's end (it cannot wrap: advancing 10^9 a second, pools of
+// a million objects planned a thousand times a second, takes 584 years). So "least recently used"
 // is "smallest stamp" and a touch is one store instead of six scattered list writes. The stamp is
 // also the object's "last used" record: beginFrame() notes the clock when a new frame number
 // starts, and an object was used this frame exactly when its stamp is above that (frames never go
@@ -177,7 +179,7 @@ public:
     void beginFrame() { frameStart_ = clock_; }
     uint64_t frameStart() const { return frameStart_; }
     bool usedThisFrame(uint32_t i) const { return stamp_[i] > frameStart_; }
-    // For the usage scans, which stamp in index order with the clock kept in a register.
+    // For the usage scans, which write clock + 1 + index and then move the clock past the pool.
     uint64_t* stamps() { return stamp_.data(); }
     uint64_t clock() const { return clock_; }
     void setClock(uint64_t clock) { clock_ = clock; }
