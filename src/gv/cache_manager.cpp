@@ -51,6 +51,9 @@ namespace {
 inline bool testBit(const std::vector<uint64_t>& words, uint32_t i) { return (words[i / 64] >> (i % 64)) & 1u; }
 inline void setBit(std::vector<uint64_t>& words, uint32_t i) { words[i / 64] |= uint64_t{1} << (i % 64); }
 inline void clearBit(std::vector<uint64_t>& words, uint32_t i) { words[i / 64] &= ~(uint64_t{1} << (i % 64)); }
+inline void assignBit(std::vector<uint64_t>& words, uint32_t i, bool on) {
+    words[i / 64] = (words[i / 64] & ~(uint64_t{1} << (i % 64))) | (uint64_t{on} << (i % 64));
+}
 
 inline unsigned countTrailingZeros(uint64_t x) {  // x != 0
 #if defined(__GNUC__) || defined(__clang__)
@@ -63,6 +66,32 @@ inline unsigned countTrailingZeros(uint64_t x) {  // x != 0
     }
     return n;
 #endif
+}
+
+// Calls f(i) for every set bit i in [first, first + count), in order, and clears those bits.
+template <class F>
+inline void takeSetBits(uint64_t* words, uint32_t first, uint32_t count, F&& f) {
+    const uint32_t end = first + count;
+    for (uint32_t w = first / 64; w * 64 < end; ++w) {
+        uint64_t range = ~uint64_t{0};
+        if (w == first / 64) range <<= first % 64;
+        if ((w + 1) * 64 > end) range &= ~uint64_t{0} >> ((w + 1) * 64 - end);
+        uint64_t bits = words[w] & range;
+        words[w] &= ~range;
+        for (; bits != 0; bits &= bits - 1) f(w * 64 + static_cast<uint32_t>(countTrailingZeros(bits)));
+    }
+}
+
+// Whether any bit in [first, first + count) is set in a or b.
+inline bool anySetBit(const uint64_t* a, const uint64_t* b, uint32_t first, uint32_t count) {
+    const uint32_t end = first + count;
+    for (uint32_t w = first / 64; w * 64 < end; ++w) {
+        uint64_t range = ~uint64_t{0};
+        if (w == first / 64) range <<= first % 64;
+        if ((w + 1) * 64 > end) range &= ~uint64_t{0} >> ((w + 1) * 64 - end);
+        if ((a[w] | b[w]) & range) return true;
+    }
+    return false;
 }
 
 // How far ahead the serving loop prefetches requests and victims.
@@ -216,14 +245,53 @@ namespace detail {
 bool portableScansForTests = false;
 
 RecencyQueue::RecencyQueue(uint32_t capacity)
-    : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), itemsTmp_(capacity) {}
+    : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), minKeep_(std::max<size_t>(64, capacity / 64)),
+      keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity) {}
 
 void RecencyQueue::build(size_t count) {
-    sortByStamp(candidates_, count);
+    size_t kept = count;
+    if (count > keepTarget_) kept = keepOldest(count, keepTarget_);
+    sortCandidates(kept);
     queue_.swap(candidates_);
-    queueSize_ = count;
+    queueSize_ = kept;
     head_ = filtered_ = scanned_ = 0;
     builtAt_ = clock_;
+    // What this build serves sets how much the next one keeps: twice as much, so a steady demand
+    // costs one build per run dry, and a burst that drains a build within its frame doubles it.
+    keepTarget_ = minKeep_;
+    popped_ = 0;
+}
+
+// Keeps of candidates_[0, n) every entry whose stamp is at most a cut, chosen on the stamps' top
+// 11 bits (one counting pass) as the smallest that keeps at least `target`; moves them forward in
+// order and returns their count. Why a queue of the oldest entries alone pops the same victims as
+// one of them all is argued at CacheManager::nextTileVictim: every candidate left out has a stamp
+// above every one kept.
+size_t RecencyQueue::keepOldest(size_t n, size_t target) {
+    uint32_t* const items = candidates_.data();
+    const uint64_t* const stamp = stamp_.data();
+    uint64_t lo = ~uint64_t{0}, hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const uint64_t k = stamp[items[i]];
+        lo = std::min(lo, k);
+        hi = std::max(hi, k);
+    }
+    constexpr unsigned kDigitBits = 11;
+    constexpr uint32_t kBuckets = 1u << kDigitBits;
+    unsigned shift = 0;
+    while (((hi - lo) >> shift) >= kBuckets) ++shift;
+    uint32_t count[kBuckets] = {};
+    for (size_t i = 0; i < n; ++i) ++count[(stamp[items[i]] - lo) >> shift];
+    uint32_t bucket = 0;
+    for (size_t sum = count[0]; sum < target; sum += count[++bucket]) {}
+    const uint64_t cut = lo + (uint64_t{bucket} << shift) + ((uint64_t{1} << shift) - 1);
+    size_t out = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t entry = items[i];
+        items[out] = entry;
+        out += stamp[entry] <= cut;  // written either way: kept or not is a coin toss
+    }
+    return out;
 }
 
 // About half of a queue goes stale between builds, in no order a branch predictor could follow, so
@@ -253,28 +321,29 @@ uint32_t RecencyQueue::popUnstamped() {
         if (head_ == filtered_) return 0;
         // Filtered current, but an entry freed and allocated again since then was stamped.
         const uint32_t i = queue_[head_++];
-        if (stamp_[i] <= builtAt_) return i;
+        if (stamp_[i] <= builtAt_) {
+            keepTarget_ = std::max(keepTarget_, 2 * ++popped_);
+            return i;
+        }
     }
 }
 
-// LSD radix sort on the stamps minus the smallest one, 11 bits a pass: a queue of 30 000 entries
-// whose stamps span a few million touches takes 2 or 3 passes.
-void RecencyQueue::sortByStamp(std::vector<uint32_t>& items, size_t n) {
+// LSD radix sort of the first n candidates on their stamps minus the smallest one, 11 bits a pass:
+// a queue of 30 000 entries whose stamps span a few million touches takes 2 or 3 passes.
+void RecencyQueue::sortCandidates(size_t n) {
     if (n < 256) {
-        std::sort(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(n),
+        std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),
                   [this](uint32_t a, uint32_t b) { return stamp_[a] < stamp_[b]; });
         return;
     }
-    keys_.resize(n);
-    keysTmp_.resize(n);
     uint64_t lo = ~uint64_t{0}, hi = 0;
     for (size_t i = 0; i < n; ++i) {
-        const uint64_t k = stamp_[items[i]];
+        const uint64_t k = stamp_[candidates_[i]];
         keys_[i] = k;
         lo = std::min(lo, k);
         hi = std::max(hi, k);
     }
-    for (uint64_t& k : keys_) k -= lo;
+    for (size_t i = 0; i < n; ++i) keys_[i] -= lo;
     constexpr unsigned kDigitBits = 11;
     constexpr uint32_t kBuckets = 1u << kDigitBits;
     uint32_t count[kBuckets];
@@ -291,10 +360,10 @@ void RecencyQueue::sortByStamp(std::vector<uint32_t>& items, size_t n) {
         for (size_t i = 0; i < n; ++i) {
             const uint32_t at = count[(keys_[i] >> shift) & (kBuckets - 1)]++;
             keysTmp_[at] = keys_[i];
-            itemsTmp_[at] = items[i];
+            itemsTmp_[at] = candidates_[i];
         }
         keys_.swap(keysTmp_);
-        items.swap(itemsTmp_);
+        candidates_.swap(itemsTmp_);
     }
 }
 
@@ -386,6 +455,8 @@ CacheManager::CacheManager(const CacheDesc& desc)
     // arrays. The plan and request vectors are only cleared, never shrunk: they stop allocating
     // once they reach the largest frame seen (reserving their worst case would cost far more).
     dropStack_.reserve(desc.tileCapacity);
+    hasChildBits_.assign((nodeCount_ + 63) / 64, 0);
+    hasSlotBits_.assign((nodeCount_ + 63) / 64, 0);
     tileTouchedBits_.assign((desc.tileCapacity + 63) / 64, 0);
     tileBornBits_.assign((desc.tileCapacity + 63) / 64, 0);
     slotBornBits_.assign((desc.slotCapacity + 63) / 64, 0);
@@ -553,30 +624,21 @@ bool CacheManager::isLiveNode(uint32_t node) const {
 }
 
 void CacheManager::classifyRequests(const FrameInput& input) {
-    sortKeys_.resize(input.requestCount);
+    // Never shrunk, so a frame's keys are written over the last one's instead of zeroed first.
+    if (sortKeys_.size() < input.requestCount) sortKeys_.resize(input.requestCount);
     size_t count = 0;
-    // Only ParentMissingFirst orders by the parent's brick, a read that would miss the cache.
+    // Only ParentMissingFirst orders by the parent's brick.
     const bool parentMatters = desc_.policy == PriorityPolicy::ParentMissingFirst;
-    // Requests name nodes all over the pools: prefetch what each one reads, 2 * kPrefetchAhead
-    // requests ahead, and for ParentMissingFirst, kPrefetchAhead ahead, the parent's brick pointer
-    // the (by then arrived) tile's parent pointer leads to.
+    // Requests name nodes all over the pools: prefetch the tile records each one reads,
+    // 2 * kPrefetchAhead requests ahead. Whether a node has a child or a brick, its own and its
+    // parent's, is read from the link bits, which stay in cache.
     const size_t requestCount = input.requestCount;
     for (size_t i = 0; i < requestCount; ++i) {
         if (i + 2 * kPrefetchAhead < requestCount) {
-            const Request& far = input.requests[i + 2 * kPrefetchAhead];
-            if (const uint32_t node = far.node.index; node < nodeCount_) {
+            if (const uint32_t node = input.requests[i + 2 * kPrefetchAhead].node.index; node < nodeCount_) {
                 const uint32_t tile = tileOf(node);
                 GV_PREFETCH(&tileParent_[tile]);
                 GV_PREFETCH(&tileLevel_[tile]);
-                GV_PREFETCH(far.kind == RequestKind::Subdivide ? &nodes_[node].child : &nodes_[node].slot);
-            }
-        }
-        if (parentMatters && i + kPrefetchAhead < requestCount) {
-            const Request& near = input.requests[i + kPrefetchAhead];
-            if (near.node.index < nodeCount_) {
-                const uint32_t tile = tileOf(near.node.index);
-                if (const uint32_t parent = tileParent_[tile]; tile != 0 && parent < nodeCount_)
-                    GV_PREFETCH(&nodes_[parent].slot);
             }
         }
         const Request& r = input.requests[i];
@@ -593,14 +655,13 @@ void CacheManager::classifyRequests(const FrameInput& input) {
         touchTileChain(tile);
         // Stale or not is a coin toss for the branch predictor, so the request is written either
         // way and only counted as pending when its node lacks what it asks for.
-        const NodeLinks& links = nodes_[node];
-        const bool has = (r.kind == RequestKind::Subdivide ? links.child : links.slot) != 0;
+        const bool has = testBit(r.kind == RequestKind::Subdivide ? hasChildBits_ : hasSlotBits_, node);
         stats_.stale += has;
-        const bool parentHasBrick = parentMatters && tile != 0 && nodes_[tileParent_[tile]].slot != 0;
+        const bool parentHasBrick = parentMatters && tile != 0 && testBit(hasSlotBits_, tileParent_[tile]);
         sortKeys_[count] = requestKey(node, tileLevel_[tile], r.distance, r.kind, parentHasBrick);
         count += !has;
     }
-    sortKeys_.resize(count);
+    pendingCount_ = count;
 }
 
 namespace detail {
@@ -610,8 +671,7 @@ namespace detail {
 // are skipped when the keys already come in node order (a GPU that deduplicates requests by
 // sorting them hands them over that way). The histograms of every digit are counted in one read.
 // Stable, so equal keys keep classification order (they are equal requests anyway).
-void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch) {
-    const size_t n = keys.size();
+void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, size_t n) {
     if (n < 2) return;
     uint64_t varyHigh = 0, varyLow = 0;
     bool lowSorted = true;
@@ -633,9 +693,9 @@ void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch) 
         ++passes;
     }
     uint32_t count[16][256] = {};
-    for (const RequestKey& k : keys)
-        for (unsigned p = 0; p < passes; ++p) ++count[p][((inHigh[p] ? k.high : k.low) >> shift[p]) & 0xFFu];
-    scratch.resize(n);
+    for (size_t i = 0; i < n; ++i)
+        for (unsigned p = 0; p < passes; ++p) ++count[p][((inHigh[p] ? keys[i].high : keys[i].low) >> shift[p]) & 0xFFu];
+    if (scratch.size() < n) scratch.resize(n);
     for (unsigned p = 0; p < passes; ++p) {
         uint32_t* c = count[p];
         uint32_t sum = 0;
@@ -645,10 +705,12 @@ void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch) 
             sum += here;
         }
         const unsigned sh = shift[p];
+        const RequestKey* const from = keys.data();
+        RequestKey* const to = scratch.data();
         if (inHigh[p])
-            for (const RequestKey& k : keys) scratch[c[(k.high >> sh) & 0xFFu]++] = k;
+            for (size_t i = 0; i < n; ++i) to[c[(from[i].high >> sh) & 0xFFu]++] = from[i];
         else
-            for (const RequestKey& k : keys) scratch[c[(k.low >> sh) & 0xFFu]++] = k;
+            for (size_t i = 0; i < n; ++i) to[c[(from[i].low >> sh) & 0xFFu]++] = from[i];
         keys.swap(scratch);
     }
 }
@@ -685,14 +747,14 @@ uint32_t CacheManager::levelOfKey(const detail::RequestKey& key) const {
     return static_cast<uint32_t>(key.high);
 }
 
-void CacheManager::sortRequests() { detail::radixSort(sortKeys_, sortScratch_); }
+void CacheManager::sortRequests() { detail::radixSort(sortKeys_, sortScratch_, pendingCount_); }
 
 void CacheManager::serveRequests() {
     bool starved[2] = {false, false};
     uint32_t served[2] = {0, 0};
     const uint32_t budget[2] = {desc_.maxSubdivisionsPerFrame, desc_.maxLoadsPerFrame};
 
-    const size_t count = sortKeys_.size();
+    const size_t count = pendingCount_;
     for (size_t i = 0; i < count; ++i) {
         if (i + kPrefetchAhead < count) {
             const uint64_t low = sortKeys_[i + kPrefetchAhead].low;
@@ -706,7 +768,7 @@ void CacheManager::serveRequests() {
         // The request's tile chain was touched, so no eviction of this frame can have freed it.
         assert(isLiveNode(node));
         // Stale now but not at frame start: a duplicate of a request served earlier in this loop.
-        if (subdivide ? nodes_[node].child != 0 : nodes_[node].slot != 0) {
+        if (testBit(subdivide ? hasChildBits_ : hasSlotBits_, node)) {
             ++stats_.stale;
             continue;
         }
@@ -732,7 +794,7 @@ void CacheManager::serveRequests() {
             tileLevel_[tile] = level + 1;
             setBit(tileBornBits_, tile);
             tileRecency_.touch(tile);
-            nodes_[node].child = tile;
+            setChild(node, tile);
             plan_.subdivisions.push_back(Subdivision{NodeId{node}, TileId{tile}, level + 1});
             ++stats_.subdivisions;
         } else {
@@ -745,7 +807,7 @@ void CacheManager::serveRequests() {
             slotOwner_[slot] = node;
             setBit(slotBornBits_, slot);
             slotRecency_.touch(slot);  // the root's brick too: harmless, its slot is never a candidate
-            nodes_[node].slot = slot;
+            setSlot(node, slot);
             plan_.loads.push_back(BrickLoad{NodeId{node}, SlotId{slot}, level});
             ++stats_.loads;
         }
@@ -774,6 +836,16 @@ void CacheManager::refreshOccupancy() {
 
 // [SECTION] Allocation
 
+void CacheManager::setChild(uint32_t node, uint32_t tile) {
+    nodes_[node].child = tile;
+    assignBit(hasChildBits_, node, tile != 0);
+}
+
+void CacheManager::setSlot(uint32_t node, uint32_t slot) {
+    nodes_[node].slot = slot;
+    assignBit(hasSlotBits_, node, slot != 0);
+}
+
 // Returns a tile detached from everything (not free, not allocated), or 0 when starved.
 uint32_t CacheManager::takeTile() {
     if (!freeTiles_.empty()) {
@@ -796,7 +868,7 @@ uint32_t CacheManager::takeSlot() {
     const uint32_t victim = nextSlotVictim();
     if (victim == 0) return 0;
     const uint32_t owner = slotOwner_[victim];
-    nodes_[owner].slot = 0;
+    setSlot(owner, 0);
     slotOwner_[victim] = kNoNode.index;
     plan_.unlinkBrick.push_back(NodeId{owner});
     ++stats_.slotsEvicted;
@@ -826,27 +898,30 @@ size_t gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t* l
 //     every tile used this frame, and ties of the old "last used" frame keep the exact touch order
 //     (stamped tiles in index order, then the closure, then the requests' chains, then this plan's
 //     allocations in service order).
-//   * The queue. Built at clock B from tiles allocated and not used in the frame of the build,
-//     sorted by stamp. An entry becomes stale when its tile is stamped again (stamp > B) or freed;
-//     a freed tile is stamped when allocated again, so stale is for good, and entries behind the
-//     head are all stale (popped victims are freed or reused). Let x be the allocated tile with
-//     the smallest stamp now. If stamp(x) <= B, x has not changed since the build; if it was not
-//     used in the build's frame it is in the queue, current, and every current entry before it
-//     would have a smaller stamp: it is the first current entry. If x was used in that frame, or
-//     stamp(x) > B, every queued tile has a smaller stamp than x, so no current entry is left.
-//     Hence: a current entry, if any, is the front, and it was not used this frame.
+//   * The queue. Built at clock B from the oldest of the tiles allocated and not used in the frame
+//     of the build (every one with a stamp up to a cut C, RecencyQueue::keepOldest), sorted by
+//     stamp. An entry becomes stale when its tile is stamped again (stamp > B) or freed; a freed
+//     tile is stamped when allocated again, so stale is for good, and entries behind the head are
+//     all stale (popped victims are freed or reused). Let x be the allocated tile with the
+//     smallest stamp now. If stamp(x) <= C, x has not changed since the build; if it was not used
+//     in the build's frame it is in the queue, current, and every current entry before it would
+//     have a smaller stamp: it is the first current entry. If x was used in that frame, or
+//     stamp(x) > C, every current entry (stamp <= C, allocated) would have a smaller stamp than x,
+//     so none is left. Hence: a current entry, if any, is the front, and it was not used this frame.
 //   * Otherwise the queue is rebuilt from the tiles not used this frame; its first entry is the
 //     front if the front was not used this frame, and it is empty exactly when the old code found a
 //     used front (or an empty list) and starved.
-// Cost: one O(n) build serves every victim until the queue runs dry; a starved kind is not asked
-// again in the same plan, so a full cache of used tiles costs one gather per plan, not per request.
+// Cost: one O(n) gather and build serves victims until the queue runs dry (it keeps about twice as
+// many as the previous build served); a starved kind is not asked again in the same plan, so a
+// full cache of used tiles costs one gather per plan, not per request.
 uint32_t CacheManager::nextTileVictim() {
     for (uint32_t t = tileRecency_.popUnstamped(); t != 0; t = tileRecency_.popUnstamped()) {
         // What evictTile and the new subdivision will read and write, two steps ahead: the
         // parent pointer first, then (once it has arrived) what it leads to.
         if (const uint32_t far = tileRecency_.ahead(2 * kPrefetchAhead); far != 0) GV_PREFETCH(&tileParent_[far]);
         if (const uint32_t near = tileRecency_.ahead(kPrefetchAhead); near != 0) {
-            GV_PREFETCH(&nodes_[near * nodesPerTile_]);
+            if (anySetBit(hasSlotBits_.data(), hasChildBits_.data(), near * nodesPerTile_, nodesPerTile_))
+                GV_PREFETCH(&nodes_[near * nodesPerTile_]);
             GV_PREFETCH(&tileLevel_[near]);
             if (const uint32_t parent = tileParent_[near]; parent != kNoNode.index) GV_PREFETCH(&nodes_[parent].child);
         }
@@ -880,7 +955,7 @@ uint32_t CacheManager::nextSlotVictim() {
 // itself detached for the caller to reuse.
 void CacheManager::evictTile(uint32_t victim) {
     const uint32_t parent = tileParent_[victim];
-    nodes_[parent].child = 0;
+    setChild(parent, 0);
     plan_.unlinkChild.push_back(NodeId{parent});
     dropSubtree(victim);
 }
@@ -895,20 +970,21 @@ void CacheManager::dropSubtree(uint32_t root) {
     while (!dropStack_.empty()) {
         const uint32_t tile = dropStack_.back();
         dropStack_.pop_back();
+        // Only nodes with a link are visited (their bits cleared on the way): a leaf tile without
+        // bricks costs its bits, not a read of its nodes.
         const uint32_t first = tile * nodesPerTile_;
-        for (uint32_t n = first; n < first + nodesPerTile_; ++n) {
+        takeSetBits(hasSlotBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
             // freeSlot() without reading the owner back: it is n (the read would be a cache miss).
-            if (const uint32_t slot = nodes_[n].slot; slot != 0) {
-                nodes_[n].slot = 0;
-                slotOwner_[slot] = kNoNode.index;
-                freeSlots_.push(slot);
-                ++stats_.slotsEvicted;
-            }
-            if (nodes_[n].child != 0) {
-                dropStack_.push_back(nodes_[n].child);
-                nodes_[n].child = 0;
-            }
-        }
+            const uint32_t slot = nodes_[n].slot;
+            nodes_[n].slot = 0;
+            slotOwner_[slot] = kNoNode.index;
+            freeSlots_.push(slot);
+            ++stats_.slotsEvicted;
+        });
+        takeSetBits(hasChildBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
+            dropStack_.push_back(nodes_[n].child);
+            nodes_[n].child = 0;
+        });
         tileParent_[tile] = kNoNode.index;
         if (tile != root) freeTiles_.push(tile);
         ++stats_.tilesEvicted;
@@ -917,7 +993,7 @@ void CacheManager::dropSubtree(uint32_t root) {
 
 void CacheManager::freeSlot(uint32_t slot) {
     const uint32_t owner = slotOwner_[slot];
-    nodes_[owner].slot = 0;
+    setSlot(owner, 0);
     slotOwner_[slot] = kNoNode.index;
     freeSlots_.push(slot);
 }
@@ -936,7 +1012,7 @@ void CacheManager::cancel(const Subdivision& job) {
                                     "}): not a live job of the latest plan (cancelled twice, from an older "
                                     "plan, or after clear())");
     // Nodes of a tile made by this plan cannot have been asked for yet, so it has nothing below.
-    nodes_[parent].child = 0;
+    setChild(parent, 0);
     tileParent_[tile] = kNoNode.index;
     freeTiles_.push(tile);
     ++stats_.cancelled;
@@ -977,6 +1053,8 @@ Plan CacheManager::clear() {
 
     const uint32_t rootSlot = nodes_[kRootNode.index].slot;
     std::fill(nodes_.begin(), nodes_.end(), NodeLinks{0, 0});
+    std::fill(hasChildBits_.begin(), hasChildBits_.end(), 0);
+    std::fill(hasSlotBits_.begin(), hasSlotBits_.end(), 0);
     std::fill(tileParent_.begin(), tileParent_.end(), kNoNode.index);
     std::fill(slotOwner_.begin(), slotOwner_.end(), kNoNode.index);
     tileRecency_.clearQueue();
@@ -984,7 +1062,7 @@ Plan CacheManager::clear() {
     freeTiles_.refill();
     freeSlots_.refill();
     if (rootSlot != 0) {
-        nodes_[kRootNode.index].slot = rootSlot;
+        setSlot(kRootNode.index, rootSlot);
         slotOwner_[rootSlot] = kRootNode.index;
         freeSlots_.refill(rootSlot);
     }
@@ -1006,7 +1084,7 @@ Plan CacheManager::dropChildren(NodeId node) {
     Plan out;
     const uint32_t child = nodes_[node.index].child;
     if (child == 0) return out;
-    nodes_[node.index].child = 0;
+    setChild(node.index, 0);
     out.unlinkChild.push_back(node);
     dropSubtree(child);
     freeTiles_.push(child);

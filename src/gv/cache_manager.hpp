@@ -166,8 +166,9 @@ extern bool portableScansForTests;
 // backwards, so stamp order and frame-of-last-use order agree).
 //
 // Victims come from a queue built lazily: when one is needed and the queue holds no current entry,
-// the caller gathers its candidates (allocated, evictable, not used this frame) and build() sorts
-// them by stamp with an LSD radix sort (O(n), passes only over the stamp bits that differ). Popping
+// the caller gathers its candidates (allocated, evictable, not used this frame) and build() keeps
+// the oldest of them (every one below a stamp cut, as many as the next victims need) and sorts
+// those by stamp with an LSD radix sort (O(n), passes only over the stamp bits that differ). Popping
 // skips entries that went stale since the build: stamped again (stamp > the build's clock) or freed.
 // Why that pops exactly the object a recency list would have at its front is argued at
 // CacheManager::nextTileVictim in cache_manager.cpp.
@@ -185,8 +186,9 @@ public:
     void setClock(uint64_t clock) { clock_ = clock; }
 
     // The caller writes the indices to queue to candidates() (room for the pool's capacity), then
-    // build(count) replaces the queue by them in stamp order (stamps are distinct). The buffers
-    // trade places and are sized once, at construction, so nothing allocates or clears per build.
+    // build(count) replaces the queue by the oldest of them in stamp order (stamps are distinct).
+    // The buffers trade places and are sized once, at construction, so nothing allocates or clears
+    // per build.
     uint32_t* candidates() { return candidates_.data(); }
     void build(size_t count);
     // Next entry not stamped since build(), or 0 when there is none; the caller checks that it is
@@ -201,7 +203,8 @@ public:
     void clearQueue() { queueSize_ = head_ = filtered_ = scanned_ = 0; }
 
 private:
-    void sortByStamp(std::vector<uint32_t>& items, size_t n);
+    size_t keepOldest(size_t n, size_t target);
+    void sortCandidates(size_t n);
     void filterAhead();
 
     std::vector<uint64_t> stamp_;
@@ -214,7 +217,14 @@ private:
     // looked at yet.
     size_t head_ = 0, filtered_ = 0, scanned_ = 0;
     uint64_t builtAt_ = 0;  // clock_ when the queue was built
-    std::vector<uint64_t> keys_, keysTmp_;
+    // A build keeps (and sorts) only the oldest candidates, at least keepTarget_ of them: victims
+    // are taken oldest first, so a frame needs a few thousand of a pool's hundreds of thousands.
+    // The target is twice what the previous build served, never less than minKeep_ (a 64th of the
+    // pool, at least 64), so a burst of demand after a quiet spell rebuilds a few times, not many.
+    size_t popped_ = 0;               // current entries popped since the build
+    size_t keepTarget_ = ~size_t{0};  // the first build keeps every candidate
+    size_t minKeep_;
+    std::vector<uint64_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
     std::vector<uint32_t> itemsTmp_;
 };
 
@@ -222,7 +232,8 @@ private:
 struct RequestKey {
     uint64_t high, low;  // high: the policy's fields (level, distance, parent brick); low: node << 1 | kind
 };
-void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch);
+// Sorts keys[0, n) (scratch grows to n if smaller; the two may trade buffers).
+void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, size_t n);
 
 // Free indices 1..capacity-1, handed out lowest first. A bitset (1 = free) with a summary bit per
 // word that has any free index, so pop and push are a few word operations instead of a heap's
@@ -345,6 +356,13 @@ private:
         uint32_t child, slot;
     };
     std::vector<NodeLinks> nodes_;
+    // One bit per node: its child link (hasChildBits_) or brick link (hasSlotBits_) is not 0. What
+    // classifying and serving a request ask of a node, and what a victim's subtree drop looks for,
+    // in a 32nd of the links' bytes: the links are megabytes, read at random, a cache miss each.
+    // Written only by setChild / setSlot, together with the links.
+    std::vector<uint64_t> hasChildBits_, hasSlotBits_;
+    void setChild(uint32_t node, uint32_t tile);
+    void setSlot(uint32_t node, uint32_t slot);
     // Per tile: parent node (kNoNode = free), level of its nodes. When it was last used is its stamp
     // in tileRecency_.
     std::vector<uint32_t> tileParent_;
@@ -371,7 +389,9 @@ private:
 
     Plan plan_;
     CacheStats stats_{};
-    std::vector<detail::RequestKey> sortKeys_, sortScratch_;  // pending requests, in service order; scratch
+    // Pending requests, in service order: sortKeys_[0, pendingCount_); scratch of the sort.
+    std::vector<detail::RequestKey> sortKeys_, sortScratch_;
+    size_t pendingCount_ = 0;
     // Scratch of touchFromUsage. One bit per tile / slot, set when it is touched this plan (for
     // tiles also by the closure and the requests' chains): a filter that stays in L1 in front of
     // the stamps (set implies used this frame), and what the victim gathers skip. Only the words

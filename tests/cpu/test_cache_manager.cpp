@@ -1313,8 +1313,9 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
         {"27-tree, parent-missing, subdivision budget", makeDesc(3, 12, 24, PriorityPolicy::ParentMissingFirst, 3, 0)},
         {"64-tree, nearest, load budget", makeDesc(4, 8, 12, PriorityPolicy::NearestFirst, 0, 2)},
         {"octree, large, both budgets", makeDesc(2, 48, 40, PriorityPolicy::ParentMissingFirst, 4, 4)},
-        // Victim queues longer than the chunk their stale entries are filtered in (64) and than
-        // the size the stamp sort switches to radix passes at (256).
+        // Victim queues longer than the chunk their stale entries are filtered in (64), than the
+        // size the stamp sort switches to radix passes at (256) and than what a build keeps once
+        // it has served a few (64 here): builds that keep only the oldest.
         {"octree, pools of hundreds", makeDesc(2, 200, 280, PriorityPolicy::CoarseFirst, 0, 0)},
     };
     // Both ways of scanning: the AVX-512 one (taken where the CPU has it, the usage scan for
@@ -1327,6 +1328,49 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
         gv::detail::portableScansForTests = false;
         CHECK(total >= 100000);
     }
+}
+
+// The victim queue alone: a build that keeps only the oldest candidates must keep every one older
+// than any it leaves out, so popping it dry gives a prefix of the stamp order.
+TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them oldest first") {
+    constexpr uint32_t kCapacity = 6000;
+    gv::detail::RecencyQueue queue(kCapacity);
+    std::mt19937 rng(99);
+    std::vector<uint32_t> items(kCapacity - 1);
+    for (uint32_t i = 0; i < items.size(); ++i) items[i] = i + 1;
+    std::shuffle(items.begin(), items.end(), rng);
+    for (const uint32_t i : items) {
+        if (rng() % 8 == 0) queue.setClock(queue.clock() + rng() % 50000);  // gaps: stamps span many digits
+        queue.touch(i);
+    }
+    const auto byStamp = [&queue](std::vector<uint32_t> v) {
+        std::sort(v.begin(), v.end(), [&queue](uint32_t a, uint32_t b) { return queue.stamp(a) < queue.stamp(b); });
+        return v;
+    };
+    const auto build = [&queue](std::vector<uint32_t> candidates) {  // candidates come in index order
+        std::sort(candidates.begin(), candidates.end());
+        std::copy(candidates.begin(), candidates.end(), queue.candidates());
+        queue.build(candidates.size());
+    };
+
+    // The first build keeps every candidate.
+    std::vector<uint32_t> order = byStamp(items);
+    build(items);
+    for (size_t k = 0; k < 100; ++k) REQUIRE(queue.popUnstamped() == order[k]);
+    // Having served 100, the next keeps at least 200 (and a 64th of the pool): the oldest of the
+    // rest, popped in order until the queue is dry.
+    order.erase(order.begin(), order.begin() + 100);
+    build(order);
+    size_t popped = 0;
+    for (uint32_t i = queue.popUnstamped(); i != 0; i = queue.popUnstamped(), ++popped) REQUIRE(i == order[popped]);
+    CHECK(popped >= 200);
+    CHECK(popped < order.size() / 2);
+    // Entries stamped after the build are skipped: the oldest few of the rest are used again.
+    order.erase(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(popped));
+    build(order);
+    for (size_t k = 0; k < 10; ++k) queue.touch(order[2 * k]);
+    for (size_t k = 0; k < 10; ++k) REQUIRE(queue.popUnstamped() == order[2 * k + 1]);
+    REQUIRE(queue.popUnstamped() == order[20]);
 }
 
 // [SECTION] Cache invalidation: dropChildren and dropBrick
