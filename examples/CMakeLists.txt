@@ -107,7 +107,7 @@ if(GV_BUILD_EXAMPLES)
     execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                     OUTPUT_VARIABLE GV_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   endif()
-  add_executable(gv-bench bench/main.cpp)
+  add_executable(gv-bench bench/main.cpp bench/cache_workload.cpp)
   target_link_libraries(gv-bench PRIVATE gv_examples_common)
   target_compile_definitions(gv-bench PRIVATE GV_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bench"
                                               GV_GIT_COMMIT="${GV_GIT_COMMIT}")
@@ -124,4 +124,11 @@ if(GV_BUILD_EXAMPLES)
     message(STATUS "gv-bench: PNanoVDB baseline off (install libnanovdb-dev)")
   endif()
   gv_set_warnings(gv-bench)
+
+  # gv-bench-cache: the cache manager's section alone, without GL (the manager has no GL), so it
+  # runs on a machine without GL libraries and can be linked statically and copied there.
+  add_executable(gv-bench-cache bench/cache_main.cpp bench/cache_workload.cpp ${PROJECT_SOURCE_DIR}/src/gv/cache_manager.cpp)
+  target_include_directories(gv-bench-cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  set_target_properties(gv-bench-cache PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+  gv_set_warnings(gv-bench-cache)
 endif()

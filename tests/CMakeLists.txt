@@ -38,11 +38,24 @@ add_executable(gv_tests_cpu main.cpp
   cpu/test_volume_loaders.cpp
   cpu/test_brick_file.cpp
   cpu/test_fuzz_corpus.cpp
-  fuzz/fuzz_parsers.cpp)
+  fuzz/fuzz_parsers.cpp
+  ${PROJECT_SOURCE_DIR}/examples/bench/cache_workload.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
+target_include_directories(gv_tests_cpu PRIVATE ${PROJECT_SOURCE_DIR}/examples/bench)
 target_compile_definitions(gv_tests_cpu PRIVATE GV_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
+
+# gv-bench-cache (no GL, so not behind the GL tests): a short run prints its figures and plan
+# hash; a malformed option is refused with a message naming it and the fix.
+if(GV_BUILD_EXAMPLES)
+  add_test(NAME bench/cache-short-run COMMAND gv-bench-cache --runs 1 --frames 6 --requests 500)
+  set_tests_properties(bench/cache-short-run PROPERTIES
+    PASS_REGULAR_EXPRESSION "500 requests: [0-9.]+ ms/frame .*plan hash [0-9a-f]+\\)")
+  add_test(NAME bench/cache-bad-option COMMAND gv-bench-cache --frames two)
+  set_tests_properties(bench/cache-bad-option PROPERTIES
+    PASS_REGULAR_EXPRESSION "gv-bench-cache: --frames two: give a whole number in \\[3, 100000\\]")
+endif()
 
 if(GV_BUILD_GL_TESTS)
   add_executable(gv_tests_gl main.cpp

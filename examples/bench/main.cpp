@@ -5,6 +5,7 @@
 //
 // Timings: GPU timer queries (GL_TIME_ELAPSED) where the driver reports them, CPU wall clock
 // otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
+#include "cache_workload.hpp"
 #include "harness.hpp"
 #include "hypertexture.hpp"
 #include "mandelbulb.hpp"
@@ -350,60 +351,6 @@ ConvergedView measureFresh(const gv::VolumeDesc& desc, std::shared_ptr<const gv:
 }
 
 
-// CPU cache manager alone: plan() for `requests` requests per frame on a full cache, fed the
-// way the renderer feeds it: a working set of half the tiles is stamped with its ancestor chain
-// (rays walk from the root), the bricks of those tiles' nodes are stamped, and the requests come
-// from nodes of stamped tiles (a ray asks where it went).
-double cacheManagerMsPerFrame(uint32_t requests, int frames) {
-    gv::CacheDesc desc;
-    desc.tileCapacity = 1u << 16;
-    desc.slotCapacity = 1u << 17;
-    gv::CacheManager cm(desc);
-    std::vector<uint32_t> tileUsage(desc.tileCapacity, 0), slotUsage(desc.slotCapacity, 0);
-    std::vector<gv::Request> req;
-    std::vector<uint32_t> touched;
-    std::mt19937 rng(1234);
-    double total = 0.0;
-    int measured = 0;
-    for (int f = 1; f <= frames; ++f) {
-        touched.clear();
-        for (uint32_t t = 1; t < cm.tileEnd(); ++t) {
-            if (!cm.isAllocated(gv::TileId{t}) || (rng() & 1)) continue;
-            for (uint32_t x = t; x != 0 && tileUsage[x] != uint32_t(f); x = cm.tileParent(gv::TileId{x}).index / 8) {
-                tileUsage[x] = uint32_t(f);
-                touched.push_back(x);
-            }
-        }
-        touched.push_back(0);  // the root's tile
-        for (uint32_t tile : touched)
-            for (uint32_t c = 0; c < 8 && tile != 0; ++c)
-                if (const gv::SlotId s = cm.brickSlot(gv::NodeId{tile * 8 + c}); s.index != 0) slotUsage[s.index] = uint32_t(f);
-        req.clear();
-        for (uint32_t i = 0; i < requests; ++i) {
-            const uint32_t tile = touched[rng() % touched.size()];
-            const uint32_t node = tile == 0 ? 0 : tile * 8 + rng() % 8;
-            req.push_back({gv::NodeId{node}, (rng() & 1) ? gv::RequestKind::Subdivide : gv::RequestKind::LoadBrick,
-                           float(rng() % 1000)});
-        }
-        // The GPU deduplicates per node and kind.
-        std::sort(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
-            return a.node.index != b.node.index ? a.node.index < b.node.index : a.kind < b.kind;
-        });
-        req.erase(std::unique(req.begin(), req.end(), [](const gv::Request& a, const gv::Request& b) {
-                      return a.node == b.node && a.kind == b.kind;
-                  }), req.end());
-        const gv::FrameInput in{uint32_t(f), req.data(), req.size(), 0, tileUsage.data(), slotUsage.data()};
-        const double start = nowMs();
-        cm.plan(in);
-        const double ms = nowMs() - start;
-        if (f > frames / 3) {  // the cache is full after the first frames: measure steady state
-            total += ms;
-            ++measured;
-        }
-    }
-    return total / std::max(measured, 1);
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -442,9 +389,11 @@ int main(int argc, char** argv) {
         }
     }
     if (cacheManagerOnly) {
-        // The CPU section alone, repeated: its spread on a shared host is the figure to read.
+        // The CPU section alone, repeated: its spread on a shared host is the figure to read
+        // (gv-bench-cache runs the same without linking GL).
         for (int run = 0; run < 5; ++run)
-            std::printf("cache manager, 10000 requests: %.3f ms/frame\n", cacheManagerMsPerFrame(10000, quick ? 60 : 300));
+            std::printf("cache manager, 10000 requests: %.3f ms/frame\n",
+                        gvbench::runCacheWorkload(10000, quick ? 60 : 300).msPerFrame);
         return 0;
     }
     try {
@@ -914,7 +863,7 @@ int main(int argc, char** argv) {
         // CPU cache manager alone.
         if (runs("cache")) {
             std::printf("\n[cache manager]\n");
-            const double ms = cacheManagerMsPerFrame(10000, quick ? 60 : 300);
+            const double ms = gvbench::runCacheWorkload(10000, quick ? 60 : 300).msPerFrame;
             report.add({"cache manager", "plan() with 10000 requests, full cache (65535 tiles, 131071 bricks)",
                         {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"}}});
             report.targets.push_back({"CPU cache manager <= 1 ms per frame for 10000 requests",

@@ -68,14 +68,20 @@ inline unsigned countTrailingZeros(uint64_t x) {  // x != 0
 #endif
 }
 
+// The bits of word w that lie in [first, end) (a tile's nodes in the per-node bitsets).
+inline uint64_t rangeBits(uint32_t w, uint32_t first, uint32_t end) {
+    uint64_t range = ~uint64_t{0};
+    if (w == first / 64) range <<= first % 64;
+    if ((w + 1) * 64 > end) range &= ~uint64_t{0} >> ((w + 1) * 64 - end);
+    return range;
+}
+
 // Calls f(i) for every set bit i in [first, first + count), in order, and clears those bits.
 template <class F>
 inline void takeSetBits(uint64_t* words, uint32_t first, uint32_t count, F&& f) {
     const uint32_t end = first + count;
     for (uint32_t w = first / 64; w * 64 < end; ++w) {
-        uint64_t range = ~uint64_t{0};
-        if (w == first / 64) range <<= first % 64;
-        if ((w + 1) * 64 > end) range &= ~uint64_t{0} >> ((w + 1) * 64 - end);
+        const uint64_t range = rangeBits(w, first, end);
         uint64_t bits = words[w] & range;
         words[w] &= ~range;
         for (; bits != 0; bits &= bits - 1) f(w * 64 + static_cast<uint32_t>(countTrailingZeros(bits)));
@@ -85,12 +91,8 @@ inline void takeSetBits(uint64_t* words, uint32_t first, uint32_t count, F&& f) 
 // Whether any bit in [first, first + count) is set in a or b.
 inline bool anySetBit(const uint64_t* a, const uint64_t* b, uint32_t first, uint32_t count) {
     const uint32_t end = first + count;
-    for (uint32_t w = first / 64; w * 64 < end; ++w) {
-        uint64_t range = ~uint64_t{0};
-        if (w == first / 64) range <<= first % 64;
-        if ((w + 1) * 64 > end) range &= ~uint64_t{0} >> ((w + 1) * 64 - end);
-        if ((a[w] | b[w]) & range) return true;
-    }
+    for (uint32_t w = first / 64; w * 64 < end; ++w)
+        if ((a[w] | b[w]) & rangeBits(w, first, end)) return true;
     return false;
 }
 

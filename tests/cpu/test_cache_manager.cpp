@@ -3,6 +3,8 @@
 #include "gv/cache_manager.hpp"
 #include "gv/error.hpp"
 
+#include "cache_workload.hpp"
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -1371,6 +1373,24 @@ TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them 
     for (size_t k = 0; k < 10; ++k) queue.touch(order[2 * k]);
     for (size_t k = 0; k < 10; ++k) REQUIRE(queue.popUnstamped() == order[2 * k + 1]);
     REQUIRE(queue.popUnstamped() == order[20]);
+}
+
+// The benchmark's workload (examples/bench/cache_workload.hpp) at its full size, 65 535 tiles and
+// 131 071 slots with every served request evicting: the AVX-512 and portable paths must plan the
+// same, and the plans are pinned by their hash, so a change meant to make plan() faster cannot
+// change what it plans unnoticed. (A change of the plans on purpose updates the hash here.)
+TEST_CASE("cache: the benchmark workload plans the same on every path, as pinned") {
+    constexpr uint64_t kPinnedHash = 0xb21c5e1259df8d57ull;
+    const gvbench::CacheWorkloadResult wide = gvbench::runCacheWorkload(10000, 60);
+    gv::detail::portableScansForTests = true;
+    const gvbench::CacheWorkloadResult portable = gvbench::runCacheWorkload(10000, 60);
+    gv::detail::portableScansForTests = false;
+    CHECK(wide.planHash == portable.planHash);
+    CHECK(wide.planHash == kPinnedHash);
+    // The workload is the hard case it is meant to be: thousands served, each evicting.
+    CHECK(wide.servedPerFrame > 5000);
+    CHECK(wide.tilesEvictedPerFrame > 2000);
+    CHECK(wide.slotsEvictedPerFrame > 2000);
 }
 
 // [SECTION] Cache invalidation: dropChildren and dropBrick
