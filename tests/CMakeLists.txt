@@ -51,7 +51,7 @@ doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
 if(GV_BUILD_EXAMPLES)
   add_test(NAME bench/cache-short-run COMMAND gv-bench-cache --runs 1 --frames 6 --requests 500)
   set_tests_properties(bench/cache-short-run PROPERTIES
-    PASS_REGULAR_EXPRESSION "500 requests: [0-9.]+ ms/frame .*plan hash [0-9a-f]+\\)")
+    PASS_REGULAR_EXPRESSION "500 requests: [0-9.]+ ms/frame .*plan hash [0-9a-f]+\\).*phases, ms/frame: usage scan [0-9.]+")
   add_test(NAME bench/cache-bad-option COMMAND gv-bench-cache --frames two)
   set_tests_properties(bench/cache-bad-option PROPERTIES
     PASS_REGULAR_EXPRESSION "gv-bench-cache: --frames two: give a whole number in \\[3, 100000\\]")

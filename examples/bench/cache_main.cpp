@@ -1,6 +1,7 @@
 // gv-bench-cache: the CPU cache manager's benchmark workload alone (docs/performance.md), linked
 // without GL, so that it runs on any machine (a GPU machine's host without GL libraries too) and
-// can be built statically and copied. Prints ms per frame of plan() and the plan hash of each run.
+// can be built statically and copied. Prints ms per frame of plan(), its phases and the plan hash
+// of each run.
 #include "cache_workload.hpp"
 
 #include <gv/cache_manager.hpp>
@@ -62,6 +63,8 @@ int main(int argc, char** argv) {
                     "frame; plan hash %016llx)\n",
                     requests, r.msPerFrame, r.servedPerFrame, r.tilesEvictedPerFrame, r.slotsEvictedPerFrame,
                     static_cast<unsigned long long>(r.planHash));
+        std::printf("  phases, ms/frame: usage scan %.3f, classify %.3f, sort %.3f, serve %.3f (victim builds %.3f)\n",
+                    r.phases.usageScan, r.phases.classify, r.phases.sort, r.phases.serve, r.phases.victimBuilds);
     }
     return 0;
 }

@@ -50,6 +50,7 @@ CacheWorkloadResult runCacheWorkload(uint32_t requests, int frames) {
     std::mt19937 rng(1234);
     PlanHasher hasher;
     double total = 0.0, served = 0.0, tilesEvicted = 0.0, slotsEvicted = 0.0;
+    gv::PlanTimings phases{};
     int measured = 0;
     for (int f = 1; f <= frames; ++f) {
         touched.clear();
@@ -88,11 +89,20 @@ CacheWorkloadResult runCacheWorkload(uint32_t requests, int frames) {
             served += cm.stats().served;
             tilesEvicted += cm.stats().tilesEvicted;
             slotsEvicted += cm.stats().slotsEvicted;
+            const gv::PlanTimings& t = cm.timings();
+            phases.usageScan += t.usageScan;
+            phases.classify += t.classify;
+            phases.sort += t.sort;
+            phases.serve += t.serve;
+            phases.victimBuilds += t.victimBuilds;
+            phases.total += t.total;
             ++measured;
         }
     }
     const double n = std::max(measured, 1);
-    return {total / n, hasher.hash, served / n, tilesEvicted / n, slotsEvicted / n};
+    for (double* p : {&phases.usageScan, &phases.classify, &phases.sort, &phases.serve, &phases.victimBuilds, &phases.total})
+        *p /= n;
+    return {total / n, hasher.hash, served / n, tilesEvicted / n, slotsEvicted / n, phases};
 }
 
 }  // namespace gvbench

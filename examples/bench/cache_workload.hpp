@@ -2,6 +2,8 @@
 // section, the GL-free gv-bench-cache program and a test that pins its plans.
 #pragma once
 
+#include <gv/cache_manager.hpp>
+
 #include <cstdint>
 
 namespace gvbench {
@@ -10,6 +12,7 @@ struct CacheWorkloadResult {
     double msPerFrame;  // plan() alone, mean over the steady-state frames (after the first third)
     uint64_t planHash;  // FNV-1a over every plan's lists, in order: equal hashes = equal plans
     double servedPerFrame, tilesEvictedPerFrame, slotsEvictedPerFrame;  // steady-state means
+    gv::PlanTimings phases;  // steady-state means of CacheManager::timings()
 };
 
 // plan() for `requests` requests per frame on a full cache of 65 535 tiles and 131 071 brick slots,

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -94,6 +95,10 @@ inline bool anySetBit(const uint64_t* a, const uint64_t* b, uint32_t first, uint
     for (uint32_t w = first / 64; w * 64 < end; ++w)
         if ((a[w] | b[w]) & rangeBits(w, first, end)) return true;
     return false;
+}
+
+double nowMs() {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // How far ahead the serving loop prefetches requests and victims.
@@ -470,6 +475,7 @@ CacheManager::CacheManager(const CacheDesc& desc)
 
 const Plan& CacheManager::plan(const FrameInput& input) {
     checkInput(input);
+    const double start = nowMs();
     if (!sawFrame_ || input.frame != frame_) {
         // Stamps above these clocks are "used this frame"; a re-plan of the same frame keeps them.
         tileRecency_.beginFrame();
@@ -491,12 +497,22 @@ const Plan& CacheManager::plan(const FrameInput& input) {
     stats_.requests = static_cast<uint32_t>(input.requestCount);
     stats_.overflowed = input.overflowed;
 
+    timings_ = PlanTimings{};
     touchFromUsage(input);
+    const double scanned = nowMs();
     classifyRequests(input);
+    const double classified = nowMs();
     sortRequests();
+    const double sorted = nowMs();
     serveRequests();
+    const double served = nowMs();
     dropUnreachableUnlinks();
     refreshOccupancy();
+    timings_.usageScan = scanned - start;
+    timings_.classify = classified - scanned;
+    timings_.sort = sorted - classified;
+    timings_.serve = served - sorted;
+    timings_.total = nowMs() - start;
     return plan_;
 }
 
@@ -932,7 +948,9 @@ uint32_t CacheManager::nextTileVictim() {
     // Candidates: every tile allocated and not used this frame. Tiles touched in this plan have
     // their bit set, so only the others are looked at. Victims are only taken by serveRequests,
     // after touchFromUsage of the same plan wrote the bits.
+    const double start = nowMs();
     tileRecency_.build(gatherCandidates(tileTouchedBits_.data(), tileEnd_, tileParent_.data(), tileRecency_, 0));
+    timings_.victimBuilds += nowMs() - start;
     return tileRecency_.popUnstamped();  // right after a build every entry is current
 }
 
@@ -948,8 +966,10 @@ uint32_t CacheManager::nextSlotVictim() {
         if (slotOwner_[s] != kNoNode.index) return s;
     }
     // The pinned root brick is never a victim.
+    const double start = nowMs();
     slotRecency_.build(gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
                                         nodes_[kRootNode.index].slot));
+    timings_.victimBuilds += nowMs() - start;
     return slotRecency_.popUnstamped();
 }
 

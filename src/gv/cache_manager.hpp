@@ -150,6 +150,18 @@ struct CacheStats {
     uint32_t slotsUsed;     // occupancy: allocated slots (the pinned root brick counted)
 };
 
+// Where the latest plan() spent its time, in milliseconds of the steady clock (a few clock reads a
+// plan): for profiling on the machine at hand, e.g. gv-bench-cache. Not part of CacheStats, whose
+// counts are reproducible where these are not.
+struct PlanTimings {
+    double usageScan;     // stamps from the usage buffers and their closure
+    double classify;      // requests: validity, the requests' tile chains, staleness, keys
+    double sort;          // the requests into service order
+    double serve;         // allocation and eviction, victimBuilds included
+    double victimBuilds;  // gathering and sorting the victim queues (part of serve)
+    double total;         // the whole plan(), the unlink filter included
+};
+
 namespace detail {
 
 // Tests set this to compare the AVX-512 paths of the per-frame scans (the usage scan and the victim
@@ -299,6 +311,7 @@ public:
     Plan dropBrick(NodeId node);
 
     const CacheStats& stats() const { return stats_; }
+    const PlanTimings& timings() const { return timings_; }
     // One past the highest tile / slot index allocated so far: usage stamps beyond are never read.
     uint32_t tileEnd() const { return tileEnd_; }
     uint32_t slotEnd() const { return slotEnd_; }
@@ -389,6 +402,7 @@ private:
 
     Plan plan_;
     CacheStats stats_{};
+    PlanTimings timings_{};
     // Pending requests, in service order: sortKeys_[0, pendingCount_); scratch of the sort.
     std::vector<detail::RequestKey> sortKeys_, sortScratch_;
     size_t pendingCount_ = 0;

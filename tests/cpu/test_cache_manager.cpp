@@ -1391,6 +1391,11 @@ TEST_CASE("cache: the benchmark workload plans the same on every path, as pinned
     CHECK(wide.servedPerFrame > 5000);
     CHECK(wide.tilesEvictedPerFrame > 2000);
     CHECK(wide.slotsEvictedPerFrame > 2000);
+    // The phase timings add up: serving includes the victim builds, the whole plan every phase.
+    const gv::PlanTimings& t = wide.phases;
+    CHECK(t.victimBuilds > 0.0);
+    CHECK(t.serve >= t.victimBuilds);
+    CHECK(t.total + 1e-9 >= t.usageScan + t.classify + t.sort + t.serve);
 }
 
 // [SECTION] Cache invalidation: dropChildren and dropBrick
