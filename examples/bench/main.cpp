@@ -863,9 +863,13 @@ int main(int argc, char** argv) {
         // CPU cache manager alone.
         if (runs("cache")) {
             std::printf("\n[cache manager]\n");
-            const double ms = gvbench::runCacheWorkload(10000, quick ? 60 : 300).msPerFrame;
+            const gvbench::CacheWorkloadResult r = gvbench::runCacheWorkload(10000, quick ? 60 : 300);
+            const double ms = r.msPerFrame;
             report.add({"cache manager", "plan() with 10000 requests, full cache (65535 tiles, 131071 bricks)",
-                        {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"}}});
+                        {{"ms/frame", fmt(ms, 3)}, {"timing", "wall-clock"},
+                         {"usage scan ms", fmt(r.phases.usageScan, 3)}, {"classify ms", fmt(r.phases.classify, 3)},
+                         {"sort ms", fmt(r.phases.sort, 3)}, {"serve ms", fmt(r.phases.serve, 3)},
+                         {"victim builds ms", fmt(r.phases.victimBuilds, 3)}, {"served/frame", fmt(r.servedPerFrame, 0)}}});
             report.targets.push_back({"CPU cache manager <= 1 ms per frame for 10000 requests",
                                       std::string(ms <= 1.0 ? "PASS " : "FAIL ") + fmt(ms, 3) + " ms"});
         }
