@@ -3,17 +3,12 @@
 #include <gv/cache_manager.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <random>
 #include <vector>
 
 namespace gvbench {
 
 namespace {
-
-double nowMs() {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 struct PlanHasher {
     uint64_t hash = 0xcbf29ce484222325ull;
@@ -80,12 +75,9 @@ CacheWorkloadResult runCacheWorkload(uint32_t requests, int frames) {
                       return a.node == b.node && a.kind == b.kind;
                   }), req.end());
         const gv::FrameInput in{uint32_t(f), req.data(), req.size(), 0, tileUsage.data(), slotUsage.data()};
-        const double start = nowMs();
-        const gv::Plan& plan = cm.plan(in);
-        const double ms = nowMs() - start;
-        hasher.add(plan);
+        hasher.add(cm.plan(in));
         if (f > frames / 3) {  // the cache is full after the first frames: measure steady state
-            total += ms;
+            total += cm.timings().total;
             served += cm.stats().served;
             tilesEvicted += cm.stats().tilesEvicted;
             slotsEvicted += cm.stats().slotsEvicted;

@@ -9,7 +9,7 @@
 namespace gvbench {
 
 struct CacheWorkloadResult {
-    double msPerFrame;  // plan() alone, mean over the steady-state frames (after the first third)
+    double msPerFrame;  // plan() alone (its timings().total), mean over the steady-state frames (after the first third)
     uint64_t planHash;  // FNV-1a over every plan's lists, in order: equal hashes = equal plans
     double servedPerFrame, tilesEvictedPerFrame, slotsEvictedPerFrame;  // steady-state means
     gv::PlanTimings phases;  // steady-state means of CacheManager::timings()

@@ -256,16 +256,17 @@ RecencyQueue::RecencyQueue(uint32_t capacity)
       keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity) {}
 
 void RecencyQueue::build(size_t count) {
-    size_t kept = count;
-    if (count > keepTarget_) kept = keepOldest(count, keepTarget_);
+    // What the previous build served sets how much this one keeps: twice as much, so a steady
+    // demand costs one build per run dry, and a burst that drains a build within its frame doubles
+    // it. The first build keeps every candidate.
+    const size_t target = built_ ? std::max(minKeep_, 2 * popped_) : count;
+    const size_t kept = count > target ? keepOldest(count, target) : count;
     sortCandidates(kept);
     queue_.swap(candidates_);
     queueSize_ = kept;
     head_ = filtered_ = scanned_ = 0;
     builtAt_ = clock_;
-    // What this build serves sets how much the next one keeps: twice as much, so a steady demand
-    // costs one build per run dry, and a burst that drains a build within its frame doubles it.
-    keepTarget_ = minKeep_;
+    built_ = true;
     popped_ = 0;
 }
 
@@ -283,8 +284,6 @@ size_t RecencyQueue::keepOldest(size_t n, size_t target) {
         lo = std::min(lo, k);
         hi = std::max(hi, k);
     }
-    constexpr unsigned kDigitBits = 11;
-    constexpr uint32_t kBuckets = 1u << kDigitBits;
     unsigned shift = 0;
     while (((hi - lo) >> shift) >= kBuckets) ++shift;
     uint32_t count[kBuckets] = {};
@@ -329,7 +328,7 @@ uint32_t RecencyQueue::popUnstamped() {
         // Filtered current, but an entry freed and allocated again since then was stamped.
         const uint32_t i = queue_[head_++];
         if (stamp_[i] <= builtAt_) {
-            keepTarget_ = std::max(keepTarget_, 2 * ++popped_);
+            ++popped_;
             return i;
         }
     }
@@ -351,8 +350,6 @@ void RecencyQueue::sortCandidates(size_t n) {
         hi = std::max(hi, k);
     }
     for (size_t i = 0; i < n; ++i) keys_[i] -= lo;
-    constexpr unsigned kDigitBits = 11;
-    constexpr uint32_t kBuckets = 1u << kDigitBits;
     uint32_t count[kBuckets];
     const uint64_t range = hi - lo;
     for (unsigned shift = 0; shift < 64 && (range >> shift) != 0; shift += kDigitBits) {

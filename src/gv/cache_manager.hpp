@@ -217,6 +217,10 @@ public:
 private:
     size_t keepOldest(size_t n, size_t target);
     void sortCandidates(size_t n);
+
+    // The stamp digits of both keepOldest's cut and the sort's passes.
+    static constexpr unsigned kDigitBits = 11;
+    static constexpr uint32_t kBuckets = 1u << kDigitBits;
     void filterAhead();
 
     std::vector<uint64_t> stamp_;
@@ -229,12 +233,12 @@ private:
     // looked at yet.
     size_t head_ = 0, filtered_ = 0, scanned_ = 0;
     uint64_t builtAt_ = 0;  // clock_ when the queue was built
-    // A build keeps (and sorts) only the oldest candidates, at least keepTarget_ of them: victims
-    // are taken oldest first, so a frame needs a few thousand of a pool's hundreds of thousands.
-    // The target is twice what the previous build served, never less than minKeep_ (a 64th of the
-    // pool, at least 64), so a burst of demand after a quiet spell rebuilds a few times, not many.
-    size_t popped_ = 0;               // current entries popped since the build
-    size_t keepTarget_ = ~size_t{0};  // the first build keeps every candidate
+    // A build keeps (and sorts) only the oldest candidates: victims are taken oldest first, so a
+    // frame needs a few thousand of a pool's hundreds of thousands. It keeps twice what the
+    // previous build served, never less than minKeep_ (a 64th of the pool, at least 64), so a
+    // burst of demand after a quiet spell rebuilds a few times, not many.
+    size_t popped_ = 0;   // current entries popped since the build
+    bool built_ = false;  // the first build keeps every candidate
     size_t minKeep_;
     std::vector<uint64_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
     std::vector<uint32_t> itemsTmp_;
