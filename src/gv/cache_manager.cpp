@@ -16,6 +16,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
@@ -77,9 +78,22 @@ inline uint64_t rangeBits(uint32_t w, uint32_t first, uint32_t end) {
     return range;
 }
 
+// The bits of [first, first + count) when they lie in one word (count in [1, 64]): a tile's nodes
+// always do for branching 2 and 4, which is where these helpers spend their time.
+inline bool inOneWord(uint32_t first, uint32_t count) { return first / 64 == (first + count - 1) / 64; }
+inline uint64_t oneWordBits(uint32_t first, uint32_t count) { return (~uint64_t{0} >> (64 - count)) << (first % 64); }
+
 // Calls f(i) for every set bit i in [first, first + count), in order, and clears those bits.
 template <class F>
 inline void takeSetBits(uint64_t* words, uint32_t first, uint32_t count, F&& f) {
+    if (inOneWord(first, count)) {
+        const uint32_t w = first / 64;
+        const uint64_t range = oneWordBits(first, count);
+        uint64_t bits = words[w] & range;
+        words[w] &= ~range;
+        for (; bits != 0; bits &= bits - 1) f(w * 64 + static_cast<uint32_t>(countTrailingZeros(bits)));
+        return;
+    }
     const uint32_t end = first + count;
     for (uint32_t w = first / 64; w * 64 < end; ++w) {
         const uint64_t range = rangeBits(w, first, end);
@@ -91,6 +105,7 @@ inline void takeSetBits(uint64_t* words, uint32_t first, uint32_t count, F&& f) 
 
 // Whether any bit in [first, first + count) is set in a or b.
 inline bool anySetBit(const uint64_t* a, const uint64_t* b, uint32_t first, uint32_t count) {
+    if (inOneWord(first, count)) return ((a[first / 64] | b[first / 64]) & oneWordBits(first, count)) != 0;
     const uint32_t end = first + count;
     for (uint32_t w = first / 64; w * 64 < end; ++w)
         if ((a[w] | b[w]) & rangeBits(w, first, end)) return true;
@@ -681,11 +696,11 @@ void CacheManager::classifyRequests(const FrameInput& input) {
 
 namespace detail {
 
-// LSD radix sort of request keys on (high, low), 8-bit digits: about 6x faster than std::sort on
-// 10 000 requests. Only the digits that differ between keys get a pass, and the low word's passes
-// are skipped when the keys already come in node order (a GPU that deduplicates requests by
-// sorting them hands them over that way). The histograms of every digit are counted in one read.
-// Stable, so equal keys keep classification order (they are equal requests anyway).
+// LSD radix sort of request keys on (high, low): about 6x faster than std::sort on 10 000
+// requests. Only the bits that differ between keys get passes, in digits of up to 12 bits (as
+// many as pay for their histogram at this n), and the low word's passes are skipped when the keys
+// already come in node order (a GPU that deduplicates requests by sorting them hands them over
+// that way). Stable, so equal keys keep classification order (they are equal requests anyway).
 void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, size_t n) {
     if (n < 2) return;
     uint64_t varyHigh = 0, varyLow = 0;
@@ -696,36 +711,43 @@ void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, 
         lowSorted &= keys[i - 1].low <= keys[i].low;
     }
     if (lowSorted) varyLow = 0;
-    // Active digits, least significant first: bytes of low, then bytes of high.
-    bool inHigh[16];
-    unsigned shift[16];
-    unsigned passes = 0;
-    for (unsigned d = 0; d < 16; ++d) {
-        const bool high = d >= 8;
-        if ((((high ? varyHigh : varyLow) >> (8 * (d % 8))) & 0xFFu) == 0) continue;
-        inHigh[passes] = high;
-        shift[passes] = 8 * (d % 8);
-        ++passes;
+    constexpr unsigned kMaxDigitBits = 12;
+    struct Pass {
+        bool high;
+        unsigned shift, bits;
+    };
+    Pass passes[2 * 8];  // at most 8 digits a word
+    unsigned passCount = 0;
+    for (const bool high : {false, true}) {  // least significant word first
+        const uint64_t vary = high ? varyHigh : varyLow;
+        if (vary == 0) continue;
+        const unsigned lo = countTrailingZeros(vary), span = 64 - lo - static_cast<unsigned>(__builtin_clzll(vary));
+        // Fewest passes of a digit small enough that its histogram costs less than the keys do,
+        // and never narrower than a byte.
+        unsigned digits = (span + kMaxDigitBits - 1) / kMaxDigitBits;
+        while (digits < (span + 7) / 8 && (uint64_t{1} << ((span + digits - 1) / digits)) > 2 * n) ++digits;
+        const unsigned width = (span + digits - 1) / digits;
+        for (unsigned at = 0; at < span; at += width) passes[passCount++] = {high, lo + at, std::min(width, span - at)};
     }
-    uint32_t count[16][256] = {};
-    for (size_t i = 0; i < n; ++i)
-        for (unsigned p = 0; p < passes; ++p) ++count[p][((inHigh[p] ? keys[i].high : keys[i].low) >> shift[p]) & 0xFFu];
     if (scratch.size() < n) scratch.resize(n);
-    for (unsigned p = 0; p < passes; ++p) {
-        uint32_t* c = count[p];
-        uint32_t sum = 0;
-        for (unsigned b = 0; b < 256; ++b) {
-            const uint32_t here = c[b];
-            c[b] = sum;
-            sum += here;
-        }
-        const unsigned sh = shift[p];
+    uint32_t count[1u << kMaxDigitBits];
+    for (unsigned p = 0; p < passCount; ++p) {
+        const unsigned sh = passes[p].shift;
+        const uint64_t mask = (uint64_t{1} << passes[p].bits) - 1;
+        const uint32_t buckets = uint32_t{1} << passes[p].bits;
         const RequestKey* const from = keys.data();
         RequestKey* const to = scratch.data();
-        if (inHigh[p])
-            for (size_t i = 0; i < n; ++i) to[c[(from[i].high >> sh) & 0xFFu]++] = from[i];
-        else
-            for (size_t i = 0; i < n; ++i) to[c[(from[i].low >> sh) & 0xFFu]++] = from[i];
+        std::fill(count, count + buckets, 0u);
+        uint32_t sum = 0;
+        if (passes[p].high) {
+            for (size_t i = 0; i < n; ++i) ++count[(from[i].high >> sh) & mask];
+            for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(count[b], sum);
+            for (size_t i = 0; i < n; ++i) to[count[(from[i].high >> sh) & mask]++] = from[i];
+        } else {
+            for (size_t i = 0; i < n; ++i) ++count[(from[i].low >> sh) & mask];
+            for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(count[b], sum);
+            for (size_t i = 0; i < n; ++i) to[count[(from[i].low >> sh) & mask]++] = from[i];
+        }
         keys.swap(scratch);
     }
 }
@@ -984,6 +1006,12 @@ void CacheManager::evictTile(uint32_t victim) {
 // needs an unlink, everything below it becomes unreachable with it. O(1) per freed object via the
 // mirrors. Counts every freed tile (the root included) and slot.
 void CacheManager::dropSubtree(uint32_t root) {
+    // Most victims are leaves without bricks (the oldest tiles are the ones rays stopped going below).
+    if (!anySetBit(hasSlotBits_.data(), hasChildBits_.data(), root * nodesPerTile_, nodesPerTile_)) {
+        tileParent_[root] = kNoNode.index;
+        ++stats_.tilesEvicted;
+        return;
+    }
     dropStack_.clear();
     dropStack_.push_back(root);
     while (!dropStack_.empty()) {

@@ -1375,6 +1375,34 @@ TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them 
     REQUIRE(queue.popUnstamped() == order[20]);
 }
 
+// The request sort alone, against std::stable_sort: keys whose differing bits span a few bits to
+// the whole word, few keys to many (the digit width depends on both), low words in order or not.
+TEST_CASE("cache: the request sort orders keys like a stable comparison sort") {
+    std::mt19937_64 rng(2024);
+    for (const size_t n : {size_t{2}, size_t{3}, size_t{17}, size_t{300}, size_t{5000}}) {
+        for (const unsigned highBits : {1u, 9u, 24u, 40u, 64u}) {
+            for (const bool lowInOrder : {true, false}) {
+                INFO("n " << n << ", bits of high " << highBits << ", low in order " << lowInOrder);
+                std::vector<detail::RequestKey> keys(n), scratch;
+                const uint64_t highMask = highBits == 64 ? ~uint64_t{0} : (uint64_t{1} << highBits) - 1;
+                for (size_t i = 0; i < n; ++i) {
+                    // Few distinct high values, so ties (kept in input order) are common.
+                    keys[i].high = ((rng() % 7) * 0x9E3779B97F4A7C15ull) & highMask;
+                    keys[i].low = lowInOrder ? i / 2 : rng() % (4 * n);
+                }
+                std::vector<detail::RequestKey> expected = keys;
+                std::stable_sort(expected.begin(), expected.end(), [](const detail::RequestKey& a, const detail::RequestKey& b) {
+                    return a.high != b.high ? a.high < b.high : a.low < b.low;
+                });
+                detail::radixSort(keys, scratch, n);
+                bool same = true;
+                for (size_t i = 0; i < n; ++i) same &= keys[i].high == expected[i].high && keys[i].low == expected[i].low;
+                CHECK(same);
+            }
+        }
+    }
+}
+
 // The benchmark's workload (examples/bench/cache_workload.hpp) at its full size, 65 535 tiles and
 // 131 071 slots with every served request evicting: the AVX-512 and portable paths must plan the
 // same, and the plans are pinned by their hash, so a change meant to make plan() faster cannot
