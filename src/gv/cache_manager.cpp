@@ -154,20 +154,30 @@ inline uint64_t idleBits(const uint64_t* touched, uint32_t word, uint32_t end, u
 
 // The victim queue's candidates: indices i in [1, end) whose bit in `touched` is clear, with
 // link[i] != kNoNode (allocated), i != skip and stamp[i] <= frameStart (not used this frame), in
-// index order, written to `out`; returns the count. Written either way and counted only when kept
-// (whether a gathered object is evictable is a coin toss for a branch predictor).
-size_t gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, const uint64_t* stamp,
-                  uint64_t frameStart, uint32_t skip, uint32_t* out) {
+// index order, written to `out`, with the smallest and largest of their stamps. Written either way
+// and counted only when kept (whether a gathered object is evictable is a coin toss for a branch
+// predictor).
+struct Gathered {
+    size_t count;
+    uint64_t lo, hi;  // lo > hi when count == 0
+};
+Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, const uint64_t* stamp,
+                    uint64_t frameStart, uint32_t skip, uint32_t* out) {
     size_t n = 0;
+    uint64_t lo = ~uint64_t{0}, hi = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t idle = idleBits(touched, word, end, skip);
         for (; idle != 0; idle &= idle - 1) {
             const uint32_t i = word * 64 + static_cast<uint32_t>(countTrailingZeros(idle));
+            const uint64_t st = stamp[i];
+            const bool keep = (link[i] != kNoNode.index) & (st <= frameStart);
             out[n] = i;
-            n += (link[i] != kNoNode.index) & (stamp[i] <= frameStart);
+            n += keep;
+            lo = std::min(lo, keep ? st : lo);
+            hi = std::max(hi, keep ? st : hi);
         }
     }
-    return n;
+    return {n, lo, hi};
 }
 
 #if defined(GV_CACHE_AVX512)
@@ -226,12 +236,13 @@ __attribute__((target("avx512f"))) size_t stampAndListWide(const uint64_t* bits,
 
 // gatherIdle 16 objects at a time: masked compares instead of the per-object checks, and a
 // compressed store of the kept indices.
-__attribute__((target("avx512f"))) size_t gatherIdleWide(const uint64_t* touched, uint32_t end, const uint32_t* link,
-                                                          const uint64_t* stamp, uint64_t frameStart, uint32_t skip,
-                                                          uint32_t* out) {
+__attribute__((target("avx512f"))) Gathered gatherIdleWide(const uint64_t* touched, uint32_t end, const uint32_t* link,
+                                                            const uint64_t* stamp, uint64_t frameStart, uint32_t skip,
+                                                            uint32_t* out) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512i none = _mm512_set1_epi32(-1);
     const __m512i start = _mm512_set1_epi64(static_cast<long long>(frameStart));
+    __m512i lo = _mm512_set1_epi64(-1), hi = _mm512_setzero_si512();
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t idle = idleBits(touched, word, end, skip);
@@ -241,15 +252,25 @@ __attribute__((target("avx512f"))) size_t gatherIdleWide(const uint64_t* touched
             const uint32_t at = word * 64 + g * 16;
             // Masked loads: lanes past the pool's end are never read.
             m = _mm512_mask_cmpneq_epi32_mask(m, _mm512_maskz_loadu_epi32(m, link + at), none);
-            const __mmask8 lo = static_cast<__mmask8>(m), hi = static_cast<__mmask8>(m >> 8);
-            const __mmask8 keepLo = _mm512_mask_cmple_epu64_mask(lo, _mm512_maskz_loadu_epi64(lo, stamp + at), start);
-            const __mmask8 keepHi = _mm512_mask_cmple_epu64_mask(hi, _mm512_maskz_loadu_epi64(hi, stamp + at + 8), start);
-            const __mmask16 keep = static_cast<__mmask16>(keepLo | (unsigned(keepHi) << 8));
+            const __mmask8 first = static_cast<__mmask8>(m), second = static_cast<__mmask8>(m >> 8);
+            const __m512i stampsFirst = _mm512_maskz_loadu_epi64(first, stamp + at);
+            const __m512i stampsSecond = _mm512_maskz_loadu_epi64(second, stamp + at + 8);
+            const __mmask8 keepFirst = _mm512_mask_cmple_epu64_mask(first, stampsFirst, start);
+            const __mmask8 keepSecond = _mm512_mask_cmple_epu64_mask(second, stampsSecond, start);
+            lo = _mm512_mask_min_epu64(lo, keepFirst, lo, stampsFirst);
+            hi = _mm512_mask_max_epu64(hi, keepFirst, hi, stampsFirst);
+            lo = _mm512_mask_min_epu64(lo, keepSecond, lo, stampsSecond);
+            hi = _mm512_mask_max_epu64(hi, keepSecond, hi, stampsSecond);
+            const __mmask16 keep = static_cast<__mmask16>(keepFirst | (unsigned(keepSecond) << 8));
             _mm512_mask_compressstoreu_epi32(out + n, keep, _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(at)), iota));
             n += static_cast<size_t>(__builtin_popcount(keep));
         }
     }
-    return n;
+    // Reduced through memory: GCC 12's reduce intrinsics read undefined lanes (-Wuninitialized).
+    alignas(64) uint64_t los[8], his[8];
+    _mm512_store_si512(los, lo);
+    _mm512_store_si512(his, hi);
+    return {n, *std::min_element(los, los + 8), *std::max_element(his, his + 8)};
 }
 
 bool cpuHasAvx512() {
@@ -268,51 +289,83 @@ bool portableScansForTests = false;
 
 RecencyQueue::RecencyQueue(uint32_t capacity)
     : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), minKeep_(std::max<size_t>(64, capacity / 64)),
-      keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity) {}
+      keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity), lowCounts_((64 / kDigitBits + 1) * kBuckets) {}
 
-void RecencyQueue::build(size_t count) {
+void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
     // What the previous build served sets how much this one keeps: twice as much, so a steady
     // demand costs one build per run dry, and a burst that drains a build within its frame doubles
     // it. The first build keeps every candidate.
     const size_t target = built_ ? std::max(minKeep_, 2 * popped_) : count;
-    const size_t kept = count > target ? keepOldest(count, target) : count;
-    sortCandidates(kept);
-    queue_.swap(candidates_);
-    queueSize_ = kept;
-    head_ = filtered_ = scanned_ = 0;
     builtAt_ = clock_;
     built_ = true;
     popped_ = 0;
-}
-
-// Keeps of candidates_[0, n) every entry whose stamp is at most a cut, chosen on the stamps' top
-// 11 bits (one counting pass) as the smallest that keeps at least `target`; moves them forward in
-// order and returns their count. Why a queue of the oldest entries alone pops the same victims as
-// one of them all is argued at CacheManager::nextTileVictim: every candidate left out has a stamp
-// above every one kept.
-size_t RecencyQueue::keepOldest(size_t n, size_t target) {
-    uint32_t* const items = candidates_.data();
+    head_ = filtered_ = scanned_ = queueSize_ = 0;
+    if (count == 0) return;
     const uint64_t* const stamp = stamp_.data();
-    uint64_t lo = ~uint64_t{0}, hi = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const uint64_t k = stamp[items[i]];
-        lo = std::min(lo, k);
-        hi = std::max(hi, k);
-    }
+    // Keys are stamps minus the smallest; the top digit is a key's bits from `shift` on, fewer than
+    // kBuckets values. The cut keeps every key up to the end of the first top digit whose running
+    // count reaches the target: the oldest candidates, at least `target` of them. Why a queue of
+    // the oldest alone pops the same victims as one of them all is argued at
+    // CacheManager::nextTileVictim: every candidate left out has a stamp above every one kept.
     unsigned shift = 0;
     while (((hi - lo) >> shift) >= kBuckets) ++shift;
-    uint32_t count[kBuckets] = {};
-    for (size_t i = 0; i < n; ++i) ++count[(stamp[items[i]] - lo) >> shift];
-    uint32_t bucket = 0;
-    for (size_t sum = count[0]; sum < target; sum += count[++bucket]) {}
-    const uint64_t cut = lo + (uint64_t{bucket} << shift) + ((uint64_t{1} << shift) - 1);
-    size_t out = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const uint32_t entry = items[i];
-        items[out] = entry;
-        out += stamp[entry] <= cut;  // written either way: kept or not is a coin toss
+    uint32_t top[kBuckets] = {};
+    {
+        const uint32_t* const items = candidates_.data();
+        for (size_t i = 0; i < count; ++i) ++top[(stamp[items[i]] - lo) >> shift];
     }
-    return out;
+    uint32_t lastTop = 0;
+    for (size_t sum = top[0]; sum < target && lastTop + 1 < kBuckets; sum += top[++lastTop]) {}
+    const uint64_t cutKey = ((uint64_t{lastTop} + 1) << shift) - 1;
+    // LSD passes over the kept keys: the digits below the top one (none when the stamps span fewer
+    // than kBuckets), then the top digit, whose histogram the cut counted (every candidate with a
+    // top digit up to lastTop was kept). The usual single low digit is counted while keeping.
+    const unsigned lowDigits = (shift + kDigitBits - 1) / kDigitBits;
+    const unsigned lowWidth = lowDigits == 0 ? 0 : (shift + lowDigits - 1) / lowDigits;
+    const uint64_t lowMask = (uint64_t{1} << lowWidth) - 1;
+    uint32_t* const lowCounts = lowCounts_.data();
+    std::fill(lowCounts, lowCounts + size_t{lowDigits} * kBuckets, 0u);
+    size_t kept = 0;
+    {
+        uint32_t* const items = candidates_.data();
+        uint64_t* const keys = keys_.data();
+        const bool countLow = lowDigits == 1;
+        for (size_t i = 0; i < count; ++i) {
+            const uint32_t entry = items[i];
+            const uint64_t key = stamp[entry] - lo;
+            const bool keep = key <= cutKey;
+            items[kept] = entry;  // written either way: kept or not is a coin toss
+            keys[kept] = key;
+            kept += keep;
+            lowCounts[key & lowMask] += keep & countLow;
+        }
+        if (lowDigits > 1)
+            for (size_t i = 0; i < kept; ++i)
+                for (unsigned d = 0; d < lowDigits; ++d) ++lowCounts[d * kBuckets + ((keys[i] >> (d * lowWidth)) & lowMask)];
+    }
+    for (unsigned d = 0; d <= lowDigits; ++d) {
+        const bool isTop = d == lowDigits;
+        const uint32_t buckets = isTop ? lastTop + 1 : uint32_t{1} << lowWidth;
+        if (buckets == 1) continue;  // one value of this digit: the pass would change nothing
+        const unsigned at = isTop ? shift : d * lowWidth;
+        const uint64_t mask = isTop ? kBuckets - 1 : lowMask;
+        uint32_t* const offsets = isTop ? top : lowCounts + d * kBuckets;
+        uint32_t sum = 0;
+        for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(offsets[b], sum);
+        const uint64_t* const keys = keys_.data();
+        const uint32_t* const items = candidates_.data();
+        uint64_t* const keysTo = keysTmp_.data();
+        uint32_t* const itemsTo = itemsTmp_.data();
+        for (size_t i = 0; i < kept; ++i) {
+            const uint32_t to = offsets[(keys[i] >> at) & mask]++;
+            keysTo[to] = keys[i];
+            itemsTo[to] = items[i];
+        }
+        keys_.swap(keysTmp_);
+        candidates_.swap(itemsTmp_);
+    }
+    queue_.swap(candidates_);
+    queueSize_ = kept;
 }
 
 // About half of a queue goes stale between builds, in no order a branch predictor could follow, so
@@ -346,43 +399,6 @@ uint32_t RecencyQueue::popUnstamped() {
             ++popped_;
             return i;
         }
-    }
-}
-
-// LSD radix sort of the first n candidates on their stamps minus the smallest one, 11 bits a pass:
-// a queue of 30 000 entries whose stamps span a few million touches takes 2 or 3 passes.
-void RecencyQueue::sortCandidates(size_t n) {
-    if (n < 256) {
-        std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),
-                  [this](uint32_t a, uint32_t b) { return stamp_[a] < stamp_[b]; });
-        return;
-    }
-    uint64_t lo = ~uint64_t{0}, hi = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const uint64_t k = stamp_[candidates_[i]];
-        keys_[i] = k;
-        lo = std::min(lo, k);
-        hi = std::max(hi, k);
-    }
-    for (size_t i = 0; i < n; ++i) keys_[i] -= lo;
-    uint32_t count[kBuckets];
-    const uint64_t range = hi - lo;
-    for (unsigned shift = 0; shift < 64 && (range >> shift) != 0; shift += kDigitBits) {
-        std::fill(count, count + kBuckets, 0u);
-        for (size_t i = 0; i < n; ++i) ++count[(keys_[i] >> shift) & (kBuckets - 1)];
-        uint32_t sum = 0;
-        for (uint32_t& c : count) {
-            const uint32_t here = c;
-            c = sum;
-            sum += here;
-        }
-        for (size_t i = 0; i < n; ++i) {
-            const uint32_t at = count[(keys_[i] >> shift) & (kBuckets - 1)]++;
-            keysTmp_[at] = keys_[i];
-            itemsTmp_[at] = candidates_[i];
-        }
-        keys_.swap(keysTmp_);
-        candidates_.swap(itemsTmp_);
     }
 }
 
@@ -914,9 +930,9 @@ uint32_t CacheManager::takeSlot() {
 
 namespace {
 
-// One pool's victim candidates into its queue's buffer (see gatherIdle); returns the count.
-size_t gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t* link, detail::RecencyQueue& queue,
-                        uint32_t skip) {
+// One pool's victim candidates into its queue's buffer, with their stamps' range (see gatherIdle).
+Gathered gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t* link, detail::RecencyQueue& queue,
+                          uint32_t skip) {
 #if defined(GV_CACHE_AVX512)
     if (cpuHasAvx512() && !detail::portableScansForTests)
         return gatherIdleWide(touched, end, link, queue.stamps(), queue.frameStart(), skip, queue.candidates());
@@ -968,7 +984,8 @@ uint32_t CacheManager::nextTileVictim() {
     // their bit set, so only the others are looked at. Victims are only taken by serveRequests,
     // after touchFromUsage of the same plan wrote the bits.
     const double start = nowMs();
-    tileRecency_.build(gatherCandidates(tileTouchedBits_.data(), tileEnd_, tileParent_.data(), tileRecency_, 0));
+    const Gathered g = gatherCandidates(tileTouchedBits_.data(), tileEnd_, tileParent_.data(), tileRecency_, 0);
+    tileRecency_.build(g.count, g.lo, g.hi);
     timings_.victimBuilds += nowMs() - start;
     return tileRecency_.popUnstamped();  // right after a build every entry is current
 }
@@ -986,8 +1003,9 @@ uint32_t CacheManager::nextSlotVictim() {
     }
     // The pinned root brick is never a victim.
     const double start = nowMs();
-    slotRecency_.build(gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
-                                        nodes_[kRootNode.index].slot));
+    const Gathered g = gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
+                                        nodes_[kRootNode.index].slot);
+    slotRecency_.build(g.count, g.lo, g.hi);
     timings_.victimBuilds += nowMs() - start;
     return slotRecency_.popUnstamped();
 }

@@ -180,7 +180,8 @@ extern bool portableScansForTests;
 // Victims come from a queue built lazily: when one is needed and the queue holds no current entry,
 // the caller gathers its candidates (allocated, evictable, not used this frame) and build() keeps
 // the oldest of them (every one below a stamp cut, as many as the next victims need) and sorts
-// those by stamp with an LSD radix sort (O(n), passes only over the stamp bits that differ). Popping
+// those by stamp with an LSD radix sort whose top digit is the one the cut was chosen on (O(n):
+// two passes over the candidates, one per digit over those kept). Popping
 // skips entries that went stale since the build: stamped again (stamp > the build's clock) or freed.
 // Why that pops exactly the object a recency list would have at its front is argued at
 // CacheManager::nextTileVictim in cache_manager.cpp.
@@ -198,11 +199,12 @@ public:
     void setClock(uint64_t clock) { clock_ = clock; }
 
     // The caller writes the indices to queue to candidates() (room for the pool's capacity), then
-    // build(count) replaces the queue by the oldest of them in stamp order (stamps are distinct).
-    // The buffers trade places and are sized once, at construction, so nothing allocates or clears
-    // per build.
+    // build(count, lo, hi) replaces the queue by the oldest of them in stamp order (stamps are
+    // distinct; lo and hi are the smallest and largest of the candidates' stamps, which the
+    // caller's gather reads anyway). The buffers trade places and are sized once, at construction,
+    // so nothing allocates or clears per build.
     uint32_t* candidates() { return candidates_.data(); }
-    void build(size_t count);
+    void build(size_t count, uint64_t lo, uint64_t hi);
     // Next entry not stamped since build(), or 0 when there is none; the caller checks that it is
     // still allocated (a freed entry is re-stamped when allocated again, so a stale one never comes
     // back).
@@ -215,10 +217,7 @@ public:
     void clearQueue() { queueSize_ = head_ = filtered_ = scanned_ = 0; }
 
 private:
-    size_t keepOldest(size_t n, size_t target);
-    void sortCandidates(size_t n);
-
-    // The stamp digits of both keepOldest's cut and the sort's passes.
+    // The stamp digits of both the cut and the sort's passes.
     static constexpr unsigned kDigitBits = 11;
     static constexpr uint32_t kBuckets = 1u << kDigitBits;
     void filterAhead();
@@ -242,6 +241,7 @@ private:
     size_t minKeep_;
     std::vector<uint64_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
     std::vector<uint32_t> itemsTmp_;
+    std::vector<uint32_t> lowCounts_;  // histograms of the digits below the top one
 };
 
 // A pending request's place in the priority order as one 128-bit integer (CacheManager::sortRequests).

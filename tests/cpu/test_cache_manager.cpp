@@ -1352,7 +1352,12 @@ TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them 
     const auto build = [&queue](std::vector<uint32_t> candidates) {  // candidates come in index order
         std::sort(candidates.begin(), candidates.end());
         std::copy(candidates.begin(), candidates.end(), queue.candidates());
-        queue.build(candidates.size());
+        uint64_t lo = ~uint64_t{0}, hi = 0;
+        for (const uint32_t i : candidates) {
+            lo = std::min(lo, queue.stamp(i));
+            hi = std::max(hi, queue.stamp(i));
+        }
+        queue.build(candidates.size(), lo, hi);
     };
 
     // The first build keeps every candidate.
