@@ -181,37 +181,36 @@ Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link,
 }
 
 #if defined(GV_CACHE_AVX512)
-// The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage).
-// Pass 1: bits[w] = stampedMask of objects 64w .. 64w + 63 (below end).
-__attribute__((target("avx512f"))) void maskWordsWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
-                                                      uint32_t frame, uint64_t* bits) {
-    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame)), none = _mm512_set1_epi32(-1);
-    const uint32_t full = end / 64;
-    for (uint32_t word = 0; word < full; ++word) {
-        uint64_t m = 0;
-        for (unsigned g = 0; g < 4; ++g) {
-            const uint32_t at = word * 64 + g * 16;
-            const __m512i u = _mm512_loadu_si512(usage + at), l = _mm512_loadu_si512(link + at);
-            m |= uint64_t(_mm512_mask_cmpneq_epi32_mask(_mm512_cmpeq_epi32_mask(u, f), l, none)) << (16 * g);
-        }
-        bits[word] = m;
-    }
-    if (full * 64 < end) bits[full] = stampedMask(usage + full * 64, link + full * 64, frame, end - full * 64);
-}
-
-// Pass 2: every object i with its bit set gets the stamp first + i, and is appended to `list`, in
-// index order, when the tile its link names (link >> shift) has its bit in `tileBits` clear (the
-// bits are gathered: they stay in L1). Returns the count. Masked stores replace the per-object loop.
-__attribute__((target("avx512f"))) size_t stampAndListWide(const uint64_t* bits, uint32_t end, const uint32_t* link,
-                                                            uint64_t first, uint64_t* stamp, const uint64_t* tileBits,
-                                                            unsigned shift, uint32_t* list) {
+// The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage),
+// in one pass over the usage and link arrays. Per word of 64 objects: bits[word] = the objects
+// stamped this frame and allocated (below end, not `skip`); each of those gets the stamp first + i
+// and is appended to `list`, in index order, when the tile its link names (link >> shift) has its
+// bit in `tileBits` clear (gathered: the bits stay in L1). tileBits may be bits itself (the tile
+// pass): words after the current one must then be clear, and the list is a superset of the tiles
+// whose parent tile is not stamped, which is all the closure needs. Returns the list's count.
+__attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
+                                                         uint32_t frame, uint32_t skip, uint64_t first, uint64_t* stamp,
+                                                         uint64_t* bits, const uint64_t* tileBits, unsigned shift,
+                                                         uint32_t* list) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame)), none = _mm512_set1_epi32(-1);
     const __m512i one = _mm512_set1_epi32(1), low5 = _mm512_set1_epi32(31);
     const __m128i sh = _mm_cvtsi32_si128(static_cast<int>(shift));
     const __m512i firstWide = _mm512_set1_epi64(static_cast<long long>(first));
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
-        const uint64_t b = bits[word];
+        __m512i links[4];
+        uint64_t b = 0;
+        for (unsigned g = 0; g < 4; ++g) {
+            const uint32_t at = word * 64 + g * 16;
+            // Lanes past the pool's end are never read.
+            const __mmask16 valid = at >= end ? 0 : end - at >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (end - at)) - 1);
+            links[g] = _mm512_maskz_loadu_epi32(valid, link + at);
+            const __mmask16 stamped = _mm512_mask_cmpeq_epi32_mask(valid, _mm512_maskz_loadu_epi32(valid, usage + at), f);
+            b |= uint64_t(_mm512_mask_cmpneq_epi32_mask(stamped, links[g], none)) << (16 * g);
+        }
+        if (skip / 64 == word) b &= ~(uint64_t{1} << (skip % 64));
+        bits[word] = b;
         if (b == 0) continue;
         for (unsigned g = 0; g < 4; ++g) {
             const __mmask16 m = static_cast<__mmask16>(b >> (16 * g));
@@ -223,7 +222,7 @@ __attribute__((target("avx512f"))) size_t stampAndListWide(const uint64_t* bits,
             _mm512_mask_storeu_epi64(stamp + at + 8, static_cast<__mmask8>(m >> 8),
                                      _mm512_add_epi64(firstWide, _mm512_cvtepu32_epi64(_mm512_extracti64x4_epi64(index, 1))));
             // Lanes outside m may hold kNoNode: the masked gather never reads for them.
-            const __m512i tile = _mm512_srl_epi32(_mm512_maskz_loadu_epi32(m, link + at), sh);
+            const __m512i tile = _mm512_srl_epi32(links[g], sh);
             const __m512i words = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, _mm512_srli_epi32(tile, 5),
                                                               tileBits, 4);
             const __mmask16 clear = _mm512_mask_testn_epi32_mask(m, _mm512_srlv_epi32(words, _mm512_and_si512(tile, low5)), one);
@@ -478,6 +477,8 @@ CacheManager::CacheManager(const CacheDesc& desc)
       nodesPerTile_(desc.branching * desc.branching * desc.branching),
       nodeCount_(desc.tileCapacity * nodesPerTile_),
       tileOfMagic_(((uint64_t{1} << 38) + nodesPerTile_ - 1) / nodesPerTile_),
+      keyLevelShift_(desc.policy == PriorityPolicy::NearestFirst ? 0 : 32),
+      keyDistanceShift_(desc.policy == PriorityPolicy::NearestFirst ? 32 : 0),
       nodes_(nodeCount_, NodeLinks{0, 0}),
       tileParent_(desc.tileCapacity, kNoNode.index),
       tileLevel_(desc.tileCapacity, 0),
@@ -608,14 +609,15 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     };
 #if defined(GV_CACHE_AVX512)
     if (powerOfTwo && cpuHasAvx512() && !detail::portableScansForTests) {
-        // Two passes 16 objects at a time: the masks of every word, then stamps and lists from
-        // the final bits.
-        maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tileBits);
-        closures = stampAndListWide(tileBits, tileEnd_, parents, firstTile, tileStamp, tileBits, shift, closureList);
+        // 16 objects at a time (scanUsageWide). The tile pass reads its own bits of later words,
+        // which must be clear, not the previous plan's.
+        std::fill(tileBits, tileBits + (tileEnd_ + 63) / 64, uint64_t{0});
+        closures = scanUsageWide(input.tileUsage, parents, tileEnd_, frame, 0, firstTile, tileStamp, tileBits, tileBits,
+                                 shift, closureList);
         closeTiles();
-        maskWordsWide(input.slotUsage, owners, slotEnd_, frame, slotBits);
-        if (pinned != 0) slotBits[pinned / 64] &= ~(uint64_t{1} << (pinned % 64));  // never stamped
-        orphans = stampAndListWide(slotBits, slotEnd_, owners, firstSlot, slotStamp, tileBits, shift, orphanList);
+        // The pinned root brick is never stamped (0, the null slot, is never allocated anyway).
+        orphans = scanUsageWide(input.slotUsage, owners, slotEnd_, frame, pinned, firstSlot, slotStamp, slotBits, tileBits,
+                                shift, orphanList);
         for (size_t i = 0; i < orphans; ++i) touchTileChain(tileOf(slotOwner_[orphanList[i]]));
         return;
     }
@@ -698,7 +700,7 @@ void CacheManager::classifyRequests(const FrameInput& input) {
         // this frame from evicting the node this one is about.
         const uint32_t node = r.node.index;
         const uint32_t tile = tileOf(node);
-        touchTileChain(tile);
+        if (!testBit(tileTouchedBits_, tile)) touchTileChain(tile);  // usually touched by the scan already
         // Stale or not is a coin toss for the branch predictor, so the request is written either
         // way and only counted as pending when its node lacks what it asks for.
         const bool has = testBit(r.kind == RequestKind::Subdivide ? hasChildBits_ : hasSlotBits_, node);
@@ -780,24 +782,17 @@ detail::RequestKey CacheManager::requestKey(uint32_t node, uint32_t level, float
     uint32_t bits;
     std::memcpy(&bits, &d, sizeof bits);
     const uint32_t ordered = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
-    uint64_t high = 0;
-    switch (desc_.policy) {
-        case PriorityPolicy::ParentMissingFirst:
-            high = (uint64_t(parentHasBrick ? 1u : 0u) << 63) | (uint64_t{level} << 32) | ordered;
-            break;
-        case PriorityPolicy::CoarseFirst: high = (uint64_t{level} << 32) | ordered; break;
-        case PriorityPolicy::NearestFirst: high = (uint64_t(ordered) << 32) | level; break;
-    }
+    // The policy's layout (CacheManager constructor): ParentMissingFirst puts "the parent has a
+    // brick" in bit 63 (classifyRequests passes false for the other policies), then level, then
+    // distance; CoarseFirst level, then distance; NearestFirst distance, then level. Levels stay
+    // far below 2^31, so bit 63 is free in the other two.
+    const uint64_t high = (uint64_t{parentHasBrick} << 63) | (uint64_t{level} << keyLevelShift_) |
+                          (uint64_t{ordered} << keyDistanceShift_);
     return detail::RequestKey{high, (uint64_t{node} << 1) | static_cast<uint32_t>(kind)};
 }
 
 uint32_t CacheManager::levelOfKey(const detail::RequestKey& key) const {
-    switch (desc_.policy) {
-        case PriorityPolicy::ParentMissingFirst: return static_cast<uint32_t>(key.high >> 32) & 0x7FFFFFFFu;
-        case PriorityPolicy::CoarseFirst: return static_cast<uint32_t>(key.high >> 32);
-        case PriorityPolicy::NearestFirst: break;
-    }
-    return static_cast<uint32_t>(key.high);
+    return static_cast<uint32_t>(key.high >> keyLevelShift_) & 0x7FFFFFFFu;
 }
 
 void CacheManager::sortRequests() { detail::radixSort(sortKeys_, sortScratch_, pendingCount_); }

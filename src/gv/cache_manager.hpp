@@ -366,6 +366,8 @@ private:
     uint32_t nodesPerTile_;
     uint32_t nodeCount_;
     uint64_t tileOfMagic_;
+    // Where the policy puts a request key's level and distance fields (requestKey).
+    unsigned keyLevelShift_, keyDistanceShift_;
 
     // Per node (nodeCount_ entries), side by side: eviction reads and clears both for every node of
     // a victim, so one cache line serves both. 0 = none.
