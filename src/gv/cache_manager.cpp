@@ -159,17 +159,17 @@ inline uint64_t idleBits(const uint64_t* touched, uint32_t word, uint32_t end, u
 // predictor).
 struct Gathered {
     size_t count;
-    uint64_t lo, hi;  // lo > hi when count == 0
+    detail::Stamp lo, hi;  // lo > hi when count == 0
 };
-Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, const uint64_t* stamp,
-                    uint64_t frameStart, uint32_t skip, uint32_t* out) {
+Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link, const detail::Stamp* stamp,
+                    detail::Stamp frameStart, uint32_t skip, uint32_t* out) {
     size_t n = 0;
-    uint64_t lo = ~uint64_t{0}, hi = 0;
+    detail::Stamp lo = ~detail::Stamp{0}, hi = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t idle = idleBits(touched, word, end, skip);
         for (; idle != 0; idle &= idle - 1) {
             const uint32_t i = word * 64 + static_cast<uint32_t>(countTrailingZeros(idle));
-            const uint64_t st = stamp[i];
+            const detail::Stamp st = stamp[i];
             const bool keep = (link[i] != kNoNode.index) & (st <= frameStart);
             out[n] = i;
             n += keep;
@@ -189,14 +189,14 @@ Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link,
 // pass): words after the current one must then be clear, and the list is a superset of the tiles
 // whose parent tile is not stamped, which is all the closure needs. Returns the list's count.
 __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
-                                                         uint32_t frame, uint32_t skip, uint64_t first, uint64_t* stamp,
+                                                         uint32_t frame, uint32_t skip, detail::Stamp first, detail::Stamp* stamp,
                                                          uint64_t* bits, const uint64_t* tileBits, unsigned shift,
                                                          uint32_t* list) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512i f = _mm512_set1_epi32(static_cast<int>(frame)), none = _mm512_set1_epi32(-1);
     const __m512i one = _mm512_set1_epi32(1), low5 = _mm512_set1_epi32(31);
     const __m128i sh = _mm_cvtsi32_si128(static_cast<int>(shift));
-    const __m512i firstWide = _mm512_set1_epi64(static_cast<long long>(first));
+    const __m512i firstWide = _mm512_set1_epi32(static_cast<int>(first));
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         __m512i links[4];
@@ -217,10 +217,7 @@ __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, c
             if (m == 0) continue;
             const uint32_t at = word * 64 + g * 16;
             const __m512i index = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(at)), iota);
-            _mm512_mask_storeu_epi64(stamp + at, static_cast<__mmask8>(m),
-                                     _mm512_add_epi64(firstWide, _mm512_cvtepu32_epi64(_mm512_castsi512_si256(index))));
-            _mm512_mask_storeu_epi64(stamp + at + 8, static_cast<__mmask8>(m >> 8),
-                                     _mm512_add_epi64(firstWide, _mm512_cvtepu32_epi64(_mm512_extracti64x4_epi64(index, 1))));
+            _mm512_mask_storeu_epi32(stamp + at, m, _mm512_add_epi32(firstWide, index));
             // Lanes outside m may hold kNoNode: the masked gather never reads for them.
             const __m512i tile = _mm512_srl_epi32(links[g], sh);
             const __m512i words = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, _mm512_srli_epi32(tile, 5),
@@ -236,12 +233,12 @@ __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, c
 // gatherIdle 16 objects at a time: masked compares instead of the per-object checks, and a
 // compressed store of the kept indices.
 __attribute__((target("avx512f"))) Gathered gatherIdleWide(const uint64_t* touched, uint32_t end, const uint32_t* link,
-                                                            const uint64_t* stamp, uint64_t frameStart, uint32_t skip,
+                                                            const detail::Stamp* stamp, detail::Stamp frameStart, uint32_t skip,
                                                             uint32_t* out) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512i none = _mm512_set1_epi32(-1);
-    const __m512i start = _mm512_set1_epi64(static_cast<long long>(frameStart));
-    __m512i lo = _mm512_set1_epi64(-1), hi = _mm512_setzero_si512();
+    const __m512i start = _mm512_set1_epi32(static_cast<int>(frameStart));
+    __m512i lo = _mm512_set1_epi32(-1), hi = _mm512_setzero_si512();
     size_t n = 0;
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t idle = idleBits(touched, word, end, skip);
@@ -251,25 +248,19 @@ __attribute__((target("avx512f"))) Gathered gatherIdleWide(const uint64_t* touch
             const uint32_t at = word * 64 + g * 16;
             // Masked loads: lanes past the pool's end are never read.
             m = _mm512_mask_cmpneq_epi32_mask(m, _mm512_maskz_loadu_epi32(m, link + at), none);
-            const __mmask8 first = static_cast<__mmask8>(m), second = static_cast<__mmask8>(m >> 8);
-            const __m512i stampsFirst = _mm512_maskz_loadu_epi64(first, stamp + at);
-            const __m512i stampsSecond = _mm512_maskz_loadu_epi64(second, stamp + at + 8);
-            const __mmask8 keepFirst = _mm512_mask_cmple_epu64_mask(first, stampsFirst, start);
-            const __mmask8 keepSecond = _mm512_mask_cmple_epu64_mask(second, stampsSecond, start);
-            lo = _mm512_mask_min_epu64(lo, keepFirst, lo, stampsFirst);
-            hi = _mm512_mask_max_epu64(hi, keepFirst, hi, stampsFirst);
-            lo = _mm512_mask_min_epu64(lo, keepSecond, lo, stampsSecond);
-            hi = _mm512_mask_max_epu64(hi, keepSecond, hi, stampsSecond);
-            const __mmask16 keep = static_cast<__mmask16>(keepFirst | (unsigned(keepSecond) << 8));
+            const __m512i stamps = _mm512_maskz_loadu_epi32(m, stamp + at);
+            const __mmask16 keep = _mm512_mask_cmple_epu32_mask(m, stamps, start);
+            lo = _mm512_mask_min_epu32(lo, keep, lo, stamps);
+            hi = _mm512_mask_max_epu32(hi, keep, hi, stamps);
             _mm512_mask_compressstoreu_epi32(out + n, keep, _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(at)), iota));
             n += static_cast<size_t>(__builtin_popcount(keep));
         }
     }
     // Reduced through memory: GCC 12's reduce intrinsics read undefined lanes (-Wuninitialized).
-    alignas(64) uint64_t los[8], his[8];
+    alignas(64) detail::Stamp los[16], his[16];
     _mm512_store_si512(los, lo);
     _mm512_store_si512(his, hi);
-    return {n, *std::min_element(los, los + 8), *std::max_element(his, his + 8)};
+    return {n, *std::min_element(los, los + 16), *std::max_element(his, his + 16)};
 }
 
 bool cpuHasAvx512() {
@@ -285,12 +276,48 @@ bool cpuHasAvx512() {
 namespace detail {
 
 bool portableScansForTests = false;
+Stamp stampCeilingForTests = ~Stamp{0};
+
+void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
+    if (uint64_t{clock_} + room <= stampCeilingForTests) return;
+    // The allocated objects by stamp: an LSD radix sort, 11 bits a pass (stamps are distinct).
+    const uint32_t capacity = static_cast<uint32_t>(stamp_.size());
+    size_t n = 0;
+    for (uint32_t i = 1; i < capacity; ++i) {
+        candidates_[n] = i;
+        keys_[n] = stamp_[i];
+        n += link[i] != kNoNode.index;
+    }
+    uint32_t count[kBuckets];
+    for (unsigned shift = 0; shift < 32; shift += kDigitBits) {
+        std::fill(count, count + kBuckets, 0u);
+        for (size_t i = 0; i < n; ++i) ++count[(keys_[i] >> shift) & (kBuckets - 1)];
+        uint32_t sum = 0;
+        for (uint32_t& c : count) sum += std::exchange(c, sum);
+        for (size_t i = 0; i < n; ++i) {
+            const uint32_t to = count[(keys_[i] >> shift) & (kBuckets - 1)]++;
+            keysTmp_[to] = keys_[i];
+            itemsTmp_[to] = candidates_[i];
+        }
+        keys_.swap(keysTmp_);
+        candidates_.swap(itemsTmp_);
+    }
+    Stamp frameStart = 0;
+    for (uint32_t i = 0; i < capacity; ++i) stamp_[i] = 0;
+    for (size_t r = 0; r < n; ++r) {
+        stamp_[candidates_[r]] = static_cast<Stamp>(r + 1);
+        frameStart += keys_[r] <= frameStart_;  // not used this frame: keeps its place below the start
+    }
+    clock_ = static_cast<Stamp>(n);
+    frameStart_ = frameStart;
+    clearQueue();
+}
 
 RecencyQueue::RecencyQueue(uint32_t capacity)
     : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), minKeep_(std::max<size_t>(64, capacity / 64)),
       keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity), lowCounts_((64 / kDigitBits + 1) * kBuckets) {}
 
-void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
+void RecencyQueue::build(size_t count, Stamp lo, Stamp hi) {
     // What the previous build served sets how much this one keeps: twice as much, so a steady
     // demand costs one build per run dry, and a burst that drains a build within its frame doubles
     // it. The first build keeps every candidate.
@@ -300,7 +327,7 @@ void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
     popped_ = 0;
     head_ = filtered_ = scanned_ = queueSize_ = 0;
     if (count == 0) return;
-    const uint64_t* const stamp = stamp_.data();
+    const Stamp* const stamp = stamp_.data();
     // Keys are stamps minus the smallest; the top digit is a key's bits from `shift` on, fewer than
     // kBuckets values. The cut keeps every key up to the end of the first top digit whose running
     // count reaches the target: the oldest candidates, at least `target` of them. Why a queue of
@@ -327,11 +354,11 @@ void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
     size_t kept = 0;
     {
         uint32_t* const items = candidates_.data();
-        uint64_t* const keys = keys_.data();
+        uint32_t* const keys = keys_.data();
         const bool countLow = lowDigits == 1;
         for (size_t i = 0; i < count; ++i) {
             const uint32_t entry = items[i];
-            const uint64_t key = stamp[entry] - lo;
+            const uint32_t key = stamp[entry] - lo;
             const bool keep = key <= cutKey;
             items[kept] = entry;  // written either way: kept or not is a coin toss
             keys[kept] = key;
@@ -351,9 +378,9 @@ void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
         uint32_t* const offsets = isTop ? top : lowCounts + d * kBuckets;
         uint32_t sum = 0;
         for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(offsets[b], sum);
-        const uint64_t* const keys = keys_.data();
+        const uint32_t* const keys = keys_.data();
         const uint32_t* const items = candidates_.data();
-        uint64_t* const keysTo = keysTmp_.data();
+        uint32_t* const keysTo = keysTmp_.data();
         uint32_t* const itemsTo = itemsTmp_.data();
         for (size_t i = 0; i < kept; ++i) {
             const uint32_t to = offsets[(keys[i] >> at) & mask]++;
@@ -373,9 +400,9 @@ void RecencyQueue::build(size_t count, uint64_t lo, uint64_t hi) {
 void RecencyQueue::filterAhead() {
     constexpr size_t kChunk = 64;
     const size_t end = std::min(queueSize_, scanned_ + kChunk);
-    const uint64_t builtAt = builtAt_;
+    const Stamp builtAt = builtAt_;
     uint32_t* const q = queue_.data();
-    const uint64_t* const stamp = stamp_.data();
+    const Stamp* const stamp = stamp_.data();
     size_t out = filtered_;
     for (size_t i = scanned_; i < end; ++i) {
         if (i + kChunk < queueSize_) GV_PREFETCH(&stamp[q[i + kChunk]]);
@@ -453,6 +480,10 @@ const CacheDesc& validated(const CacheDesc& d) {
     if (d.slotCapacity < 2)
         throw Error(ErrorCode::BadArgument, "CacheDesc::slotCapacity = " + std::to_string(d.slotCapacity) +
                                     " is too small: it counts the null slot 0, so use at least 2");
+    // Stamps are 32-bit and a plan may advance them by twice the pool (RecencyQueue).
+    if (d.slotCapacity > (1u << 30))
+        throw Error(ErrorCode::BadArgument, "CacheDesc::slotCapacity = " + std::to_string(d.slotCapacity) +
+                                    " is too large: use at most 2^30 (1073741824) slots");
     const uint64_t perTile = uint64_t{d.branching} * d.branching * d.branching;
     if (uint64_t{d.tileCapacity} * perTile > kMaxNodeCount)
         throw Error(ErrorCode::BadArgument, "CacheDesc::tileCapacity = " + std::to_string(d.tileCapacity) +
@@ -505,6 +536,10 @@ CacheManager::CacheManager(const CacheDesc& desc)
 const Plan& CacheManager::plan(const FrameInput& input) {
     checkInput(input);
     const double start = nowMs();
+    // A plan advances a clock by at most twice its pool: the usage scan by the pool's end, then
+    // each object at most one touch (CacheManager::nextTileVictim says why).
+    tileRecency_.renumberIfNeeded(tileParent_.data(), 2 * uint64_t{desc_.tileCapacity} + 2);
+    slotRecency_.renumberIfNeeded(slotOwner_.data(), 2 * uint64_t{desc_.slotCapacity} + 2);
     if (!sawFrame_ || input.frame != frame_) {
         // Stamps above these clocks are "used this frame"; a re-plan of the same frame keeps them.
         tileRecency_.beginFrame();
@@ -582,7 +617,7 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     // need to be distinct and ordered, and no running counter chains one store to the next.
     if (closureTiles_.size() < tileEnd_) closureTiles_.resize(tileEnd_);
     if (orphanSlots_.size() < slotEnd_) orphanSlots_.resize(slotEnd_);
-    const uint64_t firstTile = tileRecency_.clock() + 1, firstSlot = slotRecency_.clock() + 1;
+    const detail::Stamp firstTile = tileRecency_.clock() + 1, firstSlot = slotRecency_.clock() + 1;
     tileRecency_.setClock(firstTile + tileEnd_);
     slotRecency_.setClock(firstSlot + slotEnd_);
     // The owner or parent tile by a shift when N^3 is a power of two (branching 2 and 4).
@@ -593,8 +628,8 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     uint64_t* const slotBits = slotTouchedBits_.data();
     const uint32_t* const parents = tileParent_.data();
     const uint32_t* const owners = slotOwner_.data();
-    uint64_t* const tileStamp = tileRecency_.stamps();
-    uint64_t* const slotStamp = slotRecency_.stamps();
+    detail::Stamp* const tileStamp = tileRecency_.stamps();
+    detail::Stamp* const slotStamp = slotRecency_.stamps();
     uint32_t* const closureList = closureTiles_.data();
     uint32_t* const orphanList = orphanSlots_.data();
     size_t closures = 0, orphans = 0;

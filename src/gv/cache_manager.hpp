@@ -168,11 +168,13 @@ namespace detail {
 // gathers, taken where the CPU has AVX-512) with the portable ones; it is not meant for anything else.
 extern bool portableScansForTests;
 
-// Recency order without a linked list. Every touch stamps the object with a value of a 64-bit clock
+// Recency order without a linked list. Every touch stamps the object with a value of a 32-bit clock
 // above every earlier stamp: the next one for a single touch, clock + 1 + index for the usage scan,
-// which then moves the clock past the pool's end (it cannot wrap: advancing 10^9 a second, pools of
-// a million objects planned a thousand times a second, takes 584 years). So "least recently used"
-// is "smallest stamp" and a touch is one store instead of six scattered list writes. The stamp is
+// which then moves the clock past the pool's end. So "least recently used" is "smallest stamp" and
+// a touch is one store instead of six scattered list writes. 32 bits, not 64: the usage scan
+// writes the stamps of about half the pool every frame, and that traffic is most of its time. The
+// clock would reach 2^32 after some 30 000 frames of 65 536 tiles, so a plan that might pass it
+// first renumbers (renumberIfNeeded): the allocated objects' stamps become their ranks, same order. The stamp is
 // also the object's "last used" record: beginFrame() notes the clock when a new frame number
 // starts, and an object was used this frame exactly when its stamp is above that (frames never go
 // backwards, so stamp order and frame-of-last-use order agree).
@@ -185,18 +187,27 @@ extern bool portableScansForTests;
 // skips entries that went stale since the build: stamped again (stamp > the build's clock) or freed.
 // Why that pops exactly the object a recency list would have at its front is argued at
 // CacheManager::nextTileVictim in cache_manager.cpp.
+using Stamp = uint32_t;
+// Tests lower this (default 2^32 - 1) to make renumbering happen every few plans.
+extern Stamp stampCeilingForTests;
+
 class RecencyQueue {
 public:
     explicit RecencyQueue(uint32_t capacity);
     void touch(uint32_t i) { stamp_[i] = ++clock_; }
-    uint64_t stamp(uint32_t i) const { return stamp_[i]; }
+    Stamp stamp(uint32_t i) const { return stamp_[i]; }
     void beginFrame() { frameStart_ = clock_; }
-    uint64_t frameStart() const { return frameStart_; }
+    Stamp frameStart() const { return frameStart_; }
     bool usedThisFrame(uint32_t i) const { return stamp_[i] > frameStart_; }
     // For the usage scans, which write clock + 1 + index and then move the clock past the pool.
-    uint64_t* stamps() { return stamp_.data(); }
-    uint64_t clock() const { return clock_; }
-    void setClock(uint64_t clock) { clock_ = clock; }
+    Stamp* stamps() { return stamp_.data(); }
+    Stamp clock() const { return clock_; }
+    void setClock(Stamp clock) { clock_ = clock; }
+    // At the start of a plan that may advance the clock by up to `room`: when that could pass the
+    // ceiling, every allocated object (link[i] != kNoNode) gets its rank in stamp order, from 1, and
+    // free ones 0 (they are stamped when allocated); the frame's start moves with them, and the queue
+    // is emptied (its next build reads the new stamps). O(capacity), once every many thousand plans.
+    void renumberIfNeeded(const uint32_t* link, uint64_t room);
 
     // The caller writes the indices to queue to candidates() (room for the pool's capacity), then
     // build(count, lo, hi) replaces the queue by the oldest of them in stamp order (stamps are
@@ -204,7 +215,7 @@ public:
     // caller's gather reads anyway). The buffers trade places and are sized once, at construction,
     // so nothing allocates or clears per build.
     uint32_t* candidates() { return candidates_.data(); }
-    void build(size_t count, uint64_t lo, uint64_t hi);
+    void build(size_t count, Stamp lo, Stamp hi);
     // Next entry not stamped since build(), or 0 when there is none; the caller checks that it is
     // still allocated (a freed entry is re-stamped when allocated again, so a stale one never comes
     // back).
@@ -222,16 +233,16 @@ private:
     static constexpr uint32_t kBuckets = 1u << kDigitBits;
     void filterAhead();
 
-    std::vector<uint64_t> stamp_;
-    uint64_t clock_ = 0;
-    uint64_t frameStart_ = 0;  // clock_ when the current frame number started
+    std::vector<Stamp> stamp_;
+    Stamp clock_ = 0;
+    Stamp frameStart_ = 0;  // clock_ when the current frame number started
     std::vector<uint32_t> queue_, candidates_;  // capacity entries each; the queue is queue_[0, queueSize_)
     size_t queueSize_ = 0;
     // queue_[head_, filtered_) are the entries of queue_[head_, scanned_) that were not stamped when
     // filterAhead() looked at them, moved forward in order; queue_[scanned_, queueSize_) is not
     // looked at yet.
     size_t head_ = 0, filtered_ = 0, scanned_ = 0;
-    uint64_t builtAt_ = 0;  // clock_ when the queue was built
+    Stamp builtAt_ = 0;  // clock_ when the queue was built
     // A build keeps (and sorts) only the oldest candidates: victims are taken oldest first, so a
     // frame needs a few thousand of a pool's hundreds of thousands. It keeps twice what the
     // previous build served, never less than minKeep_ (a 64th of the pool, at least 64), so a
@@ -239,7 +250,7 @@ private:
     size_t popped_ = 0;   // current entries popped since the build
     bool built_ = false;  // the first build keeps every candidate
     size_t minKeep_;
-    std::vector<uint64_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
+    std::vector<uint32_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
     std::vector<uint32_t> itemsTmp_;
     std::vector<uint32_t> lowCounts_;  // histograms of the digits below the top one
 };

@@ -1322,12 +1322,20 @@ TEST_CASE("cache: randomized operations agree with a simple reference model") {
     };
     // Both ways of scanning: the AVX-512 one (taken where the CPU has it, the usage scan for
     // branching 2 and 4; elsewhere both runs take the portable one) and the portable one.
-    for (const bool portable : {false, true}) {
-        INFO("portable scans forced: " << portable);
-        gv::detail::portableScansForTests = portable;
+    // And once more with the stamps' ceiling low enough that the clocks are renumbered every few
+    // plans (a pool of 280 may advance them by 562 a plan).
+    struct Run {
+        bool portable;
+        gv::detail::Stamp ceiling;
+    };
+    for (const Run run : {Run{false, ~gv::detail::Stamp{0}}, Run{true, ~gv::detail::Stamp{0}}, Run{false, 2000}}) {
+        INFO("portable scans forced: " << run.portable << ", stamp ceiling " << run.ceiling);
+        gv::detail::portableScansForTests = run.portable;
+        gv::detail::stampCeilingForTests = run.ceiling;
         uint64_t total = 0;
         for (size_t i = 0; i < std::size(configs); ++i) total += playRandom(configs[i], kSeed + i, 24000);
         gv::detail::portableScansForTests = false;
+        gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
         CHECK(total >= 100000);
     }
 }
@@ -1342,7 +1350,7 @@ TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them 
     for (uint32_t i = 0; i < items.size(); ++i) items[i] = i + 1;
     std::shuffle(items.begin(), items.end(), rng);
     for (const uint32_t i : items) {
-        if (rng() % 8 == 0) queue.setClock(queue.clock() + rng() % 50000);  // gaps: stamps span many digits
+        if (rng() % 8 == 0) queue.setClock(queue.clock() + static_cast<gv::detail::Stamp>(rng() % 50000));  // gaps: stamps span many digits
         queue.touch(i);
     }
     const auto byStamp = [&queue](std::vector<uint32_t> v) {
@@ -1352,7 +1360,7 @@ TEST_CASE("cache: a victim queue keeps only its oldest candidates and pops them 
     const auto build = [&queue](std::vector<uint32_t> candidates) {  // candidates come in index order
         std::sort(candidates.begin(), candidates.end());
         std::copy(candidates.begin(), candidates.end(), queue.candidates());
-        uint64_t lo = ~uint64_t{0}, hi = 0;
+        gv::detail::Stamp lo = ~gv::detail::Stamp{0}, hi = 0;
         for (const uint32_t i : candidates) {
             lo = std::min(lo, queue.stamp(i));
             hi = std::max(hi, queue.stamp(i));
@@ -1408,6 +1416,49 @@ TEST_CASE("cache: the request sort orders keys like a stable comparison sort") {
     }
 }
 
+// Renumbering alone: stamps from 2^31 to near 2^32 (their low 31 bits all differ somewhere) become ranks in the
+// same order, free objects' 0, and the frame's start keeps the used ones above it.
+TEST_CASE("cache: renumbering the stamps keeps their order and the frame's start") {
+    constexpr uint32_t kCapacity = 5000;
+    gv::detail::RecencyQueue queue(kCapacity);
+    std::mt19937 rng(7);
+    std::vector<uint32_t> link(kCapacity, gv::kNoNode.index);
+    std::vector<uint32_t> order;  // allocated objects, in touch order
+    queue.setClock(0x80000000u);
+    std::vector<uint32_t> items(kCapacity - 1);
+    for (uint32_t i = 0; i < items.size(); ++i) items[i] = i + 1;
+    std::shuffle(items.begin(), items.end(), rng);
+    size_t usedFrom = 0;
+    for (size_t k = 0; k < items.size(); ++k) {
+        if (k == items.size() - 300) {
+            queue.beginFrame();  // the last 300 touches are this frame's
+            usedFrom = order.size();
+        }
+        queue.setClock(queue.clock() + static_cast<gv::detail::Stamp>(rng() % 600000));
+        queue.touch(items[k]);
+        if (rng() % 5 != 0) {  // a fifth stays free
+            link[items[k]] = 1;
+            order.push_back(items[k]);
+        }
+    }
+    REQUIRE(queue.clock() > 0xC0000000u);
+    queue.renumberIfNeeded(link.data(), 0);  // the ceiling is not near: nothing changes
+    CHECK(queue.stamp(order[0]) > 0x80000000u);
+    gv::detail::stampCeilingForTests = queue.clock() + 10;
+    queue.renumberIfNeeded(link.data(), 11);
+    gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
+    CHECK(queue.clock() == order.size());
+    bool ranks = true, used = true;
+    for (size_t r = 0; r < order.size(); ++r) {
+        ranks &= queue.stamp(order[r]) == r + 1;
+        used &= queue.usedThisFrame(order[r]) == (r >= usedFrom);
+    }
+    CHECK(ranks);
+    CHECK(used);
+    for (uint32_t i = 1; i < kCapacity; ++i)
+        if (link[i] == gv::kNoNode.index) REQUIRE(queue.stamp(i) == 0);
+}
+
 // The benchmark's workload (examples/bench/cache_workload.hpp) at its full size, 65 535 tiles and
 // 131 071 slots with every served request evicting: the AVX-512 and portable paths must plan the
 // same, and the plans are pinned by their hash, so a change meant to make plan() faster cannot
@@ -1418,7 +1469,13 @@ TEST_CASE("cache: the benchmark workload plans the same on every path, as pinned
     gv::detail::portableScansForTests = true;
     const gvbench::CacheWorkloadResult portable = gvbench::runCacheWorkload(10000, 60);
     gv::detail::portableScansForTests = false;
+    // Renumbering the stamps every few frames (a plan may advance the slots' clock by 262 146)
+    // changes no plan either.
+    gv::detail::stampCeilingForTests = 1u << 20;
+    const gvbench::CacheWorkloadResult renumbered = gvbench::runCacheWorkload(10000, 60);
+    gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
     CHECK(wide.planHash == portable.planHash);
+    CHECK(wide.planHash == renumbered.planHash);
     CHECK(wide.planHash == kPinnedHash);
     // The workload is the hard case it is meant to be: thousands served, each evicting.
     CHECK(wide.servedPerFrame > 5000);
