@@ -143,6 +143,8 @@ TEST_CASE("cache: descriptions out of range are rejected, naming the field") {
     d = CacheDesc{};
     d.slotCapacity = 1;
     rejects(d, "slotCapacity");
+    d.slotCapacity = (1u << 30) + 1;  // 32-bit recency stamps (checked before any pool is sized)
+    rejects(d, "at most 2^30");
     d = CacheDesc{};
     d.tileCapacity = (1u << 26) + 1;  // 8 nodes a tile: one tile past 2^29 nodes
     rejects(d, "2^29");
