@@ -609,7 +609,7 @@ void CacheManager::touchTileChain(uint32_t tile) {
 }
 
 void CacheManager::touchFromUsage(const FrameInput& input) {
-    const uint32_t pinned = nodes_[kRootNode.index].slot;
+    const uint32_t pinned = slotOf(kRootNode.index);
     const uint32_t frame = frame_;
     // Stamps first, in index order, so a consistent GPU frame gives exactly the stamped objects at
     // the MRU end in index order; the closure passes below then change nothing. A stamped object
@@ -920,12 +920,12 @@ void CacheManager::refreshOccupancy() {
 // [SECTION] Allocation
 
 void CacheManager::setChild(uint32_t node, uint32_t tile) {
-    nodes_[node].child = tile;
+    if (tile != 0) nodes_[node].child = tile;
     assignBit(hasChildBits_, node, tile != 0);
 }
 
 void CacheManager::setSlot(uint32_t node, uint32_t slot) {
-    nodes_[node].slot = slot;
+    if (slot != 0) nodes_[node].slot = slot;
     assignBit(hasSlotBits_, node, slot != 0);
 }
 
@@ -999,14 +999,13 @@ Gathered gatherCandidates(const uint64_t* touched, uint32_t end, const uint32_t*
 // full cache of used tiles costs one gather per plan, not per request.
 uint32_t CacheManager::nextTileVictim() {
     for (uint32_t t = tileRecency_.popUnstamped(); t != 0; t = tileRecency_.popUnstamped()) {
-        // What evictTile and the new subdivision will read and write, two steps ahead: the
-        // parent pointer first, then (once it has arrived) what it leads to.
-        if (const uint32_t far = tileRecency_.ahead(2 * kPrefetchAhead); far != 0) GV_PREFETCH(&tileParent_[far]);
+        // What evictTile and the new subdivision will read and write a few victims ahead (the
+        // parent's node is not among them: unlinking clears its bit alone).
         if (const uint32_t near = tileRecency_.ahead(kPrefetchAhead); near != 0) {
+            GV_PREFETCH(&tileParent_[near]);
+            GV_PREFETCH(&tileLevel_[near]);
             if (anySetBit(hasSlotBits_.data(), hasChildBits_.data(), near * nodesPerTile_, nodesPerTile_))
                 GV_PREFETCH(&nodes_[near * nodesPerTile_]);
-            GV_PREFETCH(&tileLevel_[near]);
-            if (const uint32_t parent = tileParent_[near]; parent != kNoNode.index) GV_PREFETCH(&nodes_[parent].child);
         }
         if (tileIsAllocated(t)) return t;
     }
@@ -1025,16 +1024,13 @@ uint32_t CacheManager::nextTileVictim() {
 // a current entry.
 uint32_t CacheManager::nextSlotVictim() {
     for (uint32_t s = slotRecency_.popUnstamped(); s != 0; s = slotRecency_.popUnstamped()) {
-        if (const uint32_t far = slotRecency_.ahead(2 * kPrefetchAhead); far != 0) GV_PREFETCH(&slotOwner_[far]);
-        if (const uint32_t near = slotRecency_.ahead(kPrefetchAhead); near != 0) {
-            if (const uint32_t owner = slotOwner_[near]; owner != kNoNode.index) GV_PREFETCH(&nodes_[owner].slot);
-        }
+        if (const uint32_t near = slotRecency_.ahead(kPrefetchAhead); near != 0) GV_PREFETCH(&slotOwner_[near]);
         if (slotOwner_[s] != kNoNode.index) return s;
     }
     // The pinned root brick is never a victim.
     const double start = nowMs();
     const Gathered g = gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
-                                        nodes_[kRootNode.index].slot);
+                                        slotOf(kRootNode.index));
     slotRecency_.build(g.count, g.lo, g.hi);
     timings_.victimBuilds += nowMs() - start;
     return slotRecency_.popUnstamped();
@@ -1071,14 +1067,12 @@ void CacheManager::dropSubtree(uint32_t root) {
         takeSetBits(hasSlotBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
             // freeSlot() without reading the owner back: it is n (the read would be a cache miss).
             const uint32_t slot = nodes_[n].slot;
-            nodes_[n].slot = 0;
             slotOwner_[slot] = kNoNode.index;
             freeSlots_.push(slot);
             ++stats_.slotsEvicted;
         });
         takeSetBits(hasChildBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
             dropStack_.push_back(nodes_[n].child);
-            nodes_[n].child = 0;
         });
         tileParent_[tile] = kNoNode.index;
         if (tile != root) freeTiles_.push(tile);
@@ -1099,7 +1093,7 @@ void CacheManager::cancel(const Subdivision& job) {
     const uint32_t tile = job.tile.index;
     const uint32_t parent = job.parent.index;
     const bool live = tile != 0 && tile < desc_.tileCapacity && parent < nodeCount_ &&
-                      tileParent_[tile] == parent && nodes_[parent].child == tile &&
+                      tileParent_[tile] == parent && childOf(parent) == tile &&
                       testBit(tileBornBits_, tile) && tileLevel_[tile] == job.level;
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(Subdivision{parent " + std::to_string(parent) +
@@ -1118,7 +1112,7 @@ void CacheManager::cancel(const BrickLoad& job) {
     const uint32_t slot = job.slot.index;
     const uint32_t node = job.node.index;
     const bool live = slot != 0 && slot < desc_.slotCapacity && node < nodeCount_ && slotOwner_[slot] == node &&
-                      nodes_[node].slot == slot && testBit(slotBornBits_, slot);
+                      slotOf(node) == slot && testBit(slotBornBits_, slot);
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(BrickLoad{node " + std::to_string(node) + ", slot " +
                                     std::to_string(slot) +
@@ -1133,7 +1127,7 @@ void CacheManager::releaseBrick(NodeId node) {
     if (!isLiveNode(node.index))
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " is not in an allocated tile");
-    const uint32_t slot = nodes_[node.index].slot;
+    const uint32_t slot = slotOf(node.index);
     if (slot == 0)
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " has no brick to release");
@@ -1144,10 +1138,9 @@ void CacheManager::releaseBrick(NodeId node) {
 
 Plan CacheManager::clear() {
     Plan out;
-    if (nodes_[kRootNode.index].child != 0) out.unlinkChild.push_back(kRootNode);
+    if (childOf(kRootNode.index) != 0) out.unlinkChild.push_back(kRootNode);
 
-    const uint32_t rootSlot = nodes_[kRootNode.index].slot;
-    std::fill(nodes_.begin(), nodes_.end(), NodeLinks{0, 0});
+    const uint32_t rootSlot = slotOf(kRootNode.index);
     std::fill(hasChildBits_.begin(), hasChildBits_.end(), 0);
     std::fill(hasSlotBits_.begin(), hasSlotBits_.end(), 0);
     std::fill(tileParent_.begin(), tileParent_.end(), kNoNode.index);
@@ -1177,7 +1170,7 @@ void CacheManager::checkLive(NodeId node, const char* function) const {
 Plan CacheManager::dropChildren(NodeId node) {
     checkLive(node, "dropChildren");
     Plan out;
-    const uint32_t child = nodes_[node.index].child;
+    const uint32_t child = childOf(node.index);
     if (child == 0) return out;
     setChild(node.index, 0);
     out.unlinkChild.push_back(node);
@@ -1190,9 +1183,9 @@ Plan CacheManager::dropChildren(NodeId node) {
 Plan CacheManager::dropBrick(NodeId node) {
     checkLive(node, "dropBrick");
     Plan out;
-    const uint32_t slot = nodes_[node.index].slot;
+    const uint32_t slot = slotOf(node.index);
     if (slot == 0) return out;
-    freeSlot(slot);  // for the root this unpins: the pinned brick is whatever nodes_[root].slot names
+    freeSlot(slot);  // for the root this unpins: the pinned brick is whatever slotOf(root) names
     out.unlinkBrick.push_back(node);
     ++stats_.slotsEvicted;
     refreshOccupancy();
@@ -1213,12 +1206,12 @@ void checkIndex(uint32_t index, uint32_t count, const char* what) {
 
 TileId CacheManager::childTile(NodeId node) const {
     checkIndex(node.index, nodeCount_, "node");
-    return TileId{nodes_[node.index].child};
+    return TileId{childOf(node.index)};
 }
 
 SlotId CacheManager::brickSlot(NodeId node) const {
     checkIndex(node.index, nodeCount_, "node");
-    return SlotId{nodes_[node.index].slot};
+    return SlotId{slotOf(node.index)};
 }
 
 NodeId CacheManager::tileParent(TileId tile) const {
@@ -1256,7 +1249,7 @@ std::vector<TileId> CacheManager::lruTiles() const {
 }
 
 std::vector<SlotId> CacheManager::lruSlots() const {
-    const uint32_t pinned = nodes_[kRootNode.index].slot;
+    const uint32_t pinned = slotOf(kRootNode.index);
     std::vector<uint32_t> order;
     for (uint32_t s = 1; s < slotEnd_; ++s)
         if (slotOwner_[s] != kNoNode.index && s != pinned) order.push_back(s);

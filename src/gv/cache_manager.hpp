@@ -380,19 +380,26 @@ private:
     // Where the policy puts a request key's level and distance fields (requestKey).
     unsigned keyLevelShift_, keyDistanceShift_;
 
-    // Per node (nodeCount_ entries), side by side: eviction reads and clears both for every node of
-    // a victim, so one cache line serves both. 0 = none.
+    // Per node (nodeCount_ entries), side by side: a subtree drop reads both for every node of a
+    // victim, so one cache line serves both. A link means something only while its bit below is
+    // set: unlinking clears the bit alone, so evicting a tile or a brick never writes the parent's
+    // or owner's node (megabytes of links, a cache miss each). Read them through childOf / slotOf.
     struct NodeLinks {
         uint32_t child, slot;
     };
     std::vector<NodeLinks> nodes_;
-    // One bit per node: its child link (hasChildBits_) or brick link (hasSlotBits_) is not 0. What
+    // One bit per node: it has a child tile (hasChildBits_) or a brick (hasSlotBits_). What
     // classifying and serving a request ask of a node, and what a victim's subtree drop looks for,
-    // in a 32nd of the links' bytes: the links are megabytes, read at random, a cache miss each.
-    // Written only by setChild / setSlot, together with the links.
+    // in a 32nd of the links' bytes. Written only by setChild / setSlot (and cleared by the drop).
     std::vector<uint64_t> hasChildBits_, hasSlotBits_;
-    void setChild(uint32_t node, uint32_t tile);
-    void setSlot(uint32_t node, uint32_t slot);
+    void setChild(uint32_t node, uint32_t tile);  // tile 0 unlinks
+    void setSlot(uint32_t node, uint32_t slot);   // slot 0 unlinks
+    uint32_t childOf(uint32_t node) const {
+        return (hasChildBits_[node / 64] >> (node % 64)) & 1u ? nodes_[node].child : 0;
+    }
+    uint32_t slotOf(uint32_t node) const {
+        return (hasSlotBits_[node / 64] >> (node % 64)) & 1u ? nodes_[node].slot : 0;
+    }
     // Per tile: parent node (kNoNode = free), level of its nodes. When it was last used is its stamp
     // in tileRecency_.
     std::vector<uint32_t> tileParent_;
