@@ -181,19 +181,43 @@ Gathered gatherIdle(const uint64_t* touched, uint32_t end, const uint32_t* link,
 }
 
 #if defined(GV_CACHE_AVX512)
-// The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage),
-// in one pass over the usage and link arrays. Per word of 64 objects: bits[word] = the objects
-// stamped this frame and allocated (below end, not `skip`); each of those gets the stamp first + i
-// and is appended to `list`, in index order, when the tile its link names (link >> shift) has its
-// bit in `tileBits` clear (gathered: the bits stay in L1). tileBits may be bits itself (the tile
-// pass): words after the current one must then be clear, and the list is a superset of the tiles
-// whose parent tile is not stamped, which is all the closure needs. Returns the list's count.
+// The usage scan of one pool 16 objects at a time, where the CPU has AVX-512 (see touchFromUsage).
+// The mask of 16 objects stamped this frame and allocated (below end).
+__attribute__((target("avx512f"))) inline __mmask16 stampedWide(const uint32_t* usage, const uint32_t* link,
+                                                                 uint32_t end, uint32_t at, __m512i frame,
+                                                                 __m512i& links) {
+    // Lanes past the pool's end are never read.
+    const __mmask16 valid = at >= end ? 0 : end - at >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (end - at)) - 1);
+    links = _mm512_maskz_loadu_epi32(valid, link + at);
+    const __mmask16 stamped = _mm512_mask_cmpeq_epi32_mask(valid, _mm512_maskz_loadu_epi32(valid, usage + at), frame);
+    return _mm512_mask_cmpneq_epi32_mask(stamped, links, _mm512_set1_epi32(-1));
+}
+
+// The tiles' masks alone, bits[w] for every word, so that the tile pass of scanUsageWide lists
+// exactly the tiles whose parent tile is not stamped (with bits still to come it would list many
+// more, each an extra closure call).
+__attribute__((target("avx512f"))) void maskWordsWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
+                                                      uint32_t frame, uint64_t* bits) {
+    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame));
+    for (uint32_t word = 0; word * 64 < end; ++word) {
+        uint64_t b = 0;
+        __m512i links;
+        for (unsigned g = 0; g < 4; ++g) b |= uint64_t(stampedWide(usage, link, end, word * 64 + g * 16, f, links)) << (16 * g);
+        bits[word] = b;
+    }
+}
+
+// One pass over a pool's usage and links. Per word of 64 objects: bits[word] = the objects stamped
+// this frame and allocated (below end, not `skip`); each of those gets the stamp first + i and is
+// appended to `list`, in index order, when the tile its link names (link >> shift) has its bit in
+// `tileBits` clear (gathered: the bits stay in L1). For the tile pass tileBits is bits itself,
+// computed beforehand by maskWordsWide. Returns the list's count.
 __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
                                                          uint32_t frame, uint32_t skip, detail::Stamp first, detail::Stamp* stamp,
                                                          uint64_t* bits, const uint64_t* tileBits, unsigned shift,
                                                          uint32_t* list) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame)), none = _mm512_set1_epi32(-1);
+    const __m512i f = _mm512_set1_epi32(static_cast<int>(frame));
     const __m512i one = _mm512_set1_epi32(1), low5 = _mm512_set1_epi32(31);
     const __m128i sh = _mm_cvtsi32_si128(static_cast<int>(shift));
     const __m512i firstWide = _mm512_set1_epi32(static_cast<int>(first));
@@ -201,14 +225,8 @@ __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, c
     for (uint32_t word = 0; word * 64 < end; ++word) {
         __m512i links[4];
         uint64_t b = 0;
-        for (unsigned g = 0; g < 4; ++g) {
-            const uint32_t at = word * 64 + g * 16;
-            // Lanes past the pool's end are never read.
-            const __mmask16 valid = at >= end ? 0 : end - at >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (end - at)) - 1);
-            links[g] = _mm512_maskz_loadu_epi32(valid, link + at);
-            const __mmask16 stamped = _mm512_mask_cmpeq_epi32_mask(valid, _mm512_maskz_loadu_epi32(valid, usage + at), f);
-            b |= uint64_t(_mm512_mask_cmpneq_epi32_mask(stamped, links[g], none)) << (16 * g);
-        }
+        for (unsigned g = 0; g < 4; ++g)
+            b |= uint64_t(stampedWide(usage, link, end, word * 64 + g * 16, f, links[g])) << (16 * g);
         if (skip / 64 == word) b &= ~(uint64_t{1} << (skip % 64));
         bits[word] = b;
         if (b == 0) continue;
@@ -644,9 +662,8 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     };
 #if defined(GV_CACHE_AVX512)
     if (powerOfTwo && cpuHasAvx512() && !detail::portableScansForTests) {
-        // 16 objects at a time (scanUsageWide). The tile pass reads its own bits of later words,
-        // which must be clear, not the previous plan's.
-        std::fill(tileBits, tileBits + (tileEnd_ + 63) / 64, uint64_t{0});
+        // 16 objects at a time (scanUsageWide); the tile pass reads its own final bits.
+        maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tileBits);
         closures = scanUsageWide(input.tileUsage, parents, tileEnd_, frame, 0, firstTile, tileStamp, tileBits, tileBits,
                                  shift, closureList);
         closeTiles();
