@@ -171,13 +171,15 @@ extern bool portableScansForTests;
 // Recency order without a linked list. Every touch stamps the object with a value of a 32-bit clock
 // above every earlier stamp: the next one for a single touch, clock + 1 + index for the usage scan,
 // which then moves the clock past the pool's end. So "least recently used" is "smallest stamp" and
-// a touch is one store instead of six scattered list writes. 32 bits, not 64: the usage scan
-// writes the stamps of about half the pool every frame, and that traffic is most of its time. The
-// clock would reach 2^32 after some 30 000 frames of 65 536 tiles, so a plan that might pass it
-// first renumbers (renumberIfNeeded): the allocated objects' stamps become their ranks, same order. The stamp is
-// also the object's "last used" record: beginFrame() notes the clock when a new frame number
-// starts, and an object was used this frame exactly when its stamp is above that (frames never go
-// backwards, so stamp order and frame-of-last-use order agree).
+// a touch is one store instead of six scattered list writes. The stamp is also the object's "last
+// used" record: beginFrame() notes the clock when a new frame number starts, and an object was
+// used this frame exactly when its stamp is above that (frames never go backwards, so stamp order
+// and frame-of-last-use order agree).
+//
+// 32 bits, not 64: the usage scan writes the stamps of about half of each pool every frame, and the
+// gathers and builds read them; half the bytes is half that memory traffic. A clock reaches 2^32
+// after some 30 000 frames of a 131 072-slot pool, so a plan that might pass it first renumbers
+// (renumberIfNeeded): the allocated objects' stamps become their ranks, in the same order.
 //
 // Victims come from a queue built lazily: when one is needed and the queue holds no current entry,
 // the caller gathers its candidates (allocated, evictable, not used this frame) and build() keeps
