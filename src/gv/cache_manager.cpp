@@ -298,8 +298,21 @@ Stamp stampCeilingForTests = ~Stamp{0};
 
 void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
     if (uint64_t{clock_} + room <= stampCeilingForTests) return;
-    // The allocated objects by stamp: an LSD radix sort, 11 bits a pass (stamps are distinct).
     const uint32_t capacity = static_cast<uint32_t>(stamp_.size());
+    clearQueue();  // its next build reads the new stamps
+    // Usually shifting every allocated stamp down by the oldest one's makes room: two passes,
+    // order kept (0.2 ms for 131 072 slots on the development machine).
+    Stamp oldest = clock_;
+    for (uint32_t i = 1; i < capacity; ++i) oldest = std::min(oldest, link[i] != kNoNode.index ? stamp_[i] : oldest);
+    const Stamp base = oldest - 1;  // the oldest becomes 1; free objects 0
+    if (uint64_t{clock_ - base} + room <= stampCeilingForTests) {
+        for (uint32_t i = 0; i < capacity; ++i) stamp_[i] = link[i] != kNoNode.index ? stamp_[i] - base : 0;
+        clock_ -= base;
+        frameStart_ = frameStart_ > base ? frameStart_ - base : 0;  // below the oldest: all used
+        return;
+    }
+    // An object kept unused for about 2^32 touches: the allocated objects get their ranks, by an
+    // LSD radix sort, 11 bits a pass (stamps are distinct). A few ms for 131 072 slots.
     size_t n = 0;
     for (uint32_t i = 1; i < capacity; ++i) {
         candidates_[n] = i;
@@ -328,7 +341,6 @@ void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
     }
     clock_ = static_cast<Stamp>(n);
     frameStart_ = frameStart;
-    clearQueue();
 }
 
 RecencyQueue::RecencyQueue(uint32_t capacity)

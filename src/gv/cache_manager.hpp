@@ -179,7 +179,7 @@ extern bool portableScansForTests;
 // 32 bits, not 64: the usage scan writes the stamps of about half of each pool every frame, and the
 // gathers and builds read them; half the bytes is half that memory traffic. A clock reaches 2^32
 // after some 30 000 frames of a 131 072-slot pool, so a plan that might pass it first renumbers
-// (renumberIfNeeded): the allocated objects' stamps become their ranks, in the same order.
+// (renumberIfNeeded): the allocated objects' stamps move down, in the same order.
 //
 // Victims come from a queue built lazily: when one is needed and the queue holds no current entry,
 // the caller gathers its candidates (allocated, evictable, not used this frame) and build() keeps
@@ -206,9 +206,10 @@ public:
     Stamp clock() const { return clock_; }
     void setClock(Stamp clock) { clock_ = clock; }
     // At the start of a plan that may advance the clock by up to `room`: when that could pass the
-    // ceiling, every allocated object (link[i] != kNoNode) gets its rank in stamp order, from 1, and
-    // free ones 0 (they are stamped when allocated); the frame's start moves with them, and the queue
-    // is emptied (its next build reads the new stamps). O(capacity), once every many thousand plans.
+    // ceiling, the allocated objects' stamps (link[i] != kNoNode) are moved down so that the oldest
+    // is 1, or, if that leaves too little room (an object unused for about 2^32 touches), replaced
+    // by their ranks in stamp order; free objects get 0 (they are stamped when allocated). The
+    // frame's start moves with them, and the queue is emptied. O(capacity), every many thousand plans.
     void renumberIfNeeded(const uint32_t* link, uint64_t room);
 
     // The caller writes the indices to queue to candidates() (room for the pool's capacity), then

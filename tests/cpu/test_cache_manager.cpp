@@ -1418,47 +1418,56 @@ TEST_CASE("cache: the request sort orders keys like a stable comparison sort") {
     }
 }
 
-// Renumbering alone: stamps from 2^31 to near 2^32 (their low 31 bits all differ somewhere) become ranks in the
-// same order, free objects' 0, and the frame's start keeps the used ones above it.
+// Renumbering alone, both ways, on stamps from 2^31 to near 2^32 (their low 31 bits all differ
+// somewhere): moved down when that makes room, ranks when it does not. Either way the order, the
+// frame's start and free objects' 0 must come out right.
 TEST_CASE("cache: renumbering the stamps keeps their order and the frame's start") {
     constexpr uint32_t kCapacity = 5000;
-    gv::detail::RecencyQueue queue(kCapacity);
-    std::mt19937 rng(7);
-    std::vector<uint32_t> link(kCapacity, gv::kNoNode.index);
-    std::vector<uint32_t> order;  // allocated objects, in touch order
-    queue.setClock(0x80000000u);
-    std::vector<uint32_t> items(kCapacity - 1);
-    for (uint32_t i = 0; i < items.size(); ++i) items[i] = i + 1;
-    std::shuffle(items.begin(), items.end(), rng);
-    size_t usedFrom = 0;
-    for (size_t k = 0; k < items.size(); ++k) {
-        if (k == items.size() - 300) {
-            queue.beginFrame();  // the last 300 touches are this frame's
-            usedFrom = order.size();
+    for (const bool ranks : {false, true}) {
+        INFO("renumbered to ranks: " << ranks);
+        gv::detail::RecencyQueue queue(kCapacity);
+        std::mt19937 rng(7);
+        std::vector<uint32_t> link(kCapacity, gv::kNoNode.index);
+        std::vector<uint32_t> order;  // allocated objects, in touch order
+        queue.setClock(0x80000000u);
+        std::vector<uint32_t> items(kCapacity - 1);
+        for (uint32_t i = 0; i < items.size(); ++i) items[i] = i + 1;
+        std::shuffle(items.begin(), items.end(), rng);
+        size_t usedFrom = 0;
+        for (size_t k = 0; k < items.size(); ++k) {
+            if (k == items.size() - 300) {
+                queue.beginFrame();  // the last 300 touches are this frame's
+                usedFrom = order.size();
+            }
+            queue.setClock(queue.clock() + static_cast<gv::detail::Stamp>(rng() % 600000));
+            queue.touch(items[k]);
+            if (rng() % 5 != 0) {  // a fifth stays free
+                link[items[k]] = 1;
+                order.push_back(items[k]);
+            }
         }
-        queue.setClock(queue.clock() + static_cast<gv::detail::Stamp>(rng() % 600000));
-        queue.touch(items[k]);
-        if (rng() % 5 != 0) {  // a fifth stays free
-            link[items[k]] = 1;
-            order.push_back(items[k]);
+        REQUIRE(queue.clock() > 0xC0000000u);
+        queue.renumberIfNeeded(link.data(), 0);  // the ceiling is not near: nothing changes
+        CHECK(queue.stamp(order[0]) > 0x80000000u);
+        // Moving down leaves the stamps spanning more than 2^30; a ceiling of 2^30 forces ranks.
+        gv::detail::stampCeilingForTests = ranks ? 0x40000000u : queue.clock() + 10;
+        queue.renumberIfNeeded(link.data(), 11);
+        CHECK(uint64_t{queue.clock()} + 11 <= gv::detail::stampCeilingForTests);
+        gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
+        CHECK(queue.stamp(order[0]) == 1);
+        CHECK(queue.clock() >= queue.stamp(order.back()));
+        bool ordered = true, used = true, ranked = true;
+        for (size_t r = 0; r < order.size(); ++r) {
+            if (r > 0) ordered &= queue.stamp(order[r - 1]) < queue.stamp(order[r]);
+            used &= queue.usedThisFrame(order[r]) == (r >= usedFrom);
+            ranked &= queue.stamp(order[r]) == r + 1;
         }
+        CHECK(ordered);
+        CHECK(used);
+        CHECK(ranked == ranks);
+        for (uint32_t i = 1; i < kCapacity; ++i)
+            if (link[i] == gv::kNoNode.index) REQUIRE(queue.stamp(i) == 0);
     }
-    REQUIRE(queue.clock() > 0xC0000000u);
-    queue.renumberIfNeeded(link.data(), 0);  // the ceiling is not near: nothing changes
-    CHECK(queue.stamp(order[0]) > 0x80000000u);
-    gv::detail::stampCeilingForTests = queue.clock() + 10;
-    queue.renumberIfNeeded(link.data(), 11);
-    gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
-    CHECK(queue.clock() == order.size());
-    bool ranks = true, used = true;
-    for (size_t r = 0; r < order.size(); ++r) {
-        ranks &= queue.stamp(order[r]) == r + 1;
-        used &= queue.usedThisFrame(order[r]) == (r >= usedFrom);
-    }
-    CHECK(ranks);
-    CHECK(used);
-    for (uint32_t i = 1; i < kCapacity; ++i)
-        if (link[i] == gv::kNoNode.index) REQUIRE(queue.stamp(i) == 0);
 }
 
 // The benchmark's workload (examples/bench/cache_workload.hpp) at its full size, 65 535 tiles and
