@@ -323,15 +323,7 @@ void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
     for (unsigned shift = 0; shift < 32; shift += kDigitBits) {
         std::fill(count, count + kBuckets, 0u);
         for (size_t i = 0; i < n; ++i) ++count[(keys_[i] >> shift) & (kBuckets - 1)];
-        uint32_t sum = 0;
-        for (uint32_t& c : count) sum += std::exchange(c, sum);
-        for (size_t i = 0; i < n; ++i) {
-            const uint32_t to = count[(keys_[i] >> shift) & (kBuckets - 1)]++;
-            keysTmp_[to] = keys_[i];
-            itemsTmp_[to] = candidates_[i];
-        }
-        keys_.swap(keysTmp_);
-        candidates_.swap(itemsTmp_);
+        sortPass(n, shift, kBuckets - 1, count, kBuckets);
     }
     Stamp frameStart = 0;
     for (uint32_t i = 0; i < capacity; ++i) stamp_[i] = 0;
@@ -345,7 +337,26 @@ void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
 
 RecencyQueue::RecencyQueue(uint32_t capacity)
     : stamp_(capacity, 0), queue_(capacity), candidates_(capacity), minKeep_(std::max<size_t>(64, capacity / 64)),
-      keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity), lowCounts_((64 / kDigitBits + 1) * kBuckets) {}
+      keys_(capacity), keysTmp_(capacity), itemsTmp_(capacity), lowCounts_((8 * sizeof(Stamp) / kDigitBits) * kBuckets) {}
+
+// One stable counting pass of an LSD radix sort over keys_ and candidates_[0, n), on the digit
+// (key >> at) & mask; counts holds that digit's histogram (`buckets` entries). The sorted pairs land
+// in the scratch buffers, which then trade places with keys_ and candidates_.
+void RecencyQueue::sortPass(size_t n, unsigned at, uint32_t mask, uint32_t* counts, uint32_t buckets) {
+    uint32_t sum = 0;
+    for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(counts[b], sum);
+    const uint32_t* const keys = keys_.data();
+    const uint32_t* const items = candidates_.data();
+    uint32_t* const keysTo = keysTmp_.data();
+    uint32_t* const itemsTo = itemsTmp_.data();
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t to = counts[(keys[i] >> at) & mask]++;
+        keysTo[to] = keys[i];
+        itemsTo[to] = items[i];
+    }
+    keys_.swap(keysTmp_);
+    candidates_.swap(itemsTmp_);
+}
 
 void RecencyQueue::build(size_t count, Stamp lo, Stamp hi) {
     // What the previous build served sets how much this one keeps: twice as much, so a steady
@@ -403,22 +414,8 @@ void RecencyQueue::build(size_t count, Stamp lo, Stamp hi) {
         const bool isTop = d == lowDigits;
         const uint32_t buckets = isTop ? lastTop + 1 : uint32_t{1} << lowWidth;
         if (buckets == 1) continue;  // one value of this digit: the pass would change nothing
-        const unsigned at = isTop ? shift : d * lowWidth;
-        const uint64_t mask = isTop ? kBuckets - 1 : lowMask;
-        uint32_t* const offsets = isTop ? top : lowCounts + d * kBuckets;
-        uint32_t sum = 0;
-        for (uint32_t b = 0; b < buckets; ++b) sum += std::exchange(offsets[b], sum);
-        const uint32_t* const keys = keys_.data();
-        const uint32_t* const items = candidates_.data();
-        uint32_t* const keysTo = keysTmp_.data();
-        uint32_t* const itemsTo = itemsTmp_.data();
-        for (size_t i = 0; i < kept; ++i) {
-            const uint32_t to = offsets[(keys[i] >> at) & mask]++;
-            keysTo[to] = keys[i];
-            itemsTo[to] = items[i];
-        }
-        keys_.swap(keysTmp_);
-        candidates_.swap(itemsTmp_);
+        sortPass(kept, isTop ? shift : d * lowWidth, static_cast<uint32_t>(isTop ? kBuckets - 1 : lowMask),
+                 isTop ? top : lowCounts + d * kBuckets, buckets);
     }
     queue_.swap(candidates_);
     queueSize_ = kept;

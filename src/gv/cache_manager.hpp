@@ -235,6 +235,7 @@ private:
     static constexpr unsigned kDigitBits = 11;
     static constexpr uint32_t kBuckets = 1u << kDigitBits;
     void filterAhead();
+    void sortPass(size_t n, unsigned at, uint32_t mask, uint32_t* counts, uint32_t buckets);
 
     std::vector<Stamp> stamp_;
     Stamp clock_ = 0;
@@ -255,7 +256,7 @@ private:
     size_t minKeep_;
     std::vector<uint32_t> keys_, keysTmp_;  // the sort's keys (stamps minus the smallest) and scratch
     std::vector<uint32_t> itemsTmp_;
-    std::vector<uint32_t> lowCounts_;  // histograms of the digits below the top one
+    std::vector<uint32_t> lowCounts_;  // histograms of the digits below the top one (at most two: 32-bit stamps)
 };
 
 // A pending request's place in the priority order as one 128-bit integer (CacheManager::sortRequests).
