@@ -94,6 +94,10 @@ if(GV_BUILD_GL_TESTS)
   add_executable(gv_image_diff tools/image_diff.cpp)
   target_link_libraries(gv_image_diff PRIVATE gigavoxels::gigavoxels)
   gv_set_warnings(gv_image_diff)
+  # The sphere examples' PNGs against the analytic sphere, counting outliers (tools/sphere_check.cpp).
+  add_executable(gv_sphere_check tools/sphere_check.cpp)
+  target_link_libraries(gv_sphere_check PRIVATE gv_test_common)
+  gv_set_warnings(gv_sphere_check)
   if(GV_BUILD_EXAMPLES)
     add_test(NAME examples/01-equals-02
       COMMAND ${CMAKE_COMMAND} -DEX01=$<TARGET_FILE:gv-01-simple-sphere> -DEX02=$<TARGET_FILE:gv-02-simple-sphere-cpu>

@@ -107,4 +107,72 @@ Image diffImage(const Image& actual, const Image& expected, int scale) {
     return out;
 }
 
+OutlierReport countOutliers(const Image& actual, const Image& expected, const OutlierOptions& options) {
+    OutlierReport r;
+    const Image& edges = options.edgeSource ? *options.edgeSource : expected;
+    r.sameSize = actual.width == expected.width && actual.height == expected.height && !actual.empty() &&
+                 edges.width == expected.width && edges.height == expected.height;
+    if (!r.sameSize) return r;
+    const int w = expected.width, h = expected.height;
+    auto channelDistance = [](const uint8_t* a, const uint8_t* b) {
+        int d = 0;
+        for (int c = 0; c < 4; ++c) d = std::max(d, std::abs(int(a[c]) - int(b[c])));
+        return d;
+    };
+    // Edge pixels of the edge source, then the band within the margin (a separable max filter
+    // of the Chebyshev distance: rows, then columns).
+    std::vector<uint8_t> edge(size_t(w) * size_t(h), 0), band(edge.size(), 0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const uint8_t* p = edges.pixel(x, y);
+            bool isEdge = p[3] != 0 && p[3] != 255;
+            for (int dy = -1; dy <= 1 && !isEdge; ++dy)
+                for (int dx = -1; dx <= 1 && !isEdge; ++dx) {
+                    const int nx = x + dx, ny = y + dy;
+                    if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+                    isEdge = channelDistance(p, edges.pixel(nx, ny)) > options.threshold;
+                }
+            edge[size_t(y) * size_t(w) + size_t(x)] = isEdge;
+        }
+    const int m = std::max(options.edgeMargin, 0);
+    std::vector<uint8_t> rows(edge.size(), 0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint8_t any = 0;
+            for (int k = std::max(0, x - m); k <= std::min(w - 1, x + m) && !any; ++k) any = edge[size_t(y) * size_t(w) + size_t(k)];
+            rows[size_t(y) * size_t(w) + size_t(x)] = any;
+        }
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint8_t any = 0;
+            for (int k = std::max(0, y - m); k <= std::min(h - 1, y + m) && !any; ++k) any = rows[size_t(k) * size_t(w) + size_t(x)];
+            band[size_t(y) * size_t(w) + size_t(x)] = any;
+        }
+    r.map = Image(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const uint8_t* e = expected.pixel(x, y);
+            uint8_t* o = r.map.pixel(x, y);
+            for (int c = 0; c < 3; ++c) o[c] = uint8_t(e[c] / 3);
+            o[3] = 255;
+            if (band[size_t(y) * size_t(w) + size_t(x)]) {
+                o[2] = uint8_t(std::min(255, o[2] + 96));
+                continue;
+            }
+            ++r.counted;
+            const int d = channelDistance(actual.pixel(x, y), e);
+            r.maxDeviation = std::max(r.maxDeviation, d);
+            if (d > options.threshold) {
+                if (r.outliers == 0) {
+                    r.firstX = x;
+                    r.firstY = y;
+                }
+                ++r.outliers;
+                o[0] = 255;
+                o[1] = o[2] = 0;
+            }
+        }
+    return r;
+}
+
 } // namespace gv

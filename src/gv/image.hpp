@@ -40,4 +40,31 @@ ImageDiff compareImages(const Image& actual, const Image& expected);
 // |a-b| per channel, scaled so small differences are visible, alpha forced to 255.
 Image diffImage(const Image& actual, const Image& expected, int scale = 8);
 
+// Outlier count: pixels whose largest channel difference exceeds a threshold, away from edges.
+// A PSNR barely moves for a few hundred wrong pixels in a 512^2 image (a 128^2 PSNR of 40 dB
+// once hid dark specks on the default sphere), so image tests count them instead, at the size
+// users see. Edges are where the expected image is allowed to disagree (sampling of a
+// silhouette, a colour discontinuity): a pixel of `edgeSource` (the expected image unless given)
+// whose alpha is partial, or that differs from one of its 8 neighbours by more than
+// `threshold` in some channel, is an edge, and pixels within `edgeMargin` pixels of one
+// (Chebyshev distance) are not counted.
+struct OutlierOptions {
+    int threshold = 24;                 // 8-bit steps; a larger difference in any channel is an outlier
+    int edgeMargin = 2;                 // pixels around edges left out
+    const Image* edgeSource = nullptr;  // the image whose edges are left out (default: expected)
+};
+
+struct OutlierReport {
+    bool sameSize = false;
+    size_t outliers = 0;       // counted pixels over the threshold
+    size_t counted = 0;        // pixels compared (not near an edge)
+    int maxDeviation = 0;      // largest channel difference over the counted pixels
+    int firstX = -1, firstY = -1;  // first outlier in row order (row 0 = top), -1 when none
+    // Where they are: the expected image at a third of its brightness, outliers red, the
+    // left-out edge band blue.
+    Image map;
+};
+
+OutlierReport countOutliers(const Image& actual, const Image& expected, const OutlierOptions& options = {});
+
 } // namespace gv
