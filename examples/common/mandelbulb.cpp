@@ -67,9 +67,10 @@ glm::vec4 mandelbulbVoxel(const MandelbulbParams& m, const glm::vec3& p, float v
     return glm::vec4(mandelbulbColour(m, trap) * alpha, alpha);
 }
 
-bool mandelbulbNodeEmpty(const MandelbulbParams& m, const gv::NodeBox& box, uint32_t brickSize) {
+bool mandelbulbNodeEmpty(const MandelbulbParams& m, const gv::NodeBox& box, uint32_t brickSize, uint32_t branching) {
     const float de = mandelbulbEstimate(m, box.min + 0.5f * box.size);
-    const float reach = 0.8660254f * box.size + box.size / float(brickSize);
+    const float voxel = box.size / float(brickSize);
+    const float reach = 0.8660254f * (box.size + 2.0f * voxel) + float(branching) * voxel;
     return de > m.emptySafety * reach;
 }
 

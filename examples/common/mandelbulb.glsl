@@ -49,9 +49,12 @@ vec3 mb_colour(float trap) {
     return mix(c, u_mb_colour_rim, smoothstep(0.8, 1.0, trap));
 }
 
-// Node oracle: no surface can lie within the node (and within one voxel of it, the opacity ramp)
-// when the estimate at its centre exceeds the half-diagonal plus a voxel, with a safety factor for
-// the estimate's error. Everything else is DATA; bricks that turn out uniform (no voxel within a
+// Node oracle: EMPTY when no voxel that samples in the node read can be non-empty, at the node's
+// level or the level above it (the library's rule for empty nodes, docs/architecture.md: the
+// renderer skips them without the level blend). Those voxels lie within half a parent voxel (one
+// voxel) of the box, and the parent's ramp is one parent voxel (N voxels) wide: the estimate at
+// the centre must exceed the half-diagonal of the box grown by a voxel on each side plus N
+// voxels, with a safety factor for the estimate's error. Everything else is DATA; bricks that turn out uniform (no voxel within a
 // voxel of the surface: all transparent) become constant nodes and the library frees their slot.
 // (Bricks entirely inside would not be uniform, the trap colour varies, but rays stop at the
 // surface and never ask for them: none is kept in the orbit view.)
@@ -59,7 +62,8 @@ uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantVa
     constantValue = 0u;
     float trap;
     float de = mb_estimate(boxMin + 0.5 * boxSize, trap);
-    float reach = 0.8660254 * boxSize + boxSize / float(GV_BRICK_SIZE);
+    float voxel = boxSize / float(GV_BRICK_SIZE);
+    float reach = 0.8660254 * (boxSize + 2.0 * voxel) + float(GV_BRANCHING) * voxel;
     return de > u_mb_empty_safety * reach ? GV_ANSWER_EMPTY : GV_ANSWER_DATA;
 }
 

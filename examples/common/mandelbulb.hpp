@@ -27,9 +27,10 @@ struct MandelbulbParams {
     // bulb's pole axis). The power-8 bulb reaches |c| ~ 1.1 (bounding radius < 1.2), so 3 puts it
     // inside the sphere of radius 0.4 around the cube's centre: measured extent [0.14, 0.86].
     float fractalScale = 3.0f;
-    // Node oracle: EMPTY when DE(centre) > emptySafety * (half-diagonal + one voxel): the node,
-    // and the one-voxel opacity ramp around the surface, cannot reach the surface if the estimate
-    // is a true lower bound of the distance; the factor covers where it is not. Measured on
+    // Node oracle: EMPTY when DE(centre) > emptySafety * (half-diagonal of the box grown by a voxel
+    // + N voxels): no voxel of the node's brick, nor of the parent's brick around it, can reach
+    // the one-voxel opacity ramp of its level if the estimate is a true lower bound of the
+    // distance (the library's rule for empty nodes); the factor covers where it is not. Measured on
     // llvmpipe (tests/gl/test_mandelbulb.cpp, docs/tutorials/03-mandelbulb.md): 1 and 2 give the
     // same image (at most one 8-bit step in < 0.2 % of the pixels, orbit view and zoom end) while
     // 2 produces 20-40 % more bricks, all uniform; 0.5 already loses thin surface, 0.25 whole buds.
@@ -49,7 +50,7 @@ glm::vec3 mandelbulbColour(const MandelbulbParams& m, float trap);
 // What gv_produce_voxel writes: premultiplied colour + opacity of a voxel of side `voxelSize`.
 glm::vec4 mandelbulbVoxel(const MandelbulbParams& m, const glm::vec3& p, float voxelSize);
 // What gv_produce_node answers: true for EMPTY.
-bool mandelbulbNodeEmpty(const MandelbulbParams& m, const gv::NodeBox& box, uint32_t brickSize = 8);
+bool mandelbulbNodeEmpty(const MandelbulbParams& m, const gv::NodeBox& box, uint32_t brickSize = 8, uint32_t branching = 2);
 
 // Sphere tracing of the estimate from `origin` along unit `dir` (tree space) over [t0, t1]: the
 // first t where DE < epsilon, or -1 for a miss.

@@ -84,6 +84,20 @@ GV_CONST GV_ANSWER_TERMINAL_FLAG = 4u;
 GV_CONST GV_BRICK_RESULT_DATA = 0u;     // keep the slot
 GV_CONST GV_BRICK_RESULT_CONSTANT = 1u; // the brick was uniform: node made CONSTANT, slot free
 
+// ---- producer checking mode (VolumeDesc::validateProducers, glsl/gv/validate.glsl) -----------
+// Words of the validation buffer: counts, then the first inconsistent answer found.
+GV_CONST GV_VALIDATION_CHECKED = 0u;     // empty/constant answers checked
+GV_CONST GV_VALIDATION_INCONSISTENT = 1u;// of which inconsistent with the producer's bricks
+GV_CONST GV_VALIDATION_CLAIMED = 2u;     // 1 once the first inconsistency below is written
+GV_CONST GV_VALIDATION_NODE = 3u;        // its node index
+GV_CONST GV_VALIDATION_LEVEL = 4u;       // its level
+GV_CONST GV_VALIDATION_ANSWER = 5u;      // GV_ANSWER_EMPTY / CONSTANT
+GV_CONST GV_VALIDATION_EXPECTED = 6u;    // the packed value answered
+GV_CONST GV_VALIDATION_FOUND = 7u;       // the packed channel-0 word the brick fill gave instead
+GV_CONST GV_VALIDATION_AT_PARENT = 8u;   // 0: the node's own level, 1: the level above it
+GV_CONST GV_VALIDATION_POSITION = 9u;    // 3 words: tree-space centre of that voxel (float bits)
+GV_CONST GV_VALIDATION_WORDS = 12u;
+
 // ---- node update ops (the CPU publishes structure changes through one compute pass) ----------
 // One op = 4 words (16 bytes): node index, op, a, b. Ops on one node in one batch touch
 // different words (SET_CHILD: .x, SET_BRICK: .y); MAKE_CONSTANT rewrites both words and so runs
@@ -112,6 +126,7 @@ GV_CONST GV_BINDING_STAGING = 6u;       // CPU producers' staging ring (mapped)
 GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
 GV_CONST GV_BINDING_RENDER_STATS = 8u;  // renderer counters (GV_RENDER_STATS builds): rays, samples, descents, node visits
 GV_CONST GV_BINDING_ORACLE_COUNTS = 9u; // GPU node oracle answers so far: [0] empty, [1] constant, [2] data
+GV_CONST GV_BINDING_VALIDATION = 10u;  // VolumeDesc::validateProducers: checked answers (GV_VALIDATION_*)
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;

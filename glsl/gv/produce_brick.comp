@@ -15,6 +15,7 @@ layout(std430, binding = GV_BINDING_RESULTS) writeonly buffer GvResults { uint g
 uniform uint u_job_base;  // first job of this dispatch (batches and per-level passes)
 
 shared uint s_uniform;
+shared uint s_parent_empty;  // uniformly empty bricks: the parent's voxels around the node are empty too
 
 vec3 gv_voxel_centre_(uint voxel, vec3 boxMin, float voxelSize) {
     uvec3 v = uvec3(voxel % GV_BRICK_SIDE, (voxel / GV_BRICK_SIDE) % GV_BRICK_SIDE, voxel / (GV_BRICK_SIDE * GV_BRICK_SIDE));
@@ -37,7 +38,10 @@ void main() {
     float voxelSize = uintBitsToFloat(gv_jobs[base + 7u]) / float(GV_BRICK_SIZE);
     gv_brick_box_min = boxMin;
     gv_brick_box_size = uintBitsToFloat(gv_jobs[base + 7u]);
-    if (gl_LocalInvocationID.x == 0u) s_uniform = 1u;
+    if (gl_LocalInvocationID.x == 0u) {
+        s_uniform = 1u;
+        s_parent_empty = 1u;
+    }
     barrier();
 
     // Every invocation evaluates voxel 0 itself: the reference for uniformity, no extra barrier.
@@ -77,10 +81,37 @@ void main() {
     }
     if (!uniformHere) atomicAnd(s_uniform, 0u);
     barrier();
+    uint value = gv_pack_(GV_CHANNEL0_FORMAT, first[0], first[0]);
+    if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) value &= 0xFFFFu;
+    // An empty node is skipped by the renderer without the level blend (cone_march.glsl), so a
+    // brick that is uniformly empty becomes an empty node only where the parent's brick is empty
+    // too over the voxels that samples inside the node read (one parent voxel around it); else
+    // it stays a brick of zeros, which blends with the parent as the data says.
+    // (docs/architecture.md, "Constant and empty nodes".)
+    bool emptyValue = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? (value >> 24u) == 0u : value == 0u;
+    if (s_uniform != 0u && emptyValue && level > 0u) {  // uniform across the group: s_uniform is shared
+        float parentSize = gv_brick_box_size * float(GV_BRANCHING);
+        float parentVoxel = parentSize / float(GV_BRICK_SIZE);
+        vec3 parentMin = floor(boxMin / parentSize + 1e-3) * parentSize;
+        vec3 boxMax = boxMin + gv_brick_box_size;
+        gv_brick_box_min = parentMin;  // parent-reading producers (gv/parent.glsl) look above it
+        gv_brick_box_size = parentSize;
+        bool parentEmpty = true;
+        for (uint v = gl_LocalInvocationID.x; v < GV_BRICK_VOXELS && parentEmpty; v += 64u) {
+            vec3 p = gv_voxel_centre_(v, parentMin, parentVoxel);
+            vec3 outside = max(max(boxMin - p, p - boxMax), vec3(0.0));
+            if (any(greaterThanEqual(outside, vec3(parentVoxel)))) continue;
+            vec4 channels[4];
+            gv_produce_voxel(p, parentVoxel, level - 1u, channels);
+            uint word = gv_pack_(GV_CHANNEL0_FORMAT, channels[0], channels[0]);
+            if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) word &= 0xFFFFu;
+            parentEmpty = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? (word >> 24u) == 0u : word == 0u;
+        }
+        if (!parentEmpty) atomicAnd(s_parent_empty, 0u);
+        barrier();
+    }
     if (gl_LocalInvocationID.x != 0u) return;
-    if (s_uniform != 0u) {
-        uint value = gv_pack_(GV_CHANNEL0_FORMAT, first[0], first[0]);
-        if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) value &= 0xFFFFu;
+    if (s_uniform != 0u && s_parent_empty != 0u) {
         gv_nodes[node] = uvec2((gv_nodes[node].x & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, value);
         gv_results[resultIndex] = GV_BRICK_RESULT_CONSTANT;
     } else {

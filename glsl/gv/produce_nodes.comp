@@ -7,6 +7,9 @@
 vec3 gv_brick_box_min;
 float gv_brick_box_size;
 #include "gv_producer.glsl"
+#ifdef GV_VALIDATE_PRODUCERS
+#include "gv/validate.glsl"
+#endif
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
@@ -31,6 +34,11 @@ void main() {
     uint answer = gv_produce_node(boxMin, childSize, level, value);
     uint kind = min(answer & 3u, GV_ANSWER_DATA);
     if (tile != GV_NULL_TILE || child == 0u) atomicAdd(gv_oracle_counts[kind], 1u);  // tile 0: the root only
+#ifdef GV_VALIDATE_PRODUCERS
+    if (kind != GV_ANSWER_DATA && (tile != GV_NULL_TILE || child == 0u))
+        gv_validate_answer(tile * GV_NODES_PER_TILE + child, level, kind, kind == GV_ANSWER_CONSTANT ? value : 0u, boxMin,
+                           childSize, parentMin);
+#endif
     uvec2 words;
     if (kind == GV_ANSWER_DATA) {
         bool terminal = (answer & GV_ANSWER_TERMINAL_FLAG) != 0u || level >= u_max_depth;

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <mutex>
@@ -128,6 +130,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
         throw Error(ErrorCode::BadArgument, "VolumeDesc::traversal is not a Traversal value: use Restart or ParentRestart");
     traversal_ = desc.traversal;
+    const char* validateEnv = std::getenv("GV_VALIDATE_PRODUCERS");
+    validate_ = desc.validateProducers || (validateEnv && std::strcmp(validateEnv, "1") == 0);
+    validation_.enabled = validate_;
     if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
     else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
 
@@ -223,14 +228,28 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         oracleCounts_.clearToZero();
     }
 
-    const gl::Defines defines = layout_.glslDefines();
+    gl::Defines defines = layout_.glslDefines();
+    if (validate_) {
+        if (gpuProducer_) {
+            validationBuffer_ = gl::Buffer({GV_VALIDATION_WORDS * 4, gl::BufferMapping::None, false, nullptr, true, "gv-validation"});
+            validationBuffer_.clearToZero();
+        }
+        logInfo("volume: checking mode on: every empty and constant answer of " + producer_->name() +
+                " is checked against its bricks (VolumeDesc::validateProducers)");
+    }
+    const gl::Defines producerDefines = [&] {
+        gl::Defines d = defines;
+        if (validate_) d.emplace_back("GV_VALIDATE_PRODUCERS", "1");
+        if (validate_ && !desc.shading.hookGlsl.empty() && desc.shading.hookShades) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
+        return d;
+    }();
     renderPrograms_[0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
     opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
     scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
     if (gpuProducer_) {
         assembler_.addVirtualFile("gv_producer.glsl", gpuProducer_->glsl());
-        produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", defines);
-        produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", defines);
+        produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", producerDefines);
+        produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", producerDefines);
     }
     initRoot();
     gl::checkGlError("Volume creation");
@@ -254,6 +273,7 @@ void Volume::bindPools() const {
     for (uint32_t c = 0; c < layout_.channelCount; ++c)
         if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
     glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
+    if (validationBuffer_.id()) validationBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_VALIDATION);
 }
 
 void Volume::bindAtlasImages() const {
@@ -294,7 +314,11 @@ void Volume::initRoot() {
     const uint32_t maxDepth = layout_.desc.maxDepth;
     if (cpuProducer_) {
         uint32_t x = 0, y = 0;
-        nodeWordsFor(cpuProducer_->classify(nodeBox(kRootNode)), 0, maxDepth, x, y);
+        const NodeAnswer answer = cpuProducer_->classify(nodeBox(kRootNode));
+        if (validate_ && answer.kind != NodeKind::Data)
+            checkCpuAnswer(kRootNode, nodeBox(kRootNode), answer.kind,
+                           answer.kind == NodeKind::Constant ? answer.constantValue : 0u);
+        nodeWordsFor(answer, 0, maxDepth, x, y);
         ops_.push_back({GV_ROOT_NODE, GV_OP_SET_NODE, x, y});
         publishOps(ignored);
     } else {
@@ -464,6 +488,154 @@ void Volume::waitForGpu(const char* what) {
         throw Error(ErrorCode::GlError, std::string(what) + " did not finish within 30 s (driver hang?)");
 }
 
+// [SECTION] checking mode
+namespace {
+
+// Whether a packed channel-0 word is what the renderer skips as empty (gv/validate.glsl).
+bool isEmptyWord(ChannelFormat format, uint32_t word) {
+    return format == ChannelFormat::RGBA8 ? (word >> 24) == 0u : word == 0u;
+}
+
+std::string hexWord(uint32_t w) {
+    char text[16];
+    std::snprintf(text, sizeof text, "0x%08x", w);
+    return text;
+}
+
+std::string vecText(const glm::vec3& v) {
+    char text[96];
+    std::snprintf(text, sizeof text, "(%.7g, %.7g, %.7g)", double(v.x), double(v.y), double(v.z));
+    return text;
+}
+
+} // namespace
+
+std::string ProducerInconsistency::describe(const std::string& producerName) const {
+    const bool empty = answer == NodeKind::Empty || expected == 0u;
+    std::string s = "producer '" + producerName + "': node " + std::to_string(node) + " (level " + std::to_string(box.level) +
+                    ", box " + vecText(box.min) + " + " + std::to_string(box.size) + ") " +
+                    "answered " + (empty ? "EMPTY" : "CONSTANT " + hexWord(expected)) + ", but its brick at level " +
+                    std::to_string(atParentLevel ? box.level - 1 : box.level) + (atParentLevel ? " (the parent's)" : "") +
+                    " holds " + hexWord(found) + " at " + vecText(where) + ". ";
+    if (atParentLevel)
+        s += "An empty node is skipped without the level blend, so the voxels of the parent's brick that samples "
+             "inside it read must be empty too: answer DATA here, or widen the oracle's empty margin to one parent "
+             "voxel (docs/architecture.md, \"Constant and empty nodes\").";
+    else
+        s += "A constant or empty answer stands for the node's whole brick, border included: answer DATA where "
+             "the brick fill is not uniform (docs/architecture.md, \"Constant and empty nodes\").";
+    return s;
+}
+
+// Fills the brick of `grid` with the CPU producer (a scratch brick per thread) and looks at the
+// voxels whose centres lie within `reach` of `box` (per axis, open): true when channel 0 is
+// `expected` there (or empty, when `empty`), else false with the first other word and its centre.
+bool Volume::cpuBrickHolds(const NodeBox& grid, const NodeBox& box, float reach, uint32_t expected, bool empty,
+                           uint32_t& found, glm::vec3& where) const {
+    const ChannelFormat format = layout_.desc.channels[0].format;
+    thread_local std::vector<uint32_t> scratch;
+    scratch.assign(layout_.brickWordsAllChannels, 0u);
+    uint32_t* channel[GV_MAX_CHANNELS] = {};
+    size_t offset = 0;
+    for (uint32_t c = 0; c < layout_.channelCount; ++c) {
+        channel[c] = scratch.data() + offset;
+        offset += layout_.wordsPerBrick[c];
+    }
+    BrickVoxels voxels(layout_, grid, channel);
+    const BrickResult r = cpuProducer_->produceBrick(grid, voxels);
+    const uint32_t side = voxels.side();
+    for (uint32_t z = 0; z < side; ++z)
+        for (uint32_t y = 0; y < side; ++y)
+            for (uint32_t x = 0; x < side; ++x) {
+                const glm::vec3 p = voxels.centre(x, y, z);
+                const glm::vec3 outside = glm::max(glm::max(box.min - p, p - (box.min + box.size)), glm::vec3(0.0f));
+                if (outside.x >= reach || outside.y >= reach || outside.z >= reach) continue;
+                const uint32_t word = r.answer == BrickAnswer::Data       ? voxels.word(0, x + side * (y + side * z))
+                                      : r.answer == BrickAnswer::Constant ? r.constantValue
+                                                                          : 0u;
+                if (empty ? !isEmptyWord(format, word) : word != expected) {
+                    found = word;
+                    where = p;
+                    return false;
+                }
+            }
+    return true;
+}
+
+// The parent's box of a node that is not the root.
+NodeBox Volume::parentBox(const NodeBox& box) const {
+    const float parentSize = box.size * float(layout_.desc.branching);
+    return NodeBox{glm::floor(box.min / parentSize + 1e-3f) * parentSize, parentSize, box.level - 1,
+                   parentSize / float(layout_.desc.brickSize)};
+}
+
+// CPU producers' twin of gv_validate_answer (gv/validate.glsl). Called from worker threads.
+void Volume::checkCpuAnswer(NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected) {
+    const bool empty = kind == NodeKind::Empty || isEmptyWord(layout_.desc.channels[0].format, expected);
+    if (empty && !shading_.hookGlsl.empty() && shading_.hookShades) return;  // its hook, not channel 0, says what is empty
+    ++cpuChecked_;
+    ProducerInconsistency bad;
+    bool ok = cpuBrickHolds(box, box, 1e30f, expected, empty, bad.found, bad.where);
+    if (ok && empty && box.level > 0) {
+        const NodeBox parent = parentBox(box);
+        ok = cpuBrickHolds(parent, box, parent.voxelSize, expected, true, bad.found, bad.where);
+        bad.atParentLevel = !ok;
+    }
+    if (ok) return;
+    ++cpuInconsistent_;
+    std::lock_guard<std::mutex> lock(validationMutex_);
+    if (validation_.hasFirst) return;
+    bad.node = node.index;
+    bad.box = box;
+    bad.answer = kind;
+    bad.expected = expected;
+    validation_.first = bad;
+    validation_.hasFirst = true;
+    logWarning(bad.describe(producer_->name()));
+}
+
+// Brings the checking mode's counts up to date and adds what is new to `stats`.
+void Volume::collectValidation(FrameStats* stats) {
+    std::lock_guard<std::mutex> lock(validationMutex_);
+    uint64_t checked = cpuChecked_, inconsistent = cpuInconsistent_;
+    if (validationBuffer_.id()) {
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        uint32_t w[GV_VALIDATION_WORDS] = {};
+        validationBuffer_.download(0, sizeof w, w);
+        checked += w[GV_VALIDATION_CHECKED];
+        inconsistent += w[GV_VALIDATION_INCONSISTENT];
+        if (w[GV_VALIDATION_CLAIMED] && !validation_.hasFirst) {
+            ProducerInconsistency& f = validation_.first;
+            f.node = w[GV_VALIDATION_NODE];
+            f.box = nodeBox(NodeId{f.node});
+            f.box.level = w[GV_VALIDATION_LEVEL];
+            f.answer = (w[GV_VALIDATION_ANSWER] & 3u) == GV_ANSWER_CONSTANT ? NodeKind::Constant : NodeKind::Empty;
+            f.expected = w[GV_VALIDATION_EXPECTED];
+            f.found = w[GV_VALIDATION_FOUND];
+            f.atParentLevel = w[GV_VALIDATION_AT_PARENT] != 0u;
+            float p[3];
+            std::memcpy(p, &w[GV_VALIDATION_POSITION], sizeof p);
+            f.where = glm::vec3(p[0], p[1], p[2]);
+            validation_.hasFirst = true;
+            logWarning(f.describe(producer_->name()));
+        }
+    }
+    validation_.checked = checked;
+    validation_.inconsistent = inconsistent;
+    if (stats) {
+        stats->answersChecked += checked - reportedChecked_;
+        stats->answersInconsistent += inconsistent - reportedInconsistent_;
+    }
+    reportedChecked_ = checked;
+    reportedInconsistent_ = inconsistent;
+}
+
+ProducerValidation Volume::producerValidation() {
+    if (validate_) collectValidation(nullptr);
+    std::lock_guard<std::mutex> lock(validationMutex_);
+    return validation_;
+}
+
 // [SECTION] frame
 bool modelStretches(const glm::mat4& model) {
     // Conformal: M^T M = s^2 I (then tree-space dot products of unit vectors are the world's).
@@ -550,6 +722,7 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     ++stats.rounds;
     stats.frame = frame_;
     stats.bricksConstant += collectGpuResults();
+    if (validate_) collectValidation(&stats);
     if (options.freezeCache) {
         stats.converged = true;
         return false;
@@ -808,8 +981,11 @@ void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadlin
         const Subdivision& s = plan.subdivisions[i];
         for (uint32_t c = 0; c < npt; ++c) {
             const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
-            nodeWordsFor(cpuProducer_->classify(box), box.level, maxDepth, words[(i * npt + c) * 2],
-                         words[(i * npt + c) * 2 + 1]);
+            const NodeAnswer answer = cpuProducer_->classify(box);
+            if (validate_ && answer.kind != NodeKind::Data)
+                checkCpuAnswer(NodeId{s.tile.index * npt + c}, box, answer.kind,
+                               answer.kind == NodeKind::Constant ? answer.constantValue : 0u);
+            nodeWordsFor(answer, box.level, maxDepth, words[(i * npt + c) * 2], words[(i * npt + c) * 2 + 1]);
         }
     });
     for (size_t i = 0; i < count; ++i) {
@@ -887,6 +1063,25 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
                 for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
                     uniform = voxels.word(c, v) == voxels.word(c, 0);
             if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
+        }
+        // An empty node is skipped by the renderer without the level blend (cone_march.glsl): a
+        // brick that is empty becomes an empty node only where the parent's brick is empty too
+        // over the voxels samples inside the node read (one parent voxel around it), else it is
+        // kept as the brick of zeros it is (docs/architecture.md, "Constant and empty nodes"),
+        // exactly as glsl/gv/produce_brick.comp does.
+        const ChannelFormat format0 = layout_.desc.channels[0].format;
+        if (r.answer != BrickAnswer::Data && load.level > 0 &&
+            (r.answer == BrickAnswer::Empty || isEmptyWord(format0, r.constantValue))) {
+            uint32_t found = 0;
+            glm::vec3 where(0.0f);
+            const NodeBox parent = parentBox(voxels.box());
+            if (!cpuBrickHolds(parent, voxels.box(), parent.voxelSize, 0u, true, found, where)) {
+                if (r.answer == BrickAnswer::Constant) {  // answered without voxels: write them
+                    const uint32_t v = r.constantValue;
+                    std::fill_n(channel[0], layout_.wordsPerBrick[0], format0 == ChannelFormat::R16F ? v | (v << 16) : v);
+                }
+                r = {};  // Data
+            }
         }
         if (r.answer == BrickAnswer::Data) {
             for (uint32_t c = 0; c < layout_.channelCount; ++c) {

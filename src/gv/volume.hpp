@@ -19,9 +19,11 @@
 
 #include <glm/glm.hpp>
 
+#include <atomic>
 #include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace gv {
@@ -108,6 +110,11 @@ struct FrameStats {
     // their mean samples, node descents and nodes those descents passed through.
     uint64_t statRays = 0;
     double samplesPerRay = 0.0, descentsPerRay = 0.0, nodeVisitsPerRay = 0.0;
+    // VolumeDesc::validateProducers only: empty/constant answers checked against the producer's
+    // bricks since the previous call, and how many of them were inconsistent (the first one is
+    // in Volume::producerValidation()). GPU producers' checks are counted when the next render's
+    // feedback is read.
+    uint64_t answersChecked = 0, answersInconsistent = 0;
 };
 
 enum class Traversal { Restart, ParentRestart };
@@ -128,6 +135,15 @@ struct VolumeDesc {
     // restart visits a third fewer nodes but measured no faster on llvmpipe, where sampling
     // dominates (docs/performance.md, "Traversal"), so Restart stays the default.
     Traversal traversal = Traversal::Restart;
+    // The producer checking mode: every empty or constant answer of the node oracle is checked
+    // against the producer's own brick fill at the node's level and, for empty ones, the level
+    // above it (the rule in docs/architecture.md, "Constant and empty nodes"); counts in
+    // FrameStats, the first inconsistent node in Volume::producerValidation() and the log.
+    // Empty answers of trees whose shading hook decides opacity (ShadingDesc::hookShades) are
+    // not checked: what is empty there is the hook's to say.
+    // Costs a brick fill or two per such answer: for tests and for developing producers. The
+    // environment variable GV_VALIDATE_PRODUCERS=1 turns it on for every volume (the examples).
+    bool validateProducers = false;
 };
 
 // Running totals of what the producer answered since the volume was made.
@@ -135,6 +151,27 @@ struct ProducerTotals {
     uint64_t nodesEmpty = 0, nodesConstant = 0, nodesData = 0;  // node oracle answers
     uint64_t bricksData = 0;       // bricks kept
     uint64_t bricksUniform = 0;    // bricks found empty or uniform after production: no slot kept
+};
+
+// The first answer the checking mode found inconsistent (VolumeDesc::validateProducers).
+struct ProducerInconsistency {
+    uint32_t node = 0;             // node index (NodeId)
+    NodeBox box;                   // its box and level
+    NodeKind answer = NodeKind::Empty;
+    uint32_t expected = 0;         // packed channel-0 value answered (0 for empty)
+    uint32_t found = 0;            // packed channel-0 word of the brick fill that differs
+    bool atParentLevel = false;    // found in the parent's brick (level - 1), else the node's own
+    glm::vec3 where{0.0f};         // tree-space centre of that voxel
+    // "node 1234 (level 7, box (x, y, z) + s) answered CONSTANT 0x...: its brick at level 7 holds
+    // 0x... at (x, y, z)", with what the rule says.
+    std::string describe(const std::string& producerName) const;
+};
+
+struct ProducerValidation {
+    bool enabled = false;
+    uint64_t checked = 0, inconsistent = 0;
+    bool hasFirst = false;
+    ProducerInconsistency first;   // valid when hasFirst
 };
 
 class Volume {
@@ -173,6 +210,8 @@ public:
 
     // Producer answers so far (waits for the GPU's counters).
     ProducerTotals producerTotals() const;
+    // The checking mode's findings so far (VolumeDesc::validateProducers; waits for the GPU).
+    ProducerValidation producerValidation();
 
     const TreeLayout& layout() const { return layout_; }
     // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
@@ -284,6 +323,19 @@ private:
     std::vector<uint32_t> scatterJobs_;
     std::vector<PendingGpuBrick> pendingGpu_;
     std::exception_ptr pendingError_;  // first CPU producer exception of this round
+
+    // Checking mode (VolumeDesc::validateProducers).
+    bool validate_ = false;
+    gl::Buffer validationBuffer_;     // GPU producers: GV_BINDING_VALIDATION
+    std::atomic<uint64_t> cpuChecked_{0}, cpuInconsistent_{0};
+    std::mutex validationMutex_;
+    ProducerValidation validation_;   // totals as last collected
+    uint64_t reportedChecked_ = 0, reportedInconsistent_ = 0;
+    void collectValidation(FrameStats* stats);
+    void checkCpuAnswer(NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected);
+    bool cpuBrickHolds(const NodeBox& grid, const NodeBox& box, float reach, uint32_t expected, bool empty, uint32_t& found,
+                       glm::vec3& where) const;
+    NodeBox parentBox(const NodeBox& box) const;
 };
 
 } // namespace gv
