@@ -83,6 +83,7 @@ GV_CONST GV_ANSWER_TERMINAL_FLAG = 4u;
 // Brick results written by GPU producers, one word per job.
 GV_CONST GV_BRICK_RESULT_DATA = 0u;     // keep the slot
 GV_CONST GV_BRICK_RESULT_CONSTANT = 1u; // the brick was uniform: node made CONSTANT, slot free
+GV_CONST GV_BRICK_RESULT_KEPT_EMPTY = 2u; // empty, kept: the parent's brick is not empty near it
 
 // ---- producer checking mode (VolumeDesc::validateProducers, glsl/gv/validate.glsl) -----------
 // Words of the validation buffer: counts, then the first inconsistent answer found.

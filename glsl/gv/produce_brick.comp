@@ -116,6 +116,6 @@ void main() {
         gv_results[resultIndex] = GV_BRICK_RESULT_CONSTANT;
     } else {
         gv_nodes[node].y = slot;
-        gv_results[resultIndex] = GV_BRICK_RESULT_DATA;
+        gv_results[resultIndex] = s_uniform != 0u ? GV_BRICK_RESULT_KEPT_EMPTY : GV_BRICK_RESULT_DATA;
     }
 }

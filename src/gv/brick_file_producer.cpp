@@ -62,12 +62,55 @@ bool BrickFileProducer::locate(const NodeBox& box, uint32_t& level, glm::uvec3& 
     return brick.x < n.x && brick.y < n.y && brick.z < n.z;
 }
 
+std::optional<bool> BrickFileProducer::parentEmptyNear(const NodeBox& box) const {
+    const Pyramid& p = file_->pyramid();
+    if (box.level == 0 || box.level >= p.levels) return std::nullopt;
+    const float parentSize = box.size * 2.0f;  // the pyramid halves: an octree
+    const glm::vec3 parentMin = glm::floor(box.min / parentSize + 1e-3f) * parentSize;
+    const uint32_t level = p.levels - box.level;  // the parent's level in the file (0 = finest)
+    const glm::vec3 i = glm::floor(parentMin / parentSize + 0.5f);
+    const glm::uvec3 n = p.bricks[level];
+    if (i.x < 0.0f || i.y < 0.0f || i.z < 0.0f || i.x >= float(n.x) || i.y >= float(n.y) || i.z >= float(n.z)) return true;
+    const glm::uvec3 brick(i);
+    const IndexEntry& e = file_->entry(p.index(level, brick));
+    const float background = file_->header().background;
+    if ((e.flags & SubtreeEmpty) || e.subtreeMax < options_.threshold) return true;
+    if (e.flags & Uniform) return e.subtreeMin == background;
+    // The children of one parent are classified together: keep its voxels for the next child.
+    thread_local const BrickFile* cachedFile = nullptr;
+    thread_local uint64_t cachedIndex = ~uint64_t(0);
+    thread_local std::vector<float> values;
+    const uint64_t index = p.index(level, brick);
+    if (cachedFile != file_.get() || cachedIndex != index) {
+        file_->readBrick(level, brick, values);
+        ++parentReads_;
+        cachedFile = file_.get();
+        cachedIndex = index;
+    }
+    const uint32_t side = p.side(), border = p.border;
+    const float voxel = parentSize / float(p.brickSize);
+    for (uint32_t z = 0, k = 0; z < side; ++z)
+        for (uint32_t y = 0; y < side; ++y)
+            for (uint32_t x = 0; x < side; ++x, ++k) {
+                const glm::vec3 c = parentMin + (glm::vec3(float(x), float(y), float(z)) - float(border) + 0.5f) * voxel;
+                const glm::vec3 outside = glm::max(glm::max(box.min - c, c - (box.min + box.size)), glm::vec3(0.0f));
+                if (outside.x >= voxel || outside.y >= voxel || outside.z >= voxel) continue;
+                const float v = values[k] < options_.threshold ? background : values[k];
+                if (v != background) return false;
+            }
+    return true;
+}
+
 NodeAnswer BrickFileProducer::classify(const NodeBox& box) const {
     uint32_t level = 0;
     glm::uvec3 brick;
-    if (!locate(box, level, brick)) return NodeAnswer::empty();  // outside the volume: background
+    // Outside the volume: background, empty where the parent's brick is empty near it too.
+    if (!locate(box, level, brick)) return parentEmptyNear(box).value_or(true) ? NodeAnswer::empty() : NodeAnswer::data(false);
     const IndexEntry& e = file_->entry(file_->pyramid().index(level, brick));
-    if ((e.flags & SubtreeEmpty) || e.subtreeMax < options_.threshold) return NodeAnswer::empty();
+    // Empty only where the parent's brick is empty around the node too (the library's rule for
+    // empty nodes, docs/architecture.md): else a brick of background, which blends with it.
+    if ((e.flags & SubtreeEmpty) || e.subtreeMax < options_.threshold)
+        return parentEmptyNear(box).value_or(true) ? NodeAnswer::empty() : NodeAnswer::data(level == 0);
     if (e.flags & SubtreeConstant) return NodeAnswer::constant(packVoxel(ChannelFormat::R16F, glm::vec4(normalise(e.subtreeMin))));
     return NodeAnswer::data(level == 0);
 }

@@ -35,6 +35,12 @@ public:
     std::string name() const override { return "brick file " + file_->path(); }
     NodeAnswer classify(const NodeBox& box) const override;
     BrickResult produceBrick(const NodeBox& box, BrickVoxels& voxels) const override;
+    // From the parent's brick: its index entry where that settles it (empty, uniform), else its
+    // voxels within one parent voxel of the box (a payload read, counted in parentReads()).
+    std::optional<bool> parentEmptyNear(const NodeBox& box) const override;
+    // Payload reads made by parentEmptyNear (classifying the children of a brick reads it once
+    // more than loading it does).
+    uint64_t parentReads() const { return parentReads_.load(); }
 
     const BrickFile& file() const { return *file_; }
     // The tree this producer fills: `base` (pools, workers) with the file's brick geometry, depth,
@@ -55,6 +61,7 @@ public:
 
 private:
     bool locate(const NodeBox& box, uint32_t& level, glm::uvec3& brick) const;
+    mutable std::atomic<uint64_t> parentReads_{0};
     std::shared_ptr<const BrickFile> file_;
     BrickFileProducerOptions options_;
     float scale_ = 1.0f;

@@ -18,6 +18,7 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace gv {
@@ -93,6 +94,16 @@ public:
     bool isGpu() const final { return false; }
     virtual NodeAnswer classify(const NodeBox& box) const = 0;
     virtual BrickResult produceBrick(const NodeBox& box, BrickVoxels& voxels) const = 0;
+    // Whether the parent's brick is empty in channel 0 at every voxel that samples inside `box`
+    // read (those within one parent voxel of it). The library asks before a brick that came out
+    // empty becomes an empty node (the renderer skips those without the level blend; see
+    // docs/architecture.md, "Constant and empty nodes"). Without an answer (the default) it fills
+    // the parent's brick with produceBrick to find out; producers that know cheaply (an index of
+    // empty bricks) answer here and save that fill.
+    virtual std::optional<bool> parentEmptyNear(const NodeBox& box) const {
+        (void)box;
+        return std::nullopt;
+    }
 };
 
 class GpuProducer : public Producer {

@@ -913,6 +913,8 @@ uint32_t Volume::collectGpuResults() {
         if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) {
             cache_->releaseBrick(p.node);
             ++constant;
+        } else if (results[p.resultIndex] == GV_BRICK_RESULT_KEPT_EMPTY) {
+            ++totals_.bricksKeptEmpty;
         }
     totals_.bricksUniform += constant;
     totals_.bricksData += pendingGpu_.size() - constant;
@@ -1039,6 +1041,7 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
     std::vector<BrickResult> results(count);
     std::vector<uint8_t> done(count);
     std::vector<uint32_t> stagingBrick(count, 0);
+    std::vector<uint8_t> keptEmpty(count, 0);  // empty bricks kept for the parent's blend
     for (size_t i = 0; i < count; ++i) stagingBrick[i] = uint32_t((stagingCursor_ + i) % ring);
 
     runCpuJobs(count, deadline, done, [&](size_t i) {
@@ -1075,12 +1078,14 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
             uint32_t found = 0;
             glm::vec3 where(0.0f);
             const NodeBox parent = parentBox(voxels.box());
-            if (!cpuBrickHolds(parent, voxels.box(), parent.voxelSize, 0u, true, found, where)) {
+            const std::optional<bool> known = cpuProducer_->parentEmptyNear(voxels.box());
+            if (!(known ? *known : cpuBrickHolds(parent, voxels.box(), parent.voxelSize, 0u, true, found, where))) {
                 if (r.answer == BrickAnswer::Constant) {  // answered without voxels: write them
                     const uint32_t v = r.constantValue;
                     std::fill_n(channel[0], layout_.wordsPerBrick[0], format0 == ChannelFormat::R16F ? v | (v << 16) : v);
                 }
                 r = {};  // Data
+                keptEmpty[i] = 1;
             }
         }
         if (r.answer == BrickAnswer::Data) {
@@ -1113,6 +1118,7 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
             }
             ++stats.bricksProduced;
             ++totals_.bricksData;
+            totals_.bricksKeptEmpty += keptEmpty[i];
         } else {
             ++totals_.bricksUniform;
             lateOps_.push_back({load.node.index, GV_OP_MAKE_CONSTANT, r.answer == BrickAnswer::Constant ? r.constantValue : 0u, 0u});

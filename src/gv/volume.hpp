@@ -151,6 +151,8 @@ struct ProducerTotals {
     uint64_t nodesEmpty = 0, nodesConstant = 0, nodesData = 0;  // node oracle answers
     uint64_t bricksData = 0;       // bricks kept
     uint64_t bricksUniform = 0;    // bricks found empty or uniform after production: no slot kept
+    uint64_t bricksKeptEmpty = 0;  // of bricksData: empty, yet kept because the parent's brick is
+                                   // not empty near them (an empty node would lose that blend)
 };
 
 // The first answer the checking mode found inconsistent (VolumeDesc::validateProducers).

@@ -245,13 +245,20 @@ TEST_CASE("volume viewer: rendering reads only bricks the index calls non-empty,
     }
     const gv::ProducerTotals totals = volume.producerTotals();
     MESSAGE(file->payloadReads() << " payload reads of " << nonEmpty << " non-empty bricks in the index (" << empty
-                                 << " empty); oracle: " << totals.nodesEmpty << " empty nodes answered without a read");
+                                 << " empty); oracle: " << totals.nodesEmpty << " empty nodes answered without a read; "
+                                 << totals.bricksKeptEmpty << " empty bricks kept for the blend, " << producer->parentReads()
+                                 << " parent reads to classify");
     CHECK(read > 0);
     CHECK(readEmpty == 0);
     CHECK(readUniform == 0);
-    CHECK(file->payloadReads() == read);  // no brick read twice: the cache holds them all
+    // No brick loaded twice (the cache holds them all); classifying a brick's children reads it
+    // once more, to see whether its voxels near an empty child are empty too (parentReads).
+    CHECK(file->payloadReads() == read + producer->parentReads());
+    CHECK(producer->parentReads() <= read);
     CHECK(read <= nonEmpty);
-    CHECK(read == s.bricksProduced + s.bricksConstant);
+    // The other bricks produced are empty in the index and kept as bricks of background where a
+    // neighbour is not empty (the parent's blend needs them; docs/architecture.md), without a read.
+    CHECK(read + totals.bricksKeptEmpty == s.bricksProduced + s.bricksConstant);
     CHECK(totals.nodesEmpty > 0);
 }
 
@@ -522,4 +529,26 @@ TEST_CASE("volume viewer: anisotropic voxels are lit like isotropic ones of the 
     // tree space, as before the inverse transpose, lit it visibly differently: 25.9 dB, mean 4.4.
     CHECK(d.psnr >= 29.0);
     CHECK(d.meanAbs <= 3.0);
+}
+
+TEST_CASE("volume viewer: the checking mode finds the brick index's empty and uniform answers consistent with the level above") {
+    GV_REQUIRE_CONTEXT();
+    const HalfMri& mri = requireHalfMri();
+    auto file = std::make_shared<gv::BrickFile>(mri.brickFile);
+    auto producer = std::make_shared<gv::BrickFileProducer>(file);
+    gv::VolumeDesc desc = producer->treeDesc(baseDesc(), true);
+    desc.validateProducers = true;
+    gv::Volume volume(desc, producer);
+    volume.setTransferFunction(gvexample::viewerTransferFunction("mri"));
+    gv::RenderTarget target(kSize, kSize);
+    for (float azimuth : {30.0f, -50.0f}) {
+        const gv::Camera camera =
+            gvexample::withModel(gvexample::orbitCamera(azimuth, 10.0f, 4.4f, 1.0f), gvexample::viewerModel(*producer));
+        CHECK(volume.renderFrame(camera, target, finestQuality()).converged);
+    }
+    const gv::ProducerValidation v = volume.producerValidation();
+    MESSAGE(v.checked << " empty/constant answers checked, " << v.inconsistent << " inconsistent"
+                      << (v.hasFirst ? ", first: " + v.first.describe(producer->name()) : std::string()));
+    CHECK(v.checked > 0);
+    CHECK(v.inconsistent == 0);
 }
