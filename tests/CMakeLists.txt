@@ -18,7 +18,7 @@ set(GV_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 
 add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp
-            common/volume_files.cpp)
+            common/volume_files.cpp common/sphere_scene.cpp)
 target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest ZLIB::ZLIB)
 target_include_directories(gv_test_common SYSTEM PUBLIC ${GV_NIFTI_INCLUDE_DIR})
 target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -89,6 +89,15 @@ if(GV_BUILD_GL_TESTS)
     doctest_discover_tests(gv_tests_gl TEST_PREFIX "gl-${backend}/" EXTRA_ARGS --gv-backend=${backend}
       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
   endforeach()
+  # Cases run on one backend only: images at the size users see (512^2, 10-25 s of a 2-core
+  # llvmpipe a view) and the producer checking mode, whose findings do not depend on the GL
+  # backend. Both backends run the same llvmpipe shaders: a second run would only cost time.
+  add_executable(gv_tests_gl_once main.cpp gl/test_user_size.cpp gl/test_validation.cpp)
+  target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common)
+  target_include_directories(gv_tests_gl_once PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  gv_set_warnings(gv_tests_gl_once)
+  doctest_discover_tests(gv_tests_gl_once TEST_PREFIX "gl-egl/" EXTRA_ARGS --gv-backend=egl
+    PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
 
   # The example executables themselves: 01 (GPU producer) and 02 (CPU producer) must agree.
   add_executable(gv_image_diff tools/image_diff.cpp)
@@ -104,6 +113,12 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+    # `./gv.sh example`: example 01 at its defaults (512^2), the PNG against the analytic sphere,
+    # no outlier allowed (01-equals-02 renders at 128^2).
+    add_test(NAME examples/01-default-image-outliers
+      COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-01-simple-sphere> -DCHECK=$<TARGET_FILE:gv_sphere_check>
+              -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_default_image.cmake)
+    set_tests_properties(examples/01-default-image-outliers PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS gl)
     add_test(NAME examples/06-volume-viewer
       COMMAND ${CMAKE_COMMAND} -DVIEWER=$<TARGET_FILE:gv-06-volume-viewer> -DCONVERT=$<TARGET_FILE:gv-convert>
               -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/volume_viewer_smoke.cmake)

@@ -1,8 +1,10 @@
 // Acceptance tests of the ray-guided core on the simple sphere (issue: Ray-guided core).
-// Images are 128^2 or smaller so the suite stays fast on a 2-core llvmpipe.
+// Images are 128^2 or smaller so the suite stays fast on a 2-core llvmpipe; the sphere at the
+// size users see (512^2) is in tests/gl/test_user_size.cpp, run on one backend only.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
 #include "common/sphere_reference.hpp"
+#include "common/sphere_scene.hpp"
 #include "harness.hpp"
 #include "sphere.hpp"
 
@@ -14,46 +16,22 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <fstream>
 #include <memory>
+#include <string>
 
 namespace {
 
 using gvexample::SphereParams;
-
-std::shared_ptr<const gv::Producer> gpuSphere() { return std::make_shared<gvexample::SphereGpuProducer>(); }
-std::shared_ptr<const gv::Producer> cpuSphere() { return std::make_shared<gvexample::SphereCpuProducer>(); }
-
-gv::VolumeDesc treeDesc(uint32_t maxDepth = 10, uint32_t bricks = 0, uint32_t branching = 2,
-                        gv::PoolPlacement placement = gv::PoolPlacement::Auto) {
-    gv::VolumeDesc d;
-    d.tree.maxDepth = maxDepth;
-    d.tree.branching = branching;
-    d.tree.brickCount = bricks;
-    d.tree.brickPoolBytes = size_t(24) << 20;
-    d.tree.nodePoolBytes = size_t(4) << 20;
-    d.tree.placement = placement;
-    d.workerThreads = 2;
-    return d;
-}
-
-gv::Camera camera(float azimuth = 30.0f, float elevation = 20.0f) {
-    return gvexample::orbitCamera(azimuth, elevation, 3.2f, 1.0f);
-}
-
-gv::RenderOptions quality() {
-    gv::RenderOptions o;
-    o.mode = gv::RenderMode::Quality;
-    return o;
-}
-
-gv::Image renderImage(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& cam,
-                      const gv::RenderOptions& options, gv::FrameStats* stats = nullptr) {
-    const gv::FrameStats s = volume.renderFrame(cam, target, options);
-    if (stats) *stats = s;
-    gv::gl::checkGlError("renderFrame");
-    return gv::readTexture(target.color);
-}
+using gvtest::camera;
+using gvtest::checkAgainstAnalytic;
+using gvtest::cpuSphere;
+using gvtest::gpuSphere;
+using gvtest::quality;
+using gvtest::renderImage;
+using gvtest::treeDesc;
 
 long residentKiB() {
     std::ifstream statm("/proc/self/statm");
@@ -87,9 +65,7 @@ TEST_CASE("sphere: quality mode converges to zero requests and matches the analy
     CHECK(s.converged);
     CHECK(s.lastRequests == 0);
     CHECK(s.starved == 0);
-    const gv::Image reference = gvtest::renderSphereReference(SphereParams{}, camera(), 128, 128);
-    const gv::ImageDiff d = gvtest::checkImage(image, reference, "sphere_vs_analytic", {255, 255.0, 35.0});
-    MESSAGE("PSNR vs analytic reference: " << d.psnr << " dB, mean " << d.meanAbs);
+    checkAgainstAnalytic(image, camera(), "sphere_vs_analytic", 35.0);
     // llvmpipe is deterministic; the tolerance covers other Mesa versions' rounding.
     gvtest::checkGolden(image, "core/sphere_gpu_quality", {24, 0.5, 0.0});
 }
@@ -339,9 +315,8 @@ TEST_CASE("sphere: a 27-tree (N = 3) renders the sphere correctly") {
     gv::FrameStats s;
     const gv::Image image = renderImage(volume, target, camera(), quality(), &s);
     CHECK(s.converged);
-    const gv::Image reference = gvtest::renderSphereReference(SphereParams{}, camera(), 128, 128);
-    const gv::ImageDiff d = gvtest::checkImage(image, reference, "sphere_n3", {255, 255.0, 30.0});
-    MESSAGE("N = 3: PSNR " << d.psnr << " dB, " << s.bricksProduced << " bricks");
+    checkAgainstAnalytic(image, camera(), "sphere_n3", 30.0);
+    MESSAGE("N = 3: " << s.bricksProduced << " bricks");
 }
 
 TEST_CASE("sphere: depth output and an input depth texture follow GL window-space conventions") {
