@@ -1,6 +1,6 @@
 // Dense baseline, step 1: fills RGBA8 colour and normal 3D textures at resolution R with the
 // same producer function the sparse tree uses (gv_produce_voxel), voxel size 1/R.
-#include "gv/layout.glsl"
+#include "gv/config.glsl"  // the producer may read the configuration block (GV_BRANCHING, ...)
 #include "gv_producer.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;

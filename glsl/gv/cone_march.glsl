@@ -171,6 +171,56 @@ void gv_composite_(inout GvMarchResult r, vec4 straight, float dt, float voxelSi
     if (r.hitT < 0.0 && r.color.a >= 0.5) r.hitT = t;
 }
 
+// Internal: a coarse sample's opacity restated per fine voxel (opacity is per voxel of its own
+// level), premultiplied.
+vec4 gv_coarse_per_fine_(vec4 coarse) {
+    float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
+    return coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
+}
+
+// Internal: shades a premultiplied sample (`normal` not yet unit, 0 for none) and composites it
+// over a segment of length dt.
+void gv_lay_sample_(inout GvMarchResult r, GvRay ray, vec4 premul, vec3 normal, vec3 p, float t, uint level,
+                    float voxelSize, uint slot, vec3 u, float dt) {
+    GvSample s;
+    s.color = vec4(premul.rgb / premul.a, premul.a);
+    float len = length(normal);
+    s.normal = len > 1e-6 ? normal / len : vec3(0.0);
+    s.position = p;
+    s.viewDir = -ray.dir;
+    s.t = t;
+    s.level = level;
+    s.voxelSize = voxelSize;
+    s.slot = slot;
+    s.brickCoord = u;
+    gv_composite_(r, gv_shade(s), dt, voxelSize, t);
+}
+
+// Internal: marches a constant node of the wanted level (box d.boxMin, d.boxSize, value `value`,
+// premultiplied) as a brick of that value blended with the parent's brick (d.slot, one level
+// above: the descent's deepest brick) by `fineWeight` < 1, as a stored brick of the value would
+// be. A constant has no normal: the blend's is the coarse level's, else the ray's last one.
+void gv_march_constant_blend_(inout GvMarchResult r, GvRay ray, inout float t, float tExit, GvDescent d, vec4 value,
+                              float fineWeight, inout vec3 lastNormal) {
+    float voxelSize = d.boxSize / float(GV_BRICK_SIZE);
+    while (t < tExit && !gv_stop(r)) {
+        vec3 p = ray.origin + t * ray.dir;
+        float diameter = gv_cone_diameter(ray, t);
+        float dt = max(voxelSize, diameter) * gv_step_factor;
+        vec3 uCoarse = gv_brick_coord(p, d.slotMin, d.slotSize);
+        vec4 premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, d.slot, uCoarse)), value, fineWeight);
+        r.steps += 1u;
+        vec3 normal = vec3(0.0);
+        if (GV_NORMALS == GV_NORMALS_STORED) normal = gv_sample_brick(1u, d.slot, uCoarse).xyz * 2.0 - 1.0;
+        else if (GV_NORMALS == GV_NORMALS_GRADIENT) normal = gv_gradient_normal(d.slot, uCoarse);
+        if (dot(normal, normal) > 1e-12) lastNormal = normal;
+        else normal = lastNormal;
+        gv_lay_sample_(r, ray, premul, normal, p, t, d.level, voxelSize, 0u, vec3(0.0), min(dt, tExit - t));
+        t += dt;
+        if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
+    }
+}
+
 // Public: marches one cone through the tree.
 GvMarchResult gv_cone_march(GvRay ray) {
     GvMarchResult r;
@@ -186,8 +236,8 @@ GvMarchResult gv_cone_march(GvRay ray) {
     // data behind it is produced only after the region proves transparent ("pay only for what
     // you see", also while the cache fills up).
     bool ask = true;
-    // The unit normal of the last sample that had one (0 before any): what a constant region,
-    // which has none of its own, is lit with.
+    // The normal of the last lit sample (not unit; 0 before any): what a constant region, which
+    // has none of its own, is lit with (normalised where used).
     vec3 lastNormal = vec3(0.0);
     // Bounds the loop on degenerate input; a ray that hits it is reported (GV_REQUEST_TRUNCATED
     // in the request header), so a frame is never called converged while rays give up.
@@ -242,94 +292,62 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // surface (the dark specks of 512^2 spheres). An empty node must be empty at the level
         // above too (the producer's rule, checked by VolumeDesc::validateProducers), so skipping
         // it loses nothing of the blend.
-        bool constant = (d.words.x & GV_NODE_CONSTANT_BIT) != 0u;
-        vec4 constantValue = vec4(0.0);
-        if (constant) {
-            constantValue = gv_constant_value(d.words.y);
-            bool blend = constantValue.a > 0.0 && d.level == target && d.slot != 0u && d.slotLevel + 1u == d.level &&
-                         lod - float(target) + 1.0 < 1.0;
-            if (!blend) {
-                if (constantValue.a > 0.0) {
-                    // A constant region has no normal of its own: it is lit with the normal the
-                    // ray brought into it (the last lit sample's, continuous across the face),
-                    // so light left on entry shades like the surface in front, not ambient only.
-                    GvSample s;
-                    s.color = vec4(constantValue.rgb / constantValue.a, constantValue.a);
-                    s.normal = lastNormal;
-                    s.position = p;
-                    s.viewDir = -ray.dir;
-                    s.t = t;
-                    s.level = d.level;
-                    s.voxelSize = d.boxSize / float(GV_BRICK_SIZE);
-                    s.slot = 0u;
-                    s.brickCoord = vec3(0.0);
-                    gv_composite_(r, gv_shade(s), tExit - t, d.boxSize / float(GV_BRICK_SIZE), t);
-                }
-                t = tExit + nudge;
+        if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) {
+            vec4 value = gv_constant_value(d.words.y);
+            float fineWeight = lod - float(target) + 1.0;
+            if (value.a > 0.0 && d.words.y != 0u && d.level == target && d.slot != 0u && d.slotLevel + 1u == d.level &&
+                fineWeight < 1.0) {
+                gv_march_constant_blend_(r, ray, t, tExit, d, value, fineWeight, lastNormal);
+                if (t >= tExit) t = tExit + nudge;
                 continue;
             }
-        } else if (d.slot == 0u) {  // nothing loaded on the path yet: transparent this frame
+            if (value.a > 0.0) {
+                // A constant region has no normal of its own: it is lit with the normal the ray
+                // brought into it (the last lit sample's, continuous across the face), so light
+                // left on entry shades like the surface in front, not with ambient only.
+                float voxelSize = d.boxSize / float(GV_BRICK_SIZE);
+                gv_lay_sample_(r, ray, value, lastNormal, p, t, d.level, voxelSize, 0u, vec3(0.0), tExit - t);
+            }
+            t = tExit + nudge;
+            continue;
+        }
+        if (d.slot == 0u) {  // nothing loaded on the path yet: transparent this frame
             t = tExit + nudge;
             continue;
         }
 
-        // MARCH BRICK: sample the deepest loaded brick (or the constant node's value) until the
-        // node box ends, the cone outgrows the level, or the ray is opaque. The fine level is
-        // blended with the loaded brick one level above it by fract(lod).
-        float voxelSize = (constant ? d.boxSize : d.slotSize) / float(GV_BRICK_SIZE);
-        uint fineSlot = constant ? 0u : d.slot;
-        uint coarseSlot = constant ? d.slot : d.parentSlot;
-        vec3 coarseMin = constant ? d.slotMin : d.parentMin;
-        float coarseSize = constant ? d.slotSize : d.parentSize;
-        bool exact = constant || d.slotLevel == target;  // blend only when the wanted level is present
-        float fineWeight = exact && coarseSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+        // MARCH BRICK: sample the deepest loaded brick until the node box ends, the cone
+        // outgrows the brick's level, or the ray is opaque.
+        float voxelSize = d.slotSize / float(GV_BRICK_SIZE);
+        bool exact = d.slotLevel == target;  // blend only when the wanted level is present
+        float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
         while (t < tExit && !gv_stop(r)) {
             p = ray.origin + t * ray.dir;
             float diameter = gv_cone_diameter(ray, t);
             float dt = max(voxelSize, diameter) * gv_step_factor;
-            vec3 u = constant ? vec3(0.0) : gv_brick_coord(p, d.slotMin, d.slotSize);
-            vec4 premul = constant ? constantValue : gv_sample_brick(0u, fineSlot, u);
+            vec3 u = gv_brick_coord(p, d.slotMin, d.slotSize);
+            vec4 premul = gv_sample_brick(0u, d.slot, u);
             vec3 uCoarse = vec3(0.0);
             if (fineWeight < 1.0) {
-                uCoarse = gv_brick_coord(p, coarseMin, coarseSize);
-                vec4 coarse = gv_sample_brick(0u, coarseSlot, uCoarse);
-                // Opacity is per voxel of its own level: restate the coarse one per fine voxel.
-                float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
-                coarse = coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
-                premul = mix(coarse, premul, fineWeight);
+                uCoarse = gv_brick_coord(p, d.parentMin, d.parentSize);
+                premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, d.parentSlot, uCoarse)), premul, fineWeight);
             }
             r.steps += 1u;
             if (premul.a > 1e-4) {
                 // Only samples that contribute pay for the other channels.
                 vec3 normal = vec3(0.0);
                 if (GV_NORMALS == GV_NORMALS_STORED) {
-                    // A constant value has no normal: the coarse level's is the blend's.
-                    if (constant) {
-                        normal = gv_sample_brick(1u, coarseSlot, uCoarse).xyz * 2.0 - 1.0;
-                    } else {
-                        normal = gv_sample_brick(1u, fineSlot, u).xyz * 2.0 - 1.0;
-                        if (fineWeight < 1.0)
-                            normal = mix(gv_sample_brick(1u, coarseSlot, uCoarse).xyz * 2.0 - 1.0, normal, fineWeight);
-                    }
+                    normal = gv_sample_brick(1u, d.slot, u).xyz * 2.0 - 1.0;
+                    if (fineWeight < 1.0)
+                        normal = mix(gv_sample_brick(1u, d.parentSlot, uCoarse).xyz * 2.0 - 1.0, normal, fineWeight);
                 } else if (GV_NORMALS == GV_NORMALS_GRADIENT) {
                     // Not stored: the seed's trade-off of memory and production time for
-                    // render time (six more taps for samples that contribute only). A constant
-                    // value's gradient is zero: the blend's is the coarse level's.
-                    normal = constant ? gv_gradient_normal(coarseSlot, uCoarse) : gv_gradient_normal(fineSlot, u);
+                    // render time (six more taps for samples that contribute only).
+                    normal = gv_gradient_normal(d.slot, u);
                 }
-                GvSample s;
-                s.color = vec4(premul.rgb / premul.a, premul.a);
-                float len = length(normal);
-                s.normal = len > 1e-6 ? normal / len : (constant ? lastNormal : vec3(0.0));
-                if (len > 1e-6) lastNormal = s.normal;
-                s.position = p;
-                s.viewDir = -ray.dir;
-                s.t = t;
-                s.level = constant ? d.level : d.slotLevel;
-                s.voxelSize = voxelSize;
-                s.slot = fineSlot;
-                s.brickCoord = u;
-                gv_composite_(r, gv_shade(s), min(dt, tExit - t), voxelSize, t);
+                if (dot(normal, normal) > 1e-12) lastNormal = normal;
+                gv_lay_sample_(r, ray, premul, normal, p, t, d.slotLevel, voxelSize, d.slot, u,
+                               min(dt, tExit - t));
             } else {
                 // Empty here: trilinear filtering spreads any non-empty voxel over two voxels
                 // along the ray, so a one-voxel step cannot jump over it.
