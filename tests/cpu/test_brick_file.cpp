@@ -254,7 +254,7 @@ TEST_CASE("brick file: damaged files are refused naming the field, a corrupt pay
                 gv::ErrorCode::BadFile, {"payload.gvb", ("brick " + std::to_string(victim)).c_str(), "checksum", "convert"});
 }
 
-TEST_CASE("brick file producer: the oracle answers from the index alone, bricks read once each, the model keeps the physical shape") {
+TEST_CASE("brick file producer: the oracle answers from the index and an empty brick's parent, bricks read once each, the model keeps the physical shape") {
     const glm::uvec3 dims(30, 21, 12);
     const std::vector<float> values = gvtest::testVolume(dims);
     auto source = memorySource(dims, values, {1.0f, 1.0f, 2.5f});
@@ -283,21 +283,28 @@ TEST_CASE("brick file producer: the oracle answers from the index alone, bricks 
                     const gv::NodeAnswer a = producer.classify(box);
                     const uint32_t level = p.levels - 1 - t;
                     const bool inside = x < p.bricks[level].x && y < p.bricks[level].y && z < p.bricks[level].z;
+                    // Empty in the index (or beyond the volume, in the tree's cube) is an empty node
+                    // only where the parent's voxels near it are background too; else a brick of
+                    // background, which blends with the parent (docs/architecture.md, "Constant and
+                    // empty nodes"). Finding out reads the parent's brick: producer.parentReads().
+                    const bool parentEmpty = producer.parentEmptyNear(box).value_or(true);
                     if (!inside) {
-                        CHECK(a.kind == gv::NodeKind::Empty);  // the tree cube beyond the volume
-                        ++empty;
+                        CHECK(a.kind == (parentEmpty ? gv::NodeKind::Empty : gv::NodeKind::Data));
+                        empty += parentEmpty;
                         continue;
                     }
                     const IndexEntry& e = file->entry(p.index(level, {x, y, z}));
-                    const gv::NodeKind want = (e.flags & SubtreeEmpty) ? gv::NodeKind::Empty
+                    const bool indexEmpty = (e.flags & SubtreeEmpty) != 0;
+                    const gv::NodeKind want = indexEmpty ? (parentEmpty ? gv::NodeKind::Empty : gv::NodeKind::Data)
                                               : (e.flags & SubtreeConstant) ? gv::NodeKind::Constant : gv::NodeKind::Data;
                     CHECK(a.kind == want);
                     CHECK(a.terminal == (want == gv::NodeKind::Data && level == 0));
                     empty += want == gv::NodeKind::Empty;
                     constant += want == gv::NodeKind::Constant;
-                    if (want != gv::NodeKind::Data) continue;
+                    if (want != gv::NodeKind::Data || indexEmpty) continue;
                     ++data;
-                    CHECK(file->payloadReads() == 2 * produced);  // classify read nothing (2: the test reads each brick too)
+                    // classify read only parents of empty bricks (2: the test reads each brick too)
+                    CHECK(file->payloadReads() == 2 * produced + producer.parentReads());
                     gv::BrickVoxels voxels(layout, box, channels);
                     const gv::BrickResult r = producer.produceBrick(box, voxels);
                     CHECK(r.answer == gv::BrickAnswer::Data);
@@ -313,8 +320,10 @@ TEST_CASE("brick file producer: the oracle answers from the index alone, bricks 
     CHECK(data > 0);
     CHECK(empty > 0);
     MESSAGE(data << " data, " << empty << " empty, " << constant << " constant nodes; " << file->payloadReads() << " payload reads");
-    // The test's own readBrick read each data brick once more: two reads per non-uniform one.
-    CHECK(file->payloadReads() == 2 * produced);
+    // The test's own readBrick read each data brick once more: two reads per non-uniform one,
+    // and the parents of empty bricks were read to classify them.
+    CHECK(file->payloadReads() == 2 * produced + producer.parentReads());
+    CHECK(producer.parentReads() > 0);
 
     // World extent of the volume: dims * spacing, largest side 2, centred.
     const glm::mat4 m = producer.model();
