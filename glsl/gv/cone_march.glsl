@@ -277,9 +277,13 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // Step past the exit face. Deep nodes are smaller than the float spacing of tree
         // coordinates times a safety factor (level 11 and below for coordinates near 1): the
         // nudge must then follow the magnitude of the coordinates, or origin + t*dir rounds back
-        // into the box it left and the ray never advances.
-        float scale = max(1.0, max(abs(t), max(abs(ray.origin.x), max(abs(ray.origin.y), abs(ray.origin.z)))));
-        float nudge = max(d.boxSize * 1e-4, 4.0 * 1.1920929e-7 * scale);
+        // into the box it left and the ray never advances. Two ulps of the largest of |p| and t
+        // at the exit (|origin| <= |p| + t): not 4 * 2^-23 * max(1, ...), which is 4.8e-7 for any
+        // camera in the cube, 4 voxels of level 20, and skipped the coverage ramp into constant
+        // interior nodes (dark specks of deep zooms, tests/gl/test_deep_zoom.cpp).
+        vec3 exitAbs = abs(ray.origin + tExit * ray.dir);
+        float magnitude = max(max(exitAbs.x, exitAbs.y), max(exitAbs.z, abs(tExit)));
+        float nudge = max(d.boxSize * 1e-4, 2.0 * 1.1920929e-7 * exp2(floor(log2(max(magnitude, 1e-30)))));
 
         // SKIP: constant regions cost one node; empty ones are jumped over.
         // What a constant answer means (docs/architecture.md, "Constant and empty nodes"): the
@@ -321,6 +325,11 @@ GvMarchResult gv_cone_march(GvRay ray) {
         float voxelSize = d.slotSize / float(GV_BRICK_SIZE);
         bool exact = d.slotLevel == target;  // blend only when the wanted level is present
         float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+        // A point nearly on a face rounds (1 ulp of p: half a voxel at level 20) into the node
+        // the ray is about to enter or has left; its exit then lies at or behind t. March it half
+        // a voxel anyway (its border voxels are the neighbour's): a zero-length march, repeated
+        // nudge by nudge, crossed the shell of grazing rays without a sample.
+        tExit = max(tExit, min(t + 0.5 * voxelSize, ray.tMax));
         while (t < tExit && !gv_stop(r)) {
             p = ray.origin + t * ray.dir;
             float diameter = gv_cone_diameter(ray, t);
