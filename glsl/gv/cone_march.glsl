@@ -283,7 +283,8 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // interior nodes (dark specks of deep zooms, tests/gl/test_deep_zoom.cpp).
         vec3 exitAbs = abs(ray.origin + tExit * ray.dir);
         float magnitude = max(max(exitAbs.x, exitAbs.y), max(exitAbs.z, abs(tExit)));
-        float nudge = max(d.boxSize * 1e-4, 2.0 * 1.1920929e-7 * exp2(floor(log2(max(magnitude, 1e-30)))));
+        float binade = uintBitsToFloat(floatBitsToUint(magnitude) & 0x7F800000u);  // 2^floor(log2): one AND
+        float nudge = max(d.boxSize * 1e-4, 2.0 * 1.1920929e-7 * binade);
 
         // SKIP: constant regions cost one node; empty ones are jumped over.
         // What a constant answer means (docs/architecture.md, "Constant and empty nodes"): the

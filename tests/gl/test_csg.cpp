@@ -1,8 +1,10 @@
 // The CSG scene example's producer (issue: Procedural producers, item 3; examples/05-csg-scene):
-// a golden image, an independent reference (CPU sphere tracing of the C++ twin of the field), the
-// GPU bricks against the C++ twin, the node oracle's bound, and edits: invalidating what an edit
-// changed re-produces a fraction of the bricks and gives the image of a fresh volume.
-// Images are 96^2 and the tree 1024^3 virtual voxels: llvmpipe on 2 cores.
+// a golden image, an independent reference at 256^2 (CPU sphere tracing of the C++ twin of the
+// field, tests/common/field_reference.hpp), the GPU bricks against the C++ twin, the node oracle's
+// bound, and edits: invalidating what an edit changed re-produces a fraction of the bricks and
+// gives the image of a fresh volume. Images are 96^2 but for the reference's, the tree 1024^3
+// virtual voxels: llvmpipe on 2 cores.
+#include "common/field_reference.hpp"
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
 #include "csg.hpp"
@@ -18,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <vector>
@@ -198,72 +201,111 @@ TEST_CASE("csg: the node oracle's answers hold everywhere in the node (1-Lipschi
     CHECK(outsideBounds == 0);
 }
 
-TEST_CASE("csg: silhouette agrees with CPU sphere tracing of the C++ field") {
+// ---- At 256^2 against the independent reference -----------------------------------------------
+// 96^2 PSNR comparisons once hid a few hundred dark specks on the sphere. This case compares at
+// 256^2 with CPU sphere tracing of the C++ twin of the field, lit as the renderer lights
+// (gvtest::renderCsgReference: the colour and the analytic gradient that the producer stores,
+// ambient + Lambert from the default light; silhouettes and colour edges 4x4-supersampled), by
+// three measures:
+//   outliers    no pixel off by more than 24/255 two pixels away from the reference's edges
+//               (silhouettes, colour and shading steps), and a PSNR floor;
+//   window      a pixel outside the range of the reference's 3x3 neighbourhood by more than 24
+//               (no edge band, so it sees the bite's rim, which the band hides) must be what the
+//               producer's voxels give there (gvtest::csgVoxelModel: csgVoxel on each level's
+//               regular grid, reconstructed and marched as the renderer documents it, no tree),
+//               else the tree, the oracle or the renderer is wrong there;
+//   silhouette  coverage (alpha >= 128) agrees, and the mean difference where both are opaque.
+// Measured on llvmpipe (Mesa 22.3.6), 256^2: 0 outliers among 54.9k counted pixels (24.3k of the
+// reference's 32.2k opaque ones), max deviation 17 there; PSNR 29.10 dB; 105 window outliers,
+// all on the rim of the bite, where the voxels blend the box face's normal with the cut's (a
+// bright line a pixel wide, up to 64 steps above the reference, a dark one on the shadowed
+// side), all explained by the voxel model (worst 2 steps against it; over the whole image the
+// model agrees within 6 steps, PSNR 56.7 dB). The previous reference (2x2 rays everywhere)
+// measures 28.9 dB here (0 outliers, max 17), 24.8 dB at 96^2. 35 rounds and 9.1k bricks of 8 kB
+// cold (the 24 MiB pool of the other cases starves at 256^2: never converged, 341 outliers in
+// the blurred coarse regions left); a 128^2 render first converges the coarse levels in cheap
+// rounds: 21 + 24 rounds, 9.5 s of CPU instead of 10.3 (the same image).
+namespace {
+
+constexpr int kRefSize = 256;
+constexpr double kRefPsnrFloor = 28.0;  // measured 29.10 dB
+
+} // namespace
+
+TEST_CASE("csg: a 256^2 render has no outlier against CPU sphere tracing of the C++ field") {
     GV_REQUIRE_CONTEXT();
     const auto start = std::chrono::steady_clock::now();
-    const Rendered r = renderFresh(gvexample::defaultCsgScene());
+    const std::clock_t cpuStart = std::clock();
+    gv::VolumeDesc desc = treeDesc();
+    desc.tree.brickPoolBytes = size_t(80) << 20;  // 10k slots of 8 kB (two RGBA8 channels of 10^3)
+    gv::Volume volume(desc, std::make_shared<CsgGpuProducer>());
+    {
+        gv::RenderTarget coarse(kRefSize / 2, kRefSize / 2);
+        REQUIRE(render(volume, coarse).stats.converged);
+    }
+    gv::RenderTarget target(kRefSize, kRefSize);
+    const Rendered r = render(volume, target);
     REQUIRE(r.stats.converged);
-    const double gvSeconds = seconds(start);
+    const double gvSeconds = seconds(start), gvCpu = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
 
-    // Reference: 2x2 rays per pixel from the near plane, clipped to the unit cube like the
-    // renderer's rays, sphere traced through the C++ field; shaded with the renderer's default
-    // Lambert formula, the field's colour and its gradient.
     const CsgScene scene = gvexample::defaultCsgScene();
-    const gv::Camera cam = camera();
-    const glm::mat4 treeFromNdc = glm::inverse(cam.projection * cam.view * cam.model);
-    const gv::RenderOptions defaults;
-    const glm::vec3 light = glm::normalize(defaults.lightDirection);
-    auto unproject = [&](glm::vec2 ndc, float z) {
-        const glm::vec4 h = treeFromNdc * glm::vec4(ndc, z, 1.0f);
-        return glm::vec3(h) / h.w;
-    };
-    gv::Image reference(kSize, kSize);
-    size_t agree = 0, gvHits = 0, refHits = 0;
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x) {
-            glm::vec4 sum(0.0f);
-            for (int s = 0; s < 4; ++s) {
-                const glm::vec2 pixel(float(x) + 0.25f + 0.5f * float(s & 1), float(y) + 0.25f + 0.5f * float(s >> 1));
-                const glm::vec2 ndc = pixel / float(kSize) * 2.0f - 1.0f;
-                const glm::vec3 o = unproject(ndc, -1.0f), d = glm::normalize(unproject(ndc, 1.0f) - o);
-                const glm::vec3 t1 = (glm::vec3(0.0f) - o) / d, t2 = (glm::vec3(1.0f) - o) / d;
-                const glm::vec3 tn = glm::min(t1, t2), tf = glm::max(t1, t2);
-                const float enter = std::max(0.0f, std::max(tn.x, std::max(tn.y, tn.z)));
-                const float exit = std::min(tf.x, std::min(tf.y, tf.z));
-                if (exit < enter) continue;
-                const float t = gvexample::csgTrace(scene, o, d, enter, exit, 1e-5f);
-                if (t < 0.0f) continue;
-                const gvexample::CsgValue v = gvexample::csgEvaluate(scene, o + t * d);
-                const glm::vec3 n = glm::normalize(v.gradient);
-                const float diffuse = std::max(glm::dot(n, light), 0.0f);
-                sum += glm::vec4(v.colour * (defaults.ambient + (1.0f - defaults.ambient) * diffuse), 1.0f);
-            }
-            sum /= 4.0f;
-            uint8_t* p = reference.pixel(x, kSize - 1 - y);  // image row 0 is the top
-            for (int k = 0; k < 4; ++k) p[k] = uint8_t(std::lround(std::clamp(sum[k], 0.0f, 1.0f) * 255.0f));
-            const bool refHit = p[3] >= 128, gvHit = r.image.pixel(x, kSize - 1 - y)[3] >= 128;
-            agree += refHit == gvHit;
-            refHits += refHit;
-            gvHits += gvHit;
-        }
-    const double agreement = double(agree) / double(kSize * kSize);
-    // Shading where both are opaque (silhouettes and creases aside, where the voxel ramp and the
-    // reference's 2x2 rays anti-alias differently).
+    size_t rays = 0;
+    const gv::Image reference = gvtest::renderCsgReference(scene, camera(), kRefSize, kRefSize, quality(), &rays);
+    const double refSeconds = seconds(start) - gvSeconds;
+
+    gvtest::Tolerance tolerance{255, 255.0, kRefPsnrFloor};
+    tolerance.outlierThreshold = 24;
+    tolerance.maxOutliers = 0;
+    tolerance.edgeMargin = 2;
+    const gvtest::ImageCheck c = gvtest::checkImage(r.image, reference, "csg_256_vs_sphere_traced", tolerance);
+    const gvtest::CountedShare share = gvtest::countedShare(c.outliers, reference);
+
+    const gvtest::WindowReport window = gvtest::countWindowOutliers(r.image, reference, 24, 1);
+    const gvtest::Explanation why = gvtest::explainPixels(
+        r.image, window.where, gvtest::csgVoxelModel(scene, treeDesc().tree.maxDepth), camera(), quality());
+    for (size_t i = 0; i < why.where.size() && i < 8; ++i) {
+        const uint8_t* p = r.image.pixel(why.where[i].x, why.where[i].y);
+        const uint8_t* q = reference.pixel(why.where[i].x, why.where[i].y);
+        const glm::vec4 m = why.model[i] * 255.0f;
+        MESSAGE("unexplained (" << why.where[i].x << ", " << why.where[i].y << "): GigaVoxels " << int(p[0])
+                                << " " << int(p[1]) << " " << int(p[2]) << " " << int(p[3]) << ", reference "
+                                << int(q[0]) << " " << int(q[1]) << " " << int(q[2]) << " " << int(q[3])
+                                << ", voxel model " << m.r << " " << m.g << " " << m.b << " " << m.a);
+    }
+    if (why.unexplained) {
+        gv::writePng(gvtest::outputPath("csg_256_window.png"), window.map);  // yellow: outside the 3x3 range
+        gv::writePng(gvtest::outputPath("csg_256.actual.png"), r.image);
+        gv::writePng(gvtest::outputPath("csg_256.expected.png"), reference);
+    }
+
+    size_t agree = 0, refHits = 0, channels = 0;
     double interior = 0.0;
-    size_t channels = 0;
-    for (size_t i = 0; i < reference.rgba.size(); i += 4)
-        if (reference.rgba[i + 3] == 255 && r.image.rgba[i + 3] == 255)
-            for (size_t c = 0; c < 3; ++c, ++channels) interior += std::abs(int(r.image.rgba[i + c]) - int(reference.rgba[i + c]));
+    for (size_t i = 0; i < reference.rgba.size(); i += 4) {
+        const bool refHit = reference.rgba[i + 3] >= 128, gvHit = r.image.rgba[i + 3] >= 128;
+        agree += refHit == gvHit;
+        refHits += refHit;
+        if (reference.rgba[i + 3] == 255 && r.image.rgba[i + 3] >= 250)
+            for (size_t k = 0; k < 3; ++k, ++channels)
+                interior += std::abs(int(r.image.rgba[i + k]) - int(reference.rgba[i + k]));
+    }
+    const double agreement = double(agree) / double(kRefSize * kRefSize);
     interior /= double(std::max<size_t>(channels, 1));
-    const gv::ImageDiff d = gvtest::checkImage(r.image, reference, "csg_vs_sphere_traced", {255, 255.0, 22.0});
-    MESSAGE("silhouette agreement " << agreement * 100.0 << " % (" << kSize * kSize - agree << " pixels differ; hits: "
-                                    << gvHits << " GigaVoxels, " << refHits << " reference); shaded image vs reference: "
-                                    << d.psnr << " dB PSNR, mean " << d.meanAbs << " steps, " << interior
-                                    << " steps where both are opaque; GigaVoxels " << gvSeconds << " s, reference "
-                                    << seconds(start) - gvSeconds << " s");
-    CHECK(refHits > size_t(kSize * kSize / 3));
-    CHECK(agreement >= 0.97);
-    CHECK(interior < 6.0);
+    MESSAGE("256^2: " << c.outliers.outliers << " outliers among " << c.outliers.counted << " counted pixels ("
+                      << share.countedOpaque << " of the reference's " << share.opaque
+                      << " opaque ones), max deviation there " << c.outliers.maxDeviation << "; PSNR " << c.psnr
+                      << " dB (floor " << kRefPsnrFloor << "); " << window.outliers
+                      << " outside the reference's 3x3 range (max " << window.maxDeviation << "), " << why.unexplained
+                      << " of them not explained by the voxel model (worst " << why.worst
+                      << " steps against it); silhouette agreement " << agreement * 100.0 << " %, " << interior
+                      << " steps mean where both are opaque; GigaVoxels " << r.stats.rounds << " rounds after the "
+                      << kRefSize / 2 << "^2 ones, " << volume.producerTotals().bricksData << " bricks kept, "
+                      << gvSeconds << " s wall, " << gvCpu << " s CPU; reference " << rays << " rays, " << refSeconds
+                      << " s; explanations " << seconds(start) - gvSeconds - refSeconds << " s");
+    CHECK(share.countedOpaque > share.opaque / 2);  // the count sees the surfaces, not only the background
+    CHECK(refHits > size_t(kRefSize * kRefSize / 3));
+    CHECK(why.unexplained == 0);
+    CHECK(agreement >= 0.98);
+    CHECK(interior < 4.0);
 }
 
 TEST_CASE("csg: an invalidated edit re-produces a fraction of the bricks and gives the fresh image") {

@@ -1,7 +1,9 @@
 // The Mandelbulb example's producer (issue: Procedural producers, item 1; examples/03-mandelbulb):
-// a golden image, an independent sphere-traced reference of the same distance estimate, the
-// zoom path down to level >= 12, and the renderer's gradient normals (specular costs no brick).
-// Images are 96^2 or smaller and trees shallow where the point allows: llvmpipe on 2 cores.
+// a golden image, an independent render of the same distance estimate at 256^2
+// (tests/common/field_reference.hpp), the zoom path down to level >= 12, and the renderer's
+// gradient normals (specular costs no brick). Images are 96^2 or smaller but for the reference's,
+// trees shallow where the point allows: llvmpipe on 2 cores.
+#include "common/field_reference.hpp"
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
 #include "harness.hpp"
@@ -17,6 +19,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <vector>
@@ -191,84 +194,129 @@ TEST_CASE("mandelbulb: the node oracle's safety factor 1 loses no surface agains
     CHECK(lost.maxAbs > 4);
 }
 
-TEST_CASE("mandelbulb: silhouette and depth agree with sphere tracing the distance estimate") {
+// ---- At 256^2 against the independent reference -----------------------------------------------
+// 96^2 comparisons once hid a few hundred dark specks on the sphere. This case compares at 256^2
+// with an independent render of the producer's own estimate (gvtest::renderMandelbulbReference,
+// on the GPU: the opacity ramp clamp(1 - DE / voxel, 0, 1) at the level each sample's cone asks
+// for, continuous, composited and lit as the renderer does: gradient normals of that opacity,
+// the orbit-trap colour, specular 0.3), by three measures:
+//   outliers    no pixel off by more than 24/255 two pixels away from the reference's edges, and
+//               a PSNR floor. At 256^2 the bulb's detail makes nearly each of its pixels an edge
+//               (a neighbour more than 24 steps away): the count sees the background (no stray
+//               opacity) and a handful of the bulb's pixels (4 of 19k), hence
+//   window      a pixel outside the range of the reference's 3x3 neighbourhood by more than 24
+//               (no edge band: it covers the whole bulb) must be what the producer's voxels give
+//               there (gvtest::mandelbulbVoxelModel: mandelbulbVoxel on each level's regular grid,
+//               reconstructed and marched as the renderer documents it, no tree), else the tree,
+//               the oracle or the renderer is wrong there;
+//   depth       silhouette agreement, and the ray parameter where opacity reached 0.5.
+// Measured on llvmpipe (Mesa 22.3.6), 256^2: 0 outliers among 43.1k counted pixels (4 of the
+// bulb's 19.2k), max deviation 12 there; PSNR 34.67 dB; 49 window outliers, all explained by the
+// voxel model (worst 18 steps against it): the trap colour of voxels just inside the surface
+// (orange) that trilinear filtering mixes into the blue skin, and the normals of the voxels'
+// trilinear opacity, where the continuous reference sees neither. Silhouettes agree at 99.8 %,
+// depth within 0.33 footprints (GigaVoxels 0.2 in front). The previous reference (96^2 sphere
+// tracing, hits and depth only: 98.2 % and 0.87 footprints), lit where DE < half a footprint,
+// measures at 256^2 PSNR 24.2 dB and 6 outliers (max 44) of the kind above. 22 rounds, 9.4k
+// bricks produced, 5.9k kept (4 kB each), 6 s of CPU; a 128^2 render first saves nothing here.
+namespace {
+
+constexpr int kRefSize = 256;
+constexpr uint32_t kRefDepth = 8;
+constexpr double kRefPsnrFloor = 33.0;  // measured 34.67 dB
+
+} // namespace
+
+TEST_CASE("mandelbulb: a 256^2 render agrees with an independent render of the distance estimate") {
     GV_REQUIRE_CONTEXT();
-    constexpr int kSize = 96;
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpuStart = std::clock();
     const auto producer = std::make_shared<MandelbulbGpuProducer>();
     const gv::Camera cam = camera();
-
-    // GigaVoxels.
-    gv::Volume volume(treeDesc(8), producer);
-    gv::RenderTarget target(kSize, kSize);
+    gv::Volume volume(treeDesc(kRefDepth, 40), producer);  // 10k slots of 4 kB
+    gv::RenderTarget target(kRefSize, kRefSize);
     const gv::FrameStats s = volume.renderFrame(cam, target, quality());
     REQUIRE(s.converged);
+    const gv::Image image = gv::readTexture(target.color);
     const std::vector<float> depth = readDepth(target);
+    const double gvSeconds = seconds(start), gvCpu = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
 
-    // Reference: the producer's estimate, sphere traced per pixel on the GPU.
-    gv::gl::ShaderAssembler assembler = gvtest::assembler();
-    assembler.addVirtualFile("gv_producer.glsl", producer->glsl());
-    gv::gl::ProgramCache programs(assembler);
-    const gv::gl::Program& trace = programs.compute("mandelbulb_trace.comp", volume.layout().glslDefines());
+    std::vector<glm::vec2> hits;
+    const gv::Image reference =
+        gvtest::renderMandelbulbReference(*producer, cam, kRefSize, kRefSize, quality(), kRefDepth, &hits);
+    const double refSeconds = seconds(start) - gvSeconds;
+
+    // The reference composites to the opacity threshold like the renderer (alpha 253): its edges
+    // are those of the image with such alpha taken as opaque.
+    const gv::Image edges = gvtest::opaqueEdges(reference);
+    gvtest::Tolerance tolerance{255, 255.0, kRefPsnrFloor};
+    tolerance.outlierThreshold = 24;
+    tolerance.maxOutliers = 0;
+    tolerance.edgeMargin = 2;
+    tolerance.edgeSource = &edges;
+    const gvtest::ImageCheck c = gvtest::checkImage(image, reference, "mandelbulb_256_vs_reference", tolerance);
+    const gvtest::CountedShare share = gvtest::countedShare(c.outliers, reference);
+
+    const gvtest::WindowReport window = gvtest::countWindowOutliers(image, reference, 24, 1);
+    const gvtest::Explanation why = gvtest::explainPixels(
+        image, window.where, gvtest::mandelbulbVoxelModel(producer->params(), kRefDepth), cam, quality());
+    for (size_t i = 0; i < why.where.size() && i < 8; ++i) {
+        const uint8_t* p = image.pixel(why.where[i].x, why.where[i].y);
+        const uint8_t* q = reference.pixel(why.where[i].x, why.where[i].y);
+        const glm::vec4 m = why.model[i] * 255.0f;
+        MESSAGE("unexplained (" << why.where[i].x << ", " << why.where[i].y << "): GigaVoxels " << int(p[0])
+                                << " " << int(p[1]) << " " << int(p[2]) << " " << int(p[3]) << ", reference "
+                                << int(q[0]) << " " << int(q[1]) << " " << int(q[2]) << " " << int(q[3])
+                                << ", voxel model " << m.r << " " << m.g << " " << m.b << " " << m.a);
+    }
+    if (why.unexplained) {
+        gv::writePng(gvtest::outputPath("mandelbulb_256_window.png"), window.map);  // yellow: outside the 3x3 range
+        gv::writePng(gvtest::outputPath("mandelbulb_256.actual.png"), image);
+        gv::writePng(gvtest::outputPath("mandelbulb_256.expected.png"), reference);
+    }
+
+    // Silhouette and depth, both as the ray parameter from the near plane (tree units), the
+    // difference in footprints there.
     const glm::mat4 treeFromNdc = glm::inverse(cam.projection * cam.view * cam.model);
-    // Hit where DE < half the pixel footprint: the iso-level where a one-voxel opacity ramp at the
-    // pixel's level (voxel ~ footprint) holds 0.5, the opacity at which the renderer reports depth.
-    // Measured on llvmpipe (agreement; mean signed depth difference in footprints, < 0: GigaVoxels
-    // in front): epsilon 0.25: 96.9 %, -1.82; 0.5: 98.2 %, -0.67; 0.75: 99.2 %, +0.37; 1: 99.7 %,
-    // +1.42. GigaVoxels' silhouette is slightly wider: grazing rays integrate the ramp outside.
-    const float epsilon = 0.5f;
-    trace.use();
-    producer->setUniforms(trace);
-    glUniformMatrix4fv(trace.uniform("u_tree_from_ndc"), 1, GL_FALSE, &treeFromNdc[0][0]);
-    glUniform2i(trace.uniform("u_size"), kSize, kSize);
-    glUniform1f(trace.uniform("u_epsilon"), epsilon);
-    glUniform1i(trace.uniform("u_max_steps"), 2000);
-    gv::gl::Buffer out({size_t(kSize) * kSize * sizeof(glm::vec4), gv::gl::BufferMapping::Coherent, true, nullptr,
-                        true, "mandelbulb-trace"});
-    out.bindBase(GL_SHADER_STORAGE_BUFFER, 6);
-    glDispatchCompute(kSize / 8, kSize / 8, 1);
-    glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-    gv::gl::Fence fence;
-    fence.insert();
-    REQUIRE(fence.wait());
-    gv::gl::checkGlError("mandelbulb trace");
-    const glm::vec4* ref = out.mappedAs<const glm::vec4>();
-
     size_t agree = 0, both = 0, refHits = 0, gvHits = 0;
-    double depthError = 0.0, depthErrorFootprints = 0.0, depthSigned = 0.0;
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x) {
-            const size_t i = size_t(y) * kSize + size_t(x);
-            const bool gvHit = depth[i] < 1.0f;
-            const bool refHit = ref[i].x > 0.5f;
+    double depthFootprints = 0.0, depthSigned = 0.0;
+    for (int y = 0; y < kRefSize; ++y)
+        for (int x = 0; x < kRefSize; ++x) {
+            const size_t i = size_t(y) * kRefSize + size_t(x);
+            const bool gvHit = depth[i] < 1.0f, refHit = hits[i].x >= 0.0f;
             agree += gvHit == refHit;
             gvHits += gvHit;
             refHits += refHit;
             if (!(gvHit && refHit)) continue;
-            // Both as the ray parameter from the near plane, in tree units (gv_pixel_ray's ray).
-            const glm::vec2 ndc = (glm::vec2(float(x), float(y)) + 0.5f) / float(kSize) * 2.0f - 1.0f;
-            const glm::vec4 n = treeFromNdc * glm::vec4(ndc, -1.0f, 1.0f), f = treeFromNdc * glm::vec4(ndc, 1.0f, 1.0f);
+            const glm::vec2 pixel = glm::vec2(float(x), float(y)) + 0.5f;
+            const gvtest::PixelRay ray = gvtest::pixelRay(treeFromNdc, pixel, glm::vec2(float(kRefSize)));
+            const glm::vec2 ndc = pixel / float(kRefSize) * 2.0f - 1.0f;
             const glm::vec4 h = treeFromNdc * glm::vec4(ndc, depth[i] * 2.0f - 1.0f, 1.0f);
-            const glm::vec3 origin = glm::vec3(n) / n.w, dir = glm::normalize(glm::vec3(f) / f.w - origin);
-            const float tGv = glm::dot(glm::vec3(h) / h.w - origin, dir);
-            const double err = std::abs(double(tGv) - double(ref[i].y));
-            depthError += err;
-            depthSigned += (double(tGv) - double(ref[i].y)) / double(ref[i].z);
-            depthErrorFootprints += err / double(ref[i].z);
+            const double difference = double(glm::dot(glm::vec3(h) / h.w - ray.origin, ray.dir)) - double(hits[i].x);
+            depthFootprints += std::abs(difference) / double(hits[i].y);
+            depthSigned += difference / double(hits[i].y);
             ++both;
         }
-    const double agreement = double(agree) / double(kSize * kSize);
-    MESSAGE("silhouette agreement " << agreement * 100.0 << " % (" << kSize * kSize - agree << " pixels differ; hits: "
-            << gvHits << " GigaVoxels, " << refHits << " reference); mean |depth difference| "
-            << (both ? depthError / double(both) : 0.0) << " tree units = "
-            << (both ? depthErrorFootprints / double(both) : 0.0) << " pixel footprints (signed "
-            << (both ? depthSigned / double(both) : 0.0) << ", < 0: GigaVoxels in front) over " << both
-            << " pixels; " << seconds(start) << " s");
-    CHECK(refHits > size_t(kSize * kSize / 5));
-    CHECK(agreement >= 0.97);
+    const double agreement = double(agree) / double(kRefSize * kRefSize);
+    MESSAGE("256^2: " << c.outliers.outliers << " outliers among " << c.outliers.counted << " counted pixels ("
+                      << share.countedOpaque << " of the reference's " << share.opaque
+                      << " opaque ones), max deviation there " << c.outliers.maxDeviation << "; PSNR " << c.psnr
+                      << " dB (floor " << kRefPsnrFloor << "); " << window.outliers
+                      << " outside the reference's 3x3 range (max " << window.maxDeviation << "), " << why.unexplained
+                      << " of them not explained by the voxel model (worst " << why.worst
+                      << " steps against it); silhouette agreement " << agreement * 100.0 << " % (hits: " << gvHits
+                      << " GigaVoxels, " << refHits << " reference), mean |depth difference| "
+                      << (both ? depthFootprints / double(both) : 0.0) << " footprints (signed "
+                      << (both ? depthSigned / double(both) : 0.0) << ", < 0: GigaVoxels in front); GigaVoxels "
+                      << s.rounds << " rounds, " << volume.producerTotals().bricksData << " bricks kept, " << gvSeconds
+                      << " s wall, " << gvCpu << " s CPU; reference " << refSeconds << " s; explanations "
+                      << seconds(start) - gvSeconds - refSeconds << " s");
+    CHECK(refHits > size_t(kRefSize * kRefSize / 5));
+    CHECK(why.unexplained == 0);
+    CHECK(agreement >= 0.98);
     REQUIRE(both > 0);
-    CHECK(depthErrorFootprints / double(both) < 1.5);
-    CHECK(std::abs(depthSigned / double(both)) < 1.5);
+    CHECK(depthFootprints / double(both) < 1.0);
+    CHECK(std::abs(depthSigned / double(both)) < 0.5);
 }
 
 TEST_CASE("mandelbulb: the zoom path reaches level >= 12 without error") {
