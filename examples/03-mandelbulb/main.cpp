@@ -118,10 +118,11 @@ int main(int argc, char** argv) {
                         "%llu data)\n",
                         (unsigned long long)answers, 100.0 * emptyShare, (unsigned long long)t.nodesEmpty,
                         (unsigned long long)t.nodesConstant, (unsigned long long)t.nodesData);
-            std::printf("gv-03-mandelbulb: bricks produced %llu, kept %llu, uniform (slot freed) %llu; resident now "
-                        "%u\n",
+            std::printf("gv-03-mandelbulb: bricks produced %llu, kept %llu (%llu of them empty, kept for the parent's "
+                        "blend), uniform (slot freed) %llu; resident now %u\n",
                         (unsigned long long)(t.bricksData + t.bricksUniform), (unsigned long long)t.bricksData,
-                        (unsigned long long)t.bricksUniform, volume.cache().stats().slotsUsed);
+                        (unsigned long long)t.bricksKeptEmpty, (unsigned long long)t.bricksUniform,
+                        volume.cache().stats().slotsUsed);
             std::printf("gv-03-mandelbulb: deepest level with a brick %u (now %u), tree max depth %u; %.1f ms over all "
                         "frames\n",
                         deepest, gvexample::deepestBrickLevel(volume), volume.layout().desc.maxDepth, totalMs);
