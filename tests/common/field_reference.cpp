@@ -1,8 +1,12 @@
 #include "common/field_reference.hpp"
 
 #include "common/gl_fixture.hpp"
+#include "common/image_check.hpp"
+
+#include <doctest/doctest.h>
 
 #include <gv/error.hpp>
+#include <gv/image.hpp>
 #include <gv/gl/objects.hpp>
 #include <gv/gl/shader.hpp>
 
@@ -472,6 +476,23 @@ CountedShare countedShare(const gv::OutlierReport& report, const gv::Image& refe
         }
     if (s.counted != report.counted) s = CountedShare{};  // the map's format changed: report nothing
     return s;
+}
+
+void reportUnexplained(const gv::Image& actual, const gv::Image& reference, const WindowReport& window,
+                       const Explanation& why, const std::string& name) {
+    for (size_t i = 0; i < why.where.size() && i < 8; ++i) {
+        const uint8_t* p = actual.pixel(why.where[i].x, why.where[i].y);
+        const uint8_t* q = reference.pixel(why.where[i].x, why.where[i].y);
+        const glm::vec4 m = why.model[i] * 255.0f;
+        MESSAGE("unexplained (" << why.where[i].x << ", " << why.where[i].y << "): GigaVoxels " << int(p[0]) << " "
+                                << int(p[1]) << " " << int(p[2]) << " " << int(p[3]) << ", reference " << int(q[0]) << " "
+                                << int(q[1]) << " " << int(q[2]) << " " << int(q[3]) << ", voxel model " << m.r << " "
+                                << m.g << " " << m.b << " " << m.a);
+    }
+    if (!why.unexplained) return;
+    gv::writePng(outputPath(name + "_window.png"), window.map);
+    gv::writePng(outputPath(name + ".actual.png"), actual);
+    gv::writePng(outputPath(name + ".expected.png"), reference);
 }
 
 } // namespace gvtest

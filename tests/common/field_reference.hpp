@@ -34,6 +34,7 @@
 #include <glm/glm.hpp>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace gvtest {
@@ -167,5 +168,11 @@ struct CountedShare {
     size_t counted = 0, countedOpaque = 0, opaque = 0;
 };
 CountedShare countedShare(const gv::OutlierReport& report, const gv::Image& reference);
+
+// MESSAGEs the first unexplained pixels (render, reference, voxel model) and, when any is
+// unexplained, writes <name>_window.png (yellow: outside the reference's 3x3 range),
+// <name>.actual.png and <name>.expected.png under the test output folder.
+void reportUnexplained(const gv::Image& actual, const gv::Image& reference, const WindowReport& window,
+                       const Explanation& why, const std::string& name);
 
 } // namespace gvtest

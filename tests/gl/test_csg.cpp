@@ -263,20 +263,7 @@ TEST_CASE("csg: a 256^2 render has no outlier against CPU sphere tracing of the 
     const gvtest::WindowReport window = gvtest::countWindowOutliers(r.image, reference, 24, 1);
     const gvtest::Explanation why = gvtest::explainPixels(
         r.image, window.where, gvtest::csgVoxelModel(scene, treeDesc().tree.maxDepth), camera(), quality());
-    for (size_t i = 0; i < why.where.size() && i < 8; ++i) {
-        const uint8_t* p = r.image.pixel(why.where[i].x, why.where[i].y);
-        const uint8_t* q = reference.pixel(why.where[i].x, why.where[i].y);
-        const glm::vec4 m = why.model[i] * 255.0f;
-        MESSAGE("unexplained (" << why.where[i].x << ", " << why.where[i].y << "): GigaVoxels " << int(p[0])
-                                << " " << int(p[1]) << " " << int(p[2]) << " " << int(p[3]) << ", reference "
-                                << int(q[0]) << " " << int(q[1]) << " " << int(q[2]) << " " << int(q[3])
-                                << ", voxel model " << m.r << " " << m.g << " " << m.b << " " << m.a);
-    }
-    if (why.unexplained) {
-        gv::writePng(gvtest::outputPath("csg_256_window.png"), window.map);  // yellow: outside the 3x3 range
-        gv::writePng(gvtest::outputPath("csg_256.actual.png"), r.image);
-        gv::writePng(gvtest::outputPath("csg_256.expected.png"), reference);
-    }
+    gvtest::reportUnexplained(r.image, reference, window, why, "csg_256");
 
     size_t agree = 0, refHits = 0, channels = 0;
     double interior = 0.0;

@@ -260,20 +260,7 @@ TEST_CASE("mandelbulb: a 256^2 render agrees with an independent render of the d
     const gvtest::WindowReport window = gvtest::countWindowOutliers(image, reference, 24, 1);
     const gvtest::Explanation why = gvtest::explainPixels(
         image, window.where, gvtest::mandelbulbVoxelModel(producer->params(), kRefDepth), cam, quality());
-    for (size_t i = 0; i < why.where.size() && i < 8; ++i) {
-        const uint8_t* p = image.pixel(why.where[i].x, why.where[i].y);
-        const uint8_t* q = reference.pixel(why.where[i].x, why.where[i].y);
-        const glm::vec4 m = why.model[i] * 255.0f;
-        MESSAGE("unexplained (" << why.where[i].x << ", " << why.where[i].y << "): GigaVoxels " << int(p[0])
-                                << " " << int(p[1]) << " " << int(p[2]) << " " << int(p[3]) << ", reference "
-                                << int(q[0]) << " " << int(q[1]) << " " << int(q[2]) << " " << int(q[3])
-                                << ", voxel model " << m.r << " " << m.g << " " << m.b << " " << m.a);
-    }
-    if (why.unexplained) {
-        gv::writePng(gvtest::outputPath("mandelbulb_256_window.png"), window.map);  // yellow: outside the 3x3 range
-        gv::writePng(gvtest::outputPath("mandelbulb_256.actual.png"), image);
-        gv::writePng(gvtest::outputPath("mandelbulb_256.expected.png"), reference);
-    }
+    gvtest::reportUnexplained(image, reference, window, why, "mandelbulb_256");
 
     // Silhouette and depth, both as the ray parameter from the near plane (tree units), the
     // difference in footprints there.
