@@ -71,6 +71,7 @@ add_custom_command(
 # ---- the library -------------------------------------------------------------------------------
 add_library(gigavoxels
   src/gv/log.cpp
+  src/gv/text_file.cpp
   src/gv/image.cpp
   src/gv/cache_manager.cpp
   src/gv/tree.cpp

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
         {"--octaves", "O", "octaves of the finest level (default 6; 1-12)",
          [&](const std::string& v) {
              double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, 1.0, 12.0, d);
+             const std::string e = gvexample::parseWholeNumber(v, 1.0, 12.0, d);
              params.octaves = int(d);
              return e;
          }},

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
         {"--instances", "N", "number of instances (default 100)",
          [&](const std::string& v) {
              double d = 0.0;
-             const std::string e = gvexample::parseNumber(v, 1, 100000, d);
+             const std::string e = gvexample::parseWholeNumber(v, 1, 100000, d);
              instanceCount = int(d);
              return e;
          }},

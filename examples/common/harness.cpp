@@ -47,13 +47,31 @@ std::string frameStatsLine(const gv::FrameStats& s) {
     return line;
 }
 
+namespace {
+
+std::string shortNumber(double d) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", d);
+    return text;
+}
+
+} // namespace
+
 std::string parseNumber(const std::string& v, double lo, double hi, double& out) {
     char* end = nullptr;
     const double d = std::strtod(v.c_str(), &end);
+    // !(lo <= d <= hi) rather than d < lo || d > hi: NaN fails every comparison, and strtod reads
+    // "nan" and "inf".
     if (end == v.c_str() || *end != '\0' || !(d >= lo && d <= hi))
-        return v + ": expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        return v + ": expected a finite number in [" + shortNumber(lo) + ", " + shortNumber(hi) + "]";
     out = d;
     return "";
+}
+
+std::string parseWholeNumber(const std::string& v, double lo, double hi, double& out) {
+    const std::string problem = parseNumber(v, lo, hi, out);
+    if (!problem.empty() || out == std::floor(out)) return problem;
+    return v + ": expected a whole number in [" + shortNumber(lo) + ", " + shortNumber(hi) + "]";
 }
 
 std::function<std::string(const std::string&)> numberInto(float& target, double lo, double hi) {
@@ -73,13 +91,18 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         if (i + 1 >= argc) usageError(name, std::string(argv[i]) + " needs a value");
         return argv[++i];
     };
+    // Every numeric option through parseNumber: one rule, NaN and infinities refused by name.
     auto number = [&](int& i, double lo, double hi) {
         const std::string flag = argv[i];
-        const std::string v = value(i);
-        char* end = nullptr;
-        const double d = std::strtod(v.c_str(), &end);
-        if (end == v.c_str() || *end != '\0' || d < lo || d > hi)
-            usageError(name, flag + " " + v + ": expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        double d = 0.0;
+        if (const std::string problem = parseNumber(value(i), lo, hi, d); !problem.empty()) usageError(name, flag + " " + problem);
+        return d;
+    };
+    auto wholeNumber = [&](int& i, double lo, double hi) {
+        const std::string flag = argv[i];
+        double d = 0.0;
+        if (const std::string problem = parseWholeNumber(value(i), lo, hi, d); !problem.empty())
+            usageError(name, flag + " " + problem);
         return d;
     };
     for (int i = 1; i < argc; ++i) {
@@ -97,11 +120,11 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                 std::printf("  %s%s%s  %s\n", e.flag.c_str(), e.valueName.empty() ? "" : " ", e.valueName.c_str(), e.help.c_str());
             std::exit(0);
         } else if (a == "--headless") o.headless = true;
-        else if (a == "--frames") o.frames = int(number(i, 1, 1e6));
+        else if (a == "--frames") o.frames = int(wholeNumber(i, 1, 1e6));
         else if (a == "--out") o.out = value(i);
-        else if (a == "--width") o.width = int(number(i, 8, 16384));
-        else if (a == "--height") o.height = int(number(i, 8, 16384));
-        else if (a == "--max-depth") o.maxDepth = uint32_t(number(i, 1, 24));
+        else if (a == "--width") o.width = int(wholeNumber(i, 8, 16384));
+        else if (a == "--height") o.height = int(wholeNumber(i, 8, 16384));
+        else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, 24));
         else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 65536);
         else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
         else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));

@@ -61,8 +61,11 @@ struct ExtraOption {
 // option on a bad one.
 ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
                             const std::vector<ExtraOption>& extras = {});
-// Number parsing for ExtraOption::parse: "" on success, else a message naming the range.
+// Number parsing for ExtraOption::parse: "" on success, else a message naming the range. NaN and
+// infinities are refused (they are outside every range).
 std::string parseNumber(const std::string& value, double lo, double hi, double& out);
+// The same for counts: a fraction is refused too.
+std::string parseWholeNumber(const std::string& value, double lo, double hi, double& out);
 // A plane given as "NX,NY,NZ,D" (the half-space n.p > D): "" on success, else the fix. The normal
 // must be non-zero and finite; it is not normalised.
 std::string parsePlane(const std::string& text, glm::vec4& plane);

@@ -3,6 +3,7 @@
 #include <gv/error.hpp>
 #include <gv/gl/shader.hpp>
 #include <gv/layout.hpp>
+#include <gv/text_file.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/packing.hpp>
@@ -132,11 +133,7 @@ std::vector<ViewerCamera> parseCameraPath(const std::string& text, const std::st
 }
 
 std::vector<ViewerCamera> loadCameraPath(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw gv::Error(gv::ErrorCode::Io, path + ": cannot read the camera path (check --camera-path)");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parseCameraPath(text.str(), path);
+    return parseCameraPath(gv::readTextFile(path, "camera path (--camera-path)"), path);
 }
 
 void saveCameraPath(const std::string& path, const std::vector<ViewerCamera>& poses) {

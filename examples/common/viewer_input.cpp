@@ -1,6 +1,7 @@
 #include "viewer_input.hpp"
 
 #include <gv/error.hpp>
+#include <gv/text_file.hpp>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -148,11 +149,7 @@ std::vector<ScriptCommand> parseScript(const std::string& text, const std::strin
 }
 
 std::vector<ScriptCommand> loadScript(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw gv::Error(gv::ErrorCode::Io, path + ": cannot read the script file (check the --script path)");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parseScript(text.str(), path);
+    return parseScript(gv::readTextFile(path, "script file (--script)"), path);
 }
 
 } // namespace gvexample

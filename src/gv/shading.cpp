@@ -1,6 +1,7 @@
 #include "gv/shading.hpp"
 
 #include "gv/error.hpp"
+#include "gv/text_file.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -52,8 +53,7 @@ TransferFunction TransferFunction::preset(const std::string& name) {
 }
 
 TransferFunction TransferFunction::load(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw Error(ErrorCode::Io, path + ": cannot open (" + std::strerror(errno) + "); check the path");
+    std::istringstream in(readTextFile(path, "transfer-function file"));
     std::vector<std::pair<float, glm::vec4>> points;
     float domainMin = 0.0f, domainMax = 1.0f, opacityLength = 1.0f / 256.0f;
     std::string line;

@@ -5,12 +5,17 @@
 #include "viewer_input.hpp"
 
 #include "gv/error.hpp"
+#include "gv/shading.hpp"
+#include "gv/text_file.hpp"
 
 #include <doctest/doctest.h>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <cstdio>
+#include <fstream>
+#include <functional>
 #include <set>
 #include <string>
 
@@ -114,6 +119,34 @@ TEST_CASE("viewer script: an unreadable file is an I/O error naming it") {
         CHECK(e.code() == gv::ErrorCode::Io);
         CHECK(std::string(e.what()).find("no/such/dir/tour.txt") != std::string::npos);
     }
+}
+
+TEST_CASE("text inputs are bounded: a device or a huge file is refused naming it, not read for ever") {
+    // /dev/zero once grew a --tf or --script read to 2.1 GB in 15 s.
+    auto refused = [](const std::function<void()>& read, const std::string& what) {
+        try {
+            read();
+            FAIL(what << " read /dev/zero");
+        } catch (const gv::Error& e) {
+            CHECK(e.code() == gv::ErrorCode::BadFile);
+            const std::string m = e.what();
+            CHECK(m.find("/dev/zero") != std::string::npos);
+            CHECK(m.find("more than 16 MiB") != std::string::npos);
+            CHECK(m.find(what) != std::string::npos);
+        }
+    };
+    refused([] { gvexample::loadScript("/dev/zero"); }, "script file");
+    refused([] { gvexample::loadCameraPath("/dev/zero"); }, "camera path");
+    refused([] { gv::TransferFunction::load("/dev/zero"); }, "transfer-function file");
+    // The bound itself: a file of exactly the limit is read whole, one byte more is refused.
+    const std::string path = std::string(GV_TEST_OUTPUT_DIR) + "/text_file_bound.txt";
+    {
+        std::ofstream out(path, std::ios::binary);
+        out << std::string(1000, 'x');
+    }
+    CHECK(gv::readTextFile(path, "test file", 1000).size() == 1000);
+    CHECK_THROWS_AS(gv::readTextFile(path, "test file", 999), gv::Error);
+    std::remove(path.c_str());
 }
 
 TEST_CASE("viewer camera path files: poses round-trip, bad lines name the file and the line") {

@@ -20,3 +20,17 @@ expect_failure("viewer-bad-count.txt:1: 'frames': the count must be a number, go
 expect_failure("missing.txt: cannot read the script file" --script ${WORK_DIR}/missing.txt)
 expect_failure("--scene nope: unknown scene; use one of 01-simple-sphere" --scene nope)
 expect_failure("unknown option --frobnicate" --frobnicate)
+
+# Numbers: NaN and infinities are refused by name like any value out of range (strtod reads
+# "nan" and "inf"; a range check by < and > lets NaN through), fractions where a count is due.
+expect_failure("--azimuth nan: expected a finite number in \\[-3600, 3600\\]" --azimuth nan)
+expect_failure("--distance inf: expected a finite number in \\[0.01, 1000\\]" --distance inf)
+expect_failure("--width nan: expected a finite number in \\[8, 16384\\]" --width nan)
+expect_failure("--frames 2.5: expected a whole number in \\[1, 1e\\+06\\]" --frames 2.5)
+expect_failure("--max-depth -nan: expected a finite number" --max-depth -nan)
+expect_failure("--cache-mb nan: expected a finite number" --cache-mb nan)
+expect_failure("--budget-ms inf: expected a finite number" --budget-ms inf)
+# Text inputs are bounded: a device or a huge file named by mistake is refused, not read for ever.
+if(EXISTS /dev/zero)
+  expect_failure("/dev/zero: more than 16 MiB; a script file \\(--script\\) is a small text file" --script /dev/zero)
+endif()
