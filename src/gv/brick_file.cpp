@@ -4,11 +4,14 @@
 #include <zstd.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -333,6 +336,71 @@ uint64_t minimumConvertMemory(const glm::uvec3& dims, uint32_t brickSize, uint32
     return bytes + uint64_t(dims.x) * dims.y * 4 + brickBytes + ZSTD_compressBound(size_t(brickBytes));
 }
 
+namespace {
+
+// Partial files of the conversions in progress, for the signal handler: fixed storage. A slot
+// is claimed (free -> writing), its path written, then published (ready, a release store); the
+// handler reads only ready slots, after an acquire load, and calls only unlink
+// (async-signal-safe), so it needs no lock.
+enum : int { kSlotFree = 0, kSlotWriting = 1, kSlotReady = 2 };
+struct PartialSlot {
+    std::atomic<int> state{kSlotFree};
+    char path[4096] = {};
+};
+std::array<PartialSlot, 8> g_partials;
+
+// Registers a partial file for the signal handler (not when all slots are taken: the removal on
+// destruction still covers exceptions) and removes it on destruction unless kept.
+class PartialFile {
+public:
+    explicit PartialFile(std::string path) : path_(std::move(path)) {
+        if (path_.size() >= sizeof(PartialSlot::path)) return;
+        for (PartialSlot& s : g_partials) {
+            int expected = kSlotFree;
+            if (!s.state.compare_exchange_strong(expected, kSlotWriting, std::memory_order_acquire)) continue;
+            std::memcpy(s.path, path_.c_str(), path_.size() + 1);
+            s.state.store(kSlotReady, std::memory_order_release);
+            slot_ = &s;
+            break;
+        }
+    }
+    ~PartialFile() {
+        if (!kept_) ::unlink(path_.c_str());
+        if (slot_) slot_->state.store(kSlotFree, std::memory_order_release);
+    }
+    PartialFile(const PartialFile&) = delete;
+    PartialFile& operator=(const PartialFile&) = delete;
+    void keep() { kept_ = true; }  // renamed into place: nothing to remove
+
+private:
+    std::string path_;
+    PartialSlot* slot_ = nullptr;
+    bool kept_ = false;
+};
+
+extern "C" void gvRemovePartialFiles(int signal) {
+    for (PartialSlot& s : g_partials)
+        if (s.state.load(std::memory_order_acquire) == kSlotReady) ::unlink(s.path);
+    // Then end as the signal would have: its default action, raised again. Reset here, not by
+    // SA_RESETHAND: timeout(1) and shells send the signal twice (to the process and its group),
+    // and with SA_RESETHAND the second, taken by another thread, killed the process before the
+    // first handler had removed anything (2 runs in 5 left the partial file).
+    ::signal(signal, SIG_DFL);
+    ::raise(signal);
+}
+
+} // namespace
+
+void removePartialFilesOnSignals() {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction action {};
+        action.sa_handler = gvRemovePartialFiles;
+        sigemptyset(&action.sa_mask);
+        for (int other : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&action.sa_mask, other);
+        ::sigaction(sig, &action, nullptr);
+    }
+}
+
 ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, const ConvertOptions& options) {
     if (!littleEndianHost()) throw Error(ErrorCode::BadArgument, "gv-convert: brick files are little-endian; this host is not");
     checkGeometry("gv-convert", options.brickSize, options.border);
@@ -368,6 +436,8 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
         int fd;
         ~Closer() { ::close(fd); }
     } closer{fd};
+    // Destroyed before the closer: every way out but the rename below removes the partial file.
+    PartialFile partialFile(partial);
 
     PyramidWriter writer(p, options, fd, partial);
     std::vector<float> batch;
@@ -427,7 +497,9 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
     h.headerCrc = headerCrc(h);
     writeAt(fd, partial, &h, sizeof h, 0);
     if (std::rename(partial.c_str(), outPath.c_str()) != 0)
-        throw Error(ErrorCode::Io, outPath + ": cannot rename the finished " + partial + " (" + std::strerror(errno) + ")");
+        throw Error(ErrorCode::Io, outPath + ": cannot rename the finished " + partial + " (" + std::strerror(errno) +
+                                       "); the partial file is removed");
+    partialFile.keep();
 
     stats.bricks = p.brickCount;
     stats.bricksUniform = writer.uniform();

@@ -115,10 +115,17 @@ struct ConvertStats {
     uint32_t sliceBatch = 0;      // source slices per read
 };
 
-// Streams `source` into a brick file at `outPath`. Throws gv::Error: BadArgument when maxMemory
-// is below what one slab of every level needs (the message gives the minimum), OutOfMemory when
-// that minimum exceeds half of the machine's memory.
+// Streams `source` into a brick file at `outPath`, through `outPath.partial.<pid>` renamed into
+// place when complete; on every failure the partial file is removed (an exception, and with
+// removePartialFilesOnSignals() SIGINT, SIGTERM and SIGHUP), so failures never fill a disk or a
+// cache folder. Throws gv::Error: BadArgument when maxMemory is below what one slab of every
+// level needs (the message gives the minimum), OutOfMemory when that minimum exceeds half of the
+// machine's memory, Io when writing fails (the disk is full, say).
 ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, const ConvertOptions& options = {});
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the partial files of conversions
+// in progress, then end the process as the signal would have. For programs that convert (the
+// gv-convert tool, the viewers that convert a volume on start); call once, early.
+void removePartialFilesOnSignals();
 // The memory convertVolume needs at least for `dims`: brick-row slabs of every level and one
 // source slice (the index goes straight to the file).
 uint64_t minimumConvertMemory(const glm::uvec3& dims, uint32_t brickSize, uint32_t border);

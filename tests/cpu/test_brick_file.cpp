@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 namespace {
 
@@ -391,4 +392,27 @@ TEST_CASE("brick file: the source's orientation is kept, and the producer's mode
         CHECK(message.find("orient_bad.gvb") != std::string::npos);
     }
     CHECK(threw);
+}
+
+TEST_CASE("brick file: a conversion that fails leaves no partial file behind") {
+    // OUTPUT.partial.<pid> used to stay on every failure (a full disk stayed full; the viewer's
+    // cache folder collected one per failed run). A source that fails half way stands for any
+    // error after the partial file exists.
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::path(gvtest::outputPath("brick_file_partial_dir"));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    gv::VolumeInfo info;
+    info.path = "failing source";
+    info.dims = {24, 24, 24};
+    auto failing = gv::makeGeneratedVolume(info, [](uint32_t z, float* slice) {
+        if (z == 12) throw gv::Error(gv::ErrorCode::Io, "failing source: slice 12 cannot be read");
+        std::fill_n(slice, 24 * 24, float(z));
+    });
+    gv::ConvertOptions options;
+    options.maxMemory = gv::minimumConvertMemory(info.dims, options.brickSize, options.border);  // slice by slice
+    CHECK_THROWS_WITH(gv::convertVolume(*failing, (dir / "out.gvb").string(), options),
+                      doctest::Contains("slice 12"));
+    CHECK(fs::is_empty(dir));  // neither the partial file nor the output
+    fs::remove_all(dir);
 }

@@ -73,6 +73,7 @@ void shellsRow(uint32_t side, uint32_t y, uint32_t z, float* row) {
 } // namespace
 
 int main(int argc, char** argv) {
+    gv::removePartialFilesOnSignals();  // Ctrl-C or a kill leaves no OUTPUT.partial.<pid> behind
     std::string input, output, generate;
     bool raw = false, quiet = false;
     gv::RawVolumeDesc rawDesc;
