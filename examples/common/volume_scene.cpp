@@ -49,6 +49,8 @@ std::shared_ptr<const gv::BrickFile> openBrickFile(const std::string& path, cons
     auto source = gv::openVolume(path);
     gv::ConvertOptions options;
     options.maxMemory = maxMemory;
+    // A viewer converts on each start: a Ctrl-C during it must not leave a partial file behind.
+    gv::removePartialFilesOnSignals();
     const gv::ConvertStats s = gv::convertVolume(*source, out, options);
     std::printf("converted %s -> %s: %llu bricks, %llu uniform, %.1f MiB\n", path.c_str(), out.c_str(),
                 (unsigned long long)s.bricks, (unsigned long long)s.bricksUniform, double(s.fileBytes) / 1048576.0);
