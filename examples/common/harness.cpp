@@ -110,11 +110,11 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         if (a == "--help" || a == "-h") {
             std::printf("gv-%s: %s\n\nOptions:\n"
                         "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
-                        "  --max-depth D (1-24)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
+                        "  --max-depth D (1-%u)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
                         "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
                         "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n"
                         "  --cut NX,NY,NZ,D (repeatable, up to 6: cut away the world half-space n.p > D)\n",
-                        name.c_str(), summary.c_str());
+                        name.c_str(), summary.c_str(), gv::maxTreeDepth());
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
                 std::printf("  %s%s%s  %s\n", e.flag.c_str(), e.valueName.empty() ? "" : " ", e.valueName.c_str(), e.help.c_str());
@@ -124,7 +124,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--out") o.out = value(i);
         else if (a == "--width") o.width = int(wholeNumber(i, 8, 16384));
         else if (a == "--height") o.height = int(wholeNumber(i, 8, 16384));
-        else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, 24));
+        else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, gv::maxTreeDepth()));
         else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 65536);
         else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
         else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));
@@ -194,8 +194,12 @@ gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
     gv::VolumeDesc d;
     d.tree.maxDepth = o.maxDepth;
     d.tree.brickStorage = o.bricks;
-    // Measured: a converged 512^2 view of the sphere keeps ~26k bricks of 8 KB (210 MiB).
-    const double mb = o.cacheMb > 0.0 ? o.cacheMb : std::max(64.0, 320.0 * double(o.width) * double(o.height) / (512.0 * 512.0));
+    // Measured: a converged 512^2 view of the sphere keeps ~26k bricks of 8 KB (210 MiB). The
+    // default grows with the image up to kMaxDefaultCacheMb, which every backend can allocate
+    // (above ~7300^2 the scaled size was more than an atlas holds; llvmpipe refuses 4 GiB): larger views start with that
+    // and report starved requests (FrameStats) rather than failing; --cache-mb asks for more.
+    const double scaled = std::max(64.0, 320.0 * double(o.width) * double(o.height) / (512.0 * 512.0));
+    const double mb = o.cacheMb > 0.0 ? o.cacheMb : std::min(scaled, kMaxDefaultCacheMb);
     d.tree.brickPoolBytes = size_t(mb * 1024.0 * 1024.0);
     // About one 64-byte node tile per 4 bricks of 8 KB: 1/64 of the brick pool leaves ample room.
     d.tree.nodePoolBytes = std::max<size_t>(size_t(mb * 1024.0 * 1024.0 / 64.0), 65536);

@@ -7,7 +7,7 @@
 //   --width W --height H  image size (default 512 x 512)
 //   --max-depth D         deepest tree level (default 10: 8192^3 virtual voxels)
 //   --cache-mb M          brick pool size in MiB (default: 320 per 512^2 pixels, which holds a
-//                         converged full-screen opaque surface; node pool = M/64)
+//                         converged full-screen opaque surface, up to 2048; node pool = M/64)
 //   --mode progressive|quality|budget   production mode (headless default quality)
 //   --budget-ms T         production budget of --mode budget (default 8)
 //   --azimuth A --elevation E --distance R   orbit camera (degrees, degrees, world units)
@@ -77,6 +77,9 @@ gv::Camera orbitCamera(float azimuthDeg, float elevationDeg, float distance, flo
 
 // One line of frame statistics: rounds, requests, production, cache occupancy, times.
 std::string frameStatsLine(const gv::FrameStats& stats);
+
+// The default brick pool grows with the image (320 MiB per 512^2 pixels) up to this.
+inline constexpr double kMaxDefaultCacheMb = 2048.0;  // llvmpipe refuses a 4 GiB atlas
 
 // Tree description from the options (depth and cache size), sphere-friendly defaults.
 gv::VolumeDesc volumeDescFor(const ExampleOptions& options);

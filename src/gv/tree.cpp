@@ -6,6 +6,13 @@
 
 namespace gv {
 
+uint32_t maxTreeDepth(uint32_t brickSize, uint32_t branching) {
+    if (brickSize == 0 || branching < 2) return 0;
+    uint32_t depth = 0;
+    for (double finest = double(brickSize) * branching; finest <= double(1u << 23); finest *= branching) ++depth;
+    return depth;
+}
+
 namespace {
 
 [[noreturn]] void bad(const std::string& field, const std::string& problem, const std::string& fix) {
@@ -27,9 +34,7 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
     if (d.brickBorder < 1 || d.brickBorder > 2)
         bad("brickBorder", "= " + std::to_string(d.brickBorder) + " is unsupported",
             "use 1 or 2 (trilinear sampling needs one border voxel)");
-    if (d.maxDepth < 1 || d.maxDepth > 24)
-        bad("maxDepth", "= " + std::to_string(d.maxDepth) + " is out of range",
-            "use 1..24 (deeper levels exceed float precision in tree space)");
+    if (d.maxDepth < 1) bad("maxDepth", "is 0", "use at least 1");
     if (d.channels.empty() || d.channels.size() > GV_MAX_CHANNELS)
         bad("channels", "has " + std::to_string(d.channels.size()) + " entries",
             "give 1 to " + std::to_string(GV_MAX_CHANNELS) + " channels");
@@ -38,13 +43,11 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
     if (d.stagingBricks < 1) bad("stagingBricks", "is 0", "use at least 16");
 
     // Tree coordinates are floats in [0,1]: voxels finer than ~2^-23 cannot be addressed.
-    {
-        double finest = double(d.brickSize);
-        for (uint32_t i = 0; i < d.maxDepth; ++i) finest *= double(d.branching);
-        if (finest > double(1u << 23))
-            bad("maxDepth", "= " + std::to_string(d.maxDepth) + " asks for " + std::to_string(finest) +
-                                 " voxels per axis", "keep brickSize * branching^maxDepth <= 2^23 (float precision)");
-    }
+    if (d.maxDepth > maxTreeDepth(d.brickSize, d.branching))
+        bad("maxDepth", "= " + std::to_string(d.maxDepth) + " is too deep for float precision",
+            "use at most " + std::to_string(maxTreeDepth(d.brickSize, d.branching)) + " with brickSize " +
+                std::to_string(d.brickSize) + " and branching " + std::to_string(d.branching) +
+                " (brickSize * branching^maxDepth <= 2^23)");
 
     TreeLayout l;
     l.desc = d;

@@ -37,6 +37,11 @@ enum class PoolPlacement { Auto, DeviceLocal, Mapped };
 // Auto = Atlas (measured faster on the H100 and on llvmpipe: docs/performance.md).
 enum class BrickStorage { Auto, Buffer, Atlas };
 
+// Tree coordinates are floats in [0,1]: voxels finer than 2^-23 cannot be addressed, so
+// brickSize * branching^maxDepth <= 2^23. The deepest maxDepth that allows (20 for the default
+// octree of 8^3 bricks): the one source of that limit for the library and the tools' options.
+uint32_t maxTreeDepth(uint32_t brickSize = 8, uint32_t branching = 2);
+
 struct TreeDesc {
     uint32_t branching = 2;       // N per axis: 2 = octree, 3 = 27-tree, 4 = 64-tree
     uint32_t brickSize = 8;       // B: voxels per brick side, border excluded

@@ -1,12 +1,14 @@
 // The viewer's input without a window or a context: the key table, the script parser
 // (examples/common/viewer_input.hpp) and camera path files (viewer.hpp). Bad files must fail
 // with the file, the line and the fix.
+#include "harness.hpp"
 #include "viewer.hpp"
 #include "viewer_input.hpp"
 
 #include "gv/error.hpp"
 #include "gv/shading.hpp"
 #include "gv/text_file.hpp"
+#include "gv/tree.hpp"
 
 #include <doctest/doctest.h>
 
@@ -184,4 +186,26 @@ TEST_CASE("viewer camera path files: poses round-trip, bad lines name the file a
     CHECK(error("orbit 1 2\n").find("path.txt:1: 'orbit' takes AZIMUTH ELEVATION DISTANCE, got 2") != std::string::npos);
     CHECK(error("fly 1 2 3 x 5\n").find("'x' is not a number") != std::string::npos);
     CHECK(error("orbit 1 2 0\n").find("distance must be above 0") != std::string::npos);
+}
+
+TEST_CASE("example options: one source for the depth limit, and a default cache that every image size can have") {
+    // The options said depth 1-24 and the library refused past 20; the default cache grew with
+    // the image past what an atlas holds (above ~7300^2) and failed with a message that never
+    // named --cache-mb.
+    CHECK(gv::maxTreeDepth() == 20);
+    CHECK(gv::maxTreeDepth(8, 3) == 12);
+    CHECK(gv::maxTreeDepth(16, 2) == 19);
+    gv::TreeDesc deepest;
+    deepest.maxDepth = gv::maxTreeDepth();
+    CHECK_NOTHROW(gv::TreeLayout::make(deepest));
+    deepest.maxDepth += 1;
+    CHECK_THROWS_WITH(gv::TreeLayout::make(deepest), doctest::Contains("use at most 20"));
+    for (const int side : {512, 7300, 16384}) {
+        gvexample::ExampleOptions o;
+        o.width = o.height = side;
+        const gv::VolumeDesc d = gvexample::volumeDescFor(o);
+        CAPTURE(side);
+        CHECK(double(d.tree.brickPoolBytes) <= gvexample::kMaxDefaultCacheMb * 1048576.0);
+        CHECK_NOTHROW(gv::TreeLayout::make(d.tree));  // the GL minimum 2048^3 atlas holds it
+    }
 }
