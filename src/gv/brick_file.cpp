@@ -454,7 +454,14 @@ ConvertStats convertVolume(VolumeSource& source, const std::string& outPath, con
         for (uint32_t s = 0; s < count; ++s) {
             const float* first = batch.data() + size_t(s) * info.sliceVoxels();
             std::vector<float> slice(first, first + info.sliceVoxels());
-            for (float v : slice) {
+            // NaN and infinities (f32 sources often mark "no data" with NaN) would poison every
+            // mip level that averages them: they are stored as the background value, counted in
+            // ConvertStats::nonFiniteVoxels (gv-convert reports them).
+            for (float& v : slice) {
+                if (!std::isfinite(v)) {
+                    v = options.background;
+                    ++stats.nonFiniteVoxels;
+                }
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
             }
@@ -629,6 +636,12 @@ void BrickFile::readBrick(uint32_t level, const glm::uvec3& brick, std::vector<f
     } else {
         std::memcpy(out.data(), stored.data(), voxels * 4);
     }
+    // Checksums guard the bytes, not their meaning: a writer that stored NaN or infinity (a
+    // hand-made or foreign file; gv-convert refuses them) would render as speckles.
+    for (size_t v = 0; v < voxels; ++v)
+        if (!std::isfinite(out[v]))
+            badFile(path_, where + ": voxel " + std::to_string(v) + " is not a finite number; the file was not written by "
+                                   "gv-convert, which stores such source voxels as the background: convert the source again");
 }
 
 } // namespace gv

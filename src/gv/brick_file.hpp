@@ -113,6 +113,7 @@ struct ConvertStats {
     uint64_t bricks = 0, bricksUniform = 0, bricksEmpty = 0, payloadBytes = 0, fileBytes = 0;
     uint64_t peakBytes = 0;       // memory the converter's buffers reached
     uint32_t sliceBatch = 0;      // source slices per read
+    uint64_t nonFiniteVoxels = 0; // source voxels that were NaN or infinite, stored as the background
 };
 
 // Streams `source` into a brick file at `outPath`, through `outPath.partial.<pid>` renamed into

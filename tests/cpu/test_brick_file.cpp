@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 
 namespace {
@@ -415,4 +416,67 @@ TEST_CASE("brick file: a conversion that fails leaves no partial file behind") {
                       doctest::Contains("slice 12"));
     CHECK(fs::is_empty(dir));  // neither the partial file nor the output
     fs::remove_all(dir);
+}
+
+TEST_CASE("brick file: NaN and infinite source voxels are stored as the background and counted; a payload holding one is refused naming the brick") {
+    // A .gvb with NaN voxels and valid checksums used to render speckles and exit 0.
+    gv::VolumeInfo info;
+    info.path = "volume with NaN";
+    info.dims = {20, 20, 20};
+    auto source = gv::makeGeneratedVolume(info, [](uint32_t z, float* slice) {
+        for (uint32_t i = 0; i < 400; ++i) slice[i] = float(i % 7 + z);
+        if (z == 3) slice[5] = std::numeric_limits<float>::quiet_NaN();
+        if (z == 9) slice[17] = -std::numeric_limits<float>::infinity();
+    });
+    gv::ConvertOptions options;
+    options.background = 0.0f;
+    const gv::ConvertStats stats = gv::convertVolume(*source, path("nonfinite.gvb"), options);
+    CHECK(stats.nonFiniteVoxels == 2);
+    gv::BrickFile file(path("nonfinite.gvb"));
+    CHECK(std::isfinite(file.header().valueMin));
+    CHECK(std::isfinite(file.header().valueMax));
+    const Pyramid& p = file.pyramid();
+    std::vector<float> values;
+    for (uint32_t level = 0; level < p.levels; ++level)
+        for (uint32_t z = 0; z < p.bricks[level].z; ++z)
+            for (uint32_t y = 0; y < p.bricks[level].y; ++y)
+                for (uint32_t x = 0; x < p.bricks[level].x; ++x) {
+                    file.readBrick(level, {x, y, z}, values);
+                    for (float v : values) CHECK(std::isfinite(v));
+                }
+    // A file that holds one anyway (written by something else, every checksum recomputed):
+    // refused when the brick is read, naming it.
+    const std::string bad = path("nonfinite_payload.gvb");
+    gv::ConvertOptions raw;
+    raw.compress = false;  // payloads are the floats themselves
+    auto plain = gv::makeGeneratedVolume(info, [](uint32_t z, float* slice) {
+        for (uint32_t i = 0; i < 400; ++i) slice[i] = float(i % 7 + z + 1);
+    });
+    gv::convertVolume(*plain, bad, raw);
+    uint64_t victim = 0;
+    glm::uvec3 at(0);
+    {
+        const gv::BrickFile f(bad);
+        while (f.entry(victim).flags & Uniform) ++victim;
+        const glm::uvec3 n = f.pyramid().bricks[0];
+        at = {uint32_t(victim % n.x), uint32_t(victim / n.x % n.y), uint32_t(victim / (n.x * n.y))};
+    }
+    std::vector<uint8_t> bytes = gvtest::readFile(bad);
+    Header h;
+    std::memcpy(&h, bytes.data(), sizeof h);
+    IndexEntry e;
+    const size_t entryAt = size_t(h.indexOffset) + size_t(victim) * sizeof(IndexEntry);
+    std::memcpy(&e, &bytes[entryAt], sizeof e);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&bytes[size_t(e.offset) + 4 * 7], &nan, 4);
+    e.crc = crcOf(&bytes[size_t(e.offset)], size_t(e.storedBytes));
+    std::memcpy(&bytes[entryAt], &e, sizeof e);
+    h.indexCrc = crcOf(&bytes[size_t(h.indexOffset)], size_t(h.brickCount) * sizeof(IndexEntry));
+    h.headerCrc = 0;
+    h.headerCrc = crcOf(&h, sizeof h);
+    std::memcpy(bytes.data(), &h, sizeof h);
+    gvtest::writeFile(bad, bytes);
+    const gv::BrickFile f(bad);
+    expectError([&] { f.readBrick(0, at, values); }, gv::ErrorCode::BadFile,
+                {"nonfinite_payload.gvb", ("brick " + std::to_string(victim)).c_str(), "not a finite number"});
 }

@@ -180,6 +180,10 @@ int main(int argc, char** argv) {
                     output.c_str(), (unsigned long long)stats.bricks, (unsigned long long)stats.bricksUniform,
                     (unsigned long long)stats.bricksEmpty, double(stats.payloadBytes) / 1048576.0,
                     double(stats.fileBytes) / 1048576.0, double(stats.peakBytes) / 1048576.0, stats.sliceBatch, seconds);
+        if (stats.nonFiniteVoxels)
+            std::fprintf(stderr, "gv-convert: warning: %llu source voxels were NaN or infinite; stored as the background "
+                                 "value %g (--background)\n",
+                         (unsigned long long)stats.nonFiniteVoxels, double(options.background));
     } catch (const gv::Error& e) {
         std::fprintf(stderr, "gv-convert: error (%s): %s\n", gv::errorCodeName(e.code()), e.what());
         return 1;
