@@ -52,6 +52,9 @@ if(GV_BUILD_EXAMPLES)
   add_test(NAME bench/cache-short-run COMMAND gv-bench-cache --runs 1 --frames 6 --requests 500)
   set_tests_properties(bench/cache-short-run PROPERTIES
     PASS_REGULAR_EXPRESSION "500 requests: [0-9.]+ ms/frame .*plan hash [0-9a-f]+\\).*phases, ms/frame: usage scan [0-9.]+")
+  add_test(NAME tools/convert-bad-input
+    COMMAND ${CMAKE_COMMAND} -DCONVERT=$<TARGET_FILE:gv-convert> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/convert_bad_input.cmake)
   # gv-convert killed half way leaves no partial file (tests/tools/convert_interrupted.cmake).
   add_test(NAME tools/convert-interrupted
     COMMAND ${CMAKE_COMMAND} -DCONVERT=$<TARGET_FILE:gv-convert> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}

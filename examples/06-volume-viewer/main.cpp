@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
     bool lit = true;
     const std::vector<gvexample::ExtraOption> extras = {
         {"--volume", "FILE", "volume to show (default: the ch2 MRI template of mricron-data)",
-         [&](const std::string& v) { volumePath = v; return std::string(); }},
+         [&](const std::string& v) {
+             volumePath = v;
+             return v.empty() ? std::string(": the path is empty; give a .gvb, .nii, .nii.gz, .nrrd or .nhdr file") : std::string();
+         }},
         {"--tf", "NAME|FILE", "transfer function: mri, grey, fire, cool-warm, bone or a file (default mri)",
          [&](const std::string& v) { tfName = v; return std::string(); }},
         {"--clip", "NX,NY,NZ,D", "cut away the world half-space n.p > D", [&](const std::string& v) { return gvexample::parseClipPlane(v, clip); }},

@@ -121,7 +121,10 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             std::exit(0);
         } else if (a == "--headless") o.headless = true;
         else if (a == "--frames") o.frames = int(wholeNumber(i, 1, 1e6));
-        else if (a == "--out") o.out = value(i);
+        else if (a == "--out") {
+            o.out = value(i);
+            if (o.out.empty()) usageError(name, "--out: the path is empty; give FILE.png");
+        }
         else if (a == "--width") o.width = int(wholeNumber(i, 8, 16384));
         else if (a == "--height") o.height = int(wholeNumber(i, 8, 16384));
         else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, gv::maxTreeDepth()));
@@ -185,7 +188,8 @@ std::string parsePlane(const std::string& text, glm::vec4& plane) {
     if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &v.x, &v.y, &v.z, &v.w, &tail) != 4)
         return text + ": give the plane as NX,NY,NZ,D (world space, the side n.p > D is cut away)";
     const float len = glm::length(glm::vec3(v));
-    if (!(len > 1e-6f) || !std::isfinite(len) || !std::isfinite(v.w)) return text + ": the normal must be a non-zero vector";
+    if (!(len > 1e-6f) || !std::isfinite(len)) return text + ": the normal must be a finite, non-zero vector";
+    if (!std::isfinite(v.w)) return text + ": the offset D must be a finite number";
     plane = v;
     return "";
 }

@@ -39,7 +39,14 @@ std::shared_ptr<const gv::BrickFile> openBrickFile(const std::string& path, cons
     // source's size and time would save it, at the price of stale-cache questions.
     // By default next to other temporary files, not in the working folder.
     std::string folder = cacheDir;
-    if (folder.empty()) {
+    if (!folder.empty()) {
+        // A --cache-dir that does not exist yet is made, as the default one is.
+        std::error_code ec;
+        std::filesystem::create_directories(folder, ec);
+        if (ec)
+            throw gv::Error(gv::ErrorCode::Io, folder + ": cannot create the cache folder (" + ec.message() +
+                                                   "); check --cache-dir");
+    } else {
         std::error_code ec;
         const std::filesystem::path temp = std::filesystem::temp_directory_path(ec) / "gigavoxels-gl";
         std::filesystem::create_directories(temp, ec);

@@ -643,8 +643,9 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& path) {
     if (endsWith(l, ".nii") || endsWith(l, ".nii.gz") || endsWith(l, ".hdr") || endsWith(l, ".hdr.gz")) return openNifti(path);
     if (endsWith(l, ".nrrd") || endsWith(l, ".nhdr")) return openNrrd(path);
     fileSize(path);  // a missing file says so first
-    throw Error(ErrorCode::BadArgument, path + ": unknown volume format; name it .nii, .nii.gz, .nrrd or .nhdr, or read it "
-                                               "as raw data with explicit dims, type and endianness");
+    throw Error(ErrorCode::BadArgument, path + ": unknown volume format; name it .nii, .nii.gz, .hdr (with its .img), "
+                                               ".nrrd or .nhdr (a converted .gvb brick file opens with gv::BrickFile), or "
+                                               "read it as raw data with explicit dims, type and endianness");
 }
 
 std::unique_ptr<VolumeSource> openRawVolume(const std::string& path, const RawVolumeDesc& desc) {

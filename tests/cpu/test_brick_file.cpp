@@ -418,7 +418,7 @@ TEST_CASE("brick file: a conversion that fails leaves no partial file behind") {
     fs::remove_all(dir);
 }
 
-TEST_CASE("brick file: NaN and infinite source voxels are stored as the background and counted; a payload holding one is refused naming the brick") {
+TEST_CASE("brick file: NaN and infinite source voxels are stored as the background and counted, a payload holding one is refused naming the brick") {
     // A .gvb with NaN voxels and valid checksums used to render speckles and exit 0.
     gv::VolumeInfo info;
     info.path = "volume with NaN";

@@ -48,8 +48,11 @@ void usage() {
 double number(const char* flag, const std::string& v, double lo, double hi) {
     char* end = nullptr;
     const double d = std::strtod(v.c_str(), &end);
-    if (end == v.c_str() || *end || !(d >= lo && d <= hi))
-        fail(std::string(flag) + " " + v + ": give a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (end == v.c_str() || *end || !(d >= lo && d <= hi)) {
+        char range[64];
+        std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);  // not 2.000000 or 31 digits
+        fail(std::string(flag) + " " + v + ": give a finite number in " + range);
+    }
     return d;
 }
 
@@ -138,12 +141,16 @@ int main(int argc, char** argv) {
         return 2;
     }
     output = positional.back();
+    if (output.empty()) fail("the output path is empty: give OUTPUT.gvb");
     try {
         std::unique_ptr<gv::VolumeSource> source;
         if (!generate.empty()) {
-            unsigned side = 0;
-            if (std::sscanf(generate.c_str(), "shells:%u", &side) != 1 || side < 2)
-                fail("--generate " + generate + ": use shells:SIDE, e.g. shells:2048");
+            // A signed read: "%u" took shells:-5 for 4294967291.
+            long parsed = 0;
+            char tail = 0;
+            if (std::sscanf(generate.c_str(), "shells:%ld%c", &parsed, &tail) != 1 || parsed < 2 || parsed > 65536)
+                fail("--generate " + generate + ": use shells:SIDE with SIDE in [2, 65536], e.g. shells:2048");
+            const uint32_t side = uint32_t(parsed);
             gv::VolumeInfo info;
             info.path = "generated " + generate;
             info.dims = glm::uvec3(side);
