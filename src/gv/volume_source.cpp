@@ -152,6 +152,12 @@ public:
             done += uint64_t(n);
             position_ += uint64_t(n);
         }
+        // zlib reads data that is not gzip at all "transparently", as it is: for a stream that
+        // says it is gzip (a .gz name, an NRRD "encoding: gzip"), that is a wrong header.
+        if (gzdirect(gz_))
+            badFile(path_, "is read as gzip (its name or its header's \"encoding\" says so) but holds uncompressed data: "
+                           "rename it without .gz, or set the NRRD field \"encoding\" to raw");
+        if (offset + bytes == totalBytes) checkStreamEnd();
     }
 
 private:
@@ -159,6 +165,18 @@ private:
         badFile(path_, "the voxel data ends after " + std::to_string(have) + " of the " + std::to_string(totalBytes) +
                            " bytes the header's dims and type call for: the file is truncated (copy or export it again) "
                            "or the header's sizes are wrong");
+    }
+    // After the last voxel: the gzip trailer (CRC-32 and length) must follow. zlib checks it
+    // only when asked for more than the data, so ask for one more byte.
+    void checkStreamEnd() {
+        unsigned char probe = 0;
+        const int n = gzread(gz_, &probe, 1);
+        int code = Z_OK;
+        gzerror(gz_, &code);
+        if (n < 0 || (code != Z_OK && code != Z_STREAM_END))
+            badFile(path_, "the gzip stream ends without its trailer, or its checksum differs from the data: the file is "
+                           "truncated or corrupt (check it with gunzip -t) - export it again");
+        if (n > 0) position_ += uint64_t(n);
     }
     [[noreturn]] void gzFailed(int n, uint64_t have, uint64_t totalBytes) {
         int code = Z_OK;

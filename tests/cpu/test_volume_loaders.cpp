@@ -482,3 +482,34 @@ TEST_CASE("transfer functions: save and load round trip, bad files name the line
     expectError([&] { gv::TransferFunction::load(path("bad.tf")); }, gv::ErrorCode::BadFile, {"bad.tf:3", "[0, 1]"});
     expectError([&] { gv::TransferFunction::load(path("none.tf")); }, gv::ErrorCode::Io, {"none.tf", "cannot open"});
 }
+
+TEST_CASE("volume loaders: a gzip stream without its trailer, and gzip declared over raw data, are refused naming the file") {
+    // Both used to be read silently: zlib checks the trailer only when asked for more than the
+    // data, and reads non-gzip data "transparently".
+    gvtest::NiftiDesc d;
+    d.dims = {8, 8, 8};
+    const std::vector<float> values = gvtest::testVolume(d.dims);
+    auto gz = gvtest::gzipBytes(gvtest::niftiBytes(d, values));
+    gz.resize(gz.size() - 8);  // the CRC-32 and length
+    const std::string cut = path("no_trailer.nii.gz");
+    gvtest::writeFile(cut, gz);
+    expectError([&] { auto source = gv::openVolume(cut); gvtest::readAll(*source); }, gv::ErrorCode::BadFile,
+                {"no_trailer.nii.gz", "trailer", "gunzip -t"});
+    // The same data with its trailer reads back (the probe past the end is harmless).
+    const std::string whole = path("with_trailer.nii.gz");
+    gvtest::writeFile(whole, gvtest::gzipBytes(gvtest::niftiBytes(d, values)));
+    auto good = gv::openVolume(whole);
+    CHECK(gvtest::readAll(*good).size() == values.size());
+    // An NRRD whose header says gzip over raw voxels.
+    gvtest::NrrdDesc n;
+    n.dims = d.dims;
+    std::vector<uint8_t> nrrd = gvtest::nrrdBytes(n, values);
+    const std::string text(nrrd.begin(), nrrd.end());
+    const size_t at = text.find("encoding: raw");
+    REQUIRE(at != std::string::npos);
+    std::string patched = text.substr(0, at) + "encoding: gzip" + text.substr(at + 13);
+    const std::string raw = path("gzip_over_raw.nrrd");
+    gvtest::writeFile(raw, std::vector<uint8_t>(patched.begin(), patched.end()));
+    expectError([&] { auto source = gv::openVolume(raw); gvtest::readAll(*source); }, gv::ErrorCode::BadFile,
+                {"gzip_over_raw.nrrd", "uncompressed data", "encoding"});
+}
