@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 namespace gvtest {
 
@@ -476,6 +477,17 @@ CountedShare countedShare(const gv::OutlierReport& report, const gv::Image& refe
         }
     if (s.counted != report.counted) s = CountedShare{};  // the map's format changed: report nothing
     return s;
+}
+
+std::string describeReferenceCheck(const ImageCheck& check, const CountedShare& share, double psnrFloor,
+                                   const WindowReport& window, const Explanation& why) {
+    std::ostringstream s;
+    s << check.outliers.outliers << " outliers among " << check.outliers.counted << " counted pixels ("
+      << share.countedOpaque << " of the reference's " << share.opaque << " opaque ones), max deviation there "
+      << check.outliers.maxDeviation << "; PSNR " << check.psnr << " dB (floor " << psnrFloor << "); " << window.outliers
+      << " outside the reference's 3x3 range (max " << window.maxDeviation << "), " << why.unexplained
+      << " of them not explained by the voxel model (worst " << why.worst << " steps against it)";
+    return s.str();
 }
 
 void reportUnexplained(const gv::Image& actual, const gv::Image& reference, const WindowReport& window,

@@ -25,6 +25,8 @@
 //                scene's model agrees within 6 steps everywhere.
 #pragma once
 
+#include "common/image_check.hpp"
+
 #include "csg.hpp"
 #include "mandelbulb.hpp"
 
@@ -168,6 +170,12 @@ struct CountedShare {
     size_t counted = 0, countedOpaque = 0, opaque = 0;
 };
 CountedShare countedShare(const gv::OutlierReport& report, const gv::Image& reference);
+
+// "N outliers among C counted pixels (K of the reference's O opaque ones), max deviation there M;
+// PSNR P dB (floor F); W outside the reference's 3x3 range (max X), U of them not explained by
+// the voxel model (worst V steps against it)": the common part of the reference cases' reports.
+std::string describeReferenceCheck(const ImageCheck& check, const CountedShare& share, double psnrFloor,
+                                   const WindowReport& window, const Explanation& why);
 
 // MESSAGEs the first unexplained pixels (render, reference, voxel model) and, when any is
 // unexplained, writes <name>_window.png (yellow: outside the reference's 3x3 range),

@@ -7,39 +7,44 @@ namespace gvtest {
 
 gv::Image renderSphereReference(const gvexample::SphereParams& sphere, const gv::Camera& camera, int width,
                                 int height, const gv::RenderOptions& options) {
-    const glm::mat4 treeFromNdc = glm::inverse(camera.projection * camera.view * camera.model);
-    auto unproject = [&](glm::vec2 ndc, float z) {
-        const glm::vec4 h = treeFromNdc * glm::vec4(ndc, z, 1.0f);
-        return glm::vec3(h) / h.w;
+    // Double precision from the camera's float matrices: the same reference serves deep zooms
+    // (tests/gl/test_deep_zoom.cpp), where a float unprojection would be the comparison's limit.
+    const glm::dmat4 treeFromNdc =
+        glm::inverse(glm::dmat4(camera.projection) * glm::dmat4(camera.view) * glm::dmat4(camera.model));
+    auto unproject = [&](glm::dvec2 ndc, double z) {
+        const glm::dvec4 h = treeFromNdc * glm::dvec4(ndc, z, 1.0);
+        return glm::dvec3(h) / h.w;
     };
-    const glm::vec3 light = glm::normalize(options.lightDirection);
+    const glm::dvec3 light = glm::normalize(glm::dvec3(options.lightDirection));
+    const glm::dvec3 centre(sphere.centre);
+    const double radius = sphere.radius;
     const int ss = 4;
     gv::Image out(width, height);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
-            glm::vec4 sum(0.0f);
+            glm::dvec4 sum(0.0);
             for (int sy = 0; sy < ss; ++sy)
                 for (int sx = 0; sx < ss; ++sx) {
-                    const glm::vec2 pixel(float(x) + (float(sx) + 0.5f) / ss, float(y) + (float(sy) + 0.5f) / ss);
-                    const glm::vec2 ndc = pixel / glm::vec2(float(width), float(height)) * 2.0f - 1.0f;
-                    const glm::vec3 o = unproject(ndc, -1.0f);
-                    const glm::vec3 d = glm::normalize(unproject(ndc, 1.0f) - o);
-                    const glm::vec3 oc = o - sphere.centre;
-                    const float b = glm::dot(oc, d);
-                    const float c = glm::dot(oc, oc) - sphere.radius * sphere.radius;
-                    const float disc = b * b - c;
-                    if (disc < 0.0f) continue;
-                    const float t = -b - std::sqrt(disc);
-                    if (t < 0.0f) continue;
-                    const glm::vec3 n = glm::normalize(o + t * d - sphere.centre);
-                    const float diffuse = std::max(glm::dot(n, light), 0.0f);
-                    const glm::vec3 rgb = sphere.colour * (options.ambient + (1.0f - options.ambient) * diffuse);
-                    sum += glm::vec4(rgb, 1.0f);
+                    const glm::dvec2 pixel(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss);
+                    const glm::dvec2 ndc = pixel / glm::dvec2(double(width), double(height)) * 2.0 - 1.0;
+                    const glm::dvec3 o = unproject(ndc, -1.0);
+                    const glm::dvec3 d = glm::normalize(unproject(ndc, 1.0) - o);
+                    const glm::dvec3 oc = o - centre;
+                    const double b = glm::dot(oc, d);
+                    const double c = glm::dot(oc, oc) - radius * radius;
+                    const double disc = b * b - c;
+                    if (disc < 0.0 || b >= 0.0) continue;  // missed, or the sphere is behind
+                    const double t = c / (-b + std::sqrt(disc));  // the near root, without cancellation
+                    if (t < 0.0) continue;
+                    const glm::dvec3 n = glm::normalize(o + t * d - centre);
+                    const double diffuse = std::max(glm::dot(n, light), 0.0);
+                    const glm::dvec3 rgb = glm::dvec3(sphere.colour) * (options.ambient + (1.0 - options.ambient) * diffuse);
+                    sum += glm::dvec4(rgb, 1.0);
                 }
-            sum /= float(ss * ss);
+            sum /= double(ss * ss);
             // Image row 0 is the top; pixel y counts from the bottom in GL.
             uint8_t* p = out.pixel(x, height - 1 - y);
-            for (int k = 0; k < 4; ++k) p[k] = uint8_t(std::lround(std::clamp(sum[k], 0.0f, 1.0f) * 255.0f));
+            for (int k = 0; k < 4; ++k) p[k] = uint8_t(std::lround(std::clamp(sum[k], 0.0, 1.0) * 255.0));
         }
     return out;
 }

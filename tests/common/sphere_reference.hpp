@@ -1,5 +1,6 @@
-// Independent reference for sphere images: analytic ray-sphere intersection, supersampled
-// 4x4 per pixel, shaded with the renderer's default Lambert formula. No voxels, no tree.
+// Independent reference for sphere images: analytic ray-sphere intersection in double precision,
+// supersampled 4x4 per pixel, shaded with the renderer's default Lambert formula. No voxels, no
+// tree.
 #pragma once
 
 #include "sphere.hpp"

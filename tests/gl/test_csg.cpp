@@ -277,13 +277,8 @@ TEST_CASE("csg: a 256^2 render has no outlier against CPU sphere tracing of the 
     }
     const double agreement = double(agree) / double(kRefSize * kRefSize);
     interior /= double(std::max<size_t>(channels, 1));
-    MESSAGE("256^2: " << c.outliers.outliers << " outliers among " << c.outliers.counted << " counted pixels ("
-                      << share.countedOpaque << " of the reference's " << share.opaque
-                      << " opaque ones), max deviation there " << c.outliers.maxDeviation << "; PSNR " << c.psnr
-                      << " dB (floor " << kRefPsnrFloor << "); " << window.outliers
-                      << " outside the reference's 3x3 range (max " << window.maxDeviation << "), " << why.unexplained
-                      << " of them not explained by the voxel model (worst " << why.worst
-                      << " steps against it); silhouette agreement " << agreement * 100.0 << " %, " << interior
+    MESSAGE("256^2: " << gvtest::describeReferenceCheck(c, share, kRefPsnrFloor, window, why)
+                      << "; silhouette agreement " << agreement * 100.0 << " %, " << interior
                       << " steps mean where both are opaque; GigaVoxels " << r.stats.rounds << " rounds after the "
                       << kRefSize / 2 << "^2 ones, " << volume.producerTotals().bricksData << " bricks kept, "
                       << gvSeconds << " s wall, " << gvCpu << " s CPU; reference " << rays << " rays, " << refSeconds

@@ -33,10 +33,12 @@
 // brick coordinates and the producers' voxel centres in float. Depth 24 needs the cone from the
 // pixel angle, origins from the eye, node-relative sample points and producers that place voxels
 // exactly; it is refused until then (last case).
-// A float reference would have sufficed for these views (it matches the double one exactly);
-// the double one keeps the comparison independent of the renderer's precision.
+// The reference (tests/common/sphere_reference.cpp) is computed in double: a float one would have
+// sufficed for these views (it matched exactly), the double one keeps the comparison independent
+// of the renderer's precision.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
+#include "common/sphere_reference.hpp"
 #include "harness.hpp"
 #include "sphere.hpp"
 
@@ -86,49 +88,6 @@ gv::Camera closeCamera(const SphereParams& s, uint32_t depth, double tiltDeg) {
     return c;
 }
 
-// The analytic sphere seen through `camera`'s float matrices, computed in double: unprojection,
-// intersection (the near root without cancellation) and the renderer's Lambert shading, 4x4
-// supersampled. Premultiplied, row 0 on top (like gv::readTexture).
-gv::Image referenceDouble(const SphereParams& sphere, const gv::Camera& camera, const gv::RenderOptions& options) {
-    const glm::dmat4 treeFromNdc =
-        glm::inverse(glm::dmat4(camera.projection) * glm::dmat4(camera.view) * glm::dmat4(camera.model));
-    auto unproject = [&](glm::dvec2 ndc, double z) {
-        const glm::dvec4 h = treeFromNdc * glm::dvec4(ndc, z, 1.0);
-        return glm::dvec3(h) / h.w;
-    };
-    const glm::dvec3 light = glm::normalize(glm::dvec3(options.lightDirection));
-    const glm::dvec3 centre(sphere.centre);
-    const double radius = sphere.radius;
-    const int ss = 4;
-    gv::Image out(kSize, kSize);
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x) {
-            glm::dvec4 sum(0.0);
-            for (int sy = 0; sy < ss; ++sy)
-                for (int sx = 0; sx < ss; ++sx) {
-                    const glm::dvec2 pixel(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss);
-                    const glm::dvec2 ndc = pixel / double(kSize) * 2.0 - 1.0;
-                    const glm::dvec3 o = unproject(ndc, -1.0);
-                    const glm::dvec3 d = glm::normalize(unproject(ndc, 1.0) - o);
-                    const glm::dvec3 oc = o - centre;
-                    const double b = glm::dot(oc, d);
-                    const double c = glm::dot(oc, oc) - radius * radius;
-                    const double disc = b * b - c;
-                    if (disc < 0.0 || b >= 0.0) continue;  // missed, or the sphere is behind
-                    const double t = c / (-b + std::sqrt(disc));
-                    if (t < 0.0) continue;
-                    const glm::dvec3 n = glm::normalize(o + t * d - centre);
-                    const double diffuse = std::max(glm::dot(n, light), 0.0);
-                    const glm::dvec3 rgb = glm::dvec3(sphere.colour) * (options.ambient + (1.0 - options.ambient) * diffuse);
-                    sum += glm::dvec4(rgb, 1.0);
-                }
-            sum /= double(ss * ss);
-            uint8_t* p = out.pixel(x, kSize - 1 - y);
-            for (int k = 0; k < 4; ++k) p[k] = uint8_t(std::lround(std::clamp(sum[k], 0.0, 1.0) * 255.0));
-        }
-    return out;
-}
-
 gv::VolumeDesc treeDesc(uint32_t maxDepth) {
     gv::VolumeDesc d;
     d.tree.maxDepth = maxDepth;
@@ -160,7 +119,7 @@ ZoomView renderView(uint32_t depth, double tiltDeg) {
     v.stats = volume.renderFrame(cam, target, options);
     gv::gl::checkGlError("renderFrame");
     const gv::Image image = gv::readTexture(target.color);
-    const gv::Image reference = referenceDouble(sphere, cam, options);
+    const gv::Image reference = gvtest::renderSphereReference(sphere, cam, kSize, kSize, options);
     v.outliers = gv::countOutliers(image, reference, gv::OutlierOptions{});
     for (size_t i = 3; i < image.rgba.size(); i += 4) v.holes += image.rgba[i] < 250;
     const gv::CacheManager& cache = volume.cache();

@@ -285,13 +285,8 @@ TEST_CASE("mandelbulb: a 256^2 render agrees with an independent render of the d
             ++both;
         }
     const double agreement = double(agree) / double(kRefSize * kRefSize);
-    MESSAGE("256^2: " << c.outliers.outliers << " outliers among " << c.outliers.counted << " counted pixels ("
-                      << share.countedOpaque << " of the reference's " << share.opaque
-                      << " opaque ones), max deviation there " << c.outliers.maxDeviation << "; PSNR " << c.psnr
-                      << " dB (floor " << kRefPsnrFloor << "); " << window.outliers
-                      << " outside the reference's 3x3 range (max " << window.maxDeviation << "), " << why.unexplained
-                      << " of them not explained by the voxel model (worst " << why.worst
-                      << " steps against it); silhouette agreement " << agreement * 100.0 << " % (hits: " << gvHits
+    MESSAGE("256^2: " << gvtest::describeReferenceCheck(c, share, kRefPsnrFloor, window, why)
+                      << "; silhouette agreement " << agreement * 100.0 << " % (hits: " << gvHits
                       << " GigaVoxels, " << refHits << " reference), mean |depth difference| "
                       << (both ? depthFootprints / double(both) : 0.0) << " footprints (signed "
                       << (both ? depthSigned / double(both) : 0.0) << ", < 0: GigaVoxels in front); GigaVoxels "

@@ -3,6 +3,7 @@
 // and the level above it (docs/architecture.md, "Constant and empty nodes"). Every shipped
 // producer must pass; a producer that breaks the rule must be caught, naming the node.
 #include "common/gl_fixture.hpp"
+#include "common/sphere_scene.hpp"
 
 #include "forest.hpp"
 #include "harness.hpp"
@@ -194,10 +195,7 @@ TEST_CASE("checking mode: an empty answer the parent's brick contradicts is caug
 
 TEST_CASE("checking mode: off by default, and then checks nothing") {
     GV_REQUIRE_CONTEXT();
-    gv::VolumeDesc desc;
-    desc.tree.maxDepth = 6;
-    desc.tree.brickPoolBytes = size_t(8) << 20;
-    desc.tree.nodePoolBytes = size_t(1) << 20;
+    const gv::VolumeDesc desc = gvtest::treeDesc(6);
     CHECK_FALSE(desc.validateProducers);
     gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
     gv::RenderTarget target(32, 32);
