@@ -8,6 +8,7 @@
 vec3 gv_brick_box_min = vec3(0.0);  // set first thing in main()
 float gv_brick_box_size = 1.0;
 #include "gv_producer.glsl"
+#include "gv/empty_rule.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
@@ -81,32 +82,24 @@ void main() {
     }
     if (!uniformHere) atomicAnd(s_uniform, 0u);
     barrier();
-    uint value = gv_pack_(GV_CHANNEL0_FORMAT, first[0], first[0]);
-    if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) value &= 0xFFFFu;
+    uint value = gv_channel0_word_(first[0]);
     // An empty node is skipped by the renderer without the level blend (cone_march.glsl), so a
     // brick that is uniformly empty becomes an empty node only where the parent's brick is empty
     // too over the voxels that samples inside the node read (one parent voxel around it); else
     // it stays a brick of zeros, which blends with the parent as the data says.
     // (docs/architecture.md, "Constant and empty nodes".)
-    bool emptyValue = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? (value >> 24u) == 0u : value == 0u;
-    if (s_uniform != 0u && emptyValue && level > 0u) {  // uniform across the group: s_uniform is shared
+    if (s_uniform != 0u && gv_empty_word_(value) && level > 0u) {  // uniform across the group: s_uniform is shared
         float parentSize = gv_brick_box_size * float(GV_BRANCHING);
-        float parentVoxel = parentSize / float(GV_BRICK_SIZE);
         vec3 parentMin = floor(boxMin / parentSize + 1e-3) * parentSize;
-        vec3 boxMax = boxMin + gv_brick_box_size;
+        float boxSize = gv_brick_box_size;
         gv_brick_box_min = parentMin;  // parent-reading producers (gv/parent.glsl) look above it
         gv_brick_box_size = parentSize;
         bool parentEmpty = true;
-        for (uint v = gl_LocalInvocationID.x; v < GV_BRICK_VOXELS && parentEmpty; v += 64u) {
-            vec3 p = gv_voxel_centre_(v, parentMin, parentVoxel);
-            vec3 outside = max(max(boxMin - p, p - boxMax), vec3(0.0));
-            if (any(greaterThanEqual(outside, vec3(parentVoxel)))) continue;
-            vec4 channels[4];
-            gv_produce_voxel(p, parentVoxel, level - 1u, channels);
-            uint word = gv_pack_(GV_CHANNEL0_FORMAT, channels[0], channels[0]);
-            if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) word &= 0xFFFFu;
-            parentEmpty = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? (word >> 24u) == 0u : word == 0u;
-        }
+        uint word;
+        vec3 p;
+        for (uint v = gl_LocalInvocationID.x; v < GV_BRICK_VOXELS && parentEmpty; v += 64u)
+            parentEmpty = gv_voxel_holds_(v, parentMin, parentSize, level - 1u, boxMin, boxSize, parentSize / float(GV_BRICK_SIZE),
+                                          0u, true, word, p);
         if (!parentEmpty) atomicAnd(s_parent_empty, 0u);
         barrier();
     }

@@ -4,8 +4,8 @@
 #include "gv/pools.glsl"
 // Set by produce_brick.comp for gv_produce_voxel; declared here too because both passes
 // compile the same producer text.
-vec3 gv_brick_box_min;
-float gv_brick_box_size;
+vec3 gv_brick_box_min = vec3(0.0);  // set by the checking mode before it calls gv_produce_voxel
+float gv_brick_box_size = 1.0;
 #include "gv_producer.glsl"
 #ifdef GV_VALIDATE_PRODUCERS
 #include "gv/validate.glsl"

@@ -12,19 +12,9 @@
 #ifndef GV_VALIDATE_GLSL
 #define GV_VALIDATE_GLSL
 
+#include "gv/empty_rule.glsl"
+
 layout(std430, binding = GV_BINDING_VALIDATION) buffer GvValidation { uint gv_validation[]; };
-
-// Internal: channel 0 of a voxel packed as the brick stores it.
-uint gv_validate_pack_(vec4 c) {
-    if (GV_CHANNEL0_FORMAT == GV_FORMAT_R32F) return floatBitsToUint(c.x);
-    if (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F) return packHalf2x16(vec2(c.x, 0.0)) & 0xFFFFu;
-    return packUnorm4x8(c);
-}
-
-// Internal: whether a packed channel-0 word is what the renderer treats as empty.
-bool gv_validate_is_empty_(uint word) {
-    return GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8 ? (word >> 24u) == 0u : word == 0u;
-}
 
 // Internal: records an inconsistency; the first one found keeps its details.
 void gv_validate_record_(uint node, uint level, uint answer, uint expected, uint found, bool atParent, vec3 where) {
@@ -47,32 +37,19 @@ void gv_validate_record_(uint node, uint level, uint answer, uint expected, uint
 // and centre.
 bool gv_validate_brick_(vec3 gridMin, float gridSize, uint level, vec3 boxMin, float boxSize, float reach,
                         uint expected, bool empty, out uint found, out vec3 where) {
-    float voxel = gridSize / float(GV_BRICK_SIZE);
-    gv_brick_box_min = gridMin;  // parent-reading producers (gv/parent.glsl) look for its parent
+    gv_brick_box_min = gridMin;
     gv_brick_box_size = gridSize;
+    for (uint i = 0u; i < GV_BRICK_VOXELS; ++i)
+        if (!gv_voxel_holds_(i, gridMin, gridSize, level, boxMin, boxSize, reach, expected, empty, found, where)) return false;
     found = expected;
     where = vec3(0.0);
-    for (uint i = 0u; i < GV_BRICK_SIDE * GV_BRICK_SIDE * GV_BRICK_SIDE; ++i) {
-        uvec3 v = uvec3(i % GV_BRICK_SIDE, (i / GV_BRICK_SIDE) % GV_BRICK_SIDE, i / (GV_BRICK_SIDE * GV_BRICK_SIDE));
-        vec3 p = gridMin + (vec3(v) - float(GV_BRICK_BORDER) + 0.5) * voxel;
-        vec3 outside = max(max(boxMin - p, p - (boxMin + boxSize)), vec3(0.0));
-        if (any(greaterThanEqual(outside, vec3(reach)))) continue;
-        vec4 channels[4];
-        gv_produce_voxel(p, voxel, level, channels);
-        uint word = gv_validate_pack_(channels[0]);
-        if (empty ? !gv_validate_is_empty_(word) : word != expected) {
-            found = word;
-            where = p;
-            return false;
-        }
-    }
     return true;
 }
 
 // Internal: checks an empty or constant answer for node `node` (box, level) whose parent box
 // starts at parentMin.
 void gv_validate_answer(uint node, uint level, uint answer, uint expected, vec3 boxMin, float boxSize, vec3 parentMin) {
-    bool empty = answer == GV_ANSWER_EMPTY || gv_validate_is_empty_(expected);
+    bool empty = answer == GV_ANSWER_EMPTY || gv_empty_word_(expected);
 #ifdef GV_VALIDATE_CONSTANTS_ONLY
     if (empty) return;
 #endif
