@@ -4,6 +4,7 @@
 
 #include <gv/error.hpp>
 #include <gv/gl/context.hpp>
+#include <gv/gl/gl.hpp>
 #include <gv/image.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -128,7 +129,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--width") o.width = int(wholeNumber(i, 8, 16384));
         else if (a == "--height") o.height = int(wholeNumber(i, 8, 16384));
         else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, gv::maxTreeDepth()));
-        else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 65536);
+        else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 1048576);  // what the GL can hold: makeExampleVolume
         else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
         else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));
         else if (a == "--elevation") o.elevation = float(number(i, -89, 89));
@@ -210,6 +211,45 @@ gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
     return d;
 }
 
+std::unique_ptr<gv::Volume> makeExampleVolume(const ExampleOptions& o, const gv::VolumeDesc& desc,
+                                              std::shared_ptr<const gv::Producer> producer) {
+    const double askedMb = double(desc.tree.brickPoolBytes) / 1048576.0;
+    char asked[96];
+    std::snprintf(asked, sizeof asked, o.cacheMb > 0.0 ? "--cache-mb %g" : "the default cache (%g MiB)", askedMb);
+    // The limit the library applies (TreeLayout::make), asked first so that the message names
+    // the option the user can change.
+    GLint maxTexture3D = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxTexture3D);
+    const uint64_t mostBricks = gv::TreeLayout::maxBrickCount(desc.tree, uint32_t(std::max(maxTexture3D, 64)));
+    const gv::TreeLayout shape = gv::TreeLayout::make([&] {
+        gv::TreeDesc t = desc.tree;  // the brick size alone, with a pool that always fits
+        t.brickCount = 2;
+        t.tileCount = 2;
+        return t;
+    }());
+    const double mostMb = double(mostBricks) * double(shape.bytesPerBrick()) / 1048576.0;
+    if (desc.tree.brickCount == 0 && askedMb > mostMb) {
+        const bool atlas = desc.tree.brickStorage != gv::BrickStorage::Buffer;
+        char fix[200];
+        std::snprintf(fix, sizeof fix, "use at most --cache-mb %.0f%s", std::floor(mostMb),
+                      atlas ? " here, or --bricks buffer" : "");
+        throw gv::Error(gv::ErrorCode::BadArgument,
+                        std::string(asked) + " is more than " +
+                            (atlas ? "this GL's " + std::to_string(maxTexture3D) + "^3 brick atlas holds"
+                                   : std::string("a brick pool can index")) +
+                            " (" + std::to_string(mostBricks) + " bricks of " +
+                            std::to_string(shape.bytesPerBrick()) + " bytes); " + fix);
+    }
+    try {
+        return std::make_unique<gv::Volume>(desc, std::move(producer));
+    } catch (const gv::Error& e) {
+        if (e.code() != gv::ErrorCode::OutOfMemory) throw;
+        throw gv::Error(gv::ErrorCode::OutOfMemory,
+                        std::string(asked) + ": the GL could not allocate the pools (" + e.what() +
+                            "); give a smaller --cache-mb");
+    }
+}
+
 gv::Image onBackground(const gv::Image& src, const glm::vec3& background) {
     gv::Image out(src.width, src.height);
     for (size_t p = 0; p < src.rgba.size(); p += 4) {
@@ -288,7 +328,8 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         const Scene scene = makeScene();
         gv::VolumeDesc desc = volumeDescFor(o);
         if (scene.configure) scene.configure(desc);
-        gv::Volume volume(desc, scene.producer);
+        const std::unique_ptr<gv::Volume> volumePtr = makeExampleVolume(o, desc, scene.producer);
+        gv::Volume& volume = *volumePtr;
         if (scene.start) scene.start(volume);
         const gv::TreeLayout& l = volume.layout();
         std::printf("gv-%s: tree N=%u B=%u depth %u (%llu^3 virtual voxels), %u tiles, %u bricks, %s pools, %s bricks\n",

@@ -84,6 +84,11 @@ inline constexpr double kMaxDefaultCacheMb = 2048.0;  // llvmpipe refuses a 4 Gi
 // Tree description from the options (depth and cache size), sphere-friendly defaults.
 gv::VolumeDesc volumeDescFor(const ExampleOptions& options);
 
+// The volume of `desc` (needs the current GL context). A brick pool larger than this GL can hold
+// (gv::TreeLayout::maxBrickCount) or allocate is refused naming --cache-mb, its limit and the fix.
+std::unique_ptr<gv::Volume> makeExampleVolume(const ExampleOptions& options, const gv::VolumeDesc& desc,
+                                              std::shared_ptr<const gv::Producer> producer);
+
 // Composites a premultiplied render over an opaque background (what the PNG shows).
 gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& background = glm::vec3(0.08f, 0.09f, 0.11f));
 

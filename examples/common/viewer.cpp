@@ -333,7 +333,7 @@ void Viewer::makeVolume() {
     gv::VolumeDesc desc = volumeDescFor(o);
     desc.policy = policy_;
     if (scene_->scene.configure) scene_->scene.configure(desc);
-    volume_ = std::make_unique<gv::Volume>(desc, scene_->scene.producer);
+    volume_ = makeExampleVolume(o, desc, scene_->scene.producer);
     if (scene_->scene.start) scene_->scene.start(*volume_);
     treeDepth_ = volume_->layout().desc.maxDepth;
     state_.maxLevel = treeDepth_;

@@ -69,7 +69,17 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
         bad("tileCount / nodePoolBytes", "gives " + std::to_string(tiles) + " tiles",
             "use at most " + std::to_string(maxTiles) + " (node indices are 29 bits)");
     if (bricks < 2) bad("brickCount / brickPoolBytes", "gives fewer than 2 brick slots", "raise the brick pool size");
-    if (bricks > GV_NODE_CHILD_MASK) bad("brickCount", "is too large", "use fewer than 2^29 slots");
+    if (const uint64_t most = maxBrickCount(d, maxTexture3D); bricks > most) {
+        const uint64_t mib = most * l.brickWordsAllChannels * 4 / (1u << 20);
+        const bool atlas = d.brickStorage != BrickStorage::Buffer;
+        bad(std::string(d.brickCount ? "brickCount" : "brickPoolBytes"),
+            "gives " + std::to_string(bricks) + " bricks, more than " +
+                (atlas && most < GV_NODE_CHILD_MASK ? "a " + std::to_string(maxTexture3D) + "^3 atlas holds"
+                                                   : std::string("the pool can index")),
+            "use at most " + std::to_string(most) + " bricks (" + std::to_string(mib) + " MiB of " +
+                std::to_string(l.brickWordsAllChannels * 4) + "-byte bricks)" +
+                (atlas ? std::string(", or BrickStorage::Buffer") : std::string()));
+    }
     l.tileCount = uint32_t(tiles);
     l.brickCount = uint32_t(bricks);
     l.nodeCount = l.tileCount * l.nodesPerTile;
@@ -81,8 +91,6 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
     }
     l.brickPoolWords = offset;
     l.storage = d.brickStorage == BrickStorage::Buffer ? BrickStorage::Buffer : BrickStorage::Atlas;
-    if (l.storage == BrickStorage::Buffer && offset > (uint64_t(1) << 32) - 1)
-        bad("brickPoolBytes", "exceeds 16 GiB", "GLSL indexes the brick pool with 32-bit word offsets");
     if (l.storage == BrickStorage::Atlas) {
         // Bricks side by side in a box of bricks as close to a cube as the texture limit allows.
         const uint32_t perAxis = std::max(1u, maxTexture3D / l.brickSide);
@@ -104,6 +112,22 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
         l.atlasBricks[2] = uint32_t(z);
     }
     return l;
+}
+
+uint64_t TreeLayout::maxBrickCount(const TreeDesc& d, uint32_t maxTexture3D) {
+    const uint64_t side = d.brickSize + 2ull * d.brickBorder;
+    const uint64_t voxels = side * side * side;
+    uint64_t words = 0;
+    for (const ChannelDesc& c : d.channels) words += channelWordsPerBrick(c.format, uint32_t(voxels));
+    uint64_t most = layout::GV_NODE_CHILD_MASK;
+    if (d.brickStorage == BrickStorage::Buffer) {
+        // GLSL indexes the brick pool with 32-bit word offsets.
+        if (words) most = std::min(most, ((uint64_t(1) << 32) - 1) / words);
+    } else {
+        const uint64_t perAxis = std::max<uint64_t>(1, maxTexture3D / side);
+        most = std::min(most, perAxis * perAxis * perAxis);
+    }
+    return most;
 }
 
 uint64_t TreeLayout::virtualResolution() const {

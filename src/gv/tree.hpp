@@ -77,6 +77,10 @@ struct TreeLayout {
     // Throws gv::Error(BadArgument) naming the field and the fix. `maxTexture3D` is the
     // driver's GL_MAX_3D_TEXTURE_SIZE (Atlas storage only).
     static TreeLayout make(const TreeDesc& desc, uint32_t maxTexture3D = 2048);
+    // The most brick slots (the null slot included) a pool of `desc` can have: slot indices are
+    // 29 bits; a Buffer pool's word offsets are 32 bits; an Atlas holds (maxTexture3D / S)^3
+    // bricks. The one source of that limit for make() and the tools' --cache-mb checks.
+    static uint64_t maxBrickCount(const TreeDesc& desc, uint32_t maxTexture3D = 2048);
 
     gl::Defines glslDefines() const;
     uint64_t virtualResolution() const;  // B * N^maxDepth (saturates at 2^63)

@@ -208,4 +208,14 @@ TEST_CASE("example options: one source for the depth limit, and a default cache 
         CHECK(double(d.tree.brickPoolBytes) <= gvexample::kMaxDefaultCacheMb * 1048576.0);
         CHECK_NOTHROW(gv::TreeLayout::make(d.tree));  // the GL minimum 2048^3 atlas holds it
     }
+    // The pool limit make() applies is TreeLayout::maxBrickCount, which the examples' --cache-mb
+    // check asks (tests/gl/test_viewer.cpp) and names in its fix.
+    gv::TreeDesc atlas;
+    CHECK(gv::TreeLayout::maxBrickCount(atlas, 2048) == 204ull * 204 * 204);
+    gv::TreeDesc buffer;
+    buffer.brickStorage = gv::BrickStorage::Buffer;
+    buffer.brickPoolBytes = size_t(64) << 30;
+    CHECK(gv::TreeLayout::maxBrickCount(buffer) == 2147483);
+    CHECK_THROWS_WITH(gv::TreeLayout::make(buffer),
+                      doctest::Contains("use at most 2147483 bricks (16383 MiB of 8000-byte bricks)"));
 }

@@ -17,6 +17,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -447,4 +448,27 @@ TEST_CASE("viewer: --camera-path keeps a recorded path for the next session") {
         v.frame();
         CHECK(glm::length(v.camera().eye() - eye) < 1e-4f);
     }
+}
+
+TEST_CASE("example options: a cache larger than the pools can hold is refused naming --cache-mb and its limit") {
+    // --cache-mb passed its option check and the library then refused it naming
+    // TreeDesc::brickPoolBytes, a field the user of an example never sees.
+    GV_REQUIRE_CONTEXT();
+    gvexample::ExampleOptions o;
+    o.name = "limit-test";
+    const auto sphere = std::make_shared<gvexample::SphereGpuProducer>();
+    o.cacheMb = 65536.0;
+    o.bricks = gv::BrickStorage::Buffer;  // 32-bit word offsets: at most 16383 MiB on every GL
+    const gv::VolumeDesc desc = gvexample::volumeDescFor(o);
+    CHECK_THROWS_WITH(gvexample::makeExampleVolume(o, desc, sphere),
+                      doctest::Contains("--cache-mb 65536 is more than a brick pool can index (2147483 bricks of 8000 "
+                                        "bytes); use at most --cache-mb 16383"));
+    // An atlas holds (GL_MAX_3D_TEXTURE_SIZE / 10)^3 bricks: one MiB more than that is refused.
+    GLint side = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &side);
+    o.bricks = gv::BrickStorage::Atlas;
+    const double perAxis = double(side / 10);
+    o.cacheMb = std::floor(perAxis * perAxis * perAxis * 8000.0 / 1048576.0) + 1.0;
+    CHECK_THROWS_WITH(gvexample::makeExampleVolume(o, gvexample::volumeDescFor(o), sphere),
+                      doctest::Contains("brick atlas holds"));
 }
