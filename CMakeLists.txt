@@ -26,15 +26,17 @@ if(NOT TARGET glm::glm)
 endif()
 find_path(GV_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED
           DOC "stb headers (Debian package libstb-dev)")
+# OSMesa and GLFW: the library opens them at run time (src/gv/gl/context.cpp), so only their
+# headers are needed here and the installed package names neither. The examples link GLFW.
 find_package(glfw3 3.3 CONFIG QUIET)
-find_path(GV_OSMESA_INCLUDE_DIR GL/osmesa.h)
-find_library(GV_OSMESA_LIBRARY OSMesa)
+find_path(GV_OSMESA_INCLUDE_DIR GL/osmesa.h DOC "OSMesa header (Debian package libosmesa6-dev)")
+find_path(GV_GLFW_INCLUDE_DIR GLFW/glfw3.h DOC "GLFW header (Debian package libglfw3-dev)")
 set(GV_HAVE_OSMESA OFF)
-if(GV_OSMESA_INCLUDE_DIR AND GV_OSMESA_LIBRARY)
+if(GV_OSMESA_INCLUDE_DIR)
   set(GV_HAVE_OSMESA ON)
 endif()
 set(GV_HAVE_GLFW OFF)
-if(TARGET glfw)
+if(GV_GLFW_INCLUDE_DIR)
   set(GV_HAVE_GLFW ON)
 endif()
 find_package(Threads REQUIRED)
@@ -91,18 +93,17 @@ target_include_directories(gigavoxels PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl>)
 target_include_directories(gigavoxels PRIVATE ${GV_STB_INCLUDE_DIR})
-target_link_libraries(gigavoxels PUBLIC gv_glad glm::glm PRIVATE OpenGL::EGL Threads::Threads)
+target_link_libraries(gigavoxels PUBLIC gv_glad glm::glm PRIVATE OpenGL::EGL Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(gigavoxels PRIVATE
   GV_GLSL_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl"
   GV_GLSL_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gigavoxels/glsl"
   GV_HAVE_OSMESA=$<BOOL:${GV_HAVE_OSMESA}>
   GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 if(GV_HAVE_OSMESA)
-  target_include_directories(gigavoxels PRIVATE ${GV_OSMESA_INCLUDE_DIR})
-  target_link_libraries(gigavoxels PRIVATE ${GV_OSMESA_LIBRARY})
+  target_include_directories(gigavoxels SYSTEM PRIVATE ${GV_OSMESA_INCLUDE_DIR})
 endif()
 if(GV_HAVE_GLFW)
-  target_link_libraries(gigavoxels PUBLIC glfw)
+  target_include_directories(gigavoxels SYSTEM PRIVATE ${GV_GLFW_INCLUDE_DIR})
 endif()
 gv_set_warnings(gigavoxels)
 
@@ -111,25 +112,43 @@ gv_set_warnings(gigavoxels)
 # library so the core keeps no compression dependency: zlib (gzip sources, checksums), zstd
 # (brick payloads) and nifti1.h (the NIfTI-1 header layout) are Debian packages of gv.sh.
 find_package(ZLIB REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(GV_ZSTD REQUIRED IMPORTED_TARGET libzstd)  # Debian package libzstd-dev
+# zstd's own CMake package (Debian package libzstd-dev ships it); pkg-config where it is missing.
+find_package(zstd CONFIG QUIET)
+if(TARGET zstd::libzstd_shared)
+  set(GV_ZSTD_TARGET zstd::libzstd_shared)
+  set(GV_ZSTD_FROM_PKG_CONFIG OFF)
+else()
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GV_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+  set(GV_ZSTD_TARGET PkgConfig::GV_ZSTD)
+  set(GV_ZSTD_FROM_PKG_CONFIG ON)
+endif()
 find_path(GV_NIFTI_INCLUDE_DIR nifti/nifti1.h REQUIRED DOC "nifti1.h (Debian package libnifti2-dev)")
 add_library(gigavoxels_volume STATIC src/gv/volume_source.cpp src/gv/brick_file.cpp src/gv/brick_file_producer.cpp)
 add_library(gigavoxels::volume ALIAS gigavoxels_volume)
 set_target_properties(gigavoxels_volume PROPERTIES EXPORT_NAME volume)
-target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB PkgConfig::GV_ZSTD)
+target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB ${GV_ZSTD_TARGET})
 target_include_directories(gigavoxels_volume PRIVATE ${GV_NIFTI_INCLUDE_DIR})
 gv_set_warnings(gigavoxels_volume)
 
 # ---- install + package config -------------------------------------------------------------------
-install(TARGETS gigavoxels gigavoxels_volume gv_glad EXPORT gigavoxelsTargets
+# Components (find_package(gigavoxels COMPONENTS core data)): each has its own export set, so a
+# consumer of the core alone needs only the core's dependencies (GLM, EGL, threads).
+#   core  gigavoxels::gigavoxels (alias gigavoxels::core) and gigavoxels::glad
+#   data  gigavoxels::volume: file loaders and brick files (zlib, zstd)
+add_library(gigavoxels::core ALIAS gigavoxels)
+install(TARGETS gigavoxels gv_glad EXPORT gigavoxelsCoreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS gigavoxels_volume EXPORT gigavoxelsDataTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
-install(EXPORT gigavoxelsTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+install(EXPORT gigavoxelsCoreTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
+install(EXPORT gigavoxelsDataTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 configure_package_config_file(cmake/gigavoxelsConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/gigavoxelsConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)

@@ -3,8 +3,8 @@
 //   2. draws a GigaVoxels volume through a proxy box with its own fragment shader, which
 //      includes the installed public GLSL API (gv/gigavoxels.glsl) and feeds the cache through
 //      Volume::beginFrame / endFrame until the image converges,
-// then compares the proxy image with a golden image (argv[2]).
-#include <gv/brick_file.hpp>
+// then compares the proxy image with a golden image (argv[2]). It links the core component
+// alone (find_package(gigavoxels COMPONENTS core)); data_check.cpp uses the data component.
 #include <gv/error.hpp>
 #include <gv/gl/context.hpp>
 #include <gv/gl/objects.hpp>
@@ -166,26 +166,6 @@ gv::Image drawProxyBox(int size) {
 
 } // namespace
 
-// The volume library (gigavoxels::volume): a generated volume through the converter (zstd,
-// zlib) and back.
-int volumeCheck(const std::string& path) {
-    gv::VolumeInfo info;
-    info.path = "consumer volume";
-    info.dims = glm::uvec3(12, 9, 7);
-    auto source = gv::makeGeneratedVolume(info, [](uint32_t z, float* slice) {
-        for (int i = 0; i < 12 * 9; ++i) slice[i] = float((i + int(z)) % 5);
-    });
-    gv::convertVolume(*source, path);
-    const gv::BrickFile file(path);
-    std::vector<float> brick;
-    file.readBrick(0, glm::uvec3(1, 1, 0), brick);
-    if (file.pyramid().levels != 2 || brick.size() != 1000) {
-        std::fprintf(stderr, "consumer: the brick file read back wrong\n");
-        return 1;
-    }
-    return 0;
-}
-
 int main(int argc, char** argv) {
     const char* out = argc > 1 ? argv[1] : "consumer.png";
     const char* golden = argc > 2 ? argv[2] : nullptr;
@@ -194,7 +174,6 @@ int main(int argc, char** argv) {
         gv::gl::ShaderAssembler assembler;
         gv::gl::ProgramCache programs(assembler);
         if (computeCheck(programs) != 0) return 1;
-        if (volumeCheck(std::string(out) + ".gvb") != 0) return 1;
         const gv::Image image = drawProxyBox(96);
         gv::writePng(out, image);
         std::printf("consumer: %s on %s wrote %s\n", gv::gl::backendName(context->backend()),

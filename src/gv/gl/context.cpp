@@ -15,8 +15,11 @@
 #include <GLFW/glfw3.h>
 #endif
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <vector>
 
 namespace gv::gl {
@@ -184,8 +187,61 @@ private:
     EGLContext context_ = EGL_NO_CONTEXT;
 };
 
+// [SECTION] Libraries opened at run time
+// OSMesa and GLFW are opened when their backend is asked for, not linked: a program that
+// renders through EGL needs neither installed, and the installed package records no path to
+// them (find_package(gigavoxels COMPONENTS core) looks for neither). Their headers, found at
+// build time, give the types and constants. A library stays open for the life of the process
+// (Mesa and GLFW keep global state that a dlclose would leave dangling).
+#if GV_HAVE_OSMESA || GV_HAVE_GLFW
+class RuntimeLibrary {
+public:
+    RuntimeLibrary(std::initializer_list<const char*> sonames, const char* debianPackage) {
+        std::string tried;
+        for (const char* soname : sonames) {
+            if ((handle_ = dlopen(soname, RTLD_NOW | RTLD_LOCAL))) {
+                name_ = soname;
+                return;
+            }
+            const char* why = dlerror();
+            tried += std::string(tried.empty() ? "" : "; ") + (why ? why : soname);
+        }
+        problem_ = "cannot open " + std::string(*sonames.begin()) + " (" + tried + "): install the Debian package " +
+                   debianPackage;
+    }
+    // The function `symbol` as type F; throws BackendFailure when the library or the symbol is missing.
+    template <class F>
+    F get(const char* symbol) const {
+        if (!handle_) throw BackendFailure(problem_);
+        void* address = dlsym(handle_, symbol);
+        if (!address) throw BackendFailure(name_ + " has no " + symbol + ": it is older than this library needs");
+        return reinterpret_cast<F>(address);
+    }
+
+private:
+    void* handle_ = nullptr;
+    std::string name_, problem_;
+};
+#endif
+
 // [SECTION] OSMesa
 #if GV_HAVE_OSMESA
+struct OSMesaApi {
+    decltype(&OSMesaCreateContextAttribs) createContextAttribs;
+    decltype(&OSMesaDestroyContext) destroyContext;
+    decltype(&OSMesaMakeCurrent) makeCurrent;
+    decltype(&OSMesaGetProcAddress) getProcAddress;
+};
+
+const OSMesaApi& osmesa() {
+    static const RuntimeLibrary library({"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}, "libosmesa6");
+    static const OSMesaApi api{library.get<decltype(&OSMesaCreateContextAttribs)>("OSMesaCreateContextAttribs"),
+                               library.get<decltype(&OSMesaDestroyContext)>("OSMesaDestroyContext"),
+                               library.get<decltype(&OSMesaMakeCurrent)>("OSMesaMakeCurrent"),
+                               library.get<decltype(&OSMesaGetProcAddress)>("OSMesaGetProcAddress")};
+    return api;
+}
+
 class OSMesaBackend final : public Context {
 public:
     OSMesaBackend(int width, int height, bool debug)
@@ -194,22 +250,22 @@ public:
         const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
                                OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                                OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
-        context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+        context_ = osmesa().createContextAttribs(attribs, nullptr);
         if (!context_) throw BackendFailure("OSMesaCreateContextAttribs refused a 4.5 core context");
         makeCurrentNative();
         finishCreation(Backend::OSMesa, debug);
     }
     ~OSMesaBackend() override {
-        if (context_) OSMesaDestroyContext(context_);
+        if (context_) osmesa().destroyContext(context_);
     }
 
 private:
     void makeCurrentNative() override {
-        if (!OSMesaMakeCurrent(context_, pixels_.data(), GL_UNSIGNED_BYTE, width_, height_))
+        if (!osmesa().makeCurrent(context_, pixels_.data(), GL_UNSIGNED_BYTE, width_, height_))
             throw BackendFailure("OSMesaMakeCurrent failed");
     }
     void* procAddress(const char* name) override {
-        return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
+        return reinterpret_cast<void*>(osmesa().getProcAddress(name));
     }
 
     OSMesaContext context_ = nullptr;
@@ -220,31 +276,59 @@ private:
 
 // [SECTION] GLFW
 #if GV_HAVE_GLFW
+// The functions the backend calls. A program that also links GLFW (the examples' windows) gets
+// the same library: dlopen returns the copy already loaded.
+struct GlfwApi {
+    decltype(&glfwSetErrorCallback) setErrorCallback;
+    decltype(&glfwInit) init;
+    decltype(&glfwTerminate) terminate;
+    decltype(&glfwWindowHint) windowHint;
+    decltype(&glfwCreateWindow) createWindow;
+    decltype(&glfwDestroyWindow) destroyWindow;
+    decltype(&glfwSwapBuffers) swapBuffers;
+    decltype(&glfwMakeContextCurrent) makeContextCurrent;
+    decltype(&glfwGetProcAddress) getProcAddress;
+};
+
+const GlfwApi& glfw() {
+    static const RuntimeLibrary library({"libglfw.so.3", "libglfw.so"}, "libglfw3");
+    static const GlfwApi api{library.get<decltype(&glfwSetErrorCallback)>("glfwSetErrorCallback"),
+                             library.get<decltype(&glfwInit)>("glfwInit"),
+                             library.get<decltype(&glfwTerminate)>("glfwTerminate"),
+                             library.get<decltype(&glfwWindowHint)>("glfwWindowHint"),
+                             library.get<decltype(&glfwCreateWindow)>("glfwCreateWindow"),
+                             library.get<decltype(&glfwDestroyWindow)>("glfwDestroyWindow"),
+                             library.get<decltype(&glfwSwapBuffers)>("glfwSwapBuffers"),
+                             library.get<decltype(&glfwMakeContextCurrent)>("glfwMakeContextCurrent"),
+                             library.get<decltype(&glfwGetProcAddress)>("glfwGetProcAddress")};
+    return api;
+}
+
 class GlfwBackend final : public Context {
 public:
     GlfwBackend(const ContextDesc& desc, bool debug) {
-        glfwSetErrorCallback([](int, const char* message) { lastGlfwError() = message; });
-        if (!glfwInit()) throw BackendFailure("glfwInit failed: " + lastGlfwError());
-        glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
-        glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
-        glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-        glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-        glfwWindowHint(GLFW_OPENGL_DEBUG_CONTEXT, debug ? GLFW_TRUE : GLFW_FALSE);
-        glfwWindowHint(GLFW_VISIBLE, desc.visible ? GLFW_TRUE : GLFW_FALSE);
-        window_ = glfwCreateWindow(desc.width > 0 ? desc.width : 64, desc.height > 0 ? desc.height : 64,
+        glfw().setErrorCallback([](int, const char* message) { lastGlfwError() = message; });
+        if (!glfw().init()) throw BackendFailure("glfwInit failed: " + lastGlfwError());
+        glfw().windowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+        glfw().windowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+        glfw().windowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+        glfw().windowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+        glfw().windowHint(GLFW_OPENGL_DEBUG_CONTEXT, debug ? GLFW_TRUE : GLFW_FALSE);
+        glfw().windowHint(GLFW_VISIBLE, desc.visible ? GLFW_TRUE : GLFW_FALSE);
+        window_ = glfw().createWindow(desc.width > 0 ? desc.width : 64, desc.height > 0 ? desc.height : 64,
                                    desc.title, nullptr, nullptr);
         if (!window_) {
-            glfwTerminate();
+            glfw().terminate();
             throw BackendFailure("glfwCreateWindow failed: " + lastGlfwError());
         }
         makeCurrentNative();
         finishCreation(Backend::Glfw, debug);
     }
     ~GlfwBackend() override {
-        glfwDestroyWindow(window_);
-        glfwTerminate();
+        glfw().destroyWindow(window_);
+        glfw().terminate();
     }
-    void swapBuffers() override { glfwSwapBuffers(window_); }
+    void swapBuffers() override { glfw().swapBuffers(window_); }
     GLFWwindow* window() const override { return window_; }
 
 private:
@@ -252,9 +336,9 @@ private:
         static std::string error = "unknown error";
         return error;
     }
-    void makeCurrentNative() override { glfwMakeContextCurrent(window_); }
+    void makeCurrentNative() override { glfw().makeContextCurrent(window_); }
     void* procAddress(const char* name) override {
-        return reinterpret_cast<void*>(glfwGetProcAddress(name));
+        return reinterpret_cast<void*>(glfw().getProcAddress(name));
     }
     GLFWwindow* window_ = nullptr;
 };
