@@ -186,17 +186,22 @@ if(GV_BUILD_FUZZERS)
     message(FATAL_ERROR "GV_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   # The parsers (the volume library, and the core's transfer-function reader) are instrumented
-  # for coverage and checked by ASan and UBSan.
-  target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-  target_compile_options(gigavoxels PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  # for coverage and checked by ASan and UBSan; a UBSan report ends the run (a crash input).
+  target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  target_compile_options(gigavoxels PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
   foreach(parser IN ITEMS Nifti NiftiGz Nrrd BrickFile TransferFunction)
     string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name ${parser})
     string(TOLOWER ${name} name)
     add_executable(gv_fuzz_${name} fuzz/fuzz_target.cpp fuzz/fuzz_parsers.cpp)
     target_compile_definitions(gv_fuzz_${name} PRIVATE GV_FUZZ_PARSER=${parser})
-    target_compile_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_compile_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+    # --as-needed: the parsers use no GL, so the binaries need only zlib and zstd besides the C and
+    # C++ runtimes (the kit in docs/volume-file-format.md, "Fuzzing", runs them on machines without GL).
+    target_link_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -Wl,--as-needed)
     target_link_libraries(gv_fuzz_${name} PRIVATE gigavoxels::volume)
     target_include_directories(gv_fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
+  # The brick file's custom mutator recomputes its checksums after each mutation, so mutated
+  # inputs get past them (GV_FUZZ_NO_CHECKSUM_FIX=1 turns it off at run time).
+  target_sources(gv_fuzz_brick_file PRIVATE fuzz/brick_file_mutator.cpp)
 endif()

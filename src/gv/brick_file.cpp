@@ -1,4 +1,5 @@
 #include "gv/brick_file.hpp"
+#include "gv/brick_file_checksum.hpp"
 
 #include <zlib.h>
 #include <zstd.h>
@@ -40,23 +41,6 @@ Pyramid makePyramid(const glm::uvec3& dims, uint32_t brickSize, uint32_t border)
     return p;
 }
 
-} // namespace brickfile
-
-using namespace brickfile;
-
-namespace {
-
-[[noreturn]] void badFile(const std::string& path, const std::string& what) {
-    throw Error(ErrorCode::BadFile, path + ": " + what);
-}
-
-bool littleEndianHost() {
-    const uint16_t one = 1;
-    uint8_t first;
-    std::memcpy(&first, &one, 1);
-    return first == 1;
-}
-
 uint32_t crc(const void* data, size_t bytes) {
     uLong c = crc32(0L, Z_NULL, 0);
     const uint8_t* p = static_cast<const uint8_t*>(data);
@@ -72,6 +56,23 @@ uint32_t crc(const void* data, size_t bytes) {
 uint32_t headerCrc(Header h) {
     h.headerCrc = 0;
     return crc(&h, sizeof h);
+}
+
+} // namespace brickfile
+
+using namespace brickfile;
+
+namespace {
+
+[[noreturn]] void badFile(const std::string& path, const std::string& what) {
+    throw Error(ErrorCode::BadFile, path + ": " + what);
+}
+
+bool littleEndianHost() {
+    const uint16_t one = 1;
+    uint8_t first;
+    std::memcpy(&first, &one, 1);
+    return first == 1;
 }
 
 void checkGeometry(const std::string& where, uint32_t brickSize, uint32_t border) {

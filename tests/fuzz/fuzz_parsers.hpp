@@ -3,7 +3,9 @@
 // and by the normal suite, which replays the kept corpus (tests/fuzz/corpus/<parser>/) through
 // the same functions. Each writes the input to a scratch file, parses it completely and reads
 // every voxel; bad input must end in gv::Error. Anything else (a crash, another exception, a
-// sanitizer report, a hang) is a finding.
+// sanitizer report, a hang) is a finding. gv_fuzz_brick_file also has a custom mutator that
+// recomputes the file's checksums after each mutation (brick_file_mutator.cpp); make_kit.sh and
+// campaign.sh run long campaigns on another machine.
 #pragma once
 
 #include <cstddef>
