@@ -54,7 +54,8 @@ case "${1:-}" in
   test)
     deps; build
     cd "$BUILD_DIR"
-    ctest --output-on-failure --parallel "$(nproc)" --timeout 600
+    # soak-long (10 000 frames, about 10 minutes) is left out: `ctest -L soak-long` runs it.
+    ctest --output-on-failure --parallel "$(nproc)" --timeout 600 --label-exclude soak-long
     ;;
   goldens)
     deps; build

@@ -114,6 +114,16 @@ if(GV_BUILD_GL_TESTS)
   add_executable(gv_sphere_check tools/sphere_check.cpp)
   target_link_libraries(gv_sphere_check PRIVATE gv_test_common)
   gv_set_warnings(gv_sphere_check)
+  # The soak (tests/tools/soak.cpp): a scripted orbit and zoom with small caches, no GL error,
+  # resident memory flat after warm-up, the start view's image unchanged on return. 1 000 frames
+  # in the default run; 10 000 under the label soak-long, which `./gv.sh test` leaves out.
+  add_executable(gv_soak tools/soak.cpp)
+  target_link_libraries(gv_soak PRIVATE gv_test_common)
+  gv_set_warnings(gv_soak)
+  add_test(NAME soak/short COMMAND gv_soak --frames 1000)
+  add_test(NAME soak/long COMMAND gv_soak --frames 10000)
+  set_tests_properties(soak/short PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS "gl;soak")
+  set_tests_properties(soak/long PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS "gl;soak-long" TIMEOUT 3600)
   if(GV_BUILD_EXAMPLES)
     add_test(NAME examples/01-equals-02
       COMMAND ${CMAKE_COMMAND} -DEX01=$<TARGET_FILE:gv-01-simple-sphere> -DEX02=$<TARGET_FILE:gv-02-simple-sphere-cpu>
