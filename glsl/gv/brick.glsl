@@ -19,9 +19,34 @@ vec4 gv_unpack_voxel(uint format, uint word, uint half_index) {
     return unpackUnorm4x8(word);
 }
 
+#if defined(GV_CHECK_BOUNDS) && !defined(GV_BRICK_ATLAS)
+// Internal (GV_CHECK_BOUNDS): whether `word` lies in channel c's region of the brick pool; counts a
+// violation (the word, the region's end) when not.
+bool gv_brick_word_ok_(uint channel, uint word) {
+    uint begin = gv_channel_offset_[channel], end = begin + GV_BRICK_COUNT * gv_channel_words_[channel];
+    if (word >= begin && word < end) return true;
+    gv_bounds_note_(GV_BOUNDS_KIND_BRICK_WORD, word, end);
+    return false;
+}
+
+// Internal (GV_CHECK_BOUNDS): `word` when it lies in channel c's region, else the region's first
+// word (the null slot's, which nothing reads), counted. For writes (GV_BRICK_WORD_).
+uint gv_bounds_brick_word_(uint channel, uint word) {
+    return gv_brick_word_ok_(channel, word) ? word : gv_channel_offset_[channel];
+}
+
+// Internal (GV_CHECK_BOUNDS): the brick-pool word holding voxel v of `channel` in brick `slot`.
+uint gv_voxel_word_(uint channel, uint slot, uvec3 v) {
+    uint voxel = v.x + GV_BRICK_SIDE * (v.y + GV_BRICK_SIDE * v.z);
+    return gv_channel_offset_[channel] + slot * gv_channel_words_[channel] +
+           (gv_channel_format_[channel] == GV_FORMAT_R16F ? voxel >> 1u : voxel);
+}
+#endif
+
 #ifdef GV_BRICK_ATLAS
 // Internal: texel origin of brick `slot` in the atlas.
 ivec3 gv_atlas_origin_(uint slot) {
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT, slot = GV_NULL_SLOT)
     uvec3 b = uvec3(slot % GV_ATLAS_BRICKS_X, (slot / GV_ATLAS_BRICKS_X) % GV_ATLAS_BRICKS_Y,
                     slot / (GV_ATLAS_BRICKS_X * GV_ATLAS_BRICKS_Y));
     return ivec3(b * GV_BRICK_SIDE);
@@ -34,18 +59,40 @@ const vec3 gv_atlas_inv_size_ = 1.0 / vec3(float(GV_ATLAS_BRICKS_X * GV_BRICK_SI
 // Public: one voxel of `channel` in brick `slot`; v in [0, S)^3. RGBA8 texels read as unorm
 // like unpackUnorm4x8, R16F/R32F as (value, 0, 0, 1): the same values as buffer storage.
 vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
-    vec4 t = texelFetch(gv_atlas[channel], gv_atlas_origin_(slot) + ivec3(v), 0);
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHANNEL, channel, GV_CHANNEL_COUNT, channel = 0u)
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_VOXEL, max(v.x, max(v.y, v.z)), GV_BRICK_SIDE, v = min(v, uvec3(GV_BRICK_SIDE - 1u)))
+    vec4 t = texelFetch(gv_atlas[channel], GV_ATLAS_TEXEL_(gv_atlas_origin_(slot) + ivec3(v)), 0);
     return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
 }
 #else
+#ifdef GV_CHECK_BOUNDS
+// Internal (GV_CHECK_BOUNDS): gv_fetch_voxel without its checks, for the taps of a sample that
+// gv_sample_brick checked as a whole (GV_TAP_).
+vec4 gv_fetch_voxel_unchecked_(uint channel, uint slot, uvec3 v) {
+#else
 // Public: one voxel of `channel` in brick `slot`; v in [0, S)^3.
 vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
+#endif
     uint voxel = v.x + GV_BRICK_SIDE * (v.y + GV_BRICK_SIDE * v.z);
     uint format = gv_channel_format_[channel];
     uint base = gv_channel_offset_[channel] + slot * gv_channel_words_[channel];
     uint word = gv_bricks[base + (format == GV_FORMAT_R16F ? voxel >> 1u : voxel)];
     return gv_unpack_voxel(format, word, voxel & 1u);
 }
+#ifdef GV_CHECK_BOUNDS
+// Public: one voxel of `channel` in brick `slot`; v in [0, S)^3. Checked (GV_CHECK_BOUNDS): a
+// voxel outside the channel's region of the pool reads as 0.
+vec4 gv_fetch_voxel(uint channel, uint slot, uvec3 v) {
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHANNEL, channel, GV_CHANNEL_COUNT, channel = 0u)
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT, slot = GV_NULL_SLOT)
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_VOXEL, max(v.x, max(v.y, v.z)), GV_BRICK_SIDE, v = min(v, uvec3(GV_BRICK_SIDE - 1u)))
+    if (!gv_brick_word_ok_(channel, gv_voxel_word_(channel, slot, v))) return vec4(0.0);
+    return gv_fetch_voxel_unchecked_(channel, slot, v);
+}
+#define GV_TAP_ gv_fetch_voxel_unchecked_
+#else
+#define GV_TAP_ gv_fetch_voxel
+#endif
 #endif
 
 // Public: brick coordinates of tree-space point p inside the node box.
@@ -55,6 +102,16 @@ vec3 gv_brick_coord(vec3 p, vec3 boxMin, float boxSize) {
 
 // Public: trilinear sample of `channel` at brick coordinates u.
 vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
+#ifdef GV_CHECK_BOUNDS
+    // A NaN coordinate survives the clamp below (or not: min/max of NaN is the driver's choice)
+    // and becomes an arbitrary voxel index.
+    bvec3 finite = notEqual(floatBitsToUint(u) & 0x7F800000u, uvec3(0x7F800000u));
+    if (!all(finite)) {
+        gv_bounds_note_(GV_BOUNDS_KIND_SAMPLE_COORD, floatBitsToUint(finite.x ? (finite.y ? u.z : u.y) : u.x), 0u);
+        u = vec3(0.0);
+    }
+#endif
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHANNEL, channel, GV_CHANNEL_COUNT, channel = 0u)
     vec3 c = clamp(u, vec3(0.0), vec3(float(GV_BRICK_SIDE - 1u)));
 #ifdef GV_BRICK_ATLAS
     // Hardware trilinear: texel centres sit at integer brick coordinates + 0.5 in texture space;
@@ -65,15 +122,24 @@ vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
     return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
 #else
     uvec3 i0 = uvec3(min(floor(c), vec3(float(GV_BRICK_SIDE - 2u))));
+#ifdef GV_CHECK_BOUNDS
+    // The eight taps lie between voxels i0 and i0 + 1, whose words bound theirs: checked once here,
+    // the taps read unchecked (GV_TAP_). A sample outside the channel's region reads as 0.
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT, slot = GV_NULL_SLOT)
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_VOXEL, max(i0.x, max(i0.y, i0.z)), GV_BRICK_SIDE - 1u, i0 = min(i0, uvec3(GV_BRICK_SIDE - 2u)))
+    if (!gv_brick_word_ok_(channel, gv_voxel_word_(channel, slot, i0)) ||
+        !gv_brick_word_ok_(channel, gv_voxel_word_(channel, slot, i0 + 1u)))
+        return vec4(0.0);
+#endif
     vec3 f = c - vec3(i0);
-    vec4 c000 = gv_fetch_voxel(channel, slot, i0);
-    vec4 c100 = gv_fetch_voxel(channel, slot, i0 + uvec3(1, 0, 0));
-    vec4 c010 = gv_fetch_voxel(channel, slot, i0 + uvec3(0, 1, 0));
-    vec4 c110 = gv_fetch_voxel(channel, slot, i0 + uvec3(1, 1, 0));
-    vec4 c001 = gv_fetch_voxel(channel, slot, i0 + uvec3(0, 0, 1));
-    vec4 c101 = gv_fetch_voxel(channel, slot, i0 + uvec3(1, 0, 1));
-    vec4 c011 = gv_fetch_voxel(channel, slot, i0 + uvec3(0, 1, 1));
-    vec4 c111 = gv_fetch_voxel(channel, slot, i0 + uvec3(1, 1, 1));
+    vec4 c000 = GV_TAP_(channel, slot, i0);
+    vec4 c100 = GV_TAP_(channel, slot, i0 + uvec3(1, 0, 0));
+    vec4 c010 = GV_TAP_(channel, slot, i0 + uvec3(0, 1, 0));
+    vec4 c110 = GV_TAP_(channel, slot, i0 + uvec3(1, 1, 0));
+    vec4 c001 = GV_TAP_(channel, slot, i0 + uvec3(0, 0, 1));
+    vec4 c101 = GV_TAP_(channel, slot, i0 + uvec3(1, 0, 1));
+    vec4 c011 = GV_TAP_(channel, slot, i0 + uvec3(0, 1, 1));
+    vec4 c111 = GV_TAP_(channel, slot, i0 + uvec3(1, 1, 1));
     vec4 x00 = mix(c000, c100, f.x), x10 = mix(c010, c110, f.x);
     vec4 x01 = mix(c001, c101, f.x), x11 = mix(c011, c111, f.x);
     return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);

@@ -72,6 +72,9 @@ void gv_clip_ray_to_plane(inout GvRay ray, vec4 plane) {
 // a ray of the tree space that `worldFromTree` places in the world (an instance's model). A point
 // x_w = M x_t is cut where dot(plane, M (x_t, 1)) > 0, so the tree-space plane is transpose(M) plane.
 void gv_clip_ray_to_world_planes(inout GvRay ray, mat4 worldFromTree) {
+#ifdef GV_CHECK_BOUNDS
+    gv_in_bounds_(GV_BOUNDS_KIND_CLIP_PLANES, gv_clip_info.x, GV_MAX_CLIP_PLANES + 1u);  // counted only: the loop clamps
+#endif
     for (uint i = 0u; i < min(gv_clip_info.x, GV_MAX_CLIP_PLANES); ++i)
         gv_clip_ray_to_plane(ray, transpose(worldFromTree) * gv_clip_planes[i]);
 }

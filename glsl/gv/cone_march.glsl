@@ -373,6 +373,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
         (gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u)
         atomicAdd(gv_requests[GV_REQUEST_TRUNCATED_WORD], 1u);
 #endif
+    GV_BOUNDS_FLUSH_  // the checks of this ray's descents and samples (gv/bounds.glsl)
     return r;
 }
 

@@ -34,6 +34,9 @@
 //                           `gv_transfer_lut` (texture unit GV_TEXTURE_TRANSFER) indexed by
 //                           channel 0's scalar (R16F/R32F: the value; RGBA8: alpha); editing
 //                           the LUT never re-produces a brick (gv::TransferFunction)
+//   GV_CHECK_BOUNDS         define it (with GV_BRICK_COUNT, the brick slots) to check every pool
+//                           index and brick address before use (gv/bounds.glsl): what
+//                           gv::Volume::glslDefines() gives for VolumeDesc::checkBounds
 //   GV_RENDER_HOOK          the library's renderer includes "gv_render_hook.glsl" (the text of
 //                           gv::ShadingDesc::hookGlsl), which defines gv_shade (GV_CUSTOM_SHADE)
 //
@@ -61,6 +64,9 @@
 #define GV_CHANNEL_COUNT 1u
 #endif
 #ifndef GV_TILE_COUNT
+#ifdef GV_CHECK_BOUNDS
+#error "GV_CHECK_BOUNDS needs GV_TILE_COUNT (and GV_BRICK_COUNT): compile with gv::Volume::glslDefines()"
+#endif
 #define GV_TILE_COUNT 1u
 #endif
 #ifndef GV_NORMALS

@@ -46,7 +46,11 @@ GvMarchResult gv_cone_trace(GvRay ray) { return gv_cone_march(ray); }
 // at tree-space point p and a continuous level of detail (0 = the root's voxels), blended
 // between the two levels around lod like the renderer does. Missing data gives the nearest
 // loaded ancestor; with `ask` the missing level is requested (seen by the next endFrame).
+#ifdef GV_CHECK_BOUNDS
+vec4 gv_sample_lod_unflushed_(vec3 p, float lod, bool ask) {
+#else
 vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
+#endif
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return vec4(0.0);
     uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
     GvDescent d = gv_descend(p, target, 0.0, ask);
@@ -62,6 +66,13 @@ vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
     coarse = coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
     return mix(coarse, fine, fineWeight);
 }
+#ifdef GV_CHECK_BOUNDS
+vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
+    vec4 r = gv_sample_lod_unflushed_(p, lod, ask);
+    gv_bounds_flush();
+    return r;
+}
+#endif
 
 // Public: the volume pre-filtered over a cube of side `size` around `centre` (tree space): the
 // level whose voxels are that large (collision and visibility queries, ambient occlusion).

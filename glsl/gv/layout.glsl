@@ -99,6 +99,47 @@ GV_CONST GV_VALIDATION_AT_PARENT = 8u;   // 0: the node's own level, 1: the leve
 GV_CONST GV_VALIDATION_POSITION = 9u;    // 3 words: tree-space centre of that voxel (float bits)
 GV_CONST GV_VALIDATION_WORDS = 12u;
 
+// ---- bounds checking mode (VolumeDesc::checkBounds, GV_CHECK_BOUNDS, glsl/gv/bounds.glsl) ------
+// Every pool index and brick address the GLSL computes from data it read is checked before use;
+// one out of range is not used (the access is skipped or clamped into range) and is counted here.
+// Words of the bounds buffer (binding GV_BINDING_BOUNDS): counts, the first violation, then one
+// count per kind.
+GV_CONST GV_BOUNDS_VIOLATIONS = 0u;     // out-of-range indices found (each skipped or clamped)
+GV_CONST GV_BOUNDS_CLAIMED = 1u;        // 1 once the first violation below is written
+GV_CONST GV_BOUNDS_FIRST_KIND = 2u;     // its GV_BOUNDS_KIND_*
+GV_CONST GV_BOUNDS_FIRST_VALUE = 3u;    // the offending value
+GV_CONST GV_BOUNDS_FIRST_LIMIT = 4u;    // the bound it broke: valid values are < limit
+GV_CONST GV_BOUNDS_FIRST_PASS = 5u;     // GV_BOUNDS_PASS_* of the pass that found it
+GV_CONST GV_BOUNDS_PER_KIND = 8u;       // GV_BOUNDS_KINDS words: violations of each kind
+GV_CONST GV_BOUNDS_KINDS = 24u;
+GV_CONST GV_BOUNDS_WORDS = 32u;         // GV_BOUNDS_PER_KIND + GV_BOUNDS_KINDS
+// What was out of range (value < limit is valid):
+GV_CONST GV_BOUNDS_KIND_NONE = 0u;
+GV_CONST GV_BOUNDS_KIND_NODE = 1u;        // node index read or written (limit: tiles * N^3)
+GV_CONST GV_BOUNDS_KIND_CHILD_TILE = 2u;  // child tile of a node word, node op or node job (limit: tiles)
+GV_CONST GV_BOUNDS_KIND_BRICK_SLOT = 3u;  // brick slot of a node word, job or node op (limit: slots)
+GV_CONST GV_BOUNDS_KIND_BRICK_WORD = 4u;  // brick-pool word outside its channel's region (limit: the region's end)
+GV_CONST GV_BOUNDS_KIND_ATLAS_TEXEL = 5u; // atlas texel coordinate, the axis out of range (limit: its size)
+GV_CONST GV_BOUNDS_KIND_VOXEL = 6u;       // voxel index or coordinate in a brick (limit: S^3, or S per axis)
+GV_CONST GV_BOUNDS_KIND_CHANNEL = 7u;     // brick channel (limit: GV_CHANNEL_COUNT)
+GV_CONST GV_BOUNDS_KIND_USAGE = 8u;       // tile or brick slot whose usage stamp is written (limit: tiles, or slots)
+GV_CONST GV_BOUNDS_KIND_REQUEST = 9u;     // request buffer word written (limit: the buffer's length)
+GV_CONST GV_BOUNDS_KIND_REQUEST_STAMP = 10u; // node whose request stamp is read (limit: nodes), or a kind >= 2
+GV_CONST GV_BOUNDS_KIND_JOB = 11u;        // producer job / node op word read (limit: the buffer's length)
+GV_CONST GV_BOUNDS_KIND_STAGING = 12u;    // staging ring word read (limit: the ring's length)
+GV_CONST GV_BOUNDS_KIND_RESULT = 13u;     // GPU producer result index (limit: the buffer's length)
+GV_CONST GV_BOUNDS_KIND_CLIP_PLANES = 14u;// frame block's plane count (limit: GV_MAX_CLIP_PLANES + 1)
+GV_CONST GV_BOUNDS_KIND_SAMPLE_COORD = 15u; // non-finite brick coordinate of a sample (value: its float bits, limit 0)
+GV_CONST GV_BOUNDS_KIND_IMAGE_TEXEL = 16u; // render.comp pixel outside its output or input image (limit: that axis' size)
+// Which pass found it:
+GV_CONST GV_BOUNDS_PASS_DRAW = 0u;      // a user's shader (gv/gigavoxels.glsl between beginFrame / endFrame)
+GV_CONST GV_BOUNDS_PASS_RENDER = 1u;    // the library's renderer (render.comp)
+GV_CONST GV_BOUNDS_PASS_NODE_OPS = 2u;  // node_ops.comp
+GV_CONST GV_BOUNDS_PASS_NODES = 3u;     // produce_nodes.comp (GPU node oracle)
+GV_CONST GV_BOUNDS_PASS_BRICKS = 4u;    // produce_brick.comp (GPU brick producer)
+GV_CONST GV_BOUNDS_PASS_SCATTER = 5u;   // scatter_bricks.comp (CPU bricks into the pool)
+GV_CONST GV_BOUNDS_PASS_HOST_OPS = 6u;  // the CPU's node updates of a mapped pool (the C++ twin of node_ops.comp)
+
 // ---- node update ops (the CPU publishes structure changes through one compute pass) ----------
 // One op = 4 words (16 bytes): node index, op, a, b. Ops on one node in one batch touch
 // different words (SET_CHILD: .x, SET_BRICK: .y); MAKE_CONSTANT rewrites both words and so runs
@@ -128,6 +169,7 @@ GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
 GV_CONST GV_BINDING_RENDER_STATS = 8u;  // renderer counters (GV_RENDER_STATS builds): rays, samples, descents, node visits
 GV_CONST GV_BINDING_ORACLE_COUNTS = 9u; // GPU node oracle answers so far: [0] empty, [1] constant, [2] data
 GV_CONST GV_BINDING_VALIDATION = 10u;  // VolumeDesc::validateProducers: checked answers (GV_VALIDATION_*)
+GV_CONST GV_BINDING_BOUNDS = 11u;      // VolumeDesc::checkBounds: out-of-range indices (GV_BOUNDS_*)
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;

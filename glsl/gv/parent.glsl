@@ -33,6 +33,7 @@ GvParentBrick gv_find_parent_brick(vec3 boxMin, float boxSize, uint level) {
     uint node = GV_ROOT_NODE;
     for (uint l = 0u; l + 1u < level; ++l) {
         uint tile = gv_nodes[node].x & GV_NODE_CHILD_MASK;
+        GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHILD_TILE, tile, GV_TILE_COUNT, return r)  // out of range: no parent brick
         if (tile == GV_NULL_TILE) return r;
         float childSize = r.boxSize / float(GV_BRANCHING);
         uvec3 c = uvec3(clamp(floor((centre - r.boxMin) / childSize), vec3(0.0), vec3(float(GV_BRANCHING - 1u))));
@@ -42,6 +43,7 @@ GvParentBrick gv_find_parent_brick(vec3 boxMin, float boxSize, uint level) {
     }
     uvec2 words = gv_nodes[node];
     if ((words.x & GV_NODE_HAS_DATA_BIT) != 0u && (words.x & GV_NODE_CONSTANT_BIT) == 0u) r.slot = words.y;
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_BRICK_SLOT, r.slot, GV_BRICK_COUNT, r.slot = GV_NULL_SLOT)  // missing: computed afresh
     return r;
 }
 

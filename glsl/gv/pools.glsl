@@ -4,6 +4,7 @@
 #define GV_POOLS_GLSL
 
 #include "gv/config.glsl"
+#include "gv/bounds.glsl"
 
 #ifndef GV_USER_POOLS
 layout(std430, binding = GV_BINDING_NODES) buffer GvNodePool { uvec2 gv_nodes[]; };

@@ -3,6 +3,7 @@
 // at every voxel centre, border included, packs each channel, and detects uniform bricks:
 // a uniform brick turns its node CONSTANT (value = channel 0) and reports GV_BRICK_RESULT_CONSTANT
 // so the CPU frees the slot ("treat constant bricks like empty", seed §11).
+#define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_BRICKS
 #include "gv/brick_write.glsl"
 // The node being produced, for producers that need more than the voxel (gv/parent.glsl).
 vec3 gv_brick_box_min = vec3(0.0);  // set first thing in main()
@@ -31,10 +32,15 @@ uint gv_pack_(uint format, vec4 a, vec4 b) {
 
 void main() {
     uint base = (u_job_base + gl_WorkGroupID.x) * GV_JOB_WORDS;
+    // The job is the whole workgroup's: a check that fails returns every invocation, before any barrier.
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, base + GV_JOB_WORDS - 1u, uint(gv_jobs.length()))
     uint node = gv_jobs[base];
     uint slot = gv_jobs[base + 1u];
     uint level = gv_jobs[base + 2u];
     uint resultIndex = gv_jobs[base + 3u];
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_NODE, node, GV_NODE_COUNT_)
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT)
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_RESULT, resultIndex, uint(gv_results.length()))
     vec3 boxMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
     float voxelSize = uintBitsToFloat(gv_jobs[base + 7u]) / float(GV_BRICK_SIZE);
     gv_brick_box_min = boxMin;
@@ -67,13 +73,13 @@ void main() {
             uint target = gv_channel_offset_[c] + slot * gv_channel_words_[c];
             if (format == GV_FORMAT_R16F) {
                 uint w = gv_pack_(format, a[c], b[c]);
-                gv_bricks[target + k] = w;
+                gv_bricks[GV_BRICK_WORD_(c, target + k)] = w;
                 uniformHere = uniformHere && w == gv_pack_(format, first[c], first[c]);
             } else {
                 uint wa = gv_pack_(format, a[c], a[c]);
                 uint wb = gv_pack_(format, b[c], b[c]);
-                gv_bricks[target + v0] = wa;
-                gv_bricks[target + v1] = wb;
+                gv_bricks[GV_BRICK_WORD_(c, target + v0)] = wa;
+                gv_bricks[GV_BRICK_WORD_(c, target + v1)] = wb;
                 uint ref = gv_pack_(format, first[c], first[c]);
                 uniformHere = uniformHere && wa == ref && wb == ref;
             }
@@ -103,6 +109,7 @@ void main() {
         if (!parentEmpty) atomicAnd(s_parent_empty, 0u);
         barrier();
     }
+    GV_BOUNDS_FLUSH_  // the stores' checks and the producer's own reads (gv/parent.glsl)
     if (gl_LocalInvocationID.x != 0u) return;
     if (s_uniform != 0u && s_parent_empty != 0u) {
         gv_nodes[node] = uvec2((gv_nodes[node].x & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, value);

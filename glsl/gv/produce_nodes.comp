@@ -1,6 +1,7 @@
 // GPU node oracle: one invocation per node of the tiles made this frame. Calls the producer's
 //   uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue)
 // returning GV_ANSWER_EMPTY / CONSTANT / DATA (| GV_ANSWER_TERMINAL_FLAG), and writes both node words.
+#define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_NODES
 #include "gv/pools.glsl"
 // Set by produce_brick.comp for gv_produce_voxel; declared here too because both passes
 // compile the same producer text.
@@ -23,7 +24,9 @@ void main() {
     uint child = gl_GlobalInvocationID.x % GV_NODES_PER_TILE;
     if (job >= u_job_count) return;
     uint base = job * GV_JOB_WORDS;
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, base + GV_JOB_WORDS - 1u, uint(gv_jobs.length()))
     uint tile = gv_jobs[base];
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_CHILD_TILE, tile, GV_TILE_COUNT)
     uint level = gv_jobs[base + 2u];
     vec3 parentMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
     float childSize = uintBitsToFloat(gv_jobs[base + 7u]);
@@ -47,4 +50,5 @@ void main() {
         words = uvec2(GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, kind == GV_ANSWER_CONSTANT ? value : 0u);
     }
     gv_nodes[tile * GV_NODES_PER_TILE + child] = words;
+    GV_BOUNDS_FLUSH_  // the producer's own reads (gv/parent.glsl)
 }

@@ -1,5 +1,6 @@
 // The library's compute renderer: a thin main() around gv_pixel_ray and gv_cone_march.
 // Writes premultiplied RGBA and GL window-space depth (1 = nothing hit).
+#define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_RENDER
 #include "gv/camera.glsl"
 #ifdef GV_RENDER_HOOK
 #include "gv_render_hook.glsl"  // gv::ShadingDesc::hookGlsl: gv_shade and its uniforms
@@ -22,6 +23,26 @@ layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(pixel, ivec2(gv_viewport.xy)))) return;
+#ifdef GV_CHECK_BOUNDS
+    // The frame block's viewport must fit the target and the depth inputs.
+    ivec2 size = imageSize(gv_out_color);
+    bool inside = gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.x), uint(size.x)) &&
+                  gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.y), uint(size.y));
+    if (inside && (gv_flags & GV_FRAME_FLAG_INPUT_DEPTH) != 0u) {
+        size = textureSize(gv_in_depth, 0);
+        inside = gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.x), uint(size.x)) &&
+                 gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.y), uint(size.y));
+    }
+    if (inside && (gv_flags & GV_FRAME_FLAG_INPUT_NEAR_DEPTH) != 0u) {
+        size = textureSize(gv_in_near_depth, 0);
+        inside = gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.x), uint(size.x)) &&
+                 gv_in_bounds_(GV_BOUNDS_KIND_IMAGE_TEXEL, uint(pixel.y), uint(size.y));
+    }
+    if (!inside) {
+        gv_bounds_flush();
+        return;
+    }
+#endif
     vec2 centre = vec2(pixel) + 0.5;
     GvRay ray = gv_pixel_ray(centre);
     // An OpenGL depth buffer ends the ray: opaque geometry hides what lies behind it.
@@ -45,4 +66,5 @@ void main() {
 #endif
     imageStore(gv_out_color, pixel, r.color);
     imageStore(gv_out_depth, pixel, vec4(gv_window_depth(ray, r.hitT)));
+    GV_BOUNDS_FLUSH_  // gv_pixel_ray's checks when the ray missed the volume (gv_cone_march flushes its own)
 }

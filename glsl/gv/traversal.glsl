@@ -20,6 +20,7 @@ void gv_touch_tile(uint node) {
 #ifndef GV_NO_FEEDBACK
     if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
     uint tile = node / GV_NODES_PER_TILE;
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_USAGE, tile, GV_TILE_COUNT, return)
     if (gv_usage[tile] != gv_frame) gv_usage[tile] = gv_frame;
 #endif
 }
@@ -28,6 +29,7 @@ void gv_touch_tile(uint node) {
 void gv_touch_brick(uint slot) {
 #ifndef GV_NO_FEEDBACK
     if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_USAGE, slot, GV_BRICK_COUNT, return)
     if (gv_usage[GV_TILE_COUNT + slot] != gv_frame) gv_usage[GV_TILE_COUNT + slot] = gv_frame;
 #endif
 }
@@ -37,10 +39,13 @@ void gv_touch_brick(uint slot) {
 void gv_request(uint node, uint kind, float distance) {
 #ifndef GV_NO_FEEDBACK
     if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST_STAMP, node, GV_NODE_COUNT_, return)
+    GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST_STAMP, kind, 2u, return)
     if (atomicExchange(gv_request_stamps[2u * node + kind], gv_frame) == gv_frame) return;
     uint i = atomicAdd(gv_requests[0], 1u);
     if (i < gv_request_capacity) {  // beyond: counted as overflowed by the CPU (count - capacity)
         uint at = GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS;
+        GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST, at + 1u, uint(gv_requests.length()), return)
         gv_requests[at] = node | (kind << GV_REQUEST_KIND_SHIFT);
         gv_requests[at + 1u] = floatBitsToUint(distance);
     }
@@ -107,8 +112,12 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
     resume = start;
     resume.level = 0xFFFFFFFFu;
     for (;;) {
-        uvec2 w = gv_nodes[d.node];
+        uvec2 w = gv_nodes[GV_BOUNDS_INDEX_(GV_BOUNDS_KIND_NODE, d.node, GV_NODE_COUNT_)];
         bool hasData = (w.x & GV_NODE_HAS_DATA_BIT) != 0u;
+#ifdef GV_CHECK_BOUNDS
+        // A brick slot out of range is no brick: neither sampled, stamped nor asked for.
+        if (hasData && w.y != GV_NULL_SLOT && !gv_in_bounds_(GV_BOUNDS_KIND_BRICK_SLOT, w.y, GV_BRICK_COUNT)) hasData = false;
+#endif
         if (hasData && w.y != GV_NULL_SLOT) {
             gv_touch_brick(w.y);
             bool adjacent = d.slot != 0u && d.slotLevel + 1u == d.level;
@@ -133,6 +142,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
         }
         if (d.level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
         uint child = w.x & GV_NODE_CHILD_MASK;
+        GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHILD_TILE, child, GV_TILE_COUNT, break)  // out of range: a leaf here
         if (child == GV_NULL_TILE) {
             d.incomplete = true;
             if (ask) gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
@@ -152,7 +162,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
     // (14 079 of them while a 96^2 sphere converged; none in a frozen frame, none for constant
     // nodes), so the brick request below was lost and the marcher took a data node for an
     // empty one: 914 bricks instead of 920. The node's line is in the cache already.
-    d.words = gv_nodes[d.node];
+    d.words = gv_nodes[GV_BOUNDS_INDEX_(GV_BOUNDS_KIND_NODE, d.node, GV_NODE_COUNT_)];
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);

@@ -133,6 +133,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     const char* validateEnv = std::getenv("GV_VALIDATE_PRODUCERS");
     validate_ = desc.validateProducers || (validateEnv && std::strcmp(validateEnv, "1") == 0);
     validation_.enabled = validate_;
+    const char* boundsEnv = std::getenv("GV_CHECK_BOUNDS");
+    checkBounds_ = desc.checkBounds || (boundsEnv && std::strcmp(boundsEnv, "1") == 0);
+    bounds_.enabled = checkBounds_;
     if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
     else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
 
@@ -229,6 +232,13 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     }
 
     gl::Defines defines = layout_.glslDefines();
+    addBoundsDefines(defines);
+    if (checkBounds_) {
+        boundsBuffer_ = gl::Buffer({GV_BOUNDS_WORDS * 4, gl::BufferMapping::None, false, nullptr, true, "gv-bounds"});
+        boundsBuffer_.clearToZero();
+        logInfo("volume: bounds checking on: every pool index the shaders compute is checked before use "
+                "(VolumeDesc::checkBounds)");
+    }
     if (validate_) {
         if (gpuProducer_) {
             validationBuffer_ = gl::Buffer({GV_VALIDATION_WORDS * 4, gl::BufferMapping::None, false, nullptr, true, "gv-validation"});
@@ -274,6 +284,7 @@ void Volume::bindPools() const {
         if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
     glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
     if (validationBuffer_.id()) validationBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_VALIDATION);
+    if (boundsBuffer_.id()) boundsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BOUNDS);
 }
 
 void Volume::bindAtlasImages() const {
@@ -437,7 +448,16 @@ gl::Defines Volume::glslDefines() const {
     d.emplace_back("GV_NORMALS", std::to_string(normals) + "u");
     d.emplace_back("GV_GRADIENT_SIGN", std::string("(") + (shading_.gradientSign < 0.0f ? "-1.0" : "1.0") + ")");
     if (shading_.transferFunction) d.emplace_back("GV_TRANSFER_FUNCTION", "1");
+    addBoundsDefines(d);
     return d;
+}
+
+// GV_CHECK_BOUNDS and the pool size the checks need that the layout's defines lack (the tiles are
+// GV_TILE_COUNT). Nothing when off: the shaders are then the unchecked ones.
+void Volume::addBoundsDefines(gl::Defines& defines) const {
+    if (!checkBounds_) return;
+    defines.emplace_back("GV_CHECK_BOUNDS", "1");
+    defines.emplace_back("GV_BRICK_COUNT", std::to_string(layout_.brickCount) + "u");
 }
 
 void Volume::setHookUniforms(const gl::Program& program) const {
@@ -630,6 +650,142 @@ void Volume::collectValidation(FrameStats* stats) {
     reportedInconsistent_ = inconsistent;
 }
 
+// [SECTION] bounds checking mode
+std::string boundsKindName(BoundsKind kind) {
+    switch (kind) {
+    case BoundsKind::None: return "none";
+    case BoundsKind::Node: return "node index";
+    case BoundsKind::ChildTile: return "child tile";
+    case BoundsKind::BrickSlot: return "brick slot";
+    case BoundsKind::BrickWord: return "brick-pool word";
+    case BoundsKind::AtlasTexel: return "atlas texel";
+    case BoundsKind::Voxel: return "voxel";
+    case BoundsKind::Channel: return "brick channel";
+    case BoundsKind::Usage: return "usage stamp";
+    case BoundsKind::Request: return "request entry";
+    case BoundsKind::RequestStamp: return "request stamp";
+    case BoundsKind::Job: return "job word";
+    case BoundsKind::Staging: return "staging word";
+    case BoundsKind::Result: return "result index";
+    case BoundsKind::ClipPlanes: return "clip plane count";
+    case BoundsKind::SampleCoord: return "sample coordinate";
+    case BoundsKind::ImageTexel: return "image texel";
+    }
+    return "unknown kind " + std::to_string(uint32_t(kind));
+}
+
+std::string boundsPassName(BoundsPass pass) {
+    switch (pass) {
+    case BoundsPass::Draw: return "a user's shader (gv/gigavoxels.glsl in a draw or pass of yours)";
+    case BoundsPass::Render: return "the render pass (render.comp)";
+    case BoundsPass::NodeOps: return "the node update pass (node_ops.comp)";
+    case BoundsPass::Nodes: return "the GPU node oracle (produce_nodes.comp)";
+    case BoundsPass::Bricks: return "the GPU brick producer (produce_brick.comp)";
+    case BoundsPass::Scatter: return "the brick upload pass (scatter_bricks.comp)";
+    case BoundsPass::HostOps: return "the CPU's node updates of the mapped pool";
+    }
+    return "unknown pass " + std::to_string(uint32_t(pass));
+}
+
+std::string BoundsViolation::describe() const {
+    const std::string v = std::to_string(value), l = std::to_string(limit);
+    std::string what;
+    switch (kind) {
+    case BoundsKind::Node: what = "node index " + v + " is out of range: the node pool has " + l + " nodes"; break;
+    case BoundsKind::ChildTile:
+        what = "child tile " + v + " (of a node word, node op or node job) is out of range: the node pool has " + l +
+               " tiles";
+        break;
+    case BoundsKind::BrickSlot: what = "brick slot " + v + " is out of range: the brick pool has " + l + " slots"; break;
+    case BoundsKind::BrickWord:
+        what = "brick-pool word " + v + " lies outside its channel's region, which ends at word " + l;
+        break;
+    case BoundsKind::AtlasTexel: what = "atlas texel coordinate " + v + " is out of range: the atlas is " + l + " texels along that axis"; break;
+    case BoundsKind::Voxel: what = "voxel " + v + " is out of range: a brick has " + l + " (per axis, or in all)"; break;
+    case BoundsKind::Channel: what = "brick channel " + v + " is out of range: the tree has " + l + " channels"; break;
+    case BoundsKind::Usage: what = "the usage stamp of tile or slot " + v + " is out of range: there are " + l; break;
+    case BoundsKind::Request: what = "request buffer word " + v + " is out of range: the buffer has " + l + " words"; break;
+    case BoundsKind::RequestStamp:
+        what = "the request stamp of node (or request kind) " + v + " is out of range: the limit is " + l;
+        break;
+    case BoundsKind::Job: what = "job or node-op word " + v + " is out of range: the buffer has " + l + " words"; break;
+    case BoundsKind::Staging: what = "staging word " + v + " is out of range: the ring has " + l + " words"; break;
+    case BoundsKind::Result: what = "result index " + v + " is out of range: the buffer has " + l + " entries"; break;
+    case BoundsKind::ClipPlanes:
+        what = "the frame block's clip plane count " + v + " is out of range: at most " + std::to_string(limit - 1);
+        break;
+    case BoundsKind::SampleCoord: what = "a sample's brick coordinate is not finite (float bits " + hexWord(value) + ")"; break;
+    case BoundsKind::ImageTexel: what = "pixel coordinate " + v + " is out of range: the image is " + l + " pixels along that axis"; break;
+    default: what = boundsKindName(kind) + " " + v + " is out of range (limit " + l + ")"; break;
+    }
+    return what + ", found by " + boundsPassName(pass) +
+           "; the access was skipped or clamped into range. Node words and jobs come from the cache manager "
+           "and the producers: a corrupt node word, a wrong job or a shader indexing past a pool "
+           "(docs/architecture.md, \"Bounds checking\").";
+}
+
+// The CPU's twin of node_ops.comp's checks, for pools the CPU writes directly (mapped).
+void Volume::recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit) {
+    ++hostBoundsViolations_;
+    ++hostBoundsPerKind_[std::min<uint32_t>(uint32_t(kind), GV_BOUNDS_KINDS - 1)];
+    if (hostBoundsHasFirst_) return;
+    hostBoundsHasFirst_ = true;
+    hostBoundsFirst_ = BoundsViolation{kind, value, limit, BoundsPass::HostOps};
+}
+
+bool Volume::hostOpInBounds(const Op& o) {
+    const uint32_t nodes = layout_.nodeCount, tiles = layout_.tileCount, slots = layout_.brickCount;
+    auto check = [&](BoundsKind kind, uint32_t value, uint32_t limit) {
+        if (value < limit) return true;
+        recordHostBounds(kind, value, limit);
+        return false;
+    };
+    if (!check(BoundsKind::Node, o.node, nodes)) return false;
+    switch (o.op) {
+    case GV_OP_SET_CHILD: return check(BoundsKind::ChildTile, o.a, tiles);
+    case GV_OP_SET_BRICK: return check(BoundsKind::BrickSlot, o.a, slots);
+    case GV_OP_SET_NODE:
+        return check(BoundsKind::ChildTile, o.a & GV_NODE_CHILD_MASK, tiles) &&
+               ((o.a & GV_NODE_HAS_DATA_BIT) == 0u || check(BoundsKind::BrickSlot, o.b, slots));
+    default: return true;
+    }
+}
+
+// Brings the bounds checking mode's counts up to date, logs the first violation once and adds
+// what is new to `stats`.
+void Volume::collectBounds(FrameStats* stats) {
+    uint32_t w[GV_BOUNDS_WORDS] = {};
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    boundsBuffer_.download(0, sizeof w, w);
+    const bool hadFirst = bounds_.hasFirst;
+    bounds_.violations = w[GV_BOUNDS_VIOLATIONS] + hostBoundsViolations_;
+    for (uint32_t k = 0; k < GV_BOUNDS_KINDS; ++k) bounds_.perKind[k] = w[GV_BOUNDS_PER_KIND + k] + hostBoundsPerKind_[k];
+    if (!bounds_.hasFirst && w[GV_BOUNDS_CLAIMED]) {
+        bounds_.first = BoundsViolation{BoundsKind(w[GV_BOUNDS_FIRST_KIND]), w[GV_BOUNDS_FIRST_VALUE],
+                                        w[GV_BOUNDS_FIRST_LIMIT], BoundsPass(w[GV_BOUNDS_FIRST_PASS])};
+        bounds_.hasFirst = true;
+    } else if (!bounds_.hasFirst && hostBoundsHasFirst_) {
+        bounds_.first = hostBoundsFirst_;
+        bounds_.hasFirst = true;
+    }
+    if (bounds_.hasFirst && !hadFirst)
+        logWarning("volume (producer '" + producer_->name() + "'): bounds check: " + bounds_.first.describe() + " " +
+                   std::to_string(bounds_.violations) +
+                   " out-of-range indices so far; later ones are counted (FrameStats::boundsViolations, "
+                   "Volume::boundsReport()), not logged.");
+    if (stats) {
+        stats->boundsViolations += bounds_.violations - reportedBounds_;
+        stats->boundsFirstKind = bounds_.hasFirst ? bounds_.first.kind : BoundsKind::None;
+        stats->boundsFirstValue = bounds_.hasFirst ? bounds_.first.value : 0u;
+    }
+    reportedBounds_ = bounds_.violations;
+}
+
+BoundsReport Volume::boundsReport() {
+    if (checkBounds_) collectBounds(nullptr);
+    return bounds_;
+}
+
 ProducerValidation Volume::producerValidation() {
     if (validate_) collectValidation(nullptr);
     std::lock_guard<std::mutex> lock(validationMutex_);
@@ -723,6 +879,7 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     stats.frame = frame_;
     stats.bricksConstant += collectGpuResults();
     if (validate_) collectValidation(&stats);
+    if (checkBounds_) collectBounds(&stats);
     if (options.freezeCache) {
         stats.converged = true;
         return false;
@@ -1207,7 +1364,8 @@ void Volume::publishOps(FrameStats& stats) {
         if (ops.empty()) return;
         if (placement_ == PoolPlacement::Mapped) {
             uint32_t* words = nodes_.mappedAs<uint32_t>();
-            for (const Op& o : ops) applyNodeOp(words, o.node, o.op, o.a, o.b);
+            for (const Op& o : ops)
+                if (!checkBounds_ || hostOpInBounds(o)) applyNodeOp(words, o.node, o.op, o.a, o.b);
         } else {
             const size_t bytes = ops.size() * sizeof(Op);
             if (opsBuffer_.size() < bytes) opsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");

@@ -24,6 +24,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 namespace gv {
@@ -44,6 +45,62 @@ struct Camera {
 bool modelStretches(const glm::mat4& model);
 
 enum class RenderMode { Progressive, Quality, TimeBudget };
+
+// The bounds checking mode (VolumeDesc::checkBounds, GV_CHECK_BOUNDS in glsl/gv/bounds.glsl):
+// what an index found out of range indexed (GV_BOUNDS_KIND_* of gv/layout.glsl).
+enum class BoundsKind : uint32_t {
+    None = layout::GV_BOUNDS_KIND_NONE,
+    Node = layout::GV_BOUNDS_KIND_NODE,              // node index read or written
+    ChildTile = layout::GV_BOUNDS_KIND_CHILD_TILE,   // child tile of a node word, node op or node job
+    BrickSlot = layout::GV_BOUNDS_KIND_BRICK_SLOT,   // brick slot of a node word, job or node op
+    BrickWord = layout::GV_BOUNDS_KIND_BRICK_WORD,   // brick-pool word outside its channel's region
+    AtlasTexel = layout::GV_BOUNDS_KIND_ATLAS_TEXEL, // atlas texel coordinate
+    Voxel = layout::GV_BOUNDS_KIND_VOXEL,            // voxel index or coordinate inside a brick
+    Channel = layout::GV_BOUNDS_KIND_CHANNEL,        // brick channel
+    Usage = layout::GV_BOUNDS_KIND_USAGE,            // tile or slot whose usage stamp is written
+    Request = layout::GV_BOUNDS_KIND_REQUEST,        // request buffer word written
+    RequestStamp = layout::GV_BOUNDS_KIND_REQUEST_STAMP,  // node (or kind) of a request stamp
+    Job = layout::GV_BOUNDS_KIND_JOB,                // producer job or node op word read
+    Staging = layout::GV_BOUNDS_KIND_STAGING,        // staging ring word read
+    Result = layout::GV_BOUNDS_KIND_RESULT,          // GPU producer result index
+    ClipPlanes = layout::GV_BOUNDS_KIND_CLIP_PLANES, // the frame block's clip plane count
+    SampleCoord = layout::GV_BOUNDS_KIND_SAMPLE_COORD,  // non-finite brick coordinate of a sample
+    ImageTexel = layout::GV_BOUNDS_KIND_IMAGE_TEXEL, // render pixel outside the target or a depth input
+};
+// Which pass found it (GV_BOUNDS_PASS_*).
+enum class BoundsPass : uint32_t {
+    Draw = layout::GV_BOUNDS_PASS_DRAW,              // a user's shader between beginFrame / endFrame
+    Render = layout::GV_BOUNDS_PASS_RENDER,          // render.comp
+    NodeOps = layout::GV_BOUNDS_PASS_NODE_OPS,       // node_ops.comp
+    Nodes = layout::GV_BOUNDS_PASS_NODES,            // produce_nodes.comp
+    Bricks = layout::GV_BOUNDS_PASS_BRICKS,          // produce_brick.comp
+    Scatter = layout::GV_BOUNDS_PASS_SCATTER,        // scatter_bricks.comp
+    HostOps = layout::GV_BOUNDS_PASS_HOST_OPS,       // the CPU's node updates of a mapped pool
+};
+// "node index", "child tile", "brick slot", ... ("unknown kind N" beyond the list).
+std::string boundsKindName(BoundsKind kind);
+std::string boundsPassName(BoundsPass pass);
+
+struct BoundsViolation {
+    BoundsKind kind = BoundsKind::None;
+    uint32_t value = 0;   // the index (SampleCoord: the coordinate's float bits)
+    uint32_t limit = 0;   // valid values are < limit (BrickWord: the end of the channel's region)
+    BoundsPass pass = BoundsPass::Render;
+    // "child tile 5000 read from a node word is out of range: the node pool has 4096 tiles (found
+    // by the render pass, render.comp); the access was skipped", with what usually causes it.
+    std::string describe() const;
+};
+
+struct BoundsReport {
+    bool enabled = false;
+    uint64_t violations = 0;                          // since the volume was made
+    // Indexed by BoundsKind: the shader invocations (rays, fragments, job invocations) that met
+    // that kind at least once, plus the CPU's node ops that broke it (a violation is noted in
+    // registers and written out once per invocation, glsl/gv/bounds.glsl).
+    uint64_t perKind[layout::GV_BOUNDS_KINDS] = {};
+    bool hasFirst = false;
+    BoundsViolation first;                            // valid when hasFirst
+};
 
 // Default configuration: progressive, early termination at 0.99 opacity, one-pixel cones,
 // half-voxel steps, light from the upper right front with 0.25 ambient.
@@ -115,6 +172,13 @@ struct FrameStats {
     // in Volume::producerValidation()). GPU producers' checks are counted when the next render's
     // feedback is read.
     uint64_t answersChecked = 0, answersInconsistent = 0;
+    // VolumeDesc::checkBounds only: pool indices found out of range since the previous call (each
+    // access was skipped or clamped, never made), and the volume's first one (None while there is
+    // none); the rest is in Volume::boundsReport(). GPU producers' passes are counted when the
+    // next render's feedback is read.
+    uint64_t boundsViolations = 0;
+    BoundsKind boundsFirstKind = BoundsKind::None;
+    uint32_t boundsFirstValue = 0;
 };
 
 enum class Traversal { Restart, ParentRestart };
@@ -144,6 +208,14 @@ struct VolumeDesc {
     // Costs a brick fill or two per such answer: for tests and for developing producers. The
     // environment variable GV_VALIDATE_PRODUCERS=1 turns it on for every volume (the examples).
     bool validateProducers = false;
+    // The bounds checking mode: every pool index and brick address the library's GLSL computes
+    // from data it read (node words, child pointers, brick slots and words, usage and request
+    // stamps, request entries, producer jobs, staging and results) is checked before use; one out
+    // of range is skipped or clamped into range, and counted (FrameStats::boundsViolations, the
+    // first logged once, details in Volume::boundsReport()). Users' shaders get it through
+    // Volume::glslDefines() (GV_CHECK_BOUNDS). Off, the shaders are the unchecked ones, token for
+    // token. The environment variable GV_CHECK_BOUNDS=1 turns it on for every volume.
+    bool checkBounds = false;
 };
 
 // Running totals of what the producer answered since the volume was made.
@@ -214,11 +286,15 @@ public:
     ProducerTotals producerTotals() const;
     // The checking mode's findings so far (VolumeDesc::validateProducers; waits for the GPU).
     ProducerValidation producerValidation();
+    // The bounds checking mode's findings so far (VolumeDesc::checkBounds; waits for the GPU).
+    BoundsReport boundsReport();
+    bool checksBounds() const { return checkBounds_; }
 
     const TreeLayout& layout() const { return layout_; }
     // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
-    // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION). The render hook is
-    // the library renderer's own and is not included.
+    // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION) and, when the volume
+    // checks bounds, GV_CHECK_BOUNDS with GV_BRICK_COUNT. The render hook is the library
+    // renderer's own and is not included.
     gl::Defines glslDefines() const;
     const ShadingDesc& shading() const { return shading_; }
     const CacheManager& cache() const { return *cache_; }
@@ -338,6 +414,19 @@ private:
     bool cpuBrickHolds(const NodeBox& grid, const NodeBox& box, float reach, uint32_t expected, bool empty, uint32_t& found,
                        glm::vec3& where) const;
     NodeBox parentBox(const NodeBox& box) const;
+
+    // Bounds checking mode (VolumeDesc::checkBounds).
+    bool checkBounds_ = false;
+    gl::Buffer boundsBuffer_;         // GV_BINDING_BOUNDS: GV_BOUNDS_WORDS words
+    BoundsReport bounds_;             // totals as last collected
+    uint64_t hostBoundsViolations_ = 0, hostBoundsPerKind_[layout::GV_BOUNDS_KINDS] = {};
+    bool hostBoundsHasFirst_ = false;
+    BoundsViolation hostBoundsFirst_;
+    uint64_t reportedBounds_ = 0;
+    void addBoundsDefines(gl::Defines& defines) const;
+    void collectBounds(FrameStats* stats);
+    bool hostOpInBounds(const Op& op);
+    void recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit);
 };
 
 } // namespace gv
