@@ -1,4 +1,4 @@
-// CPU cache manager of GigaVoxels-GL (ARCHITECTURE.md §2 and §4).
+// CPU cache manager of GigaVoxels-GL (docs/architecture.md, "Data layout" and "The cache manager").
 //
 // No GL and no threads: one frame of GPU feedback (requests + usage stamps) goes in, a Plan comes
 // out, and a thin GL layer carries the plan out (like Dear ImGui's backends execute the lists the
@@ -67,7 +67,7 @@ struct Request {
     float distance;  // from the camera, in the units the renderer uses; only compared
 };
 
-// Which requests are served first when budgets or capacity cannot serve them all (seed §11.1.2.2).
+// Which requests are served first when budgets or capacity cannot serve them all.
 // Every policy ends with the node index, then the kind, so the order never depends on the order
 // the GPU appended requests in. (The distance a request carries is the one of whichever ray won
 // the node's request stamp, which a multi-threaded driver does not make reproducible; allocation
@@ -307,7 +307,7 @@ public:
     // brick unpins it. Throws gv::Error (BadArgument) if the node is not live or has no brick.
     void releaseBrick(NodeId node);
 
-    // Drops everything but the root node and its pinned brick (the seed's "clear cache" key).
+    // Drops everything but the root node and its pinned brick (the viewer's "clear cache" key, c).
     // The returned plan only unlinks the root's child; a previous plan must not be executed after.
     Plan clear();
 

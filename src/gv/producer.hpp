@@ -1,4 +1,5 @@
-// Producers: what the cache calls when rays met missing data (seed §5, ARCHITECTURE.md §5).
+// Producers: what the cache calls when rays met missing data (docs/architecture.md, "Producers";
+// the tutorial docs/tutorials/making-a-producer.md).
 //
 // A producer answers, for a node (tree-space box + level):
 //   node oracle  per child: empty / constant(value) / has data / terminal. Empty stops all work

@@ -1,4 +1,5 @@
-// Run-time description of a tree and its pools (seed §4, ARCHITECTURE.md §3).
+// Run-time description of a tree and its pools (docs/architecture.md, "Data layout" and "Pool
+// placement").
 //
 // Default configuration: an octree (N = 2) with 8^3 bricks and a 1-voxel border, channels
 // RGBA8 "color" (premultiplied) + RGBA8 "normal", max depth 10 (8192^3 virtual voxels),
@@ -27,7 +28,7 @@ struct ChannelDesc {
     std::string name;
 };
 
-// Where the pools the rays read live (ARCHITECTURE.md §1): DeviceLocal = GPU memory, the CPU
+// Where the pools the rays read live (docs/architecture.md, "Pool placement"): DeviceLocal = GPU memory, the CPU
 // reaches it through mapped staging/op buffers that one compute pass per frame scatters in;
 // Mapped = the pools themselves are persistently mapped and the CPU writes them directly.
 enum class PoolPlacement { Auto, DeviceLocal, Mapped };
@@ -46,7 +47,9 @@ struct TreeDesc {
     uint32_t branching = 2;       // N per axis: 2 = octree, 3 = 27-tree, 4 = 64-tree
     uint32_t brickSize = 8;       // B: voxels per brick side, border excluded
     uint32_t brickBorder = 1;     // b: border voxels on each side (>= 1 for trilinear sampling)
-    uint32_t maxDepth = 10;       // deepest level; virtual resolution = B * N^maxDepth
+    uint32_t maxDepth = 10;       // deepest level, 1 .. maxTreeDepth(brickSize, branching): 1..20 for
+                                  // the default octree of 8^3 bricks (float tree coordinates);
+                                  // virtual resolution = B * N^maxDepth
     std::vector<ChannelDesc> channels = {{ChannelFormat::RGBA8, "color"}, {ChannelFormat::RGBA8, "normal"}};
     // Pool sizes: a count wins over a byte size when both are given.
     uint32_t tileCount = 0;       // node tiles, the null tile included
