@@ -5,6 +5,7 @@ option(GV_BUILD_EXAMPLES "Build the numbered examples" ON)
 option(GV_BUILD_TESTS "Build the test suite (CPU tier)" ON)
 option(GV_BUILD_GL_TESTS "Build the GL tier of the test suite (needs a GL 4.5 context at run time)" ON)
 option(GV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
+include(cmake/Sanitizers.cmake)  # GV_SANITIZE=address,undefined (docs/testing.md)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
