@@ -49,6 +49,7 @@ doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
 # The documents' code blocks, compiled as printed (tests/docs/README.md): cpu/docs-cpu: ...,
 # gl-egl/docs-gl: ..., docs/...
 add_subdirectory(docs)
+
 # gv-bench-cache (no GL, so not behind the GL tests): a short run prints its figures and plan
 # hash; a malformed option is refused with a message naming it and the fix.
 if(GV_BUILD_EXAMPLES)
