@@ -886,6 +886,7 @@ void CacheManager::serveRequests() {
         // Later tries would fail the same way.
         if (starved[k]) {
             ++stats_.starved;
+            ++(subdivide ? stats_.starvedSubdivisions : stats_.starvedLoads);
             continue;
         }
         if (budget[k] != 0 && served[k] >= budget[k]) {
@@ -897,6 +898,7 @@ void CacheManager::serveRequests() {
             if (tile == 0) {
                 starved[k] = true;
                 ++stats_.starved;
+                ++stats_.starvedSubdivisions;
                 continue;
             }
             tileParent_[tile] = node;
@@ -911,6 +913,7 @@ void CacheManager::serveRequests() {
             if (slot == 0) {
                 starved[k] = true;
                 ++stats_.starved;
+                ++stats_.starvedLoads;
                 continue;
             }
             slotOwner_[slot] = node;

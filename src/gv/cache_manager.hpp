@@ -138,6 +138,7 @@ struct CacheStats {
     uint32_t subdivisions;
     uint32_t loads;
     uint32_t starved;       // no free object and the LRU one was used this frame: cache too small
+    uint32_t starvedSubdivisions, starvedLoads;  // of starved: no tile / no brick slot
     uint32_t deferred;      // cut by a per-frame budget; rays will ask again
     uint32_t overflowed;    // copied from FrameInput
     uint32_t invalid;       // node out of range or not in an allocated tile, unknown kind, NaN

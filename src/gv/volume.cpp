@@ -223,7 +223,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         setTransferFunction(transfer_);
     }
     // The assembler resolves includes before the preprocessor runs: the file always exists.
-    assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl);
+    assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl, "the renderer hook (ShadingDesc::hookGlsl)");
     if (gpuProducer_) {
         // Device-local: every node answer is an atomic on it, which in a mapped (host) buffer
         // would cross the bus on a discrete GPU. Read back only when asked (producerTotals).
@@ -257,9 +257,21 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
     scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
     if (gpuProducer_) {
-        assembler_.addVirtualFile("gv_producer.glsl", gpuProducer_->glsl());
-        produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", producerDefines);
-        produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", producerDefines);
+        // Messages name the user's text by the producer's name, with the lines of its glsl().
+        const std::string name = gpuProducer_->name();
+        assembler_.addVirtualFile("gv_producer.glsl", gpuProducer_->glsl(), "producer \"" + name + "\" (GpuProducer::glsl)");
+        try {
+            produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", producerDefines);
+            produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", producerDefines);
+        } catch (const Error& e) {
+            if (e.code() != ErrorCode::ShaderCompile) throw;
+            std::string log = e.what();
+            if (log.rfind("GLSL compile of ", 0) == 0 && log.find('\n') != std::string::npos) log.erase(0, log.find('\n') + 1);
+            throw Error(ErrorCode::ShaderCompile,
+                        "the GPU producer \"" + name + "\" does not compile (line numbers are those of its glsl() text):\n" +
+                            log + "A producer defines gv_produce_node and gv_produce_voxel "
+                                  "(docs/tutorials/making-a-producer.md).");
+        }
     }
     initRoot();
     gl::checkGlError("Volume creation");
@@ -937,7 +949,37 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     stats.tilesEvicted += cs.tilesEvicted;
     stats.slotsEvicted += cs.slotsEvicted;
     // Nothing could be served (cache full of this frame's data): more rounds cannot help.
+    if (cs.served == 0 && cs.starved != 0) {
+        stats.starvedOnly = true;
+        noteShortfall(cs);
+    }
     return cs.served != 0;
+}
+
+// A round that served nothing: the view needs more than the pools hold. Warned once (a frame
+// loop would otherwise starve silently for ever), with what was held and what was refused.
+void Volume::noteShortfall(const CacheStats& cs) {
+    const bool first = !shortfall_.happened;
+    shortfall_.happened = true;
+    shortfall_.slotCapacity = layout_.brickCount - 1;  // slot 0 is the null brick
+    shortfall_.tileCapacity = layout_.tileCount - 1;   // tile 0 is the null tile
+    shortfall_.slotsUsed = std::max(shortfall_.slotsUsed, cs.slotsUsed);
+    shortfall_.tilesUsed = std::max(shortfall_.tilesUsed, cs.tilesUsed);
+    shortfall_.loadsRefused = std::max(shortfall_.loadsRefused, cs.starvedLoads);
+    shortfall_.subdivisionsRefused = std::max(shortfall_.subdivisionsRefused, cs.starvedSubdivisions);
+    if (!first) return;
+    std::string what;
+    if (cs.starvedLoads)
+        what += "the view holds " + std::to_string(cs.slotsUsed) + " of " + std::to_string(shortfall_.slotCapacity) +
+                " brick slots and asked for " + std::to_string(cs.starvedLoads) +
+                " more (raise TreeDesc::brickPoolBytes or brickCount to at least " +
+                std::to_string(uint64_t(cs.slotsUsed) + cs.starvedLoads + 1) + " slots)";
+    if (cs.starvedSubdivisions)
+        what += std::string(what.empty() ? "" : "; ") + "it holds " + std::to_string(cs.tilesUsed) + " of " +
+                std::to_string(shortfall_.tileCapacity) + " node tiles and asked for " +
+                std::to_string(cs.starvedSubdivisions) + " more (raise TreeDesc::nodePoolBytes or tileCount)";
+    logWarning("volume: the cache is too small for this view, requests starve and the frame cannot converge: " + what +
+               ". FrameStats::starvedOnly marks such rounds; a lower RenderOptions::maxDepth or lodBias also needs less");
 }
 
 // Writes the frame block for a camera and a viewport, resets the request buffer and binds the

@@ -143,6 +143,11 @@ struct FrameStats {
     uint32_t frame = 0;          // frame number of the last round
     uint32_t rounds = 0;         // render passes this call made
     bool converged = false;      // the last render asked for nothing (and no ray gave up)
+    // The last round could serve nothing: every request starved because the pools are full of
+    // what this view uses. More rounds cannot help; the view needs a larger cache (the volume
+    // logs a warning once with the numbers, Volume::cacheTooSmall()). A loop of frames until
+    // `converged` should also stop here.
+    bool starvedOnly = false;
     // Sums over the rounds of this call (see CacheStats for the meaning of each).
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
@@ -289,6 +294,15 @@ public:
     // The bounds checking mode's findings so far (VolumeDesc::checkBounds; waits for the GPU).
     BoundsReport boundsReport();
     bool checksBounds() const { return checkBounds_; }
+    // Whether a round has starved (FrameStats::starvedOnly) since the volume was made, and the
+    // largest such shortfall: the slots and tiles this view already
+    // held when the requests that did not fit were refused.
+    struct CacheShortfall {
+        bool happened = false;
+        uint32_t slotsUsed = 0, slotCapacity = 0, loadsRefused = 0;
+        uint32_t tilesUsed = 0, tileCapacity = 0, subdivisionsRefused = 0;
+    };
+    const CacheShortfall& cacheTooSmall() const { return shortfall_; }
 
     const TreeLayout& layout() const { return layout_; }
     // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
@@ -417,6 +431,7 @@ private:
 
     // Bounds checking mode (VolumeDesc::checkBounds).
     bool checkBounds_ = false;
+    CacheShortfall shortfall_;
     gl::Buffer boundsBuffer_;         // GV_BINDING_BOUNDS: GV_BOUNDS_WORDS words
     BoundsReport bounds_;             // totals as last collected
     uint64_t hostBoundsViolations_ = 0, hostBoundsPerKind_[layout::GV_BOUNDS_KINDS] = {};
@@ -425,6 +440,7 @@ private:
     uint64_t reportedBounds_ = 0;
     void addBoundsDefines(gl::Defines& defines) const;
     void collectBounds(FrameStats* stats);
+    void noteShortfall(const CacheStats& cs);
     bool hostOpInBounds(const Op& op);
     void recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit);
 };

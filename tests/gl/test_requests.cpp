@@ -9,6 +9,7 @@
 #include "harness.hpp"
 #include "sphere.hpp"
 
+#include "gv/log.hpp"
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
@@ -21,6 +22,7 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <vector>
 
 // The same converged image reached by another production order: at most one 8-bit step in a
 // handful of pixels (atlas filter weights depend on where a brick sits in the atlas).
@@ -279,4 +281,46 @@ TEST_CASE("requests: a per-render maxDepth limits that render only") {
     CHECK(full.converged);
     CHECK(full.subdivisions > 0);
     gvtest::checkImage(gv::readTexture(target.color), unconstrained(orbit(), 64), "requests_depth_limit_lifted", kSameImage);
+}
+
+TEST_CASE("requests: a cache too small for the view is reported once with the numbers, and a frame loop can stop") {
+    // 200 brick slots for a view that needs ~700: every later request starved and a loop until
+    // `converged` ran for ever with nothing logged.
+    GV_REQUIRE_CONTEXT();
+    gv::VolumeDesc d = sphereTree();
+    d.tree.brickCount = 200;
+    gv::Volume volume(d, gpuSphere());
+    gv::RenderTarget target(128, 128);
+    std::vector<std::string> warnings;
+    gv::setLogSink([&](gv::LogLevel level, const std::string& m) {
+        if (level == gv::LogLevel::Warning) warnings.push_back(m);
+    });
+    gv::FrameStats s;
+    int frames = 0;
+    do {
+        s = volume.renderFrame(orbit(), target);  // progressive: one round a frame
+    } while (!s.converged && !s.starvedOnly && ++frames < 200);
+    for (int i = 0; i < 5; ++i) volume.renderFrame(orbit(), target);  // starving on: no new warning
+    gv::setLogSink(nullptr);
+    MESSAGE("stopped after " << frames + 1 << " frames: " << s.starved << " starved");
+    CHECK(s.starvedOnly);
+    CHECK_FALSE(s.converged);
+    CHECK(frames < 50);
+    const gv::Volume::CacheShortfall& shortfall = volume.cacheTooSmall();
+    CHECK(shortfall.happened);
+    CHECK(shortfall.slotCapacity == 199);
+    CHECK(shortfall.slotsUsed == 199);
+    CHECK(shortfall.loadsRefused > 0);
+    REQUIRE(warnings.size() == 1);
+    CAPTURE(warnings[0]);
+    CHECK(warnings[0].find("the cache is too small for this view") != std::string::npos);
+    CHECK(warnings[0].find("holds 199 of 199 brick slots and asked for " + std::to_string(shortfall.loadsRefused) +
+                           " more") != std::string::npos);
+    CHECK(warnings[0].find("TreeDesc::brickPoolBytes") != std::string::npos);
+    // A cache that holds the view converges without a warning.
+    gv::Volume roomy(sphereTree(), gpuSphere());
+    const gv::FrameStats q = roomy.renderFrame(orbit(), target, quality());
+    CHECK(q.converged);
+    CHECK_FALSE(q.starvedOnly);
+    CHECK_FALSE(roomy.cacheTooSmall().happened);
 }

@@ -3,6 +3,10 @@
 #include "gv/error.hpp"
 #include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
+#include "gv/volume.hpp"
+
+#include <memory>
+#include <string>
 
 #include <doctest/doctest.h>
 
@@ -75,4 +79,41 @@ TEST_CASE("shader: the program cache hits on equal sources+defines and misses ot
     cache.computeFromText("inline.comp", text);
     CHECK(cache.misses() == 3);
     CHECK(cache.hits() == 2);
+}
+
+namespace {
+
+// A GPU producer whose third line does not compile.
+class BrokenTorus final : public gv::GpuProducer {
+public:
+    std::string name() const override { return "broken torus"; }
+    std::string glsl() const override {
+        return "float torus_sdf(vec3 p) {\n"
+               "    vec2 q = vec2(length(p.xz - 0.5) - 0.3, p.y - 0.5);\n"
+               "    return length(q) - 0.1 +;\n"
+               "}\n";
+    }
+};
+
+} // namespace
+
+TEST_CASE("shader: a producer that does not compile is named, with the lines of its own text") {
+    // The message used to name the library's internal files (gv_producer.glsl, produce_brick.comp).
+    GV_REQUIRE_CONTEXT();
+    gv::VolumeDesc desc;
+    desc.tree.maxDepth = 4;
+    desc.tree.brickPoolBytes = size_t(1) << 20;
+    desc.tree.nodePoolBytes = size_t(1) << 18;
+    try {
+        gv::Volume volume(desc, std::make_shared<BrokenTorus>());
+        FAIL("the broken producer compiled");
+    } catch (const gv::Error& e) {
+        const std::string m = e.what();
+        CAPTURE(m);
+        CHECK(e.code() == gv::ErrorCode::ShaderCompile);
+        CHECK(m.find("the GPU producer \"broken torus\" does not compile") == 0);
+        CHECK(m.find("producer \"broken torus\" (GpuProducer::glsl):3:") != std::string::npos);
+        CHECK(m.find("gv_producer.glsl") == std::string::npos);
+        CHECK(m.find("defines gv_produce_node and gv_produce_voxel") != std::string::npos);
+    }
 }

@@ -42,8 +42,15 @@ ShaderAssembler::ShaderAssembler() = default;
 
 void ShaderAssembler::addSearchPath(const fs::path& folder) { searchPaths_.push_back(folder); }
 
-void ShaderAssembler::addVirtualFile(const std::string& name, std::string text) {
+void ShaderAssembler::addVirtualFile(const std::string& name, std::string text, std::string shownAs) {
     virtualFiles_[name] = std::move(text);
+    if (shownAs.empty()) shownNames_.erase(name);
+    else shownNames_[name] = std::move(shownAs);
+}
+
+const std::string& ShaderAssembler::shownName(const std::string& name) const {
+    const auto it = shownNames_.find(name);
+    return it != shownNames_.end() ? it->second : name;
 }
 
 std::string ShaderAssembler::load(const std::string& name, const fs::path& fromFolder,
@@ -92,7 +99,7 @@ void ShaderAssembler::expand(const std::string& name, const std::string& text, c
     }
     stack.push_back(name);
     const size_t fileId = out.files.size();
-    out.files.push_back(name);
+    out.files.push_back(shownName(name));
     out.text += "#line 1 " + std::to_string(fileId) + "\n";
 
     std::istringstream in(text);
@@ -110,7 +117,7 @@ void ShaderAssembler::expand(const std::string& name, const std::string& text, c
             try {
                 targetText = load(target, folder, &targetFolder);
             } catch (const Error& e) {
-                throw Error(ErrorCode::ShaderInclude, name + ":" + std::to_string(lineNumber) + ": " + e.what());
+                throw Error(ErrorCode::ShaderInclude, shownName(name) + ":" + std::to_string(lineNumber) + ": " + e.what());
             }
             expand(target, targetText, targetFolder, out, stack);
             out.text += "#line " + std::to_string(lineNumber + 1) + " " + std::to_string(fileId) + "\n";

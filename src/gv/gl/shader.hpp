@@ -35,8 +35,12 @@ public:
     ShaderAssembler();
 
     void addSearchPath(const std::filesystem::path& folder);
-    // Registers an in-memory file that #include "name" finds before any folder.
-    void addVirtualFile(const std::string& name, std::string text);
+    // Registers an in-memory file that #include "name" finds before any folder. Messages (include
+    // errors, translated compile logs) call it `shownAs` when given: the user's text by the name
+    // the user knows (e.g. the producer's), with its own line numbers.
+    void addVirtualFile(const std::string& name, std::string text, std::string shownAs = {});
+    // The name messages use for an include target: its shownAs, else the name itself.
+    const std::string& shownName(const std::string& name) const;
 
     // Assembles the named file (looked up like an include).
     AssembledSource assembleFile(const std::string& name, const Defines& defines = {}) const;
@@ -59,6 +63,7 @@ private:
 
     std::vector<std::filesystem::path> searchPaths_;
     std::map<std::string, std::string> virtualFiles_;
+    std::map<std::string, std::string> shownNames_;
 };
 
 // Compiles and links; throws ErrorCode::ShaderCompile with a translated log.
