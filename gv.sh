@@ -76,20 +76,20 @@ SAN_GL_CASES=(
 sanitize() {
   local start=$SECONDS
   echo "gv.sh: sanitizer tier: ASan + UBSan (GV_SANITIZE=address,undefined, -O1 -g1) in $SAN_BUILD_DIR:" \
-       "gv_tests_cpu, and ${#SAN_GL_CASES[@]} gv_tests_gl cases on egl"
+       "gv_tests_cpu, and ${#SAN_GL_CASES[@]} GL cases on egl (gv_tests_gl_sanitize: their files alone)"
   cmake -S . -B "$SAN_BUILD_DIR" -G Ninja --log-level=WARNING -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DGV_SANITIZE=address,undefined -DGV_BUILD_EXAMPLES=OFF \
         -DGV_WARNINGS_AS_ERRORS="${GV_WARNINGS_AS_ERRORS:-OFF}" || return 1
   # (set -e does not act inside a function called as `sanitize || ...`: each step checks itself.)
-  cmake --build "$SAN_BUILD_DIR" --parallel --target gv_tests_cpu gv_tests_gl gv_keep_loaded || return 1
+  cmake --build "$SAN_BUILD_DIR" --parallel --target gv_tests_cpu gv_tests_gl_sanitize gv_keep_loaded || return 1
   local built=$SECONDS
 
   local tests="$SAN_BUILD_DIR/tests" filter="" gl_case
   for gl_case in "${SAN_GL_CASES[@]}"; do filter+="${filter:+,}${gl_case//,/\\,}"; done  # doctest splits at ','
   # GCC links the ASan runtime as a shared library, which must come first; clang links it in.
   local runtime preload
-  runtime=$(ldd "$tests/gv_tests_gl" | awk '/libasan/ {print $3; exit}')
+  runtime=$(ldd "$tests/gv_tests_gl_sanitize" | awk '/libasan/ {print $3; exit}')
   preload="${runtime:+$runtime:}$PWD/$SAN_BUILD_DIR/libgv_keep_loaded.so"
   export ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:print_stacktrace=1:check_initialization_order=1
   export UBSAN_OPTIONS=halt_on_error=1:abort_on_error=1:print_stacktrace=1
@@ -98,7 +98,7 @@ sanitize() {
   local cpu_rc=0 gl_rc=0 cpu_pid gl_pid
   "$tests/gv_tests_cpu" > "$SAN_BUILD_DIR/sanitize-cpu.log" 2>&1 &
   cpu_pid=$!
-  LD_PRELOAD="$preload" "$tests/gv_tests_gl" --gv-backend=egl -tc="$filter" > "$SAN_BUILD_DIR/sanitize-gl.log" 2>&1 &
+  LD_PRELOAD="$preload" "$tests/gv_tests_gl_sanitize" --gv-backend=egl -tc="$filter" > "$SAN_BUILD_DIR/sanitize-gl.log" 2>&1 &
   gl_pid=$!
   wait "$cpu_pid" || cpu_rc=$?
   wait "$gl_pid" || gl_rc=$?

@@ -28,7 +28,12 @@ target_compile_definitions(gv_test_common PUBLIC
   GV_TEST_SHADER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders")
 gv_set_warnings(gv_test_common)
 
-add_executable(gv_tests_cpu main.cpp
+# doctest's runner (main.cpp implements doctest), compiled once for every test program.
+add_library(gv_test_main OBJECT main.cpp)
+target_link_libraries(gv_test_main PUBLIC gv_test_common)
+gv_set_warnings(gv_test_main)
+
+add_executable(gv_tests_cpu $<TARGET_OBJECTS:gv_test_main>
   cpu/test_cache_manager.cpp
   cpu/test_image.cpp
   cpu/test_noise.cpp
@@ -69,7 +74,7 @@ if(GV_BUILD_EXAMPLES)
 endif()
 
 if(GV_BUILD_GL_TESTS)
-  add_executable(gv_tests_gl main.cpp
+  add_executable(gv_tests_gl $<TARGET_OBJECTS:gv_test_main>
     gl/test_context.cpp
     gl/test_shader_gl.cpp
     gl/test_buffers.cpp
@@ -92,6 +97,15 @@ if(GV_BUILD_GL_TESTS)
   target_sources(gv_tests_gl PRIVATE gl/test_interop.cpp gl/test_instancing.cpp)
   target_include_directories(gv_tests_gl PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl)
+  # The sanitizer tier's GL cases (gv.sh, docs/testing.md) come from these files alone: a
+  # target of their own keeps the instrumented build short. Not in `all`.
+  add_executable(gv_tests_gl_sanitize EXCLUDE_FROM_ALL $<TARGET_OBJECTS:gv_test_main> gl/test_context.cpp gl/test_buffers.cpp
+    gl/test_shader_gl.cpp gl/test_layout.cpp gl/test_requests.cpp gl/test_sphere.cpp gl/test_fragment.cpp
+    gl/test_volume_viewer.cpp)
+  target_link_libraries(gv_tests_gl_sanitize PRIVATE gv_test_common)
+  target_compile_definitions(gv_tests_gl_sanitize PRIVATE GV_GLSL_API_DOC="${PROJECT_SOURCE_DIR}/docs/glsl-api.md")
+  target_include_directories(gv_tests_gl_sanitize PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  gv_set_warnings(gv_tests_gl_sanitize)
   set(GV_GL_TEST_BACKENDS egl)
   if(GV_HAVE_OSMESA)
     list(APPEND GV_GL_TEST_BACKENDS osmesa)
@@ -103,7 +117,7 @@ if(GV_BUILD_GL_TESTS)
   # Cases run on one backend only: images at the size users see (512^2, 10-25 s of a 2-core
   # llvmpipe a view), deep zooms (float precision) and the producer checking mode, whose findings
   # do not depend on the GL backend. Both backends run the same llvmpipe shaders: a second run would only cost time.
-  add_executable(gv_tests_gl_once main.cpp gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp)
+  add_executable(gv_tests_gl_once $<TARGET_OBJECTS:gv_test_main> gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp)
   target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common)
   target_include_directories(gv_tests_gl_once PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl_once)

@@ -102,7 +102,7 @@ foreach(name IN LISTS GV_DOC_PROGRAMS)
   endif()
 endforeach()
 
-add_executable(gv_tests_docs ../main.cpp test_docs_cpu.cpp)
+add_executable(gv_tests_docs $<TARGET_OBJECTS:gv_test_main> test_docs_cpu.cpp)
 target_link_libraries(gv_tests_docs PRIVATE gv_test_common gv_doc_snippet_parser)
 target_compile_definitions(gv_tests_docs PRIVATE GV_DOCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GV_DOCS_CONTEXTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/contexts" GV_DOC_SNIPPETS_DIR="${GV_DOC_SNIPPETS_DIR}")
