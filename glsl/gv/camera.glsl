@@ -15,6 +15,12 @@ vec3 gv_unproject_(vec2 ndcXY, float ndcZ) { return gv_unproject_with_(gv_tree_f
 // Public: a ray from a tree-space origin and direction; the cone's diameter is coneNear at t = 0
 // and grows by coneSlope per unit t. Clipped to the unit cube (tMin >= tMax: it misses).
 GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
+#ifndef GV_NO_FEEDBACK
+    // A draw outside beginFrame/endFrame (the frame block is closed, feedback off): each ray it
+    // makes is counted, so that the next frame reports it (FrameStats::raysOutsideFrame) instead
+    // of a silent image of stale or missing data. Shaders that mean it define GV_NO_FEEDBACK.
+    if ((gv_flags & GV_FRAME_FLAG_CLOSED) != 0u) atomicAdd(gv_requests[GV_REQUEST_OUTSIDE_WORD], 1u);
+#endif
     GvRay ray;
     ray.origin = origin;
     ray.dir = normalize(dir);

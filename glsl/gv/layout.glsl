@@ -55,8 +55,9 @@ GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
 GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
 GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
 GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
-GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, truncated rays, 1 reserved (16 bytes)
+GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, truncated rays, rays made outside a frame (16 bytes)
 GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
+GV_CONST GV_REQUEST_OUTSIDE_WORD = 3u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED); kept across frames until the next beginFrame reads it
 GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
 
 // ---- brick channels -------------------------------------------------------------------------
@@ -155,6 +156,7 @@ GV_CONST GV_OP_MAKE_CONSTANT = 3u;      // brick was uniform: flags = CONSTANT|T
 GV_CONST GV_FRAME_FLAG_INPUT_DEPTH = 1u; // end rays at the input depth texture (GL interop)
 GV_CONST GV_FRAME_FLAG_NO_FEEDBACK = 2u; // render only: no requests, no usage stamps
 GV_CONST GV_FRAME_FLAG_INPUT_NEAR_DEPTH = 4u; // start rays at the input near-depth texture
+GV_CONST GV_FRAME_FLAG_CLOSED = 8u;     // no frame open (after endFrame or renderFrame, before the first beginFrame): no feedback, and each ray made counts itself
 GV_CONST GV_MAX_CLIP_PLANES = 6u;       // GvFrame.gv_clip_planes (RenderOptions::clipPlanes)
 
 // ---- bindings -------------------------------------------------------------------------------

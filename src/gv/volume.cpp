@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -274,6 +275,17 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         }
     }
     initRoot();
+    // No frame is open until the first beginFrame: a frame block that says so, a request header
+    // of zeros (its outside-ray counter included), and the pools bound, so that a draw made
+    // too early counts itself instead of reading whatever is bound.
+    {
+        FrameUniforms closed{};
+        closed.flags = GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
+        std::memcpy(frameUbo_.mapped(), &closed, sizeof closed);
+        const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
+        requests_.upload(0, sizeof header, header);
+        bindPools();
+    }
     gl::checkGlError("Volume creation");
     logDebug("volume: " + producer_->name() + ", N=" + std::to_string(layout_.desc.branching) + ", " +
              std::to_string(layout_.tileCount) + " tiles, " + std::to_string(layout_.brickCount) + " bricks, " +
@@ -850,6 +862,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         stats.renderMs += nowMs() - renderStart;
         if (!feedbackRound(options, stats)) break;
     }
+    reportOutsideRays(stats);
     stats.tilesUsed = cache_->stats().tilesUsed;
     stats.slotsUsed = cache_->stats().slotsUsed;
     stats.totalMs = nowMs() - start;
@@ -876,6 +889,7 @@ FrameStats Volume::endFrame() {
     // The user's draws wrote usage stamps and requests through image/buffer stores.
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     finishFeedback(stats, "the frame's draws");
+    reportOutsideRays(stats);
     stats.renderMs = nowMs() - externalStart_;
     feedbackRound(externalOptions_, stats);
     stats.tilesUsed = cache_->stats().tilesUsed;
@@ -982,6 +996,35 @@ void Volume::noteShortfall(const CacheStats& cs) {
                ". FrameStats::starvedOnly marks such rounds; a lower RenderOptions::maxDepth or lodBias also needs less");
 }
 
+// After a pass (the GPU idle): the frame block says no frame is open, which turns feedback off
+// and makes each ray made on it count itself (GV_FRAME_FLAG_CLOSED). Only the flags word changes, so
+// a GV_NO_FEEDBACK shader still draws the last frame's camera.
+void Volume::closeFrameBlock() {
+    uint8_t* block = static_cast<uint8_t*>(frameUbo_.mapped());
+    uint32_t flags = 0;
+    std::memcpy(&flags, block + offsetof(FrameUniforms, flags), 4);
+    flags |= GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
+    std::memcpy(block + offsetof(FrameUniforms, flags), &flags, 4);
+}
+
+// Moves the rays counted outside a frame into `stats`; the first time, says what happened.
+void Volume::reportOutsideRays(FrameStats& stats) {
+    stats.raysOutsideFrame = raysOutsideFrame_;
+    if (raysOutsideFrame_ == 0) return;
+    const std::string message =
+        "volume: " + std::to_string(raysOutsideFrame_) +
+        " rays were made for this volume while no frame was open (a draw after endFrame or renderFrame, or "
+        "before the first beginFrame): they asked for nothing and drew stale or missing data. Draw between "
+        "Volume::beginFrame and endFrame, or compile the shader with GV_NO_FEEDBACK to draw what is cached";
+    raysOutsideFrame_ = 0;
+#ifndef NDEBUG
+    throw Error(ErrorCode::BadArgument, message);  // debug builds: at the first frame that sees it
+#else
+    if (!warnedOutside_) logWarning(message + " (warned once; FrameStats::raysOutsideFrame counts them)");
+    warnedOutside_ = true;
+#endif
+}
+
 // Writes the frame block for a camera and a viewport, resets the request buffer and binds the
 // pools: what any pass that runs the GLSL library needs, the library's own or the user's.
 void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
@@ -1024,7 +1067,12 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     fence_.insert();
     waitForGpu("work queued before the render pass");
     std::memcpy(frameUbo_.mapped(), &u, sizeof u);
-    const uint32_t header[3] = {0u, layout_.desc.requestCapacity, 0u};
+    // Rays made on the closed frame block since the last pass (user draws outside
+    // beginFrame/endFrame): counted by the shaders, reported by this frame's stats.
+    uint32_t outside = 0;
+    glGetNamedBufferSubData(requests_.id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
+    raysOutsideFrame_ += outside;
+    const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
     requests_.upload(0, sizeof header, header);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
@@ -1043,6 +1091,7 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
     fence_.insert();
     waitForGpu(what);
     gl::checkGlError(what);
+    closeFrameBlock();
     if (productionQueryPending_) {  // the previous round's production, done before this pass
         GLuint64 productionNs = 0;
         glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);

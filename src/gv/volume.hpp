@@ -148,6 +148,11 @@ struct FrameStats {
     // logs a warning once with the numbers, Volume::cacheTooSmall()). A loop of frames until
     // `converged` should also stop here.
     bool starvedOnly = false;
+    // Rays made for this volume (gv_ray and the functions built on it) while no frame was open (a user's draw after endFrame or
+    // renderFrame, or before the first beginFrame), seen by this call: they asked for nothing and
+    // drew stale or missing data. Logged once; debug builds throw instead. Shaders that draw the
+    // cache on purpose define GV_NO_FEEDBACK and are not counted.
+    uint64_t raysOutsideFrame = 0;
     // Sums over the rounds of this call (see CacheStats for the meaning of each).
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
@@ -432,6 +437,8 @@ private:
     // Bounds checking mode (VolumeDesc::checkBounds).
     bool checkBounds_ = false;
     CacheShortfall shortfall_;
+    uint64_t raysOutsideFrame_ = 0;  // counted by the shaders while no frame was open
+    bool warnedOutside_ = false;
     gl::Buffer boundsBuffer_;         // GV_BINDING_BOUNDS: GV_BOUNDS_WORDS words
     BoundsReport bounds_;             // totals as last collected
     uint64_t hostBoundsViolations_ = 0, hostBoundsPerKind_[layout::GV_BOUNDS_KINDS] = {};
@@ -441,6 +448,8 @@ private:
     void addBoundsDefines(gl::Defines& defines) const;
     void collectBounds(FrameStats* stats);
     void noteShortfall(const CacheStats& cs);
+    void closeFrameBlock();
+    void reportOutsideRays(FrameStats& stats);
     bool hostOpInBounds(const Op& op);
     void recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit);
 };

@@ -6,6 +6,7 @@
 #include "sphere.hpp"
 
 #include "gv/error.hpp"
+#include "gv/log.hpp"
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
@@ -13,8 +14,10 @@
 
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -227,4 +230,66 @@ TEST_CASE("fragment: requests from a user's fragment shader feed the cache until
     const gv::ImageDiff diff = gv::compareImages(fragment, compute);
     MESSAGE("fragment vs compute: mean " << diff.meanAbs << " steps, max " << diff.maxAbs);
     CHECK(diff.meanAbs <= 1.0);
+}
+
+TEST_CASE("fragment: a draw outside beginFrame/endFrame is counted and reported once, a GV_NO_FEEDBACK one is not") {
+    // Such a draw gave a black or stale image and no message.
+    GV_REQUIRE_CONTEXT();
+    const int size = 64;
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program feedback = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume_feedback.frag", volume.glslDefines()));
+    gv::gl::Defines viewOnly = volume.glslDefines();
+    viewOnly.emplace_back("GV_NO_FEEDBACK", "1");
+    gv::gl::Program cachedView = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
+                                                              assembler.assembleFile("user_volume_feedback.frag", viewOnly));
+    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "outside-target"});
+    GLuint fbo = 0, vao = 0;
+    glCreateFramebuffers(1, &fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
+    glCreateVertexArrays(1, &vao);
+    auto draw = [&](const gv::gl::Program& program) {
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glViewport(0, 0, size, size);
+        glBindVertexArray(vao);
+        program.use();
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    };
+    std::vector<std::string> warnings;
+    gv::setLogSink([&](gv::LogLevel level, const std::string& m) {
+        if (level == gv::LogLevel::Warning) warnings.push_back(m);
+    });
+    auto frame = [&] {
+        volume.beginFrame(testCamera(), size, size);
+        draw(feedback);
+        return volume.endFrame();
+    };
+#ifdef NDEBUG
+    draw(feedback);  // before the first beginFrame
+    const gv::FrameStats first = frame();
+    draw(feedback);  // after endFrame
+    const gv::FrameStats second = frame();
+    gv::RenderTarget target(size, size);
+    volume.renderFrame(testCamera(), target);
+    draw(cachedView);  // after renderFrame, meant: GV_NO_FEEDBACK draws the cache
+    const gv::FrameStats third = frame();
+    gv::setLogSink(nullptr);
+    MESSAGE("outside a frame: " << first.raysOutsideFrame << " then " << second.raysOutsideFrame << " rays");
+    CHECK(first.raysOutsideFrame > 0);
+    CHECK(first.raysOutsideFrame <= uint64_t(size) * size);
+    CHECK(second.raysOutsideFrame > 0);
+    CHECK(third.raysOutsideFrame == 0);
+    REQUIRE(warnings.size() == 1);
+    CHECK(warnings[0].find("while no frame was open") != std::string::npos);
+    CHECK(warnings[0].find("Draw between Volume::beginFrame and endFrame, or compile the shader with GV_NO_FEEDBACK") !=
+          std::string::npos);
+#else
+    draw(feedback);  // debug builds stop at the first frame that sees it
+    CHECK_THROWS_WITH(frame(), doctest::Contains("while no frame was open"));
+    gv::setLogSink(nullptr);
+#endif
+    glDeleteVertexArrays(1, &vao);
+    glDeleteFramebuffers(1, &fbo);
 }
