@@ -1,8 +1,9 @@
 // GigaVoxels-GL GLSL configuration block.
 //
-// Every macro the user may set before including the library, with its default. The host
-// (gv::TreeLayout::glslDefines) sets the tree's values; a user embedding the traversal in their
-// own shader sets them from the same TreeLayout or by hand.
+// Every macro the user may set before including the library, with its default. The host sets the
+// tree's values: a user embedding the traversal in their own shader compiles it with
+// gv::Volume::glslDefines() (layout and shading; docs/glsl-api.md), never by hand - a default
+// that differs from the tree misreads the pools.
 //
 //   GV_BRANCHING            N per axis (2 = octree)                         default 2u
 //   GV_BRICK_SIZE           B voxels per brick side, border excluded       default 8u
@@ -40,10 +41,11 @@
 //   GV_RENDER_HOOK          the library's renderer includes "gv_render_hook.glsl" (the text of
 //                           gv::ShadingDesc::hookGlsl), which defines gv_shade (GV_CUSTOM_SHADE)
 //
-// Embedding in your own shaders: include gv/camera.glsl (rays) or gv/cone_march.glsl, call
-// Volume::bindPools() before drawing, and define GV_NO_FEEDBACK unless you want your shader to
-// stamp usage and append requests too (the library's next render resets the request count, so
-// requests from your draw are only seen if it runs between renderFrame calls of one frame).
+// Embedding in your own shaders (docs/glsl-api.md): include gv/gigavoxels.glsl and draw between
+// Volume::beginFrame and Volume::endFrame, which bind the pools and the frame block and turn the
+// requests your rays write into production. To draw only what is cached (no beginFrame), define
+// GV_NO_FEEDBACK and bind the pools with Volume::bindPools(). Where the hooks go: GV_CUSTOM_SHADE
+// and GV_CUSTOM_APERTURE above.
 // A float-format channel 0 (R16F/R32F) is read as (value, 0, 0, 1): the default shading treats
 // it as opaque, so such trees need a GV_CUSTOM_SHADE transfer function.
 #ifndef GV_CONFIG_GLSL
