@@ -1,5 +1,5 @@
-// Cone tracing through the tree (seed §1.2.4 "volume cone-tracing = ray-marching with 3D
-// MIP-mapping"; ARCHITECTURE.md §6).
+// Cone tracing through the tree: ray marching with 3D MIP-mapping, each sample read at the level
+// of the cone's footprint (docs/architecture.md, "The renderer and the GLSL library").
 //
 // A ray carries a cone whose diameter at parameter t is ray.coneNear + ray.coneSlope * t
 // (tree-space units; the pixel footprint by default). The level of detail is the level whose

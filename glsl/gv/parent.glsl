@@ -1,4 +1,4 @@
-// Reading the parent's brick from a GPU brick producer (seed §5.2.4: "inheritance", each level
+// Reading the parent's brick from a GPU brick producer ("inheritance": each level
 // refines what the coarser level stored instead of recomputing it).
 //
 // In gv_produce_voxel, the node being produced is gv_brick_box_min / gv_brick_box_size:

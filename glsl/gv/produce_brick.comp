@@ -2,7 +2,7 @@
 //   void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
 // at every voxel centre, border included, packs each channel, and detects uniform bricks:
 // a uniform brick turns its node CONSTANT (value = channel 0) and reports GV_BRICK_RESULT_CONSTANT
-// so the CPU frees the slot ("treat constant bricks like empty", seed §11).
+// so the CPU frees the slot (constant bricks are treated like empty ones: no slot kept).
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_BRICKS
 #include "gv/brick_write.glsl"
 // The node being produced, for producers that need more than the voxel (gv/parent.glsl).

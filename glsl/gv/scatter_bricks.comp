@@ -1,6 +1,6 @@
 // Moves bricks made by CPU producers from the mapped staging ring into the brick pool:
 // one workgroup per brick, all channels (staging holds a brick's channels back to back).
-// One pass per frame instead of one copy call per brick (ARCHITECTURE.md §8: 2000 small
+// One pass per frame instead of one copy call per brick (docs/architecture.md, "Pool placement": 2000 small
 // copies cost 5.5 ms of GPU time on the H200).
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_SCATTER
 #include "gv/brick_write.glsl"

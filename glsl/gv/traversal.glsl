@@ -1,4 +1,5 @@
-// Tree traversal and GPU feedback (seed §1.2, §4; ARCHITECTURE.md §2).
+// Tree traversal and GPU feedback: usage stamps and requests (docs/architecture.md, "Data layout"
+// and "The renderer and the GLSL library").
 //
 // Frames and invariants
 //   Tree space is [0,1]^3; a node at level L has side N^-L and its brick voxels have side

@@ -1,4 +1,4 @@
-// Render-time shading (seed §5.1, §9.1.4): what the renderer computes per sample instead of
+// Render-time shading: what the renderer computes per sample instead of
 // what producers store. Everything here is applied while rays march, so changing it never
 // re-produces a brick — the other side of the producer-vs-renderer trade-off.
 //

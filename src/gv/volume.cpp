@@ -75,7 +75,7 @@ void encodeJob(uint32_t* j, uint32_t nodeOrTile, uint32_t slot, uint32_t level, 
 
 PoolPlacement choosePlacement(PoolPlacement wanted) {
     if (wanted != PoolPlacement::Auto) return wanted;
-    // Measured (ARCHITECTURE.md §8): on a discrete GPU, rays reading a mapped (host) pool are
+    // Measured (docs/architecture.md, "Measured so far"): on a discrete GPU, rays reading a mapped (host) pool are
     // ~6x slower on gathers, so the pools stay device-local behind a scatter pass. On a software
     // rasterizer all memory is host memory and a mapping saves the extra copy.
     const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

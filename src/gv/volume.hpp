@@ -1,5 +1,5 @@
 // A Volume is one GigaVoxels tree on the GPU with its cache and producer: the object a user
-// renders. renderFrame() runs the frame protocol of docs/architecture.md §1:
+// renders. renderFrame() runs the frame protocol of docs/architecture.md ("The idea"):
 //
 //   render (compute cone tracer; usage stamps + requests)  ->  fence
 //   CPU: read requests/usage -> CacheManager::plan -> producers -> publish node/brick updates
@@ -277,7 +277,7 @@ public:
     void beginFrame(const Camera& camera, int width, int height, const RenderOptions& options = {});
     FrameStats endFrame();
 
-    // Drops every tile and brick but the root (the seed's "clear cache" key).
+    // Drops every tile and brick but the root (the viewer's "clear cache" key, c).
     void clearCache();
     // The producer's data changed inside the tree-space box [boxMin, boxMax] (an edited
     // parameter, a moved primitive): every cached node whose box meets it is produced again
@@ -337,7 +337,7 @@ public:
     std::vector<uint32_t> readRequestStamps() const;
     // Tree-space box of a node that is live in the cache (the root: the unit cube).
     NodeBox nodeBox(NodeId node) const;
-    // Last frame in which rays used a brick slot / node tile (the seed's "age of bricks" view).
+    // Last frame in which rays used a brick slot / node tile (for an "age of bricks" display).
     // (Valid for indices below CacheManager::tileEnd / slotEnd.)
     uint32_t lastUsedFrame(SlotId slot) const { return usageCpu()[layout_.tileCount + slot.index]; }
     uint32_t lastUsedFrame(TileId tile) const { return usageCpu()[tile.index]; }
