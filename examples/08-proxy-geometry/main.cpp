@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
         example.configure = [](gv::VolumeDesc& d) { d = gvexample::densityBallTree(d); };
         example.start = [&](gv::Volume& volume) {
             volume.setTransferFunction(embers);
-            scene = std::make_unique<gvexample::ProxyScene>(volume, volume.shading(), options.width, options.height);
+            scene = std::make_unique<gvexample::ProxyScene>(volume, options.width, options.height);
             cutter = std::make_unique<gvexample::Mesh>(gvexample::cubeMesh());
             torus = std::make_unique<gvexample::Mesh>(gvexample::torusMesh(0.2f, 64, 24));
             std::printf("gv-08-proxy-geometry: proxy %s%s\n",

@@ -83,11 +83,10 @@ struct ProxyDemo {
 
 class ProxyScene {
 public:
-    // `shading` is the ShadingDesc `volume` was made with (the proxy's fragment shader needs
-    // the same macros as the library's renderer).
-    ProxyScene(const gv::Volume& volume, const gv::ShadingDesc& shading, int width, int height)
+    // The proxy's fragment shader is compiled with volume.glslDefines(): draw `volume` with it.
+    ProxyScene(const gv::Volume& volume, int width, int height)
         : framebuffer(width, height), front(width, height, false), back(width, height, false), target(width, height),
-          proxy(volume, shading) {}
+          proxy(volume) {}
 
     // The volume (placed by camera.model) seen through the proxy box `boxModel` ([0,1]^3 ->
     // world; camera.model itself for the volume's own box). Each round is beginFrame, one draw

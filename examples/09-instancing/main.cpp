@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
         scene.start = [&](gv::Volume& volume) {
             gvexample::ProxyProgramDesc proxyDesc;
             proxyDesc.shadeHookGlsl = gvexample::forestShadeHook();
-            proxy = std::make_unique<gvexample::ProxyVolumeProgram>(volume, volume.shading(), proxyDesc);
+            proxy = std::make_unique<gvexample::ProxyVolumeProgram>(volume, proxyDesc);
             renderer = std::make_unique<gvexample::SceneRenderer>();
             framebuffer = std::make_unique<gvexample::Framebuffer>(options.width, options.height);
             ground = std::make_unique<gvexample::Mesh>(gvexample::planeMesh());

@@ -374,23 +374,6 @@ glm::vec3 treeLightDirection(const glm::mat4& model, const glm::vec3& worldDirec
     return glm::normalize(glm::inverse(glm::mat3(model)) * worldDirection);
 }
 
-gv::gl::Defines volumeDefines(const gv::Volume& volume, const gv::ShadingDesc& shading) {
-    gv::gl::Defines d = volume.layout().glslDefines();
-    // The same macros as the library's renderer (gv::Volume's renderDefines, which is private).
-    const gv::TreeLayout& l = volume.layout();
-    gv::NormalSource normals = shading.normals;
-    if (normals == gv::NormalSource::Auto)
-        normals = l.channelCount >= 2 && l.desc.channels[1].format == gv::ChannelFormat::RGBA8 ? gv::NormalSource::Stored
-                                                                                              : gv::NormalSource::None;
-    const uint32_t normalValue = normals == gv::NormalSource::Stored     ? gv::layout::GV_NORMALS_STORED
-                                 : normals == gv::NormalSource::Gradient ? gv::layout::GV_NORMALS_GRADIENT
-                                                                         : gv::layout::GV_NORMALS_NONE;
-    d.emplace_back("GV_NORMALS", std::to_string(normalValue) + "u");
-    d.emplace_back("GV_GRADIENT_SIGN", shading.gradientSign < 0.0f ? "(-1.0)" : "(1.0)");
-    if (shading.transferFunction) d.emplace_back("GV_TRANSFER_FUNCTION", "1");
-    return d;
-}
-
 // [SECTION] depth layers
 void accumulate(gv::FrameStats& a, const gv::FrameStats& b) {
     const bool first = a.rounds == 0;
@@ -471,14 +454,12 @@ GpuProxyInstance proxyMatrices(const glm::mat4& clipFromWorld, const glm::mat4& 
 
 } // namespace
 
-ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, bool feedback,
-                                       const gv::gl::ShaderAssembler* assembler)
-    : ProxyVolumeProgram(volume, shading, ProxyProgramDesc{feedback, {}, assembler}) {}
+ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, bool feedback, const gv::gl::ShaderAssembler* assembler)
+    : ProxyVolumeProgram(volume, ProxyProgramDesc{feedback, {}, assembler}) {}
 
-ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading,
-                                       const ProxyProgramDesc& desc)
+ProxyVolumeProgram::ProxyVolumeProgram(const gv::Volume& volume, const ProxyProgramDesc& desc)
     : box_(std::make_unique<Mesh>(cubeMesh())) {
-    gv::gl::Defines defines = volumeDefines(volume, shading);
+    gv::gl::Defines defines = volume.glslDefines();
     if (!desc.feedback) defines.emplace_back("GV_NO_FEEDBACK", "1");
     if (!desc.shadeHookGlsl.empty()) defines.emplace_back("GV_CUSTOM_SHADE", "1");
     defines.emplace_back("GVX_BINDING_INSTANCES", std::to_string(kProxyInstanceBinding));

@@ -184,11 +184,6 @@ inline glm::mat4 clipFromWorld(const gv::Camera& camera) { return camera.project
 // A tree-space light direction (RenderOptions::lightDirection) that lights a volume placed by
 // `model` like the world-space `worldDirection` lights meshes.
 glm::vec3 treeLightDirection(const glm::mat4& model, const glm::vec3& worldDirection);
-// The GLSL defines of a volume for users' shaders: its layout (TreeLayout::glslDefines) plus the
-// shading macros (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION) of `shading`, which must
-// be the ShadingDesc the volume was made with (gv::Volume does not expose them). Hooks
-// (ShadingDesc::hookGlsl) are not carried over.
-gv::gl::Defines volumeDefines(const gv::Volume& volume, const gv::ShadingDesc& shading);
 
 // [SECTION] depth layers
 // Clipping by depth layers: renders `volume` once per interval between consecutive layers,
@@ -238,10 +233,10 @@ struct ProxyInstance {
 
 class ProxyVolumeProgram {
 public:
-    ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, const ProxyProgramDesc& desc);
+    // Compiled with volume.glslDefines(): draw it with that volume (or one made with the same desc).
+    ProxyVolumeProgram(const gv::Volume& volume, const ProxyProgramDesc& desc);
     // `feedback` false compiles GV_NO_FEEDBACK: draws what is cached, outside beginFrame/endFrame.
-    ProxyVolumeProgram(const gv::Volume& volume, const gv::ShadingDesc& shading, bool feedback = true,
-                       const gv::gl::ShaderAssembler* assembler = nullptr);
+    ProxyVolumeProgram(const gv::Volume& volume, bool feedback = true, const gv::gl::ShaderAssembler* assembler = nullptr);
     ~ProxyVolumeProgram();
     ProxyVolumeProgram(const ProxyVolumeProgram&) = delete;
     ProxyVolumeProgram& operator=(const ProxyVolumeProgram&) = delete;

@@ -1,7 +1,7 @@
 // gvexample::ProxyVolumeProgram (gl_scene.hpp): a volume traced by the fragments of a proxy box.
 // The vertex stage rasterises the box; each fragment builds its pixel's cone from the draw's own
 // matrices, restricts it to the box and traces it with the library's GLSL API. Compiled with the
-// volume's defines (gvexample::volumeDefines); GLS_VERTEX_STAGE selects the vertex shader.
+// volume's defines (gv::Volume::glslDefines); GLS_VERTEX_STAGE selects the vertex shader.
 //
 // GVX_INSTANCED: one instanced draw of many boxes; each instance's matrices and parameters come
 // from the GvxProxyInstance buffer (ProxyVolumeProgram::drawInstances) instead of uniforms.

@@ -229,6 +229,13 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.steps = 0u;
     r.visits = 0u;
     r.nodeVisits = 0u;
+    // A shader compiled with another volume's defines (or an older set) would read these pools
+    // with the wrong layout or shading: it draws nothing and leaves its hash for the volume,
+    // whose endFrame names both (gv::Volume::glslDefines()). One uniform compare per march.
+    if (gv_defines_check.x != GV_DEFINES_HASH) {
+        gv_requests[GV_REQUEST_DEFINES_WORD] = GV_DEFINES_HASH;
+        return r;
+    }
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
     // Missing data might be opaque: once a ray meets a region whose data is not there at the

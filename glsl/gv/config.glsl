@@ -2,8 +2,15 @@
 //
 // Every macro the user may set before including the library, with its default. The host sets the
 // tree's values: a user embedding the traversal in their own shader compiles it with
-// gv::Volume::glslDefines() (layout and shading; docs/glsl-api.md), never by hand - a default
-// that differs from the tree misreads the pools.
+// gv::Volume::glslDefines() (layout and shading; docs/glsl-api.md), never by hand. The layout
+// defaults exist only for shaders that never touch the pools (a producer's function compiled on
+// its own, a dense baseline): gv/pools.glsl refuses to compile where one of them is in use, and
+// where GV_DEFINES_HASH, which only Volume::glslDefines() gives, is missing. At run time every
+// march compares that hash with the bound frame block's (gv/cone_march.glsl): a shader compiled
+// for another volume draws nothing and the volume's next endFrame throws, naming both hashes.
+//
+//   GV_DEFINES_HASH         hash of the volume's defines (gv::Volume::glslDefines())  required
+//                           by gv/pools.glsl
 //
 //   GV_BRANCHING            N per axis (2 = octree)                         default 2u
 //   GV_BRICK_SIZE           B voxels per brick side, border excluded       default 8u
@@ -55,21 +62,26 @@
 
 #ifndef GV_BRANCHING
 #define GV_BRANCHING 2u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_BRICK_SIZE
 #define GV_BRICK_SIZE 8u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_BRICK_BORDER
 #define GV_BRICK_BORDER 1u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_CHANNEL_COUNT
 #define GV_CHANNEL_COUNT 1u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_TILE_COUNT
 #ifdef GV_CHECK_BOUNDS
 #error "GV_CHECK_BOUNDS needs GV_TILE_COUNT (and GV_BRICK_COUNT): compile with gv::Volume::glslDefines()"
 #endif
 #define GV_TILE_COUNT 1u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_NORMALS
 #define GV_NORMALS (GV_CHANNEL_COUNT >= 2u && GV_CHANNEL1_FORMAT == GV_FORMAT_RGBA8 ? GV_NORMALS_STORED : GV_NORMALS_NONE)
@@ -78,6 +90,9 @@
 #define GV_GRADIENT_SIGN (-1.0)
 #endif
 
+#if defined(GV_BRICK_ATLAS) && !(defined(GV_ATLAS_BRICKS_X) && defined(GV_ATLAS_BRICKS_Y) && defined(GV_ATLAS_BRICKS_Z))
+#define GV_LAYOUT_DEFAULTED_ 1
+#endif
 #ifndef GV_ATLAS_BRICKS_X
 #define GV_ATLAS_BRICKS_X 1u
 #endif
@@ -94,12 +109,14 @@
 
 #ifndef GV_CHANNEL0_FORMAT
 #define GV_CHANNEL0_FORMAT GV_FORMAT_RGBA8
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_CHANNEL0_IMAGE_FORMAT
 #define GV_CHANNEL0_IMAGE_FORMAT rgba8
 #endif
 #ifndef GV_CHANNEL0_OFFSET
 #define GV_CHANNEL0_OFFSET 0u
+#define GV_LAYOUT_DEFAULTED_ 1
 #endif
 #ifndef GV_CHANNEL0_WORDS
 #define GV_CHANNEL0_WORDS (GV_CHANNEL0_FORMAT == GV_FORMAT_R16F ? (GV_BRICK_VOXELS + 1u) / 2u : GV_BRICK_VOXELS)

@@ -21,7 +21,9 @@
 //      240    96  gv_clip_planes[6]    world half-spaces cut away: dot(xyz, p) + w > 0
 //      336    64  gv_world_from_tree   the camera's model (tree -> world): directions to shade in
 //      400    64  gv_normal_from_tree  its inverse transpose (upper 3x3): normals to world
-//      464        (end)
+//      464    16  gv_defines_check     x: GV_DEFINES_HASH of the volume's glslDefines(), which
+//                                      every march compares with its own; yzw reserved
+//      480        (end)
 #ifndef GV_FRAME_GLSL
 #define GV_FRAME_GLSL
 
@@ -46,6 +48,7 @@ layout(std140, binding = GV_BINDING_FRAME_UBO) uniform GvFrame {
     vec4 gv_clip_planes[GV_MAX_CLIP_PLANES];
     mat4 gv_world_from_tree;
     mat4 gv_normal_from_tree;
+    uvec4 gv_defines_check;
 };
 
 #endif // GV_FRAME_GLSL

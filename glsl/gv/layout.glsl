@@ -23,7 +23,9 @@
 //      brick slot stamps; rays store the frame number (plain stores, races are benign).
 //  Requests (binding GV_BINDING_REQUESTS): GV_REQUEST_HEADER_WORDS header words
 //      ([0] count, atomically incremented, may exceed capacity: the excess is "overflowed";
-//       [1] capacity in entries; [2] rays that gave up at the visit bound), then entries of
+//       [1] capacity in entries; [2] rays that gave up at the visit bound; [3] rays made while
+//       no frame was open; [4] GV_DEFINES_HASH of a shader whose defines are not this volume's;
+//       [5..7] reserved), then entries of
 //       GV_REQUEST_ENTRY_WORDS words:
 //       (node | kind, floatBitsToUint(distance along the ray)).
 //  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
@@ -55,9 +57,10 @@ GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
 GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
 GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
 GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
-GV_CONST GV_REQUEST_HEADER_WORDS = 4u;  // count, capacity, truncated rays, rays made outside a frame (16 bytes)
+GV_CONST GV_REQUEST_HEADER_WORDS = 8u;  // count, capacity, truncated rays, rays made outside a frame, defines mismatch, 3 reserved (32 bytes)
 GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
 GV_CONST GV_REQUEST_OUTSIDE_WORD = 3u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED); kept across frames until the next beginFrame reads it
+GV_CONST GV_REQUEST_DEFINES_WORD = 4u;  // GV_DEFINES_HASH of a shader that marched with another volume's frame block (0: none); kept until the host reads it
 GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
 
 // ---- brick channels -------------------------------------------------------------------------

@@ -29,9 +29,11 @@ struct FrameUniforms {
     glm::vec4 clipPlanes[layout::GV_MAX_CLIP_PLANES];  // 96 bytes, offset 240 (world space, cut where > 0)
     glm::mat4 worldFromTree;     // 64 bytes, offset 336 (the camera's model)
     glm::mat4 normalFromTree;    // 64 bytes, offset 400 (inverse transpose of its 3x3)
+    glm::uvec4 definesCheck;     // 16 bytes, offset 464 (x: GV_DEFINES_HASH of the volume)
 };
 
-static_assert(sizeof(FrameUniforms) == 464, "GvFrame is 464 bytes in std140");
+static_assert(sizeof(FrameUniforms) == 480, "GvFrame is 480 bytes in std140");
+static_assert(offsetof(FrameUniforms, definesCheck) == 464, "std140 offset of gv_defines_check");
 static_assert(offsetof(FrameUniforms, worldFromTree) == 336, "std140 offset of gv_world_from_tree");
 static_assert(offsetof(FrameUniforms, clipInfo) == 224, "std140 offset of gv_clip_info");
 static_assert(offsetof(FrameUniforms, clipPlanes) == 240, "std140 offset of gv_clip_planes");

@@ -23,6 +23,22 @@ using namespace layout;
 
 namespace {
 
+// FNV-1a over "NAME=VALUE\n" of each define, in order: GV_DEFINES_HASH. Never 0, which the
+// request header's defines word means "no mismatch".
+uint32_t hashDefines(const gl::Defines& defines) {
+    uint32_t h = 2166136261u;
+    auto mix = [&h](const std::string& text) {
+        for (unsigned char c : text) h = (h ^ c) * 16777619u;
+    };
+    for (const auto& [name, value] : defines) {
+        mix(name);
+        mix("=");
+        mix(value);
+        mix("\n");
+    }
+    return h == 0u ? 1u : h;
+}
+
 double nowMs() {
     using namespace std::chrono;
     return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
@@ -232,8 +248,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         oracleCounts_.clearToZero();
     }
 
-    gl::Defines defines = layout_.glslDefines();
-    addBoundsDefines(defines);
+    // The library's own shaders carry the hash too: they include gv/pools.glsl like the user's.
+    definesHash_ = hashDefines(definesWithoutHash());
+    const gl::Defines defines = glslDefines();
     if (checkBounds_) {
         boundsBuffer_ = gl::Buffer({GV_BOUNDS_WORDS * 4, gl::BufferMapping::None, false, nullptr, true, "gv-bounds"});
         boundsBuffer_.clearToZero();
@@ -281,6 +298,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     {
         FrameUniforms closed{};
         closed.flags = GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
+        closed.definesCheck = glm::uvec4(definesHash_, 0u, 0u, 0u);
         std::memcpy(frameUbo_.mapped(), &closed, sizeof closed);
         const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
         requests_.upload(0, sizeof header, header);
@@ -465,6 +483,14 @@ gl::Defines Volume::renderDefines() const {
 }
 
 gl::Defines Volume::glslDefines() const {
+    gl::Defines d = definesWithoutHash();
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%08Xu", unsigned(definesHash_));
+    d.emplace_back("GV_DEFINES_HASH", hex);
+    return d;
+}
+
+gl::Defines Volume::definesWithoutHash() const {
     gl::Defines d = layout_.glslDefines();
     const uint32_t normals = shading_.normals == NormalSource::Stored     ? GV_NORMALS_STORED
                              : shading_.normals == NormalSource::Gradient ? GV_NORMALS_GRADIENT
@@ -1007,6 +1033,24 @@ void Volume::closeFrameBlock() {
     std::memcpy(block + offsetof(FrameUniforms, flags), &flags, 4);
 }
 
+// A march whose GV_DEFINES_HASH is not this volume's left its hash in the request header (since
+// the last pass: in this frame's draws, or outside a frame): its rays drew nothing. Always an
+// error - unlike a draw outside a frame, it never draws what the user meant.
+void Volume::checkShaderDefines() {
+    const uint32_t compiled = requestsCpu()[GV_REQUEST_DEFINES_WORD];
+    if (compiled == 0u) return;
+    const uint32_t zero = 0u;
+    requests_.upload(GV_REQUEST_DEFINES_WORD * 4, 4, &zero);  // reported once
+    char hashes[64];
+    std::snprintf(hashes, sizeof hashes, "0x%08X, but this volume's is 0x%08X", unsigned(compiled), unsigned(definesHash_));
+    throw Error(ErrorCode::BadArgument,
+                std::string("volume: a shader marched this volume's pools with GV_DEFINES_HASH ") + hashes +
+                    ": it was compiled with another volume's defines (or with defines from before a change), so its "
+                    "rays would misread the pools and drew nothing. Compile it with this volume's "
+                    "Volume::glslDefines() (docs/glsl-api.md, Defines), one program per volume where their "
+                    "layouts or shading differ");
+}
+
 // Moves the rays counted outside a frame into `stats`; the first time, says what happened.
 void Volume::reportOutsideRays(FrameStats& stats) {
     stats.raysOutsideFrame = raysOutsideFrame_;
@@ -1045,6 +1089,7 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.frame = frame_;
     u.maxDepth = maxDepth;
     u.requestCapacity = layout_.desc.requestCapacity;
+    u.definesCheck = glm::uvec4(definesHash_, 0u, 0u, 0u);
     u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) |
               (options.inputNearDepth ? GV_FRAME_FLAG_INPUT_NEAR_DEPTH : 0u) |
               (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u);
@@ -1072,7 +1117,8 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     uint32_t outside = 0;
     glGetNamedBufferSubData(requests_.id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
     raysOutsideFrame_ += outside;
-    const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
+    // Words 0..3 only: a defines mismatch reported since the last pass stays for checkShaderDefines.
+    const uint32_t header[GV_REQUEST_OUTSIDE_WORD + 1] = {0u, layout_.desc.requestCapacity, 0u, 0u};
     requests_.upload(0, sizeof header, header);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
@@ -1092,6 +1138,7 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
     waitForGpu(what);
     gl::checkGlError(what);
     closeFrameBlock();
+    checkShaderDefines();
     if (productionQueryPending_) {  // the previous round's production, done before this pass
         GLuint64 productionNs = 0;
         glGetQueryObjectui64v(productionQuery_, GL_QUERY_RESULT, &productionNs);

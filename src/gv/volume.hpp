@@ -311,10 +311,14 @@ public:
 
     const TreeLayout& layout() const { return layout_; }
     // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
-    // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION) and, when the volume
-    // checks bounds, GV_CHECK_BOUNDS with GV_BRICK_COUNT. The render hook is the library
+    // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION), when the volume
+    // checks bounds GV_CHECK_BOUNDS with GV_BRICK_COUNT, and last GV_DEFINES_HASH, a hash of all
+    // the others. gv/pools.glsl does not compile without the hash, and every march compares it
+    // with this volume's frame block: a shader compiled for another volume draws nothing and the
+    // next endFrame (or renderFrame) throws, naming both hashes. The render hook is the library
     // renderer's own and is not included.
     gl::Defines glslDefines() const;
+    uint32_t definesHash() const { return definesHash_; }  // the GV_DEFINES_HASH glslDefines() gives
     const ShadingDesc& shading() const { return shading_; }
     const CacheManager& cache() const { return *cache_; }
     PoolPlacement placement() const { return placement_; }
@@ -439,6 +443,9 @@ private:
     CacheShortfall shortfall_;
     uint64_t raysOutsideFrame_ = 0;  // counted by the shaders while no frame was open
     bool warnedOutside_ = false;
+    uint32_t definesHash_ = 0;       // GV_DEFINES_HASH: of glslDefines() without it (never 0)
+    gl::Defines definesWithoutHash() const;
+    void checkShaderDefines();       // throws when a march reported another volume's hash
     gl::Buffer boundsBuffer_;         // GV_BINDING_BOUNDS: GV_BOUNDS_WORDS words
     BoundsReport bounds_;             // totals as last collected
     uint64_t hostBoundsViolations_ = 0, hostBoundsPerKind_[layout::GV_BOUNDS_KINDS] = {};

@@ -70,4 +70,35 @@ gv::gl::ShaderAssembler& assembler() {
     return a;
 }
 
+FullScreenPass::FullScreenPass(int width, int height)
+    : width_(width), height_(height),
+      colour_({GL_TEXTURE_2D, GL_RGBA8, width, height, 1, 1, GL_NEAREST, "full-screen-target"}) {
+    glCreateFramebuffers(1, &fbo_);
+    glNamedFramebufferTexture(fbo_, GL_COLOR_ATTACHMENT0, colour_.id(), 0);
+    REQUIRE(glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+    glCreateVertexArrays(1, &vao_);
+    clear();
+}
+
+FullScreenPass::~FullScreenPass() {
+    glDeleteVertexArrays(1, &vao_);
+    glDeleteFramebuffers(1, &fbo_);
+}
+
+void FullScreenPass::clear() {
+    const float transparent[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(fbo_, GL_COLOR, 0, transparent);
+}
+
+void FullScreenPass::draw(const gv::gl::Program& program) {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    glViewport(0, 0, width_, height_);
+    glBindVertexArray(vao_);
+    program.use();
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    gv::gl::checkGlError("full-screen pass");
+}
+
 } // namespace gvtest

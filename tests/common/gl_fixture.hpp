@@ -2,7 +2,9 @@
 #pragma once
 
 #include "gv/gl/context.hpp"
+#include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
+#include "gv/image.hpp"
 
 #include <string>
 
@@ -17,6 +19,27 @@ gv::gl::Context* context();
 
 // An assembler that also finds tests/gl/shaders/.
 gv::gl::ShaderAssembler& assembler();
+
+// A transparent RGBA8 target of width x height and what a full-screen triangle needs (the
+// fragment tests' user shaders: fullscreen.vert + a fragment shader of the GLSL library).
+class FullScreenPass {
+public:
+    FullScreenPass(int width, int height);
+    ~FullScreenPass();
+    FullScreenPass(const FullScreenPass&) = delete;
+    FullScreenPass& operator=(const FullScreenPass&) = delete;
+
+    void clear();
+    // Binds the framebuffer, viewport and vertex array, uses `program` and draws 3 vertices;
+    // the default framebuffer is bound again after it.
+    void draw(const gv::gl::Program& program);
+    gv::Image image() const { return gv::readTexture(colour_); }
+
+private:
+    int width_, height_;
+    gv::gl::Texture colour_;
+    unsigned fbo_ = 0, vao_ = 0;
+};
 
 } // namespace gvtest
 

@@ -98,7 +98,7 @@ gv::Image drawProxyBox(int size) {
     gv::Volume volume(desc, std::make_shared<Ball>());
 
     gv::gl::ShaderAssembler assembler;
-    const gv::gl::Defines defines = volume.layout().glslDefines();
+    const gv::gl::Defines defines = volume.glslDefines();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(assembler.assembleText("consumer_proxy.vert", kProxyVert, defines),
                                                            assembler.assembleText("consumer_proxy.frag", kProxyFrag, defines));
     // The proxy: the unit cube of tree space, placed in the world by a model matrix.

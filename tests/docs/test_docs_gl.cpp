@@ -39,6 +39,17 @@ private:
     std::string text_;
 };
 
+// A producer of nothing, for the volume whose defines the fragment and compute blocks get.
+const char* const kEmptyProducer = R"GLSL(
+uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue) {
+    constantValue = 0u;
+    return GV_ANSWER_EMPTY;
+}
+void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4]) {
+    for (int c = 0; c < 4; ++c) channels[c] = vec4(0.0);
+}
+)GLSL";
+
 // Compiles `text` (a block's text, possibly altered) as the block `s` says; throws gv::Error.
 void compileBlock(const gvdocs::Snippet& s, const std::string& text) {
     gv::gl::ShaderAssembler assembler = gvtest::assembler();
@@ -55,17 +66,21 @@ void compileBlock(const gvdocs::Snippet& s, const std::string& text) {
     desc.tree.maxDepth = 6;
     desc.tree.brickPoolBytes = size_t(1) << 20;
     desc.tree.nodePoolBytes = size_t(256) << 10;
-    const gv::gl::Defines defines = gv::TreeLayout::make(desc.tree).glslDefines();
+    if (s.kind == "glsl-producer") {
+        // The library's own path: the volume registers the text as gv_producer.glsl and compiles
+        // produce_nodes.comp and produce_brick.comp with it (and its renderer).
+        gv::Volume volume(desc, std::make_shared<DocProducer>(main), &assembler);
+        return;
+    }
+    // What the documents tell users to compile with: a volume's glslDefines() (an empty one).
+    const gv::Volume volume(desc, std::make_shared<DocProducer>(kEmptyProducer), &assembler);
+    const gv::gl::Defines defines = volume.glslDefines();
     if (s.kind == "glsl-fragment") {
         const std::string vertex = "void main() { gl_Position = vec4(0.0, 0.0, 0.0, 1.0); }\n";
         gv::gl::buildGraphicsProgram(assembler.assembleText("doc-snippet.vert", vertex, defines),
                                      assembler.assembleText(mainName, main, defines));
     } else if (s.kind == "glsl-compute") {
         gv::gl::buildComputeProgram(assembler.assembleText(mainName, main, defines));
-    } else if (s.kind == "glsl-producer") {
-        // The library's own path: the volume registers the text as gv_producer.glsl and compiles
-        // produce_nodes.comp and produce_brick.comp with it (and its renderer).
-        gv::Volume volume(desc, std::make_shared<DocProducer>(main), &assembler);
     } else {
         FAIL("no GL check for snippet kind " << s.kind);
     }

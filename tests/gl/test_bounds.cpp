@@ -364,23 +364,11 @@ TEST_CASE("bounds check: a node word pointing past the pools is caught, named, a
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
                                                            assembler.assembleFile("user_volume_feedback.frag", defines));
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, kSize, kSize, 1, 1, GL_NEAREST, "bounds-fragment-target"});
-    GLuint fbo = 0, vao = 0;
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
-    glCreateVertexArrays(1, &vao);
+    gvtest::FullScreenPass pass(kSize, kSize);
     volume.beginFrame(camera, kSize, kSize);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, kSize, kSize);
-    glBindVertexArray(vao);
-    program.use();
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    pass.draw(program);
     s = volume.endFrame();
-    gv::gl::checkGlError("fragment draw over a corrupt brick slot");
-    const gv::Image fragment = gv::readTexture(colour);
-    glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &fbo);
+    const gv::Image fragment = pass.image();
     const gv::BoundsReport after = volume.boundsReport();
     MESSAGE("brick slot " << slots + 77 << " (" << slots << " slots), user's draw: " << s.boundsViolations
                           << " violations, " << after.perKind[uint32_t(gv::BoundsKind::BrickSlot)] << " of them brick slots");

@@ -12,6 +12,8 @@
 #include <doctest/doctest.h>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -32,6 +34,12 @@ gv::VolumeDesc sphereDesc() {
 
 gv::Camera testCamera() { return gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f); }
 
+int maxAlpha(const gv::Image& image) {
+    int most = 0;
+    for (size_t i = 3; i < image.rgba.size(); i += 4) most = std::max(most, int(image.rgba[i]));
+    return most;
+}
+
 // Converges `volume` for the camera in quality mode, then renders a frozen frame, which leaves
 // the frame block holding this camera with feedback off: the compute renderer's image.
 gv::Image convergedComputeImage(gv::Volume& volume, const gv::Camera& camera) {
@@ -46,30 +54,15 @@ gv::Image convergedComputeImage(gv::Volume& volume, const gv::Camera& camera) {
 }
 
 // One full-screen triangle of `program` (fullscreen.vert + a user's fragment shader) over a
-// transparent RGBA8 target, with the volume's pools bound and `uniforms` set after use().
+// transparent RGBA8 target, with the volume's pools bound and `uniforms` set.
 gv::Image drawFullScreen(const gv::gl::Program& program, const gv::Volume& volume,
                          const std::function<void()>& uniforms = {}) {
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, kSize, kSize, 1, 1, GL_NEAREST, "fragment-target"});
-    GLuint fbo = 0, vao = 0;
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
-    REQUIRE(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
-    glCreateVertexArrays(1, &vao);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, kSize, kSize);
-    const float clear[4] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, clear);
-    glBindVertexArray(vao);
+    gvtest::FullScreenPass pass(kSize, kSize);
     volume.bindPools();
     program.use();
     if (uniforms) uniforms();
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    gv::gl::checkGlError("full-screen fragment pass");
-    gv::Image image = gv::readTexture(colour);
-    glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &fbo);
-    return image;
+    pass.draw(program);
+    return pass.image();
 }
 
 } // namespace
@@ -81,7 +74,7 @@ TEST_CASE("fragment: gv_cone_march in a user's fragment shader equals the comput
     const gv::Image compute = convergedComputeImage(volume, testCamera());
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(
-        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume.frag", volume.layout().glslDefines()));
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume.frag", volume.glslDefines()));
     const gv::Image fragment = drawFullScreen(program, volume);
 
     size_t covered = 0;
@@ -111,7 +104,7 @@ TEST_CASE("fragment: the minimal fragment shader of docs/glsl-api.md, as printed
     const gv::Image compute = convergedComputeImage(volume, camera);
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(
-        assembler.assembleFile("fullscreen.vert"), assembler.assembleText("glsl-api.md.frag", snippet, volume.layout().glslDefines()));
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleText("glsl-api.md.frag", snippet, volume.glslDefines()));
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     const glm::mat4 treeFromNdc = glm::inverse(clipFromTree);
     const gv::Image fragment = drawFullScreen(program, volume, [&] {
@@ -148,7 +141,7 @@ TEST_CASE("fragment: gv_sample_lod and gv_sample_region from a compute shader: i
         {surface - glm::vec3(0.15f, 0.0f, 0.0f), 0.02f},        // a small cube inside, near the surface
     };
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
-    gv::gl::Program program = gv::gl::buildComputeProgram(assembler.assembleFile("sample_queries.comp", volume.layout().glslDefines()));
+    gv::gl::Program program = gv::gl::buildComputeProgram(assembler.assembleFile("sample_queries.comp", volume.glslDefines()));
     const auto run = [&](const std::vector<glm::vec4>& queries, int region) {
         gv::gl::Buffer buffer({queries.size() * sizeof(glm::vec4), gv::gl::BufferMapping::None, false, queries.data(), true,
                                "sample-queries"});
@@ -197,31 +190,19 @@ TEST_CASE("fragment: requests from a user's fragment shader feed the cache until
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program program = gv::gl::buildGraphicsProgram(
         assembler.assembleFile("fullscreen.vert"),
-        assembler.assembleFile("user_volume_feedback.frag", volume.layout().glslDefines()));
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "fragment-target"});
-    GLuint fbo = 0, vao = 0;
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
-    glCreateVertexArrays(1, &vao);
+        assembler.assembleFile("user_volume_feedback.frag", volume.glslDefines()));
+    gvtest::FullScreenPass pass(size, size);
     int frames = 0;
     uint64_t bricks = 0;
     gv::FrameStats s;
     for (; frames < 200; ++frames) {
         volume.beginFrame(camera, size, size);
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        glViewport(0, 0, size, size);
-        glBindVertexArray(vao);
-        program.use();
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        pass.draw(program);
         s = volume.endFrame();
         bricks += s.bricksProduced;
         if (s.converged) break;
     }
-    gv::gl::checkGlError("fragment feedback frames");
-    const gv::Image fragment = gv::readTexture(colour);
-    glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &fbo);
+    const gv::Image fragment = pass.image();
     MESSAGE("fragment-shader feedback: converged after " << frames + 1 << " frames, " << bricks << " bricks");
     CHECK(s.converged);
     CHECK(bricks > 0);
@@ -244,19 +225,8 @@ TEST_CASE("fragment: a draw outside beginFrame/endFrame is counted and reported 
     viewOnly.emplace_back("GV_NO_FEEDBACK", "1");
     gv::gl::Program cachedView = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
                                                               assembler.assembleFile("user_volume_feedback.frag", viewOnly));
-    gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "outside-target"});
-    GLuint fbo = 0, vao = 0;
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, colour.id(), 0);
-    glCreateVertexArrays(1, &vao);
-    auto draw = [&](const gv::gl::Program& program) {
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        glViewport(0, 0, size, size);
-        glBindVertexArray(vao);
-        program.use();
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    };
+    gvtest::FullScreenPass pass(size, size);
+    auto draw = [&](const gv::gl::Program& program) { pass.draw(program); };
     std::vector<std::string> warnings;
     gv::setLogSink([&](gv::LogLevel level, const std::string& m) {
         if (level == gv::LogLevel::Warning) warnings.push_back(m);
@@ -290,6 +260,73 @@ TEST_CASE("fragment: a draw outside beginFrame/endFrame is counted and reported 
     CHECK_THROWS_WITH(frame(), doctest::Contains("while no frame was open"));
     gv::setLogSink(nullptr);
 #endif
-    glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &fbo);
+}
+
+TEST_CASE("fragment: a shader without its volume's defines does not compile, and one compiled for another volume draws nothing and endFrame names both hashes") {
+    // Compiled with layout().glslDefines() on a tree with gradient normals, such a shader
+    // differed from renderFrame by mean 8.3, max 143; without defines it read the pools with
+    // config.glsl's defaults (1641 holes at 128^2). Neither said anything.
+    GV_REQUIRE_CONTEXT();
+    const int size = 64;
+    gv::VolumeDesc gradientDesc = sphereDesc();
+    gradientDesc.shading.normals = gv::NormalSource::Gradient;
+    gv::Volume gradient(gradientDesc, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::Volume stored(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    auto build = [&](const gv::gl::Defines& defines) {
+        return gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
+                                            assembler.assembleFile("user_volume_feedback.frag", defines));
+    };
+
+    // At compile time: no defines, or the layout's alone.
+    for (const gv::gl::Defines& wrong : {gv::gl::Defines{}, gradient.layout().glslDefines()}) {
+        CAPTURE(wrong.size());
+        CHECK_THROWS_WITH_AS(build(wrong), doctest::Contains("compile this shader with gv::Volume::glslDefines()"),
+                             gv::Error);
+    }
+    // Defaults in use with a hand-made hash are refused too: the pools are never read with them.
+    gv::gl::Defines partial = gradient.glslDefines();
+    partial.erase(std::remove_if(partial.begin(), partial.end(), [](const auto& d) { return d.first == "GV_BRICK_BORDER"; }),
+                  partial.end());
+    CHECK_THROWS_WITH_AS(build(partial), doctest::Contains("config.glsl's default would misread the pools"), gv::Error);
+
+    // Equal descs give equal defines and hashes; different shading does not.
+    CHECK(gradient.definesHash() != stored.definesHash());
+    gv::Volume storedTwin(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    CHECK(storedTwin.definesHash() == stored.definesHash());
+
+    // At run time: the gradient volume's program drawn in the stored volume's frame.
+    gv::gl::Program forGradient = build(gradient.glslDefines());
+    gv::gl::Program forStored = build(stored.glslDefines());
+    gvtest::FullScreenPass pass(size, size);
+    stored.beginFrame(testCamera(), size, size);
+    pass.draw(forGradient);
+    try {
+        stored.endFrame();
+        FAIL("a shader compiled for another volume drew without an error");
+    } catch (const gv::Error& e) {
+        const std::string m = e.what();
+        MESSAGE(m);
+        char compiled[16], own[16];
+        std::snprintf(compiled, sizeof compiled, "0x%08X", unsigned(gradient.definesHash()));
+        std::snprintf(own, sizeof own, "0x%08X", unsigned(stored.definesHash()));
+        CHECK(m.find(std::string("GV_DEFINES_HASH ") + compiled) != std::string::npos);
+        CHECK(m.find(std::string("this volume's is ") + own) != std::string::npos);
+        CHECK(m.find("Compile it with this volume's Volume::glslDefines()") != std::string::npos);
+    }
+    CHECK(maxAlpha(pass.image()) == 0);  // nothing was drawn with the wrong layout
+
+    // Reported once; the right program then converges and draws, with no error.
+    gv::FrameStats s;
+    for (int frames = 0; frames < 200 && !s.converged; ++frames) {
+        stored.beginFrame(testCamera(), size, size);
+        pass.draw(forStored);
+        s = stored.endFrame();
+    }
+    CHECK(s.converged);
+    CHECK(maxAlpha(pass.image()) > 0);
+    // A twin volume (same desc, same hash) draws with the same program.
+    storedTwin.beginFrame(testCamera(), size, size);
+    pass.draw(forStored);
+    CHECK_NOTHROW(storedTwin.endFrame());
 }

@@ -42,7 +42,7 @@ gv::RenderOptions quality() {
 struct Forest {
     explicit Forest(int width, int height)
         : desc(forestDesc()), volume(desc, std::make_shared<gvexample::ForestProducer>()),
-          proxy(volume, desc.shading, gvexample::ProxyProgramDesc{true, gvexample::forestShadeHook(), nullptr}),
+          proxy(volume, gvexample::ProxyProgramDesc{true, gvexample::forestShadeHook(), nullptr}),
           framebuffer(width, height) {}
 
     gv::FrameStats draw(const gv::Camera& camera, const std::vector<gvexample::ProxyInstance>& instances,

@@ -47,7 +47,7 @@ gv::VolumeDesc treeDesc(uint32_t maxDepth = 7, size_t brickMiB = 24) {
 struct SphereBehindProxy {
     gv::VolumeDesc desc = treeDesc();
     gv::Volume volume{desc, std::make_shared<gvexample::SphereGpuProducer>()};
-    gvexample::ProxyScene scene{volume, desc.shading, kSize, kSize};
+    gvexample::ProxyScene scene{volume, kSize, kSize};
     gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
 };
 
@@ -220,7 +220,7 @@ TEST_CASE("interop: rotating a proxy clip box after convergence produces no bric
     sphere.radius = 0.3f;
     const gv::VolumeDesc desc = treeDesc(7, 48);
     gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>(sphere));
-    gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
+    gvexample::ProxyScene scene(volume, kSize, kSize);
     const gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
     const glm::vec3 axis = glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f));
     auto clipBox = [&](float degrees) {
@@ -500,7 +500,7 @@ TEST_CASE("interop: clip planes cut the sphere like the analytic half-spaces, an
     CHECK(w.converged);
 
     // The fragment path of a proxy box (08, and each instance of 09) cuts by the same planes.
-    gvexample::ProxyScene scene(cut, gv::VolumeDesc{}.shading, kSize, kSize);
+    gvexample::ProxyScene scene(cut, kSize, kSize);
     gv::RenderOptions frozenCut;
     frozenCut.freezeCache = true;
     frozenCut.clipPlanes = planes;
@@ -613,7 +613,7 @@ TEST_CASE("interop: goldens of examples 07 and 08") {
         using gvexample::ProxyDemo;
         const gv::VolumeDesc desc = gvexample::densityBallTree(treeDesc(6));
         gv::Volume volume(desc, std::make_shared<gvexample::DensityBallGpuProducer>(ProxyDemo::ball()));
-        gvexample::ProxyScene scene(volume, desc.shading, kSize, kSize);
+        gvexample::ProxyScene scene(volume, kSize, kSize);
         const gvexample::Mesh cutter(gvexample::cubeMesh());
         const gv::Camera orbit = gvexample::orbitCamera(30.0f, 20.0f, ProxyDemo::kDistance, 1.0f);
         const float a = glm::radians(30.0f);

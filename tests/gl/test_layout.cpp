@@ -28,7 +28,7 @@ TEST_CASE("layout: GLSL constants, derived sizes and bindings equal the C++ valu
         {"GV_NODE_CONSTANT_BIT", GV_NODE_CONSTANT_BIT}, {"GV_NODE_TERMINAL_BIT", GV_NODE_TERMINAL_BIT},
         {"GV_NODE_FLAGS_MASK", GV_NODE_FLAGS_MASK}, {"GV_NODE_WORDS", GV_NODE_WORDS},
         {"GV_REQUEST_KIND_SHIFT", GV_REQUEST_KIND_SHIFT}, {"GV_REQUEST_NODE_MASK", GV_REQUEST_NODE_MASK},
-        {"GV_REQUEST_HEADER_WORDS", GV_REQUEST_HEADER_WORDS}, {"GV_REQUEST_ENTRY_WORDS", GV_REQUEST_ENTRY_WORDS},
+        {"GV_REQUEST_HEADER_WORDS", GV_REQUEST_HEADER_WORDS}, {"GV_REQUEST_DEFINES_WORD", GV_REQUEST_DEFINES_WORD}, {"GV_REQUEST_ENTRY_WORDS", GV_REQUEST_ENTRY_WORDS},
         {"GV_JOB_WORDS", GV_JOB_WORDS}, {"GV_OP_WORDS", GV_OP_WORDS}, {"GV_OP_MAKE_CONSTANT", GV_OP_MAKE_CONSTANT},
         {"GV_ANSWER_TERMINAL_FLAG", GV_ANSWER_TERMINAL_FLAG}, {"GV_FRAME_FLAG_NO_FEEDBACK", GV_FRAME_FLAG_NO_FEEDBACK},
         {"GV_BINDING_BRICKS", GV_BINDING_BRICKS}, {"GV_BINDING_RESULTS", GV_BINDING_RESULTS},
@@ -45,7 +45,10 @@ TEST_CASE("layout: GLSL constants, derived sizes and bindings equal the C++ valu
     body += "}\n";
 
     gv::gl::ProgramCache cache(gvtest::assembler());
-    const gv::gl::Program& program = cache.computeFromText("layout_probe.comp", body, l.glslDefines());
+    // A layout without a volume: the probe reads no pools, so any hash lets gv/pools.glsl compile.
+    gv::gl::Defines defines = l.glslDefines();
+    defines.emplace_back("GV_DEFINES_HASH", "0u");
+    const gv::gl::Program& program = cache.computeFromText("layout_probe.comp", body, defines);
     gv::gl::Buffer out({expected.size() * 4, gv::gl::BufferMapping::Coherent, true, nullptr, true, "layout-probe"});
     program.use();
     out.bindBase(GL_SHADER_STORAGE_BUFFER, 7);
@@ -70,7 +73,7 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
                              "  v[2] = vec4(gv_opacity_threshold, gv_lod_bias, gv_step_factor, gv_aperture_scale);\n"
                              "  v[3] = gv_shading + gv_transfer;\n"
                              "  v[4] = vec4(gv_clip_info) + gv_clip_planes[0];\n"
-                             "  v[5] = gv_world_from_tree[0] + gv_normal_from_tree[0];\n}\n";
+                             "  v[5] = gv_world_from_tree[0] + gv_normal_from_tree[0] + vec4(gv_defines_check);\n}\n";
     gv::gl::ProgramCache cache(gvtest::assembler());
     const gv::gl::Program& program = cache.computeFromText("frame_probe.comp", body);
     const std::vector<std::pair<const char*, size_t>> members = {
@@ -92,6 +95,7 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
         {"gv_clip_planes[0]", offsetof(gv::FrameUniforms, clipPlanes)},
         {"gv_world_from_tree", offsetof(gv::FrameUniforms, worldFromTree)},
         {"gv_normal_from_tree", offsetof(gv::FrameUniforms, normalFromTree)},
+        {"gv_defines_check", offsetof(gv::FrameUniforms, definesCheck)},
     };
     for (const auto& [name, offset] : members) {
         INFO(name);
