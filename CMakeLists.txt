@@ -149,6 +149,10 @@ install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING 
         PATTERN "brick_file_checksum.hpp" EXCLUDE)  # internal: the writer, the reader and the fuzz mutator
 install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
+# The documentation a user embedding the library reads (docs/glsl-api.md, the tutorials) and
+# the complete minimal program it shows, as a project of its own (examples/embedding).
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(EXPORT gigavoxelsCoreTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 install(EXPORT gigavoxelsDataTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 configure_package_config_file(cmake/gigavoxelsConfig.cmake.in

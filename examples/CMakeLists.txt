@@ -70,6 +70,17 @@ if(GV_BUILD_EXAMPLES)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 
+# The complete minimal program of docs/glsl-api.md: a project of its own against the installed
+# package, installed with the docs as source and built from there by the consumer test
+# (tests/consumer); built here too, so that a change that breaks it fails every build.
+install(FILES embedding/CMakeLists.txt embedding/main.cpp DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/embedding)
+if(GV_BUILD_EXAMPLES)
+  add_executable(gv-embedding embedding/main.cpp)
+  target_link_libraries(gv-embedding PRIVATE gigavoxels::core)
+  set_target_properties(gv-embedding PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/embedding)
+  gv_set_warnings(gv-embedding)
+endif()
+
 # gv-viewer: the interactive viewer (docs/viewer.md).
 if(GV_BUILD_EXAMPLES)
   add_executable(gv-viewer viewer/main.cpp)

@@ -1,25 +1,43 @@
-# ctest driver: install the built tree into a scratch prefix, configure + build the consumer
-# against it (nothing from the source tree on its paths), run it.
+# ctest driver: install the built tree into a scratch prefix, configure + build the consumers
+# against it (nothing from the source tree on their paths), run them.
+
+# Runs a consumer program; 77 (no GL context) is a skip unless GV_REQUIRE_GL=1.
+function(run_consumer label)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE r)
+  if(r EQUAL 77)
+    if("$ENV{GV_REQUIRE_GL}" STREQUAL "1")
+      message(FATAL_ERROR "${label}: no GL context but GV_REQUIRE_GL=1")
+    endif()
+    message("[gv-skip] ${label}: no GL context")
+  elseif(r)
+    message(FATAL_ERROR "${label} failed: ${r}")
+  endif()
+endfunction()
+
+# Configures and builds a project against the prefix with the core component's dependencies
+# only: zlib, zstd, pkg-config and GLFW are hidden from find_package, and the package must
+# still be found (the core needs none of them; OSMesa and GLFW open at run time).
+function(build_core_project label source build)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${source} -B ${build} -G ${GENERATOR}
+                          -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                          -DCMAKE_DISABLE_FIND_PACKAGE_ZLIB=ON -DCMAKE_DISABLE_FIND_PACKAGE_zstd=ON
+                          -DCMAKE_DISABLE_FIND_PACKAGE_PkgConfig=ON -DCMAKE_DISABLE_FIND_PACKAGE_glfw3=ON
+                  RESULT_VARIABLE r)
+  if(NOT r)
+    execute_process(COMMAND ${CMAKE_COMMAND} --build ${build} RESULT_VARIABLE r)
+  endif()
+  if(r)
+    message(FATAL_ERROR "${label}: configure or build against the installed package failed: ${r}")
+  endif()
+endfunction()
+
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE r OUTPUT_QUIET)
 if(r)
   message(FATAL_ERROR "install failed: ${r}")
 endif()
-# The core component alone: with zlib, zstd, pkg-config and GLFW hidden from find_package, the
-# package must still be found (the core needs none of them; OSMesa and GLFW open at run time).
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                        -DCMAKE_DISABLE_FIND_PACKAGE_ZLIB=ON -DCMAKE_DISABLE_FIND_PACKAGE_zstd=ON
-                        -DCMAKE_DISABLE_FIND_PACKAGE_PkgConfig=ON -DCMAKE_DISABLE_FIND_PACKAGE_glfw3=ON
-                RESULT_VARIABLE r)
-if(r)
-  message(FATAL_ERROR "consumer configure (core component) failed: ${r}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE r)
-if(r)
-  message(FATAL_ERROR "consumer build failed: ${r}")
-endif()
+build_core_project("consumer (core component)" ${SOURCE_DIR} ${WORK_DIR}/build)
 # No absolute library path in what the core exports (it once named libOSMesa.so).
 file(GLOB exported ${WORK_DIR}/prefix/lib*/cmake/gigavoxels/gigavoxelsCoreTargets.cmake)
 file(READ ${exported} core_targets)
@@ -47,6 +65,15 @@ execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/unknown -B ${WORK_DIR}/u
 if(NOT r OR NOT err MATCHES "gigavoxels has no component 'viewer'; use core and/or data")
   message(FATAL_ERROR "an unknown component was not refused by name (${r}):\n${err}")
 endif()
+# docs/glsl-api.md's complete program, built from the copy installed with the docs, as a user
+# copying it would.
+set(embedding_source ${WORK_DIR}/prefix/share/doc/gigavoxels/examples/embedding)
+if(NOT EXISTS ${embedding_source}/main.cpp)
+  message(FATAL_ERROR "the embedding example is not installed with the docs (share/doc/gigavoxels/examples/embedding)")
+endif()
+build_core_project("embedding example" ${embedding_source} ${WORK_DIR}/build-embedding)
+run_consumer("embedding example" ${WORK_DIR}/build-embedding/embedding ${WORK_DIR}/embedding.png 128)
+
 # The proxy-box image is compared with a golden by the consumer itself; GV_UPDATE_GOLDEN=1
 # (./gv.sh goldens) rewrites the golden from this run instead.
 set(GOLDEN ${SOURCE_DIR}/../golden/consumer/proxy_box.png)
@@ -57,13 +84,5 @@ if("$ENV{GV_UPDATE_GOLDEN}" STREQUAL "1")
     message("golden updated: ${GOLDEN}")
   endif()
 else()
-  execute_process(COMMAND ${WORK_DIR}/build/consumer ${WORK_DIR}/consumer.png ${GOLDEN} RESULT_VARIABLE r)
-endif()
-if(r EQUAL 77)
-  if("$ENV{GV_REQUIRE_GL}" STREQUAL "1")
-    message(FATAL_ERROR "consumer: no GL context but GV_REQUIRE_GL=1")
-  endif()
-  message("[gv-skip] consumer: no GL context")
-elseif(r)
-  message(FATAL_ERROR "consumer run failed: ${r}")
+  run_consumer("consumer" ${WORK_DIR}/build/consumer ${WORK_DIR}/consumer.png ${GOLDEN})
 endif()
