@@ -66,37 +66,20 @@ TEST_CASE("layout: GLSL constants, derived sizes and bindings equal the C++ valu
 
 TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") {
     GV_REQUIRE_CONTEXT();
+    // Every member of a std140 block is active, referenced or not: the probe needs only the block.
     const std::string body = "#include \"gv/frame.glsl\"\nlayout(local_size_x = 1) in;\n"
-                             "layout(std430, binding = 7) buffer Out { vec4 v[]; };\nvoid main() {\n"
-                             "  v[0] = gv_tree_from_ndc[0] + gv_clip_from_tree[0] + gv_viewport + gv_light_dir;\n"
-                             "  v[1] = vec4(gv_frame + gv_max_depth + gv_request_capacity + gv_flags);\n"
-                             "  v[2] = vec4(gv_opacity_threshold, gv_lod_bias, gv_step_factor, gv_aperture_scale);\n"
-                             "  v[3] = gv_shading + gv_transfer;\n"
-                             "  v[4] = vec4(gv_clip_info) + gv_clip_planes[0];\n"
-                             "  v[5] = gv_world_from_tree[0] + gv_normal_from_tree[0] + vec4(gv_defines_check);\n}\n";
+                             "layout(std430, binding = 7) buffer Out { uint v[]; };\nvoid main() { v[0] = gv_frame; }\n";
     gv::gl::ProgramCache cache(gvtest::assembler());
     const gv::gl::Program& program = cache.computeFromText("frame_probe.comp", body);
+    // The same list both sides expand (gv/frame_fields.glsl): GLSL names with C++ offsets.
     const std::vector<std::pair<const char*, size_t>> members = {
-        {"gv_tree_from_ndc", offsetof(gv::FrameUniforms, treeFromNdc)},
-        {"gv_clip_from_tree", offsetof(gv::FrameUniforms, clipFromTree)},
-        {"gv_viewport", offsetof(gv::FrameUniforms, viewport)},
-        {"gv_light_dir", offsetof(gv::FrameUniforms, lightDir)},
-        {"gv_frame", offsetof(gv::FrameUniforms, frame)},
-        {"gv_max_depth", offsetof(gv::FrameUniforms, maxDepth)},
-        {"gv_request_capacity", offsetof(gv::FrameUniforms, requestCapacity)},
-        {"gv_flags", offsetof(gv::FrameUniforms, flags)},
-        {"gv_opacity_threshold", offsetof(gv::FrameUniforms, opacityThreshold)},
-        {"gv_lod_bias", offsetof(gv::FrameUniforms, lodBias)},
-        {"gv_step_factor", offsetof(gv::FrameUniforms, stepFactor)},
-        {"gv_aperture_scale", offsetof(gv::FrameUniforms, apertureScale)},
-        {"gv_shading", offsetof(gv::FrameUniforms, shading)},
-        {"gv_transfer", offsetof(gv::FrameUniforms, transfer)},
-        {"gv_clip_info", offsetof(gv::FrameUniforms, clipInfo)},
-        {"gv_clip_planes[0]", offsetof(gv::FrameUniforms, clipPlanes)},
-        {"gv_world_from_tree", offsetof(gv::FrameUniforms, worldFromTree)},
-        {"gv_normal_from_tree", offsetof(gv::FrameUniforms, normalFromTree)},
-        {"gv_defines_check", offsetof(gv::FrameUniforms, definesCheck)},
+#define GV_FRAME_FIELD(type, glslName, cppName) {#glslName, offsetof(gv::FrameUniforms, cppName)},
+#define GV_FRAME_ARRAY(type, glslName, cppName, count) {#glslName "[0]", offsetof(gv::FrameUniforms, cppName)},
+#include "gv/frame_fields.glsl"
+#undef GV_FRAME_FIELD
+#undef GV_FRAME_ARRAY
     };
+    CHECK(members.size() == 19);
     for (const auto& [name, offset] : members) {
         INFO(name);
         const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
