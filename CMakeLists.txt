@@ -151,7 +151,9 @@ install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDED
 install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
 # The documentation a user embedding the library reads (docs/glsl-api.md, the tutorials) and
 # the complete minimal program it shows, as a project of its own (examples/embedding).
-install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# Laid out as in the source tree (README.md next to docs/ and examples/), so that their relative
+# links hold where they are installed.
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(EXPORT gigavoxelsCoreTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 install(EXPORT gigavoxelsDataTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)

@@ -33,7 +33,7 @@ struct ImageDiff {
     int maxAbs = 0;            // largest channel difference, 0..255
     double meanAbs = 0.0;      // mean channel difference over all channels, 0..255
     double psnr = 0.0;         // dB over RGB+A; +inf when identical
-    size_t differingPixels = 0;
+    size_t differingPixels = 0;  // pixels with any channel different at all (no threshold: see countOutliers)
 };
 
 ImageDiff compareImages(const Image& actual, const Image& expected);

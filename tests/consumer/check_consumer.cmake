@@ -74,6 +74,11 @@ endif()
 build_core_project("embedding example" ${embedding_source} ${WORK_DIR}/build-embedding)
 run_consumer("embedding example" ${WORK_DIR}/build-embedding/embedding ${WORK_DIR}/embedding.png 128)
 
+# A project written from the installed docs and headers alone: its own producer (a torus) drawn
+# by its own fragment shader through beginFrame/endFrame, against the compute renderer.
+build_core_project("torus consumer" ${SOURCE_DIR}/torus ${WORK_DIR}/build-torus)
+run_consumer("torus consumer" ${WORK_DIR}/build-torus/gv-torus ${WORK_DIR}/torus-)
+
 # The proxy-box image is compared with a golden by the consumer itself; GV_UPDATE_GOLDEN=1
 # (./gv.sh goldens) rewrites the golden from this run instead.
 set(GOLDEN ${SOURCE_DIR}/../golden/consumer/proxy_box.png)
