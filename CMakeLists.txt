@@ -146,7 +146,8 @@ install(TARGETS gigavoxels_volume EXPORT gigavoxelsDataTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
-        PATTERN "brick_file_checksum.hpp" EXCLUDE)  # internal: the writer, the reader and the fuzz mutator
+        PATTERN "brick_file_checksum.hpp" EXCLUDE   # internal: the writer, the reader and the fuzz mutator
+        PATTERN "node_words.hpp" EXCLUDE)           # internal: the CPU side of gv/node_words.glsl
 install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
 # The documentation a user embedding the library reads (docs/glsl-api.md, the tutorials) and

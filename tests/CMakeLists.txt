@@ -37,6 +37,7 @@ add_executable(gv_tests_cpu $<TARGET_OBJECTS:gv_test_main>
   cpu/test_cache_manager.cpp
   cpu/test_image.cpp
   cpu/test_noise.cpp
+  cpu/test_node_words.cpp
   cpu/test_shader_assembler.cpp
   cpu/test_tree.cpp
   cpu/test_viewer_input.cpp

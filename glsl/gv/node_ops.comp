@@ -2,6 +2,7 @@
 // See gv/layout.glsl for why one batch never writes one node word twice.
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_NODE_OPS
 #include "gv/pools.glsl"
+#include "gv/node_words.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvOps { uint gv_ops[]; };
@@ -16,20 +17,17 @@ void main() {
     uint a = gv_ops[i * GV_OP_WORDS + 2u];
     uint b = gv_ops[i * GV_OP_WORDS + 3u];
 #ifdef GV_CHECK_BOUNDS
-    // Keep in step with Volume::hostOpInBounds (src/gv/volume.cpp): an op out of range is skipped.
-    bool inBounds = gv_in_bounds_(GV_BOUNDS_KIND_NODE, node, GV_NODE_COUNT_);
-    if (inBounds && op == GV_OP_SET_CHILD) inBounds = gv_in_bounds_(GV_BOUNDS_KIND_CHILD_TILE, a, GV_TILE_COUNT);
-    if (inBounds && op == GV_OP_SET_BRICK) inBounds = gv_in_bounds_(GV_BOUNDS_KIND_BRICK_SLOT, a, GV_BRICK_COUNT);
-    if (inBounds && op == GV_OP_SET_NODE) inBounds = gv_in_bounds_(GV_BOUNDS_KIND_CHILD_TILE, a & GV_NODE_CHILD_MASK, GV_TILE_COUNT);
-    if (inBounds && op == GV_OP_SET_NODE && (a & GV_NODE_HAS_DATA_BIT) != 0u)
-        inBounds = gv_in_bounds_(GV_BOUNDS_KIND_BRICK_SLOT, b, GV_BRICK_COUNT);
+    // The check Volume::hostOpInBounds makes on a mapped pool (gv/node_words.glsl): out of range,
+    // the op is skipped.
+    uint value, limit;
+    uint bad = gv_node_op_bad_index(node, op, a, b, GV_NODE_COUNT_, GV_TILE_COUNT, GV_BRICK_COUNT, value, limit);
+    if (bad != GV_BOUNDS_KIND_NONE) gv_bounds_note_(bad, value, limit);
     gv_bounds_flush();
-    if (!inBounds) return;
+    if (bad != GV_BOUNDS_KIND_NONE) return;
 #endif
-    // Keep in step with applyNodeOp() in src/gv/volume.cpp (the mapped-pool path).
-    if (op == GV_OP_SET_CHILD) gv_nodes[node].x = (gv_nodes[node].x & GV_NODE_FLAGS_MASK) | a;
-    else if (op == GV_OP_SET_BRICK) gv_nodes[node].y = a;
-    else if (op == GV_OP_SET_NODE) gv_nodes[node] = uvec2(a, b);
-    else if (op == GV_OP_MAKE_CONSTANT)
-        gv_nodes[node] = uvec2((gv_nodes[node].x & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, a);
+    // The words the op writes and no other: another op of this batch may write the node's other word.
+    uint childWord = gv_nodes[node].x, dataWord = gv_nodes[node].y;
+    gv_apply_node_op(op, a, b, childWord, dataWord);
+    if (gv_node_op_writes_child_word(op)) gv_nodes[node].x = childWord;
+    if (gv_node_op_writes_data_word(op)) gv_nodes[node].y = dataWord;
 }

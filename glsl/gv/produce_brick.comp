@@ -5,6 +5,7 @@
 // so the CPU frees the slot (constant bricks are treated like empty ones: no slot kept).
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_BRICKS
 #include "gv/brick_write.glsl"
+#include "gv/node_words.glsl"
 // The node being produced, for producers that need more than the voxel (gv/parent.glsl).
 vec3 gv_brick_box_min = vec3(0.0);  // set first thing in main()
 float gv_brick_box_size = 1.0;
@@ -112,7 +113,9 @@ void main() {
     GV_BOUNDS_FLUSH_  // the stores' checks and the producer's own reads (gv/parent.glsl)
     if (gl_LocalInvocationID.x != 0u) return;
     if (s_uniform != 0u && s_parent_empty != 0u) {
-        gv_nodes[node] = uvec2((gv_nodes[node].x & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, value);
+        uint childWord = gv_nodes[node].x, dataWord = 0u;  // the node op the CPU sends for uniform CPU bricks
+        gv_apply_node_op(GV_OP_MAKE_CONSTANT, value, 0u, childWord, dataWord);
+        gv_nodes[node] = uvec2(childWord, dataWord);
         gv_results[resultIndex] = GV_BRICK_RESULT_CONSTANT;
     } else {
         gv_nodes[node].y = slot;

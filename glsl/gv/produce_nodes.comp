@@ -3,6 +3,7 @@
 // returning GV_ANSWER_EMPTY / CONSTANT / DATA (| GV_ANSWER_TERMINAL_FLAG), and writes both node words.
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_NODES
 #include "gv/pools.glsl"
+#include "gv/node_words.glsl"
 // Set by produce_brick.comp for gv_produce_voxel; declared here too because both passes
 // compile the same producer text.
 vec3 gv_brick_box_min = vec3(0.0);  // set by the checking mode before it calls gv_produce_voxel
@@ -35,20 +36,15 @@ void main() {
 
     uint value = 0u;
     uint answer = gv_produce_node(boxMin, childSize, level, value);
-    uint kind = min(answer & 3u, GV_ANSWER_DATA);
+    uint kind = gv_answer_kind(answer);
     if (tile != GV_NULL_TILE || child == 0u) atomicAdd(gv_oracle_counts[kind], 1u);  // tile 0: the root only
 #ifdef GV_VALIDATE_PRODUCERS
     if (kind != GV_ANSWER_DATA && (tile != GV_NULL_TILE || child == 0u))
         gv_validate_answer(tile * GV_NODES_PER_TILE + child, level, kind, kind == GV_ANSWER_CONSTANT ? value : 0u, boxMin,
                            childSize, parentMin);
 #endif
-    uvec2 words;
-    if (kind == GV_ANSWER_DATA) {
-        bool terminal = (answer & GV_ANSWER_TERMINAL_FLAG) != 0u || level >= u_max_depth;
-        words = uvec2(GV_NODE_HAS_DATA_BIT | (terminal ? GV_NODE_TERMINAL_BIT : 0u), GV_NULL_SLOT);
-    } else {
-        words = uvec2(GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT, kind == GV_ANSWER_CONSTANT ? value : 0u);
-    }
-    gv_nodes[tile * GV_NODES_PER_TILE + child] = words;
+    uint childWord = 0u, dataWord = 0u;  // what the CPU writes for its producers' answers too
+    gv_node_words_for_answer(answer, value, level, u_max_depth, childWord, dataWord);
+    gv_nodes[tile * GV_NODES_PER_TILE + child] = uvec2(childWord, dataWord);
     GV_BOUNDS_FLUSH_  // the producer's own reads (gv/parent.glsl)
 }

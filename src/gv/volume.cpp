@@ -2,6 +2,7 @@
 
 #include "gv/error.hpp"
 #include "gv/log.hpp"
+#include "gv/node_words.hpp"
 #include "gv/worker_pool.hpp"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -50,30 +51,16 @@ uint32_t floatBits(float f) {
     return w;
 }
 
-// Node words for an oracle answer; keep in step with glsl/gv/produce_nodes.comp.
+// Node words for an oracle answer: the function produce_nodes.comp calls (gv/node_words.glsl).
 void nodeWordsFor(const NodeAnswer& a, uint32_t level, uint32_t maxDepth, uint32_t& x, uint32_t& y) {
-    if (a.kind == NodeKind::Data) {
-        x = GV_NODE_HAS_DATA_BIT | (a.terminal || level >= maxDepth ? GV_NODE_TERMINAL_BIT : 0u);
-        y = GV_NULL_SLOT;
-    } else {
-        x = GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT;
-        y = a.kind == NodeKind::Constant ? a.constantValue : 0u;
-    }
+    const uint32_t answer = uint32_t(a.kind) | (a.kind == NodeKind::Data && a.terminal ? GV_ANSWER_TERMINAL_FLAG : 0u);
+    gv_node_words_for_answer(answer, a.constantValue, level, maxDepth, x, y);
 }
 
-// CPU twin of glsl/gv/node_ops.comp, for pools the CPU maps directly.
+// node_ops.comp's work for pools the CPU maps directly, with the same function.
 void applyNodeOp(uint32_t* nodes, uint32_t node, uint32_t op, uint32_t a, uint32_t b) {
     uint32_t* w = nodes + size_t(node) * GV_NODE_WORDS;
-    switch (op) {
-    case GV_OP_SET_CHILD: w[0] = (w[0] & GV_NODE_FLAGS_MASK) | a; break;
-    case GV_OP_SET_BRICK: w[1] = a; break;
-    case GV_OP_SET_NODE: w[0] = a; w[1] = b; break;
-    case GV_OP_MAKE_CONSTANT:
-        w[0] = (w[0] & GV_NODE_CHILD_MASK) | GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT;
-        w[1] = a;
-        break;
-    default: break;
-    }
+    gv_apply_node_op(op, a, b, w[0], w[1]);
 }
 
 // One producer / upload job, laid out as GV_JOB_WORDS in gv/layout.glsl.
@@ -784,21 +771,12 @@ void Volume::recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit) {
 }
 
 bool Volume::hostOpInBounds(const Op& o) {
-    const uint32_t nodes = layout_.nodeCount, tiles = layout_.tileCount, slots = layout_.brickCount;
-    auto check = [&](BoundsKind kind, uint32_t value, uint32_t limit) {
-        if (value < limit) return true;
-        recordHostBounds(kind, value, limit);
-        return false;
-    };
-    if (!check(BoundsKind::Node, o.node, nodes)) return false;
-    switch (o.op) {
-    case GV_OP_SET_CHILD: return check(BoundsKind::ChildTile, o.a, tiles);
-    case GV_OP_SET_BRICK: return check(BoundsKind::BrickSlot, o.a, slots);
-    case GV_OP_SET_NODE:
-        return check(BoundsKind::ChildTile, o.a & GV_NODE_CHILD_MASK, tiles) &&
-               ((o.a & GV_NODE_HAS_DATA_BIT) == 0u || check(BoundsKind::BrickSlot, o.b, slots));
-    default: return true;
-    }
+    uint32_t value = 0, limit = 0;
+    const uint32_t kind = gv_node_op_bad_index(o.node, o.op, o.a, o.b, layout_.nodeCount, layout_.tileCount,
+                                               layout_.brickCount, value, limit);
+    if (kind == GV_BOUNDS_KIND_NONE) return true;
+    recordHostBounds(BoundsKind(kind), value, limit);
+    return false;
 }
 
 // Brings the bounds checking mode's counts up to date, logs the first violation once and adds
