@@ -70,14 +70,15 @@ GV_CONST GV_FORMAT_R16F = 2u;           // half a word per voxel (packHalf2x16 p
 GV_CONST GV_MAX_CHANNELS = 4u;
 
 // ---- producer jobs (GPU producers and the CPU upload scatter) --------------------------------
-// One job = 8 words (32 bytes):
-//   [0] node index (brick jobs) or tile index (node jobs)     offset 0
-//   [1] brick slot (brick jobs)                                offset 4
-//   [2] level of the node(s) produced                          offset 8
-//   [3] staging word offset (scatter) / result index           offset 12
-//   [4..6] box minimum, tree space, floatBitsToUint            offset 16
-//   [7] box side (brick jobs) or child side (node jobs)        offset 28
+// One job = GV_JOB_WORDS words (32 bytes), at these word offsets (tree-space floats as
+// floatBitsToUint); the C++ encoder (Volume's encodeJob) and the kernels name them alike:
 GV_CONST GV_JOB_WORDS = 8u;
+GV_CONST GV_JOB_NODE = 0u;       // node index (brick jobs) or tile index (node jobs)
+GV_CONST GV_JOB_SLOT = 1u;       // brick slot (brick jobs)
+GV_CONST GV_JOB_LEVEL = 2u;      // level of the node(s) produced
+GV_CONST GV_JOB_EXTRA = 3u;      // staging word offset (scatter) / result index (GPU bricks)
+GV_CONST GV_JOB_BOX_MIN = 4u;    // 3 words: box minimum, tree space
+GV_CONST GV_JOB_BOX_SIZE = 7u;   // box side (brick jobs) or child side (node jobs)
 // Node oracle answers (CPU and GPU producers): one of EMPTY / CONSTANT / DATA, DATA may carry
 // the TERMINAL flag (max resolution reached: never subdivide).
 GV_CONST GV_ANSWER_EMPTY = 0u;

@@ -35,17 +35,17 @@ void main() {
     uint base = (u_job_base + gl_WorkGroupID.x) * GV_JOB_WORDS;
     // The job is the whole workgroup's: a check that fails returns every invocation, before any barrier.
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, base + GV_JOB_WORDS - 1u, uint(gv_jobs.length()))
-    uint node = gv_jobs[base];
-    uint slot = gv_jobs[base + 1u];
-    uint level = gv_jobs[base + 2u];
-    uint resultIndex = gv_jobs[base + 3u];
+    uint node = gv_jobs[base + GV_JOB_NODE];
+    uint slot = gv_jobs[base + GV_JOB_SLOT];
+    uint level = gv_jobs[base + GV_JOB_LEVEL];
+    uint resultIndex = gv_jobs[base + GV_JOB_EXTRA];
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_NODE, node, GV_NODE_COUNT_)
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT)
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_RESULT, resultIndex, uint(gv_results.length()))
-    vec3 boxMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
-    float voxelSize = uintBitsToFloat(gv_jobs[base + 7u]) / float(GV_BRICK_SIZE);
+    vec3 boxMin = uintBitsToFloat(uvec3(gv_jobs[base + GV_JOB_BOX_MIN], gv_jobs[base + GV_JOB_BOX_MIN + 1u], gv_jobs[base + GV_JOB_BOX_MIN + 2u]));
+    float voxelSize = uintBitsToFloat(gv_jobs[base + GV_JOB_BOX_SIZE]) / float(GV_BRICK_SIZE);
     gv_brick_box_min = boxMin;
-    gv_brick_box_size = uintBitsToFloat(gv_jobs[base + 7u]);
+    gv_brick_box_size = uintBitsToFloat(gv_jobs[base + GV_JOB_BOX_SIZE]);
     if (gl_LocalInvocationID.x == 0u) {
         s_uniform = 1u;
         s_parent_empty = 1u;

@@ -26,11 +26,11 @@ void main() {
     if (job >= u_job_count) return;
     uint base = job * GV_JOB_WORDS;
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, base + GV_JOB_WORDS - 1u, uint(gv_jobs.length()))
-    uint tile = gv_jobs[base];
+    uint tile = gv_jobs[base + GV_JOB_NODE];
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_CHILD_TILE, tile, GV_TILE_COUNT)
-    uint level = gv_jobs[base + 2u];
-    vec3 parentMin = uintBitsToFloat(uvec3(gv_jobs[base + 4u], gv_jobs[base + 5u], gv_jobs[base + 6u]));
-    float childSize = uintBitsToFloat(gv_jobs[base + 7u]);
+    uint level = gv_jobs[base + GV_JOB_LEVEL];
+    vec3 parentMin = uintBitsToFloat(uvec3(gv_jobs[base + GV_JOB_BOX_MIN], gv_jobs[base + GV_JOB_BOX_MIN + 1u], gv_jobs[base + GV_JOB_BOX_MIN + 2u]));
+    float childSize = uintBitsToFloat(gv_jobs[base + GV_JOB_BOX_SIZE]);
     uvec3 c = uvec3(child % GV_BRANCHING, (child / GV_BRANCHING) % GV_BRANCHING, child / (GV_BRANCHING * GV_BRANCHING));
     vec3 boxMin = parentMin + vec3(c) * childSize;
 

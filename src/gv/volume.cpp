@@ -66,14 +66,14 @@ void applyNodeOp(uint32_t* nodes, uint32_t node, uint32_t op, uint32_t a, uint32
 // One producer / upload job, laid out as GV_JOB_WORDS in gv/layout.glsl.
 void encodeJob(uint32_t* j, uint32_t nodeOrTile, uint32_t slot, uint32_t level, uint32_t extra,
                const glm::vec3& boxMin, float size) {
-    j[0] = nodeOrTile;
-    j[1] = slot;
-    j[2] = level;
-    j[3] = extra;
-    j[4] = floatBits(boxMin.x);
-    j[5] = floatBits(boxMin.y);
-    j[6] = floatBits(boxMin.z);
-    j[7] = floatBits(size);
+    j[GV_JOB_NODE] = nodeOrTile;
+    j[GV_JOB_SLOT] = slot;
+    j[GV_JOB_LEVEL] = level;
+    j[GV_JOB_EXTRA] = extra;
+    j[GV_JOB_BOX_MIN + 0] = floatBits(boxMin.x);
+    j[GV_JOB_BOX_MIN + 1] = floatBits(boxMin.y);
+    j[GV_JOB_BOX_MIN + 2] = floatBits(boxMin.z);
+    j[GV_JOB_BOX_SIZE] = floatBits(size);
 }
 
 PoolPlacement choosePlacement(PoolPlacement wanted) {
