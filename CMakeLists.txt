@@ -72,16 +72,30 @@ add_custom_command(
   COMMENT "Embedding glsl/ into the library")
 
 # ---- the library -------------------------------------------------------------------------------
-add_library(gigavoxels
+# gigavoxels_base: what needs no GL - the cache manager, the tree description, the producer
+# interface, the worker pool, text input and logging. CPU tests link it alone (no glad, no EGL);
+# gigavoxels, the GL part, is built on it.
+add_library(gigavoxels_base STATIC
   src/gv/log.cpp
   src/gv/text_file.cpp
-  src/gv/image.cpp
   src/gv/cache_manager.cpp
   src/gv/tree.cpp
   src/gv/producer.cpp
   src/gv/shading.cpp
   src/gv/noise.cpp
-  src/gv/worker_pool.cpp
+  src/gv/worker_pool.cpp)
+add_library(gigavoxels::base ALIAS gigavoxels_base)
+set_target_properties(gigavoxels_base PROPERTIES EXPORT_NAME base)
+target_include_directories(gigavoxels_base PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/glsl>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl>)
+target_link_libraries(gigavoxels_base PUBLIC glm::glm PRIVATE Threads::Threads)
+gv_set_warnings(gigavoxels_base)
+
+add_library(gigavoxels
+  src/gv/image.cpp
   src/gv/volume.cpp
   src/gv/gl/context.cpp
   src/gv/gl/objects.cpp
@@ -94,7 +108,7 @@ target_include_directories(gigavoxels PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl>)
 target_include_directories(gigavoxels PRIVATE ${GV_STB_INCLUDE_DIR})
-target_link_libraries(gigavoxels PUBLIC gv_glad glm::glm PRIVATE OpenGL::EGL Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(gigavoxels PUBLIC gigavoxels_base gv_glad glm::glm PRIVATE OpenGL::EGL Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(gigavoxels PRIVATE
   GV_GLSL_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/glsl"
   GV_GLSL_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gigavoxels/glsl"
@@ -135,10 +149,11 @@ gv_set_warnings(gigavoxels_volume)
 # ---- install + package config -------------------------------------------------------------------
 # Components (find_package(gigavoxels COMPONENTS core data)): each has its own export set, so a
 # consumer of the core alone needs only the core's dependencies (GLM, EGL, threads).
-#   core  gigavoxels::gigavoxels (alias gigavoxels::core) and gigavoxels::glad
+#   core  gigavoxels::gigavoxels (alias gigavoxels::core), gigavoxels::base (its GL-free part)
+#         and gigavoxels::glad
 #   data  gigavoxels::volume: file loaders and brick files (zlib, zstd)
 add_library(gigavoxels::core ALIAS gigavoxels)
-install(TARGETS gigavoxels gv_glad EXPORT gigavoxelsCoreTargets
+install(TARGETS gigavoxels gigavoxels_base gv_glad EXPORT gigavoxelsCoreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -46,7 +46,7 @@ build() {
   cmake --build "$BUILD_DIR" --parallel
 }
 
-# The sanitizer tier (docs/testing.md): gv_tests_cpu whole and the GL cases below, built with
+# The sanitizer tier (docs/testing.md): gv_tests_base and gv_tests_cpu whole and the GL cases below, built with
 # GV_SANITIZE=address,undefined at -O1 -g1 without the examples, each binary run once. Any ASan,
 # UBSan or LSan report ends its process with an error, and so fails the tier.
 SAN_BUILD_DIR=${SAN_BUILD_DIR:-build-asan}
@@ -76,13 +76,13 @@ SAN_GL_CASES=(
 sanitize() {
   local start=$SECONDS
   echo "gv.sh: sanitizer tier: ASan + UBSan (GV_SANITIZE=address,undefined, -O1 -g1) in $SAN_BUILD_DIR:" \
-       "gv_tests_cpu, and ${#SAN_GL_CASES[@]} GL cases on egl (gv_tests_gl_sanitize: their files alone)"
+       "gv_tests_base and gv_tests_cpu, and ${#SAN_GL_CASES[@]} GL cases on egl (gv_tests_gl_sanitize: their files alone)"
   cmake -S . -B "$SAN_BUILD_DIR" -G Ninja --log-level=WARNING -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DGV_SANITIZE=address,undefined -DGV_BUILD_EXAMPLES=OFF \
         -DGV_WARNINGS_AS_ERRORS="${GV_WARNINGS_AS_ERRORS:-OFF}" || return 1
   # (set -e does not act inside a function called as `sanitize || ...`: each step checks itself.)
-  cmake --build "$SAN_BUILD_DIR" --parallel --target gv_tests_cpu gv_tests_gl_sanitize gv_keep_loaded || return 1
+  cmake --build "$SAN_BUILD_DIR" --parallel --target gv_tests_base gv_tests_cpu gv_tests_gl_sanitize gv_keep_loaded || return 1
   local built=$SECONDS
 
   local tests="$SAN_BUILD_DIR/tests" filter="" gl_case
@@ -96,7 +96,7 @@ sanitize() {
   export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
   # Both programs at once, one per core of the CI machine.
   local cpu_rc=0 gl_rc=0 cpu_pid gl_pid
-  "$tests/gv_tests_cpu" > "$SAN_BUILD_DIR/sanitize-cpu.log" 2>&1 &
+  { "$tests/gv_tests_base" && "$tests/gv_tests_cpu"; } > "$SAN_BUILD_DIR/sanitize-cpu.log" 2>&1 &
   cpu_pid=$!
   LD_PRELOAD="$preload" "$tests/gv_tests_gl_sanitize" --gv-backend=egl -tc="$filter" > "$SAN_BUILD_DIR/sanitize-gl.log" 2>&1 &
   gl_pid=$!

@@ -1,4 +1,5 @@
-# Two tiers: gv_tests_cpu needs no GL; gv_tests_gl runs once per headless backend.
+# Two tiers: gv_tests_base and gv_tests_cpu need no GL (gv_tests_base not even the GL library);
+# gv_tests_gl runs once per headless backend.
 # GL test cases print "[gv-skip] <reason>" when no context can be made (ctest then reports
 # them as skipped); with GV_REQUIRE_GL=1 (set by .ci/run) the same situation fails instead.
 find_package(doctest REQUIRED)
@@ -33,21 +34,30 @@ add_library(gv_test_main OBJECT main.cpp)
 target_link_libraries(gv_test_main PUBLIC gv_test_common)
 gv_set_warnings(gv_test_main)
 
-add_executable(gv_tests_cpu $<TARGET_OBJECTS:gv_test_main>
+# gv_tests_base: the cases of the GL-free part (gigavoxels::base), linked against it alone. That
+# it links at all is the check that the cache manager, the tree description and the producer
+# interface need no GL.
+add_executable(gv_tests_base
+  base_main.cpp
   cpu/test_cache_manager.cpp
-  cpu/test_image.cpp
   cpu/test_noise.cpp
   cpu/test_node_words.cpp
-  cpu/test_shader_assembler.cpp
   cpu/test_tree.cpp
+  ${PROJECT_SOURCE_DIR}/examples/bench/cache_workload.cpp)
+target_link_libraries(gv_tests_base PRIVATE gigavoxels::base doctest::doctest)
+target_include_directories(gv_tests_base PRIVATE ${PROJECT_SOURCE_DIR}/examples/bench)
+gv_set_warnings(gv_tests_base)
+doctest_discover_tests(gv_tests_base TEST_PREFIX "cpu/")
+
+add_executable(gv_tests_cpu $<TARGET_OBJECTS:gv_test_main>
+  cpu/test_image.cpp
+  cpu/test_shader_assembler.cpp
   cpu/test_viewer_input.cpp
   cpu/test_volume_loaders.cpp
   cpu/test_brick_file.cpp
   cpu/test_fuzz_corpus.cpp
-  fuzz/fuzz_parsers.cpp
-  ${PROJECT_SOURCE_DIR}/examples/bench/cache_workload.cpp)
+  fuzz/fuzz_parsers.cpp)
 target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
-target_include_directories(gv_tests_cpu PRIVATE ${PROJECT_SOURCE_DIR}/examples/bench)
 target_compile_definitions(gv_tests_cpu PRIVATE GV_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")

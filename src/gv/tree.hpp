@@ -7,7 +7,7 @@
 // driver. A 512^2 view of an opaque surface needs ~25k bricks (200 MiB at 2 RGBA8 channels).
 #pragma once
 
-#include "gv/gl/shader.hpp"
+#include "gv/gl/defines.hpp"
 #include "gv/layout.hpp"
 
 #include <cstddef>

@@ -10,6 +10,7 @@
 // and last the copy of glsl/ embedded in the library (so installed tools run anywhere).
 #pragma once
 
+#include "gv/gl/defines.hpp"
 #include "gv/gl/objects.hpp"
 
 #include <cstdint>
@@ -23,7 +24,6 @@
 
 namespace gv::gl {
 
-using Defines = std::vector<std::pair<std::string, std::string>>;  // NAME, value ("" allowed)
 
 struct AssembledSource {
     std::string text;
