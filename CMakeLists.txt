@@ -96,6 +96,7 @@ gv_set_warnings(gigavoxels_base)
 
 add_library(gigavoxels
   src/gv/image.cpp
+  src/gv/gpu_pools.cpp
   src/gv/volume.cpp
   src/gv/gl/context.cpp
   src/gv/gl/objects.cpp

@@ -1,6 +1,7 @@
 #include "gv/volume.hpp"
 
 #include "gv/error.hpp"
+#include "gv/gpu_pools.hpp"
 #include "gv/log.hpp"
 #include "gv/node_words.hpp"
 #include "gv/worker_pool.hpp"
@@ -94,13 +95,7 @@ uint32_t max3DTextureSize() {
     return uint32_t(std::max(size, 64));
 }
 
-GLenum atlasFormat(ChannelFormat f) {
-    return f == ChannelFormat::RGBA8 ? GL_RGBA8 : f == ChannelFormat::R16F ? GL_R16F : GL_R32F;
-}
 
-gl::Buffer makeMapped(size_t bytes, bool cpuReads, const char* label) {
-    return gl::Buffer({bytes, gl::BufferMapping::Coherent, cpuReads, nullptr, true, label});
-}
 
 } // namespace
 
@@ -149,9 +144,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cd.slotCapacity = layout_.brickCount;
     cd.maxSubdivisionsPerFrame = desc.maxSubdivisionsPerFrame;
     cd.maxLoadsPerFrame = desc.maxLoadsPerFrame;
-    bricksMapped_ = placement_ == PoolPlacement::Mapped && layout_.storage == BrickStorage::Buffer;
     // CPU bricks go through the staging ring unless the pool is mapped: one ring per frame.
-    if (cpuProducer_ && !bricksMapped_) {
+    const bool bricksMapped = placement_ == PoolPlacement::Mapped && layout_.storage == BrickStorage::Buffer;
+    if (cpuProducer_ && !bricksMapped) {
         const uint32_t ring = layout_.desc.stagingBricks;
         cd.maxLoadsPerFrame = cd.maxLoadsPerFrame ? std::min(cd.maxLoadsPerFrame, ring) : ring;
     }
@@ -159,55 +154,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cache_ = std::make_unique<CacheManager>(cd);
     if (cpuProducer_) workers_ = std::make_unique<WorkerPool>(desc.workerThreads);
 
-    // Every SSBO must fit the driver's block size (llvmpipe: 128 MiB), or shaders read past it.
-    GLint64 maxBlock = 0;
-    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
-    auto checkBlock = [&](const char* what, uint64_t bytes, const char* fix) {
-        if (maxBlock > 0 && bytes > uint64_t(maxBlock))
-            throw Error(ErrorCode::OutOfMemory, std::string("Volume: the ") + what + " needs " + std::to_string(bytes >> 20) +
-                                                    " MiB, above this driver's GL_MAX_SHADER_STORAGE_BLOCK_SIZE of " +
-                                                    std::to_string(maxBlock >> 20) + " MiB; " + fix);
-    };
-    checkBlock("node pool", uint64_t(layout_.nodeCount) * GV_NODE_WORDS * 4, "lower TreeDesc::nodePoolBytes / tileCount");
-    checkBlock("request stamps", uint64_t(layout_.nodeCount) * 8, "lower TreeDesc::nodePoolBytes / tileCount");
-    if (layout_.storage == BrickStorage::Buffer)
-        checkBlock("brick pool", layout_.brickPoolWords * 4, "lower TreeDesc::brickPoolBytes or use BrickStorage::Atlas");
-
     const bool mapped = placement_ == PoolPlacement::Mapped;
-    const gl::BufferMapping poolMapping = mapped ? gl::BufferMapping::Coherent : gl::BufferMapping::None;
-    // Mapped: the CPU read-modify-writes node words (applyNodeOp), so the mapping must allow reads.
-    nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, mapped, nullptr, true, "gv-nodes"});
-    if (layout_.storage == BrickStorage::Atlas) {
-        // The brick SSBO stays bound (a tiny placeholder) so user shaders built for either
-        // storage find their bindings; the bricks live in one 3D texture per channel.
-        bricks_ = gl::Buffer({16, gl::BufferMapping::None, false, nullptr, true, "gv-bricks-unused"});
-        const int s = int(layout_.brickSide);
-        for (uint32_t c = 0; c < layout_.channelCount; ++c)
-            atlas_[c] = gl::Texture({GL_TEXTURE_3D, atlasFormat(layout_.desc.channels[c].format),
-                                     s * int(layout_.atlasBricks[0]), s * int(layout_.atlasBricks[1]),
-                                     s * int(layout_.atlasBricks[2]), 1, GL_LINEAR, "gv-atlas"});
-    } else {
-        bricks_ = gl::Buffer({size_t(layout_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
-        if (!mapped) bricks_.clearToZero();
-    }
-    if (!mapped) nodes_.clearToZero();
-    const size_t usageBytes = size_t(layout_.tileCount + layout_.brickCount) * 4;
-    const size_t requestBytes = (GV_REQUEST_HEADER_WORDS + size_t(layout_.desc.requestCapacity) * GV_REQUEST_ENTRY_WORDS) * 4;
-    if (mapped) {
-        usage_ = makeMapped(usageBytes, true, "gv-usage");
-        requests_ = makeMapped(requestBytes, true, "gv-requests");
-    } else {
-        usage_ = gl::Buffer({usageBytes, gl::BufferMapping::None, false, nullptr, true, "gv-usage"});
-        usage_.clearToZero();
-        requests_ = gl::Buffer({requestBytes, gl::BufferMapping::None, false, nullptr, true, "gv-requests"});
-        usageReadback_ = makeMapped(usageBytes, true, "gv-usage-readback");
-        requestsReadback_ = makeMapped(requestBytes, true, "gv-requests-readback");
-    }
-    requestStamps_ = gl::Buffer({size_t(layout_.nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
-    requestStamps_.clearToZero();
-    frameUbo_ = makeMapped(sizeof(FrameUniforms), false, "gv-frame");
-    if (cpuProducer_ && !bricksMapped_)
-        staging_ = makeMapped(size_t(layout_.desc.stagingBricks) * layout_.bytesPerBrick(), false, "gv-staging");
+    pools_ = std::make_unique<GpuPools>(layout_, mapped);
+    if (cpuProducer_ && !pools_->bricksMapped())
+        staging_ = makeMappedBuffer(size_t(layout_.desc.stagingBricks) * layout_.bytesPerBrick(), false, "gv-staging");
 
     tileBox_.assign(layout_.tileCount, glm::vec4(0.0f));
     tileLevel_.assign(layout_.tileCount, 0);
@@ -286,9 +236,9 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         FrameUniforms closed{};
         closed.flags = GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
         closed.definesCheck = glm::uvec4(definesHash_, 0u, 0u, 0u);
-        std::memcpy(frameUbo_.mapped(), &closed, sizeof closed);
+        std::memcpy(pools_->frameBlock(), &closed, sizeof closed);
         const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
-        requests_.upload(0, sizeof header, header);
+        pools_->requests().upload(0, sizeof header, header);
         bindPools();
     }
     gl::checkGlError("Volume creation");
@@ -304,49 +254,12 @@ Volume::~Volume() {
 }
 
 void Volume::bindPools() const {
-    nodes_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_NODES);
-    usage_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_USAGE);
-    requests_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUESTS);
-    requestStamps_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUEST_STAMPS);
-    bricks_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BRICKS);
-    for (uint32_t c = 0; c < layout_.channelCount; ++c)
-        if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
-    glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
+    pools_->bind();
     if (validationBuffer_.id()) validationBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_VALIDATION);
     if (boundsBuffer_.id()) boundsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BOUNDS);
 }
 
-void Volume::bindAtlasImages() const {
-    for (uint32_t c = 0; c < layout_.channelCount; ++c)
-        if (atlas_[c].id()) atlas_[c].bindImage(GV_IMAGE_ATLAS + c, GL_WRITE_ONLY);
-}
-
-std::vector<uint32_t> Volume::readBrick(SlotId slot, uint32_t channel) const {
-    const ChannelFormat format = layout_.desc.channels.at(channel).format;
-    std::vector<uint32_t> words(layout_.wordsPerBrick[channel], 0u);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-    if (layout_.storage == BrickStorage::Buffer) {
-        bricks_.download((layout_.channelOffset[channel] + size_t(slot.index) * words.size()) * 4, words.size() * 4,
-                         words.data());
-        return words;
-    }
-    const uint32_t s = layout_.brickSide, v = layout_.voxelsPerBrick;
-    const uint32_t bx = slot.index % layout_.atlasBricks[0], by = (slot.index / layout_.atlasBricks[0]) % layout_.atlasBricks[1],
-                   bz = slot.index / (layout_.atlasBricks[0] * layout_.atlasBricks[1]);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    if (format == ChannelFormat::R16F) {
-        std::vector<uint16_t> halves(v);
-        glGetTextureSubImage(atlas_[channel].id(), 0, GLint(bx * s), GLint(by * s), GLint(bz * s), GLsizei(s), GLsizei(s),
-                             GLsizei(s), GL_RED, GL_HALF_FLOAT, GLsizei(v * 2), halves.data());
-        for (uint32_t i = 0; i < v; ++i) words[i >> 1] |= uint32_t(halves[i]) << ((i & 1u) * 16);
-    } else {
-        glGetTextureSubImage(atlas_[channel].id(), 0, GLint(bx * s), GLint(by * s), GLint(bz * s), GLsizei(s), GLsizei(s),
-                             GLsizei(s), format == ChannelFormat::RGBA8 ? GL_RGBA : GL_RED,
-                             format == ChannelFormat::RGBA8 ? GL_UNSIGNED_BYTE : GL_FLOAT, GLsizei(v * 4), words.data());
-    }
-    gl::checkGlError("Volume::readBrick");
-    return words;
-}
+std::vector<uint32_t> Volume::readBrick(SlotId slot, uint32_t channel) const { return pools_->readBrick(slot.index, channel); }
 
 // The root is classified once: its node word says whether it has data at all.
 void Volume::initRoot() {
@@ -526,19 +439,9 @@ ProducerTotals Volume::producerTotals() const {
     return t;
 }
 
-std::vector<uint32_t> Volume::readNodes() const {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<uint32_t> words(size_t(layout_.nodeCount) * GV_NODE_WORDS);
-    nodes_.download(0, words.size() * 4, words.data());
-    return words;
-}
+std::vector<uint32_t> Volume::readNodes() const { return pools_->readNodes(); }
 
-std::vector<uint32_t> Volume::readRequestStamps() const {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<uint32_t> words(size_t(layout_.nodeCount) * 2);
-    requestStamps_.download(0, words.size() * 4, words.data());
-    return words;
-}
+std::vector<uint32_t> Volume::readRequestStamps() const { return pools_->readRequestStamps(); }
 
 void Volume::waitForGpu(const char* what) {
     if (!fence_.wait(30'000'000'000ull))
@@ -916,7 +819,7 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     }
 
     // Requests and usage, straight from the mapped buffers (the fence made them visible).
-    const uint32_t* req = requestsCpu();
+    const uint32_t* req = pools_->requestsCpu();
     const uint32_t count = req[0];
     const uint32_t capacity = layout_.desc.requestCapacity;
     const uint32_t kept = std::min(count, capacity);
@@ -933,7 +836,7 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
         stats.converged = true;
         return false;
     }
-    const uint32_t* usage = usageCpu();
+    const uint32_t* usage = pools_->usageCpu();
     FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(), count - kept, usage, usage + layout_.tileCount};
     const double planStart = nowMs();
     const Plan& plan = cache_->plan(input);
@@ -1004,7 +907,7 @@ void Volume::noteShortfall(const CacheStats& cs) {
 // and makes each ray made on it count itself (GV_FRAME_FLAG_CLOSED). Only the flags word changes, so
 // a GV_NO_FEEDBACK shader still draws the last frame's camera.
 void Volume::closeFrameBlock() {
-    uint8_t* block = static_cast<uint8_t*>(frameUbo_.mapped());
+    uint8_t* block = reinterpret_cast<uint8_t*>(pools_->frameBlock());
     uint32_t flags = 0;
     std::memcpy(&flags, block + offsetof(FrameUniforms, flags), 4);
     flags |= GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
@@ -1015,10 +918,10 @@ void Volume::closeFrameBlock() {
 // the last pass: in this frame's draws, or outside a frame): its rays drew nothing. Always an
 // error - unlike a draw outside a frame, it never draws what the user meant.
 void Volume::checkShaderDefines() {
-    const uint32_t compiled = requestsCpu()[GV_REQUEST_DEFINES_WORD];
+    const uint32_t compiled = pools_->requestsCpu()[GV_REQUEST_DEFINES_WORD];
     if (compiled == 0u) return;
     const uint32_t zero = 0u;
-    requests_.upload(GV_REQUEST_DEFINES_WORD * 4, 4, &zero);  // reported once
+    pools_->requests().upload(GV_REQUEST_DEFINES_WORD * 4, 4, &zero);  // reported once
     char hashes[64];
     std::snprintf(hashes, sizeof hashes, "0x%08X, but this volume's is 0x%08X", unsigned(compiled), unsigned(definesHash_));
     throw Error(ErrorCode::BadArgument,
@@ -1089,29 +992,22 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     // shaders): wait for it before the CPU writes the mapped buffers.
     fence_.insert();
     waitForGpu("work queued before the render pass");
-    std::memcpy(frameUbo_.mapped(), &u, sizeof u);
+    std::memcpy(pools_->frameBlock(), &u, sizeof u);
     // Rays made on the closed frame block since the last pass (user draws outside
     // beginFrame/endFrame): counted by the shaders, reported by this frame's stats.
     uint32_t outside = 0;
-    glGetNamedBufferSubData(requests_.id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
+    glGetNamedBufferSubData(pools_->requests().id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
     raysOutsideFrame_ += outside;
     // Words 0..3 only: a defines mismatch reported since the last pass stays for checkShaderDefines.
     const uint32_t header[GV_REQUEST_OUTSIDE_WORD + 1] = {0u, layout_.desc.requestCapacity, 0u, 0u};
-    requests_.upload(0, sizeof header, header);
+    pools_->requests().upload(0, sizeof header, header);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
 
 // After the pass that wrote requests and usage stamps: brings them to the CPU and waits for them.
 void Volume::finishFeedback(FrameStats& stats, const char* what) {
-    if (usageReadback_.id()) {
-        // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
-        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(cache_->tileEnd()) * 4);
-        const GLintptr slots = GLintptr(layout_.tileCount) * 4;
-        glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), slots, slots, GLsizeiptr(cache_->slotEnd()) * 4);
-        glCopyNamedBufferSubData(requests_.id(), requestsReadback_.id(), 0, 0, GLsizeiptr(requests_.size()));
-        glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-    }
+    pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
     fence_.insert();
     waitForGpu(what);
     gl::checkGlError(what);
@@ -1143,7 +1039,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         program = &programs_.compute("gv/render.comp", defines);
     }
     if (withStats) {
-        if (!renderStats_.id()) renderStats_ = makeMapped(4 * 4, true, "gv-render-stats");
+        if (!renderStats_.id()) renderStats_ = makeMappedBuffer(4 * 4, true, "gv-render-stats");
         std::memset(renderStats_.mapped(), 0, 4 * 4);
         renderStats_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RENDER_STATS);
     }
@@ -1308,7 +1204,7 @@ void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& st
 void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats) {
     const size_t count = plan.loads.size();
     if (count == 0) return;
-    const bool mapped = bricksMapped_;
+    const bool mapped = pools_->bricksMapped();
     const uint32_t ring = layout_.desc.stagingBricks;
     const size_t brickWords = layout_.brickWordsAllChannels;
     std::vector<BrickResult> results(count);
@@ -1363,7 +1259,7 @@ void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& sta
         }
         if (r.answer == BrickAnswer::Data) {
             for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-                uint32_t* target = mapped ? bricks_.mappedAs<uint32_t>() + layout_.channelOffset[c] +
+                uint32_t* target = mapped ? pools_->bricks().mappedAs<uint32_t>() + layout_.channelOffset[c] +
                                                 size_t(load.slot.index) * layout_.wordsPerBrick[c]
                                           : staging_.mappedAs<uint32_t>() + size_t(stagingBrick[i]) * brickWords +
                                                 size_t(channel[c] - scratch.data());
@@ -1419,12 +1315,12 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
         const NodeBox box = nodeBox(l.node);
         encodeJob(&jobWords_[k * GV_JOB_WORDS], l.node.index, l.slot.index, l.level, order[k], box.min, box.size);
     }
-    if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMapped(count * 8, true, "gv-results");
+    if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMappedBuffer(count * 8, true, "gv-results");
     uploadJobs(jobWords_.data(), jobWords_.size(), stats);
     bindPools();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
     resultsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
-    bindAtlasImages();
+    pools_->bindAtlasImages();
     produceBrickProgram_->use();
     gpuProducer_->setUniforms(*produceBrickProgram_);
     const GLint jobBase = produceBrickProgram_->uniform("u_job_base");
@@ -1470,7 +1366,7 @@ void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& sta
 // callers upload only after the previous pass that used it was waited for).
 void Volume::uploadJobs(const uint32_t* words, size_t count, FrameStats& stats) {
     const size_t bytes = count * 4;
-    if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
+    if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
     std::memcpy(jobsBuffer_.mapped(), words, bytes);
     stats.bytesUploaded += bytes;
 }
@@ -1479,12 +1375,12 @@ void Volume::publishOps(FrameStats& stats) {
     auto run = [&](std::vector<Op>& ops) {
         if (ops.empty()) return;
         if (placement_ == PoolPlacement::Mapped) {
-            uint32_t* words = nodes_.mappedAs<uint32_t>();
+            uint32_t* words = pools_->nodes().mappedAs<uint32_t>();
             for (const Op& o : ops)
                 if (!checkBounds_ || hostOpInBounds(o)) applyNodeOp(words, o.node, o.op, o.a, o.b);
         } else {
             const size_t bytes = ops.size() * sizeof(Op);
-            if (opsBuffer_.size() < bytes) opsBuffer_ = makeMapped(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
+            if (opsBuffer_.size() < bytes) opsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
             // The ops buffer may still be read by the previous batch of this frame.
             fence_.insert();
             waitForGpu("node update batch");
@@ -1507,7 +1403,7 @@ void Volume::publishOps(FrameStats& stats) {
         bindPools();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
         staging_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_STAGING);
-        bindAtlasImages();
+        pools_->bindAtlasImages();
         scatterProgram_->use();
         glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);

@@ -11,6 +11,7 @@
 
 #include "gv/cache_manager.hpp"
 #include "gv/frame_uniforms.hpp"
+#include "gv/gpu_pools.hpp"
 #include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
 #include "gv/producer.hpp"
@@ -327,9 +328,9 @@ public:
 
     // Raw pools, for users binding them in their own shaders (gv/pools.glsl bindings).
     void bindPools() const;
-    const gl::Buffer& nodePool() const { return nodes_; }
-    const gl::Buffer& brickPool() const { return bricks_; }         // Buffer storage only
-    const gl::Texture& atlas(uint32_t channel) const { return atlas_[channel]; }  // Atlas storage only
+    const gl::Buffer& nodePool() const { return pools_->nodes(); }
+    const gl::Buffer& brickPool() const { return pools_->bricks(); }                 // Buffer storage only
+    const gl::Texture& atlas(uint32_t channel) const { return pools_->atlas(channel); }  // Atlas storage only
     // One brick of one channel as packed words (the layout of buffer storage, R16F two voxels a
     // word), whatever the storage (test and tool use; stalls).
     std::vector<uint32_t> readBrick(SlotId slot, uint32_t channel) const;
@@ -343,8 +344,8 @@ public:
     NodeBox nodeBox(NodeId node) const;
     // Last frame in which rays used a brick slot / node tile (for an "age of bricks" display).
     // (Valid for indices below CacheManager::tileEnd / slotEnd.)
-    uint32_t lastUsedFrame(SlotId slot) const { return usageCpu()[layout_.tileCount + slot.index]; }
-    uint32_t lastUsedFrame(TileId tile) const { return usageCpu()[tile.index]; }
+    uint32_t lastUsedFrame(SlotId slot) const { return pools_->usageCpu()[layout_.tileCount + slot.index]; }
+    uint32_t lastUsedFrame(TileId tile) const { return pools_->usageCpu()[tile.index]; }
 
 private:
     struct Op { uint32_t node, op, a, b; };
@@ -385,21 +386,8 @@ private:
     const gl::Program* produceNodesProgram_ = nullptr;
     const gl::Program* produceBrickProgram_ = nullptr;
 
-    gl::Buffer nodes_, usage_, requests_, requestStamps_, bricks_;
-    // DeviceLocal only: rays write usage and requests into GPU memory (a mapped buffer lives in
-    // host memory, where every stamp would cross the bus); one copy per frame brings the used
-    // ranges to these mapped buffers for the CPU.
-    gl::Buffer usageReadback_, requestsReadback_;
-    gl::Texture atlas_[layout::GV_MAX_CHANNELS];
-    bool bricksMapped_ = false;  // CPU producers write the pool directly (Mapped + Buffer storage)
-    void bindAtlasImages() const;
-    const uint32_t* usageCpu() const {
-        return (usageReadback_.id() ? usageReadback_ : usage_).mappedAs<const uint32_t>();
-    }
-    const uint32_t* requestsCpu() const {
-        return (requestsReadback_.id() ? requestsReadback_ : requests_).mappedAs<const uint32_t>();
-    }
-    gl::Buffer frameUbo_, staging_, renderStats_;
+    std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
+    gl::Buffer staging_, renderStats_;
     gl::Buffer oracleCounts_;         // GPU producers: GV_BINDING_ORACLE_COUNTS (mapped)
     ProducerTotals totals_;           // CPU-side counts (GPU node answers live in oracleCounts_)
     ShadingDesc shading_;
