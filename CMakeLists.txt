@@ -140,25 +140,25 @@ else()
   set(GV_ZSTD_FROM_PKG_CONFIG ON)
 endif()
 find_path(GV_NIFTI_INCLUDE_DIR nifti/nifti1.h REQUIRED DOC "nifti1.h (Debian package libnifti2-dev)")
-add_library(gigavoxels_volume STATIC src/gv/volume_source.cpp src/gv/brick_file.cpp src/gv/brick_file_producer.cpp)
-add_library(gigavoxels::volume ALIAS gigavoxels_volume)
-set_target_properties(gigavoxels_volume PROPERTIES EXPORT_NAME volume)
-target_link_libraries(gigavoxels_volume PUBLIC gigavoxels PRIVATE ZLIB::ZLIB ${GV_ZSTD_TARGET})
-target_include_directories(gigavoxels_volume PRIVATE ${GV_NIFTI_INCLUDE_DIR})
-gv_set_warnings(gigavoxels_volume)
+add_library(gigavoxels_data STATIC src/gv/data/volume_source.cpp src/gv/data/brick_file.cpp src/gv/data/brick_file_producer.cpp)
+add_library(gigavoxels::data ALIAS gigavoxels_data)
+set_target_properties(gigavoxels_data PROPERTIES EXPORT_NAME data)
+target_link_libraries(gigavoxels_data PUBLIC gigavoxels PRIVATE ZLIB::ZLIB ${GV_ZSTD_TARGET})
+target_include_directories(gigavoxels_data PRIVATE ${GV_NIFTI_INCLUDE_DIR})
+gv_set_warnings(gigavoxels_data)
 
 # ---- install + package config -------------------------------------------------------------------
 # Components (find_package(gigavoxels COMPONENTS core data)): each has its own export set, so a
 # consumer of the core alone needs only the core's dependencies (GLM, EGL, threads).
 #   core  gigavoxels::gigavoxels (alias gigavoxels::core), gigavoxels::base (its GL-free part)
 #         and gigavoxels::glad
-#   data  gigavoxels::volume: file loaders and brick files (zlib, zstd)
+#   data  gigavoxels::data: file loaders and brick files (zlib, zstd)
 add_library(gigavoxels::core ALIAS gigavoxels)
 install(TARGETS gigavoxels gigavoxels_base gv_glad EXPORT gigavoxelsCoreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS gigavoxels_volume EXPORT gigavoxelsDataTargets
+install(TARGETS gigavoxels_data EXPORT gigavoxelsDataTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"

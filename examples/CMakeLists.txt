@@ -90,9 +90,9 @@ if(GV_BUILD_EXAMPLES)
   install(TARGETS gv-viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-# The volume viewer (06) and its test stream brick files (gigavoxels::volume). Its default volume
+# The volume viewer (06) and its test stream brick files (gigavoxels::data). Its default volume
 # is the ch2 MRI template of the Debian package mricron-data, found where the package put it.
-target_link_libraries(gv_examples_common PUBLIC gigavoxels::volume)
+target_link_libraries(gv_examples_common PUBLIC gigavoxels::data)
 set(GV_DEFAULT_VOLUME "" CACHE FILEPATH "Default volume of 06-volume-viewer and its tests (empty: ch2 of mricron-data)")
 set(default_volume "${GV_DEFAULT_VOLUME}")
 if(NOT default_volume)

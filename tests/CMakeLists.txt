@@ -226,7 +226,7 @@ if(GV_BUILD_FUZZERS)
   endif()
   # The parsers (the volume library, and the core's transfer-function reader) are instrumented
   # for coverage and checked by ASan and UBSan; a UBSan report ends the run (a crash input).
-  target_compile_options(gigavoxels_volume PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  target_compile_options(gigavoxels_data PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
   target_compile_options(gigavoxels PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
   foreach(parser IN ITEMS Nifti NiftiGz Nrrd BrickFile TransferFunction)
     string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name ${parser})
@@ -237,7 +237,7 @@ if(GV_BUILD_FUZZERS)
     # --as-needed: the parsers use no GL, so the binaries need only zlib and zstd besides the C and
     # C++ runtimes (the kit in docs/volume-file-format.md, "Fuzzing", runs them on machines without GL).
     target_link_options(gv_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -Wl,--as-needed)
-    target_link_libraries(gv_fuzz_${name} PRIVATE gigavoxels::volume)
+    target_link_libraries(gv_fuzz_${name} PRIVATE gigavoxels::data)
     target_include_directories(gv_fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
   # The brick file's custom mutator recomputes its checksums after each mutation, so mutated

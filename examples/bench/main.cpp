@@ -12,7 +12,7 @@
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
-#include <gv/brick_file_producer.hpp>
+#include <gv/data/brick_file_producer.hpp>
 #include <gv/cache_manager.hpp>
 #include <gv/error.hpp>
 #include <gv/gl/context.hpp>
@@ -20,7 +20,7 @@
 #include <gv/gl/shader.hpp>
 #include <gv/image.hpp>
 #include <gv/volume.hpp>
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -13,7 +13,7 @@
 #include "gl_scene.hpp"
 #include "harness.hpp"
 
-#include <gv/brick_file_producer.hpp>
+#include <gv/data/brick_file_producer.hpp>
 
 #include <memory>
 #include <optional>

@@ -2,7 +2,7 @@
 // raw, gzip), independent of the loaders they test: they follow the formats' specifications.
 #pragma once
 
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <glm/glm.hpp>
 

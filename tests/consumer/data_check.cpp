@@ -1,6 +1,6 @@
 // A downstream program of the data component (find_package(gigavoxels COMPONENTS data)): a
 // generated volume through the converter (zstd, zlib) to a brick file and back. No GL.
-#include <gv/brick_file.hpp>
+#include <gv/data/brick_file.hpp>
 #include <gv/error.hpp>
 
 #include <cstdio>

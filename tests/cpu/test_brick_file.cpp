@@ -1,11 +1,11 @@
-// The brick-file converter and reader (gv/brick_file.hpp): level 0 reads back bit-exact, coarser
+// The brick-file converter and reader (gv/data/brick_file.hpp): level 0 reads back bit-exact, coarser
 // levels equal an independent box filter, the index bounds every subtree, the file does not
 // depend on --max-memory, and damaged files are refused naming the field (or the brick).
 #include "common/image_check.hpp"
 #include "common/volume_files.hpp"
 
-#include <gv/brick_file.hpp>
-#include <gv/brick_file_producer.hpp>
+#include <gv/data/brick_file.hpp>
+#include <gv/data/brick_file_producer.hpp>
 #include <gv/error.hpp>
 #include <gv/tree.hpp>
 

@@ -1,4 +1,4 @@
-// Loaders of real volume data (gv/volume_source.hpp): every format path reads back the values
+// Loaders of real volume data (gv/data/volume_source.hpp): every format path reads back the values
 // written by the independent writers of tests/common/volume_files.*, and every kind of bad input
 // is refused with gv::Error naming the file, the field and the fix.
 #include "common/image_check.hpp"
@@ -6,7 +6,7 @@
 
 #include <gv/error.hpp>
 #include <gv/shading.hpp>
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <doctest/doctest.h>
 

@@ -5,11 +5,11 @@
 // and payload checks, zstd or the voxel checks behind them. This mutator lets libFuzzer mutate
 // (LLVMFuzzerMutate: its usual byte, dictionary, compare-operand and cross-over mutations), then
 // recomputes the checksums the mutated bytes now need, with the library's own functions
-// (gv/brick_file_checksum.hpp). One mutation in 8 is left as it is, so the checksum refusals stay
+// (gv/data/brick_file_checksum.hpp). One mutation in 8 is left as it is, so the checksum refusals stay
 // covered. GV_FUZZ_NO_CHECKSUM_FIX=1 (any value but empty or 0) turns the fixing off at run time:
 // the target then mutates as a plain libFuzzer target does (used to compare the two).
-#include <gv/brick_file.hpp>
-#include <gv/brick_file_checksum.hpp>
+#include <gv/data/brick_file.hpp>
+#include <gv/data/brick_file_checksum.hpp>
 
 #include <algorithm>
 #include <cstddef>

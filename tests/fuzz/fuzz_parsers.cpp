@@ -1,9 +1,9 @@
 #include "fuzz_parsers.hpp"
 
-#include <gv/brick_file.hpp>
+#include <gv/data/brick_file.hpp>
 #include <gv/error.hpp>
 #include <gv/shading.hpp>
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <unistd.h>
 

@@ -18,11 +18,11 @@
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
-#include <gv/brick_file.hpp>
-#include <gv/brick_file_producer.hpp>
+#include <gv/data/brick_file.hpp>
+#include <gv/data/brick_file_producer.hpp>
 #include <gv/image.hpp>
 #include <gv/volume.hpp>
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <doctest/doctest.h>
 

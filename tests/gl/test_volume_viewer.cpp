@@ -11,7 +11,7 @@
 #include "harness.hpp"
 #include "volume_scene.hpp"
 
-#include <gv/brick_file_producer.hpp>
+#include <gv/data/brick_file_producer.hpp>
 #include <gv/image.hpp>
 #include <gv/volume.hpp>
 

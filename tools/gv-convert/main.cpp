@@ -6,9 +6,9 @@
 //                                                            held whole (benchmarks)
 // The source is read slab by slab: --max-memory bounds what the converter holds, so volumes
 // larger than memory convert; the output does not depend on it.
-#include <gv/brick_file.hpp>
+#include <gv/data/brick_file.hpp>
 #include <gv/error.hpp>
-#include <gv/volume_source.hpp>
+#include <gv/data/volume_source.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -3,7 +3,7 @@
 // recomputes them after mutating a file so that mutated inputs reach the payload checks.
 #pragma once
 
-#include "gv/brick_file.hpp"
+#include "gv/data/brick_file.hpp"
 
 #include <cstddef>
 #include <cstdint>

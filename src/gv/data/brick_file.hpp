@@ -21,7 +21,7 @@
 #pragma once
 
 #include "gv/error.hpp"
-#include "gv/volume_source.hpp"
+#include "gv/data/volume_source.hpp"
 
 #include <glm/glm.hpp>
 

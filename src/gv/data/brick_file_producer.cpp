@@ -1,4 +1,4 @@
-#include "gv/brick_file_producer.hpp"
+#include "gv/data/brick_file_producer.hpp"
 
 #include <glm/gtc/matrix_transform.hpp>
 

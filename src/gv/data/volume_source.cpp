@@ -1,4 +1,4 @@
-#include "gv/volume_source.hpp"
+#include "gv/data/volume_source.hpp"
 
 #include "gv/error.hpp"
 

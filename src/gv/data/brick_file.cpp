@@ -1,5 +1,5 @@
-#include "gv/brick_file.hpp"
-#include "gv/brick_file_checksum.hpp"
+#include "gv/data/brick_file.hpp"
+#include "gv/data/brick_file_checksum.hpp"
 
 #include <zlib.h>
 #include <zstd.h>

@@ -1,4 +1,4 @@
-// A CPU producer that streams a brick file (gv/brick_file.hpp) on demand: the node oracle
+// A CPU producer that streams a brick file (gv/data/brick_file.hpp) on demand: the node oracle
 // answers empty / constant from the index alone (no voxel read), and a brick is read with pread
 // on the worker thread that fills it, so regions rays never reach, and empty ones, are never read.
 //
@@ -12,7 +12,7 @@
 // transfer function over [0, 1] spans the volume's range (domainFor maps source units).
 #pragma once
 
-#include "gv/brick_file.hpp"
+#include "gv/data/brick_file.hpp"
 #include "gv/producer.hpp"
 #include "gv/volume.hpp"
 
