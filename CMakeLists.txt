@@ -85,7 +85,8 @@ add_library(gigavoxels_base STATIC
   src/gv/noise.cpp
   src/gv/worker_pool.cpp)
 add_library(gigavoxels::base ALIAS gigavoxels_base)
-set_target_properties(gigavoxels_base PROPERTIES EXPORT_NAME base)
+# PIC: a BUILD_SHARED_LIBS=ON gigavoxels links it into a shared library.
+set_target_properties(gigavoxels_base PROPERTIES EXPORT_NAME base POSITION_INDEPENDENT_CODE ON)
 target_include_directories(gigavoxels_base PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/glsl>
@@ -172,6 +173,8 @@ install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
 # links hold where they are installed.
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES examples/embedding/CMakeLists.txt examples/embedding/main.cpp
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/embedding)  # a library-only build installs it too
 install(EXPORT gigavoxelsCoreTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 install(EXPORT gigavoxelsDataTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 configure_package_config_file(cmake/gigavoxelsConfig.cmake.in

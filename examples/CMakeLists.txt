@@ -70,10 +70,9 @@ if(GV_BUILD_EXAMPLES)
 endif()
 target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 
-# The complete minimal program of docs/glsl-api.md: a project of its own against the installed
-# package, installed with the docs as source and built from there by the consumer test
-# (tests/consumer); built here too, so that a change that breaks it fails every build.
-install(FILES embedding/CMakeLists.txt embedding/main.cpp DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/embedding)
+# The complete minimal program of docs/glsl-api.md (installed with the docs by the top-level
+# CMakeLists.txt and built from there by the consumer test); built here too, so that a change
+# that breaks it fails every build.
 if(GV_BUILD_EXAMPLES)
   add_executable(gv-embedding embedding/main.cpp)
   target_link_libraries(gv-embedding PRIVATE gigavoxels::core)

@@ -100,7 +100,15 @@ int run(const std::string& outPath, int size) {
 
     // 3. GL objects: an empty vertex array (core profile draws need one bound), a framebuffer
     // with an RGBA8 colour and a 32-bit float depth attachment.
-    GLuint vao = 0, fbo = 0;
+    struct GlNames {  // deleted on every way out, an exception's included
+        GLuint vao = 0, fbo = 0;
+        ~GlNames() {
+            glDeleteFramebuffers(1, &fbo);
+            glDeleteVertexArrays(1, &vao);
+        }
+    } names;
+    GLuint& vao = names.vao;
+    GLuint& fbo = names.fbo;
     glCreateVertexArrays(1, &vao);
     gv::gl::Texture colour({GL_TEXTURE_2D, GL_RGBA8, size, size, 1, 1, GL_NEAREST, "embedding-colour"});
     gv::gl::Texture depth({GL_TEXTURE_2D, GL_DEPTH_COMPONENT32F, size, size, 1, 1, GL_NEAREST, "embedding-depth"});
@@ -158,8 +166,6 @@ int run(const std::string& outPath, int size) {
 
     gv::writePng(outPath, gv::readTexture(colour));
     std::printf("embedding: wrote %s (%dx%d)\n", outPath.c_str(), size, size);
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteVertexArrays(1, &vao);
     return stats.converged ? 0 : 1;
 }
 

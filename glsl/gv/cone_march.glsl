@@ -229,11 +229,16 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.steps = 0u;
     r.visits = 0u;
     r.nodeVisits = 0u;
-    // A shader compiled with another volume's defines (or an older set) would read these pools
-    // with the wrong layout or shading: it draws nothing and leaves its hash for the volume,
-    // whose endFrame names both (gv::Volume::glslDefines()). One uniform compare per march.
+    // A shader compiled with another volume's defines (or an older set), or drawn while another
+    // volume's pools are bound, would read them with the wrong layout or shading: it draws
+    // nothing and leaves its hash (never 0, which means "none") for the volume, whose next pass
+    // names both (gv::Volume::glslDefines()). One uniform compare per march. A GV_NO_FEEDBACK
+    // shader that declares its own pools (GV_USER_POOLS) may have no writable request block:
+    // it only draws nothing.
     if (gv_defines_check.x != GV_DEFINES_HASH) {
-        gv_requests[GV_REQUEST_DEFINES_WORD] = GV_DEFINES_HASH;
+#if !defined(GV_NO_FEEDBACK) || !defined(GV_USER_POOLS)
+        gv_requests[GV_REQUEST_DEFINES_WORD] = max(GV_DEFINES_HASH, 1u);
+#endif
         return r;
     }
     vec3 invDir = 1.0 / ray.dir;

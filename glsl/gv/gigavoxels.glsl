@@ -4,8 +4,9 @@
 // ---- Configuration (define before this include; defaults in gv/config.glsl) -----------------
 //   Tree shape and pools   GV_BRANCHING, GV_BRICK_SIZE, GV_BRICK_BORDER, GV_CHANNEL_COUNT,
 //                          GV_CHANNELc_FORMAT/OFFSET/WORDS, GV_TILE_COUNT, GV_BRICK_ATLAS,
-//                          GV_ATLAS_BRICKS_X/Y/Z: take them from gv::TreeLayout::glslDefines()
-//                          (ShaderAssembler defines) so they match the Volume.
+//                          GV_ATLAS_BRICKS_X/Y/Z: take them with the shading and their hash
+//                          GV_DEFINES_HASH from gv::Volume::glslDefines() (ShaderAssembler
+//                          defines) so they match the Volume; gv/pools.glsl refuses others.
 //   Feedback               GV_NO_FEEDBACK: read-only traversal (no usage stamps, no requests).
 //                          Without it, your draws feed the cache between Volume::beginFrame
 //                          and Volume::endFrame.

@@ -14,7 +14,7 @@
 #define GV_OUT(type) type&
 #else
 #define GV_FUNC
-#define GV_OUT(type) inout type
+#define GV_OUT(type) inout type  // inout, not out: some callers keep a word the op leaves alone
 #endif
 
 // The words of a fresh node from its oracle answer (GV_ANSWER_EMPTY / CONSTANT / DATA, DATA
@@ -39,8 +39,13 @@ GV_FUNC void gv_node_words_for_answer(uint answer, uint constantValue, uint leve
 // A node op (GV_OP_*, operands a and b) applied to a node's words. Each op writes only the
 // words below say (a batch may hold a SET_CHILD and a SET_BRICK of one node, run concurrently
 // on the GPU): store back only those.
-GV_FUNC bool gv_node_op_writes_child_word(uint op) { return op != GV_OP_SET_BRICK; }
-GV_FUNC bool gv_node_op_writes_data_word(uint op) { return op != GV_OP_SET_CHILD; }
+// An op outside the encoding (a corrupt op buffer) writes nothing.
+GV_FUNC bool gv_node_op_writes_child_word(uint op) {
+    return op == GV_OP_SET_CHILD || op == GV_OP_SET_NODE || op == GV_OP_MAKE_CONSTANT;
+}
+GV_FUNC bool gv_node_op_writes_data_word(uint op) {
+    return op == GV_OP_SET_BRICK || op == GV_OP_SET_NODE || op == GV_OP_MAKE_CONSTANT;
+}
 GV_FUNC void gv_apply_node_op(uint op, uint a, uint b, GV_OUT(uint) childWord, GV_OUT(uint) dataWord) {
     if (op == GV_OP_SET_CHILD) {
         childWord = (childWord & GV_NODE_FLAGS_MASK) | a;

@@ -11,7 +11,7 @@ layout(std430, binding = GV_BINDING_STAGING) readonly buffer GvStaging { uint gv
 
 void main() {
     uint job = gl_WorkGroupID.x;
-    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, job * GV_JOB_WORDS + GV_JOB_EXTRA, uint(gv_jobs.length()))
+    GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_JOB, job * GV_JOB_WORDS + GV_JOB_WORDS - 1u, uint(gv_jobs.length()))
     uint slot = gv_jobs[job * GV_JOB_WORDS + GV_JOB_SLOT];
     uint source = gv_jobs[job * GV_JOB_WORDS + GV_JOB_EXTRA];
     GV_BOUNDS_CHECK_RETURN_(GV_BOUNDS_KIND_BRICK_SLOT, slot, GV_BRICK_COUNT)

@@ -38,8 +38,8 @@ public:
         return (requestsReadback_.id() ? requestsReadback_ : requests_).mappedAs<const uint32_t>();
     }
 
-    // The frame block (persistently mapped, write-only for the CPU).
-    FrameUniforms* frameBlock() const { return static_cast<FrameUniforms*>(frameUbo_.mapped()); }
+    // The frame block (persistently mapped, write-only for the CPU: never read through it).
+    FrameUniforms* frameBlock() { return static_cast<FrameUniforms*>(frameUbo_.mapped()); }
 
     bool mapped() const { return mapped_; }
     // CPU producers write bricks straight into the pool (mapped buffer storage).

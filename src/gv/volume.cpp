@@ -95,8 +95,6 @@ uint32_t max3DTextureSize() {
     return uint32_t(std::max(size, 64));
 }
 
-
-
 } // namespace
 
 RenderTarget::RenderTarget(int width, int height)
@@ -234,11 +232,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     // too early counts itself instead of reading whatever is bound.
     {
         FrameUniforms closed{};
-        closed.flags = GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
+        closed.flags = frameFlags_ = GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
         closed.definesCheck = glm::uvec4(definesHash_, 0u, 0u, 0u);
         std::memcpy(pools_->frameBlock(), &closed, sizeof closed);
-        const uint32_t header[GV_REQUEST_HEADER_WORDS] = {0u, layout_.desc.requestCapacity, 0u, 0u};
-        pools_->requests().upload(0, sizeof header, header);
+        resetRequestHeader(GV_REQUEST_HEADER_WORDS);  // the outside-ray counter and the defines word too
         bindPools();
     }
     gl::checkGlError("Volume creation");
@@ -260,6 +257,11 @@ void Volume::bindPools() const {
 }
 
 std::vector<uint32_t> Volume::readBrick(SlotId slot, uint32_t channel) const { return pools_->readBrick(slot.index, channel); }
+const gl::Buffer& Volume::nodePool() const { return pools_->nodes(); }
+const gl::Buffer& Volume::brickPool() const { return pools_->bricks(); }
+const gl::Texture& Volume::atlas(uint32_t channel) const { return pools_->atlas(channel); }
+uint32_t Volume::lastUsedFrame(SlotId slot) const { return pools_->usageCpu()[layout_.tileCount + slot.index]; }
+uint32_t Volume::lastUsedFrame(TileId tile) const { return pools_->usageCpu()[tile.index]; }
 
 // The root is classified once: its node word says whether it has data at all.
 void Volume::initRoot() {
@@ -366,7 +368,6 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
     logDebug("invalidate: " + std::to_string(bricksDropped) + " bricks and " + std::to_string(subtreesDropped) +
              " subtrees dropped" + (reclassifyRoot ? ", root classified again" : ""));
 }
-
 
 gl::Defines Volume::renderDefines() const {
     gl::Defines d = glslDefines();
@@ -907,11 +908,17 @@ void Volume::noteShortfall(const CacheStats& cs) {
 // and makes each ray made on it count itself (GV_FRAME_FLAG_CLOSED). Only the flags word changes, so
 // a GV_NO_FEEDBACK shader still draws the last frame's camera.
 void Volume::closeFrameBlock() {
-    uint8_t* block = reinterpret_cast<uint8_t*>(pools_->frameBlock());
-    uint32_t flags = 0;
-    std::memcpy(&flags, block + offsetof(FrameUniforms, flags), 4);
-    flags |= GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
-    std::memcpy(block + offsetof(FrameUniforms, flags), &flags, 4);
+    // From the CPU's copy: the mapping is write-only (and write-combined) for the CPU.
+    frameFlags_ |= GV_FRAME_FLAG_NO_FEEDBACK | GV_FRAME_FLAG_CLOSED;
+    std::memcpy(reinterpret_cast<uint8_t*>(pools_->frameBlock()) + offsetof(FrameUniforms, flags), &frameFlags_, 4);
+}
+
+// The first `words` words of the request header: no requests, the capacity, no truncated rays,
+// then zeros.
+void Volume::resetRequestHeader(uint32_t words) {
+    uint32_t header[GV_REQUEST_HEADER_WORDS] = {};
+    header[1] = layout_.desc.requestCapacity;
+    pools_->requests().upload(0, size_t(words) * 4, header);
 }
 
 // A march whose GV_DEFINES_HASH is not this volume's left its hash in the request header (since
@@ -926,10 +933,11 @@ void Volume::checkShaderDefines() {
     std::snprintf(hashes, sizeof hashes, "0x%08X, but this volume's is 0x%08X", unsigned(compiled), unsigned(definesHash_));
     throw Error(ErrorCode::BadArgument,
                 std::string("volume: a shader marched this volume's pools with GV_DEFINES_HASH ") + hashes +
-                    ": it was compiled with another volume's defines (or with defines from before a change), so its "
-                    "rays would misread the pools and drew nothing. Compile it with this volume's "
-                    "Volume::glslDefines() (docs/glsl-api.md, Defines), one program per volume where their "
-                    "layouts or shading differ");
+                    ": it was compiled with another volume's defines (or with defines from before a change), or "
+                    "drawn while this volume's pools were bound in place of its own volume's (another volume's "
+                    "beginFrame or bindPools came last), so its rays would misread the pools and drew nothing. "
+                    "Compile it with the Volume::glslDefines() of the volume it draws, and draw it between that "
+                    "volume's beginFrame and endFrame (docs/glsl-api.md, Defines)");
 }
 
 // Moves the rays counted outside a frame into `stats`; the first time, says what happened.
@@ -993,14 +1001,14 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     fence_.insert();
     waitForGpu("work queued before the render pass");
     std::memcpy(pools_->frameBlock(), &u, sizeof u);
+    frameFlags_ = u.flags;
     // Rays made on the closed frame block since the last pass (user draws outside
     // beginFrame/endFrame): counted by the shaders, reported by this frame's stats.
     uint32_t outside = 0;
     glGetNamedBufferSubData(pools_->requests().id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
     raysOutsideFrame_ += outside;
     // Words 0..3 only: a defines mismatch reported since the last pass stays for checkShaderDefines.
-    const uint32_t header[GV_REQUEST_OUTSIDE_WORD + 1] = {0u, layout_.desc.requestCapacity, 0u, 0u};
-    pools_->requests().upload(0, sizeof header, header);
+    resetRequestHeader(GV_REQUEST_OUTSIDE_WORD + 1);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }

@@ -11,7 +11,6 @@
 
 #include "gv/cache_manager.hpp"
 #include "gv/frame_uniforms.hpp"
-#include "gv/gpu_pools.hpp"
 #include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
 #include "gv/producer.hpp"
@@ -29,6 +28,9 @@
 #include <vector>
 
 namespace gv {
+
+class GpuPools;  // gv/gpu_pools.hpp: the tree's GPU memory
+
 
 class WorkerPool;
 
@@ -328,9 +330,9 @@ public:
 
     // Raw pools, for users binding them in their own shaders (gv/pools.glsl bindings).
     void bindPools() const;
-    const gl::Buffer& nodePool() const { return pools_->nodes(); }
-    const gl::Buffer& brickPool() const { return pools_->bricks(); }                 // Buffer storage only
-    const gl::Texture& atlas(uint32_t channel) const { return pools_->atlas(channel); }  // Atlas storage only
+    const gl::Buffer& nodePool() const;
+    const gl::Buffer& brickPool() const;                 // Buffer storage only
+    const gl::Texture& atlas(uint32_t channel) const;    // Atlas storage only
     // One brick of one channel as packed words (the layout of buffer storage, R16F two voxels a
     // word), whatever the storage (test and tool use; stalls).
     std::vector<uint32_t> readBrick(SlotId slot, uint32_t channel) const;
@@ -344,8 +346,8 @@ public:
     NodeBox nodeBox(NodeId node) const;
     // Last frame in which rays used a brick slot / node tile (for an "age of bricks" display).
     // (Valid for indices below CacheManager::tileEnd / slotEnd.)
-    uint32_t lastUsedFrame(SlotId slot) const { return pools_->usageCpu()[layout_.tileCount + slot.index]; }
-    uint32_t lastUsedFrame(TileId tile) const { return pools_->usageCpu()[tile.index]; }
+    uint32_t lastUsedFrame(SlotId slot) const;
+    uint32_t lastUsedFrame(TileId tile) const;
 
 private:
     struct Op { uint32_t node, op, a, b; };
@@ -444,6 +446,8 @@ private:
     void collectBounds(FrameStats* stats);
     void noteShortfall(const CacheStats& cs);
     void closeFrameBlock();
+    void resetRequestHeader(uint32_t words);
+    uint32_t frameFlags_ = 0;        // the CPU's copy of the frame block's gv_flags
     void reportOutsideRays(FrameStats& stats);
     bool hostOpInBounds(const Op& op);
     void recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit);

@@ -30,6 +30,15 @@ TEST_CASE("node words: each node op writes its own word and keeps the rest") {
     CHECK(y == 0xAABBCCDDu);
     CHECK(gv_node_op_writes_child_word(GV_OP_MAKE_CONSTANT));
     CHECK(gv_node_op_writes_data_word(GV_OP_MAKE_CONSTANT));
+
+    // An op outside the encoding (a corrupt op buffer) changes and writes nothing: the GPU stores
+    // back only the words an op writes, and a concurrent op of the batch may own the other.
+    x = child, y = data;
+    gv_apply_node_op(GV_OP_MAKE_CONSTANT + 1u, 1u, 2u, x, y);
+    CHECK(x == child);
+    CHECK(y == data);
+    CHECK_FALSE(gv_node_op_writes_child_word(GV_OP_MAKE_CONSTANT + 1u));
+    CHECK_FALSE(gv_node_op_writes_data_word(GV_OP_MAKE_CONSTANT + 1u));
 }
 
 TEST_CASE("node words: oracle answers become the words of a fresh node") {

@@ -448,13 +448,14 @@ TEST_CASE("bounds check: off by default, and then compiled out of the shaders") 
         CHECK(glGetProgramResourceIndex(checked, GL_SHADER_STORAGE_BLOCK, "GvBounds") != GL_INVALID_INDEX);
     }
     // Checking without the pool sizes is a compile error that says what to do.
-    gv::gl::Defines incomplete = volume.layout().glslDefines();
+    gv::gl::Defines incomplete = off;  // the volume's defines, GV_DEFINES_HASH included
     incomplete.emplace_back("GV_CHECK_BOUNDS", "1");
     try {
         cache.compute("gv/render.comp", incomplete);
         FAIL("GV_CHECK_BOUNDS without GV_BRICK_COUNT compiled");
     } catch (const std::exception& e) {
         MESSAGE(std::string(e.what()));
+        CHECK(std::string(e.what()).find("GV_BRICK_COUNT") != std::string::npos);
         CHECK(std::string(e.what()).find("Volume::glslDefines") != std::string::npos);
     }
 }

@@ -295,38 +295,68 @@ TEST_CASE("fragment: a shader without its volume's defines does not compile, and
     gv::Volume storedTwin(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
     CHECK(storedTwin.definesHash() == stored.definesHash());
 
-    // At run time: the gradient volume's program drawn in the stored volume's frame.
+    // At run time, on both pool placements (the report is read from the mapped pool or from its
+    // device-local readback): the gradient volume's program drawn in the stored volume's frame.
     gv::gl::Program forGradient = build(gradient.glslDefines());
-    gv::gl::Program forStored = build(stored.glslDefines());
-    gvtest::FullScreenPass pass(size, size);
-    stored.beginFrame(testCamera(), size, size);
-    pass.draw(forGradient);
-    try {
-        stored.endFrame();
-        FAIL("a shader compiled for another volume drew without an error");
-    } catch (const gv::Error& e) {
-        const std::string m = e.what();
-        MESSAGE(m);
-        char compiled[16], own[16];
-        std::snprintf(compiled, sizeof compiled, "0x%08X", unsigned(gradient.definesHash()));
-        std::snprintf(own, sizeof own, "0x%08X", unsigned(stored.definesHash()));
-        CHECK(m.find(std::string("GV_DEFINES_HASH ") + compiled) != std::string::npos);
-        CHECK(m.find(std::string("this volume's is ") + own) != std::string::npos);
-        CHECK(m.find("Compile it with this volume's Volume::glslDefines()") != std::string::npos);
-    }
-    CHECK(maxAlpha(pass.image()) == 0);  // nothing was drawn with the wrong layout
+    gv::gl::Defines gradientView = gradient.glslDefines();
+    gradientView.emplace_back("GV_NO_FEEDBACK", "1");
+    gv::gl::Program forGradientView = build(gradientView);
+    for (const gv::PoolPlacement placement : {gv::PoolPlacement::Mapped, gv::PoolPlacement::DeviceLocal}) {
+        CAPTURE(int(placement));
+        gv::VolumeDesc volumeDesc = sphereDesc();
+        volumeDesc.tree.placement = placement;
+        gv::Volume volume(volumeDesc, std::make_shared<gvexample::SphereGpuProducer>());
+        REQUIRE(volume.definesHash() == storedTwin.definesHash());  // placement is not in the defines
+        gv::gl::Program forVolume = build(volume.glslDefines());
+        gvtest::FullScreenPass pass(size, size);
+        // First the right program, until the view is complete: it draws the sphere.
+        gv::FrameStats s;
+        for (int frames = 0; frames < 200 && !s.converged; ++frames) {
+            volume.beginFrame(testCamera(), size, size);
+            pass.clear();
+            pass.draw(forVolume);
+            s = volume.endFrame();
+        }
+        REQUIRE(s.converged);
+        REQUIRE(maxAlpha(pass.image()) > 0);
 
-    // Reported once; the right program then converges and draws, with no error.
-    gv::FrameStats s;
-    for (int frames = 0; frames < 200 && !s.converged; ++frames) {
-        stored.beginFrame(testCamera(), size, size);
-        pass.draw(forStored);
-        s = stored.endFrame();
+        // Then the other volume's program over the same, complete cache: nothing, and an error.
+        volume.beginFrame(testCamera(), size, size);
+        pass.clear();
+        pass.draw(forGradient);
+        try {
+            volume.endFrame();
+            FAIL("a shader compiled for another volume drew without an error");
+        } catch (const gv::Error& e) {
+            const std::string m = e.what();
+            char compiled[16], own[16];
+            std::snprintf(compiled, sizeof compiled, "0x%08X", unsigned(gradient.definesHash()));
+            std::snprintf(own, sizeof own, "0x%08X", unsigned(volume.definesHash()));
+            CHECK(m.find(std::string("GV_DEFINES_HASH ") + compiled) != std::string::npos);
+            CHECK(m.find(std::string("this volume's is ") + own) != std::string::npos);
+            CHECK(m.find("Compile it with the Volume::glslDefines() of the volume it draws") != std::string::npos);
+        }
+        CHECK(maxAlpha(pass.image()) == 0);  // the sphere is cached: only the check kept it out
+
+        // Reported once: the right program draws again with no error.
+        volume.beginFrame(testCamera(), size, size);
+        pass.clear();
+        pass.draw(forVolume);
+        CHECK_NOTHROW(volume.endFrame());
+        CHECK(maxAlpha(pass.image()) > 0);
+
+        // A GV_NO_FEEDBACK view of the wrong volume outside any frame: the next frame reports it.
+        volume.bindPools();
+        pass.clear();
+        pass.draw(forGradientView);
+        CHECK(maxAlpha(pass.image()) == 0);
+        volume.beginFrame(testCamera(), size, size);
+        CHECK_THROWS_WITH_AS(volume.endFrame(), doctest::Contains("GV_DEFINES_HASH"), gv::Error);
+
+        // A twin volume (same desc but the placement, same hash) draws with the same program.
+        storedTwin.beginFrame(testCamera(), size, size);
+        pass.clear();
+        pass.draw(forVolume);
+        CHECK_NOTHROW(storedTwin.endFrame());
     }
-    CHECK(s.converged);
-    CHECK(maxAlpha(pass.image()) > 0);
-    // A twin volume (same desc, same hash) draws with the same program.
-    storedTwin.beginFrame(testCamera(), size, size);
-    pass.draw(forStored);
-    CHECK_NOTHROW(storedTwin.endFrame());
 }

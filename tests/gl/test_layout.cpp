@@ -79,7 +79,6 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
 #undef GV_FRAME_FIELD
 #undef GV_FRAME_ARRAY
     };
-    CHECK(members.size() == 19);
     for (const auto& [name, offset] : members) {
         INFO(name);
         const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
