@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 
 int main(int argc, char** argv) {
@@ -51,11 +50,11 @@ int main(int argc, char** argv) {
              return std::string();
          }},
     };
+    gvexample::ExampleOptions defaults;
+    defaults.maxDepth = 14;  // 131072^3 virtual voxels
     gvexample::ExampleOptions options = gvexample::parseOptions(
-        argc, argv, "03-mandelbulb", "the Mandelbulb from its distance estimate, GPU producer, gradient normals", extras);
-    bool depthGiven = false;
-    for (int i = 1; i < argc; ++i) depthGiven = depthGiven || std::strcmp(argv[i], "--max-depth") == 0;
-    if (!depthGiven) options.maxDepth = 14;  // 131072^3 virtual voxels
+        argc, argv, "03-mandelbulb", "the Mandelbulb from its distance estimate, GPU producer, gradient normals", extras,
+        defaults);
     if (zoom && options.frames == 0) options.frames = 120;
     // A fly-in is an animation: one render and one production round per frame, missing detail
     // drawn from coarser levels meanwhile (--mode quality converges every frame instead).

@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -75,16 +74,12 @@ int main(int argc, char** argv) {
              return std::string();
          }},
     };
+    gvexample::ExampleOptions defaults;
+    defaults.elevation = 28.0f;  // see the plinth's top
+    defaults.distance = 2.7f;
     gvexample::ExampleOptions options = gvexample::parseOptions(
         argc, argv, "05-csg-scene", "a CSG scene of signed-distance primitives, GPU producer, edits by invalidation",
-        extras);
-    auto given = [&](const char* flag) {
-        for (int i = 1; i < argc; ++i)
-            if (std::strcmp(argv[i], flag) == 0) return true;
-        return false;
-    };
-    if (!given("--elevation")) options.elevation = 28.0f;  // see the plinth's top
-    if (!given("--distance")) options.distance = 2.7f;
+        extras, defaults);
     // Headless (or no display to open a window on): the first frame, then 24 edits.
     if (edit && options.frames == 0 && (options.headless || !std::getenv("DISPLAY"))) options.frames = 25;
 

@@ -47,11 +47,10 @@ int main(int argc, char** argv) {
         {"--unlit", "", "no gradient shading", [&](const std::string&) { lit = false; return std::string(); }},
         {"--spin", "DEG", "turn the camera by DEG per frame", gvexample::numberInto(spin, -360, 360)},
     };
-    gvexample::ExampleOptions options =
-        gvexample::parseOptions(argc, argv, "06-volume-viewer", "real volume data (NIfTI, NRRD, brick files) streamed from disk", extras);
-    bool distanceGiven = false;
-    for (int i = 1; i < argc; ++i) distanceGiven = distanceGiven || std::string(argv[i]) == "--distance";
-    if (!distanceGiven) options.distance = 4.4f;  // the whole head in view
+    gvexample::ExampleOptions defaults;
+    defaults.distance = 4.4f;  // the whole head in view
+    gvexample::ExampleOptions options = gvexample::parseOptions(
+        argc, argv, "06-volume-viewer", "real volume data (NIfTI, NRRD, brick files) streamed from disk", extras, defaults);
     if (volumePath.empty()) {
         std::fprintf(stderr, "gv-06-volume-viewer: no --volume given and the MRI template is not installed "
                              "(install the Debian package mricron-data, or pass --volume FILE)\n");

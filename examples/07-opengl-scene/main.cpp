@@ -22,7 +22,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -48,16 +47,13 @@ int main(int argc, char** argv) {
              return std::string();
          }},
     };
-    gvexample::ExampleOptions options = gvexample::parseOptions(
-        argc, argv, "07-opengl-scene", "a GigaVoxels sphere in a lit OpenGL scene, composited by depth both ways", extras);
     // Step back and up a little from the harness's defaults, so the whole ring and the floor show.
-    bool distanceGiven = false, elevationGiven = false;
-    for (int i = 1; i < argc; ++i) {
-        distanceGiven = distanceGiven || std::strcmp(argv[i], "--distance") == 0;
-        elevationGiven = elevationGiven || std::strcmp(argv[i], "--elevation") == 0;
-    }
-    if (!distanceGiven) options.distance = gvexample::OpenGlScene::kDistance;
-    if (!elevationGiven) options.elevation = gvexample::OpenGlScene::kElevation;
+    gvexample::ExampleOptions defaults;
+    defaults.distance = gvexample::OpenGlScene::kDistance;
+    defaults.elevation = gvexample::OpenGlScene::kElevation;
+    gvexample::ExampleOptions options = gvexample::parseOptions(
+        argc, argv, "07-opengl-scene", "a GigaVoxels sphere in a lit OpenGL scene, composited by depth both ways", extras,
+        defaults);
 
     std::unique_ptr<gvexample::OpenGlScene> scenes[2];
     std::unique_ptr<gvexample::Framebuffer> split;

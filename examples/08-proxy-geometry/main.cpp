@@ -28,7 +28,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -56,11 +55,10 @@ int main(int argc, char** argv) {
         {"--spin", "DEG", "rotation added per frame (default 0 headless, 0.5 in a window)", number(spin, -360, 360)},
         {"--clip", "S", "box: a clip box of side S (0.2-1) of the volume's, rotating the other way", number(clip, 0.2, 1.0)},
     };
+    gvexample::ExampleOptions defaults;
+    defaults.distance = gvexample::ProxyDemo::kDistance;
     gvexample::ExampleOptions options = gvexample::parseOptions(
-        argc, argv, "08-proxy-geometry", "proxy boxes, depth-peeled mesh proxies and clip layers", extras);
-    bool distanceGiven = false;
-    for (int i = 1; i < argc; ++i) distanceGiven = distanceGiven || std::strcmp(argv[i], "--distance") == 0;
-    if (!distanceGiven) options.distance = gvexample::ProxyDemo::kDistance;
+        argc, argv, "08-proxy-geometry", "proxy boxes, depth-peeled mesh proxies and clip layers", extras, defaults);
 
     using gvexample::ProxyDemo;
     const gv::TransferFunction embers = ProxyDemo::embers(), glass = ProxyDemo::glass();

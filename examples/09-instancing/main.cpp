@@ -24,7 +24,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,15 +50,11 @@ int main(int argc, char** argv) {
         {"--season", "S", "every tree's season, 0 summer .. 1 autumn (default: each its own)",
          gvexample::numberInto(season, 0, 1)},
     };
-    gvexample::ExampleOptions options =
-        gvexample::parseOptions(argc, argv, "09-instancing", "many instances of one volume, two objects in one cache", extras);
-    auto given = [&](const char* flag) {
-        for (int i = 1; i < argc; ++i)
-            if (std::strcmp(argv[i], flag) == 0) return true;
-        return false;
-    };
-    if (!given("--distance")) options.distance = 5.5f;
-    if (!given("--elevation")) options.elevation = 24.0f;
+    gvexample::ExampleOptions defaults;
+    defaults.distance = 5.5f;
+    defaults.elevation = 24.0f;
+    gvexample::ExampleOptions options = gvexample::parseOptions(
+        argc, argv, "09-instancing", "many instances of one volume, two objects in one cache", extras, defaults);
 
     const float extent = 2.2f;  // the forest covers the ground square [-extent, extent]^2
     std::unique_ptr<gvexample::ProxyVolumeProgram> proxy;

@@ -85,8 +85,8 @@ std::function<std::string(const std::string&)> numberInto(float& target, double 
 }
 
 ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
-                            const std::vector<ExtraOption>& extras) {
-    ExampleOptions o;
+                            const std::vector<ExtraOption>& extras, const ExampleOptions& defaults) {
+    ExampleOptions o = defaults;
     o.name = name;
     auto value = [&](int& i) -> std::string {
         if (i + 1 >= argc) usageError(name, std::string(argv[i]) + " needs a value");
@@ -110,12 +110,14 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         const std::string a = argv[i];
         if (a == "--help" || a == "-h") {
             std::printf("gv-%s: %s\n\nOptions:\n"
-                        "  --headless  --frames N  --out FILE.png  --width W  --height H\n"
-                        "  --max-depth D (1-%u)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
-                        "  --azimuth DEG  --elevation DEG  --distance R  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
+                        "  --headless  --frames N  --out FILE.png  --width W (default %d)  --height H (default %d)\n"
+                        "  --max-depth D (1-%u, default %u)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
+                        "  --azimuth DEG (default %g)  --elevation DEG (default %g)  --distance R (default %g)\n"
+                        "  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
                         "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n"
                         "  --cut NX,NY,NZ,D (repeatable, up to 6: cut away the world half-space n.p > D)\n",
-                        name.c_str(), summary.c_str(), gv::maxTreeDepth());
+                        name.c_str(), summary.c_str(), defaults.width, defaults.height, gv::maxTreeDepth(),
+                        defaults.maxDepth, double(defaults.azimuth), double(defaults.elevation), double(defaults.distance));
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
                 std::printf("  %s%s%s  %s\n", e.flag.c_str(), e.valueName.empty() ? "" : " ", e.valueName.c_str(), e.help.c_str());

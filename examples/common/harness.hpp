@@ -57,10 +57,11 @@ struct ExtraOption {
     std::function<std::string(const std::string& value)> parse;
 };
 
-// Parses argv; prints usage and exits on --help; exits with status 2 and a message naming the
-// option on a bad one.
+// Parses argv over `defaults` (an example's own camera, depth, ...: what --help prints as the
+// default, and what holds where the option is not given); prints usage and exits on --help;
+// exits with status 2 and a message naming the option on a bad one.
 ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
-                            const std::vector<ExtraOption>& extras = {});
+                            const std::vector<ExtraOption>& extras = {}, const ExampleOptions& defaults = {});
 // Number parsing for ExtraOption::parse: "" on success, else a message naming the range. NaN and
 // infinities are refused (they are outside every range).
 std::string parseNumber(const std::string& value, double lo, double hi, double& out);
