@@ -59,7 +59,7 @@ GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
 GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
 GV_CONST GV_REQUEST_HEADER_WORDS = 8u;  // count, capacity, truncated rays, rays made outside a frame, defines mismatch, 3 reserved (32 bytes)
 GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
-GV_CONST GV_REQUEST_OUTSIDE_WORD = 3u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED); kept across frames until the next beginFrame reads it
+GV_CONST GV_REQUEST_OUTSIDE_WORD = 3u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED): a counter that runs on; the host reads its growth after each pass
 GV_CONST GV_REQUEST_DEFINES_WORD = 4u;  // GV_DEFINES_HASH of a shader that marched with another volume's frame block (0: none); kept until the host reads it
 GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
 

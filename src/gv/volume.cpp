@@ -1002,13 +1002,9 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     waitForGpu("work queued before the render pass");
     std::memcpy(pools_->frameBlock(), &u, sizeof u);
     frameFlags_ = u.flags;
-    // Rays made on the closed frame block since the last pass (user draws outside
-    // beginFrame/endFrame): counted by the shaders, reported by this frame's stats.
-    uint32_t outside = 0;
-    glGetNamedBufferSubData(pools_->requests().id(), GLintptr(GV_REQUEST_OUTSIDE_WORD * 4), 4, &outside);
-    raysOutsideFrame_ += outside;
-    // Words 0..3 only: a defines mismatch reported since the last pass stays for checkShaderDefines.
-    resetRequestHeader(GV_REQUEST_OUTSIDE_WORD + 1);
+    // Words 0..2 only: the outside-ray counter runs on (finishFeedback reads how far), and a
+    // defines mismatch reported since the last pass stays for checkShaderDefines.
+    resetRequestHeader(GV_REQUEST_OUTSIDE_WORD);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
@@ -1020,6 +1016,12 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
     waitForGpu(what);
     gl::checkGlError(what);
     closeFrameBlock();
+    // Rays made on the closed frame block before this pass (user draws outside beginFrame /
+    // endFrame) counted themselves in a word that only runs on: what it gained since the last
+    // look, reported by this frame's stats. From the feedback just read, with no extra readback.
+    const uint32_t outside = pools_->requestsCpu()[GV_REQUEST_OUTSIDE_WORD];
+    raysOutsideFrame_ += uint32_t(outside - outsideSeen_);  // wraps like the counter
+    outsideSeen_ = outside;
     checkShaderDefines();
     if (productionQueryPending_) {  // the previous round's production, done before this pass
         GLuint64 productionNs = 0;

@@ -432,6 +432,7 @@ private:
     bool checkBounds_ = false;
     CacheShortfall shortfall_;
     uint64_t raysOutsideFrame_ = 0;  // counted by the shaders while no frame was open
+    uint32_t outsideSeen_ = 0;       // the shaders' outside-ray counter at the last pass
     bool warnedOutside_ = false;
     uint32_t definesHash_ = 0;       // GV_DEFINES_HASH: of glslDefines() without it (never 0)
     gl::Defines definesWithoutHash() const;

@@ -217,7 +217,11 @@ TEST_CASE("fragment: a draw outside beginFrame/endFrame is counted and reported 
     // Such a draw gave a black or stale image and no message.
     GV_REQUIRE_CONTEXT();
     const int size = 64;
-    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    // The counter is read from the mapped pool, or from its device-local readback.
+    gv::VolumeDesc desc = sphereDesc();
+    SUBCASE("mapped pools") { desc.tree.placement = gv::PoolPlacement::Mapped; }
+    SUBCASE("device-local pools") { desc.tree.placement = gv::PoolPlacement::DeviceLocal; }
+    gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
     gv::gl::ShaderAssembler& assembler = gvtest::assembler();
     gv::gl::Program feedback = gv::gl::buildGraphicsProgram(
         assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume_feedback.frag", volume.glslDefines()));
