@@ -20,6 +20,10 @@ GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
     // makes is counted, so that the next frame reports it (FrameStats::raysOutsideFrame) instead
     // of a silent image of stale or missing data. Shaders that mean it define GV_NO_FEEDBACK.
     if ((gv_flags & GV_FRAME_FLAG_CLOSED) != 0u) atomicAdd(gv_requests[GV_REQUEST_OUTSIDE_WORD], 1u);
+    // In a frame: the frame made a ray (FrameStats::raysMade), so that a draw that covered no
+    // pixel (a 0 x 0 viewport) is told from a frame that had nothing left to ask for. Read
+    // first: one store per frame in the end, not one per ray.
+    else if (gv_requests[GV_REQUEST_RAYS_WORD] == 0u) gv_requests[GV_REQUEST_RAYS_WORD] = 1u;
 #endif
     GvRay ray;
     ray.origin = origin;

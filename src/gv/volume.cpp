@@ -798,6 +798,13 @@ FrameStats Volume::endFrame() {
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     finishFeedback(stats, "the frame's draws");
     reportOutsideRays(stats);
+    if (!stats.raysMade && !warnedNoRays_) {
+        logWarning("volume: the draws between beginFrame and endFrame made no ray, so they asked for nothing and the frame "
+                   "counts as converged: they covered no pixel. Set glViewport to the width x height given to beginFrame "
+                   "(a fresh EGL context without a surface has a 0 x 0 viewport) and bind your framebuffer before drawing; "
+                   "a volume out of view makes no ray either (warned once; FrameStats::raysMade)");
+        warnedNoRays_ = true;
+    }
     stats.renderMs = nowMs() - externalStart_;
     feedbackRound(externalOptions_, stats);
     stats.tilesUsed = cache_->stats().tilesUsed;
@@ -1005,6 +1012,8 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     // Words 0..2 only: the outside-ray counter runs on (finishFeedback reads how far), and a
     // defines mismatch reported since the last pass stays for checkShaderDefines.
     resetRequestHeader(GV_REQUEST_OUTSIDE_WORD);
+    const uint32_t noRayYet = 0u;
+    pools_->requests().upload(GV_REQUEST_RAYS_WORD * 4, 4, &noRayYet);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
@@ -1022,6 +1031,7 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
     const uint32_t outside = pools_->requestsCpu()[GV_REQUEST_OUTSIDE_WORD];
     raysOutsideFrame_ += uint32_t(outside - outsideSeen_);  // wraps like the counter
     outsideSeen_ = outside;
+    stats.raysMade = pools_->requestsCpu()[GV_REQUEST_RAYS_WORD] != 0u;
     checkShaderDefines();
     if (productionQueryPending_) {  // the previous round's production, done before this pass
         GLuint64 productionNs = 0;

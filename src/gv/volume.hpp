@@ -156,6 +156,11 @@ struct FrameStats {
     // drew stale or missing data. Logged once; debug builds throw instead. Shaders that draw the
     // cache on purpose define GV_NO_FEEDBACK and are not counted.
     uint64_t raysOutsideFrame = 0;
+    // The last pass made at least one ray (gv_ray and the functions built on it, GV_NO_FEEDBACK
+    // shaders excepted). False after beginFrame/endFrame means the draws covered no pixel - no
+    // glViewport set, another framebuffer bound, a proxy out of view - so nothing was asked for
+    // and `converged` says only that; the volume warns once.
+    bool raysMade = false;
     // Sums over the rounds of this call (see CacheStats for the meaning of each).
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
@@ -433,6 +438,7 @@ private:
     CacheShortfall shortfall_;
     uint64_t raysOutsideFrame_ = 0;  // counted by the shaders while no frame was open
     uint32_t outsideSeen_ = 0;       // the shaders' outside-ray counter at the last pass
+    bool warnedNoRays_ = false;
     bool warnedOutside_ = false;
     uint32_t definesHash_ = 0;       // GV_DEFINES_HASH: of glslDefines() without it (never 0)
     gl::Defines definesWithoutHash() const;

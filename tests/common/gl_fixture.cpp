@@ -90,9 +90,9 @@ void FullScreenPass::clear() {
     glClearNamedFramebufferfv(fbo_, GL_COLOR, 0, transparent);
 }
 
-void FullScreenPass::draw(const gv::gl::Program& program) {
+void FullScreenPass::draw(const gv::gl::Program& program, bool setViewport) {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    glViewport(0, 0, width_, height_);
+    if (setViewport) glViewport(0, 0, width_, height_);
     glBindVertexArray(vao_);
     program.use();
     glDrawArrays(GL_TRIANGLES, 0, 3);

@@ -30,9 +30,10 @@ public:
     FullScreenPass& operator=(const FullScreenPass&) = delete;
 
     void clear();
-    // Binds the framebuffer, viewport and vertex array, uses `program` and draws 3 vertices;
+    // Binds the framebuffer, viewport (unless `setViewport` is false: a test of what a draw
+    // with the caller's viewport does) and vertex array, uses `program` and draws 3 vertices;
     // the default framebuffer is bound again after it.
-    void draw(const gv::gl::Program& program);
+    void draw(const gv::gl::Program& program, bool setViewport = true);
     gv::Image image() const { return gv::readTexture(colour_); }
 
 private:

@@ -364,3 +364,43 @@ TEST_CASE("fragment: a shader without its volume's defines does not compile, and
         CHECK_NOTHROW(storedTwin.endFrame());
     }
 }
+
+TEST_CASE("fragment: a frame whose draws cover no pixel says it made no ray and warns once, naming glViewport") {
+    // A fresh EGL context without a surface has a 0 x 0 viewport: a user's draw then made no
+    // fragment, asked for nothing, and the documented loop stopped at once on `converged` with
+    // an empty image and no message.
+    GV_REQUIRE_CONTEXT();
+    const int size = 64;
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleFile("user_volume_feedback.frag", volume.glslDefines()));
+    gvtest::FullScreenPass pass(size, size);
+    std::vector<std::string> warnings;
+    gv::setLogSink([&](gv::LogLevel level, const std::string& m) {
+        if (level == gv::LogLevel::Warning) warnings.push_back(m);
+    });
+    GLint viewport[4] = {};
+    auto emptyFrame = [&] {
+        volume.beginFrame(testCamera(), size, size);
+        glViewport(0, 0, 0, 0);  // what the draw met
+        pass.draw(program, false);
+        return volume.endFrame();
+    };
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    const gv::FrameStats empty = emptyFrame();
+    const gv::FrameStats again = emptyFrame();
+    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+    volume.beginFrame(testCamera(), size, size);
+    pass.draw(program);
+    const gv::FrameStats drawn = volume.endFrame();
+    gv::setLogSink(nullptr);
+    CHECK_FALSE(empty.raysMade);
+    CHECK(empty.converged);  // the trap: nothing asked for
+    CHECK_FALSE(again.raysMade);
+    CHECK(drawn.raysMade);
+    CHECK_FALSE(drawn.converged);  // the first real frame asks for the sphere
+    REQUIRE(warnings.size() == 1);
+    CHECK(warnings[0].find("made no ray") != std::string::npos);
+    CHECK(warnings[0].find("glViewport") != std::string::npos);
+}
