@@ -173,8 +173,11 @@ install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
 # links hold where they are installed.
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-install(FILES examples/embedding/CMakeLists.txt examples/embedding/main.cpp
-        DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/embedding)  # a library-only build installs it too
+# The examples' sources, which the tutorials walk through (their build files are the source
+# tree's, not standalone projects, except the embedding example's); a library-only build
+# installs them too.
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples PATTERN "CMakeLists.txt" EXCLUDE)
+install(FILES examples/embedding/CMakeLists.txt DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/embedding)
 install(EXPORT gigavoxelsCoreTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 install(EXPORT gigavoxelsDataTargets NAMESPACE gigavoxels:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gigavoxels)
 configure_package_config_file(cmake/gigavoxelsConfig.cmake.in
