@@ -1,38 +1,37 @@
-# Numbered examples, one folder and one main.cpp each, sharing examples/common (the CLI and
-# run-loop harness, and the simple-sphere producers that several examples and tests use).
+# Numbered examples, one folder and one main.cpp each, on three libraries:
+#   gv_example_harness  harness/: options, cameras, the Scene description, volume helpers
+#   gv_example_scenes   scenes/: the producers and GL scene helpers examples and tests share
+#                       (their GLSL embedded at build time); no Dear ImGui, no GLFW
+#   gv_example_viewer   viewer/: the viewer (Dear ImGui, GLFW) and runExample, the run loop
+#                       that opens it; what the example programs link
+# gv_examples_common links all three, for programs that need everything.
 set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
-foreach(name IN ITEMS sphere hypertexture mandelbulb hypertexture_variants csg)
+set(GV_SCENE_GLSL sphere hypertexture mandelbulb hypertexture_variants csg gl_scene_mesh gl_scene_composite gl_scene_proxy
+    density_ball forest forest_shade)
+set(GV_SCENE_GLSL_INC)
+foreach(name IN LISTS GV_SCENE_GLSL)
   add_custom_command(
     OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/scenes/${name}.glsl
             -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
-    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
+    DEPENDS scenes/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
+  list(APPEND GV_SCENE_GLSL_INC ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc)
 endforeach()
 
-add_library(gv_examples_common STATIC common/harness.cpp common/sphere.cpp common/hypertexture.cpp common/mandelbulb.cpp
-            common/hypertexture_variants.cpp ${GV_EXAMPLES_GENERATED}/hypertexture_variants.glsl.inc
-            common/csg.cpp ${GV_EXAMPLES_GENERATED}/csg.glsl.inc
-            ${GV_EXAMPLES_GENERATED}/sphere.glsl.inc ${GV_EXAMPLES_GENERATED}/hypertexture.glsl.inc
-            ${GV_EXAMPLES_GENERATED}/mandelbulb.glsl.inc)
-target_include_directories(gv_examples_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common PRIVATE ${GV_EXAMPLES_GENERATED})
-target_link_libraries(gv_examples_common PUBLIC gigavoxels::gigavoxels)
-gv_set_warnings(gv_examples_common)
+add_library(gv_example_harness STATIC harness/harness.cpp)
+target_include_directories(gv_example_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/harness)
+target_link_libraries(gv_example_harness PUBLIC gigavoxels::gigavoxels)
+gv_set_warnings(gv_example_harness)
 
-# GL interop helpers of examples 07-09 (common/gl_scene.hpp: meshes, framebuffers, the voxel
-# composite pass, proxy volumes) and the density ball producer, GLSL embedded like sphere.glsl.
-foreach(name IN ITEMS gl_scene_mesh gl_scene_composite gl_scene_proxy density_ball forest forest_shade)
-  add_custom_command(
-    OUTPUT ${GV_EXAMPLES_GENERATED}/${name}.glsl.inc
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/common/${name}.glsl
-            -DOUTPUT=${GV_EXAMPLES_GENERATED}/${name}.glsl.inc -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
-    DEPENDS common/${name}.glsl ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake ${PROJECT_SOURCE_DIR}/cmake/EmbedCommon.cmake)
-endforeach()
-target_sources(gv_examples_common PRIVATE common/gl_scene.cpp common/density_ball.cpp common/forest.cpp common/volume_scene.cpp
-               ${GV_EXAMPLES_GENERATED}/forest.glsl.inc ${GV_EXAMPLES_GENERATED}/forest_shade.glsl.inc
-               ${GV_EXAMPLES_GENERATED}/gl_scene_mesh.glsl.inc ${GV_EXAMPLES_GENERATED}/gl_scene_composite.glsl.inc
-               ${GV_EXAMPLES_GENERATED}/gl_scene_proxy.glsl.inc ${GV_EXAMPLES_GENERATED}/density_ball.glsl.inc)
+add_library(gv_example_scenes STATIC scenes/sphere.cpp scenes/hypertexture.cpp scenes/hypertexture_variants.cpp
+            scenes/mandelbulb.cpp scenes/csg.cpp scenes/gl_scene.cpp scenes/density_ball.cpp scenes/forest.cpp
+            scenes/volume_scene.cpp scenes/scene_list.cpp ${GV_SCENE_GLSL_INC})
+target_include_directories(gv_example_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenes PRIVATE ${GV_EXAMPLES_GENERATED})
+# The volume viewer's scenes (06) read real data (gigavoxels::data).
+target_link_libraries(gv_example_scenes PUBLIC gv_example_harness gigavoxels::data)
+gv_set_warnings(gv_example_scenes)
 
-# The viewer (common/viewer*.cpp: gv-viewer and the window of every example) draws its panels
+# The viewer (viewer/viewer*.cpp: gv-viewer and the window of every example) draws its panels
 # with Dear ImGui, from Debian's libimgui-dev (a static library with the GLFW and OpenGL 3
 # backends).
 find_path(GV_IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui)
@@ -41,10 +40,16 @@ find_library(GV_STB_LIBRARY stb)  # libstb-dev: stb_truetype and stb_rect_pack f
 if(NOT GV_IMGUI_INCLUDE_DIR OR NOT GV_IMGUI_LIBRARY OR NOT GV_STB_LIBRARY OR NOT GV_HAVE_GLFW)
   message(FATAL_ERROR "The viewer needs Dear ImGui and GLFW: install libimgui-dev and libglfw3-dev (./gv.sh deps)")
 endif()
-target_sources(gv_examples_common PRIVATE common/viewer.cpp common/viewer_input.cpp common/viewer_window.cpp
-               common/scene_list.cpp)
-target_include_directories(gv_examples_common SYSTEM PRIVATE ${GV_IMGUI_INCLUDE_DIR})
-target_link_libraries(gv_examples_common PRIVATE ${GV_IMGUI_LIBRARY} ${GV_STB_LIBRARY} ${CMAKE_DL_LIBS} PUBLIC glfw)
+add_library(gv_example_viewer STATIC viewer/viewer.cpp viewer/viewer_input.cpp viewer/viewer_window.cpp
+            viewer/run_example.cpp)
+target_include_directories(gv_example_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+target_include_directories(gv_example_viewer SYSTEM PRIVATE ${GV_IMGUI_INCLUDE_DIR})
+target_link_libraries(gv_example_viewer PUBLIC gv_example_scenes glfw PRIVATE ${GV_IMGUI_LIBRARY} ${GV_STB_LIBRARY} ${CMAKE_DL_LIBS})
+target_compile_definitions(gv_example_viewer PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
+gv_set_warnings(gv_example_viewer)
+
+add_library(gv_examples_common INTERFACE)
+target_link_libraries(gv_examples_common INTERFACE gv_example_viewer)
 
 function(gv_add_example folder)
   string(REGEX REPLACE "^([0-9]+)-.*" "\\1" number ${folder})
@@ -68,7 +73,6 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(08-proxy-geometry)
   gv_add_example(09-instancing)
 endif()
-target_compile_definitions(gv_examples_common PRIVATE GV_HAVE_GLFW=$<BOOL:${GV_HAVE_GLFW}>)
 
 # The complete minimal program of docs/glsl-api.md (installed with the docs by the top-level
 # CMakeLists.txt and built from there by the consumer test); built here too, so that a change
@@ -91,7 +95,6 @@ endif()
 
 # The volume viewer (06) and its test stream brick files (gigavoxels::data). Its default volume
 # is the ch2 MRI template of the Debian package mricron-data, found where the package put it.
-target_link_libraries(gv_examples_common PUBLIC gigavoxels::data)
 set(GV_DEFAULT_VOLUME "" CACHE FILEPATH "Default volume of 06-volume-viewer and its tests (empty: ch2 of mricron-data)")
 set(default_volume "${GV_DEFAULT_VOLUME}")
 if(NOT default_volume)
@@ -99,7 +102,7 @@ if(NOT default_volume)
   string(REGEX MATCH "[^\n]*/ch2\\.nii\\.gz" default_volume "${GV_MRICRON_FILES}")
 endif()
 if(default_volume)
-  target_compile_definitions(gv_examples_common PUBLIC GV_DEFAULT_VOLUME="${default_volume}")
+  target_compile_definitions(gv_example_scenes PUBLIC GV_DEFAULT_VOLUME="${default_volume}")
   message(STATUS "06-volume-viewer: default volume ${default_volume}")
 else()
   message(STATUS "06-volume-viewer: mricron-data not installed (no default volume; ./gv.sh deps installs it)")

@@ -20,7 +20,9 @@ file(MAKE_DIRECTORY ${GV_TEST_OUTPUT_DIR})
 
 add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp
             common/volume_files.cpp common/field_reference.cpp common/sphere_scene.cpp)
-target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_examples_common doctest::doctest ZLIB::ZLIB)
+# The examples' scenes (producers, GL scene helpers), not their viewer: programs that test the
+# viewer link gv_example_viewer themselves.
+target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_example_scenes doctest::doctest ZLIB::ZLIB)
 target_include_directories(gv_test_common SYSTEM PUBLIC ${GV_NIFTI_INCLUDE_DIR})
 target_include_directories(gv_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gv_test_common PUBLIC
@@ -57,7 +59,7 @@ add_executable(gv_tests_cpu $<TARGET_OBJECTS:gv_test_main>
   cpu/test_brick_file.cpp
   cpu/test_fuzz_corpus.cpp
   fuzz/fuzz_parsers.cpp)
-target_link_libraries(gv_tests_cpu PRIVATE gv_test_common)
+target_link_libraries(gv_tests_cpu PRIVATE gv_test_common gv_example_viewer)
 target_compile_definitions(gv_tests_cpu PRIVATE GV_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 gv_set_warnings(gv_tests_cpu)
 doctest_discover_tests(gv_tests_cpu TEST_PREFIX "cpu/")
@@ -101,7 +103,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_hypertexture.cpp
     gl/test_viewer.cpp
     gl/test_volume_viewer.cpp)
-  target_link_libraries(gv_tests_gl PRIVATE gv_test_common)
+  target_link_libraries(gv_tests_gl PRIVATE gv_test_common gv_example_viewer)
   # test_fragment.cpp compiles the minimal fragment shader of docs/glsl-api.md as printed there.
   target_compile_definitions(gv_tests_gl PRIVATE GV_GLSL_API_DOC="${PROJECT_SOURCE_DIR}/docs/glsl-api.md")
   # test_interop.cpp renders the examples' own scenes (examples/07-opengl-scene/opengl_scene.hpp, ...).
@@ -113,7 +115,7 @@ if(GV_BUILD_GL_TESTS)
   add_executable(gv_tests_gl_sanitize EXCLUDE_FROM_ALL $<TARGET_OBJECTS:gv_test_main> gl/test_context.cpp gl/test_buffers.cpp
     gl/test_shader_gl.cpp gl/test_layout.cpp gl/test_requests.cpp gl/test_sphere.cpp gl/test_fragment.cpp
     gl/test_volume_viewer.cpp)
-  target_link_libraries(gv_tests_gl_sanitize PRIVATE gv_test_common)
+  target_link_libraries(gv_tests_gl_sanitize PRIVATE gv_test_common gv_example_viewer)
   target_compile_definitions(gv_tests_gl_sanitize PRIVATE GV_GLSL_API_DOC="${PROJECT_SOURCE_DIR}/docs/glsl-api.md")
   target_include_directories(gv_tests_gl_sanitize PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl_sanitize)
@@ -129,7 +131,7 @@ if(GV_BUILD_GL_TESTS)
   # llvmpipe a view), deep zooms (float precision) and the producer checking mode, whose findings
   # do not depend on the GL backend. Both backends run the same llvmpipe shaders: a second run would only cost time.
   add_executable(gv_tests_gl_once $<TARGET_OBJECTS:gv_test_main> gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp)
-  target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common)
+  target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common gv_example_viewer)
   target_include_directories(gv_tests_gl_once PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl_once)
   doctest_discover_tests(gv_tests_gl_once TEST_PREFIX "gl-egl/" EXTRA_ARGS --gv-backend=egl

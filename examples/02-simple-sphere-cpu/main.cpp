@@ -1,6 +1,6 @@
 // 02-simple-sphere-cpu: the same sphere as 01, produced by C++ on worker threads.
 //
-// SphereCpuProducer (examples/common/sphere.cpp) fills each brick through gv::BrickVoxels,
+// SphereCpuProducer (examples/scenes/sphere.cpp) fills each brick through gv::BrickVoxels,
 // which points into the mapped staging ring (device-local pools) or straight into the mapped
 // pool; one compute pass per frame scatters staged bricks into place.
 #include "harness.hpp"

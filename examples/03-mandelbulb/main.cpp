@@ -1,7 +1,7 @@
 // 03-mandelbulb: a fractal produced on the GPU from its distance estimate
 // (docs/tutorials/03-mandelbulb.md).
 //
-// The producer (examples/common/mandelbulb.glsl) stores one RGBA8 channel: orbit-trap colour and
+// The producer (examples/scenes/mandelbulb.glsl) stores one RGBA8 channel: orbit-trap colour and
 // an opacity that ramps from 1 on the surface to 0 one voxel outside. Its node oracle answers
 // EMPTY wherever the distance estimate proves that no surface is near, so the space around the
 // bulb costs one node word per region. Normals are not stored: the renderer takes central

@@ -1,7 +1,7 @@
 // 05-csg-scene: a signed-distance CSG scene produced on the GPU, and editing it
 // (docs/tutorials/05-csg-scene.md).
 //
-// The producer (examples/common/csg.glsl) evaluates a scene held in uniforms: five kinds of
+// The producer (examples/scenes/csg.glsl) evaluates a scene held in uniforms: five kinds of
 // primitive combined by union, intersection, subtraction and smooth union. It stores the
 // premultiplied colour (blended across smooth unions) in channel 0 and the field's analytic
 // gradient as the normal in channel 1; its node oracle answers EMPTY or CONSTANT wherever the

@@ -11,7 +11,7 @@
 //                         voxels-first on the right; headless, the agreement of the two images
 //
 // The scene (floor, a cube cutting into the sphere, a ring around it, a ball) is in
-// opengl_scene.hpp; the GL helpers are examples/common/gl_scene.hpp.
+// opengl_scene.hpp; the GL helpers are examples/scenes/gl_scene.hpp.
 #include "gl_scene.hpp"
 #include "harness.hpp"
 #include "opengl_scene.hpp"

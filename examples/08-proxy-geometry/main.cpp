@@ -18,7 +18,7 @@
 //                   intervals, drawn with their own transfer function (a faint glass outside the
 //                   cube, embers inside it) and blended front to back
 //
-// The volume is a density ball (examples/common/density_ball.hpp): an R16F scalar coloured only
+// The volume is a density ball (examples/scenes/density_ball.hpp): an R16F scalar coloured only
 // by transfer functions, so all three layers come from one produced tree.
 #include "density_ball.hpp"
 #include "gl_scene.hpp"

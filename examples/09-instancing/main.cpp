@@ -2,7 +2,7 @@
 // (docs/tutorials/09-instancing.md).
 //
 // A forest: trees and rocks standing on a GL ground plane. Both objects are produced into one
-// GigaVoxels tree (examples/common/forest.glsl), each in its own cell of tree space, so every
+// GigaVoxels tree (examples/scenes/forest.glsl), each in its own cell of tree space, so every
 // instance of either reads and feeds the same node and brick pools. All instances are one
 // instanced draw of proxy boxes (gvexample::ProxyVolumeProgram::drawInstances): each instance
 // has its own model matrix (where it stands, how it is turned, how tall it is) and its own

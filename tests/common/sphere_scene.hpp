@@ -20,7 +20,7 @@ std::shared_ptr<const gv::Producer> cpuSphere();
 // A small tree for the sphere: 24 MiB of bricks, 4 MiB of nodes, two worker threads.
 gv::VolumeDesc treeDesc(uint32_t maxDepth = 10, uint32_t bricks = 0, uint32_t branching = 2,
                         gv::PoolPlacement placement = gv::PoolPlacement::Auto);
-// The pools the example gives a 512^2 view (examples/common/harness.cpp, volumeDescFor): a
+// The pools the example gives a 512^2 view (examples/harness/harness.cpp, volumeDescFor): a
 // converged 512^2 sphere keeps ~26k bricks, more than treeDesc's 24 MiB hold.
 gv::VolumeDesc atUserSize(gv::VolumeDesc d);
 

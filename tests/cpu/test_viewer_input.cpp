@@ -1,5 +1,5 @@
 // The viewer's input without a window or a context: the key table, the script parser
-// (examples/common/viewer_input.hpp) and camera path files (viewer.hpp). Bad files must fail
+// (examples/viewer/viewer_input.hpp) and camera path files (viewer.hpp). Bad files must fail
 // with the file, the line and the fix.
 #include "harness.hpp"
 #include "viewer.hpp"

@@ -59,7 +59,7 @@ add_custom_command(
   COMMENT "Extracting the code blocks of docs/glsl-api.md and docs/tutorials/*.md")
 
 # The blocks' own includes are the installed names (<gv/...>); contexts of the examples' tutorials
-# include the examples' headers (examples/common, examples/NN-*/).
+# include the examples' headers (examples/scenes, harness, viewer, examples/NN-*/).
 set(GV_DOC_UNIT_PATHS)
 foreach(name IN LISTS GV_DOC_UNITS)
   list(APPEND GV_DOC_UNIT_PATHS ${GV_DOC_SNIPPETS_DIR}/${name})

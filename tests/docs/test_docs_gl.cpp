@@ -53,7 +53,7 @@ void gv_produce_voxel(vec3 p, float voxelSize, uint level, out vec4 channels[4])
 // Compiles `text` (a block's text, possibly altered) as the block `s` says; throws gv::Error.
 void compileBlock(const gvdocs::Snippet& s, const std::string& text) {
     gv::gl::ShaderAssembler assembler = gvtest::assembler();
-    assembler.addSearchPath(kSource / "examples" / "common");  // contexts that include an example's GLSL
+    assembler.addSearchPath(kSource / "examples" / "scenes");  // contexts that include an example's GLSL
     // Padded so that the block's first line is its line in the document: messages then read
     // "docs/...md:LINE: error ...".
     assembler.addVirtualFile(kSnippetFile, std::string(size_t(s.fenceLine), '\n') + text, s.doc);

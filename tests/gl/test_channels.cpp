@@ -5,7 +5,7 @@
 // slot that both caches gave to the same node.
 //
 // Channels of the main tree:
-//   0 RGBA8  premultiplied sphere colour * coverage (as examples/common/sphere.*)
+//   0 RGBA8  premultiplied sphere colour * coverage (as examples/scenes/sphere.*)
 //   1 R16F   signed distance to the surface / voxel size, clamped to [-4, 4]
 //   2 R32F   the same signed distance in tree units (unclamped)
 // The producers below choose what to store from the channel's format, so the same pair also

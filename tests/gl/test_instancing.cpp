@@ -1,5 +1,5 @@
 // Instancing and several objects in one cache (issue "GLSL embedding and OpenGL interop",
-// item 4), on the scene of examples/09-instancing (examples/common/forest.hpp): instances are
+// item 4), on the scene of examples/09-instancing (examples/scenes/forest.hpp): instances are
 // one instanced draw of proxy boxes (gvexample::ProxyVolumeProgram::drawInstances) reading
 // and feeding one volume.
 #include "common/gl_fixture.hpp"

@@ -2,7 +2,7 @@
 // voxels composited by depth both ways, proxy boxes drawn by fragment shaders, depth-peeled
 // mesh proxies and clip layers, against analytic CPU references (ray-sphere, ray-box, ray-plane
 // with the same camera). The scenes are the examples' own (examples/07-opengl-scene,
-// examples/08-proxy-geometry), built on examples/common/gl_scene.hpp. Images are 96^2 so each
+// examples/08-proxy-geometry), built on examples/scenes/gl_scene.hpp. Images are 96^2 so each
 // case takes a few seconds on a 2-core llvmpipe.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"

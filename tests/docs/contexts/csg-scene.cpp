@@ -1,4 +1,4 @@
-// docs/tutorials/05-csg-scene.md: statements with the example's CSG scene (examples/common/csg.hpp).
+// docs/tutorials/05-csg-scene.md: statements with the example's CSG scene (examples/scenes/csg.hpp).
 #include "csg.hpp"
 
 #include <glm/glm.hpp>

@@ -165,7 +165,7 @@ uint htv_classify(vec2 range, float voxelSize, out uint constantValue) {
 // (GV_NOISE_CURVATURE per octave, 1 / |p - c| for the sphere), plus what the octaves from m on can
 // add at any finer level, stays on one side of the coverage ramp; else it is cut in 8. A corner
 // on the other side ends it: the surface is in the box. Which side to prove follows the centre.
-// The C++ twin is hyperLazyRefine (examples/common/hypertexture_variants.cpp).
+// The C++ twin is hyperLazyRefine (examples/scenes/hypertexture_variants.cpp).
 const int HTV_LAZY_MAX_DEPTH = 5;
 const int HTV_MAX_OCTAVES = 12;
 const int HTV_LAZY_STACK = 7 * HTV_LAZY_MAX_DEPTH + 1;

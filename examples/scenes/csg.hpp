@@ -114,7 +114,7 @@ struct CsgValue {
 // Producer constants (uploaded as uniforms).
 struct CsgShadingParams {
     // Coverage = clamp(rampOffset - distance / voxel, 0, 1): the simple sphere's one-voxel ramp a
-    // quarter voxel inside the surface (examples/common/sphere.hpp measured why).
+    // quarter voxel inside the surface (examples/scenes/sphere.hpp measured why).
     float rampOffset = -0.25f;
     // Normals are stored only where distance / voxel lies in (-bandInside, bandOutside); elsewhere
     // the voxel stores the zero normal, so bricks that are all outside (or all deep inside) are

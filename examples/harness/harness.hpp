@@ -62,6 +62,10 @@ struct ExtraOption {
 // exits with status 2 and a message naming the option on a bad one.
 ExampleOptions parseOptions(int argc, char** argv, const std::string& name, const std::string& summary,
                             const std::vector<ExtraOption>& extras = {}, const ExampleOptions& defaults = {});
+// Prints "gv-NAME: MESSAGE (see --help)" and exits with status 2: a bad option or input file.
+[[noreturn]] void usageError(const std::string& name, const std::string& message);
+// "progressive", "quality" or "budget".
+const char* renderModeName(gv::RenderMode mode);
 // Number parsing for ExtraOption::parse: "" on success, else a message naming the range. NaN and
 // infinities are refused (they are outside every range).
 std::string parseNumber(const std::string& value, double lo, double hi, double& out);

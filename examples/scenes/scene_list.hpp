@@ -1,5 +1,5 @@
 // The scenes the viewer can switch between (its scene list, docs/viewer.md): one table of
-// factories built from the producers and tree set-ups in examples/common, so the viewer shows
+// factories built from the producers and tree set-ups in examples/scenes, so the viewer shows
 // the examples' own scenes instead of copies of them.
 #pragma once
 
