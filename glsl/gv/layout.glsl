@@ -23,9 +23,10 @@
 //      brick slot stamps; rays store the frame number (plain stores, races are benign).
 //  Requests (binding GV_BINDING_REQUESTS): GV_REQUEST_HEADER_WORDS header words
 //      ([0] count, atomically incremented, may exceed capacity: the excess is "overflowed";
-//       [1] capacity in entries; [2] rays that gave up at the visit bound; [3] rays made while
-//       no frame was open; [4] GV_DEFINES_HASH of a shader whose defines are not this volume's;
-//       [5] 1 once the open frame made a ray; [6..7] reserved), then entries of
+//       [1] capacity in entries; [2] rays that gave up at the visit bound; [3] 1 once the open
+//       frame made a ray - words 0..3 are reset by each pass - then [4] rays made while no frame
+//       was open; [5] GV_DEFINES_HASH of a shader whose defines are not this volume's;
+//       [6..7] reserved), then entries of
 //       GV_REQUEST_ENTRY_WORDS words:
 //       (node | kind, floatBitsToUint(distance along the ray)).
 //  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
@@ -57,11 +58,12 @@ GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
 GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
 GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
 GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
-GV_CONST GV_REQUEST_HEADER_WORDS = 8u;  // count, capacity, truncated rays, rays made outside a frame, defines mismatch, a ray made, 2 reserved (32 bytes)
+GV_CONST GV_REQUEST_HEADER_WORDS = 8u;  // count, capacity, truncated rays, a ray made, rays made outside a frame, defines mismatch, 2 reserved (32 bytes)
 GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
-GV_CONST GV_REQUEST_OUTSIDE_WORD = 3u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED): a counter that runs on; the host reads its growth after each pass
-GV_CONST GV_REQUEST_RAYS_WORD = 5u;     // 1 once a ray was made in the open frame (a draw that covers no pixel makes none)
-GV_CONST GV_REQUEST_DEFINES_WORD = 4u;  // GV_DEFINES_HASH of a shader that marched with another volume's frame block (0: none); kept until the host reads it
+GV_CONST GV_REQUEST_RAYS_WORD = 3u;     // 1 once a ray was made in the open frame (a draw that covers no pixel makes none)
+GV_CONST GV_REQUEST_RESET_WORDS = 4u;   // words 0..3: what each pass starts from
+GV_CONST GV_REQUEST_OUTSIDE_WORD = 4u;  // rays made while no frame was open (GV_FRAME_FLAG_CLOSED): a counter that runs on; the host reads its growth after each pass
+GV_CONST GV_REQUEST_DEFINES_WORD = 5u;  // GV_DEFINES_HASH of a shader that marched with another volume's frame block (0: none); kept until the host reads it
 GV_CONST GV_REQUEST_ENTRY_WORDS = 2u;   // node|kind, distance bits (8 bytes)
 
 // ---- brick channels -------------------------------------------------------------------------

@@ -1009,11 +1009,9 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     waitForGpu("work queued before the render pass");
     std::memcpy(pools_->frameBlock(), &u, sizeof u);
     frameFlags_ = u.flags;
-    // Words 0..2 only: the outside-ray counter runs on (finishFeedback reads how far), and a
+    // Words 0..3 only: the outside-ray counter runs on (finishFeedback reads how far), and a
     // defines mismatch reported since the last pass stays for checkShaderDefines.
-    resetRequestHeader(GV_REQUEST_OUTSIDE_WORD);
-    const uint32_t noRayYet = 0u;
-    pools_->requests().upload(GV_REQUEST_RAYS_WORD * 4, 4, &noRayYet);
+    resetRequestHeader(GV_REQUEST_RESET_WORDS);
     bindPools();
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
