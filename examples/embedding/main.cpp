@@ -17,6 +17,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -90,8 +91,11 @@ int run(const std::string& outPath, int size) {
     // 2. The volume and a program compiled with its defines (layout, shading, their hash).
     gv::VolumeDesc desc;
     desc.tree.maxDepth = 8;
-    desc.tree.brickPoolBytes = size_t(32) << 20;
-    desc.tree.nodePoolBytes = size_t(2) << 20;
+    // The bricks a view needs grow with its pixels: 64 MiB per 256^2, at most 1 GiB (2048^2).
+    // Too small a pool shows as FrameStats::starvedOnly and a warning with the size to ask for.
+    const double pixels = double(size) * double(size) / (256.0 * 256.0);
+    desc.tree.brickPoolBytes = size_t(std::min(1024.0, std::max(64.0, 64.0 * pixels))) << 20;
+    desc.tree.nodePoolBytes = size_t(8) << 20;
     gv::Volume volume(desc, std::make_shared<Ball>());
     gv::gl::ShaderAssembler assembler;  // finds the installed GLSL
     const gv::gl::Defines defines = volume.glslDefines();
@@ -174,8 +178,8 @@ int run(const std::string& outPath, int size) {
 int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : "embedding.png";
     const int size = argc > 2 ? std::atoi(argv[2]) : 256;
-    if (size < 16 || size > 4096) {
-        std::fprintf(stderr, "embedding: SIZE must be 16..4096 pixels, not '%s'\n", argv[2]);
+    if (size < 16 || size > 2048) {
+        std::fprintf(stderr, "embedding: SIZE must be 16..2048 pixels, not '%s'\n", argv[2]);
         return 1;
     }
     try {

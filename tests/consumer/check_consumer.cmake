@@ -72,7 +72,7 @@ if(NOT EXISTS ${embedding_source}/main.cpp)
   message(FATAL_ERROR "the embedding example is not installed with the docs (share/doc/gigavoxels/examples/embedding)")
 endif()
 build_core_project("embedding example" ${embedding_source} ${WORK_DIR}/build-embedding)
-run_consumer("embedding example" ${WORK_DIR}/build-embedding/embedding ${WORK_DIR}/embedding.png 128)
+run_consumer("embedding example" ${WORK_DIR}/build-embedding/embedding ${WORK_DIR}/embedding.png 512)
 
 # A project written from the installed docs and headers alone: its own producer (a torus) drawn
 # by its own fragment shader through beginFrame/endFrame, against the compute renderer.

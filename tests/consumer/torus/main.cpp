@@ -25,7 +25,7 @@
 
 namespace {
 
-constexpr int kWidth = 128, kHeight = 128;
+constexpr int kWidth = 512, kHeight = 512;  // the size users see: specks hide at 128^2
 constexpr int kMaxFrames = 200;  // bound on the beginFrame/endFrame loop
 
 // ---- The producer ---------------------------------------------------------------------------
@@ -146,6 +146,7 @@ int run(const std::string& prefix) {
 
     gv::VolumeDesc desc;        // octree, 8^3 bricks, colour + stored normal
     desc.tree.maxDepth = 8;     // 2048^3 virtual voxels
+    desc.tree.brickPoolBytes = size_t(256) << 20;  // 512^2 of this view holds about 14 000 bricks
     if (std::getenv("TORUS_VALIDATE")) desc.validateProducers = true;
     auto producer = std::make_shared<TorusGpuProducer>();
 
@@ -249,7 +250,12 @@ int run(const std::string& prefix) {
     std::printf("coverage: %zu of %d reference pixels non-transparent\n", covered, kWidth * kHeight);
     std::printf("mean %.5f  max %d  pixels > 8 steps %zu  (gv::compareImages: mean %.5f max %d psnr %.2f differing %zu)\n",
                 d.mean, d.max, d.over8, lib.meanAbs, lib.maxAbs, lib.psnr, lib.differingPixels);
-    const bool pass = lib.sameSize && covered > 0 && d.mean <= 1.0 && d.over8 == 0;
+    gv::OutlierOptions outlierOptions;
+    outlierOptions.threshold = 8;
+    const gv::OutlierReport outliers = gv::countOutliers(mine, reference, outlierOptions);
+    std::printf("outliers over 8 steps away from edges: %zu of %zu pixels (max deviation %d)\n", outliers.outliers,
+                outliers.counted, outliers.maxDeviation);
+    const bool pass = lib.sameSize && covered > 0 && d.mean <= 1.0 && d.over8 == 0 && outliers.outliers == 0;
     std::printf("%s\n", pass ? "PASS" : "FAIL");
     return pass ? 0 : 1;
 }
