@@ -70,29 +70,16 @@ gv::gl::ShaderAssembler& assembler() {
     return a;
 }
 
-FullScreenPass::FullScreenPass(int width, int height)
-    : width_(width), height_(height),
-      colour_({GL_TEXTURE_2D, GL_RGBA8, width, height, 1, 1, GL_NEAREST, "full-screen-target"}) {
-    glCreateFramebuffers(1, &fbo_);
-    glNamedFramebufferTexture(fbo_, GL_COLOR_ATTACHMENT0, colour_.id(), 0);
-    REQUIRE(glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+FullScreenPass::FullScreenPass(int width, int height) : target_(width, height) {
     glCreateVertexArrays(1, &vao_);
     clear();
 }
 
-FullScreenPass::~FullScreenPass() {
-    glDeleteVertexArrays(1, &vao_);
-    glDeleteFramebuffers(1, &fbo_);
-}
-
-void FullScreenPass::clear() {
-    const float transparent[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(fbo_, GL_COLOR, 0, transparent);
-}
+FullScreenPass::~FullScreenPass() { glDeleteVertexArrays(1, &vao_); }
 
 void FullScreenPass::draw(const gv::gl::Program& program, bool setViewport) {
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    if (setViewport) glViewport(0, 0, width_, height_);
+    if (setViewport) target_.bind();
+    else glBindFramebuffer(GL_FRAMEBUFFER, target_.id());
     glBindVertexArray(vao_);
     program.use();
     glDrawArrays(GL_TRIANGLES, 0, 3);

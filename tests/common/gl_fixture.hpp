@@ -6,6 +6,8 @@
 #include "gv/gl/shader.hpp"
 #include "gv/image.hpp"
 
+#include "gl_scene.hpp"  // gvexample::Framebuffer
+
 #include <string>
 
 namespace gvtest {
@@ -20,8 +22,9 @@ gv::gl::Context* context();
 // An assembler that also finds tests/gl/shaders/.
 gv::gl::ShaderAssembler& assembler();
 
-// A transparent RGBA8 target of width x height and what a full-screen triangle needs (the
-// fragment tests' user shaders: fullscreen.vert + a fragment shader of the GLSL library).
+// The examples' framebuffer (RGBA8 colour, cleared transparent) and what a full-screen triangle
+// needs besides (the fragment tests' user shaders: fullscreen.vert + a fragment shader of the
+// GLSL library).
 class FullScreenPass {
 public:
     FullScreenPass(int width, int height);
@@ -29,17 +32,16 @@ public:
     FullScreenPass(const FullScreenPass&) = delete;
     FullScreenPass& operator=(const FullScreenPass&) = delete;
 
-    void clear();
+    void clear() { target_.clear(); }
     // Binds the framebuffer, viewport (unless `setViewport` is false: a test of what a draw
     // with the caller's viewport does) and vertex array, uses `program` and draws 3 vertices;
     // the default framebuffer is bound again after it.
     void draw(const gv::gl::Program& program, bool setViewport = true);
-    gv::Image image() const { return gv::readTexture(colour_); }
+    gv::Image image() const { return target_.readColor(); }
 
 private:
-    int width_, height_;
-    gv::gl::Texture colour_;
-    unsigned fbo_ = 0, vao_ = 0;
+    gvexample::Framebuffer target_;
+    unsigned vao_ = 0;
 };
 
 } // namespace gvtest
