@@ -3,7 +3,7 @@
 //   [SECTION] Construction  : description validation
 //   [SECTION] Frame         : plan() and its phases, in the order plan() runs them
 //   [SECTION] Allocation    : taking free or least recently used tiles and slots, eviction
-//   [SECTION] After the plan: cancel, releaseBrick, clear, dropChildren, dropBrick
+//   [SECTION] After the plan: cancel, releaseBrick, clear, dropChildren, dropBrick, pinned structure
 //   [SECTION] Queries
 #include "gv/cache_manager.hpp"
 #include "gv/error.hpp"
@@ -193,29 +193,30 @@ __attribute__((target("avx512f"))) inline __mmask16 stampedWide(const uint32_t* 
     return _mm512_mask_cmpneq_epi32_mask(stamped, links, _mm512_set1_epi32(-1));
 }
 
-// The tiles' masks alone, bits[w] for every word, so that the tile pass of scanUsageWide lists
-// exactly the tiles whose parent tile is not stamped (with bits still to come it would list many
-// more, each an extra closure call).
+// The tiles' masks alone, bits[w] for every word (pinned tiles set, see scanUsageWide), so that
+// the tile pass of scanUsageWide lists exactly the tiles whose parent tile is not stamped (with
+// bits still to come it would list many more, each an extra closure call).
 __attribute__((target("avx512f"))) void maskWordsWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
-                                                      uint32_t frame, uint64_t* bits) {
+                                                      uint32_t frame, const uint64_t* pinned, uint64_t* bits) {
     const __m512i f = _mm512_set1_epi32(static_cast<int>(frame));
     for (uint32_t word = 0; word * 64 < end; ++word) {
         uint64_t b = 0;
         __m512i links;
         for (unsigned g = 0; g < 4; ++g) b |= uint64_t(stampedWide(usage, link, end, word * 64 + g * 16, f, links)) << (16 * g);
-        bits[word] = b;
+        bits[word] = b | pinned[word];
     }
 }
 
-// One pass over a pool's usage and links. Per word of 64 objects: bits[word] = the objects stamped
-// this frame and allocated (below end, not `skip`); each of those gets the stamp first + i and is
-// appended to `list`, in index order, when the tile its link names (link >> shift) has its bit in
-// `tileBits` clear (gathered: the bits stay in L1). For the tile pass tileBits is bits itself,
-// computed beforehand by maskWordsWide. Returns the list's count.
+// One pass over a pool's usage and links. Per word of 64 objects: the objects stamped this frame
+// and allocated (below end, neither `skip` nor pinned) each get the stamp first + i and are
+// appended to `list`, in index order, when the tile their link names (link >> shift) has its bit in
+// `tileBits` clear (gathered: the bits stay in L1); bits[word] = those objects and the pinned ones
+// (pinned objects count as touched, unstamped and unlisted). For the tile pass tileBits is bits
+// itself, computed beforehand by maskWordsWide. Returns the list's count.
 __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, const uint32_t* link, uint32_t end,
-                                                         uint32_t frame, uint32_t skip, detail::Stamp first, detail::Stamp* stamp,
-                                                         uint64_t* bits, const uint64_t* tileBits, unsigned shift,
-                                                         uint32_t* list) {
+                                                         uint32_t frame, uint32_t skip, const uint64_t* pinned,
+                                                         detail::Stamp first, detail::Stamp* stamp, uint64_t* bits,
+                                                         const uint64_t* tileBits, unsigned shift, uint32_t* list) {
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const __m512i f = _mm512_set1_epi32(static_cast<int>(frame));
     const __m512i one = _mm512_set1_epi32(1), low5 = _mm512_set1_epi32(31);
@@ -228,7 +229,8 @@ __attribute__((target("avx512f"))) size_t scanUsageWide(const uint32_t* usage, c
         for (unsigned g = 0; g < 4; ++g)
             b |= uint64_t(stampedWide(usage, link, end, word * 64 + g * 16, f, links[g])) << (16 * g);
         if (skip / 64 == word) b &= ~(uint64_t{1} << (skip % 64));
-        bits[word] = b;
+        b &= ~pinned[word];
+        bits[word] = b | pinned[word];
         if (b == 0) continue;
         for (unsigned g = 0; g < 4; ++g) {
             const __mmask16 m = static_cast<__mmask16>(b >> (16 * g));
@@ -296,17 +298,22 @@ namespace detail {
 bool portableScansForTests = false;
 Stamp stampCeilingForTests = ~Stamp{0};
 
-void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
+void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room, const uint64_t* pinned) {
     if (uint64_t{clock_} + room <= stampCeilingForTests) return;
     const uint32_t capacity = static_cast<uint32_t>(stamp_.size());
     clearQueue();  // its next build reads the new stamps
+    // Pinned objects are never victims and their stamps are never read: they count as free here,
+    // so one pinned long ago does not hold the oldest stamp down (which would force the ranks).
+    const auto stamped = [link, pinned](uint32_t i) {
+        return link[i] != kNoNode.index && !(pinned != nullptr && ((pinned[i / 64] >> (i % 64)) & 1u));
+    };
     // Usually shifting every allocated stamp down by the oldest one's makes room: two passes,
     // order kept (0.2 ms for 131 072 slots on the development machine).
     Stamp oldest = clock_;
-    for (uint32_t i = 1; i < capacity; ++i) oldest = std::min(oldest, link[i] != kNoNode.index ? stamp_[i] : oldest);
+    for (uint32_t i = 1; i < capacity; ++i) oldest = std::min(oldest, stamped(i) ? stamp_[i] : oldest);
     const Stamp base = oldest - 1;  // the oldest becomes 1; free objects 0
     if (uint64_t{clock_ - base} + room <= stampCeilingForTests) {
-        for (uint32_t i = 0; i < capacity; ++i) stamp_[i] = link[i] != kNoNode.index ? stamp_[i] - base : 0;
+        for (uint32_t i = 0; i < capacity; ++i) stamp_[i] = stamped(i) ? stamp_[i] - base : 0;
         clock_ -= base;
         frameStart_ = frameStart_ > base ? frameStart_ - base : 0;  // below the oldest: all used
         return;
@@ -317,7 +324,7 @@ void RecencyQueue::renumberIfNeeded(const uint32_t* link, uint64_t room) {
     for (uint32_t i = 1; i < capacity; ++i) {
         candidates_[n] = i;
         keys_[n] = stamp_[i];
-        n += link[i] != kNoNode.index;
+        n += stamped(i);
     }
     uint32_t count[kBuckets];
     for (unsigned shift = 0; shift < 32; shift += kDigitBits) {
@@ -555,6 +562,8 @@ CacheManager::CacheManager(const CacheDesc& desc)
     tileBornBits_.assign((desc.tileCapacity + 63) / 64, 0);
     slotBornBits_.assign((desc.slotCapacity + 63) / 64, 0);
     slotTouchedBits_.assign((desc.slotCapacity + 63) / 64, 0);
+    tilePinnedBits_.assign((desc.tileCapacity + 63) / 64, 0);
+    slotPinnedBits_.assign((desc.slotCapacity + 63) / 64, 0);
     refreshOccupancy();
 }
 
@@ -565,8 +574,8 @@ const Plan& CacheManager::plan(const FrameInput& input) {
     const double start = nowMs();
     // A plan advances a clock by at most twice its pool: the usage scan by the pool's end, then
     // each object at most one touch (CacheManager::nextTileVictim says why).
-    tileRecency_.renumberIfNeeded(tileParent_.data(), 2 * uint64_t{desc_.tileCapacity} + 2);
-    slotRecency_.renumberIfNeeded(slotOwner_.data(), 2 * uint64_t{desc_.slotCapacity} + 2);
+    tileRecency_.renumberIfNeeded(tileParent_.data(), 2 * uint64_t{desc_.tileCapacity} + 2, tilePinnedBits_.data());
+    slotRecency_.renumberIfNeeded(slotOwner_.data(), 2 * uint64_t{desc_.slotCapacity} + 2, slotPinnedBits_.data());
     if (!sawFrame_ || input.frame != frame_) {
         // Stamps above these clocks are "used this frame"; a re-plan of the same frame keeps them.
         tileRecency_.beginFrame();
@@ -636,7 +645,7 @@ void CacheManager::touchTileChain(uint32_t tile) {
 }
 
 void CacheManager::touchFromUsage(const FrameInput& input) {
-    const uint32_t pinned = slotOf(kRootNode.index);
+    const uint32_t rootBrick = slotOf(kRootNode.index);
     const uint32_t frame = frame_;
     // Stamps first, in index order, so a consistent GPU frame gives exactly the stamped objects at
     // the MRU end in index order; the closure passes below then change nothing. A stamped object
@@ -657,6 +666,11 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     const uint32_t* const owners = slotOwner_.data();
     detail::Stamp* const tileStamp = tileRecency_.stamps();
     detail::Stamp* const slotStamp = slotRecency_.stamps();
+    // Pinned tiles and slots count as touched every plan: the victim gathers skip them, and the
+    // closure stops at a pinned tile (touchTileChain stops at touched tiles, and pinned ones are
+    // never listed for a closure of their own). Their stamps are neither written nor read.
+    const uint64_t* const tilePinned = tilePinnedBits_.data();
+    const uint64_t* const slotPinned = slotPinnedBits_.data();
     uint32_t* const closureList = closureTiles_.data();
     uint32_t* const orphanList = orphanSlots_.data();
     size_t closures = 0, orphans = 0;
@@ -672,13 +686,13 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
 #if defined(GV_CACHE_AVX512)
     if (powerOfTwo && cpuHasAvx512() && !detail::portableScansForTests) {
         // 16 objects at a time (scanUsageWide); the tile pass reads its own final bits.
-        maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tileBits);
-        closures = scanUsageWide(input.tileUsage, parents, tileEnd_, frame, 0, firstTile, tileStamp, tileBits, tileBits,
-                                 shift, closureList);
+        maskWordsWide(input.tileUsage, parents, tileEnd_, frame, tilePinned, tileBits);
+        closures = scanUsageWide(input.tileUsage, parents, tileEnd_, frame, 0, tilePinned, firstTile, tileStamp, tileBits,
+                                 tileBits, shift, closureList);
         closeTiles();
-        // The pinned root brick is never stamped (0, the null slot, is never allocated anyway).
-        orphans = scanUsageWide(input.slotUsage, owners, slotEnd_, frame, pinned, firstSlot, slotStamp, slotBits, tileBits,
-                                shift, orphanList);
+        // The root brick is never stamped (0, the null slot, is never allocated anyway).
+        orphans = scanUsageWide(input.slotUsage, owners, slotEnd_, frame, rootBrick, slotPinned, firstSlot, slotStamp,
+                                slotBits, tileBits, shift, orphanList);
         for (size_t i = 0; i < orphans; ++i) touchTileChain(tileOf(slotOwner_[orphanList[i]]));
         return;
     }
@@ -692,8 +706,9 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
     std::fill(tileBits, tileBits + tileWords, uint64_t{0});
     for (uint32_t word = 0; word < tileWords; ++word) {
         const uint32_t base = word * 64;
-        uint64_t bits = stampedMask(input.tileUsage + base, parents + base, frame, std::min(64u, tileEnd_ - base));
-        tileBits[word] = bits;
+        uint64_t bits = stampedMask(input.tileUsage + base, parents + base, frame, std::min(64u, tileEnd_ - base)) &
+                        ~tilePinned[word];
+        tileBits[word] = bits | tilePinned[word];
         for (; bits != 0; bits &= bits - 1) {
             const uint32_t t = base + countTrailingZeros(bits);
             tileStamp[t] = firstTile + t;
@@ -711,8 +726,9 @@ void CacheManager::touchFromUsage(const FrameInput& input) {
         for (uint32_t word = 0; word < slotWords; ++word) {
             const uint32_t base = word * 64;
             uint64_t bits = stampedMask(input.slotUsage + base, owners + base, frame, std::min(64u, slotEnd_ - base));
-            if (pinned / 64 == word) bits &= ~(uint64_t{1} << (pinned % 64));  // never stamped (pinned 0: no-op)
-            slotBits[word] = bits;
+            if (rootBrick / 64 == word) bits &= ~(uint64_t{1} << (rootBrick % 64));  // never stamped (0: no-op)
+            bits &= ~slotPinned[word];
+            slotBits[word] = bits | slotPinned[word];
             for (; bits != 0; bits &= bits - 1) {
                 const uint32_t s = base + countTrailingZeros(bits);
                 slotStamp[s] = firstSlot + s;
@@ -944,6 +960,8 @@ void CacheManager::dropUnreachableUnlinks() {
 void CacheManager::refreshOccupancy() {
     stats_.tilesUsed = desc_.tileCapacity - 1 - static_cast<uint32_t>(freeTiles_.size());
     stats_.slotsUsed = desc_.slotCapacity - 1 - static_cast<uint32_t>(freeSlots_.size());
+    stats_.tilesPinned = pinnedTiles_;
+    stats_.slotsPinned = pinnedSlots_;
 }
 
 // [SECTION] Allocation
@@ -1039,8 +1057,9 @@ uint32_t CacheManager::nextTileVictim() {
         if (tileIsAllocated(t)) return t;
     }
     // Candidates: every tile allocated and not used this frame. Tiles touched in this plan have
-    // their bit set, so only the others are looked at. Victims are only taken by serveRequests,
-    // after touchFromUsage of the same plan wrote the bits.
+    // their bit set, pinned ones too, so only the others are looked at (and a queue never holds a
+    // pinned tile: pinTile empties it, which may hold a stale entry of a tile freed, then pinned).
+    // Victims are only taken by serveRequests, after touchFromUsage of the same plan wrote the bits.
     const double start = nowMs();
     const Gathered g = gatherCandidates(tileTouchedBits_.data(), tileEnd_, tileParent_.data(), tileRecency_, 0);
     tileRecency_.build(g.count, g.lo, g.hi);
@@ -1056,7 +1075,7 @@ uint32_t CacheManager::nextSlotVictim() {
         if (const uint32_t near = slotRecency_.ahead(kPrefetchAhead); near != 0) GV_PREFETCH(&slotOwner_[near]);
         if (slotOwner_[s] != kNoNode.index) return s;
     }
-    // The pinned root brick is never a victim.
+    // The root brick is never a victim, nor a pinned slot (touched, like a pinned tile).
     const double start = nowMs();
     const Gathered g = gatherCandidates(slotTouchedBits_.data(), slotEnd_, slotOwner_.data(), slotRecency_,
                                         slotOf(kRootNode.index));
@@ -1077,7 +1096,9 @@ void CacheManager::evictTile(uint32_t victim) {
 // Drops a tile's whole subtree: descendants and every brick owned inside go to the free lists, the
 // tile itself is left detached (free, but not in the free list). Only the subtree root's parent
 // needs an unlink, everything below it becomes unreachable with it. O(1) per freed object via the
-// mirrors. Counts every freed tile (the root included) and slot.
+// mirrors. Counts every freed tile (the root included) and slot. A link to a pinned tile or slot is
+// cleared, never followed or freed: pinned structure may be shared or loop, ordinary tiles below
+// it are its own (a drop never reaches them), so what a drop walks is always a tree.
 void CacheManager::dropSubtree(uint32_t root) {
     // Most victims are leaves without bricks (the oldest tiles are the ones rays stopped going below).
     if (!anySetBit(hasSlotBits_.data(), hasChildBits_.data(), root * nodesPerTile_, nodesPerTile_)) {
@@ -1096,12 +1117,14 @@ void CacheManager::dropSubtree(uint32_t root) {
         takeSetBits(hasSlotBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
             // freeSlot() without reading the owner back: it is n (the read would be a cache miss).
             const uint32_t slot = nodes_[n].slot;
+            if (pinnedSlots_ != 0 && slotPinned(slot)) return;  // shared: the cleared bit unlinked n
             slotOwner_[slot] = kNoNode.index;
             freeSlots_.push(slot);
             ++stats_.slotsEvicted;
         });
         takeSetBits(hasChildBits_.data(), first, nodesPerTile_, [&](uint32_t n) {
-            dropStack_.push_back(nodes_[n].child);
+            const uint32_t child = nodes_[n].child;
+            if (pinnedTiles_ == 0 || !tilePinned(child)) dropStack_.push_back(child);
         });
         tileParent_[tile] = kNoNode.index;
         if (tile != root) freeTiles_.push(tile);
@@ -1121,15 +1144,21 @@ void CacheManager::freeSlot(uint32_t slot) {
 void CacheManager::cancel(const Subdivision& job) {
     const uint32_t tile = job.tile.index;
     const uint32_t parent = job.parent.index;
+    // A tile freed after the plan (cancel, dropChildren) keeps its born bit until the next plan,
+    // so one pinned since then is ruled out by name.
     const bool live = tile != 0 && tile < desc_.tileCapacity && parent < nodeCount_ &&
                       tileParent_[tile] == parent && childOf(parent) == tile &&
-                      testBit(tileBornBits_, tile) && tileLevel_[tile] == job.level;
+                      testBit(tileBornBits_, tile) && !tilePinned(tile) && tileLevel_[tile] == job.level;
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(Subdivision{parent " + std::to_string(parent) +
                                     ", tile " + std::to_string(tile) +
                                     "}): not a live job of the latest plan (cancelled twice, from an older "
                                     "plan, or after clear())");
-    // Nodes of a tile made by this plan cannot have been asked for yet, so it has nothing below.
+    // Nodes of a tile made by this plan cannot have been asked for yet, so it has nothing below but
+    // links to pinned objects a producer may have added since; those are only unlinked.
+    const uint32_t first = tile * nodesPerTile_;
+    takeSetBits(hasChildBits_.data(), first, nodesPerTile_, [](uint32_t) {});
+    takeSetBits(hasSlotBits_.data(), first, nodesPerTile_, [](uint32_t) {});
     setChild(parent, 0);
     tileParent_[tile] = kNoNode.index;
     freeTiles_.push(tile);
@@ -1141,7 +1170,7 @@ void CacheManager::cancel(const BrickLoad& job) {
     const uint32_t slot = job.slot.index;
     const uint32_t node = job.node.index;
     const bool live = slot != 0 && slot < desc_.slotCapacity && node < nodeCount_ && slotOwner_[slot] == node &&
-                      slotOf(node) == slot && testBit(slotBornBits_, slot);
+                      slotOf(node) == slot && testBit(slotBornBits_, slot) && !slotPinned(slot);
     if (!live)
         throw Error(ErrorCode::BadArgument, "CacheManager::cancel(BrickLoad{node " + std::to_string(node) + ", slot " +
                                     std::to_string(slot) +
@@ -1160,7 +1189,8 @@ void CacheManager::releaseBrick(NodeId node) {
     if (slot == 0)
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +
                                     " has no brick to release");
-    freeSlot(slot);
+    if (slotPinned(slot)) setSlot(node.index, 0);  // pinned: only clear() frees it
+    else freeSlot(slot);
     ++stats_.released;
     refreshOccupancy();
 }
@@ -1174,6 +1204,9 @@ Plan CacheManager::clear() {
     std::fill(hasSlotBits_.begin(), hasSlotBits_.end(), 0);
     std::fill(tileParent_.begin(), tileParent_.end(), kNoNode.index);
     std::fill(slotOwner_.begin(), slotOwner_.end(), kNoNode.index);
+    std::fill(tilePinnedBits_.begin(), tilePinnedBits_.end(), 0);
+    std::fill(slotPinnedBits_.begin(), slotPinnedBits_.end(), 0);
+    pinnedTiles_ = pinnedSlots_ = 0;
     tileRecency_.clearQueue();
     slotRecency_.clearQueue();
     freeTiles_.refill();
@@ -1203,8 +1236,10 @@ Plan CacheManager::dropChildren(NodeId node) {
     if (child == 0) return out;
     setChild(node.index, 0);
     out.unlinkChild.push_back(node);
-    dropSubtree(child);
-    freeTiles_.push(child);
+    if (!tilePinned(child)) {  // a pinned child is only unlinked
+        dropSubtree(child);
+        freeTiles_.push(child);
+    }
     refreshOccupancy();
     return out;
 }
@@ -1214,11 +1249,104 @@ Plan CacheManager::dropBrick(NodeId node) {
     Plan out;
     const uint32_t slot = slotOf(node.index);
     if (slot == 0) return out;
-    freeSlot(slot);  // for the root this unpins: the pinned brick is whatever slotOf(root) names
     out.unlinkBrick.push_back(node);
+    if (slotPinned(slot)) {  // shared or pinSlot's own: only unlinked, only clear() frees it
+        setSlot(node.index, 0);
+        return out;
+    }
+    freeSlot(slot);  // for the root this unpins: the root brick is whatever slotOf(root) names
     ++stats_.slotsEvicted;
     refreshOccupancy();
     return out;
+}
+
+void CacheManager::checkPinnedTile(TileId tile, const char* function) const {
+    if (!isPinned(tile))
+        throw Error(ErrorCode::BadArgument,
+                    std::string("CacheManager::") + function + ": tile " + std::to_string(tile.index) +
+                        " is not pinned: pass a tile pinTile() returned since the last clear()");
+}
+
+void CacheManager::checkPinnedSlot(SlotId slot, const char* function) const {
+    if (!isPinned(slot))
+        throw Error(ErrorCode::BadArgument,
+                    std::string("CacheManager::") + function + ": slot " + std::to_string(slot.index) +
+                        " is not pinned: pass a slot pinSlot() returned since the last clear()");
+}
+
+namespace {
+
+[[noreturn]] void throwHasChild(const char* function, NodeId node, uint32_t child) {
+    throw Error(ErrorCode::BadArgument, std::string("CacheManager::") + function + ": node " +
+                                            std::to_string(node.index) + " already has a child (tile " +
+                                            std::to_string(child) + "): dropChildren(node) first");
+}
+
+[[noreturn]] void throwHasBrick(const char* function, NodeId node, uint32_t slot) {
+    throw Error(ErrorCode::BadArgument, std::string("CacheManager::") + function + ": node " +
+                                            std::to_string(node.index) + " already has a brick (slot " +
+                                            std::to_string(slot) + "): dropBrick(node) first");
+}
+
+}  // namespace
+
+// Pinning takes free objects only, without recycling: it runs between plans, where no victim may
+// be chosen (the usage of the frame is not known), and its objects live until clear(). The queues
+// are emptied because one may hold a stale entry of this very object (freed since its build, so
+// not re-stamped); the next victim rebuilds them, which gives the same victims.
+TileId CacheManager::pinTile(NodeId parent) {
+    checkLive(parent, "pinTile");
+    if (const uint32_t child = childOf(parent.index); child != 0) throwHasChild("pinTile", parent, child);
+    if (freeTiles_.empty())
+        throw Error(ErrorCode::OutOfMemory,
+                    "CacheManager::pinTile: no free tile (tileCapacity = " + std::to_string(desc_.tileCapacity) + ", " +
+                        std::to_string(pinnedTiles_) +
+                        " pinned): pin before requests fill the pool (at start or after clear()), free tiles with "
+                        "dropChildren, or raise CacheDesc::tileCapacity");
+    const uint32_t tile = freeTiles_.pop();
+    tileEnd_ = std::max(tileEnd_, tile + 1);
+    tileParent_[tile] = parent.index;
+    tileLevel_[tile] = levelOf(parent.index) + 1;
+    setBit(tilePinnedBits_, tile);
+    ++pinnedTiles_;
+    setChild(parent.index, tile);
+    tileRecency_.clearQueue();
+    refreshOccupancy();
+    return TileId{tile};
+}
+
+void CacheManager::linkTile(NodeId node, TileId pinned) {
+    checkPinnedTile(pinned, "linkTile");
+    checkLive(node, "linkTile");
+    if (const uint32_t child = childOf(node.index); child != 0) throwHasChild("linkTile", node, child);
+    setChild(node.index, pinned.index);
+}
+
+SlotId CacheManager::pinSlot(NodeId owner) {
+    checkLive(owner, "pinSlot");
+    if (const uint32_t slot = slotOf(owner.index); slot != 0) throwHasBrick("pinSlot", owner, slot);
+    if (freeSlots_.empty())
+        throw Error(ErrorCode::OutOfMemory,
+                    "CacheManager::pinSlot: no free slot (slotCapacity = " + std::to_string(desc_.slotCapacity) + ", " +
+                        std::to_string(pinnedSlots_) +
+                        " pinned): pin before requests fill the pool (at start or after clear()), free slots with "
+                        "dropBrick, or raise CacheDesc::slotCapacity");
+    const uint32_t slot = freeSlots_.pop();
+    slotEnd_ = std::max(slotEnd_, slot + 1);
+    slotOwner_[slot] = owner.index;
+    setBit(slotPinnedBits_, slot);
+    ++pinnedSlots_;
+    setSlot(owner.index, slot);
+    slotRecency_.clearQueue();
+    refreshOccupancy();
+    return SlotId{slot};
+}
+
+void CacheManager::linkSlot(NodeId node, SlotId pinned) {
+    checkPinnedSlot(pinned, "linkSlot");
+    checkLive(node, "linkSlot");
+    if (const uint32_t slot = slotOf(node.index); slot != 0) throwHasBrick("linkSlot", node, slot);
+    setSlot(node.index, pinned.index);
 }
 
 // [SECTION] Queries
@@ -1264,11 +1392,15 @@ bool CacheManager::isAllocated(TileId tile) const {
     return tile.index != 0 && tile.index < desc_.tileCapacity && tileIsAllocated(tile.index);
 }
 
+bool CacheManager::isPinned(TileId tile) const { return tile.index < desc_.tileCapacity && tilePinned(tile.index); }
+
+bool CacheManager::isPinned(SlotId slot) const { return slot.index < desc_.slotCapacity && slotPinned(slot.index); }
+
 // Recency is kept as stamps, so the orders are sorted on demand (tests and the viewer only).
 std::vector<TileId> CacheManager::lruTiles() const {
     std::vector<uint32_t> order;
     for (uint32_t t = 1; t < tileEnd_; ++t)
-        if (tileIsAllocated(t)) order.push_back(t);
+        if (tileIsAllocated(t) && !tilePinned(t)) order.push_back(t);
     std::sort(order.begin(), order.end(),
               [this](uint32_t a, uint32_t b) { return tileRecency_.stamp(a) < tileRecency_.stamp(b); });
     std::vector<TileId> out;
@@ -1278,10 +1410,10 @@ std::vector<TileId> CacheManager::lruTiles() const {
 }
 
 std::vector<SlotId> CacheManager::lruSlots() const {
-    const uint32_t pinned = slotOf(kRootNode.index);
+    const uint32_t rootBrick = slotOf(kRootNode.index);
     std::vector<uint32_t> order;
     for (uint32_t s = 1; s < slotEnd_; ++s)
-        if (slotOwner_[s] != kNoNode.index && s != pinned) order.push_back(s);
+        if (slotOwner_[s] != kNoNode.index && s != rootBrick && !slotPinned(s)) order.push_back(s);
     std::sort(order.begin(), order.end(),
               [this](uint32_t a, uint32_t b) { return slotRecency_.stamp(a) < slotRecency_.stamp(b); });
     std::vector<SlotId> out;

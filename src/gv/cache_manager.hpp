@@ -11,13 +11,36 @@
 //   Slot 0 means "no brick". The root's brick, once loaded, is pinned: it is the fallback of last
 //   resort, so it is never recycled and is not in the slot LRU order (lruSlots()).
 //
+// Pinned structure (pinTile, linkTile, pinSlot, linkSlot)
+//   Everything above is a tree the manager grows from requests. A producer whose node type shares
+//   children (a DAG) or loops (a Menger-sponge tile that is its own child) builds that part itself,
+//   as pinned tiles and slots: they are allocated like any other, but are never victims, a subtree
+//   drop stops at them (it unlinks the node that pointed there and goes no further) and only
+//   clear() frees them. That is what makes sharing safe: a drop that freed a shared tile would
+//   leave its other parents pointing at garbage, and one that followed a loop would never end.
+//   Ordinary tiles still have one parent each, so everything the manager frees is a tree.
+//   * A pinned tile's parent (tileParent()) and level are those of the node it was pinned under;
+//     links added with linkTile change neither. So a tile reached through a loop or a second parent
+//     has the level of its first parent + 1 wherever rays meet it, and requests for its nodes are
+//     prioritised (and their subdivisions levelled) with that level. The first parent may lose its
+//     link later (its own tile recycled, dropChildren); the pinned tile stays allocated.
+//   * A pinned slot is owned (slotOwner()) by the node it was pinned for; linkSlot lets other nodes
+//     share it. Unlinking a node from it (a drop, dropBrick, releaseBrick) never frees it.
+//   * Pinned objects count as used every frame: the usage scan marks them so (their stamps are not
+//     read), so the victim gathers skip them and the usage closure stops at a pinned tile. Nothing
+//     above a pinned tile has to stay for its sake, because no drop can free it; and since every
+//     loop or shared edge goes through a pinned tile, no walk (closure, drop) can meet one twice.
+//   * Nodes of a pinned tile are live nodes like any other: a request for one that lacks a child
+//     or a brick is served normally, with an ordinary tile or slot below it.
+//
 // Rules that make eviction safe
 //   * "Used this frame" = stamp == frame in the GPU's usage buffers, plus everything this plan
 //     allocates. The manager closes that set upward: a used tile makes its whole ancestor chain
 //     used, a used slot makes its owner's tile chain used, and a request for node X (a ray reached
 //     X) makes X's tile chain used. Rays already stamp that way; the closure only guards against a
 //     driver or test that does not, because with it an unused tile can never have a used object
-//     below it, so dropping its subtree can never recycle anything used this frame.
+//     below it, so dropping its subtree can never recycle anything used this frame. (The closure
+//     stops at a pinned tile: a drop never goes below one, so what is used there is safe anyway.)
 //   * A recycled object is the least recently used one, and only if it was not used this frame;
 //     otherwise the request is starved and its kind is not served again this frame (no thrash).
 //   * Free objects are always taken before recycled ones, lowest index first, which keeps the
@@ -147,8 +170,10 @@ struct CacheStats {
     uint32_t released;      // bricks given back through releaseBrick() since this plan
     uint32_t tilesEvicted;  // every tile freed by recycling or dropChildren(), subtree descendants included
     uint32_t slotsEvicted;  // every slot freed by recycling, a subtree drop, dropChildren() or dropBrick()
-    uint32_t tilesUsed;     // occupancy: allocated tiles (tile 0 not counted)
-    uint32_t slotsUsed;     // occupancy: allocated slots (the pinned root brick counted)
+    uint32_t tilesUsed;     // occupancy: allocated tiles (tile 0 not counted), pinned ones included
+    uint32_t slotsUsed;     // occupancy: allocated slots (the root brick and pinned slots included)
+    uint32_t tilesPinned;   // occupancy: of tilesUsed, tiles from pinTile() (never recycled)
+    uint32_t slotsPinned;   // occupancy: of slotsUsed, slots from pinSlot() (the root brick not counted)
 };
 
 // Where the latest plan() spent its time, in milliseconds of the steady clock (a few clock reads a
@@ -209,9 +234,10 @@ public:
     // At the start of a plan that may advance the clock by up to `room`: when that could pass the
     // ceiling, the allocated objects' stamps (link[i] != kNoNode) are moved down so that the oldest
     // is 1, or, if that leaves too little room (an object unused for about 2^32 touches), replaced
-    // by their ranks in stamp order; free objects get 0 (they are stamped when allocated). The
-    // frame's start moves with them, and the queue is emptied. O(capacity), every many thousand plans.
-    void renumberIfNeeded(const uint32_t* link, uint64_t room);
+    // by their ranks in stamp order; free objects get 0 (they are stamped when allocated), and so
+    // do pinned ones (bits in `pinned`, if given: their stamps are never read). The frame's start
+    // moves with them, and the queue is emptied. O(capacity), every many thousand plans.
+    void renumberIfNeeded(const uint32_t* link, uint64_t room, const uint64_t* pinned = nullptr);
 
     // The caller writes the indices to queue to candidates() (room for the pool's capacity), then
     // build(count, lo, hi) replaces the queue by the oldest of them in stamp order (stamps are
@@ -299,16 +325,22 @@ public:
 
     // The executor ran out of time before producing this job of the latest plan. Its tile or slot
     // goes back to the free list and the node's mirror back to "none". Throws gv::Error (BadArgument)
-    // for a job that is not live (cancelled twice, from an older plan, or after clear()).
+    // for a job that is not live (cancelled twice, from an older plan, or after clear()); pinned
+    // tiles and slots are never jobs. Links to pinned objects that a producer added to a cancelled
+    // tile's nodes in the meantime are dropped with it.
     void cancel(const Subdivision& job);
     void cancel(const BrickLoad& job);
 
     // A producer found the node's brick empty or constant after all: its slot is freed. Nothing
     // to unlink on the GPU, the executor writes the constant node word itself. Releasing the root's
-    // brick unpins it. Throws gv::Error (BadArgument) if the node is not live or has no brick.
+    // brick unpins it. A pinned slot (shared, or the node's own from pinSlot) is only unlinked from
+    // the node and stays allocated. Throws gv::Error (BadArgument) if the node is not live or has no
+    // brick.
     void releaseBrick(NodeId node);
 
-    // Drops everything but the root node and its pinned brick (the viewer's "clear cache" key, c).
+    // Drops everything but the root node and its pinned brick (the viewer's "clear cache" key, c),
+    // pinned tiles and slots included: the producer builds its pinned structure again after a clear
+    // (if the root shared a pinned slot, that slot stays as the root's own brick).
     // The returned plan only unlinks the root's child; a previous plan must not be executed after.
     Plan clear();
 
@@ -322,13 +354,40 @@ public:
     //
     // dropChildren frees the node's child tile and its whole subtree, tiles and the bricks their
     // nodes own; the node keeps its own brick. The plan unlinks just `node` (empty if it had no
-    // children); rays then stop at the node and ask for its subdivision again. For the root this
-    // leaves what clear() leaves.
+    // children); rays then stop at the node and ask for its subdivision again. The drop stops at
+    // pinned tiles and slots, which stay allocated: nodes in the freed tiles that linked them are
+    // unreachable with those tiles, and a node whose child is itself pinned is only unlinked. For
+    // the root this leaves what clear() leaves, but for pinned structure.
     Plan dropChildren(NodeId node);
-    // dropBrick frees the node's brick slot (the root's too, which unpins it). The plan unlinks
-    // the node's brick (empty if it had none); rays then ask for the brick again and a LoadBrick
-    // request for the node is served like a first one.
+    // dropBrick frees the node's brick slot (the root's too, which unpins it); a pinned slot is only
+    // unlinked from the node and stays allocated. The plan unlinks the node's brick (empty if it
+    // had none); rays then ask for the brick again and a LoadBrick request for the node is served
+    // like a first one.
     Plan dropBrick(NodeId node);
+
+    // Structure a producer builds itself, for node types whose children may be shared by several
+    // parents (a DAG) or loop (a Menger tile is its own child): pinned objects are never victims,
+    // a subtree drop stops at them, and only clear() frees them (see "Pinned structure" above).
+    // They take free objects only, lowest index first, never a recycled one: pin before the
+    // requests fill the pools (at start, or after clear()). Nothing is planned for them: the
+    // producer writes their node words and bricks itself. Every call throws gv::Error naming the
+    // problem: BadArgument for a node that is not live or already has what is asked for, or an
+    // object that is not pinned; OutOfMemory when no object is free.
+    //
+    // pinTile allocates a tile as the child of `parent` (live, without a child), pinned; its nodes'
+    // level is the parent's + 1.
+    TileId pinTile(NodeId parent);
+    // `node` (live, without a child) gets the pinned tile as its child: the tile may already have
+    // other parents (sharing) or be node's own tile (a loop).
+    void linkTile(NodeId node, TileId pinned);
+    // pinSlot allocates a slot owned by `owner` (live, without a brick), never recycled.
+    SlotId pinSlot(NodeId owner);
+    // `node` (live, without a brick) shares the pinned slot.
+    void linkSlot(NodeId node, SlotId pinned);
+    // False for tile / slot 0, out-of-range indices and a root brick a LoadBrick loaded (kept, see
+    // the model above, but not pinned in this sense); true for a slot pinSlot(kRootNode) gave.
+    bool isPinned(TileId tile) const;
+    bool isPinned(SlotId slot) const;
 
     const CacheStats& stats() const { return stats_; }
     const PlanTimings& timings() const { return timings_; }
@@ -341,12 +400,12 @@ public:
     // Mirrors, for tests and the viewer. Indices beyond capacity throw gv::Error (BadArgument).
     TileId childTile(NodeId node) const;
     SlotId brickSlot(NodeId node) const;
-    NodeId tileParent(TileId tile) const;   // kNoNode for a free tile and for tile 0
-    NodeId slotOwner(SlotId slot) const;    // kNoNode for a free slot and for slot 0
+    NodeId tileParent(TileId tile) const;   // kNoNode for a free tile and for tile 0; first parent of a pinned one
+    NodeId slotOwner(SlotId slot) const;    // kNoNode for a free slot and for slot 0; pinSlot's owner of a pinned one
     uint32_t nodeLevel(NodeId node) const;  // throws gv::Error (BadArgument) unless the node is live
     bool isAllocated(TileId tile) const;    // false for tile 0 and out-of-range tiles
-    std::vector<TileId> lruTiles() const;   // LRU -> MRU
-    std::vector<SlotId> lruSlots() const;   // LRU -> MRU, without the pinned root brick
+    std::vector<TileId> lruTiles() const;   // LRU -> MRU, without pinned tiles
+    std::vector<SlotId> lruSlots() const;   // LRU -> MRU, without the root brick and pinned slots
 
 private:
     void checkInput(const FrameInput& input) const;
@@ -370,6 +429,10 @@ private:
     void dropUnreachableUnlinks();
     void refreshOccupancy();
     bool isLiveNode(uint32_t node) const;
+    void checkPinnedTile(TileId tile, const char* function) const;
+    void checkPinnedSlot(SlotId slot, const char* function) const;
+    bool tilePinned(uint32_t tile) const { return (tilePinnedBits_[tile / 64] >> (tile % 64)) & 1u; }
+    bool slotPinned(uint32_t slot) const { return (slotPinnedBits_[slot / 64] >> (slot % 64)) & 1u; }
     bool tileIsAllocated(uint32_t tile) const { return tileParent_[tile] != kNoNode.index; }
     // node / nodesPerTile_ without a division (the divisor is only known at run time, and a 32-bit
     // divide costs as much as a cache miss on the per-frame paths): m = ceil(2^38 / d) is exact for
@@ -415,6 +478,11 @@ private:
     // per-object plan number, because serving writes them for every allocation and a bitmap stays
     // in cache where a pool-sized array would cost a miss each.
     std::vector<uint64_t> tileBornBits_, slotBornBits_;
+    // One bit per tile / slot from pinTile / pinSlot, and their counts. Bits, read where victims are
+    // gathered (the usage scan ORs them into the touched bits below) and where a drop meets a link,
+    // so pinning costs the per-frame paths a word operation per 64 objects, no pass of its own.
+    std::vector<uint64_t> tilePinnedBits_, slotPinnedBits_;
+    uint32_t pinnedTiles_ = 0, pinnedSlots_ = 0;
 
     // Recency of allocated tiles and slots (the pinned root brick is never a victim and not listed).
     detail::RecencyQueue tileRecency_;
@@ -436,9 +504,10 @@ private:
     std::vector<detail::RequestKey> sortKeys_, sortScratch_;
     size_t pendingCount_ = 0;
     // Scratch of touchFromUsage. One bit per tile / slot, set when it is touched this plan (for
-    // tiles also by the closure and the requests' chains): a filter that stays in L1 in front of
-    // the stamps (set implies used this frame), and what the victim gathers skip. Only the words
-    // below tileEnd_ / slotEnd_ are ever written, and the usage scan rewrites them every plan.
+    // tiles also by the closure and the requests' chains) and for every pinned one: a filter that
+    // stays in L1 in front of the stamps (set implies used this frame, pinned objects counting as
+    // used every frame), and what the victim gathers skip. Only the words below tileEnd_ /
+    // slotEnd_ are ever written, and the usage scan rewrites them every plan.
     std::vector<uint64_t> tileTouchedBits_, slotTouchedBits_;
     // Tiles whose closure may still have work (parent tile not known used during the scan), and
     // stamped slots whose owner tile was not used yet; sized to tileEnd_ / slotEnd_, never shrunk.

@@ -1809,3 +1809,739 @@ TEST_CASE("cache: randomized drops agree with the reference model") {
     CHECK(playRandomDrops(makeDesc(2, 6, 5, PriorityPolicy::NearestFirst, 0, 0), 0xD120Cull, 3000) > 1000);
     CHECK(playRandomDrops(makeDesc(3, 10, 16, PriorityPolicy::ParentMissingFirst, 2, 3), 0xD120Dull, 2000) > 500);
 }
+
+// [SECTION] Pinned structure: pinTile, linkTile, pinSlot, linkSlot
+
+namespace {
+
+// Everything a plan and its counts say, for comparing the AVX-512 and portable paths.
+std::string describePlan(const Plan& p, const CacheStats& s) {
+    std::ostringstream os;
+    os << "uc";
+    for (NodeId n : p.unlinkChild) os << ' ' << n.index;
+    os << " ub";
+    for (NodeId n : p.unlinkBrick) os << ' ' << n.index;
+    os << " sub";
+    for (const Subdivision& j : p.subdivisions) os << ' ' << j.parent.index << '>' << j.tile.index << '@' << j.level;
+    os << " load";
+    for (const BrickLoad& j : p.loads) os << ' ' << j.node.index << '>' << j.slot.index << '@' << j.level;
+    os << " | " << s.requests << ' ' << s.served << ' ' << s.starved << ' ' << s.deferred << ' ' << s.invalid << ' '
+       << s.stale << ' ' << s.tilesEvicted << ' ' << s.slotsEvicted << ' ' << s.tilesUsed << ' ' << s.slotsUsed << ' '
+       << s.tilesPinned << ' ' << s.slotsPinned << '\n';
+    return os.str();
+}
+
+// A Menger-sponge child: one of the 7 holes (the centre and the face centres) of a 3^3 tile.
+bool mengerHole(uint32_t child) {
+    const uint32_t x = child % 3, y = child / 3 % 3, z = child / 9;
+    return (x == 1) + (y == 1) + (z == 1) >= 2;
+}
+
+}  // namespace
+
+TEST_CASE("cache: pinned tiles and slots take free objects lowest first, count in occupancy, stay out of the LRU") {
+    CacheDesc d;
+    d.tileCapacity = 6;
+    d.slotCapacity = 6;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const SlotId rootBrick = loadBrick(cm, 2, kRootNode);
+    const NodeId a = nodeIn(cm, t1, 0);
+    const TileId p = cm.pinTile(a);
+    CHECK(p == TileId{2});
+    CHECK(cm.isPinned(p));
+    CHECK(cm.isAllocated(p));
+    CHECK(cm.childTile(a) == p);
+    CHECK(cm.tileParent(p) == a);
+    CHECK(cm.nodeLevel(nodeIn(cm, p, 7)) == 2);
+    CHECK_FALSE(cm.isPinned(t1));
+    CHECK_FALSE(cm.isPinned(TileId{0}));
+    CHECK_FALSE(cm.isPinned(TileId{3}));
+    CHECK_FALSE(cm.isPinned(TileId{99}));
+    const NodeId owner = nodeIn(cm, p, 1);
+    const SlotId s = cm.pinSlot(owner);
+    CHECK(s == SlotId{2});  // slot 1 is the root's brick
+    CHECK(cm.isPinned(s));
+    CHECK(cm.slotOwner(s) == owner);
+    CHECK(cm.brickSlot(owner) == s);
+    CHECK_FALSE(cm.isPinned(rootBrick));  // kept, but not pinned in pinSlot's sense
+    CHECK_FALSE(cm.isPinned(SlotId{0}));
+    CHECK_FALSE(cm.isPinned(SlotId{99}));
+    CHECK(cm.tileEnd() == 3);
+    CHECK(cm.slotEnd() == 3);
+    CHECK(cm.stats().tilesUsed == 2);
+    CHECK(cm.stats().tilesPinned == 1);
+    CHECK(cm.stats().slotsUsed == 2);
+    CHECK(cm.stats().slotsPinned == 1);
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{1});
+    CHECK(cm.lruSlots().empty());
+
+    // A plan keeps the counts; requests for the pinned tile's nodes are served with ordinary objects.
+    FrameBuilder f3(cm, 3);
+    f3.useTile(p).useSlot(s);
+    f3.subdivide(nodeIn(cm, p, 2)).load(nodeIn(cm, p, 3));
+    const Plan& p3 = cm.plan(f3.input());
+    REQUIRE(p3.subdivisions.size() == 1);
+    REQUIRE(p3.loads.size() == 1);
+    CHECK(p3.subdivisions[0].tile == TileId{3});
+    CHECK(p3.subdivisions[0].level == 3);
+    CHECK(p3.loads[0].slot == SlotId{3});
+    CHECK(p3.loads[0].level == 2);
+    CHECK_FALSE(cm.isPinned(TileId{3}));
+    CHECK_FALSE(cm.isPinned(SlotId{3}));
+    checkBucketsAddUp(cm.stats());
+    CHECK(cm.stats().tilesUsed == 3);
+    CHECK(cm.stats().tilesPinned == 1);
+    CHECK(cm.stats().slotsUsed == 3);
+    CHECK(cm.stats().slotsPinned == 1);
+    CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{1, 3});
+    CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{3});
+}
+
+TEST_CASE("cache: pinTile, linkTile, pinSlot and linkSlot reject bad arguments, naming the problem") {
+    CacheDesc d;
+    d.tileCapacity = 3;  // tiles 1 and 2, 16 nodes
+    d.slotCapacity = 3;  // slots 1 and 2
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const TileId p = cm.pinTile(nodeIn(cm, t1, 0));
+    REQUIRE(p == TileId{2});
+    const auto badArgument = [](auto&& call, const char* text) {
+        CAPTURE(text);
+        bool threw = false;
+        try {
+            call();
+        } catch (const gv::Error& e) {
+            threw = true;
+            CHECK(e.code() == ErrorCode::BadArgument);
+            CHECK(std::string(e.what()).find(text) != std::string::npos);
+        }
+        CHECK(threw);
+    };
+    // Nodes that are not live: out of range, in tile 0 but not the root.
+    for (const NodeId bad : {NodeId{24}, NodeId{3}, NodeId{0xFFFFFFFFu}}) {
+        CAPTURE(bad.index);
+        badArgument([&] { cm.pinTile(bad); }, "pinTile: node");
+        badArgument([&] { cm.pinTile(bad); }, "is not live");
+        badArgument([&] { cm.linkTile(bad, p); }, "linkTile: node");
+        badArgument([&] { cm.pinSlot(bad); }, "pinSlot: node");
+        badArgument([&] { cm.linkSlot(bad, SlotId{1}); }, "is not pinned");  // the slot is checked first
+    }
+    // Nodes that already have what is asked for.
+    badArgument([&] { cm.pinTile(kRootNode); }, "node 0 already has a child (tile 1)");
+    badArgument([&] { cm.linkTile(nodeIn(cm, t1, 0), p); }, "linkTile: node 8 already has a child (tile 2)");
+    // Tiles that are not pinned.
+    badArgument([&] { cm.linkTile(nodeIn(cm, t1, 1), t1); }, "linkTile: tile 1 is not pinned");
+    badArgument([&] { cm.linkTile(nodeIn(cm, t1, 1), kNoTile); }, "tile 0 is not pinned");
+    badArgument([&] { cm.linkTile(nodeIn(cm, t1, 1), TileId{77}); }, "tile 77 is not pinned");
+    // No free tile: out of memory, and nothing changed.
+    bool threw = false;
+    try {
+        cm.pinTile(nodeIn(cm, p, 0));
+    } catch (const gv::Error& e) {
+        threw = true;
+        CHECK(e.code() == ErrorCode::OutOfMemory);
+        CHECK(std::string(e.what()).find("pinTile: no free tile") != std::string::npos);
+        CHECK(std::string(e.what()).find("tileCapacity") != std::string::npos);
+    }
+    CHECK(threw);
+    CHECK(cm.childTile(nodeIn(cm, p, 0)) == kNoTile);
+    CHECK(cm.stats().tilesUsed == 2);
+    CHECK(cm.stats().tilesPinned == 1);
+
+    const NodeId owner = nodeIn(cm, p, 0);
+    const SlotId s = cm.pinSlot(owner);
+    badArgument([&] { cm.pinSlot(owner); }, "pinSlot: node 16 already has a brick (slot 1)");
+    badArgument([&] { cm.linkSlot(owner, s); }, "linkSlot: node 16 already has a brick (slot 1)");
+    const SlotId ordinary = loadBrick(cm, 2, nodeIn(cm, p, 1));
+    badArgument([&] { cm.linkSlot(nodeIn(cm, p, 2), ordinary); }, "linkSlot: slot 2 is not pinned");
+    badArgument([&] { cm.linkSlot(nodeIn(cm, p, 2), kNoSlot); }, "slot 0 is not pinned");
+    threw = false;
+    try {
+        cm.pinSlot(nodeIn(cm, p, 3));
+    } catch (const gv::Error& e) {
+        threw = true;
+        CHECK(e.code() == ErrorCode::OutOfMemory);
+        CHECK(std::string(e.what()).find("pinSlot: no free slot") != std::string::npos);
+    }
+    CHECK(threw);
+    CHECK(cm.brickSlot(nodeIn(cm, p, 3)) == kNoSlot);
+    CHECK(cm.stats().slotsUsed == 2);
+    CHECK(cm.stats().slotsPinned == 1);
+}
+
+TEST_CASE("cache: pinned tiles and slots are never victims, ordinary ones are recycled around them") {
+    const auto run = [](bool portable) {
+        gv::detail::portableScansForTests = portable;
+        std::string trace;
+        CacheDesc d;
+        d.tileCapacity = 5;  // two pinned tiles and two ordinary ones
+        d.slotCapacity = 4;
+        CacheManager cm(d);
+        const TileId p = cm.pinTile(kRootNode);
+        const SlotId s = cm.pinSlot(nodeIn(cm, p, 0));
+        // A pinned tile that no request's chain passes through: only its pin protects it.
+        const TileId aside = cm.pinTile(nodeIn(cm, p, 7));
+        REQUIRE(p == TileId{1});
+        REQUIRE(aside == TileId{2});
+        REQUIRE(s == SlotId{1});
+        FrameBuilder f1(cm, 1);
+        f1.useTile(p).useSlot(s);
+        f1.subdivide(nodeIn(cm, p, 1)).subdivide(nodeIn(cm, p, 2)).load(nodeIn(cm, p, 1)).load(nodeIn(cm, p, 2));
+        const Plan& p1 = cm.plan(f1.input());
+        trace += describePlan(p1, cm.stats());
+        CHECK(subdivisionOrder(p1) == std::vector<uint32_t>{9, 10});
+        CHECK(cm.tileParent(TileId{3}) == nodeIn(cm, p, 1));
+        CHECK(cm.nodeLevel(nodeIn(cm, TileId{3}, 0)) == 2);
+        CHECK(indices(cm.lruTiles()) == std::vector<uint32_t>{3, 4});
+        CHECK(indices(cm.lruSlots()) == std::vector<uint32_t>{2, 3});
+
+        // No stamps at all: the pinned objects are the oldest, yet only the ordinary ones are
+        // recycled, and the third request of each kind starves instead of taking a pinned one.
+        FrameBuilder f2(cm, 2);
+        for (uint32_t c = 3; c < 6; ++c) f2.subdivide(nodeIn(cm, p, c)).load(nodeIn(cm, p, c));
+        const Plan& p2 = cm.plan(f2.input());
+        trace += describePlan(p2, cm.stats());
+        CHECK(subdivisionOrder(p2) == std::vector<uint32_t>{11, 12});
+        CHECK(loadOrder(p2) == std::vector<uint32_t>{11, 12});
+        for (const Subdivision& j : p2.subdivisions) CHECK((j.tile != p && j.tile != aside));
+        for (const BrickLoad& j : p2.loads) CHECK(j.slot != s);
+        CHECK(p2.unlinkChild == std::vector<NodeId>{nodeIn(cm, p, 1), nodeIn(cm, p, 2)});
+        CHECK(p2.unlinkBrick == std::vector<NodeId>{nodeIn(cm, p, 1), nodeIn(cm, p, 2)});
+        CHECK(cm.stats().starvedSubdivisions == 1);
+        CHECK(cm.stats().starvedLoads == 1);
+        checkBucketsAddUp(cm.stats());
+        CHECK(cm.childTile(kRootNode) == p);
+        CHECK(cm.childTile(nodeIn(cm, p, 7)) == aside);
+        CHECK(cm.isPinned(p));
+        CHECK(cm.isPinned(aside));
+        CHECK(cm.slotOwner(s) == nodeIn(cm, p, 0));
+        CHECK(cm.brickSlot(nodeIn(cm, p, 0)) == s);
+
+        // Stamps on the pinned objects only: the same again, one frame later.
+        FrameBuilder f3(cm, 3);
+        f3.useTile(p).useSlot(s);
+        f3.subdivide(nodeIn(cm, p, 6)).load(nodeIn(cm, p, 6));
+        const Plan& p3 = cm.plan(f3.input());
+        trace += describePlan(p3, cm.stats());
+        CHECK(p3.unlinkChild == std::vector<NodeId>{nodeIn(cm, p, 3)});
+        CHECK(p3.unlinkBrick == std::vector<NodeId>{nodeIn(cm, p, 3)});
+        CHECK(cm.isAllocated(aside));
+        CHECK(cm.stats().tilesUsed == 4);
+        CHECK(cm.stats().slotsUsed == 3);
+        CHECK(cm.stats().tilesPinned == 2);
+        CHECK(cm.stats().slotsPinned == 1);
+        gv::detail::portableScansForTests = false;
+        return trace;
+    };
+    const std::string wide = run(false);
+    const std::string portable = run(true);
+    CHECK(wide == portable);
+}
+
+TEST_CASE("cache: a subtree drop stops at pinned tiles and slots, it only unlinks them") {
+    CacheDesc d;
+    d.tileCapacity = 4;  // the pinned tile and two ordinary ones
+    d.slotCapacity = 8;
+    CacheManager cm(d);
+    const TileId p = cm.pinTile(kRootNode);
+    const SlotId s = cm.pinSlot(nodeIn(cm, p, 1));
+    const TileId t = grow(cm, 1, nodeIn(cm, p, 0));
+    const SlotId ordinary = loadBrick(cm, 2, nodeIn(cm, t, 3));
+    const TileId u = grow(cm, 3, nodeIn(cm, t, 0));  // t is stamped before u is allocated: t is the LRU
+    REQUIRE(t == TileId{2});
+    REQUIRE(u == TileId{3});
+    // A DAG: the pinned tile gets a second and a third parent below itself, the slot two sharers.
+    cm.linkTile(nodeIn(cm, t, 1), p);
+    cm.linkTile(nodeIn(cm, u, 0), p);
+    cm.linkSlot(nodeIn(cm, t, 2), s);
+    cm.linkSlot(nodeIn(cm, u, 1), s);
+    CHECK(cm.childTile(nodeIn(cm, u, 0)) == p);
+    CHECK(cm.brickSlot(nodeIn(cm, t, 2)) == s);
+
+    SUBCASE("recycling the ordinary tile above the links") {
+        FrameBuilder f4(cm, 4);
+        visit(cm, f4, nodeIn(cm, p, 2));
+        f4.useSlot(s);
+        f4.subdivide(nodeIn(cm, p, 2));
+        const Plan& p4 = cm.plan(f4.input());
+        REQUIRE(p4.subdivisions.size() == 1);
+        CHECK(p4.subdivisions[0].tile == t);  // the victim, reused
+        CHECK(p4.subdivisions[0].level == 2);
+        CHECK(p4.unlinkChild == std::vector<NodeId>{nodeIn(cm, p, 0)});
+        CHECK(p4.unlinkBrick.empty());
+        CHECK(cm.stats().tilesEvicted == 2);  // t and u, not the pinned tile
+        CHECK(cm.stats().slotsEvicted == 1);  // the ordinary brick, not the pinned slot
+        CHECK_FALSE(cm.isAllocated(u));
+        CHECK(cm.slotOwner(ordinary) == kNoNode);
+        // The reused tile's nodes carry none of the old links.
+        for (uint32_t c = 0; c < 8; ++c) {
+            CHECK(cm.childTile(nodeIn(cm, t, c)) == kNoTile);
+            CHECK(cm.brickSlot(nodeIn(cm, t, c)) == kNoSlot);
+        }
+    }
+    SUBCASE("dropChildren of a node above the links") {
+        const Plan dropped = cm.dropChildren(nodeIn(cm, p, 0));
+        CHECK(dropped.unlinkChild == std::vector<NodeId>{nodeIn(cm, p, 0)});
+        CHECK(cm.stats().tilesEvicted == 2);
+        CHECK(cm.stats().slotsEvicted == 1);
+        CHECK_FALSE(cm.isAllocated(t));
+        CHECK_FALSE(cm.isAllocated(u));
+        CHECK(cm.stats().tilesUsed == 1);
+        CHECK(cm.stats().slotsUsed == 1);
+    }
+    // Either way the pinned structure is whole.
+    CHECK(cm.isAllocated(p));
+    CHECK(cm.isPinned(p));
+    CHECK(cm.childTile(kRootNode) == p);
+    CHECK(cm.tileParent(p) == kRootNode);
+    CHECK(cm.isPinned(s));
+    CHECK(cm.slotOwner(s) == nodeIn(cm, p, 1));
+    CHECK(cm.brickSlot(nodeIn(cm, p, 1)) == s);
+    CHECK(cm.stats().tilesPinned == 1);
+    CHECK(cm.stats().slotsPinned == 1);
+}
+
+TEST_CASE("cache: dropChildren of a node whose child is pinned only unlinks it, the root's too") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    const TileId p = cm.pinTile(kRootNode);
+    const NodeId loop = nodeIn(cm, p, 3);
+    cm.linkTile(loop, p);
+    const TileId t = grow(cm, 1, nodeIn(cm, p, 0));
+    const Plan a = cm.dropChildren(loop);
+    CHECK(a.unlinkChild == std::vector<NodeId>{loop});
+    CHECK(cm.childTile(loop) == kNoTile);
+    CHECK(cm.isAllocated(p));
+    CHECK(cm.isPinned(p));
+    CHECK(cm.isAllocated(t));  // what hangs below the pinned tile stays too
+    CHECK(cm.stats().tilesEvicted == 0);
+    CHECK(cm.stats().tilesUsed == 2);
+    CHECK(cm.stats().tilesPinned == 1);
+    CHECK(cm.dropChildren(loop).unlinkChild.empty());
+    cm.linkTile(loop, p);  // and back
+    CHECK(cm.childTile(loop) == p);
+
+    const Plan r = cm.dropChildren(kRootNode);
+    CHECK(r.unlinkChild == std::vector<NodeId>{kRootNode});
+    CHECK(cm.childTile(kRootNode) == kNoTile);
+    CHECK(cm.isPinned(p));
+    CHECK(cm.isAllocated(t));
+    CHECK(cm.childTile(loop) == p);
+    CHECK(cm.stats().tilesEvicted == 0);
+    CHECK(cm.stats().tilesUsed == 2);
+    cm.linkTile(kRootNode, p);
+    CHECK(cm.childTile(kRootNode) == p);
+    // A root subdivision request is stale again, the tile below the pinned one still counts.
+    FrameBuilder f2(cm, 2);
+    f2.subdivide(kRootNode);
+    cm.plan(f2.input());
+    CHECK(cm.stats().stale == 1);
+    CHECK(cm.stats().tilesUsed == 2);
+}
+
+TEST_CASE("cache: dropBrick and releaseBrick of a pinned slot only unlink the node") {
+    const auto run = [](bool portable) {
+        gv::detail::portableScansForTests = portable;
+        std::string trace;
+        CacheDesc d;
+        d.tileCapacity = 4;
+        d.slotCapacity = 4;  // the pinned slot and two ordinary ones
+        CacheManager cm(d);
+        const TileId t1 = grow(cm, 1, kRootNode);
+        const NodeId owner = nodeIn(cm, t1, 0), b = nodeIn(cm, t1, 1), c = nodeIn(cm, t1, 2);
+        const SlotId s = cm.pinSlot(owner);
+        cm.linkSlot(b, s);
+        cm.linkSlot(c, s);
+        const Plan db = cm.dropBrick(b);
+        CHECK(db.unlinkBrick == std::vector<NodeId>{b});
+        CHECK(cm.brickSlot(b) == kNoSlot);
+        CHECK(cm.isPinned(s));
+        CHECK(cm.slotOwner(s) == owner);
+        CHECK(cm.brickSlot(c) == s);
+        CHECK(cm.stats().slotsEvicted == 0);
+        CHECK(cm.stats().slotsUsed == 1);
+        CHECK(cm.stats().slotsPinned == 1);
+        // The owner's own link is only a link too.
+        CHECK(cm.dropBrick(owner).unlinkBrick == std::vector<NodeId>{owner});
+        CHECK(cm.brickSlot(owner) == kNoSlot);
+        CHECK(cm.isPinned(s));
+        CHECK(cm.slotOwner(s) == owner);
+        cm.releaseBrick(c);
+        CHECK(cm.brickSlot(c) == kNoSlot);
+        CHECK(cm.stats().released == 1);
+        CHECK(cm.isPinned(s));
+        CHECK(cm.stats().slotsUsed == 1);
+        CHECK(cm.stats().slotsPinned == 1);
+        cm.linkSlot(owner, s);
+
+        // A LoadBrick for an unlinked node is served like a first one, with an ordinary slot.
+        FrameBuilder f2(cm, 2);
+        f2.useSlot(s);
+        f2.load(b);
+        const Plan& p2 = cm.plan(f2.input());
+        trace += describePlan(p2, cm.stats());
+        REQUIRE(p2.loads.size() == 1);
+        CHECK(p2.loads[0].slot == SlotId{2});
+        CHECK_FALSE(cm.isPinned(SlotId{2}));
+        CHECK_THROWS_WITH_AS(cm.linkSlot(b, s), doctest::Contains("already has a brick"), gv::Error);
+        // Three loads, nothing stamped: the free slot, then the ordinary victim, then starved.
+        FrameBuilder f3(cm, 3);
+        f3.load(nodeIn(cm, t1, 3)).load(nodeIn(cm, t1, 4)).load(nodeIn(cm, t1, 5));
+        const Plan& p3 = cm.plan(f3.input());
+        trace += describePlan(p3, cm.stats());
+        CHECK(loadOrder(p3) == std::vector<uint32_t>{nodeIn(cm, t1, 3).index, nodeIn(cm, t1, 4).index});
+        CHECK(p3.loads.at(0).slot == SlotId{3});
+        CHECK(p3.loads.at(1).slot == SlotId{2});
+        CHECK(p3.unlinkBrick == std::vector<NodeId>{b});
+        CHECK(cm.stats().starvedLoads == 1);
+        CHECK(cm.brickSlot(owner) == s);
+        CHECK(cm.slotOwner(s) == owner);
+        gv::detail::portableScansForTests = false;
+        return trace;
+    };
+    CHECK(run(false) == run(true));
+}
+
+TEST_CASE("cache: cancel never takes pinned objects, nor links a producer added to a cancelled tile") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    const Plan& p1 = cm.plan(f1.input());
+    const Subdivision sub = p1.subdivisions.at(0);
+    const BrickLoad load = p1.loads.at(0);
+    cm.cancel(sub);
+    cm.cancel(load);
+    // Pinned objects take the cancelled jobs' tile and slot, under the same nodes.
+    const TileId p = cm.pinTile(kRootNode);
+    const SlotId s = cm.pinSlot(kRootNode);
+    REQUIRE(p == sub.tile);
+    REQUIRE(s == load.slot);
+    CHECK_THROWS_WITH_AS(cm.cancel(sub), doctest::Contains("not a live job"), gv::Error);
+    CHECK_THROWS_WITH_AS(cm.cancel(load), doctest::Contains("not a live job"), gv::Error);
+    CHECK(cm.childTile(kRootNode) == p);
+    CHECK(cm.brickSlot(kRootNode) == s);
+    CHECK(cm.isPinned(p));
+    CHECK(cm.isPinned(s));
+    CHECK(cm.lruSlots().empty());
+
+    FrameBuilder f2(cm, 2);
+    f2.subdivide(nodeIn(cm, p, 0));
+    const Plan& p2 = cm.plan(f2.input());
+    const Subdivision job = p2.subdivisions.at(0);
+    cm.linkTile(nodeIn(cm, job.tile, 0), p);
+    cm.linkSlot(nodeIn(cm, job.tile, 1), s);
+    cm.cancel(job);
+    CHECK_FALSE(cm.isAllocated(job.tile));
+    CHECK(cm.isPinned(p));
+    CHECK(cm.isPinned(s));
+    CHECK(cm.slotOwner(s) == kRootNode);
+    const TileId again = grow(cm, 3, nodeIn(cm, p, 1));
+    CHECK(again == job.tile);
+    for (uint32_t c = 0; c < 8; ++c) {
+        CHECK(cm.childTile(nodeIn(cm, again, c)) == kNoTile);
+        CHECK(cm.brickSlot(nodeIn(cm, again, c)) == kNoSlot);
+    }
+}
+
+TEST_CASE("cache: clear frees pinned tiles and slots too") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 4;
+    CacheManager cm(d);
+    const TileId p = cm.pinTile(kRootNode);
+    cm.linkTile(nodeIn(cm, p, 0), p);
+    const SlotId s = cm.pinSlot(nodeIn(cm, p, 1));
+    const TileId t = grow(cm, 1, nodeIn(cm, p, 2));
+    const Plan c = cm.clear();
+    CHECK(c.unlinkChild == std::vector<NodeId>{kRootNode});
+    CHECK(c.unlinkBrick.empty());
+    CHECK_FALSE(cm.isAllocated(p));
+    CHECK_FALSE(cm.isAllocated(t));
+    CHECK_FALSE(cm.isPinned(p));
+    CHECK_FALSE(cm.isPinned(s));
+    CHECK(cm.tileParent(p) == kNoNode);
+    CHECK(cm.slotOwner(s) == kNoNode);
+    CHECK(cm.childTile(nodeIn(cm, p, 0)) == kNoTile);
+    CHECK(cm.brickSlot(nodeIn(cm, p, 1)) == kNoSlot);
+    CHECK(cm.stats().tilesUsed == 0);
+    CHECK(cm.stats().tilesPinned == 0);
+    CHECK(cm.stats().slotsUsed == 0);
+    CHECK(cm.stats().slotsPinned == 0);
+    CHECK_THROWS_WITH_AS(cm.linkTile(kRootNode, p), doctest::Contains("is not pinned"), gv::Error);
+    CHECK_THROWS_WITH_AS(cm.linkSlot(kRootNode, s), doctest::Contains("is not pinned"), gv::Error);
+    // The producer builds its structure again: lowest indices first.
+    CHECK(cm.pinTile(kRootNode) == TileId{1});
+    CHECK(cm.pinSlot(nodeIn(cm, TileId{1}, 0)) == SlotId{1});
+    CHECK(cm.stats().tilesPinned == 1);
+    CHECK(cm.stats().slotsPinned == 1);
+    // A pinned slot the root shares stays as the root's own brick, no longer pinned.
+    cm.linkSlot(kRootNode, SlotId{1});
+    cm.clear();
+    CHECK(cm.brickSlot(kRootNode) == SlotId{1});
+    CHECK(cm.slotOwner(SlotId{1}) == kRootNode);
+    CHECK_FALSE(cm.isPinned(SlotId{1}));
+    CHECK(cm.stats().slotsUsed == 1);
+    CHECK(cm.stats().slotsPinned == 0);
+    CHECK(cm.stats().tilesPinned == 0);
+}
+
+TEST_CASE("cache: a tile reached through a loop or a second parent keeps its first parent's level + 1") {
+    CacheDesc d;
+    d.tileCapacity = 8;
+    d.slotCapacity = 8;
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);           // level 1
+    const TileId p = cm.pinTile(nodeIn(cm, t1, 0));     // level 2
+    const TileId t2 = grow(cm, 2, nodeIn(cm, t1, 1));   // level 2
+    const TileId t3 = grow(cm, 3, nodeIn(cm, t2, 0));   // level 3
+    cm.linkTile(nodeIn(cm, p, 1), p);                   // a loop
+    cm.linkTile(nodeIn(cm, t3, 0), p);                  // a parent at level 3
+    CHECK(cm.nodeLevel(nodeIn(cm, t3, 0)) == 3);
+    for (uint32_t c = 0; c < 8; ++c) CHECK(cm.nodeLevel(nodeIn(cm, p, c)) == 2);
+    CHECK(cm.tileParent(p) == nodeIn(cm, t1, 0));
+    // CoarseFirst: the pinned tile's node (level 2) goes before the nearer level-3 one, and its new
+    // tile is at level 3.
+    FrameBuilder f4(cm, 4);
+    visit(cm, f4, nodeIn(cm, t3, 1));
+    f4.subdivide(nodeIn(cm, t3, 1), 0.5f).subdivide(nodeIn(cm, p, 2), 8.0f).load(nodeIn(cm, p, 3));
+    const Plan& p4 = cm.plan(f4.input());
+    REQUIRE(p4.subdivisions.size() == 2);
+    CHECK(p4.subdivisions[0].parent == nodeIn(cm, p, 2));
+    CHECK(p4.subdivisions[0].level == 3);
+    CHECK(p4.subdivisions[1].parent == nodeIn(cm, t3, 1));
+    CHECK(p4.subdivisions[1].level == 4);
+    REQUIRE(p4.loads.size() == 1);
+    CHECK(p4.loads[0].level == 2);
+    CHECK(cm.nodeLevel(nodeIn(cm, p4.subdivisions[0].tile, 0)) == 3);
+}
+
+// The loop case in full: a branching-3 tile pinned under the root whose 20 solid nodes (all but the
+// centre and face centres) have the tile itself as child and share one pinned brick, with two
+// ordinary tiles and slots recycled around it frame after frame. Any walk that followed the loop
+// would never end; any drop that followed it would free the pinned tile.
+TEST_CASE("cache: a Menger tile that is its own child never makes a drop, the closure or a plan loop") {
+    const auto run = [](bool portable, gv::detail::Stamp ceiling) {
+        gv::detail::portableScansForTests = portable;
+        gv::detail::stampCeilingForTests = ceiling;
+        std::string trace;
+        CacheDesc d;
+        d.branching = 3;
+        d.tileCapacity = 4;  // the pinned tile and two ordinary ones
+        d.slotCapacity = 4;  // the pinned slot and two ordinary ones
+        CacheManager cm(d);
+        const uint32_t npt = cm.nodesPerTile();
+        const TileId p = cm.pinTile(kRootNode);
+        REQUIRE(p == TileId{1});
+        std::vector<NodeId> solid, holes;
+        for (uint32_t c = 0; c < npt; ++c) (mengerHole(c) ? holes : solid).push_back(nodeIn(cm, p, c));
+        REQUIRE(solid.size() == 20);
+        for (const NodeId n : solid) cm.linkTile(n, p);
+        const SlotId s = cm.pinSlot(solid[0]);
+        for (size_t i = 1; i < solid.size(); ++i) cm.linkSlot(solid[i], s);
+
+        const auto checkSponge = [&](uint32_t frame) {
+            CAPTURE(frame);
+            CHECK(cm.isPinned(p));
+            CHECK(cm.isAllocated(p));
+            CHECK(cm.childTile(kRootNode) == p);
+            CHECK(cm.tileParent(p) == kRootNode);
+            CHECK(cm.nodeLevel(solid[5]) == 1);
+            CHECK(cm.isPinned(s));
+            CHECK(cm.slotOwner(s) == solid[0]);
+            bool whole = true;
+            for (const NodeId n : solid) whole &= cm.childTile(n) == p && cm.brickSlot(n) == s;
+            CHECK(whole);
+            CHECK(cm.stats().tilesPinned == 1);
+            CHECK(cm.stats().slotsPinned == 1);
+            CHECK(cm.stats().tilesUsed <= 3);
+            CHECK(cm.stats().slotsUsed <= 3);
+            for (const TileId t : cm.lruTiles()) CHECK(t != p);
+            for (const SlotId x : cm.lruSlots()) CHECK(x != s);
+        };
+
+        // Frame 1 exactly: requests for what the solid nodes have are stale, the holes are served.
+        FrameBuilder f1(cm, 1);
+        f1.useTile(p).useSlot(s);
+        f1.subdivide(solid[0]).subdivide(solid[7]).subdivide(solid[19]).load(solid[0]).load(solid[3]).load(solid[12]);
+        f1.subdivide(holes[0]).load(holes[1]);
+        const Plan& p1 = cm.plan(f1.input());
+        trace += describePlan(p1, cm.stats());
+        CHECK(cm.stats().stale == 6);
+        CHECK(cm.stats().served == 2);
+        REQUIRE(p1.subdivisions.size() == 1);
+        CHECK(p1.subdivisions[0].parent == holes[0]);
+        CHECK(p1.subdivisions[0].level == 2);
+        REQUIRE(p1.loads.size() == 1);
+        CHECK(p1.loads[0].node == holes[1]);
+        CHECK(p1.loads[0].level == 1);
+        checkBucketsAddUp(cm.stats());
+        checkSponge(1);
+
+        std::mt19937 rng(0x5E4A6E);
+        const auto below = [&rng](size_t n) { return static_cast<uint32_t>(rng() % n); };
+        uint32_t tilesEvicted = 0, slotsEvicted = 0, droppedLinks = 0;
+        std::vector<NodeId> ordinaryLinks;  // nodes of ordinary tiles linked to the pinned tile
+        for (uint32_t frame = 2; frame <= 80; ++frame) {
+            std::vector<TileId> ordinary;
+            for (uint32_t t = 2; t < d.tileCapacity; ++t)
+                if (cm.isAllocated(TileId{t})) ordinary.push_back(TileId{t});
+            FrameBuilder f(cm, frame);
+            f.useTile(p).useSlot(s);  // rays through the sponge stamp its tile and brick every frame
+            for (const TileId t : ordinary)
+                if (below(3) == 0) visit(cm, f, nodeIn(cm, t, below(npt)), true);
+            uint32_t staleAsked = 0;
+            for (int k = 0; k < 3; ++k) {
+                f.subdivide(solid[below(solid.size())], static_cast<float>(1 + below(4)));
+                f.load(solid[below(solid.size())]);
+                staleAsked += 2;
+            }
+            f.subdivide(holes[below(holes.size())], static_cast<float>(1 + below(4)));
+            f.load(holes[below(holes.size())]);
+            if (!ordinary.empty()) {
+                const TileId t = ordinary[below(ordinary.size())];
+                f.subdivide(nodeIn(cm, t, below(npt)), 0.5f).load(nodeIn(cm, t, below(npt)));
+            }
+            const Plan& plan = cm.plan(f.input());
+            trace += describePlan(plan, cm.stats());
+            CAPTURE(frame);
+            checkBucketsAddUp(cm.stats());
+            CHECK(cm.stats().stale >= staleAsked);
+            for (const Subdivision& j : plan.subdivisions) {
+                CHECK(j.tile != p);
+                CHECK(std::find(solid.begin(), solid.end(), j.parent) == solid.end());
+                const bool inPinned = j.parent.index / npt == p.index;
+                CHECK(j.level == (inPinned ? 2u : cm.nodeLevel(j.parent) + 1));
+            }
+            for (const BrickLoad& j : plan.loads) {
+                CHECK(j.slot != s);
+                CHECK(std::find(solid.begin(), solid.end(), j.node) == solid.end());
+            }
+            for (const NodeId n : plan.unlinkChild) CHECK(std::find(solid.begin(), solid.end(), n) == solid.end());
+            for (const NodeId n : plan.unlinkBrick) CHECK(std::find(solid.begin(), solid.end(), n) == solid.end());
+            tilesEvicted += cm.stats().tilesEvicted;
+            slotsEvicted += cm.stats().slotsEvicted;
+            checkSponge(frame);
+            // Links from recycled ordinary tiles are gone with them, the sponge stays.
+            for (size_t i = ordinaryLinks.size(); i-- > 0;) {
+                if (cm.childTile(ordinaryLinks[i]) == p) continue;
+                ++droppedLinks;
+                ordinaryLinks.erase(ordinaryLinks.begin() + static_cast<std::ptrdiff_t>(i));
+            }
+
+            // Between plans, the producer links ordinary nodes into the sponge (a loop through an
+            // ordinary tile) and sometimes invalidates a solid node or the root.
+            for (uint32_t t = 2; t < d.tileCapacity; ++t) {
+                if (!cm.isAllocated(TileId{t}) || below(2) != 0) continue;
+                const NodeId n = nodeIn(cm, TileId{t}, below(npt));
+                if (cm.childTile(n) == kNoTile) {
+                    cm.linkTile(n, p);
+                    ordinaryLinks.push_back(n);
+                }
+                const NodeId m = nodeIn(cm, TileId{t}, below(npt));
+                if (cm.brickSlot(m) == kNoSlot) cm.linkSlot(m, s);
+            }
+            if (frame % 7 == 0) {
+                const NodeId n = solid[below(solid.size())];
+                const uint32_t before = cm.stats().tilesEvicted;  // drops add to the plan's counts
+                CHECK(cm.dropChildren(n).unlinkChild == std::vector<NodeId>{n});
+                CHECK(cm.stats().tilesEvicted == before);
+                CHECK(cm.isPinned(p));
+                cm.linkTile(n, p);
+            }
+            if (frame % 11 == 0) {
+                const NodeId n = solid[1 + below(solid.size() - 1)];
+                const uint32_t before = cm.stats().slotsEvicted;
+                CHECK(cm.dropBrick(n).unlinkBrick == std::vector<NodeId>{n});
+                CHECK(cm.stats().slotsEvicted == before);
+                CHECK(cm.isPinned(s));
+                cm.linkSlot(n, s);
+            }
+            if (frame % 13 == 0) {
+                CHECK(cm.dropChildren(kRootNode).unlinkChild == std::vector<NodeId>{kRootNode});
+                CHECK(cm.isPinned(p));
+                cm.linkTile(kRootNode, p);
+            }
+        }
+        // The run did what it is meant to: ordinary objects recycled, links into the sponge dropped.
+        CHECK(tilesEvicted > 10);
+        CHECK(slotsEvicted > 10);
+        CHECK(droppedLinks > 3);
+
+        const Plan c = cm.clear();
+        CHECK(c.unlinkChild == std::vector<NodeId>{kRootNode});
+        CHECK_FALSE(cm.isAllocated(p));
+        CHECK(cm.stats().tilesUsed == 0);
+        CHECK(cm.stats().slotsUsed == 0);
+        CHECK(cm.stats().tilesPinned == 0);
+        CHECK(cm.stats().slotsPinned == 0);
+        gv::detail::portableScansForTests = false;
+        gv::detail::stampCeilingForTests = ~gv::detail::Stamp{0};
+        return trace;
+    };
+    const std::string wide = run(false, ~gv::detail::Stamp{0});
+    CHECK(wide == run(true, ~gv::detail::Stamp{0}));
+    // Stamps renumbered every few plans (a plan may advance a clock by 10 here): pinned objects,
+    // whose stamps are never read, change nothing either.
+    CHECK(wide == run(false, 40));
+}
+
+// A victim queue built in one plan may still list an object that is freed (a drop) and then pinned
+// before the next plan: the pin must not leave it there as a victim.
+TEST_CASE("cache: pinning an object a victim queue still lists does not make it a victim") {
+    CacheDesc d;
+    d.tileCapacity = 5;  // tiles 1..4
+    d.slotCapacity = 4;  // slots 1..3
+    CacheManager cm(d);
+    const TileId t1 = grow(cm, 1, kRootNode);
+    const TileId c = grow(cm, 2, nodeIn(cm, t1, 2));
+    const TileId a = grow(cm, 3, nodeIn(cm, t1, 0));
+    const TileId b = grow(cm, 4, nodeIn(cm, t1, 1));
+    REQUIRE(indices(cm.lruTiles()) == std::vector<uint32_t>{c.index, a.index, t1.index, b.index});
+    // One victim (c) out of a queue that also lists a.
+    FrameBuilder f5(cm, 5);
+    visit(cm, f5, nodeIn(cm, b, 0));
+    f5.subdivide(nodeIn(cm, b, 0));
+    const Plan& p5 = cm.plan(f5.input());
+    REQUIRE(p5.subdivisions.size() == 1);
+    CHECK(p5.subdivisions[0].tile == c);
+    cm.dropChildren(nodeIn(cm, t1, 0));  // a is free
+    const TileId pinned = cm.pinTile(nodeIn(cm, t1, 3));
+    REQUIRE(pinned == a);
+    FrameBuilder f6(cm, 6);
+    visit(cm, f6, nodeIn(cm, b, 1));
+    f6.subdivide(nodeIn(cm, b, 1));
+    const Plan& p6 = cm.plan(f6.input());
+    REQUIRE(p6.subdivisions.size() == 1);
+    CHECK(p6.subdivisions[0].tile == c);  // b's other child, not the pinned tile
+    CHECK(p6.unlinkChild == std::vector<NodeId>{nodeIn(cm, b, 0)});
+    CHECK(cm.isPinned(pinned));
+    CHECK(cm.childTile(nodeIn(cm, t1, 3)) == pinned);
+
+    // The same for slots.
+    const NodeId x = nodeIn(cm, t1, 4), y = nodeIn(cm, t1, 5), z = nodeIn(cm, t1, 6);
+    CHECK(loadBrick(cm, 7, x) == SlotId{1});
+    CHECK(loadBrick(cm, 8, y) == SlotId{2});
+    CHECK(loadBrick(cm, 9, z) == SlotId{3});
+    FrameBuilder f10(cm, 10);
+    f10.load(nodeIn(cm, t1, 7));
+    const Plan& p10 = cm.plan(f10.input());
+    REQUIRE(p10.loads.size() == 1);
+    CHECK(p10.loads[0].slot == SlotId{1});
+    cm.dropBrick(y);  // slot 2 is free, and still in the queue
+    const SlotId pinnedSlot = cm.pinSlot(nodeIn(cm, b, 2));
+    REQUIRE(pinnedSlot == SlotId{2});
+    FrameBuilder f11(cm, 11);
+    f11.load(nodeIn(cm, b, 3));
+    const Plan& p11 = cm.plan(f11.input());
+    REQUIRE(p11.loads.size() == 1);
+    CHECK(p11.loads[0].slot == SlotId{3});
+    CHECK(p11.unlinkBrick == std::vector<NodeId>{z});
+    CHECK(cm.isPinned(pinnedSlot));
+    CHECK(cm.brickSlot(nodeIn(cm, b, 2)) == pinnedSlot);
+}
