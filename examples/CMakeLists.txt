@@ -7,7 +7,7 @@
 # gv_examples_common links all three, for programs that need everything.
 set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(GV_SCENE_GLSL sphere hypertexture mandelbulb hypertexture_variants csg gl_scene_mesh gl_scene_composite gl_scene_proxy
-    density_ball forest forest_shade)
+    density_ball forest forest_shade sphere_field)
 set(GV_SCENE_GLSL_INC)
 foreach(name IN LISTS GV_SCENE_GLSL)
   add_custom_command(
@@ -25,7 +25,7 @@ gv_set_warnings(gv_example_harness)
 
 add_library(gv_example_scenes STATIC scenes/sphere.cpp scenes/hypertexture.cpp scenes/hypertexture_variants.cpp
             scenes/mandelbulb.cpp scenes/csg.cpp scenes/gl_scene.cpp scenes/density_ball.cpp scenes/forest.cpp
-            scenes/volume_scene.cpp scenes/scene_list.cpp ${GV_SCENE_GLSL_INC})
+            scenes/volume_scene.cpp scenes/scene_list.cpp scenes/menger.cpp scenes/sphere_field.cpp ${GV_SCENE_GLSL_INC})
 target_include_directories(gv_example_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenes PRIVATE ${GV_EXAMPLES_GENERATED})
 # The volume viewer's scenes (06) read real data (gigavoxels::data).
 target_link_libraries(gv_example_scenes PUBLIC gv_example_harness gigavoxels::data)
@@ -72,6 +72,8 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(07-opengl-scene)
   gv_add_example(08-proxy-geometry)
   gv_add_example(09-instancing)
+  gv_add_example(17-menger-sponge)
+  gv_add_example(19-sphere-ray-tracing)
 endif()
 
 # The complete minimal program of docs/glsl-api.md (installed with the docs by the top-level
@@ -137,6 +139,10 @@ if(GV_BUILD_EXAMPLES)
     message(STATUS "gv-bench: PNanoVDB baseline off (install libnanovdb-dev)")
   endif()
   gv_set_warnings(gv-bench)
+  add_executable(gv-bench-space bench/space_main.cpp)
+  target_link_libraries(gv-bench-space PRIVATE gv_example_scenes)
+  set_target_properties(gv-bench-space PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+  gv_set_warnings(gv-bench-space)
 
   # gv-bench-cache: the cache manager's section alone, without GL (the manager has no GL), so it
   # runs on a machine without GL libraries and can be linked statically and copied there.

@@ -130,7 +130,8 @@ if(GV_BUILD_GL_TESTS)
   # Cases run on one backend only: images at the size users see (512^2, 10-25 s of a 2-core
   # llvmpipe a view), deep zooms (float precision) and the producer checking mode, whose findings
   # do not depend on the GL backend. Both backends run the same llvmpipe shaders: a second run would only cost time.
-  add_executable(gv_tests_gl_once $<TARGET_OBJECTS:gv_test_main> gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp)
+  add_executable(gv_tests_gl_once $<TARGET_OBJECTS:gv_test_main> gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp
+              gl/test_space.cpp)
   target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common gv_example_viewer)
   target_include_directories(gv_tests_gl_once PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl_once)

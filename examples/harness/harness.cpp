@@ -100,6 +100,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             usageError(name, flag + " " + problem);
         return d;
     };
+    const uint32_t maxDepthLimit = defaults.maxDepthLimit ? defaults.maxDepthLimit : gv::maxTreeDepth();
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--help" || a == "-h") {
@@ -110,7 +111,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
                         "  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
                         "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n"
                         "  --cut NX,NY,NZ,D (repeatable, up to 6: cut away the world half-space n.p > D)\n",
-                        name.c_str(), summary.c_str(), defaults.width, defaults.height, gv::maxTreeDepth(),
+                        name.c_str(), summary.c_str(), defaults.width, defaults.height, maxDepthLimit,
                         defaults.maxDepth, double(defaults.azimuth), double(defaults.elevation), double(defaults.distance));
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
@@ -124,7 +125,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         }
         else if (a == "--width") o.width = int(wholeNumber(i, 8, 16384));
         else if (a == "--height") o.height = int(wholeNumber(i, 8, 16384));
-        else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, gv::maxTreeDepth()));
+        else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, maxDepthLimit));
         else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 1048576);  // what the GL can hold: makeExampleVolume
         else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
         else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));
@@ -283,6 +284,48 @@ std::unique_ptr<gv::gl::Context> createExampleContext(const ExampleOptions& o, b
     std::printf("gv-%s: %s, %s\n", o.name.c_str(), gv::gl::backendName(context->backend()),
                 context->info().renderer.c_str());
     return context;
+}
+
+std::string spaceStatsLine(const gv::SpaceFrameStats& s) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%u rounds, %s, %llu requests, %llu subdivisions, %llu loads, %llu starved; %u tiles (%u pinned), "
+                  "%u bricks (%u pinned); anchor level %u; render %.2f ms GPU, %.1f ms total",
+                  s.rounds, s.converged ? "converged" : "not converged", (unsigned long long)s.requests,
+                  (unsigned long long)s.subdivisions, (unsigned long long)s.loads, (unsigned long long)s.starved, s.tilesUsed,
+                  s.tilesPinned, s.slotsUsed, s.slotsPinned, s.anchorLevel, s.renderGpuMs, s.totalMs);
+    return line;
+}
+
+int runSpaceExample(const ExampleOptions& options, const SpaceScene& scene) {
+    ExampleOptions o = options;
+    if (!o.headless) {
+        std::printf("gv-%s: the GigaSpace examples render headless (no viewer yet)\n", o.name.c_str());
+        o.headless = true;
+    }
+    if (o.out.empty()) o.out = o.name + ".png";
+    try {
+        bool headless = true;
+        auto context = createExampleContext(o, headless);
+        std::unique_ptr<gv::Space> space = scene.make();
+        const gv::SpaceDesc& d = space->desc();
+        std::printf("gv-%s: space N=%u depth %u, %u brick type(s), %u tiles, %u slots of %u words\n", o.name.c_str(),
+                    d.branching, d.maxDepth, uint32_t(d.brickTypes.size()), d.tileCount, d.brickCount, d.brickWords);
+        gv::SpaceTarget target(o.width, o.height);
+        const int frames = o.frames > 0 ? o.frames : 1;
+        for (int f = 0; f < frames; ++f) {
+            const gv::SpaceFrameStats stats = space->renderFrame(scene.camera(f), target, scene.render);
+            std::printf("frame %d: %s\n", f + 1, spaceStatsLine(stats).c_str());
+            if (scene.afterFrame) scene.afterFrame(*space, f, stats);
+        }
+        glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+        gv::writePng(o.out, onBackground(gv::readTexture(target.color)));
+        std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
+        return 0;
+    } catch (const gv::Error& e) {
+        std::fprintf(stderr, "gv-%s: error (%s): %s\n", o.name.c_str(), gv::errorCodeName(e.code()), e.what());
+        return 1;
+    }
 }
 
 } // namespace gvexample

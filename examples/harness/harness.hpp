@@ -20,6 +20,7 @@
 
 #include <gv/gl/context.hpp>
 #include <gv/image.hpp>
+#include <gv/space.hpp>
 #include <gv/volume.hpp>
 
 #include <functional>
@@ -36,6 +37,7 @@ struct ExampleOptions {
     std::string out;
     int width = 512, height = 512;
     uint32_t maxDepth = 10;
+    uint32_t maxDepthLimit = 0;   // the largest --max-depth: 0 = gv::maxTreeDepth() (a voxel tree's)
     double cacheMb = 0.0;         // 0 = scaled with the image size
     gv::RenderMode mode = gv::RenderMode::Quality;
     bool modeGiven = false;
@@ -160,5 +162,19 @@ struct ScriptCommand;
 // The --script file's commands (none without --script); exits with status 2 and the parser's
 // "FILE:LINE: ..." message on a bad file.
 std::vector<ScriptCommand> loadScriptOrExit(const ExampleOptions& options);
+
+// What a GigaSpace example (17-19: node and brick types of their own, gv::Space) plugs into
+// runSpaceExample: the space, made once the context exists; the camera of each frame; what to
+// print after each frame. Headless: renders --frames frames (default 1, each until rays ask for
+// nothing), prints their statistics and writes --out.
+struct SpaceScene {
+    std::function<std::unique_ptr<gv::Space>()> make;
+    std::function<gv::SpaceCamera(int frame)> camera;
+    gv::SpaceRenderOptions render;
+    std::function<void(gv::Space&, int frame, const gv::SpaceFrameStats&)> afterFrame;
+};
+int runSpaceExample(const ExampleOptions& options, const SpaceScene& scene);
+// One line of a space frame's statistics.
+std::string spaceStatsLine(const gv::SpaceFrameStats& stats);
 
 } // namespace gvexample

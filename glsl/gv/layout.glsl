@@ -26,7 +26,7 @@
 //       [1] capacity in entries; [2] rays that gave up at the visit bound; [3] 1 once the open
 //       frame made a ray - words 0..3 are reset by each pass - then [4] rays made while no frame
 //       was open; [5] GV_DEFINES_HASH of a shader whose defines are not this volume's;
-//       [6..7] reserved), then entries of
+//       [6] a gv::Space pass: its nearest hit; [7] reserved), then entries of
 //       GV_REQUEST_ENTRY_WORDS words:
 //       (node | kind, floatBitsToUint(distance along the ray)).
 //  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
@@ -187,6 +187,23 @@ GV_CONST GV_TEXTURE_ATLAS = 1u;         // atlas storage: channel c's 3D texture
 GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channel c on image unit c
 GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FUNCTION): after the atlas units
 GV_CONST GV_TEXTURE_INPUT_NEAR_DEPTH = 6u; // texture unit of the optional near (start) depth
+// ---- GigaSpace: node and brick types of your own (gv::Space, glsl/gv/space/) ------------------
+// The node words above, with one difference in the data word of a node that has a brick: its
+// top bits say which of the space's brick types the brick is (SpaceDesc::brickTypes), so one
+// cache holds several types and the renderer dispatches on it.
+GV_CONST GV_SPACE_SLOT_MASK = 0x1FFFFFFFu;    // data word: brick slot (0 while not loaded)
+GV_CONST GV_SPACE_TYPE_SHIFT = 29u;          // data word: brick type << 29
+GV_CONST GV_SPACE_MAX_BRICK_TYPES = 8u;
+// A GPU producer's node answer (GV_ANSWER_EMPTY / GV_ANSWER_DATA, GV_ANSWER_TERMINAL_FLAG) may
+// add this flag: an interior node without a brick of its own (spheres and triangles live in
+// the leaves only), which rays descend through whatever their cone.
+GV_CONST GV_SPACE_ANSWER_NO_BRICK = 8u;
+GV_CONST GV_SPACE_ANSWER_TYPE_SHIFT = 8u;    // answer bits 8..10: the brick type of a DATA node
+GV_CONST GV_SPACE_IMAGE_COLOR = 0u;          // image units of the space renderer: RGBA8 colour,
+GV_CONST GV_SPACE_IMAGE_HIT = 1u;            // RGBA32F (hit t, hit id bits, level, 0)
+GV_CONST GV_SPACE_FEEDBACK_NEAREST_WORD = 6u;// request header word 6: float bits of the nearest hit
+                                             // this pass (atomicMin), the next anchor's margin
+
 // ---- render-time shading (gv/config.glsl GV_NORMALS) ------------------------------------------
 GV_CONST GV_NORMALS_NONE = 0u;          // unlit: the stored colour as is
 GV_CONST GV_NORMALS_STORED = 1u;        // channel 1 holds the normal (RGBA8, n * 0.5 + 0.5)

@@ -20,26 +20,49 @@ gl::Buffer makeMappedBuffer(size_t bytes, bool cpuReads, const char* label) {
     return gl::Buffer({bytes, gl::BufferMapping::Coherent, cpuReads, nullptr, true, label});
 }
 
-GpuPools::GpuPools(const TreeLayout& layout, bool mapped) : layout_(layout), mapped_(mapped) {
+namespace {
+
+PoolSizes sizesOf(const TreeLayout& layout) {
+    PoolSizes sizes;
+    sizes.tileCount = layout.tileCount;
+    sizes.nodesPerTile = layout.nodesPerTile;
+    sizes.brickCount = layout.brickCount;
+    sizes.brickPoolWords = layout.storage == BrickStorage::Buffer ? layout.brickPoolWords : 0;
+    sizes.requestCapacity = layout.desc.requestCapacity;
+    sizes.frameBlockBytes = sizeof(FrameUniforms);
+    return sizes;
+}
+
+} // namespace
+
+GpuPools::GpuPools(const TreeLayout& layout, bool mapped) : layout_(layout), sizes_(sizesOf(layout)), mapped_(mapped) {
+    allocate(layout_.storage == BrickStorage::Atlas);
+}
+
+GpuPools::GpuPools(const PoolSizes& sizes, bool mapped) : sizes_(sizes), mapped_(mapped) { allocate(false); }
+
+void GpuPools::allocate(bool atlas) {
     // Every SSBO must fit the driver's block size (llvmpipe: 128 MiB), or shaders read past it.
     GLint64 maxBlock = 0;
     glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
     auto checkBlock = [&](const char* what, uint64_t bytes, const char* fix) {
         if (maxBlock > 0 && bytes > uint64_t(maxBlock))
-            throw Error(ErrorCode::OutOfMemory, std::string("Volume: the ") + what + " needs " + std::to_string(bytes >> 20) +
+            throw Error(ErrorCode::OutOfMemory, std::string(sizes_.owner) + ": the " + what + " needs " +
+                                                    std::to_string(bytes >> 20) +
                                                     " MiB, above this driver's GL_MAX_SHADER_STORAGE_BLOCK_SIZE of " +
                                                     std::to_string(maxBlock >> 20) + " MiB; " + fix);
     };
-    checkBlock("node pool", uint64_t(layout_.nodeCount) * GV_NODE_WORDS * 4, "lower TreeDesc::nodePoolBytes / tileCount");
-    checkBlock("request stamps", uint64_t(layout_.nodeCount) * 8, "lower TreeDesc::nodePoolBytes / tileCount");
-    if (layout_.storage == BrickStorage::Buffer)
-        checkBlock("brick pool", layout_.brickPoolWords * 4, "lower TreeDesc::brickPoolBytes or use BrickStorage::Atlas");
+    const uint64_t nodeCount = uint64_t(sizes_.tileCount) * sizes_.nodesPerTile;
+    checkBlock("node pool", nodeCount * GV_NODE_WORDS * 4, sizes_.fixNodes);
+    checkBlock("request stamps", nodeCount * 8, sizes_.fixNodes);
+    if (!atlas) checkBlock("brick pool", sizes_.brickPoolWords * 4, sizes_.fixBricks);
 
+    const bool mapped = mapped_;
     const gl::BufferMapping poolMapping = mapped ? gl::BufferMapping::Coherent : gl::BufferMapping::None;
     // Mapped: the CPU read-modify-writes node words (gv/node_words.glsl), so the mapping must
     // allow reads.
-    nodes_ = gl::Buffer({size_t(layout_.nodeCount) * GV_NODE_WORDS * 4, poolMapping, mapped, nullptr, true, "gv-nodes"});
-    if (layout_.storage == BrickStorage::Atlas) {
+    nodes_ = gl::Buffer({size_t(nodeCount) * GV_NODE_WORDS * 4, poolMapping, mapped, nullptr, true, "gv-nodes"});
+    if (atlas) {
         // The brick SSBO stays bound (a tiny placeholder) so user shaders built for either
         // storage find their bindings; the bricks live in one 3D texture per channel.
         bricks_ = gl::Buffer({16, gl::BufferMapping::None, false, nullptr, true, "gv-bricks-unused"});
@@ -49,12 +72,12 @@ GpuPools::GpuPools(const TreeLayout& layout, bool mapped) : layout_(layout), map
                                      s * int(layout_.atlasBricks[0]), s * int(layout_.atlasBricks[1]),
                                      s * int(layout_.atlasBricks[2]), 1, GL_LINEAR, "gv-atlas"});
     } else {
-        bricks_ = gl::Buffer({size_t(layout_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
+        bricks_ = gl::Buffer({size_t(sizes_.brickPoolWords) * 4, poolMapping, false, nullptr, true, "gv-bricks"});
         if (!mapped) bricks_.clearToZero();
     }
     if (!mapped) nodes_.clearToZero();
-    const size_t usageBytes = size_t(layout_.tileCount + layout_.brickCount) * 4;
-    const size_t requestBytes = (GV_REQUEST_HEADER_WORDS + size_t(layout_.desc.requestCapacity) * GV_REQUEST_ENTRY_WORDS) * 4;
+    const size_t usageBytes = size_t(sizes_.tileCount + sizes_.brickCount) * 4;
+    const size_t requestBytes = (GV_REQUEST_HEADER_WORDS + size_t(sizes_.requestCapacity) * GV_REQUEST_ENTRY_WORDS) * 4;
     if (mapped) {
         usage_ = makeMappedBuffer(usageBytes, true, "gv-usage");
         requests_ = makeMappedBuffer(requestBytes, true, "gv-requests");
@@ -65,9 +88,9 @@ GpuPools::GpuPools(const TreeLayout& layout, bool mapped) : layout_(layout), map
         usageReadback_ = makeMappedBuffer(usageBytes, true, "gv-usage-readback");
         requestsReadback_ = makeMappedBuffer(requestBytes, true, "gv-requests-readback");
     }
-    requestStamps_ = gl::Buffer({size_t(layout_.nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
+    requestStamps_ = gl::Buffer({size_t(nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
     requestStamps_.clearToZero();
-    frameUbo_ = makeMappedBuffer(sizeof(FrameUniforms), false, "gv-frame");
+    frameUbo_ = makeMappedBuffer(sizes_.frameBlockBytes, false, "gv-frame");
 }
 
 void GpuPools::bind() const {
@@ -90,7 +113,7 @@ void GpuPools::copyFeedbackForCpu(uint32_t tileEnd, uint32_t slotEnd) const {
     if (!usageReadback_.id()) return;
     // Only the allocated ranges: stamps of never-allocated tiles and slots are never read.
     glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), 0, 0, GLsizeiptr(tileEnd) * 4);
-    const GLintptr slots = GLintptr(layout_.tileCount) * 4;
+    const GLintptr slots = GLintptr(sizes_.tileCount) * 4;
     glCopyNamedBufferSubData(usage_.id(), usageReadback_.id(), slots, slots, GLsizeiptr(slotEnd) * 4);
     glCopyNamedBufferSubData(requests_.id(), requestsReadback_.id(), 0, 0, GLsizeiptr(requests_.size()));
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
@@ -124,14 +147,14 @@ std::vector<uint32_t> GpuPools::readBrick(uint32_t slot, uint32_t channel) const
 
 std::vector<uint32_t> GpuPools::readNodes() const {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<uint32_t> words(size_t(layout_.nodeCount) * GV_NODE_WORDS);
+    std::vector<uint32_t> words(size_t(sizes_.nodeCount()) * GV_NODE_WORDS);
     nodes_.download(0, words.size() * 4, words.data());
     return words;
 }
 
 std::vector<uint32_t> GpuPools::readRequestStamps() const {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<uint32_t> words(size_t(layout_.nodeCount) * 2);
+    std::vector<uint32_t> words(size_t(sizes_.nodeCount()) * 2);
     requestStamps_.download(0, words.size() * 4, words.data());
     return words;
 }

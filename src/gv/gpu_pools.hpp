@@ -16,12 +16,30 @@
 
 namespace gv {
 
+// The sizes GpuPools allocates for, whatever the node and brick types: a voxel tree's come from
+// its TreeLayout, a gv::Space's (GigaSpace node and brick types, gv/space.hpp) from its SpaceDesc.
+struct PoolSizes {
+    uint32_t tileCount = 0;       // node tiles, the null tile included
+    uint32_t nodesPerTile = 0;    // nodes of a tile
+    uint32_t brickCount = 0;      // brick slots, the null slot included
+    uint64_t brickPoolWords = 0;  // words of the brick SSBO (0: the bricks live elsewhere, an atlas)
+    uint32_t requestCapacity = 0; // request entries per pass
+    size_t frameBlockBytes = 0;   // the uniform block the shaders read the frame from
+    const char* owner = "Volume"; // who the errors name
+    const char* fixNodes = "lower TreeDesc::nodePoolBytes / tileCount";
+    const char* fixBricks = "lower TreeDesc::brickPoolBytes or use BrickStorage::Atlas";
+    uint32_t nodeCount() const { return tileCount * nodesPerTile; }
+};
+
 class GpuPools {
 public:
     // Throws gv::Error (OutOfMemory) naming the pool and the option to lower when one exceeds
     // the driver's GL_MAX_SHADER_STORAGE_BLOCK_SIZE. Mapped pools are host memory the CPU writes
-    // node words and (buffer storage) bricks into; device-local ones are written by kernels only.
+    // node words and (buffer storage) bricks into; device-local ones are written by kernels only
+    // (and by the CPU through uploads).
     GpuPools(const TreeLayout& layout, bool mapped);
+    // Pools of any node and brick type: one brick SSBO of sizes.brickPoolWords words.
+    GpuPools(const PoolSizes& sizes, bool mapped);
 
     // Shader storage bindings GV_BINDING_NODES ... GV_BINDING_BRICKS, the atlas texture units
     // and the frame block's uniform binding.
@@ -40,15 +58,18 @@ public:
 
     // The frame block (persistently mapped, write-only for the CPU: never read through it).
     FrameUniforms* frameBlock() { return static_cast<FrameUniforms*>(frameUbo_.mapped()); }
+    void* frameBlockBytes() { return frameUbo_.mapped(); }
 
     bool mapped() const { return mapped_; }
     // CPU producers write bricks straight into the pool (mapped buffer storage).
     bool bricksMapped() const { return mapped_ && layout_.storage == BrickStorage::Buffer; }
 
+    const PoolSizes& sizes() const { return sizes_; }
     gl::Buffer& nodes() { return nodes_; }
     const gl::Buffer& nodes() const { return nodes_; }
     gl::Buffer& requests() { return requests_; }
     const gl::Buffer& bricks() const { return bricks_; }                    // Buffer storage only
+    gl::Buffer& bricks() { return bricks_; }
     const gl::Texture& atlas(uint32_t channel) const { return atlas_[channel]; }  // Atlas storage only
 
     // Copies for tests and tools (each stalls): one brick of one channel as packed words (the
@@ -59,7 +80,9 @@ public:
     std::vector<uint32_t> readRequestStamps() const;
 
 private:
-    TreeLayout layout_;
+    void allocate(bool atlas);
+    TreeLayout layout_;           // voxel trees only (default-constructed for other types)
+    PoolSizes sizes_;
     bool mapped_ = false;
     gl::Buffer nodes_, usage_, requests_, requestStamps_, bricks_;
     // Device-local only: rays write usage and requests into GPU memory (a mapped buffer lives in
