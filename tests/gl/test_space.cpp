@@ -10,6 +10,7 @@
 #include "common/image_check.hpp"
 
 #include "menger.hpp"
+#include "sphere_field.hpp"
 
 #include <gv/error.hpp>
 #include <gv/layout.hpp>
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -187,4 +189,211 @@ TEST_CASE("space: the deepest Menger level that renders correctly is 26 (double 
     }
     MESSAGE("deepest correct level: " << deepestCorrect);
     CHECK(deepestCorrect == 26);
+}
+
+// ---- the extension proof: a brick type of axis-aligned boxes, defined here alone ------------------
+
+namespace {
+
+// Each leaf (level 3 of an octree) holds one box at most; the CPU computes the same boxes for the
+// reference with this function, the GPU with its GLSL twin below.
+constexpr uint32_t kBoxLeafLevel = 3, kBoxGrid = 8;
+
+uint32_t boxHash(uint32_t x) {
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+
+// Box of cell c (leaf index), in the cell's own frame [0,1]^3: present when the hash says so.
+bool cellBox(const glm::uvec3& c, glm::vec3& lo, glm::vec3& hi) {
+    const uint32_t h = boxHash(c.x + kBoxGrid * (c.y + kBoxGrid * c.z));
+    if ((h & 3u) == 0u) return false;  // a quarter of the cells are empty
+    const float a = 0.1f + 0.3f * float((h >> 8) & 0xFFu) / 255.0f, b = 0.6f + 0.3f * float((h >> 16) & 0xFFu) / 255.0f;
+    lo = glm::vec3(a, 0.15f, 1.0f - b);
+    hi = glm::vec3(b, 0.85f, 1.0f - a);
+    return true;
+}
+
+const char* kBoxBrickGlsl = R"(
+// Brick type "boxes": word 0 = 1 when a box is there, words 1..6 its min and max corners in the
+// node's own frame.
+bool gv_brick_march_boxes(GvBrickRay ray, uint base, inout GvSpaceHit hit) {
+    if (gv_space_bricks[base] == 0u) return false;
+    vec3 lo = vec3(gv_space_brick_float(base + 1u), gv_space_brick_float(base + 2u), gv_space_brick_float(base + 3u));
+    vec3 hi = vec3(gv_space_brick_float(base + 4u), gv_space_brick_float(base + 5u), gv_space_brick_float(base + 6u));
+    vec3 inv = 1.0 / mix(ray.dir, vec3(1e-30), equal(ray.dir, vec3(0.0)));
+    vec3 t1 = (lo - ray.origin) * inv, t2 = (hi - ray.origin) * inv;
+    vec3 tn = min(t1, t2), tf = max(t1, t2);
+    float s0 = max(max(tn.x, tn.y), tn.z), s1 = min(min(tf.x, tf.y), tf.z);
+    if (s0 > s1 || s1 < 0.0 || s0 > ray.tExit - ray.tEnter) return false;
+    s0 = max(s0, 0.0);
+    hit.t = ray.tEnter + s0;
+    int axis = tn.x > tn.y ? (tn.x > tn.z ? 0 : 2) : (tn.y > tn.z ? 1 : 2);
+    vec3 n = vec3(0.0);
+    n[axis] = ray.dir[axis] > 0.0 ? -1.0 : 1.0;
+    hit.normal = n;
+    hit.color = vec3(0.3, 0.6, 0.9);
+    hit.id = gv_space_bricks[base + 7u];
+    return true;
+}
+)";
+
+const char* kBoxProducerGlsl = R"(
+uint gv_box_hash(uint x) {
+    x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
+    return x;
+}
+uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
+    if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+    uvec3 c = uvec3(round(boxMin * 8.0));
+    if ((gv_box_hash(c.x + 8u * (c.y + 8u * c.z)) & 3u) == 0u) return GV_ANSWER_EMPTY;
+    return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG;  // brick type 0
+}
+void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
+    uvec3 c = uvec3(round(boxMin * 8.0));
+    uint id = c.x + 8u * (c.y + 8u * c.z);
+    uint h = gv_box_hash(id);
+    float a = 0.1 + 0.3 * float((h >> 8) & 0xFFu) / 255.0, b = 0.6 + 0.3 * float((h >> 16) & 0xFFu) / 255.0;
+    gv_space_bricks[base] = 1u;
+    gv_space_bricks[base + 1u] = floatBitsToUint(a);
+    gv_space_bricks[base + 2u] = floatBitsToUint(0.15);
+    gv_space_bricks[base + 3u] = floatBitsToUint(1.0 - b);
+    gv_space_bricks[base + 4u] = floatBitsToUint(b);
+    gv_space_bricks[base + 5u] = floatBitsToUint(0.85);
+    gv_space_bricks[base + 6u] = floatBitsToUint(1.0 - a);
+    gv_space_bricks[base + 7u] = id;
+}
+)";
+
+class BoxProducer : public gv::SpaceGpuProducer {
+public:
+    std::string name() const override { return "test boxes"; }
+    std::string glsl() const override { return kBoxProducerGlsl; }
+};
+
+} // namespace
+
+TEST_CASE("space: a brick type defined in a test file alone (boxes) renders and agrees with a brute-force CPU ray test") {
+    GV_REQUIRE_CONTEXT();
+    gv::SpaceDesc desc;
+    desc.maxDepth = kBoxLeafLevel;
+    desc.brickWords = 8;
+    desc.brickTypes = {{"boxes", 8, kBoxBrickGlsl}};
+    gv::Space space(desc, std::make_shared<BoxProducer>());
+    gv::SpaceTarget target(kSize, kSize);
+    gv::SpaceCamera camera;
+    camera.eye = glm::dvec3(1.7, 1.4, 2.1);
+    camera.target = glm::dvec3(0.5);
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    const std::vector<glm::vec4> hits = readHits(target);
+    const PixelRays rays(camera, kSize, kSize);
+    size_t agree = 0, hitPixels = 0;
+    std::vector<uint8_t> cellSeen(kBoxGrid * kBoxGrid * kBoxGrid, 0);
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const glm::dvec3 d = rays.dir(x, y);
+            double best = 1e300;
+            uint32_t bestId = 0;
+            for (uint32_t id = 0; id < kBoxGrid * kBoxGrid * kBoxGrid; ++id) {  // every box, brute force
+                const glm::uvec3 c(id % kBoxGrid, (id / kBoxGrid) % kBoxGrid, id / (kBoxGrid * kBoxGrid));
+                glm::vec3 lo, hi;
+                if (!cellBox(c, lo, hi)) continue;
+                const glm::dvec3 m = glm::dvec3(c) / double(kBoxGrid);
+                const glm::dvec2 s = boxSpan(rays.eye, d, m + glm::dvec3(lo) / double(kBoxGrid), m + glm::dvec3(hi) / double(kBoxGrid));
+                if (s.x <= s.y && s.y >= 0.0 && s.x < best) {
+                    best = std::max(s.x, 0.0);
+                    bestId = id;
+                }
+            }
+            const glm::vec4 h = hits[size_t(y) * kSize + size_t(x)];
+            const bool refHit = best < 1e300, gpuHit = h.x >= 0.0f;
+            uint32_t gpuId;
+            std::memcpy(&gpuId, &h.y, 4);
+            if (gpuHit) {
+                ++hitPixels;
+                cellSeen[gpuId % cellSeen.size()] = 1;
+            }
+            if (refHit == gpuHit && (!refHit || (gpuId == bestId && std::abs(double(h.x) - best) < 1e-3))) ++agree;
+        }
+    const double share = double(agree) / double(kSize * kSize);
+    MESSAGE("boxes: " << share * 100.0 << " % of pixels agree (hit, id and depth), " << hitPixels << " hit; "
+                      << stats.rounds << " rounds, " << stats.loads << " bricks loaded");
+    CHECK(share >= 0.995);
+    CHECK(hitPixels > size_t(kSize * kSize / 8));
+    // Only bricks of leaves rays reach are loaded: not more than the boxes seen (plus those
+    // whose box a ray passed by within the leaf).
+    size_t seen = 0;
+    for (uint8_t s : cellSeen) seen += s;
+    CHECK(stats.loads <= uint64_t(seen) * 2);
+    CHECK(stats.loads < 384);  // of 512 cells, 384 hold a box on average; hidden ones cost nothing
+}
+
+TEST_CASE("space: 1 M spheres in bricks agree with a brute-force CPU ray-sphere test of every sphere at 256^2") {
+    GV_REQUIRE_CONTEXT();
+    gvexample::SphereField field;
+    field.grid = 256;
+    field.probability = 0.6f;
+    gv::Space space(gvexample::sphereFieldSpaceDesc(field, kSize, kSize), std::make_shared<gvexample::SphereFieldProducer>(field));
+    gv::SpaceTarget target(kSize, kSize);
+    const gv::SpaceCamera camera = gvexample::sphereFieldCamera();
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    CHECK(stats.starved == 0);
+    const std::vector<glm::vec4> hits = readHits(target);
+
+    // Every sphere of the field, splatted over the pixels of its screen bounds and tested there.
+    const PixelRays rays(camera, kSize, kSize);
+    std::vector<double> refT(size_t(kSize) * kSize, 1e300);
+    std::vector<uint32_t> refId(refT.size(), 0);
+    uint64_t spheres = 0;
+    for (uint32_t z = 0; z < field.grid; ++z)
+        for (uint32_t y = uint32_t(0.35 * field.grid); y < uint32_t(0.65 * field.grid); ++y)
+            for (uint32_t x = 0; x < field.grid; ++x) {
+                glm::vec3 c;
+                float r;
+                uint32_t color;
+                if (!gvexample::fieldSphere(field, glm::uvec3(x, y, z), c, r, color)) continue;
+                ++spheres;
+                const glm::dvec3 v = glm::dvec3(c) - rays.eye;
+                const double depth = glm::dot(v, rays.forward);
+                if (depth <= double(r)) continue;
+                const double px = (glm::dot(v, rays.right) / (depth * rays.tanX) + 1.0) * 0.5 * kSize;
+                const double py = (glm::dot(v, rays.up) / (depth * rays.tanY) + 1.0) * 0.5 * kSize;
+                const double pr = 1.5 * double(r) / (depth * rays.tanY) * 0.5 * kSize + 2.0;
+                for (int j = std::max(0, int(py - pr)); j <= std::min(kSize - 1, int(py + pr)); ++j)
+                    for (int i = std::max(0, int(px - pr)); i <= std::min(kSize - 1, int(px + pr)); ++i) {
+                        const glm::dvec3 d = rays.dir(i, j);
+                        const double b = glm::dot(d, -v), disc = b * b - (glm::dot(v, v) - double(r) * r);
+                        if (disc < 0.0) continue;
+                        const double t = -b - std::sqrt(disc);
+                        const size_t at = size_t(j) * kSize + size_t(i);
+                        if (t > 0.0 && t < refT[at]) {
+                            refT[at] = t;
+                            refId[at] = x + field.grid * (y + field.grid * z);
+                        }
+                    }
+            }
+    size_t agree = 0, hitPixels = 0;
+    for (size_t at = 0; at < refT.size(); ++at) {
+        const glm::vec4 h = hits[at];
+        uint32_t gpuId;
+        std::memcpy(&gpuId, &h.y, 4);
+        const bool refHit = refT[at] < 1e300, gpuHit = h.x >= 0.0f;
+        hitPixels += gpuHit ? 1 : 0;
+        if (refHit == gpuHit && (!refHit || gpuId == refId[at])) ++agree;
+    }
+    const double share = double(agree) / double(refT.size());
+    MESSAGE("spheres: " << spheres << " in the field, " << share * 100.0 << " % of pixels agree (hit and sphere id), "
+                        << hitPixels << " hit; " << stats.rounds << " rounds, " << stats.loads << " bricks, "
+                        << stats.subdivisions << " subdivisions");
+    CHECK(spheres >= 1000000);
+    CHECK(share >= 0.995);
+    CHECK(hitPixels > size_t(kSize * kSize / 4));
+    // Only the leaves rays reach are produced: far fewer bricks than leaves holding spheres.
+    CHECK(stats.loads < spheres / 8);
 }
