@@ -20,7 +20,7 @@ double medianRenderMs(gv::Space& space, const gv::SpaceCamera& camera, gv::Space
     std::vector<double> ms;
     for (int i = 0; i < frames; ++i) {
         const gv::SpaceFrameStats s = space.renderFrame(camera, target, options);
-        ms.push_back(s.renderGpuMs > 0.0 ? s.renderGpuMs : s.totalMs);  // llvmpipe has no GPU timer
+        ms.push_back(s.renderGpuMs > 0.01 ? s.renderGpuMs : s.renderMs);  // llvmpipe's GPU timer reads ~0
     }
     std::sort(ms.begin(), ms.end());
     return ms[ms.size() / 2];
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
     o.headless = true;
     auto context = gvexample::createExampleContext(o, headless);
     gv::SpaceTarget target(o.width, o.height);
-    std::printf("| case | anchor | anchor level | render ms (median of %d) |\n|---|---|---|---|\n", o.frames);
+    std::printf("| case | anchor | anchor level | render ms (median of %d; GPU timer, else wall clock) |\n|---|---|---|---|\n", o.frames);
     double ms[2][2] = {};
     for (int useAnchor = 1; useAnchor >= 0; --useAnchor)
         for (int i = 0; i < 2; ++i) {

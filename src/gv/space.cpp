@@ -276,6 +276,7 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     target.color.bindImage(GV_SPACE_IMAGE_COLOR, GL_WRITE_ONLY);
     target.hit.bindImage(GV_SPACE_IMAGE_HIT, GL_WRITE_ONLY);
     renderProgram_->use();
+    const double renderStart = nowMs();
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
     glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
     glEndQuery(GL_TIME_ELAPSED);
@@ -285,6 +286,7 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     fence_.insert();
     if (!fence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, "Space: the render pass did not finish within 30 s (driver hang?)");
+    stats.renderMs = nowMs() - renderStart;
     gl::checkGlError("Space render pass");
     GLuint64 ns = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &ns);

@@ -120,6 +120,7 @@ struct SpaceFrameStats {
     uint32_t tilesUsed = 0, slotsUsed = 0, tilesPinned = 0, slotsPinned = 0;
     uint32_t anchorLevel = 0;           // level of the node the last render's descents started at
     double renderGpuMs = 0.0;           // GL_TIME_ELAPSED of the last render pass (0 if none)
+    double renderMs = 0.0;              // wall clock of the last render pass, dispatch to fence
     double totalMs = 0.0;
 };
 
