@@ -100,6 +100,7 @@ add_library(gigavoxels
   src/gv/gpu_pools.cpp
   src/gv/volume.cpp
   src/gv/space.cpp
+  src/gv/space_triangles.cpp
   src/gv/gl/context.cpp
   src/gv/gl/objects.cpp
   src/gv/gl/shader.cpp

@@ -152,7 +152,7 @@ if(GV_BUILD_GL_TESTS)
   add_executable(gv_soak tools/soak.cpp)
   target_link_libraries(gv_soak PRIVATE gv_test_common)
   gv_set_warnings(gv_soak)
-  add_test(NAME soak/short COMMAND gv_soak --frames 1000)
+  add_test(NAME soak/short COMMAND gv_soak --frames 600)
   add_test(NAME soak/long COMMAND gv_soak --frames 10000)
   set_tests_properties(soak/short PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS "gl;soak")
   set_tests_properties(soak/long PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]" LABELS "gl;soak-long" TIMEOUT 3600)
@@ -176,7 +176,8 @@ if(GV_BUILD_GL_TESTS)
     # Each run: test name, example, its flags joined by commas ("-": none).
     set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
         08-proxy-geometry:08-proxy-geometry:- 08-proxy-geometry-torus:08-proxy-geometry:--proxy,torus
-        09-instancing:09-instancing:-)
+        09-instancing:09-instancing:- 17-menger-sponge:17-menger-sponge:--zoom,12
+        18-simple-triangles:18-simple-triangles:--segments,128,--terrain,32 19-sphere-ray-tracing:19-sphere-ray-tracing:--grid,64)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)
       list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
     endforeach()

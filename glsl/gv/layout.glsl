@@ -203,6 +203,10 @@ GV_CONST GV_SPACE_IMAGE_COLOR = 0u;          // image units of the space rendere
 GV_CONST GV_SPACE_IMAGE_HIT = 1u;            // RGBA32F (hit t, hit id bits, level, 0)
 GV_CONST GV_SPACE_FEEDBACK_NEAREST_WORD = 6u;// request header word 6: float bits of the nearest hit
                                              // this pass (atomicMin), the next anchor's margin
+// Node types with boxes of their own (SpaceNodeType::Bvh): two vec4 per node, (min xyz, 0) and
+// (max xyz, 0), in space coordinates, written by the producer with the node's words.
+GV_CONST GV_BINDING_SPACE_BOXES = 12u;
+GV_CONST GV_SPACE_BOX_VEC4S = 2u;
 
 // ---- render-time shading (gv/config.glsl GV_NORMALS) ------------------------------------------
 GV_CONST GV_NORMALS_NONE = 0u;          // unlit: the stored colour as is

@@ -4,6 +4,11 @@
 #include "gv/gpu_pools.hpp"
 #include "gv/layout.hpp"
 #include "gv/log.hpp"
+#include "gv/node_words.hpp"
+
+namespace gv::layout {
+#include "gv/space/node_answer.glsl"
+}
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -108,7 +113,22 @@ uint32_t Space::dataWord(SlotId slot, uint32_t type) { return (slot.index & GV_S
 Space::Space(const SpaceDesc& desc, std::shared_ptr<const SpaceGpuProducer> producer, const gl::ShaderAssembler* assembler)
     : desc_(desc), producer_(std::move(producer)), assembler_(assembler ? *assembler : gl::ShaderAssembler()),
       programs_(assembler_) {
+    init();
+}
+
+Space::Space(const SpaceDesc& desc, std::shared_ptr<const SpaceCpuProducer> producer, const gl::ShaderAssembler* assembler)
+    : desc_(desc), cpuProducer_(std::move(producer)), assembler_(assembler ? *assembler : gl::ShaderAssembler()),
+      programs_(assembler_) {
+    if (!cpuProducer_) throw Error(ErrorCode::BadArgument, "Space: the SpaceCpuProducer is null");
+    init();
+}
+
+void Space::init() {
     checkDesc(desc_);
+    if (desc_.nodeType == SpaceNodeType::Bvh && !cpuProducer_)
+        throw Error(ErrorCode::BadArgument,
+                    "SpaceDesc: nodeType Bvh needs a SpaceCpuProducer (node boxes come from the producer); "
+                    "construct the Space with one");
     nodesPerTile_ = desc_.branching * desc_.branching * desc_.branching;
     CacheDesc cd;
     cd.branching = desc_.branching;
@@ -142,6 +162,21 @@ Space::Space(const SpaceDesc& desc, std::shared_ptr<const SpaceGpuProducer> prod
     assembler_.addVirtualFile("gv/space/brick_types.glsl", types, "the space's brick types (SpaceDesc::brickTypes)");
     if (producer_)
         assembler_.addVirtualFile("gv/space/producer.glsl", producer_->glsl(), "the space producer " + producer_->name());
+    const bool bvh = desc_.nodeType == SpaceNodeType::Bvh;
+    assembler_.addVirtualFile("gv/space/node_type.glsl",
+                              bvh ? "#include \"gv/space/bvh.glsl\"\n" : "#include \"gv/space/tree.glsl\"\n",
+                              "the space's node type (SpaceDesc::nodeType)");
+    const size_t nodeCount = size_t(desc_.tileCount) * nodesPerTile_;
+    if (cpuProducer_) {
+        nodeKey_.assign(nodeCount, 0u);
+        nodeBrickType_.assign(nodeCount, 0u);
+    }
+    if (bvh) {
+        boxesCpu_.assign(nodeCount * GV_SPACE_BOX_VEC4S, glm::vec4(0.0f));
+        boxes_ = gl::Buffer({boxesCpu_.size() * sizeof(glm::vec4), gl::BufferMapping::None, false, nullptr, true, "gv-space-boxes"});
+        for (size_t n = 0; n < nodeCount; ++n) setNodeBox(uint32_t(n), glm::vec3(1.0f), glm::vec3(0.0f));  // empty
+        boxes_.upload(0, boxesCpu_.size() * sizeof(glm::vec4), boxesCpu_.data());
+    }
 
     const gl::Defines defines = glslDefines();
     renderProgram_ = &programs_.compute("gv/space/render.comp", defines);
@@ -149,9 +184,47 @@ Space::Space(const SpaceDesc& desc, std::shared_ptr<const SpaceGpuProducer> prod
     if (producer_) produceProgram_ = &programs_.compute("gv/space/produce.comp", defines);
     glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
 
-    // The root: a data-less interior node the first frame asks to subdivide (a producer's), or
-    // what the caller writes (a pinned structure).
-    writeNode(kRootNode, 0u, 0u);
+    // The root: a data-less interior node the first frame asks to subdivide (a GPU producer's),
+    // what the caller writes (a pinned structure), or what a CPU producer says it is.
+    if (!cpuProducer_) {
+        writeNode(kRootNode, 0u, 0u);
+        return;
+    }
+    const SpaceChild root = cpuProducer_->root();
+    uint32_t childWord = 0, dataWord = 0;
+    gv_space_node_words_for_answer(root.answer, 0u, desc_.maxDepth, childWord, dataWord);
+    nodeKey_[kRootNode.index] = root.key;
+    nodeBrickType_[kRootNode.index] = uint8_t(dataWord >> GV_SPACE_TYPE_SHIFT);
+    writeNode(kRootNode, childWord, dataWord);
+    if (bvh) {
+        for (int i = 0; i < 3; ++i)
+            if (!(root.boxMin[i] >= 0.0f && root.boxMax[i] <= 1.0f && root.boxMin[i] <= root.boxMax[i]))
+                throw Error(ErrorCode::BadArgument, "Space: the root box of the CPU producer " + cpuProducer_->name() +
+                                                        " is not inside the unit cube; scale the data into [0, 1]^3");
+        setNodeBox(kRootNode.index, root.boxMin, root.boxMax);
+        boxes_.upload(0, GV_SPACE_BOX_VEC4S * sizeof(glm::vec4), &boxesCpu_[0]);
+    }
+}
+
+void Space::setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi) {
+    boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S] = glm::vec4(lo, 0.0f);
+    boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S + 1] = glm::vec4(hi, 0.0f);
+}
+
+SpaceNodeInfo Space::nodeInfo(NodeId node, uint32_t level) const {
+    SpaceNodeInfo info;
+    info.node = node;
+    info.level = level;
+    info.key = nodeKey_[node.index];
+    if (desc_.nodeType == SpaceNodeType::Bvh) {
+        info.boxMin = glm::dvec3(boxesCpu_[size_t(node.index) * GV_SPACE_BOX_VEC4S]);
+        info.boxMax = glm::dvec3(boxesCpu_[size_t(node.index) * GV_SPACE_BOX_VEC4S + 1]);
+    } else {
+        const glm::dvec4 box = nodeBox(node);
+        info.boxMin = glm::dvec3(box);
+        info.boxMax = glm::dvec3(box) + box.w;
+    }
+    return info;
 }
 
 Space::~Space() {
@@ -247,7 +320,8 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     const double tanY = std::tan(glm::radians(camera.fovYDegrees) * 0.5);
     const double aspect = double(target.width()) / double(target.height());
     u.eye = glm::dvec4(camera.eye, 1.0);
-    chooseAnchor(camera.eye, options.useAnchor ? double(nearestHit_) * 2.0 : 0.0, maxDepth);
+    const bool tree = desc_.nodeType == SpaceNodeType::Tree;
+    chooseAnchor(camera.eye, options.useAnchor && tree ? double(nearestHit_) * 2.0 : 0.0, maxDepth);
     u.anchor = anchorBox_;
     u.right = glm::vec4(glm::vec3(right), float(tanY * aspect));
     u.up = glm::vec4(glm::vec3(up), float(tanY));
@@ -273,6 +347,7 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     header[GV_SPACE_FEEDBACK_NEAREST_WORD] = 0x7F800000u;  // +infinity: no hit yet
     pools_->requests().upload(0, sizeof header, header);
     pools_->bind();
+    if (boxes_.id()) boxes_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_SPACE_BOXES);
     target.color.bindImage(GV_SPACE_IMAGE_COLOR, GL_WRITE_ONLY);
     target.hit.bindImage(GV_SPACE_IMAGE_HIT, GL_WRITE_ONLY);
     renderProgram_->use();
@@ -322,6 +397,10 @@ bool Space::feedbackRound(const SpaceRenderOptions& options, SpaceFrameStats& st
     stats.subdivisions += cs.subdivisions;
     stats.loads += cs.loads;
     stats.starved += cs.starved;
+    if (cpuProducer_) {
+        produceOnCpu(plan);
+        return cs.served > 0;
+    }
     if (!producer_) return false;  // a structure the caller built: nothing to produce
     produce(plan);
     return cs.served > 0;
@@ -337,7 +416,8 @@ void Space::runOps(const std::vector<Op>& ops) {
     opsProgram_->use();
     glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
     glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    // Node words written by CPU producers next (glBufferSubData) land after these.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
 // Carries a plan out on the GPU: unlinks, the new tiles' node words, the bricks, then the links
@@ -385,6 +465,60 @@ void Space::produce(const Plan& plan) {
     }
     dispatch(1, words, uint32_t(plan.loads.size()));
     runOps(links);
+}
+
+// A plan carried out by a CPU producer: unlinks; each new tile's node words (and boxes) as the
+// producer answers for its children; the bricks; then the links to the new tiles and the
+// bricks' slots, as ops after every word they point at is written.
+void Space::produceOnCpu(const Plan& plan) {
+    std::vector<Op> ops;
+    for (NodeId n : plan.unlinkChild) ops.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
+    for (NodeId n : plan.unlinkBrick) ops.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
+    runOps(ops);
+    ops.clear();
+
+    const bool bvh = desc_.nodeType == SpaceNodeType::Bvh;
+    std::vector<SpaceChild> children(nodesPerTile_);
+    std::vector<uint32_t> tileWords(size_t(nodesPerTile_) * GV_NODE_WORDS);
+    for (const Subdivision& s : plan.subdivisions) {
+        const SpaceNodeInfo parent = nodeInfo(s.parent, s.level - 1);
+        if (!bvh) {
+            const glm::dvec4 box = nodeBox(s.parent);
+            tileBox_[s.tile.index] = glm::dvec4(glm::dvec3(box), box.w / desc_.branching);
+        }
+        std::fill(children.begin(), children.end(), SpaceChild{});
+        cpuProducer_->produceChildren(parent, children.data());
+        const uint32_t first = s.tile.index * nodesPerTile_;
+        for (uint32_t c = 0; c < nodesPerTile_; ++c) {
+            const SpaceChild& child = children[c];
+            uint32_t childWord = 0, dataWord = 0;
+            gv_space_node_words_for_answer(child.answer, s.level, desc_.maxDepth, childWord, dataWord);
+            tileWords[c * GV_NODE_WORDS] = childWord;
+            tileWords[c * GV_NODE_WORDS + 1] = dataWord;
+            nodeKey_[first + c] = child.key;
+            nodeBrickType_[first + c] = uint8_t(dataWord >> GV_SPACE_TYPE_SHIFT);
+            if (bvh) {
+                if (childWord & GV_NODE_CONSTANT_BIT) setNodeBox(first + c, glm::vec3(1.0f), glm::vec3(0.0f));  // no ray enters
+                else setNodeBox(first + c, child.boxMin, child.boxMax);
+            }
+        }
+        pools_->nodes().upload(size_t(first) * GV_NODE_WORDS * 4, tileWords.size() * 4, tileWords.data());
+        if (bvh)
+            boxes_.upload(size_t(first) * GV_SPACE_BOX_VEC4S * sizeof(glm::vec4),
+                          size_t(nodesPerTile_) * GV_SPACE_BOX_VEC4S * sizeof(glm::vec4),
+                          &boxesCpu_[size_t(first) * GV_SPACE_BOX_VEC4S]);
+        ops.push_back({s.parent.index, GV_OP_SET_CHILD, s.tile.index, 0u});
+        ++cpuTilesProduced_;
+    }
+    std::vector<uint32_t> brick(desc_.brickWords);
+    for (const BrickLoad& l : plan.loads) {
+        std::fill(brick.begin(), brick.end(), 0u);
+        cpuProducer_->produceBrick(nodeInfo(l.node, l.level), nodeBrickType_[l.node.index], brick.data());
+        pools_->bricks().upload(size_t(l.slot.index) * desc_.brickWords * 4, brick.size() * 4, brick.data());
+        ops.push_back({l.node.index, GV_OP_SET_BRICK, l.slot.index, 0u});
+        ++cpuBricksProduced_;
+    }
+    runOps(ops);
 }
 
 SpaceFrameStats Space::renderFrame(const SpaceCamera& camera, SpaceTarget& target, const SpaceRenderOptions& options) {

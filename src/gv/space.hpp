@@ -18,6 +18,7 @@
 #include "gv/cache_manager.hpp"
 #include "gv/gl/objects.hpp"
 #include "gv/gl/shader.hpp"
+#include "gv/layout.hpp"
 
 #include <glm/glm.hpp>
 
@@ -49,9 +50,18 @@ BrickType voxelBrickType(uint32_t side);
 BrickType sphereBrickType(uint32_t maxSpheres);
 inline constexpr uint32_t kSphereBrickStride = 6;
 
+// How rays walk the node pool (the node type's GLSL defines gv_space_march):
+//   Tree: N^3 nodes per tile, each the N^3 subdivision of its parent's box (regular trees, and
+//         linked ones: shared tiles, loops; gv/space/tree.glsl);
+//   Bvh:  N^3 nodes per tile as the children of one interior node, each with a box of its own
+//         that the producer gives (SpaceChild::boxMin/boxMax; gv/space/bvh.glsl). Needs a
+//         SpaceCpuProducer.
+enum class SpaceNodeType { Tree, Bvh };
+
 // Default configuration: an octree, 4096 tiles, 4096 slots of 64 words, depth 10.
 struct SpaceDesc {
-    uint32_t branching = 2;           // N per axis: tiles of N^3 nodes
+    SpaceNodeType nodeType = SpaceNodeType::Tree;
+    uint32_t branching = 2;           // N per axis: tiles of N^3 nodes (a BVH's: up to N^3 children)
     uint32_t maxDepth = 10;           // deepest level rays descend to, <= 40 (double coordinates)
     uint32_t tileCount = 4096;        // node tiles, the null tile included
     uint32_t brickCount = 4096;       // brick slots, the null slot included
@@ -82,6 +92,33 @@ public:
     virtual std::string name() const = 0;
     virtual std::string glsl() const = 0;
     virtual void setUniforms(const gl::Program& program) const { (void)program; }
+};
+
+// CPU producers (a mesh split into a BVH on the CPU, data read from files): what the producer
+// says about a node when its parent is subdivided, and what it is told back when the node is
+// subdivided or its brick loaded.
+struct SpaceChild {
+    uint32_t answer = layout::GV_ANSWER_EMPTY;  // as gv_space_produce_node's (GV_ANSWER_*, GV_SPACE_ANSWER_*)
+    uint64_t key = 0;                   // the producer's own name for the node (a BVH node's index)
+    glm::vec3 boxMin{0.0f}, boxMax{0.0f};  // SpaceNodeType::Bvh: the node's box; trees ignore it
+};
+struct SpaceNodeInfo {
+    NodeId node;
+    uint32_t level = 0;
+    uint64_t key = 0;                   // SpaceChild::key the producer gave the node
+    glm::dvec3 boxMin{0.0}, boxMax{1.0};
+};
+
+// Runs on the CPU, in the frame's plan step (single-threaded: it should be quick, or keep what
+// it hands out ready). Children come N^3 at a time, x fastest; bricks are brickWords words.
+class SpaceCpuProducer {
+public:
+    virtual ~SpaceCpuProducer() = default;
+    virtual std::string name() const = 0;
+    // The root: its answer and key, and for a BVH its box (inside the unit cube).
+    virtual SpaceChild root() const = 0;
+    virtual void produceChildren(const SpaceNodeInfo& parent, SpaceChild* children) const = 0;
+    virtual void produceBrick(const SpaceNodeInfo& node, uint32_t type, uint32_t* words) const = 0;
 };
 
 // A pinhole camera in space coordinates (the unit cube), in doubles: `eye` may sit 3^-24 from a
@@ -126,14 +163,23 @@ struct SpaceFrameStats {
 
 class Space {
 public:
-    // Needs a current GL context. `producer` may be null for a space whose structure the caller
-    // builds itself (pinned tiles and slots, writeNode / writeBrick). Throws gv::Error
+    // Needs a current GL context. A GPU producer, a CPU producer, or none (nullptr) for a space
+    // whose structure the caller builds itself (pinned tiles and slots, writeNode / writeBrick). Throws gv::Error
     // (BadArgument) naming the SpaceDesc field and the fix.
     Space(const SpaceDesc& desc, std::shared_ptr<const SpaceGpuProducer> producer,
           const gl::ShaderAssembler* assembler = nullptr);
+    Space(const SpaceDesc& desc, std::shared_ptr<const SpaceCpuProducer> producer,
+          const gl::ShaderAssembler* assembler = nullptr);
+    // No producer: a structure the caller builds (Space(desc, nullptr)).
+    Space(const SpaceDesc& desc, std::nullptr_t, const gl::ShaderAssembler* assembler = nullptr)
+        : Space(desc, std::shared_ptr<const SpaceGpuProducer>(), assembler) {}
     ~Space();
     Space(const Space&) = delete;
     Space& operator=(const Space&) = delete;
+
+    // What the CPU producer made so far: tiles of children and bricks.
+    uint64_t cpuTilesProduced() const { return cpuTilesProduced_; }
+    uint64_t cpuBricksProduced() const { return cpuBricksProduced_; }
 
     SpaceFrameStats renderFrame(const SpaceCamera& camera, SpaceTarget& target, const SpaceRenderOptions& options = {});
 
@@ -159,13 +205,18 @@ private:
     struct Op { uint32_t node, op, a, b; };
     void render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRenderOptions& options, SpaceFrameStats& stats);
     bool feedbackRound(const SpaceRenderOptions& options, SpaceFrameStats& stats);
+    void init();
     void produce(const Plan& plan);
+    void produceOnCpu(const Plan& plan);
+    SpaceNodeInfo nodeInfo(NodeId node, uint32_t level) const;
+    void setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi);
     void runOps(const std::vector<Op>& ops);
     void chooseAnchor(const glm::dvec3& eye, double margin, uint32_t maxDepth);
     glm::dvec4 nodeBox(NodeId node) const;  // (min xyz, side) of a node reached by production
 
     SpaceDesc desc_;
     std::shared_ptr<const SpaceGpuProducer> producer_;
+    std::shared_ptr<const SpaceCpuProducer> cpuProducer_;
     std::unique_ptr<CacheManager> cache_;
     std::unique_ptr<GpuPools> pools_;
     gl::ShaderAssembler assembler_;
@@ -174,6 +225,11 @@ private:
     const gl::Program* opsProgram_ = nullptr;
     const gl::Program* produceProgram_ = nullptr;
     gl::Buffer jobs_;
+    gl::Buffer boxes_;                 // SpaceNodeType::Bvh: GV_SPACE_BOX_VEC4S vec4 per node
+    std::vector<glm::vec4> boxesCpu_;  // their CPU copy (the producer's node info)
+    std::vector<uint64_t> nodeKey_;    // CPU producers: SpaceChild::key per node
+    std::vector<uint8_t> nodeBrickType_;  // CPU producers: the brick type of each data node
+    uint64_t cpuTilesProduced_ = 0, cpuBricksProduced_ = 0;
     gl::Fence fence_;
     GLuint timerQuery_ = 0;
     uint32_t frame_ = 0;

@@ -4,6 +4,10 @@
 //     the whole sponge down to zooms 24 levels deep; memory one tile and one brick throughout.
 //   - A brick type defined entirely here (axis-aligned boxes, with its GPU producer): the
 //     extension proof; against a brute-force CPU ray test of every box.
+//   - Spheres in bricks (19) against a brute-force CPU ray-sphere test of every sphere.
+//   - Triangles in a BVH (18, node type Bvh, a CPU producer) against an independent CPU tracer
+//     (Moller-Trumbore in doubles over every triangle); the leaves loaded against the leaves
+//     rays reach before their hit.
 #include <doctest/doctest.h>
 
 #include "common/gl_fixture.hpp"
@@ -11,10 +15,12 @@
 
 #include "menger.hpp"
 #include "sphere_field.hpp"
+#include "triangle_meshes.hpp"
 
 #include <gv/error.hpp>
 #include <gv/layout.hpp>
 #include <gv/space.hpp>
+#include <gv/space_triangles.hpp>
 
 #include <glm/glm.hpp>
 
@@ -22,6 +28,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -396,4 +403,214 @@ TEST_CASE("space: 1 M spheres in bricks agree with a brute-force CPU ray-sphere 
     CHECK(hitPixels > size_t(kSize * kSize / 4));
     // Only the leaves rays reach are produced: far fewer bricks than leaves holding spheres.
     CHECK(stats.loads < spheres / 8);
+}
+
+namespace {
+
+// A TriangleBvhProducer that writes down which leaves it was asked for.
+class RecordingBvhProducer final : public gv::SpaceCpuProducer {
+public:
+    explicit RecordingBvhProducer(std::shared_ptr<const gv::TriangleBvh> bvh) : inner_(std::move(bvh)) {}
+    std::string name() const override { return "recording triangle BVH"; }
+    gv::SpaceChild root() const override { return inner_.root(); }
+    void produceChildren(const gv::SpaceNodeInfo& parent, gv::SpaceChild* children) const override {
+        inner_.produceChildren(parent, children);
+    }
+    void produceBrick(const gv::SpaceNodeInfo& node, uint32_t type, uint32_t* words) const override {
+        loaded.insert(uint32_t(node.key));
+        inner_.produceBrick(node, type, words);
+    }
+    mutable std::set<uint32_t> loaded;
+
+private:
+    gv::TriangleBvhProducer inner_;
+};
+
+// The independent reference: Moller-Trumbore in doubles, two-sided; t of the hit or -1.
+double triangleHit(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    const glm::dvec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
+    const double det = glm::dot(e1, p);
+    if (det == 0.0) return -1.0;
+    const double inv = 1.0 / det;
+    const glm::dvec3 s = o - a;
+    const double u = glm::dot(s, p) * inv;
+    if (u < 0.0 || u > 1.0) return -1.0;
+    const glm::dvec3 q = glm::cross(s, e1);
+    const double v = glm::dot(d, q) * inv;
+    if (v < 0.0 || u + v > 1.0) return -1.0;
+    const double t = glm::dot(e2, q) * inv;
+    return t > 0.0 ? t : -1.0;
+}
+
+struct TriangleReference {
+    std::vector<double> t;       // per pixel, 1e300 = no hit
+    std::vector<uint32_t> id;
+};
+
+// Every triangle splatted over the pixels of its screen bounds (the whole mesh lies in front of
+// the eye) and tested there.
+TriangleReference traceTriangles(const gv::TriangleMesh& mesh, const PixelRays& rays) {
+    TriangleReference ref;
+    ref.t.assign(size_t(rays.w) * size_t(rays.h), 1e300);
+    ref.id.assign(ref.t.size(), 0u);
+    for (size_t tri = 0; tri < mesh.triangles.size(); ++tri) {
+        glm::dvec3 v[3];
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (int k = 0; k < 3; ++k) {
+            v[k] = glm::dvec3(mesh.positions[mesh.triangles[tri][k]]);
+            const glm::dvec3 r = v[k] - rays.eye;
+            const double depth = glm::dot(r, rays.forward);
+            REQUIRE(depth > 0.0);
+            const double px = (glm::dot(r, rays.right) / (depth * rays.tanX) + 1.0) * 0.5 * rays.w;
+            const double py = (glm::dot(r, rays.up) / (depth * rays.tanY) + 1.0) * 0.5 * rays.h;
+            x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
+        }
+        for (int j = std::max(0, int(y0) - 1); j <= std::min(rays.h - 1, int(y1) + 1); ++j)
+            for (int i = std::max(0, int(x0) - 1); i <= std::min(rays.w - 1, int(x1) + 1); ++i) {
+                const double t = triangleHit(rays.eye, rays.dir(i, j), v[0], v[1], v[2]);
+                const size_t at = size_t(j) * size_t(rays.w) + size_t(i);
+                if (t > 0.0 && t < ref.t[at]) {
+                    ref.t[at] = t;
+                    ref.id[at] = uint32_t(tri);
+                }
+            }
+    }
+    return ref;
+}
+
+gvexample::TriangleScene smallTriangleScene() {
+    gvexample::TriangleScene scene;
+    scene.knotSegments = 192;
+    scene.knotSides = 12;
+    scene.terrainCells = 48;
+    return scene;
+}
+
+} // namespace
+
+TEST_CASE("space: triangles in a BVH agree with an independent CPU tracer and only leaves rays reach are loaded") {
+    GV_REQUIRE_CONTEXT();
+    auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
+    auto producer = std::make_shared<RecordingBvhProducer>(bvh);
+    gv::Space space(gv::triangleSpaceDesc(*bvh), producer);
+    gv::SpaceTarget target(kSize, kSize);
+    const gv::SpaceCamera camera = gvexample::triangleSceneCamera();
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    CHECK(stats.starved == 0);
+    const std::vector<glm::vec4> hits = readHits(target);
+    const PixelRays rays(camera, kSize, kSize);
+    const TriangleReference ref = traceTriangles(bvh->mesh(), rays);
+
+    // Per pixel: the same hit or miss, the same triangle, the same depth.
+    size_t agree = 0, hitPixels = 0, cracks = 0;
+    auto gpuHitAt = [&](int x, int y) { return hits[size_t(y) * kSize + size_t(x)].x >= 0.0f; };
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const size_t at = size_t(y) * kSize + size_t(x);
+            const glm::vec4 h = hits[at];
+            uint32_t gpuId;
+            std::memcpy(&gpuId, &h.y, 4);
+            const bool refHit = ref.t[at] < 1e300, gpuHit = h.x >= 0.0f;
+            hitPixels += gpuHit ? 1 : 0;
+            if (refHit == gpuHit && (!refHit || (gpuId == ref.id[at] && std::abs(double(h.x) - ref.t[at]) <= 1e-4 * ref.t[at])))
+                ++agree;
+            // A crack: a miss inside the surface (every neighbour hit).
+            if (refHit && !gpuHit && x > 0 && y > 0 && x + 1 < kSize && y + 1 < kSize && gpuHitAt(x - 1, y) &&
+                gpuHitAt(x + 1, y) && gpuHitAt(x, y - 1) && gpuHitAt(x, y + 1))
+                ++cracks;
+        }
+    const double share = double(agree) / double(ref.t.size());
+
+    // Leaves: those holding a triangle some pixel shows (V), and those whose box some pixel's ray
+    // enters before its hit (U). Every loaded leaf must be in U; every leaf of V loaded.
+    std::vector<uint32_t> leafOf(bvh->mesh().triangles.size(), 0u);
+    std::vector<uint32_t> leaves;
+    for (uint32_t n = 0; n < bvh->nodes().size(); ++n) {
+        const gv::TriangleBvh::Node& node = bvh->nodes()[n];
+        if (!node.leaf()) continue;
+        leaves.push_back(n);
+        for (uint32_t i = node.first; i < node.first + node.count; ++i) leafOf[bvh->order()[i]] = n;
+    }
+    std::set<uint32_t> shown, reached;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const size_t at = size_t(y) * kSize + size_t(x);
+            if (ref.t[at] < 1e300) shown.insert(leafOf[ref.id[at]]);
+            const glm::dvec3 d = rays.dir(x, y);
+            for (uint32_t n : leaves) {
+                const gv::TriangleBvh::Node& node = bvh->nodes()[n];
+                const glm::dvec2 span = boxSpan(rays.eye, d, glm::dvec3(node.boxMin), glm::dvec3(node.boxMax));
+                if (span.x <= span.y * (1.0 + 1e-6) && span.y >= 0.0 && span.x <= ref.t[at] * (1.0 + 1e-4)) reached.insert(n);
+            }
+        }
+    size_t loadedUnreached = 0, shownUnloaded = 0;
+    for (uint32_t n : producer->loaded) loadedUnreached += reached.count(n) ? 0 : 1;
+    for (uint32_t n : shown) shownUnloaded += producer->loaded.count(n) ? 0 : 1;
+    MESSAGE("triangles: " << bvh->mesh().triangles.size() << " in " << bvh->leafCount() << " leaves, " << share * 100.0
+                          << " % of pixels agree (hit, triangle id, depth), " << hitPixels << " hit, " << cracks
+                          << " cracks; leaves shown " << shown.size() << ", loaded " << producer->loaded.size()
+                          << ", reached before the hit " << reached.size() << "; " << stats.rounds << " rounds");
+    CHECK(bvh->mesh().triangles.size() >= 8000);
+    CHECK(share >= 0.995);
+    CHECK(cracks == 0);
+    CHECK(hitPixels > size_t(kSize * kSize / 2));
+    CHECK(loadedUnreached == 0);
+    CHECK(shownUnloaded == 0);
+    CHECK(producer->loaded.size() == space.cpuBricksProduced());
+    CHECK(producer->loaded.size() < size_t(bvh->leafCount()) * 3 / 4);  // hidden and out-of-view leaves cost nothing
+}
+
+TEST_CASE("space: a BVH cache smaller than the mesh evicts and reloads leaves and draws the same image") {
+    GV_REQUIRE_CONTEXT();
+    auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
+    gv::SpaceCamera front = gvexample::triangleSceneCamera(), side = front;
+    side.eye = {0.5, 0.95, -0.45};  // from behind
+    auto render = [&](gv::Space& space, const gv::SpaceCamera& camera) {
+        gv::SpaceTarget target(kSize, kSize);
+        const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+        CHECK(stats.converged);
+        return readHits(target);
+    };
+    // All of it cached: how much each view needs.
+    gv::Space whole(gv::triangleSpaceDesc(*bvh), std::make_shared<gv::TriangleBvhProducer>(bvh));
+    const std::vector<glm::vec4> reference = render(whole, front);
+    const uint64_t frontBricks = whole.cpuBricksProduced();
+    gv::Space wholeSide(gv::triangleSpaceDesc(*bvh), std::make_shared<gv::TriangleBvhProducer>(bvh));
+    render(wholeSide, side);
+    // Room for either view and a tenth more, not both: the view from behind evicts much of the
+    // front one's.
+    const uint32_t bricks = uint32_t(std::max(frontBricks, wholeSide.cpuBricksProduced()) * 11 / 10);
+    gv::Space small(gv::triangleSpaceDesc(*bvh, 0, bricks), std::make_shared<gv::TriangleBvhProducer>(bvh));
+    render(small, front);
+    render(small, side);
+    const uint64_t beforeReturn = small.cpuBricksProduced();
+    const std::vector<glm::vec4> back = render(small, front);
+    MESSAGE("BVH cache: " << bricks << " slots; the front view needs " << frontBricks << ", the back view "
+                          << wholeSide.cpuBricksProduced() << "; bricks made "
+                          << small.cpuBricksProduced() << " (" << small.cpuBricksProduced() - beforeReturn << " on returning)");
+    CHECK(small.cpuBricksProduced() - beforeReturn > frontBricks / 5);  // it did evict
+    size_t same = 0;
+    for (size_t i = 0; i < back.size(); ++i) same += back[i] == reference[i] ? 1 : 0;
+    CHECK(same == back.size());
+}
+
+TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused with the fix") {
+    gv::TriangleMesh mesh;
+    mesh.positions = {{0.1f, 0.1f, 0.1f}, {0.9f, 0.1f, 0.1f}, {0.1f, 0.9f, 0.1f}};
+    mesh.triangles = {{0, 1, 3}};
+    CHECK_THROWS_WITH_AS(gv::TriangleBvh{mesh}, doctest::Contains("triangle 0 names vertex 3 of 3"), gv::Error);
+    mesh.triangles = {{0, 1, 2}};
+    mesh.positions[1].x = 1.5f;
+    CHECK_THROWS_WITH_AS(gv::TriangleBvh{mesh}, doctest::Contains("gv::fitToUnitCube"), gv::Error);
+    mesh.positions[1].x = 0.9f;
+    mesh.colors = {1u, 2u};
+    CHECK_THROWS_WITH_AS(gv::TriangleBvh{mesh}, doctest::Contains("2 colours for 1 triangles"), gv::Error);
+    mesh.colors.clear();
+    CHECK_THROWS_WITH_AS((gv::TriangleBvh{mesh, 9}), doctest::Contains("width 9"), gv::Error);
+    const gv::TriangleBvh one(mesh);
+    CHECK(one.leafCount() == 1);
+    CHECK(one.nodes()[0].leaf());
+    GV_REQUIRE_CONTEXT();
+    CHECK_THROWS_WITH_AS(gv::Space(gv::triangleSpaceDesc(one), nullptr), doctest::Contains("needs a SpaceCpuProducer"), gv::Error);
 }

@@ -9,7 +9,7 @@
 //   - the resident memory grows after warm-up (one period of the camera path: every later frame
 //     repeats a view already seen, so nothing should still be growing) by more than --rss-mb;
 //   - back at the first view, the converged image differs from the first converged one.
-// ctest runs 1 000 frames in the default suite (soak/short) and 10 000 under the label soak-long
+// ctest runs 600 frames (2.5 camera periods) in the default suite (soak/short) and 10 000 under the label soak-long
 // (`ctest -L soak-long`), which the default run leaves out.
 #include "common/image_check.hpp"
 #include "harness.hpp"

@@ -1,13 +1,12 @@
 // A gv::Space's GPU producer passes (SpaceGpuProducer::glsl, included as gv/space/producer.glsl):
 //   u_mode 0: node jobs, one invocation per child of a new tile: the oracle's answer for it
-//             becomes its node words (gv/node_words.glsl; GV_SPACE_ANSWER_NO_BRICK clears the
-//             brick flag, the brick type goes to the data word's top bits);
+//             becomes its node words (gv/space/node_answer.glsl, which CPU producers share);
 //   u_mode 1: brick jobs, one invocation per brick: the producer writes the slot's words, then
 //             the node gets its slot (its type bits kept).
 // Job words: gv/layout.glsl GV_JOB_* (node jobs: NODE = tile, BOX_MIN = the parent's box min,
 // BOX_SIZE = the child side; brick jobs: NODE, SLOT, BOX_MIN, BOX_SIZE = the node's side).
 #include "gv/space/space.glsl"
-#include "gv/node_words.glsl"
+#include "gv/space/node_answer.glsl"
 
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
 uniform uint u_mode;
@@ -36,21 +35,7 @@ void main() {
         vec3 boxMin = gv_space_job_box_min_(at) + vec3(xyz) * side;
         uint answer = gv_space_produce_node(boxMin, side, level);
         uint childWord, dataWord;
-        gv_node_words_for_answer(answer & 7u, 0u, level, u_max_depth, childWord, dataWord);
-        if ((childWord & GV_NODE_HAS_DATA_BIT) != 0u) {
-            if ((answer & GV_SPACE_ANSWER_NO_BRICK) != 0u) {
-                // An interior node without a brick; at the deepest level it could never show
-                // anything, so it is empty there.
-                if ((childWord & GV_NODE_TERMINAL_BIT) != 0u) {
-                    childWord = GV_NODE_CONSTANT_BIT | GV_NODE_TERMINAL_BIT;
-                    dataWord = 0u;
-                } else {
-                    childWord &= ~GV_NODE_HAS_DATA_BIT;
-                }
-            } else {
-                dataWord = ((answer >> GV_SPACE_ANSWER_TYPE_SHIFT) & 7u) << GV_SPACE_TYPE_SHIFT;
-            }
-        }
+        gv_space_node_words_for_answer(answer, level, u_max_depth, childWord, dataWord);
         gv_nodes[tile * GV_SPACE_NODES_PER_TILE + c] = uvec2(childWord, dataWord);
     } else {
         if (i >= u_count) return;

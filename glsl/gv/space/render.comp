@@ -1,8 +1,8 @@
-// The GigaSpace renderer: one ray per pixel through the space's node type (gv/space/tree.glsl),
+// The GigaSpace renderer: one ray per pixel through the space's node type (tree or BVH),
 // each node's brick marched by its brick type; the nearest hit lit with a Lambert term.
 // Writes premultiplied colour (transparent where nothing was hit) and, for tests and tools, the
 // hit: (t, id bits, level, 1) or (-1, 0, 0, 0).
-#include "gv/space/tree.glsl"
+#include "gv/space/node_type.glsl"  // tree.glsl or bvh.glsl: written by gv::Space from SpaceDesc::nodeType
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba8, binding = GV_SPACE_IMAGE_COLOR) writeonly uniform image2D u_color;

@@ -58,15 +58,28 @@ void gv_space_request(uint node, uint kind, float distance) {
     }
 }
 
+// A ray of the renderer, handed to the node type's gv_space_march.
+struct GvSpaceRay {
+    dvec3 origin;       // space coordinates
+    vec3 dir;           // unit
+    double tMin, tMax;  // range to march
+    float coneSlope;    // cone diameter per unit t
+};
+
 // What a brick type's marcher gets: the ray in the node's own frame, where the node's box is
 // [0,1]^3. Computed from double-precision space coordinates, so a node 3^-24 wide is as exact
 // for its marcher as the root is: local(t) = origin + (t - tEnter) * dir.
+// Node types with boxes of their own (a BVH's, not cubes) map the box to [0,1]^3 axis by axis.
+// Bricks whose data is in space coordinates (triangles, shared by neighbouring leaves' edges
+// exactly) use spaceOrigin and spaceDir instead: the same ray parameter t, in floats.
 struct GvBrickRay {
     vec3 origin;        // node-local position at t = tEnter
     vec3 dir;           // node-local change per unit t (the space direction divided by the side)
-    float tEnter;       // space ray parameters (distance from the eye) where the ray is in the node
+    float tEnter;       // space ray parameters (distance from the eye): report hits in [tEnter, tExit]
     float tExit;
     float nodeSize;     // the node's side in space units (a normal or a length back to space)
+    vec3 spaceOrigin;   // the eye, space coordinates (floats: exact enough at shallow levels)
+    vec3 spaceDir;      // the unit ray direction, space coordinates
     uint node;
     uint level;
 };

@@ -19,13 +19,6 @@
 #include "gv/space/space.glsl"
 #include "gv/space/brick_types.glsl"  // gv_space_march_brick: written by gv::Space from SpaceDesc::brickTypes
 
-struct GvSpaceRay {
-    dvec3 origin;       // space coordinates
-    vec3 dir;           // unit
-    double tMin, tMax;  // range to march
-    float coneSlope;    // cone diameter per unit t
-};
-
 struct GvSpaceNode {
     uint node;
     uint level;
@@ -127,6 +120,8 @@ GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
             b.tEnter = float(t);
             b.tExit = float(tExit);
             b.nodeSize = float(n.boxSize);
+            b.spaceOrigin = vec3(ray.origin);
+            b.spaceDir = ray.dir;
             b.node = n.node;
             b.level = n.level;
             if (gv_space_march_brick(n.words.y >> GV_SPACE_TYPE_SHIFT, b, gv_space_brick_base(slot), hit)) {
