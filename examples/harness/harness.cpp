@@ -290,10 +290,11 @@ std::string spaceStatsLine(const gv::SpaceFrameStats& s) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "%u rounds, %s, %llu requests, %llu subdivisions, %llu loads, %llu starved; %u tiles (%u pinned), "
-                  "%u bricks (%u pinned); anchor level %u; render %.2f ms GPU, %.1f ms total",
+                  "%u bricks (%u pinned); anchor level %u; %u node visits (%u rays gave up); render %.2f ms (GPU timer %.2f ms), %.1f ms total",
                   s.rounds, s.converged ? "converged" : "not converged", (unsigned long long)s.requests,
                   (unsigned long long)s.subdivisions, (unsigned long long)s.loads, (unsigned long long)s.starved, s.tilesUsed,
-                  s.tilesPinned, s.slotsUsed, s.slotsPinned, s.anchorLevel, s.renderGpuMs, s.totalMs);
+                  s.tilesPinned, s.slotsUsed, s.slotsPinned, s.anchorLevel, s.nodeVisits, s.raysTruncated, s.renderMs, s.renderGpuMs,
+                  s.totalMs);
     return line;
 }
 

@@ -201,8 +201,10 @@ GV_CONST GV_SPACE_ANSWER_NO_BRICK = 8u;
 GV_CONST GV_SPACE_ANSWER_TYPE_SHIFT = 8u;    // answer bits 8..10: the brick type of a DATA node
 GV_CONST GV_SPACE_IMAGE_COLOR = 0u;          // image units of the space renderer: RGBA8 colour,
 GV_CONST GV_SPACE_IMAGE_HIT = 1u;            // RGBA32F (hit t, hit id bits, level, 0)
-GV_CONST GV_SPACE_FEEDBACK_NEAREST_WORD = 6u;// request header word 6: float bits of the nearest hit
-                                             // this pass (atomicMin), the next anchor's margin
+GV_CONST GV_SPACE_FEEDBACK_VISITS_WORD = 6u; // request header word 6 of a space: node visits of the pass's rays (sum)
+GV_CONST GV_SPACE_CHAIN_LEVELS = 44u;        // the anchor's chain in the frame block: levels 0..40, a multiple of 4
+GV_CONST GV_SPACE_CHAIN_NODE_MASK = 0x1FFFFFFFu; // a chain entry: the node,
+GV_CONST GV_SPACE_CHAIN_FAR_SHIFT = 29u;     // and 3 bits: the box's far face on x, y, z is the cube's
 // Node types with boxes of their own (SpaceNodeType::Bvh): two vec4 per node, (min xyz, 0) and
 // (max xyz, 0), in space coordinates, written by the producer with the node's words.
 GV_CONST GV_BINDING_SPACE_BOXES = 12u;

@@ -5,6 +5,7 @@
 #include "gv/layout.hpp"
 #include "gv/log.hpp"
 #include "gv/node_words.hpp"
+#include "gv/space_frame.hpp"
 
 namespace gv::layout {
 #include "gv/space/node_answer.glsl"
@@ -24,23 +25,16 @@ using namespace layout;
 
 namespace {
 
-// C++ mirror of the GvSpaceFrame block (std140): the member list of gv/space/frame_fields.glsl.
-struct SpaceFrameUniforms {
-    using dvec4 = glm::dvec4;
-    using vec4 = glm::vec4;
-    using uvec4 = glm::uvec4;
-    using uint = uint32_t;
-#define GV_FRAME_FIELD(type, glslName, cppName) type cppName;
-#define GV_FRAME_ARRAY(type, glslName, cppName, count) type cppName[count];
-#include "gv/space/frame_fields.glsl"
-#undef GV_FRAME_FIELD
-#undef GV_FRAME_ARRAY
-};
-static_assert(sizeof(SpaceFrameUniforms) == 192, "GvSpaceFrame is 192 bytes in std140");
-
 double nowMs() {
     using namespace std::chrono;
     return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// A GLSL double literal that reads back as exactly `v` (17 significant digits).
+std::string exactDoubleLiteral(double v) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17gLF", v);
+    return text;
 }
 
 bool isIdentifier(const std::string& s) {
@@ -236,7 +230,8 @@ gl::Defines Space::glslDefines() const {
             {"GV_SPACE_NODES_PER_TILE", std::to_string(nodesPerTile_) + "u"},
             {"GV_SPACE_TILE_COUNT", std::to_string(desc_.tileCount) + "u"},
             {"GV_SPACE_BRICK_COUNT", std::to_string(desc_.brickCount) + "u"},
-            {"GV_SPACE_BRICK_WORDS", std::to_string(desc_.brickWords) + "u"}};
+            {"GV_SPACE_BRICK_WORDS", std::to_string(desc_.brickWords) + "u"},
+            {"GV_SPACE_CHILD_SCALE", exactDoubleLiteral(1.0 / double(desc_.branching))}};
 }
 
 void Space::writeNode(NodeId node, uint32_t childWord, uint32_t dataWord) {
@@ -272,41 +267,37 @@ glm::dvec4 Space::nodeBox(NodeId node) const {
 }
 
 // The anchor: the deepest node, by the cache's own mirror of the tree (links to pinned tiles
-// included), whose box holds what is within `radius` of the eye's nearest point in the space
-// (the eye itself when it is inside). Descents of points inside it start there: a view 20
-// levels deep then descends a few levels per step, not 20.
-void Space::chooseAnchor(const glm::dvec3& eye, double radius, uint32_t maxDepth) {
-    anchorNode_ = kRootNode.index;
-    anchorLevel_ = 0;
-    anchorBox_ = glm::dvec4(0.0, 0.0, 0.0, 1.0);
-    if (!(radius > 0.0)) return;
+// included), that holds the eye's nearest point in the space (the eye itself when it is
+// inside), and the chain of its ancestors. A descent starts at the deepest node of the chain
+// that holds its point: a view 20 levels deep then descends a few levels per step, not 20.
+void Space::chooseAnchor(const glm::dvec3& eye, bool enabled, uint32_t maxDepth) {
+    chainNode_.assign(1, kRootNode.index | (7u << GV_SPACE_CHAIN_FAR_SHIFT));
+    chainBox_.assign(1, glm::dvec4(0.0, 0.0, 0.0, 1.0));
+    if (!enabled) return;
     const glm::dvec3 q = glm::clamp(eye, glm::dvec3(0.0), glm::dvec3(1.0));
-    const glm::dvec3 lo = glm::max(q - radius, glm::dvec3(0.0)), hi = glm::min(q + radius, glm::dvec3(1.0));
     uint32_t node = kRootNode.index, level = 0;
     glm::dvec3 boxMin(0.0);
     double side = 1.0;
     const uint32_t n = desc_.branching;
-    while (level < maxDepth) {
+    const double childScale = 1.0 / double(n);  // GV_SPACE_CHILD_SCALE: the same double
+    uint32_t far = 7u;  // the box's far faces that are the cube's (x, y, z bits)
+    while (level < std::min(maxDepth, GV_SPACE_CHAIN_LEVELS - 1)) {
         const TileId child = cache_->childTile(NodeId{node});
         if (child == kNoTile) break;
-        const double childSide = side / n;
+        // The descent's operations (gv/space/tree.glsl gv_space_child_box): a product with one
+        // exact constant and a sum, no division, which round alike on the GPU.
+        side *= childScale;
         glm::uvec3 c;
-        for (int i = 0; i < 3; ++i)
-            c[i] = uint32_t(std::clamp(std::floor((q[i] - boxMin[i]) / childSide), 0.0, double(n - 1)));
-        const glm::dvec3 childMin = boxMin + glm::dvec3(c) * childSide;
-        // Within a few ulps of the unit cube's coordinates: the last child's far face is 1 in
-        // exact arithmetic, and rounds below it at some levels.
-        constexpr double slack = 8.0 * 1.1102230246251565e-16;
-        bool holds = true;
-        for (int i = 0; i < 3; ++i) holds = holds && lo[i] >= childMin[i] - slack && hi[i] <= childMin[i] + childSide + slack;
-        if (!holds) break;
+        for (int i = 0; i < 3; ++i) {
+            c[i] = uint32_t(std::clamp(std::floor((q[i] - boxMin[i]) / side), 0.0, double(n - 1)));
+            boxMin[i] = boxMin[i] + double(c[i]) * side;
+        }
         node = child.index * nodesPerTile_ + c.x + n * (c.y + n * c.z);
-        boxMin = childMin;
-        side = childSide;
         ++level;
-        anchorNode_ = node;
-        anchorLevel_ = level;
-        anchorBox_ = glm::dvec4(boxMin, side);
+        for (int i = 0; i < 3; ++i)
+            if (c[i] != n - 1) far &= ~(1u << i);
+        chainNode_.push_back(node | (far << GV_SPACE_CHAIN_FAR_SHIFT));
+        chainBox_.push_back(glm::dvec4(boxMin, side));
     }
 }
 
@@ -320,9 +311,11 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     const double tanY = std::tan(glm::radians(camera.fovYDegrees) * 0.5);
     const double aspect = double(target.width()) / double(target.height());
     u.eye = glm::dvec4(camera.eye, 1.0);
-    const bool tree = desc_.nodeType == SpaceNodeType::Tree;
-    chooseAnchor(camera.eye, options.useAnchor && tree ? double(nearestHit_) * 2.0 : 0.0, maxDepth);
-    u.anchor = anchorBox_;
+    chooseAnchor(camera.eye, options.useAnchor && desc_.nodeType == SpaceNodeType::Tree, maxDepth);
+    for (size_t l = 0; l < chainNode_.size(); ++l) {
+        u.chainNode[l / 4][l % 4] = chainNode_[l];
+        u.chainBox[l] = chainBox_[l];
+    }
     u.right = glm::vec4(glm::vec3(right), float(tanY * aspect));
     u.up = glm::vec4(glm::vec3(up), float(tanY));
     u.forward = glm::vec4(glm::vec3(forward), float(2.0 * tanY / double(target.height())));
@@ -333,18 +326,16 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     u.maxDepth = maxDepth;
     u.requestCapacity = desc_.requestCapacity;
     u.flags = options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u;
-    u.anchorNode = anchorNode_;
-    u.anchorLevel = anchorLevel_;
+    u.anchorLevel = uint32_t(chainNode_.size() - 1);
     u.lodBias = options.lodBias;
     u.lodResolution = desc_.lodResolution;
-    stats.anchorLevel = anchorLevel_;
+    stats.anchorLevel = u.anchorLevel;
 
     if (fence_.pending() && !fence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, "Space: the previous frame did not finish within 30 s (driver hang?)");
     std::memcpy(pools_->frameBlockBytes(), &u, sizeof u);
     uint32_t header[GV_REQUEST_HEADER_WORDS] = {};
     header[1] = desc_.requestCapacity;
-    header[GV_SPACE_FEEDBACK_NEAREST_WORD] = 0x7F800000u;  // +infinity: no hit yet
     pools_->requests().upload(0, sizeof header, header);
     pools_->bind();
     if (boxes_.id()) boxes_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_SPACE_BOXES);
@@ -367,10 +358,8 @@ void Space::render(const SpaceCamera& camera, SpaceTarget& target, const SpaceRe
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &ns);
     stats.renderGpuMs = double(ns) * 1e-6;
     stats.frame = frame_;
+    stats.nodeVisits = pools_->requestsCpu()[GV_SPACE_FEEDBACK_VISITS_WORD];
     ++stats.rounds;
-    float nearest;
-    std::memcpy(&nearest, &pools_->requestsCpu()[GV_SPACE_FEEDBACK_NEAREST_WORD], 4);
-    if (std::isfinite(nearest) && nearest > 0.0f) nearestHit_ = nearest;
 }
 
 bool Space::feedbackRound(const SpaceRenderOptions& options, SpaceFrameStats& stats) {

@@ -137,7 +137,7 @@ struct SpaceRenderOptions {
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};
     float ambient = 0.3f;
     bool freezeCache = false;           // render what is cached: no requests, no production
-    bool useAnchor = true;              // start descents at the anchor (off: from the root, for comparisons)
+    bool useAnchor = true;              // start descents at the anchor's chain (off: from the root, for comparisons)
 };
 
 // RGBA8 premultiplied colour, and RGBA32F hits: (t, id as float bits, level, 1) or (-1, 0, 0, 0).
@@ -154,8 +154,9 @@ struct SpaceFrameStats {
     bool converged = false;             // the last render asked for nothing and no ray gave up
     uint64_t requests = 0, subdivisions = 0, loads = 0, starved = 0;
     uint32_t raysTruncated = 0;         // rays of the last render that hit the visit bound
+    uint32_t nodeVisits = 0;            // nodes the last render's rays visited, all rays together (not with freezeCache)
     uint32_t tilesUsed = 0, slotsUsed = 0, tilesPinned = 0, slotsPinned = 0;
-    uint32_t anchorLevel = 0;           // level of the node the last render's descents started at
+    uint32_t anchorLevel = 0;           // level of the last render's anchor (the deepest start of descents)
     double renderGpuMs = 0.0;           // GL_TIME_ELAPSED of the last render pass (0 if none)
     double renderMs = 0.0;              // wall clock of the last render pass, dispatch to fence
     double totalMs = 0.0;
@@ -211,7 +212,7 @@ private:
     SpaceNodeInfo nodeInfo(NodeId node, uint32_t level) const;
     void setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi);
     void runOps(const std::vector<Op>& ops);
-    void chooseAnchor(const glm::dvec3& eye, double margin, uint32_t maxDepth);
+    void chooseAnchor(const glm::dvec3& eye, bool enabled, uint32_t maxDepth);
     glm::dvec4 nodeBox(NodeId node) const;  // (min xyz, side) of a node reached by production
 
     SpaceDesc desc_;
@@ -236,11 +237,10 @@ private:
     uint32_t nodesPerTile_ = 8;
     std::vector<glm::dvec4> tileBox_;  // per tile: min corner of its parent's box (xyz) and the child side (w)
     std::vector<Request> requestScratch_;
-    // The anchor: the deepest node holding the eye with a margin (the nearest hit of the last
-    // pass), where descents of points inside it start.
-    uint32_t anchorNode_ = 0, anchorLevel_ = 0;
-    glm::dvec4 anchorBox_{0.0, 0.0, 0.0, 1.0};
-    float nearestHit_ = 0.0f;  // 0: none known yet
+    // The anchor's chain (the deepest cached node holding the eye, and its ancestors; level l
+    // at [l]: the node and its box), where descents start.
+    std::vector<uint32_t> chainNode_;
+    std::vector<glm::dvec4> chainBox_;
 };
 
 } // namespace gv

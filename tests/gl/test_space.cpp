@@ -20,12 +20,14 @@
 #include <gv/error.hpp>
 #include <gv/layout.hpp>
 #include <gv/space.hpp>
+#include <gv/space_frame.hpp>
 #include <gv/space_triangles.hpp>
 
 #include <glm/glm.hpp>
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -613,4 +615,37 @@ TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused w
     CHECK(one.nodes()[0].leaf());
     GV_REQUIRE_CONTEXT();
     CHECK_THROWS_WITH_AS(gv::Space(gv::triangleSpaceDesc(one), nullptr), doctest::Contains("needs a SpaceCpuProducer"), gv::Error);
+}
+
+TEST_CASE("space: GvSpaceFrame uniform offsets equal the C++ SpaceFrameUniforms mirror") {
+    GV_REQUIRE_CONTEXT();
+    gv::SpaceDesc desc = gvexample::mengerSpaceDesc(4);
+    gv::Space space(desc, nullptr);
+    const std::string body = "#include \"gv/space/space.glsl\"\nlayout(local_size_x = 1) in;\n"
+                             "void main() { gv_requests[0] = gv_space_frame; }\n";
+    gv::gl::ShaderAssembler assembler = gvtest::assembler();
+    gv::gl::ProgramCache cache(assembler);
+    const gv::gl::Program& program = cache.computeFromText("space_frame_probe.comp", body, space.glslDefines());
+    const std::vector<std::pair<const char*, size_t>> members = {
+#define GV_FRAME_FIELD(type, glslName, cppName) {#glslName, offsetof(gv::SpaceFrameUniforms, cppName)},
+#define GV_FRAME_ARRAY(type, glslName, cppName, count) {#glslName "[0]", offsetof(gv::SpaceFrameUniforms, cppName)},
+#include "gv/space/frame_fields.glsl"
+#undef GV_FRAME_FIELD
+#undef GV_FRAME_ARRAY
+    };
+    for (const auto& [name, offset] : members) {
+        INFO(name);
+        const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
+        REQUIRE(index != GL_INVALID_INDEX);
+        GLint got = -1;
+        const GLenum prop = GL_OFFSET;
+        glGetProgramResourceiv(program.id(), GL_UNIFORM, index, 1, &prop, 1, nullptr, &got);
+        CHECK(size_t(got) == offset);
+    }
+    const GLuint block = glGetProgramResourceIndex(program.id(), GL_UNIFORM_BLOCK, "GvSpaceFrame");
+    REQUIRE(block != GL_INVALID_INDEX);
+    GLint size = 0;
+    const GLenum prop = GL_BUFFER_DATA_SIZE;
+    glGetProgramResourceiv(program.id(), GL_UNIFORM_BLOCK, block, 1, &prop, 1, nullptr, &size);
+    CHECK(size == GLint(sizeof(gv::SpaceFrameUniforms)));
 }

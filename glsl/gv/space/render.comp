@@ -34,16 +34,13 @@ void main() {
     if (ray.tMin < ray.tMax) {
         uint visits;
         GvSpaceHit hit = gv_space_march(ray, visits);
+        if ((gv_space_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u) atomicAdd(gv_requests[GV_SPACE_FEEDBACK_VISITS_WORD], visits);
         if (hit.t >= 0.0) {
             vec3 l = gv_space_light.xyz;
             float ambient = gv_space_light.w;
             float diffuse = max(dot(hit.normal, l), 0.0);
             color = vec4(hit.color * (ambient + (1.0 - ambient) * diffuse), 1.0);
             hitOut = vec4(hit.t, uintBitsToFloat(hit.id), float(hit.level), 1.0);
-            // The nearest hit of the pass (positive floats order like their bits): the CPU's
-            // margin for the next frame's anchor.
-            if ((gv_space_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u)
-                atomicMin(gv_requests[GV_SPACE_FEEDBACK_NEAREST_WORD], floatBitsToUint(max(hit.t, 0.0)));
         }
     }
     imageStore(u_color, pixel, color);

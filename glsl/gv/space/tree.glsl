@@ -5,10 +5,10 @@
 //
 // Precision. Node boxes, the point reached and the exit are doubles, and each brick marcher gets
 // the ray in its node's own frame (GvBrickRay): a 27-tree node of level 24 is 3.5e-12 wide,
-// far below a float's resolution near 1 (6e-8) and well above a double's (1.1e-16). Descents of
-// points inside the anchor (the deepest node holding the eye with a margin, chosen by the CPU
-// every frame) start there, not at the root, so a zoom 20 levels deep costs what one 5 levels
-// deep does.
+// far below a float's resolution near 1 (6e-8) and well above a double's (1.1e-16). Descents
+// start at the deepest node of the anchor's chain (the deepest cached node holding the eye,
+// chosen by the CPU every frame, and its ancestors) that holds their point, not at the root, so
+// a zoom 20 levels deep costs about what one 5 levels deep does.
 //
 // Level of detail: a node is fine enough once its side / gv_space_lod_resolution is at most the
 // cone's diameter (voxel bricks: their side in voxels). A node that has no brick of its own
@@ -28,23 +28,45 @@ struct GvSpaceNode {
     bool missing;       // something this node needs is not there yet (asked for when `ask`)
 };
 
-// Public: the node holding p at the level the cone asks for (`target`), from the anchor when p
-// is inside it, else from the root.
+// Public: the side and min corner of child c of the node (boxMin, boxSize): a product with one
+// exact constant and a sum, `precise` so that no compiler fuses them. No division: the CPU
+// computes the anchor's chain boxes with these same operations (gv::Space::chooseAnchor), and
+// IEEE products and sums round alike everywhere, while GPU double division need not.
+void gv_space_child_box(inout dvec3 boxMin, inout double boxSize, uvec3 c) {
+    precise double size = boxSize * GV_SPACE_CHILD_SCALE;
+    precise dvec3 m = boxMin + dvec3(c) * size;
+    boxMin = m;
+    boxSize = size;
+}
+
+// Whether p is in the chain's box of `level`. A box whose far face is the cube's holds what lies
+// beyond it too, as the descent's clamp puts such points in the last child: rays from outside
+// enter on the cube's far faces, and the rounded sum min + side can fall an ulp short of 1.
+bool gv_space_chain_holds_(uint level, dvec3 p) {
+    dvec4 box = gv_space_chain_box[level];
+    uint far = gv_space_chain_node[level / 4u][level % 4u] >> GV_SPACE_CHAIN_FAR_SHIFT;
+    dvec3 upper = mix(box.xyz + dvec3(box.w), dvec3(1e300LF), notEqual(uvec3(far) & uvec3(1u, 2u, 4u), uvec3(0u)));
+    return all(greaterThanEqual(p, box.xyz)) && all(lessThan(p, upper));
+}
+
+// Public: the node holding p at the level the cone asks for (`target`), from the deepest node of
+// the anchor's chain that holds p (the chain's boxes are nested: a binary search finds it).
 GvSpaceNode gv_space_descend(dvec3 p, uint target, float distance, bool ask) {
-    GvSpaceNode n;
-    n.node = GV_ROOT_NODE;
-    n.level = 0u;
-    n.boxMin = dvec3(0.0);
-    n.boxSize = 1.0;
-    n.missing = false;
-    dvec3 anchorMin = gv_space_anchor.xyz;
-    if (gv_space_anchor_level > 0u && gv_space_anchor_level <= target && all(greaterThanEqual(p, anchorMin)) &&
-        all(lessThan(p, anchorMin + dvec3(gv_space_anchor.w)))) {
-        n.node = gv_space_anchor_node;
-        n.level = gv_space_anchor_level;
-        n.boxMin = anchorMin;
-        n.boxSize = gv_space_anchor.w;
+    uint lo = 0u, hi = min(min(gv_space_anchor_level, GV_SPACE_CHAIN_LEVELS - 1u), target);
+    // Points just before the cube's near faces belong to the first child at every level, as the
+    // descent's clamp puts them (boxes there start at exactly 0).
+    dvec3 q = max(p, dvec3(0.0LF));
+    while (lo < hi) {
+        uint mid = (lo + hi + 1u) / 2u;
+        if (gv_space_chain_holds_(mid, q)) lo = mid;
+        else hi = mid - 1u;
     }
+    GvSpaceNode n;
+    n.node = gv_space_chain_node[lo / 4u][lo % 4u] & GV_SPACE_CHAIN_NODE_MASK;
+    n.level = lo;
+    n.boxMin = gv_space_chain_box[lo].xyz;
+    n.boxSize = gv_space_chain_box[lo].w;
+    n.missing = false;
     for (;;) {
         uvec2 w = gv_nodes[n.node];
         n.words = w;
@@ -66,12 +88,17 @@ GvSpaceNode gv_space_descend(dvec3 p, uint target, float distance, bool ask) {
             if (hasBrick && slot == GV_NULL_SLOT && ask) gv_space_request(n.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
             break;
         }
-        n.boxSize /= double(GV_SPACE_BRANCHING);
-        uvec3 c = uvec3(clamp(ivec3(floor((p - n.boxMin) / n.boxSize)), ivec3(0), ivec3(int(GV_SPACE_BRANCHING) - 1)));
-        n.boxMin += dvec3(c) * n.boxSize;
+        double childSize = n.boxSize * GV_SPACE_CHILD_SCALE;
+        uvec3 c = uvec3(clamp(ivec3(floor((p - n.boxMin) / childSize)), ivec3(0), ivec3(int(GV_SPACE_BRANCHING) - 1)));
+        gv_space_child_box(n.boxMin, n.boxSize, c);
         n.node = child * GV_SPACE_NODES_PER_TILE + c.x + GV_SPACE_BRANCHING * (c.y + GV_SPACE_BRANCHING * c.z);
         n.level += 1u;
     }
+    // The words of the node reached, read once more (a cache hit) rather than kept from the
+    // loop: on llvmpipe (Mesa 22.3, LLVM 15) the loop's copy came out wrong for some descents
+    // that start inside the chain, and rays missed bricks (tests/gl/test_space.cpp's Menger
+    // depths caught it; we have not found why).
+    n.words = gv_nodes[n.node];
     gv_space_touch_tile(n.node);
     uint slot = n.words.y & GV_SPACE_SLOT_MASK;
     if ((n.words.x & (GV_NODE_HAS_DATA_BIT | GV_NODE_CONSTANT_BIT)) == GV_NODE_HAS_DATA_BIT && slot != GV_NULL_SLOT)
