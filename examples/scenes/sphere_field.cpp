@@ -1,6 +1,7 @@
 #include "sphere_field.hpp"
 
 #include <gv/error.hpp>
+#include <gv/hash.hpp>
 #include <gv/gl/gl.hpp>
 #include <gv/gl/objects.hpp>
 
@@ -13,15 +14,6 @@ namespace {
 const char* kGlsl =
 #include "sphere_field.glsl.inc"
     ;
-
-uint32_t fieldHash(uint32_t x) {
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
-}
 
 float fieldTorus(const glm::vec3& p) {
     const glm::vec2 q(glm::length(glm::vec2(p.x, p.z) - glm::vec2(0.5f)) - 0.3f, p.y - 0.5f);
@@ -67,14 +59,14 @@ bool fieldSphere(const SphereField& field, const glm::uvec3& c, glm::vec3& centr
     radius = 0.0f;
     color = 0;
     if (fieldTorus(centre) > 0.0f) return false;
-    const uint32_t h = fieldHash(c.x + field.grid * (c.y + field.grid * c.z));
+    const uint32_t h = gv::gv_hash(c.x + field.grid * (c.y + field.grid * c.z));
     if (float(h & 0xFFFFu) >= field.probability * 65536.0f) return false;
     radius = cell * (0.22f + 0.25f * float((h >> 16) & 0xFFu) / 255.0f);
-    const uint32_t j = fieldHash(h);
+    const uint32_t j = gv::gv_hash(h);
     const glm::vec3 jitter =
         glm::vec3(float(j & 0x3FFu), float((j >> 10) & 0x3FFu), float((j >> 20) & 0x3FFu)) / 511.5f - 1.0f;
     centre += jitter * (0.5f * cell - radius);
-    const uint32_t k = fieldHash(j);
+    const uint32_t k = gv::gv_hash(j);
     color = 0xFF000000u | (0x60u + (k & 0x9Fu)) | ((0x60u + ((k >> 8) & 0x9Fu)) << 8) | ((0x60u + ((k >> 16) & 0x9Fu)) << 16);
     return true;
 }

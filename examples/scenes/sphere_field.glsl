@@ -6,14 +6,7 @@ uniform uint u_grid;          // cells per axis, a power of two
 uniform uint u_leaf_level;    // log2(u_grid) - 1: leaves of 2^3 cells
 uniform float u_probability;  // share of the torus's cells holding a sphere
 
-uint gv_field_hash(uint x) {  // lowbias32 (Chris Wellons): full avalanche, cheap
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
-}
+#include "gv/hash.glsl"  // gv_hash, which the CPU mirror shares (gv/hash.hpp)
 
 float gv_field_torus(vec3 p) {
     vec2 q = vec2(length(p.xz - vec2(0.5)) - 0.3, p.y - 0.5);
@@ -28,13 +21,13 @@ bool gv_field_sphere(uvec3 c, out vec3 centre, out float radius, out uint color)
     radius = 0.0;
     color = 0u;
     if (gv_field_torus(centre) > 0.0) return false;
-    uint h = gv_field_hash(c.x + u_grid * (c.y + u_grid * c.z));
+    uint h = gv_hash(c.x + u_grid * (c.y + u_grid * c.z));
     if (float(h & 0xFFFFu) >= u_probability * 65536.0) return false;
     radius = cell * (0.22 + 0.25 * float((h >> 16) & 0xFFu) / 255.0);
-    uint j = gv_field_hash(h);
+    uint j = gv_hash(h);
     vec3 jitter = vec3(float(j & 0x3FFu), float((j >> 10) & 0x3FFu), float((j >> 20) & 0x3FFu)) / 511.5 - 1.0;
     centre += jitter * (0.5 * cell - radius);
-    uint k = gv_field_hash(j);
+    uint k = gv_hash(j);
     color = 0xFF000000u | (0x60u + (k & 0x9Fu)) | ((0x60u + ((k >> 8) & 0x9Fu)) << 8) | ((0x60u + ((k >> 16) & 0x9Fu)) << 16);
     return true;
 }

@@ -31,6 +31,8 @@
 #ifndef GV_NOISE_GLSL
 #define GV_NOISE_GLSL
 
+#include "gv/hash.glsl"
+
 // Internal: (1/sqrt(2)) * (2/sqrt(3)) = sqrt(2/3): unit edge gradients, then the range scale.
 const float GV_NOISE_SCALE_ = 0.81649658;
 
@@ -64,15 +66,8 @@ const float GV_NOISE_LIPSCHITZ = 3.902;
 // 240 = 2.38 higher: 14.42, times the scale sqrt(2/3): 11.77, rounded up.
 const float GV_NOISE_CURVATURE = 12.0;
 
-// Internal: Wellons' lowbias32 integer finaliser.
-uint gv_noise_hash_(uint h) {
-    h ^= h >> 16u;
-    h *= 0x7feb352du;
-    h ^= h >> 15u;
-    h *= 0x846ca68bu;
-    h ^= h >> 16u;
-    return h;
-}
+// Internal: Wellons' lowbias32 integer finaliser (gv/hash.glsl).
+uint gv_noise_hash_(uint h) { return gv_hash(h); }
 
 // Internal: dot of the edge gradient selected by hash h with v, unnormalised: indices 0-3 are
 // (+-1, +-1, 0), 4-7 (+-1, 0, +-1), 8-11 (0, +-1, +-1).

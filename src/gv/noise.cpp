@@ -1,6 +1,8 @@
 // C++ twin of glsl/gv/noise.glsl: every expression below mirrors one there, in the same order.
 #include "gv/noise.hpp"
 
+#include "gv/hash.hpp"
+
 #include <cmath>
 #include <cstdint>
 
@@ -10,15 +12,8 @@ namespace {
 // (1/sqrt(2)) * (2/sqrt(3)) = sqrt(2/3), GV_NOISE_SCALE_.
 constexpr float kScale = 0.81649658f;
 
-// Wellons' lowbias32, gv_noise_hash_.
-uint32_t hash(uint32_t h) {
-    h ^= h >> 16u;
-    h *= 0x7feb352du;
-    h ^= h >> 15u;
-    h *= 0x846ca68bu;
-    h ^= h >> 16u;
-    return h;
-}
+// Wellons' lowbias32, gv_noise_hash_ (one text for both: gv/hash.glsl).
+uint32_t hash(uint32_t h) { return gv_hash(h); }
 
 // gv_noise_grad_: 0-3 (+-1, +-1, 0), 4-7 (+-1, 0, +-1), 8-11 (0, +-1, +-1), unnormalised.
 float grad(uint32_t h, float x, float y, float z) {

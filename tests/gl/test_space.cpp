@@ -18,6 +18,7 @@
 #include "triangle_meshes.hpp"
 
 #include <gv/error.hpp>
+#include <gv/hash.hpp>
 #include <gv/layout.hpp>
 #include <gv/space.hpp>
 #include <gv/space_frame.hpp>
@@ -208,18 +209,9 @@ namespace {
 // reference with this function, the GPU with its GLSL twin below.
 constexpr uint32_t kBoxLeafLevel = 3, kBoxGrid = 8;
 
-uint32_t boxHash(uint32_t x) {
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
-}
-
 // Box of cell c (leaf index), in the cell's own frame [0,1]^3: present when the hash says so.
 bool cellBox(const glm::uvec3& c, glm::vec3& lo, glm::vec3& hi) {
-    const uint32_t h = boxHash(c.x + kBoxGrid * (c.y + kBoxGrid * c.z));
+    const uint32_t h = gv::gv_hash(c.x + kBoxGrid * (c.y + kBoxGrid * c.z));
     if ((h & 3u) == 0u) return false;  // a quarter of the cells are empty
     const float a = 0.1f + 0.3f * float((h >> 8) & 0xFFu) / 255.0f, b = 0.6f + 0.3f * float((h >> 16) & 0xFFu) / 255.0f;
     lo = glm::vec3(a, 0.15f, 1.0f - b);
@@ -252,20 +244,17 @@ bool gv_brick_march_boxes(GvBrickRay ray, uint base, inout GvSpaceHit hit) {
 )";
 
 const char* kBoxProducerGlsl = R"(
-uint gv_box_hash(uint x) {
-    x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
-    return x;
-}
+#include "gv/hash.glsl"  // gv_hash, the CPU reference's too (gv/hash.hpp)
 uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
     if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
     uvec3 c = uvec3(round(boxMin * 8.0));
-    if ((gv_box_hash(c.x + 8u * (c.y + 8u * c.z)) & 3u) == 0u) return GV_ANSWER_EMPTY;
+    if ((gv_hash(c.x + 8u * (c.y + 8u * c.z)) & 3u) == 0u) return GV_ANSWER_EMPTY;
     return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG;  // brick type 0
 }
 void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
     uvec3 c = uvec3(round(boxMin * 8.0));
     uint id = c.x + 8u * (c.y + 8u * c.z);
-    uint h = gv_box_hash(id);
+    uint h = gv_hash(id);
     float a = 0.1 + 0.3 * float((h >> 8) & 0xFFu) / 255.0, b = 0.6 + 0.3 * float((h >> 16) & 0xFFu) / 255.0;
     gv_space_bricks[base] = 1u;
     gv_space_bricks[base + 1u] = floatBitsToUint(a);
