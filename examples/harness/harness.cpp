@@ -298,6 +298,18 @@ std::string spaceStatsLine(const gv::SpaceFrameStats& s) {
     return line;
 }
 
+void writeExamplePng(const std::string& name, const std::string& path, const gv::gl::Texture& image) {
+    // The image may come from a compute pass, a framebuffer or a copy: make those writes visible.
+    glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    gv::writePng(path, onBackground(gv::readTexture(image)));
+    std::printf("gv-%s: wrote %s\n", name.c_str(), path.c_str());
+}
+
+int exampleError(const std::string& name, const gv::Error& e) {
+    std::fprintf(stderr, "gv-%s: error (%s): %s\n", name.c_str(), gv::errorCodeName(e.code()), e.what());
+    return 1;
+}
+
 int runSpaceExample(const ExampleOptions& options, const SpaceScene& scene) {
     ExampleOptions o = options;
     if (!o.headless) {
@@ -319,13 +331,10 @@ int runSpaceExample(const ExampleOptions& options, const SpaceScene& scene) {
             std::printf("frame %d: %s\n", f + 1, spaceStatsLine(stats).c_str());
             if (scene.afterFrame) scene.afterFrame(*space, f, stats);
         }
-        glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
-        gv::writePng(o.out, onBackground(gv::readTexture(target.color)));
-        std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
+        writeExamplePng(o.name, o.out, target.color);
         return 0;
     } catch (const gv::Error& e) {
-        std::fprintf(stderr, "gv-%s: error (%s): %s\n", o.name.c_str(), gv::errorCodeName(e.code()), e.what());
-        return 1;
+        return exampleError(o.name, e);
     }
 }
 

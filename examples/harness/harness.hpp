@@ -20,6 +20,7 @@
 
 #include <gv/gl/context.hpp>
 #include <gv/image.hpp>
+#include <gv/error.hpp>
 #include <gv/space.hpp>
 #include <gv/volume.hpp>
 
@@ -98,6 +99,12 @@ std::unique_ptr<gv::Volume> makeExampleVolume(const ExampleOptions& options, con
 
 // Composites a premultiplied render over an opaque background (what the PNG shows).
 gv::Image onBackground(const gv::Image& premultiplied, const glm::vec3& background = glm::vec3(0.08f, 0.09f, 0.11f));
+// The end of every headless run: the image (premultiplied, composed on the background) to the
+// PNG `path`, after the GPU writes to it are visible, and "gv-NAME: wrote PATH".
+void writeExamplePng(const std::string& name, const std::string& path, const gv::gl::Texture& image);
+// A gv::Error reported as examples do ("gv-NAME: error (CODE): message" on stderr); returns the
+// exit status 1.
+int exampleError(const std::string& name, const gv::Error& e);
 
 // The example's GL context: a window unless `headless` (falls back to headless, setting it, when
 // no display exists), with the backend of --backend. Prints which one it got.

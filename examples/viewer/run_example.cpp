@@ -84,16 +84,10 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
                             (unsigned long long)s.statRays, s.samplesPerRay, s.descentsPerRay);
         }
         if (scene.finish) scene.finish(volume);
-        if (!o.out.empty()) {
-            // A draw's image may come from a framebuffer or a copy: make those writes visible.
-            glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-            gv::writePng(o.out, onBackground(gv::readTexture(*image)));
-            std::printf("gv-%s: wrote %s\n", o.name.c_str(), o.out.c_str());
-        }
+        if (!o.out.empty()) writeExamplePng(o.name, o.out, *image);
         return 0;
     } catch (const gv::Error& e) {
-        std::fprintf(stderr, "gv-%s: error (%s): %s\n", o.name.c_str(), gv::errorCodeName(e.code()), e.what());
-        return 1;
+        return exampleError(o.name, e);
     }
 }
 

@@ -343,8 +343,7 @@ int runViewer(const ViewerOptions& options, const std::vector<SceneEntry>& scene
         const std::unique_ptr<gv::gl::Context> context = createExampleContext(options.example, headless);
         return runViewerIn(*context, headless, options, scenes, scene, script);
     } catch (const gv::Error& e) {
-        std::fprintf(stderr, "gv-%s: error (%s): %s\n", options.example.name.c_str(), gv::errorCodeName(e.code()), e.what());
-        return 1;
+        return exampleError(options.example.name, e);
     }
 }
 
@@ -453,8 +452,7 @@ int runViewerIn(gv::gl::Context& context, bool headless, const ViewerOptions& op
         return status;
     } catch (const gv::Error& e) {
         shutdownImGui(imgui);
-        std::fprintf(stderr, "gv-%s: error (%s): %s\n", name.c_str(), gv::errorCodeName(e.code()), e.what());
-        return 1;
+        return exampleError(name, e);
     }
 }
 

@@ -395,13 +395,19 @@ bool Space::feedbackRound(const SpaceRenderOptions& options, SpaceFrameStats& st
     return cs.served > 0;
 }
 
-void Space::runOps(const std::vector<Op>& ops) {
-    if (ops.empty()) return;
-    const size_t bytes = ops.size() * sizeof(Op);
-    if (jobs_.size() < bytes) jobs_ = gl::Buffer({std::max(bytes, size_t(64) << 10), gl::BufferMapping::None, false, nullptr, true, "gv-space-jobs"});
-    jobs_.upload(0, bytes, ops.data());
+// The job list of the next pass (node ops or producer jobs), grown as needed, bound with the
+// pools.
+void Space::bindJobs(const void* data, size_t bytes) {
+    if (jobs_.size() < bytes)
+        jobs_ = gl::Buffer({std::max(bytes, size_t(64) << 10), gl::BufferMapping::None, false, nullptr, true, "gv-space-jobs"});
+    jobs_.upload(0, bytes, data);
     pools_->bind();
     jobs_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+}
+
+void Space::runOps(const std::vector<Op>& ops) {
+    if (ops.empty()) return;
+    bindJobs(ops.data(), ops.size() * sizeof(Op));
     opsProgram_->use();
     glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
     glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
@@ -420,12 +426,7 @@ void Space::produce(const Plan& plan) {
     auto dispatch = [&](uint32_t mode, const std::vector<uint32_t>& words, uint32_t invocations) {
         const uint32_t count = uint32_t(words.size() / GV_JOB_WORDS);
         if (count == 0) return;
-        const size_t bytes = words.size() * 4;
-        if (jobs_.size() < bytes)
-            jobs_ = gl::Buffer({std::max(bytes, size_t(64) << 10), gl::BufferMapping::None, false, nullptr, true, "gv-space-jobs"});
-        jobs_.upload(0, bytes, words.data());
-        pools_->bind();
-        jobs_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+        bindJobs(words.data(), words.size() * 4);
         produceProgram_->use();
         producer_->setUniforms(*produceProgram_);
         glUniform1ui(produceProgram_->uniform("u_mode"), mode);

@@ -212,6 +212,7 @@ private:
     SpaceNodeInfo nodeInfo(NodeId node, uint32_t level) const;
     void setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi);
     void runOps(const std::vector<Op>& ops);
+    void bindJobs(const void* data, size_t bytes);
     void chooseAnchor(const glm::dvec3& eye, bool enabled, uint32_t maxDepth);
     glm::dvec4 nodeBox(NodeId node) const;  // (min xyz, side) of a node reached by production
 
