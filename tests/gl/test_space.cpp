@@ -4,6 +4,7 @@
 //     the whole sponge down to zooms 24 levels deep; memory one tile and one brick throughout.
 //   - A brick type defined entirely here (axis-aligned boxes, with its GPU producer): the
 //     extension proof; against a brute-force CPU ray test of every box.
+//   - Two brick types (the boxes and gv::sphereBrickType) in one cache and one frame.
 //   - Spheres in bricks (19) against a brute-force CPU ray-sphere test of every sphere.
 //   - Triangles in a BVH (18, node type Bvh, a CPU producer) against an independent CPU tracer
 //     (Moller-Trumbore in doubles over every triangle); the leaves loaded against the leaves
@@ -329,6 +330,121 @@ TEST_CASE("space: a brick type defined in a test file alone (boxes) renders and 
     for (uint8_t s : cellSeen) seen += s;
     CHECK(stats.loads <= uint64_t(seen) * 2);
     CHECK(stats.loads < 384);  // of 512 cells, 384 hold a box on average; hidden ones cost nothing
+}
+
+namespace {
+
+// Two brick types in one cache and one frame: the cells whose hash has bit 24 set hold a sphere
+// brick (gv::sphereBrickType(1), node-local centre (0.5, 0.5, 0.5) and a radius from the hash),
+// the others the boxes above. The producer answers each leaf with its type.
+bool cellIsSphere(uint32_t h) { return ((h >> 24) & 1u) != 0u; }
+float cellSphereRadius(uint32_t h) { return 0.2f + 0.25f * float((h >> 8) & 0xFFu) / 255.0f; }
+
+const char* kMixedProducerGlsl = R"(
+#include "gv/hash.glsl"
+uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
+    if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+    uvec3 c = uvec3(round(boxMin * 8.0));
+    uint h = gv_hash(c.x + 8u * (c.y + 8u * c.z));
+    if ((h & 3u) == 0u) return GV_ANSWER_EMPTY;
+    uint type = ((h >> 24) & 1u) != 0u ? 1u : 0u;  // 1: spheres, 0: boxes
+    return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG | (type << GV_SPACE_ANSWER_TYPE_SHIFT);
+}
+void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
+    uvec3 c = uvec3(round(boxMin * 8.0));
+    uint id = c.x + 8u * (c.y + 8u * c.z);
+    uint h = gv_hash(id);
+    if (type == 1u) {
+        gv_space_bricks[base] = 1u;
+        gv_space_bricks[base + 1u] = floatBitsToUint(0.5);
+        gv_space_bricks[base + 2u] = floatBitsToUint(0.5);
+        gv_space_bricks[base + 3u] = floatBitsToUint(0.5);
+        gv_space_bricks[base + 4u] = floatBitsToUint(0.2 + 0.25 * float((h >> 8) & 0xFFu) / 255.0);
+        gv_space_bricks[base + 5u] = 0xFF3060E0u;
+        gv_space_bricks[base + 6u] = id;
+        return;
+    }
+    float a = 0.1 + 0.3 * float((h >> 8) & 0xFFu) / 255.0, b = 0.6 + 0.3 * float((h >> 16) & 0xFFu) / 255.0;
+    gv_space_bricks[base] = 1u;
+    gv_space_bricks[base + 1u] = floatBitsToUint(a);
+    gv_space_bricks[base + 2u] = floatBitsToUint(0.15);
+    gv_space_bricks[base + 3u] = floatBitsToUint(1.0 - b);
+    gv_space_bricks[base + 4u] = floatBitsToUint(b);
+    gv_space_bricks[base + 5u] = floatBitsToUint(0.85);
+    gv_space_bricks[base + 6u] = floatBitsToUint(1.0 - a);
+    gv_space_bricks[base + 7u] = id;
+}
+)";
+
+class MixedProducer : public gv::SpaceGpuProducer {
+public:
+    std::string name() const override { return "test boxes and spheres"; }
+    std::string glsl() const override { return kMixedProducerGlsl; }
+};
+
+} // namespace
+
+TEST_CASE("space: two brick types share one cache in one frame (boxes and spheres) and agree with a brute-force CPU ray test") {
+    GV_REQUIRE_CONTEXT();
+    gv::SpaceDesc desc;
+    desc.maxDepth = kBoxLeafLevel;
+    desc.brickWords = 8;
+    desc.brickTypes = {{"boxes", 8, kBoxBrickGlsl}, gv::sphereBrickType(1)};
+    gv::Space space(desc, std::make_shared<MixedProducer>());
+    gv::SpaceTarget target(kSize, kSize);
+    gv::SpaceCamera camera;
+    camera.eye = glm::dvec3(1.7, 1.4, 2.1);
+    camera.target = glm::dvec3(0.5);
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    const std::vector<glm::vec4> hits = readHits(target);
+    const PixelRays rays(camera, kSize, kSize);
+    size_t agree = 0, boxPixels = 0, spherePixels = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const glm::dvec3 d = rays.dir(x, y);
+            double best = 1e300;
+            uint32_t bestId = 0;
+            bool bestSphere = false;
+            for (uint32_t id = 0; id < kBoxGrid * kBoxGrid * kBoxGrid; ++id) {  // every cell, brute force
+                const glm::uvec3 c(id % kBoxGrid, (id / kBoxGrid) % kBoxGrid, id / (kBoxGrid * kBoxGrid));
+                const uint32_t h = gv::gv_hash(id);
+                if ((h & 3u) == 0u) continue;
+                const glm::dvec3 m = glm::dvec3(c) / double(kBoxGrid);
+                double t = -1.0;
+                if (cellIsSphere(h)) {
+                    const glm::dvec3 centre = m + glm::dvec3(0.5 / kBoxGrid);
+                    const double r = double(cellSphereRadius(h)) / kBoxGrid;
+                    const glm::dvec3 oc = rays.eye - centre;
+                    const double b = glm::dot(d, oc), disc = b * b - (glm::dot(oc, oc) - r * r);
+                    if (disc >= 0.0) t = -b - std::sqrt(disc);
+                } else {
+                    glm::vec3 lo(0.0f), hi(0.0f);
+                    cellBox(c, lo, hi);
+                    const glm::dvec2 sp = boxSpan(rays.eye, d, m + glm::dvec3(lo) / double(kBoxGrid), m + glm::dvec3(hi) / double(kBoxGrid));
+                    if (sp.x <= sp.y && sp.y >= 0.0) t = std::max(sp.x, 0.0);
+                }
+                if (t >= 0.0 && t < best) {
+                    best = t;
+                    bestId = id;
+                    bestSphere = cellIsSphere(h);
+                }
+            }
+            const glm::vec4 h = hits[size_t(y) * kSize + size_t(x)];
+            const bool refHit = best < 1e300, gpuHit = h.x >= 0.0f;
+            uint32_t gpuId;
+            std::memcpy(&gpuId, &h.y, 4);
+            if (refHit == gpuHit && (!refHit || (gpuId == bestId && std::abs(double(h.x) - best) < 1e-3))) {
+                ++agree;
+                if (refHit) ++(bestSphere ? spherePixels : boxPixels);
+            }
+        }
+    const double share = double(agree) / double(kSize * kSize);
+    MESSAGE("boxes and spheres: " << share * 100.0 << " % of pixels agree; " << boxPixels << " box and " << spherePixels
+                                  << " sphere pixels; " << stats.loads << " bricks loaded");
+    CHECK(share >= 0.995);
+    CHECK(boxPixels > size_t(kSize * kSize / 20));
+    CHECK(spherePixels > size_t(kSize * kSize / 20));
 }
 
 TEST_CASE("space: 1 M spheres in bricks agree with a brute-force CPU ray-sphere test of every sphere at 256^2") {
