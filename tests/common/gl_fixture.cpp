@@ -88,4 +88,23 @@ void FullScreenPass::draw(const gv::gl::Program& program, bool setViewport) {
     gv::gl::checkGlError("full-screen pass");
 }
 
+void checkUniformBlockOffsets(const gv::gl::Program& program, const char* block,
+                              const std::vector<std::pair<const char*, size_t>>& members, size_t size) {
+    for (const auto& [name, offset] : members) {
+        INFO(name);
+        const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
+        REQUIRE(index != GL_INVALID_INDEX);
+        GLint got = -1;
+        const GLenum prop = GL_OFFSET;
+        glGetProgramResourceiv(program.id(), GL_UNIFORM, index, 1, &prop, 1, nullptr, &got);
+        CHECK(size_t(got) == offset);
+    }
+    const GLuint blockIndex = glGetProgramResourceIndex(program.id(), GL_UNIFORM_BLOCK, block);
+    REQUIRE(blockIndex != GL_INVALID_INDEX);
+    GLint bytes = 0;
+    const GLenum prop = GL_BUFFER_DATA_SIZE;
+    glGetProgramResourceiv(program.id(), GL_UNIFORM_BLOCK, blockIndex, 1, &prop, 1, nullptr, &bytes);
+    CHECK(size_t(bytes) == size);
+}
+
 } // namespace gvtest

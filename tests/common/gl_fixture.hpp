@@ -9,6 +9,8 @@
 #include "gl_scene.hpp"  // gvexample::Framebuffer
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace gvtest {
 
@@ -21,6 +23,11 @@ gv::gl::Context* context();
 
 // An assembler that also finds tests/gl/shaders/.
 gv::gl::ShaderAssembler& assembler();
+
+// Checks (doctest CHECKs) that the uniform block `block` of `program` has each member at the
+// offset its C++ mirror gives ({GLSL name, offsetof}), and the mirror's size.
+void checkUniformBlockOffsets(const gv::gl::Program& program, const char* block,
+                              const std::vector<std::pair<const char*, size_t>>& members, size_t size);
 
 // The examples' framebuffer (RGBA8 colour, cleared transparent) and what a full-screen triangle
 // needs besides (the fragment tests' user shaders: fullscreen.vert + a fragment shader of the

@@ -79,19 +79,5 @@ TEST_CASE("layout: GvFrame uniform offsets equal the C++ FrameUniforms mirror") 
 #undef GV_FRAME_FIELD
 #undef GV_FRAME_ARRAY
     };
-    for (const auto& [name, offset] : members) {
-        INFO(name);
-        const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
-        REQUIRE(index != GL_INVALID_INDEX);
-        GLint got = -1;
-        const GLenum prop = GL_OFFSET;
-        glGetProgramResourceiv(program.id(), GL_UNIFORM, index, 1, &prop, 1, nullptr, &got);
-        CHECK(size_t(got) == offset);
-    }
-    const GLuint block = glGetProgramResourceIndex(program.id(), GL_UNIFORM_BLOCK, "GvFrame");
-    REQUIRE(block != GL_INVALID_INDEX);
-    GLint size = 0;
-    const GLenum prop = GL_BUFFER_DATA_SIZE;
-    glGetProgramResourceiv(program.id(), GL_UNIFORM_BLOCK, block, 1, &prop, 1, nullptr, &size);
-    CHECK(size == GLint(sizeof(gv::FrameUniforms)));
+    gvtest::checkUniformBlockOffsets(program, "GvFrame", members, sizeof(gv::FrameUniforms));
 }

@@ -244,17 +244,14 @@ bool gv_brick_march_boxes(GvBrickRay ray, uint base, inout GvSpaceHit hit) {
 }
 )";
 
-const char* kBoxProducerGlsl = R"(
+// The box of a leaf's brick, written by both test producers below.
+const char* kBoxWriterGlsl = R"(
 #include "gv/hash.glsl"  // gv_hash, the CPU reference's too (gv/hash.hpp)
-uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
-    if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+uint gv_test_cell_id(vec3 boxMin) {
     uvec3 c = uvec3(round(boxMin * 8.0));
-    if ((gv_hash(c.x + 8u * (c.y + 8u * c.z)) & 3u) == 0u) return GV_ANSWER_EMPTY;
-    return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG;  // brick type 0
+    return c.x + 8u * (c.y + 8u * c.z);
 }
-void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
-    uvec3 c = uvec3(round(boxMin * 8.0));
-    uint id = c.x + 8u * (c.y + 8u * c.z);
+void gv_test_write_box(uint base, uint id) {
     uint h = gv_hash(id);
     float a = 0.1 + 0.3 * float((h >> 8) & 0xFFu) / 255.0, b = 0.6 + 0.3 * float((h >> 16) & 0xFFu) / 255.0;
     gv_space_bricks[base] = 1u;
@@ -268,10 +265,21 @@ void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, u
 }
 )";
 
+const char* kBoxProducerGlsl = R"(
+uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
+    if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+    if ((gv_hash(gv_test_cell_id(boxMin)) & 3u) == 0u) return GV_ANSWER_EMPTY;
+    return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG;  // brick type 0
+}
+void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
+    gv_test_write_box(base, gv_test_cell_id(boxMin));
+}
+)";
+
 class BoxProducer : public gv::SpaceGpuProducer {
 public:
     std::string name() const override { return "test boxes"; }
-    std::string glsl() const override { return kBoxProducerGlsl; }
+    std::string glsl() const override { return std::string(kBoxWriterGlsl) + kBoxProducerGlsl; }
 };
 
 } // namespace
@@ -341,45 +349,33 @@ bool cellIsSphere(uint32_t h) { return ((h >> 24) & 1u) != 0u; }
 float cellSphereRadius(uint32_t h) { return 0.2f + 0.25f * float((h >> 8) & 0xFFu) / 255.0f; }
 
 const char* kMixedProducerGlsl = R"(
-#include "gv/hash.glsl"
 uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
     if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
-    uvec3 c = uvec3(round(boxMin * 8.0));
-    uint h = gv_hash(c.x + 8u * (c.y + 8u * c.z));
+    uint h = gv_hash(gv_test_cell_id(boxMin));
     if ((h & 3u) == 0u) return GV_ANSWER_EMPTY;
     uint type = ((h >> 24) & 1u) != 0u ? 1u : 0u;  // 1: spheres, 0: boxes
     return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG | (type << GV_SPACE_ANSWER_TYPE_SHIFT);
 }
 void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
-    uvec3 c = uvec3(round(boxMin * 8.0));
-    uint id = c.x + 8u * (c.y + 8u * c.z);
-    uint h = gv_hash(id);
-    if (type == 1u) {
-        gv_space_bricks[base] = 1u;
-        gv_space_bricks[base + 1u] = floatBitsToUint(0.5);
-        gv_space_bricks[base + 2u] = floatBitsToUint(0.5);
-        gv_space_bricks[base + 3u] = floatBitsToUint(0.5);
-        gv_space_bricks[base + 4u] = floatBitsToUint(0.2 + 0.25 * float((h >> 8) & 0xFFu) / 255.0);
-        gv_space_bricks[base + 5u] = 0xFF3060E0u;
-        gv_space_bricks[base + 6u] = id;
+    uint id = gv_test_cell_id(boxMin);
+    if (type == 0u) {
+        gv_test_write_box(base, id);
         return;
     }
-    float a = 0.1 + 0.3 * float((h >> 8) & 0xFFu) / 255.0, b = 0.6 + 0.3 * float((h >> 16) & 0xFFu) / 255.0;
-    gv_space_bricks[base] = 1u;
-    gv_space_bricks[base + 1u] = floatBitsToUint(a);
-    gv_space_bricks[base + 2u] = floatBitsToUint(0.15);
-    gv_space_bricks[base + 3u] = floatBitsToUint(1.0 - b);
-    gv_space_bricks[base + 4u] = floatBitsToUint(b);
-    gv_space_bricks[base + 5u] = floatBitsToUint(0.85);
-    gv_space_bricks[base + 6u] = floatBitsToUint(1.0 - a);
-    gv_space_bricks[base + 7u] = id;
+    gv_space_bricks[base] = 1u;  // gv::sphereBrickType(1): one sphere, node-local
+    gv_space_bricks[base + 1u] = floatBitsToUint(0.5);
+    gv_space_bricks[base + 2u] = floatBitsToUint(0.5);
+    gv_space_bricks[base + 3u] = floatBitsToUint(0.5);
+    gv_space_bricks[base + 4u] = floatBitsToUint(0.2 + 0.25 * float((gv_hash(id) >> 8) & 0xFFu) / 255.0);
+    gv_space_bricks[base + 5u] = 0xFF3060E0u;
+    gv_space_bricks[base + 6u] = id;
 }
 )";
 
 class MixedProducer : public gv::SpaceGpuProducer {
 public:
     std::string name() const override { return "test boxes and spheres"; }
-    std::string glsl() const override { return kMixedProducerGlsl; }
+    std::string glsl() const override { return std::string(kBoxWriterGlsl) + kMixedProducerGlsl; }
 };
 
 } // namespace
@@ -738,19 +734,5 @@ TEST_CASE("space: GvSpaceFrame uniform offsets equal the C++ SpaceFrameUniforms 
 #undef GV_FRAME_FIELD
 #undef GV_FRAME_ARRAY
     };
-    for (const auto& [name, offset] : members) {
-        INFO(name);
-        const GLuint index = glGetProgramResourceIndex(program.id(), GL_UNIFORM, name);
-        REQUIRE(index != GL_INVALID_INDEX);
-        GLint got = -1;
-        const GLenum prop = GL_OFFSET;
-        glGetProgramResourceiv(program.id(), GL_UNIFORM, index, 1, &prop, 1, nullptr, &got);
-        CHECK(size_t(got) == offset);
-    }
-    const GLuint block = glGetProgramResourceIndex(program.id(), GL_UNIFORM_BLOCK, "GvSpaceFrame");
-    REQUIRE(block != GL_INVALID_INDEX);
-    GLint size = 0;
-    const GLenum prop = GL_BUFFER_DATA_SIZE;
-    glGetProgramResourceiv(program.id(), GL_UNIFORM_BLOCK, block, 1, &prop, 1, nullptr, &size);
-    CHECK(size == GLint(sizeof(gv::SpaceFrameUniforms)));
+    gvtest::checkUniformBlockOffsets(program, "GvSpaceFrame", members, sizeof(gv::SpaceFrameUniforms));
 }

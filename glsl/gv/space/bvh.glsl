@@ -31,12 +31,7 @@ const uint GV_SPACE_BVH_STACK = 64u;
 
 // Public: marches one ray through the BVH; the nearest hit of any brick type.
 GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
-    GvSpaceHit hit;
-    hit.t = -1.0;
-    hit.color = vec3(0.0);
-    hit.normal = vec3(0.0);
-    hit.id = 0u;
-    hit.level = 0u;
+    GvSpaceHit hit = gv_space_no_hit();
     visits = 0u;
     vec3 o = vec3(ray.origin);
     vec3 safeDir = mix(ray.dir, vec3(1e-30), equal(ray.dir, vec3(0.0)));

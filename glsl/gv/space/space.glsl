@@ -93,4 +93,7 @@ struct GvSpaceHit {
     uint level;         // level of the node whose brick was hit
 };
 
+// Public: a hit that is none yet (t = -1).
+GvSpaceHit gv_space_no_hit() { return GvSpaceHit(-1.0, vec3(0.0), vec3(0.0), 0u, 0u); }
+
 #endif // GV_SPACE_GLSL

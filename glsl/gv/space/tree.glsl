@@ -116,12 +116,7 @@ double gv_space_box_exit(dvec3 o, dvec3 invDir, dvec3 boxMin, double boxSize) {
 
 // Public: marches one ray through the tree; the nearest hit of any brick type.
 GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
-    GvSpaceHit hit;
-    hit.t = -1.0;
-    hit.color = vec3(0.0);
-    hit.normal = vec3(0.0);
-    hit.id = 0u;
-    hit.level = 0u;
+    GvSpaceHit hit = gv_space_no_hit();
     visits = 0u;
     // Avoids dividing by zero: a direction component of 0 leaves every box through another face.
     vec3 safeDir = mix(ray.dir, vec3(1e-30), equal(ray.dir, vec3(0.0)));
