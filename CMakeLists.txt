@@ -99,6 +99,7 @@ add_library(gigavoxels
   src/gv/image.cpp
   src/gv/gpu_pools.cpp
   src/gv/volume.cpp
+  src/gv/plan_executor.cpp
   src/gv/space.cpp
   src/gv/space_triangles.cpp
   src/gv/gl/context.cpp
@@ -166,7 +167,9 @@ install(TARGETS gigavoxels_data EXPORT gigavoxelsDataTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
         PATTERN "brick_file_checksum.hpp" EXCLUDE   # internal: the writer, the reader and the fuzz mutator
-        PATTERN "node_words.hpp" EXCLUDE)           # internal: the CPU side of gv/node_words.glsl
+        PATTERN "node_words.hpp" EXCLUDE            # internal: the CPU side of gv/node_words.glsl
+        PATTERN "plan_executor.hpp" EXCLUDE         # internal: Volume's production
+        PATTERN "space_frame.hpp" EXCLUDE)          # internal: the C++ mirror of GvSpaceFrame
 install(DIRECTORY third_party/glad/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY glsl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gigavoxels/glsl)
 # The documentation a user embedding the library reads (docs/glsl-api.md, the tutorials) and

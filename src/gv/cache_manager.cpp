@@ -1181,6 +1181,11 @@ void CacheManager::cancel(const BrickLoad& job) {
     refreshOccupancy();
 }
 
+void CacheManager::cancel(const std::vector<Subdivision>& subdivisions, const std::vector<BrickLoad>& loads) {
+    for (const Subdivision& job : subdivisions) cancel(job);
+    for (const BrickLoad& job : loads) cancel(job);
+}
+
 void CacheManager::releaseBrick(NodeId node) {
     if (!isLiveNode(node.index))
         throw Error(ErrorCode::BadArgument, "CacheManager::releaseBrick: node " + std::to_string(node.index) +

@@ -330,6 +330,11 @@ public:
     // tile's nodes in the meantime are dropped with it.
     void cancel(const Subdivision& job);
     void cancel(const BrickLoad& job);
+    // A whole batch back in one call (what an executor hands back after a frame's production): the
+    // subdivisions, then the loads, each in order, with the checks of the single cancels. The first
+    // job that is not live throws gv::Error (BadArgument) naming it; the jobs before it stay
+    // cancelled, as if cancelled one by one.
+    void cancel(const std::vector<Subdivision>& subdivisions, const std::vector<BrickLoad>& loads);
 
     // A producer found the node's brick empty or constant after all: its slot is freed. Nothing
     // to unlink on the GPU, the executor writes the constant node word itself. Releasing the root's

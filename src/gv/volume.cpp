@@ -3,8 +3,7 @@
 #include "gv/error.hpp"
 #include "gv/gpu_pools.hpp"
 #include "gv/log.hpp"
-#include "gv/node_words.hpp"
-#include "gv/worker_pool.hpp"
+#include "gv/plan_executor.hpp"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -44,37 +43,6 @@ uint32_t hashDefines(const gl::Defines& defines) {
 double nowMs() {
     using namespace std::chrono;
     return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
-
-uint32_t floatBits(float f) {
-    uint32_t w;
-    std::memcpy(&w, &f, 4);
-    return w;
-}
-
-// Node words for an oracle answer: the function produce_nodes.comp calls (gv/node_words.glsl).
-void nodeWordsFor(const NodeAnswer& a, uint32_t level, uint32_t maxDepth, uint32_t& x, uint32_t& y) {
-    const uint32_t answer = uint32_t(a.kind) | (a.kind == NodeKind::Data && a.terminal ? GV_ANSWER_TERMINAL_FLAG : 0u);
-    gv_node_words_for_answer(answer, a.constantValue, level, maxDepth, x, y);
-}
-
-// node_ops.comp's work for pools the CPU maps directly, with the same function.
-void applyNodeOp(uint32_t* nodes, uint32_t node, uint32_t op, uint32_t a, uint32_t b) {
-    uint32_t* w = nodes + size_t(node) * GV_NODE_WORDS;
-    gv_apply_node_op(op, a, b, w[0], w[1]);
-}
-
-// One producer / upload job, laid out as GV_JOB_WORDS in gv/layout.glsl.
-void encodeJob(uint32_t* j, uint32_t nodeOrTile, uint32_t slot, uint32_t level, uint32_t extra,
-               const glm::vec3& boxMin, float size) {
-    j[GV_JOB_NODE] = nodeOrTile;
-    j[GV_JOB_SLOT] = slot;
-    j[GV_JOB_LEVEL] = level;
-    j[GV_JOB_EXTRA] = extra;
-    j[GV_JOB_BOX_MIN + 0] = floatBits(boxMin.x);
-    j[GV_JOB_BOX_MIN + 1] = floatBits(boxMin.y);
-    j[GV_JOB_BOX_MIN + 2] = floatBits(boxMin.z);
-    j[GV_JOB_BOX_SIZE] = floatBits(size);
 }
 
 PoolPlacement choosePlacement(PoolPlacement wanted) {
@@ -133,8 +101,8 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     const char* boundsEnv = std::getenv("GV_CHECK_BOUNDS");
     checkBounds_ = desc.checkBounds || (boundsEnv && std::strcmp(boundsEnv, "1") == 0);
     bounds_.enabled = checkBounds_;
-    if (producer_->isGpu()) gpuProducer_ = static_cast<const GpuProducer*>(producer_.get());
-    else cpuProducer_ = static_cast<const CpuProducer*>(producer_.get());
+    const GpuProducer* gpuProducer = producer_->isGpu() ? static_cast<const GpuProducer*>(producer_.get()) : nullptr;
+    const CpuProducer* cpuProducer = gpuProducer ? nullptr : static_cast<const CpuProducer*>(producer_.get());
 
     CacheDesc cd;
     cd.branching = layout_.desc.branching;
@@ -144,21 +112,15 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cd.maxLoadsPerFrame = desc.maxLoadsPerFrame;
     // CPU bricks go through the staging ring unless the pool is mapped: one ring per frame.
     const bool bricksMapped = placement_ == PoolPlacement::Mapped && layout_.storage == BrickStorage::Buffer;
-    if (cpuProducer_ && !bricksMapped) {
+    if (cpuProducer && !bricksMapped) {
         const uint32_t ring = layout_.desc.stagingBricks;
         cd.maxLoadsPerFrame = cd.maxLoadsPerFrame ? std::min(cd.maxLoadsPerFrame, ring) : ring;
     }
     cd.policy = desc.policy;
     cache_ = std::make_unique<CacheManager>(cd);
-    if (cpuProducer_) workers_ = std::make_unique<WorkerPool>(desc.workerThreads);
 
     const bool mapped = placement_ == PoolPlacement::Mapped;
     pools_ = std::make_unique<GpuPools>(layout_, mapped);
-    if (cpuProducer_ && !pools_->bricksMapped())
-        staging_ = makeMappedBuffer(size_t(layout_.desc.stagingBricks) * layout_.bytesPerBrick(), false, "gv-staging");
-
-    tileBox_.assign(layout_.tileCount, glm::vec4(0.0f));
-    tileLevel_.assign(layout_.tileCount, 0);
 
     shading_ = desc.shading;
     if (shading_.normals == NormalSource::Auto)
@@ -176,12 +138,6 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     }
     // The assembler resolves includes before the preprocessor runs: the file always exists.
     assembler_.addVirtualFile("gv_render_hook.glsl", shading_.hookGlsl, "the renderer hook (ShadingDesc::hookGlsl)");
-    if (gpuProducer_) {
-        // Device-local: every node answer is an atomic on it, which in a mapped (host) buffer
-        // would cross the bus on a discrete GPU. Read back only when asked (producerTotals).
-        oracleCounts_ = gl::Buffer({4 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-oracle-counts"});
-        oracleCounts_.clearToZero();
-    }
 
     // The library's own shaders carry the hash too: they include gv/pools.glsl like the user's.
     definesHash_ = hashDefines(definesWithoutHash());
@@ -193,7 +149,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                 "(VolumeDesc::checkBounds)");
     }
     if (validate_) {
-        if (gpuProducer_) {
+        if (gpuProducer) {
             validationBuffer_ = gl::Buffer({GV_VALIDATION_WORDS * 4, gl::BufferMapping::None, false, nullptr, true, "gv-validation"});
             validationBuffer_.clearToZero();
         }
@@ -207,15 +163,27 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         return d;
     }();
     renderPrograms_[0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
-    opsProgram_ = &programs_.compute("gv/node_ops.comp", defines);
-    scatterProgram_ = &programs_.compute("gv/scatter_bricks.comp", defines);
-    if (gpuProducer_) {
+    PlanExecutorDesc ed;
+    ed.layout = &layout_;
+    ed.pools = pools_.get();
+    ed.cpuProducer = cpuProducer;
+    ed.gpuProducer = gpuProducer;
+    ed.workerThreads = desc.workerThreads;
+    ed.checkBounds = checkBounds_;
+    ed.opsProgram = &programs_.compute("gv/node_ops.comp", defines);
+    ed.scatterProgram = &programs_.compute("gv/scatter_bricks.comp", defines);
+    ed.bindPools = [this] { bindPools(); };
+    if (validate_)
+        ed.checkAnswer = [this](NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected) {
+            checkCpuAnswer(node, box, kind, expected);
+        };
+    if (gpuProducer) {
         // Messages name the user's text by the producer's name, with the lines of its glsl().
-        const std::string name = gpuProducer_->name();
-        assembler_.addVirtualFile("gv_producer.glsl", gpuProducer_->glsl(), "producer \"" + name + "\" (GpuProducer::glsl)");
+        const std::string name = gpuProducer->name();
+        assembler_.addVirtualFile("gv_producer.glsl", gpuProducer->glsl(), "producer \"" + name + "\" (GpuProducer::glsl)");
         try {
-            produceNodesProgram_ = &programs_.compute("gv/produce_nodes.comp", producerDefines);
-            produceBrickProgram_ = &programs_.compute("gv/produce_brick.comp", producerDefines);
+            ed.produceNodesProgram = &programs_.compute("gv/produce_nodes.comp", producerDefines);
+            ed.produceBrickProgram = &programs_.compute("gv/produce_brick.comp", producerDefines);
         } catch (const Error& e) {
             if (e.code() != ErrorCode::ShaderCompile) throw;
             std::string log = e.what();
@@ -226,7 +194,8 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                   "(docs/tutorials/making-a-producer.md).");
         }
     }
-    initRoot();
+    executor_ = std::make_unique<PlanExecutor>(ed);
+    executor_->produceRoot();
     // No frame is open until the first beginFrame: a frame block that says so, a request header
     // of zeros (its outside-ray counter included), and the pools bound, so that a draw made
     // too early counts itself instead of reading whatever is bound.
@@ -263,54 +232,13 @@ const gl::Texture& Volume::atlas(uint32_t channel) const { return pools_->atlas(
 uint32_t Volume::lastUsedFrame(SlotId slot) const { return pools_->usageCpu()[layout_.tileCount + slot.index]; }
 uint32_t Volume::lastUsedFrame(TileId tile) const { return pools_->usageCpu()[tile.index]; }
 
-// The root is classified once: its node word says whether it has data at all.
-void Volume::initRoot() {
-    FrameStats ignored;
-    const uint32_t maxDepth = layout_.desc.maxDepth;
-    if (cpuProducer_) {
-        uint32_t x = 0, y = 0;
-        const NodeAnswer answer = cpuProducer_->classify(nodeBox(kRootNode));
-        if (validate_ && answer.kind != NodeKind::Data)
-            checkCpuAnswer(kRootNode, nodeBox(kRootNode), answer.kind,
-                           answer.kind == NodeKind::Constant ? answer.constantValue : 0u);
-        nodeWordsFor(answer, 0, maxDepth, x, y);
-        ops_.push_back({GV_ROOT_NODE, GV_OP_SET_NODE, x, y});
-        publishOps(ignored);
-    } else {
-        // Node job for "tile 0" with child side 1: its child 0 is the root box.
-        jobWords_.assign(GV_JOB_WORDS, 0u);
-        encodeJob(jobWords_.data(), GV_NULL_TILE, 0, 0, 0, glm::vec3(0.0f), 1.0f);
-        uploadJobs(jobWords_.data(), jobWords_.size(), ignored);
-        bindPools();
-        jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
-        oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
-        produceNodesProgram_->use();
-        gpuProducer_->setUniforms(*produceNodesProgram_);
-        glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
-        glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
-        glDispatchCompute(1, 1, 1);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-    }
-}
-
-NodeBox Volume::nodeBox(NodeId node) const {
-    const uint32_t npt = layout_.nodesPerTile, n = layout_.desc.branching;
-    const uint32_t tile = node.index / npt;
-    const float b = float(layout_.desc.brickSize);
-    if (tile == 0) return NodeBox{glm::vec3(0.0f), 1.0f, 0u, 1.0f / b};  // the root (node 0 of tile 0)
-    const uint32_t child = node.index % npt;
-    const glm::vec4 t = tileBox_[tile];
-    const glm::vec3 c(float(child % n), float((child / n) % n), float(child / (n * n)));
-    return NodeBox{glm::vec3(t) + c * t.w, t.w, tileLevel_[tile], t.w / b};
-}
+NodeBox Volume::nodeBox(NodeId node) const { return executor_->nodeBox(node); }
 
 void Volume::clearCache() {
     const Plan plan = cache_->clear();
-    pendingGpu_.clear();
-    for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
-    for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
-    FrameStats ignored;
-    publishOps(ignored);
+    executor_->forgetGpuResults();
+    executor_->queueUnlinks(plan);
+    executor_->publishOps();
 }
 
 void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
@@ -328,10 +256,7 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
         return glm::all(glm::lessThanEqual(b.min, boxMax)) && glm::all(glm::greaterThanEqual(b.min + b.size, boxMin));
     };
     auto isConstant = [&](uint32_t node) { return (words[size_t(node) * GV_NODE_WORDS] & GV_NODE_CONSTANT_BIT) != 0u; };
-    auto emit = [&](const Plan& plan) {
-        for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
-        for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
-    };
+    auto emit = [&](const Plan& plan) { executor_->queueUnlinks(plan); };
     uint32_t bricksDropped = 0, subtreesDropped = 0;
     const uint32_t npt = layout_.nodesPerTile;
     std::vector<uint32_t> stack{kRootNode.index};
@@ -358,12 +283,11 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
         for (uint32_t c = 0; c < npt; ++c)
             if (meets(nodeBox(NodeId{tile.index * npt + c}))) stack.push_back(tile.index * npt + c);
     }
-    FrameStats ignored;
-    publishOps(ignored);
+    executor_->publishOps();
     if (reclassifyRoot) {  // the whole tree was one empty or constant node
         emit(cache_->dropChildren(kRootNode));
-        publishOps(ignored);
-        initRoot();
+        executor_->publishOps();
+        executor_->produceRoot();
     }
     logDebug("invalidate: " + std::to_string(bricksDropped) + " bricks and " + std::to_string(subtreesDropped) +
              " subtrees dropped" + (reclassifyRoot ? ", root classified again" : ""));
@@ -427,18 +351,7 @@ void Volume::setTransferFunction(const TransferFunction& tf) {
     transfer_ = tf;
 }
 
-ProducerTotals Volume::producerTotals() const {
-    ProducerTotals t = totals_;
-    if (oracleCounts_.id()) {
-        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-        uint32_t c[4] = {};
-        oracleCounts_.download(0, sizeof c, c);
-        t.nodesEmpty += c[0];
-        t.nodesConstant += c[1];
-        t.nodesData += c[2];
-    }
-    return t;
-}
+ProducerTotals Volume::producerTotals() const { return executor_->totals(); }
 
 std::vector<uint32_t> Volume::readNodes() const { return pools_->readNodes(); }
 
@@ -451,11 +364,6 @@ void Volume::waitForGpu(const char* what) {
 
 // [SECTION] checking mode
 namespace {
-
-// Whether a packed channel-0 word is what the renderer skips as empty (gv/validate.glsl).
-bool isEmptyWord(ChannelFormat format, uint32_t word) {
-    return format == ChannelFormat::RGBA8 ? (word >> 24) == 0u : word == 0u;
-}
 
 std::string hexWord(uint32_t w) {
     char text[16];
@@ -488,58 +396,16 @@ std::string ProducerInconsistency::describe(const std::string& producerName) con
     return s;
 }
 
-// Fills the brick of `grid` with the CPU producer (a scratch brick per thread) and looks at the
-// voxels whose centres lie within `reach` of `box` (per axis, open): true when channel 0 is
-// `expected` there (or empty, when `empty`), else false with the first other word and its centre.
-bool Volume::cpuBrickHolds(const NodeBox& grid, const NodeBox& box, float reach, uint32_t expected, bool empty,
-                           uint32_t& found, glm::vec3& where) const {
-    const ChannelFormat format = layout_.desc.channels[0].format;
-    thread_local std::vector<uint32_t> scratch;
-    scratch.assign(layout_.brickWordsAllChannels, 0u);
-    uint32_t* channel[GV_MAX_CHANNELS] = {};
-    size_t offset = 0;
-    for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-        channel[c] = scratch.data() + offset;
-        offset += layout_.wordsPerBrick[c];
-    }
-    BrickVoxels voxels(layout_, grid, channel);
-    const BrickResult r = cpuProducer_->produceBrick(grid, voxels);
-    const uint32_t side = voxels.side();
-    for (uint32_t z = 0; z < side; ++z)
-        for (uint32_t y = 0; y < side; ++y)
-            for (uint32_t x = 0; x < side; ++x) {
-                const glm::vec3 p = voxels.centre(x, y, z);
-                const glm::vec3 outside = glm::max(glm::max(box.min - p, p - (box.min + box.size)), glm::vec3(0.0f));
-                if (outside.x >= reach || outside.y >= reach || outside.z >= reach) continue;
-                const uint32_t word = r.answer == BrickAnswer::Data       ? voxels.word(0, x + side * (y + side * z))
-                                      : r.answer == BrickAnswer::Constant ? r.constantValue
-                                                                          : 0u;
-                if (empty ? !isEmptyWord(format, word) : word != expected) {
-                    found = word;
-                    where = p;
-                    return false;
-                }
-            }
-    return true;
-}
-
-// The parent's box of a node that is not the root.
-NodeBox Volume::parentBox(const NodeBox& box) const {
-    const float parentSize = box.size * float(layout_.desc.branching);
-    return NodeBox{glm::floor(box.min / parentSize + 1e-3f) * parentSize, parentSize, box.level - 1,
-                   parentSize / float(layout_.desc.brickSize)};
-}
-
 // CPU producers' twin of gv_validate_answer (gv/validate.glsl). Called from worker threads.
 void Volume::checkCpuAnswer(NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected) {
     const bool empty = kind == NodeKind::Empty || isEmptyWord(layout_.desc.channels[0].format, expected);
     if (empty && !shading_.hookGlsl.empty() && shading_.hookShades) return;  // its hook, not channel 0, says what is empty
     ++cpuChecked_;
     ProducerInconsistency bad;
-    bool ok = cpuBrickHolds(box, box, 1e30f, expected, empty, bad.found, bad.where);
+    bool ok = executor_->cpuBrickHolds(box, box, 1e30f, expected, empty, bad.found, bad.where);
     if (ok && empty && box.level > 0) {
-        const NodeBox parent = parentBox(box);
-        ok = cpuBrickHolds(parent, box, parent.voxelSize, expected, true, bad.found, bad.where);
+        const NodeBox parent = executor_->parentBox(box);
+        ok = executor_->cpuBrickHolds(parent, box, parent.voxelSize, expected, true, bad.found, bad.where);
         bad.atParentLevel = !ok;
     }
     if (ok) return;
@@ -665,24 +531,6 @@ std::string BoundsViolation::describe() const {
            "(docs/architecture.md, \"Bounds checking\").";
 }
 
-// The CPU's twin of node_ops.comp's checks, for pools the CPU writes directly (mapped).
-void Volume::recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit) {
-    ++hostBoundsViolations_;
-    ++hostBoundsPerKind_[std::min<uint32_t>(uint32_t(kind), GV_BOUNDS_KINDS - 1)];
-    if (hostBoundsHasFirst_) return;
-    hostBoundsHasFirst_ = true;
-    hostBoundsFirst_ = BoundsViolation{kind, value, limit, BoundsPass::HostOps};
-}
-
-bool Volume::hostOpInBounds(const Op& o) {
-    uint32_t value = 0, limit = 0;
-    const uint32_t kind = gv_node_op_bad_index(o.node, o.op, o.a, o.b, layout_.nodeCount, layout_.tileCount,
-                                               layout_.brickCount, value, limit);
-    if (kind == GV_BOUNDS_KIND_NONE) return true;
-    recordHostBounds(BoundsKind(kind), value, limit);
-    return false;
-}
-
 // Brings the bounds checking mode's counts up to date, logs the first violation once and adds
 // what is new to `stats`.
 void Volume::collectBounds(FrameStats* stats) {
@@ -690,14 +538,15 @@ void Volume::collectBounds(FrameStats* stats) {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     boundsBuffer_.download(0, sizeof w, w);
     const bool hadFirst = bounds_.hasFirst;
-    bounds_.violations = w[GV_BOUNDS_VIOLATIONS] + hostBoundsViolations_;
-    for (uint32_t k = 0; k < GV_BOUNDS_KINDS; ++k) bounds_.perKind[k] = w[GV_BOUNDS_PER_KIND + k] + hostBoundsPerKind_[k];
+    const HostOpBounds& host = executor_->hostBounds();
+    bounds_.violations = w[GV_BOUNDS_VIOLATIONS] + host.violations;
+    for (uint32_t k = 0; k < GV_BOUNDS_KINDS; ++k) bounds_.perKind[k] = w[GV_BOUNDS_PER_KIND + k] + host.perKind[k];
     if (!bounds_.hasFirst && w[GV_BOUNDS_CLAIMED]) {
         bounds_.first = BoundsViolation{BoundsKind(w[GV_BOUNDS_FIRST_KIND]), w[GV_BOUNDS_FIRST_VALUE],
                                         w[GV_BOUNDS_FIRST_LIMIT], BoundsPass(w[GV_BOUNDS_FIRST_PASS])};
         bounds_.hasFirst = true;
-    } else if (!bounds_.hasFirst && hostBoundsHasFirst_) {
-        bounds_.first = hostBoundsFirst_;
+    } else if (!bounds_.hasFirst && host.hasFirst) {
+        bounds_.first = host.first;
         bounds_.hasFirst = true;
     }
     if (bounds_.hasFirst && !hadFirst)
@@ -1093,340 +942,29 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
 // GPU bricks of the previous round that turned out uniform: their slots go back to the cache.
 // Returns how many (they were counted as produced when their job ran).
 uint32_t Volume::collectGpuResults() {
-    if (pendingGpu_.empty()) return 0;
-    const uint32_t* results = resultsBuffer_.mappedAs<const uint32_t>();
-    uint32_t constant = 0;
-    for (const PendingGpuBrick& p : pendingGpu_)
-        if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) {
-            cache_->releaseBrick(p.node);
-            ++constant;
-        } else if (results[p.resultIndex] == GV_BRICK_RESULT_KEPT_EMPTY) {
-            ++totals_.bricksKeptEmpty;
-        }
-    totals_.bricksUniform += constant;
-    totals_.bricksData += pendingGpu_.size() - constant;
-    pendingGpu_.clear();
-    return constant;
+    const std::vector<NodeId> uniform = executor_->collectGpuResults();
+    for (NodeId n : uniform) cache_->releaseBrick(n);
+    return uint32_t(uniform.size());
 }
 
 // [SECTION] production
 void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats) {
-    const double deadline = options.mode == RenderMode::TimeBudget ? nowMs() + options.productionBudgetMs : 1e300;
-    for (NodeId n : plan.unlinkChild) ops_.push_back({n.index, GV_OP_SET_CHILD, 0u, 0u});
-    for (NodeId n : plan.unlinkBrick) ops_.push_back({n.index, GV_OP_SET_BRICK, 0u, 0u});
-
-    // Record where each new tile sits before any producer runs (children boxes derive from it).
-    const uint32_t n = layout_.desc.branching;
-    for (const Subdivision& s : plan.subdivisions) {
-        const NodeBox parent = nodeBox(s.parent);
-        tileBox_[s.tile.index] = glm::vec4(parent.min, parent.size / float(n));
-        tileLevel_[s.tile.index] = s.level;
-    }
-
-    std::vector<uint8_t> done(plan.subdivisions.size(), 1);
-    if (cpuProducer_) produceNodesCpu(plan, maxDepth, deadline, done, stats);
-    else produceNodesGpu(plan, maxDepth, stats);
-    for (size_t i = 0; i < plan.subdivisions.size(); ++i) {
-        const Subdivision& s = plan.subdivisions[i];
-        if (done[i]) ops_.push_back({s.parent.index, GV_OP_SET_CHILD, s.tile.index, 0u});
-        else cache_->cancel(s);
-    }
-
-    if (cpuProducer_) produceBricksCpu(plan, deadline, stats);
-    publishOps(stats);  // node ops first: GPU producers then write brick pointers over fresh words
-    if (gpuProducer_) produceBricksGpu(plan, deadline, stats);
+    ExecuteOptions eo;
+    eo.maxDepth = maxDepth;
+    eo.timeBudget = options.mode == RenderMode::TimeBudget;
+    eo.budgetMs = options.productionBudgetMs;
+    const ExecuteOutcome out = executor_->execute(plan, eo);
+    // The executor cannot reach the cache, so nothing took a cut job's tile or slot while it ran:
+    // giving them back now, after the execution, is as safe as giving each back when it was cut.
+    cache_->cancel(out.cancelledSubdivisions, out.cancelledLoads);
+    for (NodeId n : out.uniformBricks) cache_->releaseBrick(n);
+    stats.nodesProduced += out.nodesProduced;
+    stats.bricksProduced += out.bricksProduced;
+    stats.bricksConstant += out.uniformBricks.size();
+    stats.bytesUploaded += out.bytesUploaded;
     // A producer that threw had its jobs cancelled like unfinished ones and the rest published,
     // so the volume stays consistent; the caller still learns about the failure.
-    if (pendingError_) std::rethrow_exception(std::exchange(pendingError_, nullptr));
-}
-
-// Runs CPU producer jobs on the worker pool until the deadline. done[i] = 1 for the jobs that
-// completed; a job that throws stays not done (the plan cancels it like a job cut by the time
-// budget, so the cache stays whole) and the first exception is rethrown after publishing.
-void Volume::runCpuJobs(size_t count, double deadline, std::vector<uint8_t>& done,
-                        const std::function<void(size_t)>& job) {
-    std::fill(done.begin(), done.end(), 0);
-    std::mutex errorMutex;
-    workers_->parallelFor(count, [&](size_t i) {
-        if (nowMs() > deadline) return false;
-        try {
-            job(i);
-        } catch (...) {
-            std::lock_guard<std::mutex> lock(errorMutex);
-            if (!pendingError_) pendingError_ = std::current_exception();
-            return false;
-        }
-        done[i] = 1;
-        return true;
-    });
-}
-
-void Volume::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
-                             FrameStats& stats) {
-    const uint32_t npt = layout_.nodesPerTile;
-    const size_t count = plan.subdivisions.size();
-    std::vector<uint32_t> words(count * npt * 2);
-    runCpuJobs(count, deadline, done, [&](size_t i) {
-        const Subdivision& s = plan.subdivisions[i];
-        for (uint32_t c = 0; c < npt; ++c) {
-            const NodeBox box = nodeBox(NodeId{s.tile.index * npt + c});
-            const NodeAnswer answer = cpuProducer_->classify(box);
-            if (validate_ && answer.kind != NodeKind::Data)
-                checkCpuAnswer(NodeId{s.tile.index * npt + c}, box, answer.kind,
-                               answer.kind == NodeKind::Constant ? answer.constantValue : 0u);
-            nodeWordsFor(answer, box.level, maxDepth, words[(i * npt + c) * 2], words[(i * npt + c) * 2 + 1]);
-        }
-    });
-    for (size_t i = 0; i < count; ++i) {
-        if (!done[i]) continue;
-        const uint32_t first = plan.subdivisions[i].tile.index * npt;
-        for (uint32_t c = 0; c < npt; ++c) {
-            const uint32_t x = words[(i * npt + c) * 2], y = words[(i * npt + c) * 2 + 1];
-            ops_.push_back({first + c, GV_OP_SET_NODE, x, y});
-            if (x & GV_NODE_HAS_DATA_BIT) ++totals_.nodesData;
-            else if (y != 0u) ++totals_.nodesConstant;
-            else ++totals_.nodesEmpty;
-        }
-        stats.nodesProduced += npt;
-    }
-}
-
-void Volume::produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats) {
-    const size_t count = plan.subdivisions.size();
-    if (count == 0) return;
-    jobWords_.assign(count * GV_JOB_WORDS, 0u);
-    for (size_t i = 0; i < count; ++i) {
-        const Subdivision& s = plan.subdivisions[i];
-        const glm::vec4 t = tileBox_[s.tile.index];
-        encodeJob(&jobWords_[i * GV_JOB_WORDS], s.tile.index, 0, s.level, 0, glm::vec3(t), t.w);
-    }
-    uploadJobs(jobWords_.data(), jobWords_.size(), stats);
-    bindPools();
-    jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
-    oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
-    produceNodesProgram_->use();
-    gpuProducer_->setUniforms(*produceNodesProgram_);
-    glUniform1ui(produceNodesProgram_->uniform("u_job_count"), uint32_t(count));
-    glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
-    const uint32_t invocations = uint32_t(count) * layout_.nodesPerTile;
-    glDispatchCompute((invocations + 63) / 64, 1, 1);
-    // Later passes of this frame (node ops, brick producers), the next render and, with mapped
-    // pools, the CPU's node ops read these words.
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
-    stats.nodesProduced += invocations;
-    // The jobs buffer is reused by the brick producer below: wait until this pass has read it.
-    fence_.insert();
-    waitForGpu("node production");
-}
-
-void Volume::produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats) {
-    const size_t count = plan.loads.size();
-    if (count == 0) return;
-    const bool mapped = pools_->bricksMapped();
-    const uint32_t ring = layout_.desc.stagingBricks;
-    const size_t brickWords = layout_.brickWordsAllChannels;
-    std::vector<BrickResult> results(count);
-    std::vector<uint8_t> done(count);
-    std::vector<uint32_t> stagingBrick(count, 0);
-    std::vector<uint8_t> keptEmpty(count, 0);  // empty bricks kept for the parent's blend
-    for (size_t i = 0; i < count; ++i) stagingBrick[i] = uint32_t((stagingCursor_ + i) % ring);
-
-    runCpuJobs(count, deadline, done, [&](size_t i) {
-        const BrickLoad& load = plan.loads[i];
-        // Producers write a cached scratch brick: the mapped destinations are write-combined
-        // on discrete GPUs (reading them back for the uniformity check or an R16F half-word
-        // update would be uncached), and a throwing producer leaves no half-written slot.
-        thread_local std::vector<uint32_t> scratch;
-        scratch.assign(brickWords, 0u);
-        uint32_t* channel[GV_MAX_CHANNELS] = {};
-        size_t offset = 0;
-        for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-            channel[c] = scratch.data() + offset;
-            offset += layout_.wordsPerBrick[c];
-        }
-        BrickVoxels voxels(layout_, nodeBox(load.node), channel);
-        BrickResult r = cpuProducer_->produceBrick(voxels.box(), voxels);
-        if (r.answer == BrickAnswer::Data) {
-            // A uniform brick is kept as a constant node, exactly like the GPU producer does.
-            bool uniform = true;
-            for (uint32_t c = 0; c < layout_.channelCount && uniform; ++c)
-                for (uint32_t v = 1; v < layout_.voxelsPerBrick && uniform; ++v)
-                    uniform = voxels.word(c, v) == voxels.word(c, 0);
-            if (uniform) r = {BrickAnswer::Constant, voxels.word(0, 0)};
-        }
-        // An empty node is skipped by the renderer without the level blend (cone_march.glsl): a
-        // brick that is empty becomes an empty node only where the parent's brick is empty too
-        // over the voxels samples inside the node read (one parent voxel around it), else it is
-        // kept as the brick of zeros it is (docs/architecture.md, "Constant and empty nodes"),
-        // exactly as glsl/gv/produce_brick.comp does.
-        const ChannelFormat format0 = layout_.desc.channels[0].format;
-        if (r.answer != BrickAnswer::Data && load.level > 0 &&
-            (r.answer == BrickAnswer::Empty || isEmptyWord(format0, r.constantValue))) {
-            uint32_t found = 0;
-            glm::vec3 where(0.0f);
-            const NodeBox parent = parentBox(voxels.box());
-            const std::optional<bool> known = cpuProducer_->parentEmptyNear(voxels.box());
-            if (!(known ? *known : cpuBrickHolds(parent, voxels.box(), parent.voxelSize, 0u, true, found, where))) {
-                if (r.answer == BrickAnswer::Constant) {  // answered without voxels: write them
-                    const uint32_t v = r.constantValue;
-                    std::fill_n(channel[0], layout_.wordsPerBrick[0], format0 == ChannelFormat::R16F ? v | (v << 16) : v);
-                }
-                r = {};  // Data
-                keptEmpty[i] = 1;
-            }
-        }
-        if (r.answer == BrickAnswer::Data) {
-            for (uint32_t c = 0; c < layout_.channelCount; ++c) {
-                uint32_t* target = mapped ? pools_->bricks().mappedAs<uint32_t>() + layout_.channelOffset[c] +
-                                                size_t(load.slot.index) * layout_.wordsPerBrick[c]
-                                          : staging_.mappedAs<uint32_t>() + size_t(stagingBrick[i]) * brickWords +
-                                                size_t(channel[c] - scratch.data());
-                std::memcpy(target, channel[c], size_t(layout_.wordsPerBrick[c]) * 4);
-            }
-        }
-        results[i] = r;
-    });
-
-    scatterJobs_.clear();
-    for (size_t i = 0; i < count; ++i) {
-        const BrickLoad& load = plan.loads[i];
-        if (!done[i]) {
-            cache_->cancel(load);
-            continue;
-        }
-        const BrickResult& r = results[i];
-        if (r.answer == BrickAnswer::Data) {
-            ops_.push_back({load.node.index, GV_OP_SET_BRICK, load.slot.index, 0u});
-            if (!mapped) {
-                scatterJobs_.resize(scatterJobs_.size() + GV_JOB_WORDS);
-                encodeJob(&scatterJobs_[scatterJobs_.size() - GV_JOB_WORDS], load.node.index, load.slot.index, load.level,
-                          uint32_t(stagingBrick[i] * brickWords), glm::vec3(0.0f), 0.0f);
-                stats.bytesUploaded += brickWords * 4;
-            }
-            ++stats.bricksProduced;
-            ++totals_.bricksData;
-            totals_.bricksKeptEmpty += keptEmpty[i];
-        } else {
-            ++totals_.bricksUniform;
-            lateOps_.push_back({load.node.index, GV_OP_MAKE_CONSTANT, r.answer == BrickAnswer::Constant ? r.constantValue : 0u, 0u});
-            cache_->releaseBrick(load.node);
-            ++stats.bricksConstant;
-        }
-    }
-    stagingCursor_ = uint32_t((stagingCursor_ + count) % ring);
-}
-
-void Volume::produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats) {
-    const size_t count = plan.loads.size();
-    if (count == 0) return;
-    // Producers that read their parent's brick get the jobs level by level (coarse first), each
-    // level one pass behind a barrier; the rest keep the plan's priority order.
-    const bool byLevel = gpuProducer_->readsParentBrick();
-    std::vector<uint32_t> order(count);
-    for (size_t i = 0; i < count; ++i) order[i] = uint32_t(i);
-    if (byLevel)
-        std::stable_sort(order.begin(), order.end(),
-                         [&](uint32_t a, uint32_t b) { return plan.loads[a].level < plan.loads[b].level; });
-    jobWords_.assign(count * GV_JOB_WORDS, 0u);
-    for (size_t k = 0; k < count; ++k) {
-        const BrickLoad& l = plan.loads[order[k]];
-        const NodeBox box = nodeBox(l.node);
-        encodeJob(&jobWords_[k * GV_JOB_WORDS], l.node.index, l.slot.index, l.level, order[k], box.min, box.size);
-    }
-    if (resultsBuffer_.size() < count * 4) resultsBuffer_ = makeMappedBuffer(count * 8, true, "gv-results");
-    uploadJobs(jobWords_.data(), jobWords_.size(), stats);
-    bindPools();
-    jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
-    resultsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
-    pools_->bindAtlasImages();
-    produceBrickProgram_->use();
-    gpuProducer_->setUniforms(*produceBrickProgram_);
-    const GLint jobBase = produceBrickProgram_->uniform("u_job_base");
-    // Batches, so a time budget can stop between them; without a budget one dispatch does all
-    // (up to the 65535 work groups GL guarantees per dimension).
-    const bool budgeted = deadline < 1e299;
-    const size_t batch = budgeted ? 64 : 65535;
-    size_t issued = 0;
-    while (issued < count) {
-        if (budgeted && issued > 0) {
-            fence_.insert();
-            waitForGpu("brick production batch");
-            if (nowMs() > deadline) break;
-        }
-        size_t n = std::min(batch, count - issued);
-        if (byLevel) {
-            const uint32_t level = plan.loads[order[issued]].level;
-            size_t sameLevel = 1;
-            while (sameLevel < n && plan.loads[order[issued + sameLevel]].level == level) ++sameLevel;
-            n = sameLevel;
-        }
-        glUniform1ui(jobBase, uint32_t(issued));
-        glDispatchCompute(GLuint(n), 1, 1);
-        issued += n;
-        // The next level samples the bricks (and node words) this pass wrote.
-        if (byLevel && issued < count)
-            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    }
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT |
-                    GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    for (size_t k = 0; k < count; ++k) {
-        const BrickLoad& l = plan.loads[order[k]];
-        if (k < issued) {
-            pendingGpu_.push_back({l.node, order[k]});
-            ++stats.bricksProduced;
-        } else {
-            cache_->cancel(l);
-        }
-    }
-}
-
-// Copies jobs into the mapped jobs buffer, growing it (the GPU no longer reads the old one:
-// callers upload only after the previous pass that used it was waited for).
-void Volume::uploadJobs(const uint32_t* words, size_t count, FrameStats& stats) {
-    const size_t bytes = count * 4;
-    if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
-    std::memcpy(jobsBuffer_.mapped(), words, bytes);
-    stats.bytesUploaded += bytes;
-}
-
-void Volume::publishOps(FrameStats& stats) {
-    auto run = [&](std::vector<Op>& ops) {
-        if (ops.empty()) return;
-        if (placement_ == PoolPlacement::Mapped) {
-            uint32_t* words = pools_->nodes().mappedAs<uint32_t>();
-            for (const Op& o : ops)
-                if (!checkBounds_ || hostOpInBounds(o)) applyNodeOp(words, o.node, o.op, o.a, o.b);
-        } else {
-            const size_t bytes = ops.size() * sizeof(Op);
-            if (opsBuffer_.size() < bytes) opsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
-            // The ops buffer may still be read by the previous batch of this frame.
-            fence_.insert();
-            waitForGpu("node update batch");
-            std::memcpy(opsBuffer_.mapped(), ops.data(), bytes);
-            stats.bytesUploaded += bytes;
-            bindPools();
-            opsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
-            opsProgram_->use();
-            glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
-            glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
-            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        }
-        ops.clear();
-    };
-    static_assert(sizeof(Op) == GV_OP_WORDS * 4, "Op mirrors the 4-word node op of gv/layout.glsl");
-    run(ops_);
-    run(lateOps_);
-    if (!scatterJobs_.empty()) {
-        uploadJobs(scatterJobs_.data(), scatterJobs_.size(), stats);
-        bindPools();
-        jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
-        staging_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_STAGING);
-        pools_->bindAtlasImages();
-        scatterProgram_->use();
-        glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-        scatterJobs_.clear();
-    }
+    if (out.error) std::rethrow_exception(out.error);
 }
 
 } // namespace gv

@@ -29,10 +29,8 @@
 
 namespace gv {
 
-class GpuPools;  // gv/gpu_pools.hpp: the tree's GPU memory
-
-
-class WorkerPool;
+class GpuPools;      // gv/gpu_pools.hpp: the tree's GPU memory
+class PlanExecutor;  // gv/plan_executor.hpp: carries out the cache manager's plans
 
 // Where the volume sits and how it is seen. `model` maps tree space [0,1]^3 to world space.
 struct Camera {
@@ -355,9 +353,6 @@ public:
     uint32_t lastUsedFrame(TileId tile) const;
 
 private:
-    struct Op { uint32_t node, op, a, b; };
-    struct PendingGpuBrick { NodeId node; uint32_t resultIndex; };
-
     void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
                 FrameStats& stats);
     void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth);
@@ -369,34 +364,20 @@ private:
     uint32_t collectGpuResults();
     void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
-    void runCpuJobs(size_t count, double deadline, std::vector<uint8_t>& done, const std::function<void(size_t)>& job);
-    void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done, FrameStats& stats);
-    void produceNodesGpu(const Plan& plan, uint32_t maxDepth, FrameStats& stats);
-    void produceBricksCpu(const Plan& plan, double deadline, FrameStats& stats);
-    void produceBricksGpu(const Plan& plan, double deadline, FrameStats& stats);
-    void publishOps(FrameStats& stats);
-    void uploadJobs(const uint32_t* words, size_t count, FrameStats& stats);
-    void initRoot();
 
     TreeLayout layout_;
     PoolPlacement placement_;
     std::shared_ptr<const Producer> producer_;
-    const CpuProducer* cpuProducer_ = nullptr;
-    const GpuProducer* gpuProducer_ = nullptr;
     std::unique_ptr<CacheManager> cache_;
-    std::unique_ptr<WorkerPool> workers_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
     const gl::Program* renderPrograms_[2][2][2] = {};  // [statistics][stretched model][clip planes]
-    const gl::Program* opsProgram_ = nullptr;
-    const gl::Program* scatterProgram_ = nullptr;
-    const gl::Program* produceNodesProgram_ = nullptr;
-    const gl::Program* produceBrickProgram_ = nullptr;
 
     std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
-    gl::Buffer staging_, renderStats_;
-    gl::Buffer oracleCounts_;         // GPU producers: GV_BINDING_ORACLE_COUNTS (mapped)
-    ProducerTotals totals_;           // CPU-side counts (GPU node answers live in oracleCounts_)
+    // Production: producers, job buffers, staging, node updates (after pools_ and programs_,
+    // which it uses: destroyed before them).
+    std::unique_ptr<PlanExecutor> executor_;
+    gl::Buffer renderStats_;
     ShadingDesc shading_;
     uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;
     Traversal traversal_ = Traversal::Restart;
@@ -404,21 +385,12 @@ private:
     gl::Texture transferLut_;
     void setHookUniforms(const gl::Program& program) const;
     gl::Defines renderDefines() const;
-    gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Fence fence_;
     GLuint timerQuery_ = 0, productionQuery_ = 0;
     bool productionQueryPending_ = false;
 
     uint32_t frame_ = 0;
-    uint32_t stagingCursor_ = 0;  // next brick of the staging ring
-    std::vector<glm::vec4> tileBox_;  // per tile: parent's box min (xyz) and child side (w)
-    std::vector<uint32_t> tileLevel_;
     std::vector<Request> requestScratch_;
-    std::vector<Op> ops_, lateOps_;   // lateOps_: MAKE_CONSTANT, applied after ops_
-    std::vector<uint32_t> jobWords_;
-    std::vector<uint32_t> scatterJobs_;
-    std::vector<PendingGpuBrick> pendingGpu_;
-    std::exception_ptr pendingError_;  // first CPU producer exception of this round
 
     // Checking mode (VolumeDesc::validateProducers).
     bool validate_ = false;
@@ -429,9 +401,6 @@ private:
     uint64_t reportedChecked_ = 0, reportedInconsistent_ = 0;
     void collectValidation(FrameStats* stats);
     void checkCpuAnswer(NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected);
-    bool cpuBrickHolds(const NodeBox& grid, const NodeBox& box, float reach, uint32_t expected, bool empty, uint32_t& found,
-                       glm::vec3& where) const;
-    NodeBox parentBox(const NodeBox& box) const;
 
     // Bounds checking mode (VolumeDesc::checkBounds).
     bool checkBounds_ = false;
@@ -445,9 +414,6 @@ private:
     void checkShaderDefines();       // throws when a march reported another volume's hash
     gl::Buffer boundsBuffer_;         // GV_BINDING_BOUNDS: GV_BOUNDS_WORDS words
     BoundsReport bounds_;             // totals as last collected
-    uint64_t hostBoundsViolations_ = 0, hostBoundsPerKind_[layout::GV_BOUNDS_KINDS] = {};
-    bool hostBoundsHasFirst_ = false;
-    BoundsViolation hostBoundsFirst_;
     uint64_t reportedBounds_ = 0;
     void addBoundsDefines(gl::Defines& defines) const;
     void collectBounds(FrameStats* stats);
@@ -456,8 +422,6 @@ private:
     void resetRequestHeader(uint32_t words);
     uint32_t frameFlags_ = 0;        // the CPU's copy of the frame block's gv_flags
     void reportOutsideRays(FrameStats& stats);
-    bool hostOpInBounds(const Op& op);
-    void recordHostBounds(BoundsKind kind, uint32_t value, uint32_t limit);
 };
 
 } // namespace gv

@@ -588,6 +588,98 @@ TEST_CASE("cache: cancel gives tiles and slots back and restores the mirrors") {
     CHECK_THROWS_AS(cm.cancel(l5), gv::Error);
 }
 
+TEST_CASE("cache: a batch cancel gives back what the single cancels give back") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 6;
+    auto play = [&](bool batch) {
+        CacheManager cm(d);
+        const TileId t1 = grow(cm, 1, kRootNode);
+        FrameBuilder f2(cm, 2);
+        visit(cm, f2, nodeIn(cm, t1, 0));
+        f2.subdivide(nodeIn(cm, t1, 0)).subdivide(nodeIn(cm, t1, 1)).load(kRootNode).load(nodeIn(cm, t1, 2)).load(
+            nodeIn(cm, t1, 3));
+        const Plan& p2 = cm.plan(f2.input());
+        REQUIRE(p2.subdivisions.size() == 2);
+        REQUIRE(p2.loads.size() == 3);
+        // What an executor that ran out of time hands back: the second subdivision, two loads.
+        const std::vector<Subdivision> subs{p2.subdivisions[1]};
+        const std::vector<BrickLoad> loads{p2.loads[0], p2.loads[2]};
+        if (batch) {
+            cm.cancel(subs, loads);
+        } else {
+            for (const Subdivision& s : subs) cm.cancel(s);
+            for (const BrickLoad& l : loads) cm.cancel(l);
+        }
+        CHECK(cm.childTile(p2.subdivisions[1].parent) == kNoTile);
+        CHECK(cm.childTile(p2.subdivisions[0].parent) == p2.subdivisions[0].tile);
+        CHECK(cm.brickSlot(p2.loads[0].node) == kNoSlot);
+        CHECK(cm.brickSlot(p2.loads[1].node) == p2.loads[1].slot);
+        CHECK(cm.brickSlot(p2.loads[2].node) == kNoSlot);
+        CHECK(cm.stats().cancelled == 3);
+        // Every job given back is no longer live, as after a single cancel.
+        CHECK_THROWS_WITH_AS(cm.cancel(subs, {}), doctest::Contains("not a live job"), gv::Error);
+        CHECK_THROWS_WITH_AS(cm.cancel({}, {loads[1]}), doctest::Contains("not a live job"), gv::Error);
+        CHECK(cm.stats().cancelled == 3);
+        // The freed tile and slots are taken again lowest index first.
+        FrameBuilder f3(cm, 3);
+        visit(cm, f3, nodeIn(cm, t1, 1));
+        f3.subdivide(nodeIn(cm, t1, 1)).load(nodeIn(cm, t1, 3));
+        const Plan& p3 = cm.plan(f3.input());
+        REQUIRE(p3.subdivisions.size() == 1);
+        REQUIRE(p3.loads.size() == 1);
+        return std::make_tuple(p3.subdivisions[0].tile.index, p3.loads[0].slot.index, cm.stats().tilesUsed,
+                               cm.stats().slotsUsed, indices(cm.lruTiles()), indices(cm.lruSlots()));
+    };
+    CHECK(play(true) == play(false));
+    // An empty batch does nothing.
+    CacheManager cm(d);
+    grow(cm, 1, kRootNode);
+    cm.cancel({}, {});
+    CHECK(cm.stats().cancelled == 0);
+    CHECK(cm.stats().tilesUsed == 1);
+}
+
+TEST_CASE("cache: a batch cancel throws at a job not from the latest plan, keeping the jobs before it cancelled") {
+    CacheDesc d;
+    d.tileCapacity = 4;
+    d.slotCapacity = 6;
+    CacheManager cm(d);
+    FrameBuilder f1(cm, 1);
+    f1.subdivide(kRootNode).load(kRootNode);
+    const Plan& p1 = cm.plan(f1.input());
+    const Subdivision oldSub = p1.subdivisions.at(0);
+    const BrickLoad oldLoad = p1.loads.at(0);
+    const TileId t1 = oldSub.tile;
+    FrameBuilder f2(cm, 2);
+    visit(cm, f2, nodeIn(cm, t1, 0));
+    f2.subdivide(nodeIn(cm, t1, 0)).load(nodeIn(cm, t1, 1)).load(nodeIn(cm, t1, 2));
+    const Plan& p2 = cm.plan(f2.input());
+    REQUIRE(p2.subdivisions.size() == 1);
+    REQUIRE(p2.loads.size() == 2);
+    const Subdivision sub = p2.subdivisions[0];
+    const BrickLoad first = p2.loads[0], second = p2.loads[1];
+    // A subdivision of the previous plan: nothing before it in the batch, so nothing is cancelled.
+    CHECK_THROWS_WITH_AS(cm.cancel({oldSub, sub}, {first}), doctest::Contains("not a live job"), gv::Error);
+    CHECK(cm.stats().cancelled == 0);
+    CHECK(cm.childTile(sub.parent) == sub.tile);
+    CHECK(cm.brickSlot(first.node) == first.slot);
+    // A load of the previous plan after live jobs: those are cancelled, the rest are not.
+    REQUIRE(oldLoad.node == kRootNode);
+    CHECK_THROWS_WITH_AS(cm.cancel({sub}, {first, oldLoad, second}), doctest::Contains("BrickLoad{node 0, slot"),
+                         gv::Error);
+    CHECK(cm.stats().cancelled == 2);
+    CHECK(cm.childTile(sub.parent) == kNoTile);
+    CHECK_FALSE(cm.isAllocated(sub.tile));
+    CHECK(cm.brickSlot(first.node) == kNoSlot);
+    CHECK(cm.brickSlot(second.node) == second.slot);
+    CHECK(cm.brickSlot(oldLoad.node) == oldLoad.slot);  // the older load's brick stays
+    // The same job twice in one batch: the second is no longer live.
+    CHECK_THROWS_WITH_AS(cm.cancel({}, {second, second}), doctest::Contains("not a live job"), gv::Error);
+    CHECK(cm.stats().cancelled == 3);
+    CHECK(cm.brickSlot(second.node) == kNoSlot);
+}
+
 TEST_CASE("cache: releaseBrick frees the slot of a brick found empty") {
     CacheDesc d;
     d.tileCapacity = 4;
