@@ -11,7 +11,7 @@
 
 int main(int argc, char** argv) {
     gvexample::TriangleScene triangles;
-    double segments = triangles.knotSegments, cells = triangles.terrainCells, leaf = 8;
+    double segments = triangles.knotSegments, cells = triangles.terrainCells, leaf = 8, aggregate = 4, distance = 1;
     gvexample::ExampleOptions defaults;
     const auto options = gvexample::parseOptions(
         argc, argv, "18-simple-triangles", "a triangle mesh in a BVH whose leaves are bricks, loaded on demand",
@@ -20,7 +20,12 @@ int main(int argc, char** argv) {
          {"--terrain", "N", "terrain cells per side (default 256)",
           [&](const std::string& v) { return gvexample::parseWholeNumber(v, 1, 4096, cells); }},
          {"--leaf", "K", "triangles per BVH leaf brick (default 8)",
-          [&](const std::string& v) { return gvexample::parseWholeNumber(v, 1, 256, leaf); }}},
+          [&](const std::string& v) { return gvexample::parseWholeNumber(v, 1, 256, leaf); }},
+         {"--aggregate", "S", "interior nodes carry S^3 voxels of what is below them, drawn once they fit a pixel "
+                              "(default 4; 0: triangles only)",
+          [&](const std::string& v) { return gvexample::parseWholeNumber(v, 0, 16, aggregate); }},
+         {"--view-distance", "F", "the default view's distance from its target, times F (default 1; 20: far away)",
+          [&](const std::string& v) { return gvexample::parseNumber(v, 0.1, 1000, distance); }}},
         defaults);
     triangles.knotSegments = uint32_t(segments);
     triangles.terrainCells = uint32_t(cells);
@@ -32,13 +37,13 @@ int main(int argc, char** argv) {
                 buildMs);
     gvexample::SpaceScene scene;
     scene.make = [&] {
-        return std::make_unique<gv::Space>(gv::triangleSpaceDesc(*bvh), std::make_shared<gv::TriangleBvhProducer>(bvh));
+        return std::make_unique<gv::Space>(gv::triangleSpaceDesc(*bvh, 0, 0, uint32_t(aggregate)),
+                                           std::make_shared<gv::TriangleBvhProducer>(bvh, uint32_t(aggregate)));
     };
-    scene.camera = [](int) { return gvexample::triangleSceneCamera(); };
+    scene.camera = [&](int) { return gvexample::triangleSceneCamera(distance); };
     scene.afterFrame = [&](gv::Space& space, int, const gv::SpaceFrameStats&) {
-        std::printf("gv-%s: %llu of %u leaf bricks loaded (%.1f %%)\n", options.name.c_str(),
-                    (unsigned long long)space.cpuBricksProduced(), bvh->leafCount(),
-                    100.0 * double(space.cpuBricksProduced()) / double(bvh->leafCount()));
+        std::printf("gv-%s: %llu bricks made (the BVH has %u leaves and %u interior nodes)\n", options.name.c_str(),
+                    (unsigned long long)space.cpuBricksProduced(), bvh->leafCount(), bvh->interiorCount());
     };
     return gvexample::runSpaceExample(options, scene);
 }

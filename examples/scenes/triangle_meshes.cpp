@@ -76,10 +76,10 @@ gv::TriangleMesh triangleSceneMesh(const TriangleScene& scene) {
     return mesh;
 }
 
-gv::SpaceCamera triangleSceneCamera() {
+gv::SpaceCamera triangleSceneCamera(double distance) {
     gv::SpaceCamera c;
-    c.eye = {0.5, 0.95, 1.45};
     c.target = {0.5, 0.42, 0.45};
+    c.eye = c.target + (glm::dvec3(0.5, 0.95, 1.45) - c.target) * distance;
     c.fovYDegrees = 45.0;
     return c;
 }

@@ -21,7 +21,8 @@ struct TriangleScene {
 // length; terrain: by height). Triangle ids are indices into the mesh.
 gv::TriangleMesh triangleSceneMesh(const TriangleScene& scene);
 
-// The default view: the knot from above and in front, the terrain behind it.
-gv::SpaceCamera triangleSceneCamera();
+// The default view: the knot from above and in front, the terrain behind it; `distance` scales
+// the eye's distance from the target (at 8 the scene is a few dozen pixels across).
+gv::SpaceCamera triangleSceneCamera(double distance = 1.0);
 
 } // namespace gvexample

@@ -77,10 +77,10 @@ uint32_t TriangleBvh::build(uint32_t index, uint32_t first, uint32_t count, uint
     nodes_[index].boxMin = lo;
     nodes_[index].boxMax = hi;
     nodes_[index].level = level;
+    nodes_[index].first = first;
+    nodes_[index].count = count;
     depth_ = std::max(depth_, level);
     if (count <= leafSize_) {
-        nodes_[index].first = first;
-        nodes_[index].count = count;
         ++leafCount_;
         return index;
     }
@@ -122,8 +122,9 @@ SpaceChild TriangleBvhProducer::child(uint32_t index) const {
     c.key = index;
     c.boxMin = n.boxMin;
     c.boxMax = n.boxMax;
-    c.answer = n.leaf() ? GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG | (0u << GV_SPACE_ANSWER_TYPE_SHIFT)
-                        : GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+    if (n.leaf()) c.answer = GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG | (0u << GV_SPACE_ANSWER_TYPE_SHIFT);
+    else if (aggregateSide_) c.answer = GV_ANSWER_DATA | (1u << GV_SPACE_ANSWER_TYPE_SHIFT);
+    else c.answer = GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
     return c;
 }
 
@@ -135,8 +136,11 @@ void TriangleBvhProducer::produceChildren(const SpaceNodeInfo& parent, SpaceChil
 }
 
 void TriangleBvhProducer::produceBrick(const SpaceNodeInfo& node, uint32_t type, uint32_t* words) const {
-    (void)type;
     const TriangleBvh::Node& n = bvh_->nodes()[size_t(node.key)];
+    if (type == 1) {
+        produceAggregate(n, words);
+        return;
+    }
     const TriangleMesh& mesh = bvh_->mesh();
     words[0] = n.count;
     for (uint32_t i = 0; i < n.count; ++i) {
@@ -148,7 +152,42 @@ void TriangleBvhProducer::produceBrick(const SpaceNodeInfo& node, uint32_t type,
     }
 }
 
-SpaceDesc triangleSpaceDesc(const TriangleBvh& bvh, uint32_t tileCount, uint32_t brickCount) {
+// The voxels of the node's box its triangles pass through: each triangle is sampled on a
+// barycentric grid fine enough for the voxels (at least its corners, edge midpoints and
+// centroid), and a voxel any sample falls in is opaque, in the mean colour of its samples.
+void TriangleBvhProducer::produceAggregate(const TriangleBvh::Node& node, uint32_t* words) const {
+    const uint32_t side = aggregateSide_;
+    const glm::vec3 lo = node.boxMin, extent = glm::max(node.boxMax - node.boxMin, glm::vec3(1e-30f));
+    const glm::vec3 cells = glm::vec3(float(side)) / extent;  // voxels per unit length, per axis
+    const float voxel = std::min(extent.x, std::min(extent.y, extent.z)) / float(side);
+    std::vector<glm::vec4> sum(size_t(side) * side * side, glm::vec4(0.0f));
+    const TriangleMesh& mesh = bvh_->mesh();
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        const uint32_t t = bvh_->order()[i];
+        const glm::vec3 a = mesh.positions[mesh.triangles[t].x], b = mesh.positions[mesh.triangles[t].y],
+                        c = mesh.positions[mesh.triangles[t].z];
+        const float longest = std::max(glm::length(b - a), std::max(glm::length(c - b), glm::length(a - c)));
+        const uint32_t steps = std::clamp(uint32_t(std::ceil(2.0f * longest / std::max(voxel, 1e-30f))), 2u, 32u);
+        const uint32_t rgba = mesh.colors.empty() ? 0xFFFFFFFFu : mesh.colors[t];
+        const glm::vec4 color(float(rgba & 0xFFu), float((rgba >> 8) & 0xFFu), float((rgba >> 16) & 0xFFu), 1.0f);
+        for (uint32_t u = 0; u <= steps; ++u)
+            for (uint32_t v = 0; u + v <= steps; ++v) {
+                const glm::vec3 p = a + (b - a) * (float(u) / float(steps)) + (c - a) * (float(v) / float(steps));
+                const glm::uvec3 cell = glm::uvec3(glm::clamp(glm::ivec3((p - lo) * cells), glm::ivec3(0), glm::ivec3(int(side) - 1)));
+                sum[cell.x + side * (cell.y + side * cell.z)] += color;
+            }
+    }
+    for (size_t v = 0; v < sum.size(); ++v) {
+        if (sum[v].w == 0.0f) {
+            words[v] = 0u;  // transparent
+            continue;
+        }
+        const glm::uvec3 rgb = glm::uvec3(glm::vec3(sum[v]) / sum[v].w + 0.5f);
+        words[v] = rgb.r | (rgb.g << 8) | (rgb.b << 16) | 0xFF000000u;
+    }
+}
+
+SpaceDesc triangleSpaceDesc(const TriangleBvh& bvh, uint32_t tileCount, uint32_t brickCount, uint32_t aggregateSide) {
     SpaceDesc d;
     d.nodeType = SpaceNodeType::Bvh;
     d.branching = 2;
@@ -161,6 +200,12 @@ SpaceDesc triangleSpaceDesc(const TriangleBvh& bvh, uint32_t tileCount, uint32_t
     d.brickWords = 1 + bvh.leafSize() * kTriangleBrickStride;
     d.lodResolution = 1.0f;
     d.brickTypes = {triangleBrickType(bvh.leafSize())};
+    if (aggregateSide) {
+        d.brickTypes.push_back(voxelBrickType(aggregateSide));
+        d.brickWords = std::max(d.brickWords, aggregateSide * aggregateSide * aggregateSide);
+        d.lodResolution = float(aggregateSide);  // an aggregate stands for its subtree once its voxels fit the cone
+        if (!brickCount) d.brickCount = bvh.leafCount() + bvh.interiorCount() + 2;
+    }
     return d;
 }
 

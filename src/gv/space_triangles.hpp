@@ -39,7 +39,7 @@ class TriangleBvh {
 public:
     struct Node {
         glm::vec3 boxMin, boxMax;
-        uint32_t first = 0, count = 0;            // leaves: triangles order()[first .. first + count)
+        uint32_t first = 0, count = 0;            // the node's triangles: order()[first .. first + count)
         uint32_t childFirst = 0, childCount = 0;  // interior nodes: nodes()[childFirst .. + childCount)
         uint32_t level = 0;
         bool leaf() const { return childCount == 0; }
@@ -65,10 +65,15 @@ private:
 };
 
 // The CPU producer of a TriangleBvh: a node's key is its index in nodes(); each leaf's brick is
-// its triangles.
+// its triangles. With aggregateSide > 0, every interior node also gets a brick of brick type 1,
+// aggregateSide^3 RGBA8 voxels of its box (gv::voxelBrickType): the voxels its triangles pass
+// through, in their mean colour. Rays then stop at an interior node whose voxels are no larger
+// than their cone (SpaceDesc::lodResolution = aggregateSide), so far meshes cost a few voxels,
+// not their triangles (mixed brick types by level).
 class TriangleBvhProducer final : public SpaceCpuProducer {
 public:
-    explicit TriangleBvhProducer(std::shared_ptr<const TriangleBvh> bvh) : bvh_(std::move(bvh)) {}
+    explicit TriangleBvhProducer(std::shared_ptr<const TriangleBvh> bvh, uint32_t aggregateSide = 0)
+        : bvh_(std::move(bvh)), aggregateSide_(aggregateSide) {}
     std::string name() const override { return "triangle BVH"; }
     SpaceChild root() const override;
     void produceChildren(const SpaceNodeInfo& parent, SpaceChild* children) const override;
@@ -77,12 +82,16 @@ public:
 
 private:
     SpaceChild child(uint32_t index) const;
+    void produceAggregate(const TriangleBvh::Node& node, uint32_t* words) const;
     std::shared_ptr<const TriangleBvh> bvh_;
+    uint32_t aggregateSide_ = 0;
 };
 
-// A space for a TriangleBvh: node type Bvh, 8 children a tile, the triangle brick type, and by
-// default room for the whole hierarchy (tiles and bricks: nothing is ever evicted); smaller
-// caches (tileCount, brickCount) hold what the view needs, least recently used out first.
-SpaceDesc triangleSpaceDesc(const TriangleBvh& bvh, uint32_t tileCount = 0, uint32_t brickCount = 0);
+// A space for a TriangleBvh: node type Bvh, 8 children a tile, the triangle brick type (and the
+// aggregates' voxel brick type when aggregateSide > 0, as the producer's), and by default room
+// for the whole hierarchy (tiles and bricks: nothing is ever evicted); smaller caches
+// (tileCount, brickCount) hold what the view needs, least recently used out first.
+SpaceDesc triangleSpaceDesc(const TriangleBvh& bvh, uint32_t tileCount = 0, uint32_t brickCount = 0,
+                            uint32_t aggregateSide = 0);
 
 } // namespace gv

@@ -698,6 +698,41 @@ TEST_CASE("space: a BVH cache smaller than the mesh evicts and reloads leaves an
     CHECK(same == back.size());
 }
 
+TEST_CASE("space: far away, BVH nodes drawn from their voxel aggregates cover what the triangles cover for far fewer bricks") {
+    GV_REQUIRE_CONTEXT();
+    auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
+    const gv::SpaceCamera far = gvexample::triangleSceneCamera(8.0);  // the scene about 40 pixels across
+    auto render = [&](uint32_t aggregate, uint64_t& bricks) {
+        gv::Space space(gv::triangleSpaceDesc(*bvh, 0, 0, aggregate), std::make_shared<gv::TriangleBvhProducer>(bvh, aggregate));
+        gv::SpaceTarget target(kSize, kSize);
+        const gv::SpaceFrameStats stats = space.renderFrame(far, target);
+        CHECK(stats.converged);
+        bricks = space.cpuBricksProduced();
+        return readHits(target);
+    };
+    uint64_t triangleBricks = 0, aggregateBricks = 0;
+    const std::vector<glm::vec4> exact = render(0, triangleBricks);
+    const std::vector<glm::vec4> coarse = render(4, aggregateBricks);
+    size_t covered = 0, agree = 0, levels = 0, coarseHits = 0;
+    for (size_t i = 0; i < exact.size(); ++i) {
+        const bool a = exact[i].x >= 0.0f, b = coarse[i].x >= 0.0f;
+        if (!a && !b) continue;
+        ++covered;
+        agree += a == b ? 1 : 0;
+        if (b) {
+            ++coarseHits;
+            levels += size_t(coarse[i].z < float(bvh->depth())) ? 1 : 0;  // drawn above the leaves
+        }
+    }
+    const double share = double(agree) / double(covered);
+    MESSAGE("far view: " << covered << " pixels covered by either, " << share * 100.0 << " % by both; bricks "
+                         << aggregateBricks << " with aggregates, " << triangleBricks << " triangles only; "
+                         << levels << " of " << coarseHits << " pixels drawn from an aggregate");
+    CHECK(share >= 0.9);  // they differ at the silhouette, where a voxel and the triangles cover a pixel partly
+    CHECK(levels > coarseHits / 2);                    // mostly from the aggregates
+    CHECK(aggregateBricks * 2 < triangleBricks);        // and far cheaper
+}
+
 TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused with the fix") {
     gv::TriangleMesh mesh;
     mesh.positions = {{0.1f, 0.1f, 0.1f}, {0.9f, 0.1f, 0.1f}, {0.1f, 0.9f, 0.1f}};

@@ -27,6 +27,34 @@ vec2 gv_space_bvh_span(uint node, vec3 o, vec3 invDir) {
     return vec2(max(max(tn.x, tn.y), tn.z), min(min(tf.x, tf.y), tf.z) * 1.0000004);
 }
 
+// Marches the brick of `node` (words w, loaded) from tEnter; a hit nearer than `best` becomes
+// the ray's.
+void gv_space_bvh_march_leaf_(uint node, uint level, uvec2 w, float tEnter, float tMin, vec3 o, vec3 invDir, vec3 dir,
+                              inout float best, inout GvSpaceHit hit) {
+    uint slot = w.y & GV_SPACE_SLOT_MASK;
+    gv_space_touch_brick(slot);
+    vec3 lo = gv_space_boxes[node * GV_SPACE_BOX_VEC4S].xyz, hi = gv_space_boxes[node * GV_SPACE_BOX_VEC4S + 1u].xyz;
+    vec3 extent = max(hi - lo, vec3(1e-30));
+    vec2 span = gv_space_bvh_span(node, o, invDir);
+    // A little wider than the box: what the brick holds lies in it exactly, the span only up to
+    // rounding.
+    float slack = 1e-5 * max(span.y, 1e-3);
+    GvBrickRay b;
+    b.tEnter = max(tEnter - slack, tMin);
+    b.tExit = min(span.y + slack, best);
+    b.origin = (o + b.tEnter * dir - lo) / extent;
+    b.dir = dir / extent;
+    b.nodeSize = max(extent.x, max(extent.y, extent.z));
+    b.spaceOrigin = o;
+    b.spaceDir = dir;
+    b.node = node;
+    b.level = level;
+    if (gv_space_march_brick(w.y >> GV_SPACE_TYPE_SHIFT, b, gv_space_brick_base(slot), hit)) {
+        hit.level = level;
+        best = hit.t;
+    }
+}
+
 const uint GV_SPACE_BVH_STACK = 64u;
 
 // Public: marches one ray through the BVH; the nearest hit of any brick type.
@@ -77,30 +105,29 @@ GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
                 }
                 continue;
             }
-            gv_space_touch_brick(slot);
-            vec3 lo = gv_space_boxes[node * GV_SPACE_BOX_VEC4S].xyz, hi = gv_space_boxes[node * GV_SPACE_BOX_VEC4S + 1u].xyz;
-            vec3 extent = max(hi - lo, vec3(1e-30));
-            vec2 span = gv_space_bvh_span(node, o, invDir);
-            // A little wider than the box: what the brick holds lies in it exactly, the span
-            // only up to rounding.
-            float slack = 1e-5 * max(span.y, 1e-3);
-            GvBrickRay b;
-            b.tEnter = max(tEnter - slack, tMin);
-            b.tExit = min(span.y + slack, best);
-            b.origin = (o + b.tEnter * ray.dir - lo) / extent;
-            b.dir = ray.dir / extent;
-            b.nodeSize = max(extent.x, max(extent.y, extent.z));
-            b.spaceOrigin = o;
-            b.spaceDir = ray.dir;
-            b.node = node;
-            b.level = level;
-            if (gv_space_march_brick(w.y >> GV_SPACE_TYPE_SHIFT, b, gv_space_brick_base(slot), hit)) {
-                hit.level = level;
-                best = hit.t;
-            }
+            gv_space_bvh_march_leaf_(node, level, w, tEnter, tMin, o, invDir, ray.dir, best, hit);
             continue;
         }
         uint child = w.x & GV_NODE_CHILD_MASK;
+        // An interior node with a brick of its own (a voxel aggregate of what is below it) stands
+        // for its subtree once it is fine enough for the cone: its largest side, over
+        // gv_space_lod_resolution, at most the cone's diameter where the ray enters it.
+        if ((w.x & GV_NODE_HAS_DATA_BIT) != 0u) {
+            vec3 extent = gv_space_boxes[node * GV_SPACE_BOX_VEC4S + 1u].xyz - gv_space_boxes[node * GV_SPACE_BOX_VEC4S].xyz;
+            float side = max(extent.x, max(extent.y, extent.z));
+            if (side / gv_space_lod_resolution <= max(tEnter, 0.0) * ray.coneSlope * exp2(-gv_space_lod_bias)) {
+                if (slot != GV_NULL_SLOT) {
+                    gv_space_bvh_march_leaf_(node, level, w, tEnter, tMin, o, invDir, ray.dir, best, hit);
+                    continue;
+                }
+                if (tEnter < missT) {  // draw the children meanwhile, when there are any
+                    missT = tEnter;
+                    missNode = node;
+                    missKind = GV_REQUEST_KIND_LOAD_BRICK;
+                }
+                if (child == GV_NULL_TILE) continue;
+            }
+        }
         if (child == GV_NULL_TILE) {
             if (tEnter < missT) {
                 missT = tEnter;
