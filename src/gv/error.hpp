@@ -16,6 +16,7 @@ enum class ErrorCode {
     Io,                 // a file could not be read or written
     BadFile,            // a file was read but its content is invalid
     OutOfMemory,        // a pool or buffer allocation was refused
+    ProducerFailed,     // a producer threw or answered what cannot be; its jobs were given back
 };
 
 const char* errorCodeName(ErrorCode code);

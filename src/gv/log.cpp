@@ -68,6 +68,7 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::Io: return "Io";
     case ErrorCode::BadFile: return "BadFile";
     case ErrorCode::OutOfMemory: return "OutOfMemory";
+    case ErrorCode::ProducerFailed: return "ProducerFailed";
     }
     return "Unknown";
 }

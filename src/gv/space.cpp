@@ -468,6 +468,18 @@ void Space::produceOnCpu(const Plan& plan) {
     ops.clear();
 
     const bool bvh = desc_.nodeType == SpaceNodeType::Bvh;
+    // A job whose producer call throws (or answers what cannot be) is given back to the cache,
+    // the others are published, and the first failure is rethrown: the space stays whole and
+    // asks for the job again next frame.
+    std::vector<Subdivision> cancelledTiles;
+    std::vector<BrickLoad> cancelledBricks;
+    std::string failure;
+    auto fail = [&](const char* what, NodeId node, uint32_t level, uint64_t key, const std::string& why) {
+        if (failure.empty())
+            failure = "Space: the CPU producer \"" + cpuProducer_->name() + "\" failed in " + what + " for node " +
+                      std::to_string(node.index) + " (level " + std::to_string(level) + ", key " + std::to_string(key) +
+                      "): " + why;
+    };
     std::vector<SpaceChild> children(nodesPerTile_);
     std::vector<uint32_t> tileWords(size_t(nodesPerTile_) * GV_NODE_WORDS);
     for (const Subdivision& s : plan.subdivisions) {
@@ -477,7 +489,14 @@ void Space::produceOnCpu(const Plan& plan) {
             tileBox_[s.tile.index] = glm::dvec4(glm::dvec3(box), box.w / desc_.branching);
         }
         std::fill(children.begin(), children.end(), SpaceChild{});
-        cpuProducer_->produceChildren(parent, children.data());
+        try {
+            cpuProducer_->produceChildren(parent, children.data());
+            checkChildren(children);
+        } catch (const std::exception& e) {
+            fail("produceChildren", s.parent, parent.level, parent.key, e.what());
+            cancelledTiles.push_back(s);
+            continue;
+        }
         const uint32_t first = s.tile.index * nodesPerTile_;
         for (uint32_t c = 0; c < nodesPerTile_; ++c) {
             const SpaceChild& child = children[c];
@@ -503,12 +522,42 @@ void Space::produceOnCpu(const Plan& plan) {
     std::vector<uint32_t> brick(desc_.brickWords);
     for (const BrickLoad& l : plan.loads) {
         std::fill(brick.begin(), brick.end(), 0u);
-        cpuProducer_->produceBrick(nodeInfo(l.node, l.level), nodeBrickType_[l.node.index], brick.data());
+        const SpaceNodeInfo info = nodeInfo(l.node, l.level);
+        try {
+            cpuProducer_->produceBrick(info, nodeBrickType_[l.node.index], brick.data());
+        } catch (const std::exception& e) {
+            fail("produceBrick", l.node, l.level, info.key, e.what());
+            cancelledBricks.push_back(l);
+            continue;
+        }
         pools_->bricks().upload(size_t(l.slot.index) * desc_.brickWords * 4, brick.size() * 4, brick.data());
         ops.push_back({l.node.index, GV_OP_SET_BRICK, l.slot.index, 0u});
         ++cpuBricksProduced_;
     }
     runOps(ops);
+    if (failure.empty()) return;
+    cache_->cancel(cancelledTiles, cancelledBricks);
+    throw Error(ErrorCode::ProducerFailed, failure);
+}
+
+// What a CPU producer answered for a tile's children, checked before it becomes node words.
+void Space::checkChildren(const std::vector<SpaceChild>& children) const {
+    for (size_t c = 0; c < children.size(); ++c) {
+        const SpaceChild& child = children[c];
+        const std::string which = "child " + std::to_string(c);
+        const uint32_t kind = gv_answer_kind(child.answer & 7u);
+        if (kind != GV_ANSWER_DATA) continue;
+        const uint32_t type = (child.answer >> GV_SPACE_ANSWER_TYPE_SHIFT) & 7u;
+        if ((child.answer & GV_SPACE_ANSWER_NO_BRICK) == 0u && type >= desc_.brickTypes.size())
+            throw Error(ErrorCode::BadArgument, which + " has brick type " + std::to_string(type) + ", but the space has " +
+                                                    std::to_string(desc_.brickTypes.size()) + " (SpaceDesc::brickTypes)");
+        if (desc_.nodeType != SpaceNodeType::Bvh) continue;
+        for (int i = 0; i < 3; ++i)
+            if (!(child.boxMin[i] >= 0.0f && child.boxMax[i] <= 1.0f && child.boxMin[i] <= child.boxMax[i]))
+                throw Error(ErrorCode::BadArgument, which + "'s box (" + std::to_string(child.boxMin[i]) + " .. " +
+                                                        std::to_string(child.boxMax[i]) + " on axis " + std::to_string(i) +
+                                                        ") is inverted or outside the unit cube; boxes lie in [0, 1]^3");
+    }
 }
 
 SpaceFrameStats Space::renderFrame(const SpaceCamera& camera, SpaceTarget& target, const SpaceRenderOptions& options) {

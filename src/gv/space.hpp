@@ -110,7 +110,10 @@ struct SpaceNodeInfo {
 };
 
 // Runs on the CPU, in the frame's plan step (single-threaded: it should be quick, or keep what
-// it hands out ready). Children come N^3 at a time, x fastest; bricks are brickWords words.
+// it hands out ready). Children come N^3 at a time, x fastest; bricks are brickWords words. A
+// call that throws (or children whose brick type or box cannot be) fails that job only: the
+// space gives it back to the cache, publishes the rest, and renderFrame throws gv::Error
+// (ProducerFailed) naming the call, the node and the reason; the next frame asks again.
 class SpaceCpuProducer {
 public:
     virtual ~SpaceCpuProducer() = default;
@@ -209,6 +212,7 @@ private:
     void init();
     void produce(const Plan& plan);
     void produceOnCpu(const Plan& plan);
+    void checkChildren(const std::vector<SpaceChild>& children) const;
     SpaceNodeInfo nodeInfo(NodeId node, uint32_t level) const;
     void setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi);
     void runOps(const std::vector<Op>& ops);

@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -733,6 +734,73 @@ TEST_CASE("space: far away, BVH nodes drawn from their voxel aggregates cover wh
     CHECK(aggregateBricks * 2 < triangleBricks);        // and far cheaper
 }
 
+namespace {
+
+// A TriangleBvhProducer that fails while `failKey` is set: produceBrick of that leaf throws,
+// produceChildren of that interior node answers a box outside the unit cube.
+class FailingBvhProducer final : public gv::SpaceCpuProducer {
+public:
+    explicit FailingBvhProducer(std::shared_ptr<const gv::TriangleBvh> bvh) : inner_(std::move(bvh)) {}
+    std::string name() const override { return "failing triangle BVH"; }
+    gv::SpaceChild root() const override { return inner_.root(); }
+    void produceChildren(const gv::SpaceNodeInfo& parent, gv::SpaceChild* children) const override {
+        inner_.produceChildren(parent, children);
+        if (failChildren && parent.key == 0) children[0].boxMax.x = 1.5f;
+    }
+    void produceBrick(const gv::SpaceNodeInfo& node, uint32_t type, uint32_t* words) const override {
+        if (failBricks && ++bricksAsked == 5) throw std::runtime_error("the disk is gone");
+        inner_.produceBrick(node, type, words);
+    }
+    bool failChildren = false, failBricks = false;
+    mutable int bricksAsked = 0;
+
+private:
+    gv::TriangleBvhProducer inner_;
+};
+
+} // namespace
+
+TEST_CASE("space: a CPU producer that fails gets its jobs given back, an error naming them, and a whole space") {
+    GV_REQUIRE_CONTEXT();
+    auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
+    const gv::SpaceCamera camera = gvexample::triangleSceneCamera();
+    gv::Space reference(gv::triangleSpaceDesc(*bvh), std::make_shared<gv::TriangleBvhProducer>(bvh));
+    gv::SpaceTarget target(kSize, kSize);
+    reference.renderFrame(camera, target);
+    const std::vector<glm::vec4> expected = readHits(target);
+
+    auto producer = std::make_shared<FailingBvhProducer>(bvh);
+    gv::Space space(gv::triangleSpaceDesc(*bvh), producer);
+    // The message of what renderFrame throws (empty when it does not).
+    auto failure = [&]() -> std::string {
+        try {
+            space.renderFrame(camera, target);
+        } catch (const gv::Error& e) {
+            CHECK(e.code() == gv::ErrorCode::ProducerFailed);
+            return e.what();
+        }
+        return {};
+    };
+    producer->failChildren = true;
+    const std::string children = failure();
+    MESSAGE("failure: " << children);
+    CHECK(children.find("\"failing triangle BVH\" failed in produceChildren for node 0 (level 0, key 0): child 0's box (") !=
+          std::string::npos);
+    CHECK(children.find("outside the unit cube") != std::string::npos);
+    producer->failChildren = false;
+    producer->failBricks = true;
+    const std::string bricks = failure();
+    MESSAGE("failure: " << bricks);
+    CHECK(bricks.find("failed in produceBrick") != std::string::npos);
+    CHECK(bricks.find("the disk is gone") != std::string::npos);
+    producer->failBricks = false;
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    CHECK(space.cache().stats().tilesUsed == reference.cache().stats().tilesUsed);
+    CHECK(space.cpuBricksProduced() == reference.cpuBricksProduced());
+    CHECK(readHits(target) == expected);
+}
+
 TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused with the fix") {
     gv::TriangleMesh mesh;
     mesh.positions = {{0.1f, 0.1f, 0.1f}, {0.9f, 0.1f, 0.1f}, {0.1f, 0.9f, 0.1f}};
@@ -751,6 +819,18 @@ TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused w
     CHECK(one.nodes()[0].leaf());
     GV_REQUIRE_CONTEXT();
     CHECK_THROWS_WITH_AS(gv::Space(gv::triangleSpaceDesc(one), nullptr), doctest::Contains("needs a SpaceCpuProducer"), gv::Error);
+    // A brick type whose GLSL does not compile: the error points into the space's brick types.
+    gv::SpaceDesc broken;
+    broken.brickTypes = {{"broken", 1, "bool gv_brick_march_broken(GvBrickRay r, uint b, inout GvSpaceHit h) {\n"
+                                          "    return no_such_name;\n}\n"}};
+    try {
+        gv::Space space(broken, nullptr);
+        FAIL("a brick type that does not compile was accepted");
+    } catch (const gv::Error& e) {
+        MESSAGE("broken brick type: " << std::string(e.what()));
+        CHECK(e.code() == gv::ErrorCode::ShaderCompile);
+        CHECK(std::string(e.what()).find("brick types (SpaceDesc::brickTypes)") != std::string::npos);
+    }
 }
 
 TEST_CASE("space: GvSpaceFrame uniform offsets equal the C++ SpaceFrameUniforms mirror") {
