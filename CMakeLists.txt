@@ -107,6 +107,11 @@ add_library(gigavoxels
   src/gv/gl/shader.cpp
   ${GV_EMBEDDED_GLSL})
 add_library(gigavoxels::gigavoxels ALIAS gigavoxels)
+# The anchor's chain boxes are computed on the CPU with the very operations the GPU's descent
+# uses (a product, then a sum, `precise` there): no fused multiply-add here either.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/gv/space.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+endif()
 target_include_directories(gigavoxels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/glsl>

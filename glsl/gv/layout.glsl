@@ -209,6 +209,7 @@ GV_CONST GV_SPACE_CHAIN_FAR_SHIFT = 29u;     // and 3 bits: the box's far face o
 // (max xyz, 0), in space coordinates, written by the producer with the node's words.
 GV_CONST GV_BINDING_SPACE_BOXES = 12u;
 GV_CONST GV_SPACE_BOX_VEC4S = 2u;
+GV_CONST GV_SPACE_BOX_EMPTY = 1u;            // the first vec4's w, as a float: no ray enters the box (an empty child)
 
 // ---- render-time shading (gv/config.glsl GV_NORMALS) ------------------------------------------
 GV_CONST GV_NORMALS_NONE = 0u;          // unlit: the stored colour as is

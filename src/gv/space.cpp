@@ -60,6 +60,9 @@ void checkDesc(const SpaceDesc& d) {
     if (d.branching < 2 || d.branching > 8) bad("branching " + std::to_string(d.branching) + " is outside [2, 8]");
     if (d.maxDepth < 1 || d.maxDepth > 40)
         bad("maxDepth " + std::to_string(d.maxDepth) + " is outside [1, 40] (double coordinates end near level 40 of an octree)");
+    if (d.nodeType == SpaceNodeType::Bvh && d.branching != 2)
+        bad("nodeType Bvh with branching " + std::to_string(d.branching) +
+            ": a BVH tile holds the up to 8 children of one node; set branching to 2");
     if (d.tileCount < 2) bad("tileCount must be at least 2 (tile 0 is the null tile)");
     if (d.brickCount < 2) bad("brickCount must be at least 2 (slot 0 is the null slot)");
     if (uint64_t(d.tileCount) * d.branching * d.branching * d.branching > kMaxNodeCount)
@@ -168,7 +171,7 @@ void Space::init() {
     if (bvh) {
         boxesCpu_.assign(nodeCount * GV_SPACE_BOX_VEC4S, glm::vec4(0.0f));
         boxes_ = gl::Buffer({boxesCpu_.size() * sizeof(glm::vec4), gl::BufferMapping::None, false, nullptr, true, "gv-space-boxes"});
-        for (size_t n = 0; n < nodeCount; ++n) setNodeBox(uint32_t(n), glm::vec3(1.0f), glm::vec3(0.0f));  // empty
+        for (size_t n = 0; n < nodeCount; ++n) setEmptyNodeBox(uint32_t(n));
         boxes_.upload(0, boxesCpu_.size() * sizeof(glm::vec4), boxesCpu_.data());
     }
 
@@ -185,6 +188,11 @@ void Space::init() {
         return;
     }
     const SpaceChild root = cpuProducer_->root();
+    try {
+        checkChildren({root});
+    } catch (const Error& e) {
+        throw Error(ErrorCode::BadArgument, "Space: the root of the CPU producer \"" + cpuProducer_->name() + "\": " + e.what());
+    }
     uint32_t childWord = 0, dataWord = 0;
     gv_space_node_words_for_answer(root.answer, 0u, desc_.maxDepth, childWord, dataWord);
     nodeKey_[kRootNode.index] = root.key;
@@ -203,6 +211,13 @@ void Space::init() {
 void Space::setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi) {
     boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S] = glm::vec4(lo, 0.0f);
     boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S + 1] = glm::vec4(hi, 0.0f);
+}
+
+// A box no ray enters (GV_SPACE_BOX_EMPTY in the first vec4's w): no min/max pair can say so to
+// a slab test, which swaps an inverted pair back into a real box.
+void Space::setEmptyNodeBox(uint32_t node) {
+    boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S] = glm::vec4(0.0f, 0.0f, 0.0f, float(GV_SPACE_BOX_EMPTY));
+    boxesCpu_[size_t(node) * GV_SPACE_BOX_VEC4S + 1] = glm::vec4(0.0f);
 }
 
 SpaceNodeInfo Space::nodeInfo(NodeId node, uint32_t level) const {
@@ -496,6 +511,10 @@ void Space::produceOnCpu(const Plan& plan) {
             fail("produceChildren", s.parent, parent.level, parent.key, e.what());
             cancelledTiles.push_back(s);
             continue;
+        } catch (...) {
+            fail("produceChildren", s.parent, parent.level, parent.key, "an exception that is not a std::exception");
+            cancelledTiles.push_back(s);
+            continue;
         }
         const uint32_t first = s.tile.index * nodesPerTile_;
         for (uint32_t c = 0; c < nodesPerTile_; ++c) {
@@ -507,7 +526,7 @@ void Space::produceOnCpu(const Plan& plan) {
             nodeKey_[first + c] = child.key;
             nodeBrickType_[first + c] = uint8_t(dataWord >> GV_SPACE_TYPE_SHIFT);
             if (bvh) {
-                if (childWord & GV_NODE_CONSTANT_BIT) setNodeBox(first + c, glm::vec3(1.0f), glm::vec3(0.0f));  // no ray enters
+                if (childWord & GV_NODE_CONSTANT_BIT) setEmptyNodeBox(first + c);
                 else setNodeBox(first + c, child.boxMin, child.boxMax);
             }
         }
@@ -522,11 +541,17 @@ void Space::produceOnCpu(const Plan& plan) {
     std::vector<uint32_t> brick(desc_.brickWords);
     for (const BrickLoad& l : plan.loads) {
         std::fill(brick.begin(), brick.end(), 0u);
-        const SpaceNodeInfo info = nodeInfo(l.node, l.level);
+        SpaceNodeInfo info = nodeInfo(l.node, l.level);
+        const uint32_t type = nodeBrickType_[l.node.index];
+        info.brickWords = desc_.brickTypes[type].words;
         try {
-            cpuProducer_->produceBrick(info, nodeBrickType_[l.node.index], brick.data());
+            cpuProducer_->produceBrick(info, type, brick.data());
         } catch (const std::exception& e) {
             fail("produceBrick", l.node, l.level, info.key, e.what());
+            cancelledBricks.push_back(l);
+            continue;
+        } catch (...) {
+            fail("produceBrick", l.node, l.level, info.key, "an exception that is not a std::exception");
             cancelledBricks.push_back(l);
             continue;
         }

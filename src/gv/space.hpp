@@ -61,7 +61,7 @@ enum class SpaceNodeType { Tree, Bvh };
 // Default configuration: an octree, 4096 tiles, 4096 slots of 64 words, depth 10.
 struct SpaceDesc {
     SpaceNodeType nodeType = SpaceNodeType::Tree;
-    uint32_t branching = 2;           // N per axis: tiles of N^3 nodes (a BVH's: up to N^3 children)
+    uint32_t branching = 2;           // N per axis: tiles of N^3 nodes (a BVH's: 2, up to 8 children)
     uint32_t maxDepth = 10;           // deepest level rays descend to, <= 40 (double coordinates)
     uint32_t tileCount = 4096;        // node tiles, the null tile included
     uint32_t brickCount = 4096;       // brick slots, the null slot included
@@ -107,6 +107,7 @@ struct SpaceNodeInfo {
     uint32_t level = 0;
     uint64_t key = 0;                   // SpaceChild::key the producer gave the node
     glm::dvec3 boxMin{0.0}, boxMax{1.0};
+    uint32_t brickWords = 0;            // produceBrick: words the brick type holds (write no more)
 };
 
 // Runs on the CPU, in the frame's plan step (single-threaded: it should be quick, or keep what
@@ -215,6 +216,7 @@ private:
     void checkChildren(const std::vector<SpaceChild>& children) const;
     SpaceNodeInfo nodeInfo(NodeId node, uint32_t level) const;
     void setNodeBox(uint32_t node, const glm::vec3& lo, const glm::vec3& hi);
+    void setEmptyNodeBox(uint32_t node);
     void runOps(const std::vector<Op>& ops);
     void bindJobs(const void* data, size_t bytes);
     void chooseAnchor(const glm::dvec3& eye, bool enabled, uint32_t maxDepth);

@@ -137,6 +137,12 @@ void TriangleBvhProducer::produceChildren(const SpaceNodeInfo& parent, SpaceChil
 
 void TriangleBvhProducer::produceBrick(const SpaceNodeInfo& node, uint32_t type, uint32_t* words) const {
     const TriangleBvh::Node& n = bvh_->nodes()[size_t(node.key)];
+    const uint32_t needed = type == 1 ? aggregateSide_ * aggregateSide_ * aggregateSide_ : 1 + n.count * kTriangleBrickStride;
+    if ((type == 1 && aggregateSide_ == 0) || needed > node.brickWords)
+        throw Error(ErrorCode::BadArgument,
+                    "brick type " + std::to_string(type) + " holds " + std::to_string(node.brickWords) + " words, this " +
+                        (type == 1 ? "aggregate" : "leaf") + " needs " + std::to_string(needed) +
+                        "; make the space with triangleSpaceDesc of the same BVH and the same aggregateSide");
     if (type == 1) {
         produceAggregate(n, words);
         return;
@@ -159,7 +165,12 @@ void TriangleBvhProducer::produceAggregate(const TriangleBvh::Node& node, uint32
     const uint32_t side = aggregateSide_;
     const glm::vec3 lo = node.boxMin, extent = glm::max(node.boxMax - node.boxMin, glm::vec3(1e-30f));
     const glm::vec3 cells = glm::vec3(float(side)) / extent;  // voxels per unit length, per axis
-    const float voxel = std::min(extent.x, std::min(extent.y, extent.z)) / float(side);
+    // The sampling step: the smallest voxel side among the box's axes that are not flat (a
+    // subtree of a floor is flat on one axis: one voxel holds all of that axis).
+    const float longestSide = std::max(extent.x, std::max(extent.y, extent.z));
+    float voxel = longestSide / float(side);
+    for (int i = 0; i < 3; ++i)
+        if (extent[i] > 1e-4f * longestSide) voxel = std::min(voxel, extent[i] / float(side));
     std::vector<glm::vec4> sum(size_t(side) * side * side, glm::vec4(0.0f));
     const TriangleMesh& mesh = bvh_->mesh();
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
@@ -167,7 +178,9 @@ void TriangleBvhProducer::produceAggregate(const TriangleBvh::Node& node, uint32
         const glm::vec3 a = mesh.positions[mesh.triangles[t].x], b = mesh.positions[mesh.triangles[t].y],
                         c = mesh.positions[mesh.triangles[t].z];
         const float longest = std::max(glm::length(b - a), std::max(glm::length(c - b), glm::length(a - c)));
-        const uint32_t steps = std::clamp(uint32_t(std::ceil(2.0f * longest / std::max(voxel, 1e-30f))), 2u, 32u);
+        // Two samples a voxel along the longest edge, at most 4 per voxel of the brick's side.
+        const float wanted = std::ceil(2.0f * longest / std::max(voxel, 1e-30f));
+        const uint32_t steps = uint32_t(std::clamp(wanted, 2.0f, float(4 * side)));
         const uint32_t rgba = mesh.colors.empty() ? 0xFFFFFFFFu : mesh.colors[t];
         const glm::vec4 color(float(rgba & 0xFFu), float((rgba >> 8) & 0xFFu), float((rgba >> 16) & 0xFFu), 1.0f);
         for (uint32_t u = 0; u <= steps; ++u)

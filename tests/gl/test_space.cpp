@@ -665,6 +665,50 @@ TEST_CASE("space: triangles in a BVH agree with an independent CPU tracer and on
     CHECK(producer->loaded.size() < size_t(bvh->leafCount()) * 3 / 4);  // hidden and out-of-view leaves cost nothing
 }
 
+TEST_CASE("space: a mesh on the unit cube's own faces renders without holes (the faces rays enter and leave by)") {
+    GV_REQUIRE_CONTEXT();
+    // A cube of 2 x 8 x 8 triangles a face, fitted with no margin: its faces are the space's.
+    gv::TriangleMesh mesh;
+    const int n = 8;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+            const uint32_t base = uint32_t(mesh.positions.size());
+            for (int j = 0; j <= n; ++j)
+                for (int i = 0; i <= n; ++i) {
+                    glm::vec3 p(0.0f);
+                    p[axis] = float(side);
+                    p[(axis + 1) % 3] = float(i) / n;
+                    p[(axis + 2) % 3] = float(j) / n;
+                    mesh.positions.push_back(p);
+                }
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const uint32_t a = base + uint32_t(j * (n + 1) + i);
+                    mesh.triangles.push_back({a, a + 1, a + n + 2});
+                    mesh.triangles.push_back({a, a + n + 2, a + n + 1});
+                }
+        }
+    gv::fitToUnitCube(mesh, 0.0f);
+    auto bvh = std::make_shared<gv::TriangleBvh>(mesh, 8, 8);
+    gv::Space space(gv::triangleSpaceDesc(*bvh), std::make_shared<gv::TriangleBvhProducer>(bvh));
+    gv::SpaceTarget target(kSize, kSize);
+    gv::SpaceCamera camera;
+    camera.eye = glm::dvec3(1.9, 1.6, 2.3);
+    camera.target = glm::dvec3(0.5);
+    CHECK(space.renderFrame(camera, target).converged);
+    const std::vector<glm::vec4> hits = readHits(target);
+    const TriangleReference ref = traceTriangles(bvh->mesh(), PixelRays(camera, kSize, kSize));
+    size_t refHits = 0, missed = 0;
+    for (size_t i = 0; i < hits.size(); ++i) {
+        if (ref.t[i] >= 1e300) continue;
+        ++refHits;
+        missed += hits[i].x < 0.0f ? 1 : 0;
+    }
+    MESSAGE("cube on the space's faces: " << missed << " of " << refHits << " pixels missed");
+    CHECK(refHits > size_t(kSize * kSize / 4));
+    CHECK(missed <= refHits / 2000);  // the silhouette's pixels at most, no speckled faces
+}
+
 TEST_CASE("space: a BVH cache smaller than the mesh evicts and reloads leaves and draws the same image") {
     GV_REQUIRE_CONTEXT();
     auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
@@ -819,6 +863,21 @@ TEST_CASE("space: bad meshes and BVH spaces without a CPU producer are refused w
     CHECK(one.nodes()[0].leaf());
     GV_REQUIRE_CONTEXT();
     CHECK_THROWS_WITH_AS(gv::Space(gv::triangleSpaceDesc(one), nullptr), doctest::Contains("needs a SpaceCpuProducer"), gv::Error);
+    // A producer and a space that disagree about the aggregates: refused at once when the root
+    // says so, else the brick fails with the fix (and never overflows the brick).
+    auto small = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
+    CHECK_THROWS_WITH_AS(gv::Space(gv::triangleSpaceDesc(*small), std::make_shared<gv::TriangleBvhProducer>(small, 4)),
+                         doctest::Contains("brick type 1, but the space has 1"), gv::Error);
+    {
+        gv::Space mismatched(gv::triangleSpaceDesc(*small, 0, 0, 4), std::make_shared<gv::TriangleBvhProducer>(small, 8));
+        gv::SpaceTarget target(64, 64);
+        CHECK_THROWS_WITH_AS(mismatched.renderFrame(gvexample::triangleSceneCamera(8.0), target),
+                             doctest::Contains("brick type 1 holds 64 words, this aggregate needs 512"), gv::Error);
+    }
+    gv::SpaceDesc wide = gv::triangleSpaceDesc(*small);
+    wide.branching = 3;
+    CHECK_THROWS_WITH_AS(gv::Space(wide, std::make_shared<gv::TriangleBvhProducer>(small)), doctest::Contains("set branching to 2"),
+                         gv::Error);
     // A brick type whose GLSL does not compile: the error points into the space's brick types.
     gv::SpaceDesc broken;
     broken.brickTypes = {{"broken", 1, "bool gv_brick_march_broken(GvBrickRay r, uint b, inout GvSpaceHit h) {\n"

@@ -17,14 +17,17 @@
 
 layout(std430, binding = GV_BINDING_SPACE_BOXES) readonly buffer GvSpaceBoxes { vec4 gv_space_boxes[]; };
 
-// Public: where the ray is in `node`'s box: (entry, exit), exit < entry when it misses. The exit
-// is pushed out by 2 ulps' worth (Ize 2013, "Robust BVH ray traversal"), so rounding never drops
-// a box the ray only grazes.
+// Public: where the ray is in `node`'s box: (entry, exit), exit < entry when it misses (and for
+// an empty child, GV_SPACE_BOX_EMPTY). The exit is pushed out by 16 ulps (Ize 2013, "Robust BVH
+// ray traversal", with room for GLSL's 2.5-ulp reciprocal), so rounding never drops a box the
+// ray only grazes.
 vec2 gv_space_bvh_span(uint node, vec3 o, vec3 invDir) {
-    vec3 lo = gv_space_boxes[node * GV_SPACE_BOX_VEC4S].xyz, hi = gv_space_boxes[node * GV_SPACE_BOX_VEC4S + 1u].xyz;
-    vec3 t1 = (lo - o) * invDir, t2 = (hi - o) * invDir;
+    vec4 lo = gv_space_boxes[node * GV_SPACE_BOX_VEC4S];
+    if (lo.w != 0.0) return vec2(1.0, -1.0);
+    vec3 hi = gv_space_boxes[node * GV_SPACE_BOX_VEC4S + 1u].xyz;
+    vec3 t1 = (lo.xyz - o) * invDir, t2 = (hi - o) * invDir;
     vec3 tn = min(t1, t2), tf = max(t1, t2);
-    return vec2(max(max(tn.x, tn.y), tn.z), min(min(tf.x, tf.y), tf.z) * 1.0000004);
+    return vec2(max(max(tn.x, tn.y), tn.z), min(min(tf.x, tf.y), tf.z) * 1.0000019);
 }
 
 // Marches the brick of `node` (words w, loaded) from tEnter; a hit nearer than `best` becomes
@@ -40,7 +43,7 @@ void gv_space_bvh_march_leaf_(uint node, uint level, uvec2 w, float tEnter, floa
     // rounding.
     float slack = 1e-5 * max(span.y, 1e-3);
     GvBrickRay b;
-    b.tEnter = max(tEnter - slack, tMin);
+    b.tEnter = max(tEnter - slack, 0.0);  // not tMin: a triangle on the cube's face is hit at tMin, up to rounding
     b.tExit = min(span.y + slack, best);
     b.origin = (o + b.tEnter * dir - lo) / extent;
     b.dir = dir / extent;
@@ -65,7 +68,7 @@ GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
     vec3 safeDir = mix(ray.dir, vec3(1e-30), equal(ray.dir, vec3(0.0)));
     vec3 invDir = 1.0 / safeDir;
     float tMin = float(ray.tMin);
-    float best = float(ray.tMax);  // nothing beyond the space's cube
+    float best = float(ray.tMax) * 1.000002 + 1e-7;  // nothing beyond the space's cube (its far faces included)
     uint missNode = 0xFFFFFFFFu, missKind = 0u;
     float missT = 3.4e38;
     bool gaveUp = false;
@@ -134,6 +137,9 @@ GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
                 missNode = node;
                 missKind = GV_REQUEST_KIND_SUBDIVIDE;
             }
+            // Its aggregate, too coarse for the cone, is drawn meanwhile rather than nothing.
+            if ((w.x & GV_NODE_HAS_DATA_BIT) != 0u && slot != GV_NULL_SLOT)
+                gv_space_bvh_march_leaf_(node, level, w, tEnter, tMin, o, invDir, ray.dir, best, hit);
             continue;
         }
         // The children the ray enters before `best`, farthest first on the stack so the nearest
@@ -155,11 +161,12 @@ GvSpaceHit gv_space_march(GvSpaceRay ray, out uint visits) {
             order[k] = first + c;
             orderT[k] = e;
         }
-        for (uint k = 0u; k < count; ++k) {
-            if (top >= int(GV_SPACE_BVH_STACK)) {
-                gaveUp = true;
-                break;
-            }
+        // Short of room, the farthest children go (order[] is farthest first): the nearest hit
+        // stays exact, and the ray counts as one that gave up.
+        uint room = GV_SPACE_BVH_STACK - uint(top);
+        uint start = count > room ? count - room : 0u;
+        if (start > 0u) gaveUp = true;
+        for (uint k = start; k < count; ++k) {
             stackNode[top] = order[k];
             stackT[top] = orderT[k];
             stackLevel[top] = level + 1u;
