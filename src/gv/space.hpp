@@ -135,7 +135,8 @@ struct SpaceCamera {
 };
 
 struct SpaceRenderOptions {
-    uint32_t maxRounds = 64;            // render/produce rounds until rays ask for nothing
+    uint32_t maxRounds = 256;           // render/produce rounds until rays ask for nothing (the frame stops early when
+                                        // a round served nothing: a full cache does not spin)
     uint32_t maxDepth = 0;              // 0 = SpaceDesc::maxDepth
     float lodBias = 0.0f;               // +1 = one level finer than the cone asks for
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};
