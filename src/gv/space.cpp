@@ -94,6 +94,11 @@ BrickType voxelBrickType(uint32_t side) {
             "#define GV_VOXEL_BRICK_SIDE " + std::to_string(side) + "u\n#include \"gv/space/bricks/voxels.glsl\"\n"};
 }
 
+BrickType fogBrickType(uint32_t side) {
+    if (side < 1 || side > 64) throw Error(ErrorCode::BadArgument, "fogBrickType: side " + std::to_string(side) + " is outside [1, 64]");
+    return {"fog", side * side * side, "#define GV_FOG_BRICK_SIDE " + std::to_string(side) + "u\n#include \"gv/space/bricks/fog.glsl\"\n"};
+}
+
 BrickType sphereBrickType(uint32_t maxSpheres) {
     if (maxSpheres < 1 || maxSpheres > 1024)
         throw Error(ErrorCode::BadArgument, "sphereBrickType: maxSpheres " + std::to_string(maxSpheres) + " is outside [1, 1024]");

@@ -48,6 +48,10 @@ struct BrickType {
 // frame (floats), RGBA8 colour, id (gv/space/bricks/spheres.glsl).
 BrickType voxelBrickType(uint32_t side);
 BrickType sphereBrickType(uint32_t maxSpheres);
+// fogBrickType: side^3 RGBA8 voxels of translucent matter, a the opacity of one voxel side of
+// it; marched voxel by voxel and composited front to back (gv/space/bricks/fog.glsl): rays go
+// on behind it until they are opaque.
+BrickType fogBrickType(uint32_t side);
 inline constexpr uint32_t kSphereBrickStride = 6;
 
 // How rays walk the node pool (the node type's GLSL defines gv_space_march):

@@ -444,6 +444,123 @@ TEST_CASE("space: two brick types share one cache in one frame (boxes and sphere
     CHECK(spherePixels > size_t(kSize * kSize / 20));
 }
 
+namespace {
+
+// Translucent matter: a fog ball of 64^3 voxels (an octree to level 3, 8^3 fog voxels a leaf),
+// each voxel whose centre is inside the ball of radius 0.35 holding a colour of its position
+// and an opacity of 0.15 a voxel side. The CPU reference walks the same 64^3 grid in doubles.
+constexpr int kFogGrid = 64;
+
+bool fogVoxel(const glm::ivec3& g, glm::vec4& v) {
+    const glm::vec3 c = (glm::vec3(g) + 0.5f) / float(kFogGrid) - 0.5f;  // exact: multiples of 1/128
+    if (glm::dot(c, c) > 0.1225f) return false;
+    v = glm::vec4(float(g.x) / 63.0f, float(g.y) / 63.0f, 0.6f, 0.15f);
+    // The GPU stores packUnorm4x8 of it: the same rounding here.
+    for (int i = 0; i < 4; ++i) v[i] = std::round(glm::clamp(v[i], 0.0f, 1.0f) * 255.0f) / 255.0f;
+    return true;
+}
+
+const char* kFogProducerGlsl = R"(
+uint gv_space_produce_node(vec3 boxMin, float boxSize, uint level) {
+    vec3 nearest = clamp(vec3(0.5), boxMin, boxMin + boxSize);
+    if (distance(nearest, vec3(0.5)) > 0.36) return GV_ANSWER_EMPTY;
+    if (level < 3u) return GV_ANSWER_DATA | GV_SPACE_ANSWER_NO_BRICK;
+    return GV_ANSWER_DATA | GV_ANSWER_TERMINAL_FLAG;  // brick type 0: fog
+}
+void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, uint base) {
+    ivec3 leaf = ivec3(round(boxMin * 8.0));
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+                ivec3 g = leaf * 8 + ivec3(x, y, z);
+                vec3 c = (vec3(g) + 0.5) / 64.0 - 0.5;
+                uint word = 0u;
+                if (dot(c, c) <= 0.1225) word = packUnorm4x8(vec4(float(g.x) / 63.0, float(g.y) / 63.0, 0.6, 0.15));
+                gv_space_bricks[base + uint(x + 8 * (y + 8 * z))] = word;
+            }
+}
+)";
+
+class FogProducer : public gv::SpaceGpuProducer {
+public:
+    std::string name() const override { return "test fog ball"; }
+    std::string glsl() const override { return kFogProducerGlsl; }
+};
+
+// Front-to-back compositing along one ray through the 64^3 grid (Amanatides-Woo in doubles).
+glm::dvec4 traceFog(const glm::dvec3& o, const glm::dvec3& d) {
+    const glm::dvec2 span = boxSpan(o, d, glm::dvec3(0.0), glm::dvec3(1.0));
+    glm::dvec4 accum(0.0);
+    if (span.x > span.y || span.y < 0.0) return accum;
+    double t = std::max(span.x, 0.0);
+    const glm::dvec3 p = (o + t * d) * double(kFogGrid);
+    glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(kFogGrid - 1));
+    glm::ivec3 step;
+    glm::dvec3 next, delta;
+    for (int i = 0; i < 3; ++i) {
+        step[i] = d[i] >= 0.0 ? 1 : -1;
+        const double dd = d[i] == 0.0 ? 1e-300 : d[i];
+        next[i] = ((double(cell[i] + (step[i] > 0 ? 1 : 0)) / kFogGrid) - o[i]) / dd;
+        delta[i] = std::abs(1.0 / (dd * kFogGrid));
+    }
+    while (t < span.y) {
+        const int axis = next.x < next.y ? (next.x < next.z ? 0 : 2) : (next.y < next.z ? 1 : 2);
+        const double tOut = std::min(next[axis], span.y);
+        glm::vec4 v;
+        if (fogVoxel(cell, v)) {
+            const double alpha = 1.0 - std::pow(1.0 - double(v.a), (tOut - t) * kFogGrid);
+            accum += (1.0 - accum.a) * glm::dvec4(glm::dvec3(v) * alpha, alpha);
+            if (accum.a >= 0.995) break;
+        }
+        t = tOut;
+        cell[axis] += step[axis];
+        if (cell[axis] < 0 || cell[axis] >= kFogGrid) break;
+        next[axis] += delta[axis];
+    }
+    return accum;
+}
+
+} // namespace
+
+TEST_CASE("space: translucent bricks (fog) composite front to back and agree with a CPU walk of the same voxels") {
+    GV_REQUIRE_CONTEXT();
+    gv::SpaceDesc desc;
+    desc.maxDepth = 3;
+    desc.brickWords = 512;
+    desc.brickTypes = {gv::fogBrickType(8)};
+    gv::Space space(desc, std::make_shared<FogProducer>());
+    gv::SpaceTarget target(kSize, kSize);
+    gv::SpaceCamera camera;
+    camera.eye = glm::dvec3(1.5, 1.2, 2.2);
+    camera.target = glm::dvec3(0.5);
+    camera.fovYDegrees = 35.0;
+    const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
+    CHECK(stats.converged);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    const gv::Image image = gv::readTexture(target.color);
+    const PixelRays rays(camera, kSize, kSize);
+    size_t close = 0, covered = 0, opaque = 0;
+    int worst = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const glm::dvec4 ref = traceFog(rays.eye, rays.dir(x, y));
+            const uint8_t* px = image.pixel(x, kSize - 1 - y);  // readTexture: rows top down
+            int diff = 0;
+            for (int c = 0; c < 4; ++c) diff = std::max(diff, std::abs(int(px[c]) - int(std::lround(ref[c] * 255.0))));
+            worst = std::max(worst, diff);
+            close += diff <= 2 ? 1 : 0;
+            covered += ref.a > 0.01 ? 1 : 0;
+            opaque += ref.a >= 0.995 ? 1 : 0;
+        }
+    const double share = double(close) / double(kSize * kSize);
+    MESSAGE("fog: " << share * 100.0 << " % of pixels within 2/255 of the CPU walk (worst " << worst << "/255); " << covered
+                    << " pixels see fog, " << opaque << " through to opacity; " << stats.loads << " bricks");
+    CHECK(share >= 0.999);
+    CHECK(worst <= 8);
+    CHECK(covered > size_t(kSize * kSize / 8));
+    CHECK(opaque > 0);  // some rays saturate and stop early
+}
+
 TEST_CASE("space: 1 M spheres in bricks agree with a brute-force CPU ray-sphere test of every sphere at 256^2") {
     GV_REQUIRE_CONTEXT();
     gvexample::SphereField field;

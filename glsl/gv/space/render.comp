@@ -42,6 +42,8 @@ void main() {
             color = vec4(hit.color * (ambient + (1.0 - ambient) * diffuse), 1.0);
             hitOut = vec4(hit.t, uintBitsToFloat(hit.id), float(hit.level), 1.0);
         }
+        // Translucent matter in front of the hit (or of the background), front to back.
+        color = hit.accum + (1.0 - hit.accum.a) * color;
     }
     imageStore(u_color, pixel, color);
     imageStore(u_hit, pixel, hitOut);

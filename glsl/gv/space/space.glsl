@@ -84,16 +84,30 @@ struct GvBrickRay {
     uint level;
 };
 
-// What a marcher reports: the nearest opaque hit in [tEnter, tExit], in space terms.
+// What a marcher reports, in space terms: the nearest opaque hit in [tEnter, tExit], and what
+// translucent matter in front of it adds (front to back, premultiplied). A marcher of
+// translucent matter composites its samples into `accum` and returns false, so the ray goes on;
+// once accum.a reaches GV_SPACE_OPAQUE it sets t (where that happened) and returns true.
 struct GvSpaceHit {
     float t;            // ray parameter of the hit, -1 = none yet
     vec3 color;         // straight colour, lit by the renderer with `normal`
     vec3 normal;        // unit, space coordinates
     uint id;            // the brick type's own name for what was hit (a sphere, a triangle, a voxel)
     uint level;         // level of the node whose brick was hit
+    vec4 accum;         // translucent matter in front of the hit: premultiplied colour, opacity
 };
 
-// Public: a hit that is none yet (t = -1).
-GvSpaceHit gv_space_no_hit() { return GvSpaceHit(-1.0, vec3(0.0), vec3(0.0), 0u, 0u); }
+// Accumulated opacity beyond which the rest of a ray cannot show.
+const float GV_SPACE_OPAQUE = 0.995;
+
+// Public: a hit that is none yet (t = -1, nothing accumulated).
+GvSpaceHit gv_space_no_hit() { return GvSpaceHit(-1.0, vec3(0.0), vec3(0.0), 0u, 0u, vec4(0.0)); }
+
+// Public: composites a sample of straight colour `rgb` and opacity `alpha` behind what `hit`
+// has accumulated; true once the ray is opaque.
+bool gv_space_accumulate(inout GvSpaceHit hit, vec3 rgb, float alpha) {
+    hit.accum += (1.0 - hit.accum.a) * vec4(rgb * alpha, alpha);
+    return hit.accum.a >= GV_SPACE_OPAQUE;
+}
 
 #endif // GV_SPACE_GLSL
