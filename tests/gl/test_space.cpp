@@ -277,25 +277,41 @@ void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, u
 }
 )";
 
-class BoxProducer : public gv::SpaceGpuProducer {
+// A GPU producer of this file: its name and GLSL.
+class TestGpuProducer : public gv::SpaceGpuProducer {
 public:
-    std::string name() const override { return "test boxes"; }
-    std::string glsl() const override { return std::string(kBoxWriterGlsl) + kBoxProducerGlsl; }
+    TestGpuProducer(std::string name, std::string glsl) : name_(std::move(name)), glsl_(std::move(glsl)) {}
+    std::string name() const override { return name_; }
+    std::string glsl() const override { return glsl_; }
+
+private:
+    std::string name_, glsl_;
 };
+
+// The boxes' space (an octree to their leaf level, bricks of 8 words) and the view of it.
+gv::SpaceDesc boxSpaceDesc(std::vector<gv::BrickType> types) {
+    gv::SpaceDesc desc;
+    desc.maxDepth = kBoxLeafLevel;
+    desc.brickWords = 8;
+    desc.brickTypes = std::move(types);
+    return desc;
+}
+
+gv::SpaceCamera boxCamera() {
+    gv::SpaceCamera camera;
+    camera.eye = glm::dvec3(1.7, 1.4, 2.1);
+    camera.target = glm::dvec3(0.5);
+    return camera;
+}
 
 } // namespace
 
 TEST_CASE("space: a brick type defined in a test file alone (boxes) renders and agrees with a brute-force CPU ray test") {
     GV_REQUIRE_CONTEXT();
-    gv::SpaceDesc desc;
-    desc.maxDepth = kBoxLeafLevel;
-    desc.brickWords = 8;
-    desc.brickTypes = {{"boxes", 8, kBoxBrickGlsl}};
-    gv::Space space(desc, std::make_shared<BoxProducer>());
+    gv::Space space(boxSpaceDesc({{"boxes", 8, kBoxBrickGlsl}}),
+                    std::make_shared<TestGpuProducer>("test boxes", std::string(kBoxWriterGlsl) + kBoxProducerGlsl));
     gv::SpaceTarget target(kSize, kSize);
-    gv::SpaceCamera camera;
-    camera.eye = glm::dvec3(1.7, 1.4, 2.1);
-    camera.target = glm::dvec3(0.5);
+    const gv::SpaceCamera camera = boxCamera();
     const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
     CHECK(stats.converged);
     const std::vector<glm::vec4> hits = readHits(target);
@@ -373,25 +389,14 @@ void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, u
 }
 )";
 
-class MixedProducer : public gv::SpaceGpuProducer {
-public:
-    std::string name() const override { return "test boxes and spheres"; }
-    std::string glsl() const override { return std::string(kBoxWriterGlsl) + kMixedProducerGlsl; }
-};
-
 } // namespace
 
 TEST_CASE("space: two brick types share one cache in one frame (boxes and spheres) and agree with a brute-force CPU ray test") {
     GV_REQUIRE_CONTEXT();
-    gv::SpaceDesc desc;
-    desc.maxDepth = kBoxLeafLevel;
-    desc.brickWords = 8;
-    desc.brickTypes = {{"boxes", 8, kBoxBrickGlsl}, gv::sphereBrickType(1)};
-    gv::Space space(desc, std::make_shared<MixedProducer>());
+    gv::Space space(boxSpaceDesc({{"boxes", 8, kBoxBrickGlsl}, gv::sphereBrickType(1)}),
+                    std::make_shared<TestGpuProducer>("test boxes and spheres", std::string(kBoxWriterGlsl) + kMixedProducerGlsl));
     gv::SpaceTarget target(kSize, kSize);
-    gv::SpaceCamera camera;
-    camera.eye = glm::dvec3(1.7, 1.4, 2.1);
-    camera.target = glm::dvec3(0.5);
+    const gv::SpaceCamera camera = boxCamera();
     const gv::SpaceFrameStats stats = space.renderFrame(camera, target);
     CHECK(stats.converged);
     const std::vector<glm::vec4> hits = readHits(target);
@@ -481,12 +486,6 @@ void gv_space_produce_brick(vec3 boxMin, float boxSize, uint level, uint type, u
 }
 )";
 
-class FogProducer : public gv::SpaceGpuProducer {
-public:
-    std::string name() const override { return "test fog ball"; }
-    std::string glsl() const override { return kFogProducerGlsl; }
-};
-
 // Front-to-back compositing along one ray through the 64^3 grid (Amanatides-Woo in doubles).
 glm::dvec4 traceFog(const glm::dvec3& o, const glm::dvec3& d) {
     const glm::dvec2 span = boxSpan(o, d, glm::dvec3(0.0), glm::dvec3(1.0));
@@ -528,7 +527,7 @@ TEST_CASE("space: translucent bricks (fog) composite front to back and agree wit
     desc.maxDepth = 3;
     desc.brickWords = 512;
     desc.brickTypes = {gv::fogBrickType(8)};
-    gv::Space space(desc, std::make_shared<FogProducer>());
+    gv::Space space(desc, std::make_shared<TestGpuProducer>("test fog ball", kFogProducerGlsl));
     gv::SpaceTarget target(kSize, kSize);
     gv::SpaceCamera camera;
     camera.eye = glm::dvec3(1.5, 1.2, 2.2);
