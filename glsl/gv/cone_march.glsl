@@ -221,6 +221,41 @@ void gv_march_constant_blend_(inout GvMarchResult r, GvRay ray, inout float t, f
     }
 }
 
+// What a brick type's marcher gets (gv_march_brick): the deepest loaded brick on the descent's
+// path, the one above it for the level blend, and where the node the ray is in ends.
+struct GvBrickSegment {
+    uint slot;          // brick slot marched (never 0)
+    uint level;         // its level; its node box is (boxMin, boxSize), tree space
+    vec3 boxMin;
+    float boxSize;
+    uint parentSlot;    // the loaded brick one level above (0 = none), for the blend
+    vec3 parentMin;
+    float parentSize;
+    float fineWeight;   // weight of `slot` against `parentSlot`: 1 = no blend
+    uint node;          // the node the ray is in (at `nodeLevel` >= `level`: deeper when its own brick is missing)
+    uint nodeLevel;
+    float tExit;        // ray parameter where that node ends: march [t, tExit)
+};
+
+// Public: composites a sample of straight colour and opacity per `unitLength` (a voxel side)
+// over a segment of length dt at parameter t, front to back, into r (sets r.hitT where opacity
+// first reaches 0.5). For brick types of one's own.
+void gv_composite(inout GvMarchResult r, vec4 straight, float dt, float unitLength, float t) {
+    gv_composite_(r, straight, dt, unitLength, t);
+}
+
+#include "gv/bricks/voxels.glsl"
+
+#ifdef GV_CUSTOM_BRICK_MARCH
+// The user's brick type(s): marches segment b from t (leaving t where it stopped, at or beyond
+// b.tExit once the segment is done); may call gv_march_voxel_brick for bricks that hold voxels.
+void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegment b, inout vec3 lastNormal);
+#else
+void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegment b, inout vec3 lastNormal) {
+    gv_march_voxel_brick(r, ray, t, b, lastNormal);
+}
+#endif
+
 // Public: marches one cone through the tree.
 GvMarchResult gv_cone_march(GvRay ray) {
     GvMarchResult r;
@@ -333,52 +368,28 @@ GvMarchResult gv_cone_march(GvRay ray) {
             continue;
         }
 
-        // MARCH BRICK: sample the deepest loaded brick until the node box ends, the cone
-        // outgrows the brick's level, or the ray is opaque.
-        float voxelSize = d.slotSize / float(GV_BRICK_SIZE);
+        // MARCH BRICK: the brick type marches the deepest loaded brick until the node box ends,
+        // the cone outgrows the brick's level, or the ray is opaque (gv_march_brick: voxel
+        // bricks unless GV_CUSTOM_BRICK_MARCH).
+        GvBrickSegment b;
+        b.slot = d.slot;
+        b.level = d.slotLevel;
+        b.boxMin = d.slotMin;
+        b.boxSize = d.slotSize;
+        b.parentSlot = d.parentSlot;
+        b.parentMin = d.parentMin;
+        b.parentSize = d.parentSize;
         bool exact = d.slotLevel == target;  // blend only when the wanted level is present
-        float fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+        b.fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+        b.node = d.node;
+        b.nodeLevel = d.level;
         // A point nearly on a face rounds (1 ulp of p: half a voxel at level 20) into the node
         // the ray is about to enter or has left; its exit then lies at or behind t. March it half
         // a voxel anyway (its border voxels are the neighbour's): a zero-length march, repeated
         // nudge by nudge, crossed the shell of grazing rays without a sample.
-        tExit = max(tExit, min(t + 0.5 * voxelSize, ray.tMax));
-        while (t < tExit && !gv_stop(r)) {
-            p = ray.origin + t * ray.dir;
-            float diameter = gv_cone_diameter(ray, t);
-            float dt = max(voxelSize, diameter) * gv_step_factor;
-            vec3 u = gv_brick_coord(p, d.slotMin, d.slotSize);
-            vec4 premul = gv_sample_brick(0u, d.slot, u);
-            vec3 uCoarse = vec3(0.0);
-            if (fineWeight < 1.0) {
-                uCoarse = gv_brick_coord(p, d.parentMin, d.parentSize);
-                premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, d.parentSlot, uCoarse)), premul, fineWeight);
-            }
-            r.steps += 1u;
-            if (premul.a > 1e-4) {
-                // Only samples that contribute pay for the other channels.
-                vec3 normal = vec3(0.0);
-                if (GV_NORMALS == GV_NORMALS_STORED) {
-                    normal = gv_sample_brick(1u, d.slot, u).xyz * 2.0 - 1.0;
-                    if (fineWeight < 1.0)
-                        normal = mix(gv_sample_brick(1u, d.parentSlot, uCoarse).xyz * 2.0 - 1.0, normal, fineWeight);
-                } else if (GV_NORMALS == GV_NORMALS_GRADIENT) {
-                    // Not stored: the seed's trade-off of memory and production time for
-                    // render time (six more taps for samples that contribute only).
-                    normal = gv_gradient_normal(d.slot, u);
-                }
-                if (dot(normal, normal) > 1e-12) lastNormal = normal;
-                gv_lay_sample_(r, ray, premul, normal, p, t, d.slotLevel, voxelSize, d.slot, u,
-                               min(dt, tExit - t));
-            } else {
-                // Empty here: trilinear filtering spreads any non-empty voxel over two voxels
-                // along the ray, so a one-voxel step cannot jump over it.
-                dt = max(voxelSize, diameter);
-            }
-            t += dt;
-            if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
-        }
-        if (t >= tExit) t = tExit + nudge;
+        b.tExit = max(tExit, min(t + 0.5 * d.slotSize / float(GV_BRICK_SIZE), ray.tMax));
+        gv_march_brick(r, ray, t, b, lastNormal);
+        if (t >= b.tExit) t = b.tExit + nudge;
     }
 #ifndef GV_NO_FEEDBACK
     if (visit >= kMaxNodes && t < ray.tMax && !gv_stop(r) &&

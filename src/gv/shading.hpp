@@ -50,6 +50,14 @@ struct ShadingDesc {
     // cone's tree-space diameter at t, which picks the level of detail rays sample and ask for
     // (depth of field, soft shadows), instead of the pixel footprint times apertureScale.
     bool hookAperture = false;
+    // The hook also defines the brick type's marcher (GV_CUSTOM_BRICK_MARCH):
+    //   void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegment b,
+    //                       inout vec3 lastNormal)
+    // which marches each loaded brick a ray meets, instead of the voxel brick type
+    // (gv_march_voxel_brick, which it may call for bricks that hold voxels: several types in one
+    // cache). The bricks stay the tree's fixed-size chunks (its channels); what their words mean
+    // is the hook's and its producer's (docs/architecture.md, "Brick types of a volume").
+    bool hookMarchesBricks = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
     std::function<void(const gl::Program&)> setHookUniforms;

@@ -84,12 +84,13 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                                 ": each must be >= 1 and their product <= 1024 (OpenGL's guaranteed "
                                                 "workgroup size); the default is 8 x 8");
     const ShadingDesc& sd = desc.shading;
-    if (!sd.hookGlsl.empty() && !(sd.hookShades || sd.hookStops || sd.hookAperture))
-        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops and hookAperture "
-                                            "are all false: say which functions the hook defines");
-    if (sd.hookGlsl.empty() && (sd.hookStops || sd.hookAperture))
-        throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") + (sd.hookStops ? "hookStops" : "hookAperture") +
-                                            " is true but hookGlsl is empty: give the hook's GLSL");
+    if (!sd.hookGlsl.empty() && !(sd.hookShades || sd.hookStops || sd.hookAperture || sd.hookMarchesBricks))
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops, hookAperture and "
+                                            "hookMarchesBricks are all false: say which functions the hook defines");
+    if (sd.hookGlsl.empty() && (sd.hookStops || sd.hookAperture || sd.hookMarchesBricks))
+        throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") +
+                                                (sd.hookStops ? "hookStops" : sd.hookAperture ? "hookAperture" : "hookMarchesBricks") +
+                                                " is true but hookGlsl is empty: give the hook's GLSL");
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
     if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
@@ -300,6 +301,7 @@ gl::Defines Volume::renderDefines() const {
         if (shading_.hookShades) d.emplace_back("GV_CUSTOM_SHADE", "1");
         if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
         if (shading_.hookAperture) d.emplace_back("GV_CUSTOM_APERTURE", "1");
+        if (shading_.hookMarchesBricks) d.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
     }
     if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));

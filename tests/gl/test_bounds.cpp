@@ -90,6 +90,7 @@ gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, std::uni
             if (shading.hookShades) defines.emplace_back("GV_CUSTOM_SHADE", "1");
             if (shading.hookStops) defines.emplace_back("GV_CUSTOM_STOP", "1");
             if (shading.hookAperture) defines.emplace_back("GV_CUSTOM_APERTURE", "1");
+            if (shading.hookMarchesBricks) defines.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
         }
         if (gv::modelStretches(camera.model)) defines.emplace_back("GV_STRETCHED_MODEL", "1");
         gv::gl::ShaderAssembler assembler = gvtest::assembler();
