@@ -22,6 +22,9 @@
 //                                                           field, soft shadows); after the include
 //   GV_CUSTOM_STOP      bool gv_stop(GvMarchResult r)      stop criterion (default: opacity
 //                                                           >= gv_opacity_threshold)
+//   GV_CUSTOM_BRICK_MARCH  void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t,
+//                          GvBrickSegment b, inout vec3 lastNormal)   brick types of your own
+//                          (default: gv_march_voxel_brick, the voxel brick type)
 //
 // ---- Entry points ---------------------------------------------------------------------------
 //   Rays      GvRay gv_pixel_ray(vec2 fragCoord)                     frame block camera
