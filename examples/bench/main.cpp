@@ -177,23 +177,44 @@ public:
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
         glFinish();
         march_ = &programs_.compute("dense_march.comp");
+        // The macrocell grid of the empty-space-skipping variant, from the filled colour texture.
+        const int cells = resolution / kCellVoxels;
+        cells_ = gv::gl::Texture({GL_TEXTURE_3D, GL_R8UI, cells, cells, cells, 1, GL_NEAREST, "dense-macrocells"});
+        const gv::gl::Program& build = programs_.compute("dense_macrocells.comp");
+        build.use();
+        glUniform1i(build.uniform("u_resolution"), resolution);
+        glUniform1i(build.uniform("u_cell_voxels"), kCellVoxels);
+        colour_.bindUnit(0);
+        cells_.bindImage(0, GL_WRITE_ONLY);
+        const GLuint cellGroups = GLuint((cells + 3) / 4);
+        glDispatchCompute(cellGroups, cellGroups, cellGroups);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+        glFinish();
+        marchCells_ = &programs_.compute("dense_march.comp", {{"DENSE_MACROCELLS", "1"}});
         glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
     }
     ~DenseBaseline() { glDeleteQueries(1, &query_); }
 
-    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
-        useMarch(*march_, camera, resolution_);
+    // The plain dense march, or (macrocells) the same march skipping empty macrocells.
+    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames, bool macrocells = false) {
+        const gv::gl::Program& march = macrocells ? *marchCells_ : *march_;
+        useMarch(march, camera, resolution_);
+        if (macrocells) glUniform1i(march.uniform("u_cell_voxels"), kCellVoxels);
         colour_.bindUnit(0);
         normal_.bindUnit(1);
+        cells_.bindUnit(2);
         target.color.bindImage(0, GL_WRITE_ONLY);
         return timeDispatch(query_, target, frames);
     }
+    std::string macrocellName() const { return std::to_string(kCellVoxels) + "^3-voxel macrocells"; }
 
 private:
+    static constexpr int kCellVoxels = 8;  // 1/8 resolution, the usual choice
     int resolution_;
     gv::gl::ProgramCache programs_;
-    gv::gl::Texture colour_, normal_;
+    gv::gl::Texture colour_, normal_, cells_;
     const gv::gl::Program* march_ = nullptr;
+    const gv::gl::Program* marchCells_ = nullptr;
     GLuint query_ = 0;
 };
 
@@ -501,6 +522,16 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"Mrays/s", fmt(pixels / denseT.ms / 1e3, 1)},
                          {"gigavoxels speed-up", fmt(denseT.ms / sparse.ms, 2) + "x"}}});
+            {
+                const gv::Image plain = gv::readTexture(target.color);
+                const Timing cellT = dense.render(target, cam, frames, true);
+                saveImage("dense-macrocells");
+                report.add({"sphere " + std::string(size.name), "dense " + std::to_string(denseRes) + "^3 + " + dense.macrocellName(),
+                            {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
+                             {"Mrays/s", fmt(pixels / cellT.ms / 1e3, 1)},
+                             {"gigavoxels speed-up", fmt(cellT.ms / sparse.ms, 2) + "x"},
+                             {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
+            }
 #if GV_HAVE_NANOVDB
             {
                 const Timing nanoT = nano.render(target, cam, frames);
@@ -602,6 +633,14 @@ int main(int argc, char** argv) {
             report.add({"hypertexture " + name, "dense 3D texture " + std::to_string(denseRes) + "^3",
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"}}});
+            {
+                const gv::Image plain = gv::readTexture(target.color);
+                const Timing cellT = htDense.render(target, cam, frames, true);
+                report.add({"hypertexture " + name, "dense " + std::to_string(denseRes) + "^3 + " + htDense.macrocellName(),
+                            {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
+                             {"gigavoxels vs dense", fmt(sparse.ms / cellT.ms, 2) + "x the time"},
+                             {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
+            }
             report.targets.push_back({"fuzzy hypertexture within 2x of the dense baseline",
                                       std::string(sparse.ms <= 2.0 * denseT.ms ? "PASS " : "FAIL ") +
                                           fmt(sparse.ms / denseT.ms, 2) + "x the dense time"});
@@ -666,6 +705,14 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"},
                          {"dense MiB", fmt(2.0 * double(denseRes) * denseRes * denseRes * 4 / 1048576.0, 0)}}});
+            {
+                const gv::Image plain = gv::readTexture(target.color);
+                const Timing cellT = mbDense.render(target, cam, frames, true);
+                report.add({"mandelbulb " + name, "dense " + std::to_string(denseRes) + "^3 + " + mbDense.macrocellName(),
+                            {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
+                             {"gigavoxels vs dense", fmt(sparse.ms / cellT.ms, 2) + "x the time"},
+                             {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
+            }
 
             // Fly-in to level 13, progressive: frame times while detail streams in.
             const uint32_t endLevel = 13;
