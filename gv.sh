@@ -22,6 +22,7 @@ PACKAGES=(
   python3-glad zlib1g-dev
   libimgui-dev xvfb xauth
   libzstd-dev libnifti2-dev mricron-data
+  libnanovdb-dev
 )
 
 deps() {

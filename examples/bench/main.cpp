@@ -291,15 +291,18 @@ public:
         buildMs_ = nowMs() - start;
         grid_ = gv::gl::Buffer({handle_.size(), gv::gl::BufferMapping::None, false, handle_.data(), false, "nanovdb-grid"});
         march_ = &programs_.compute("nanovdb_march.comp");
+        marchHdda_ = &programs_.compute("nanovdb_march.comp", {{"NANOVDB_HDDA", "1"}});
         glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
     }
     ~NanoVdbBaseline() { glDeleteQueries(1, &query_); }
     size_t bytes() const { return handle_.size(); }
     double buildMs() const { return buildMs_; }
 
-    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames) {
-        useMarch(*march_, camera, resolution_);
-        glUniform3fv(march_->uniform("u_colour"), 1, &colour_.x);
+    // The ReadAccessor march, or (hdda) the same march crossing empty space with PNanoVDB's HDDA.
+    Timing render(gv::RenderTarget& target, const gv::Camera& camera, int frames, bool hdda = false) {
+        const gv::gl::Program& march = hdda ? *marchHdda_ : *march_;
+        useMarch(march, camera, resolution_);
+        glUniform3fv(march.uniform("u_colour"), 1, &colour_.x);
         grid_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
         target.color.bindImage(0, GL_WRITE_ONLY);
         const Timing t = timeDispatch(query_, target, frames);
@@ -314,6 +317,7 @@ private:
     nanovdb::GridHandle<> handle_;
     gv::gl::Buffer grid_;
     const gv::gl::Program* march_ = nullptr;
+    const gv::gl::Program* marchHdda_ = nullptr;
     GLuint query_ = 0;
     double buildMs_ = 0.0;
 };
@@ -541,6 +545,14 @@ int main(int argc, char** argv) {
                              {"Mrays/s", fmt(pixels / nanoT.ms / 1e3, 1)},
                              {"gigavoxels speed-up", fmt(nanoT.ms / sparse.ms, 2) + "x"},
                              {"grid MiB", fmt(double(nano.bytes()) / 1048576.0, 1)}}});
+                const gv::Image accessor = gv::readTexture(target.color);
+                const Timing hddaT = nano.render(target, cam, frames, true);
+                saveImage("pnanovdb-hdda");
+                report.add({"sphere " + std::string(size.name), "PNanoVDB " + std::to_string(denseRes) + "^3 grid, HDDA",
+                            {{"ms", fmt(hddaT.ms, 3)}, {"timing", timingName(hddaT)},
+                             {"Mrays/s", fmt(pixels / hddaT.ms / 1e3, 1)},
+                             {"gigavoxels speed-up", fmt(hddaT.ms / sparse.ms, 2) + "x"},
+                             {"max diff vs accessor march", std::to_string(gv::compareImages(gv::readTexture(target.color), accessor).maxAbs)}}});
             }
 #endif
             if (software && size.w == sizes.front().w) {
@@ -655,6 +667,14 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(nanoT.ms, 3)}, {"timing", timingName(nanoT)},
                          {"gigavoxels speed-up", fmt(nanoT.ms / sparse.ms, 2) + "x"},
                          {"grid MiB", fmt(double(htNano.bytes()) / 1048576.0, 1)}}});
+            {
+                const gv::Image accessor = gv::readTexture(target.color);
+                const Timing hddaT = htNano.render(target, cam, frames, true);
+                report.add({"hypertexture " + name, "PNanoVDB " + std::to_string(denseRes) + "^3 grid, HDDA",
+                            {{"ms", fmt(hddaT.ms, 3)}, {"timing", timingName(hddaT)},
+                             {"gigavoxels speed-up", fmt(hddaT.ms / sparse.ms, 2) + "x"},
+                             {"max diff vs accessor march", std::to_string(gv::compareImages(gv::readTexture(target.color), accessor).maxAbs)}}});
+            }
             report.targets.push_back({"fuzzy hypertexture ahead of PNanoVDB on the same grid",
                                       std::string(sparse.ms < nanoT.ms ? "PASS " : "FAIL ") + fmt(nanoT.ms / sparse.ms, 2) + "x"});
 #endif

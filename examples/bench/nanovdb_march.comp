@@ -2,6 +2,12 @@
 // grid (the sphere's coverage, same resolution as the dense baseline) read with PNanoVDB's
 // ReadAccessor: 8 value reads per trilinear sample, inactive tiles and nodes skipped a whole
 // node at a time (the accessor reports their size), normals from the trilinear gradient.
+//
+// With NANOVDB_HDDA: the empty space is crossed by PNanoVDB's own hierarchical DDA
+// (pnanovdb_hdda_init / step / update, as pnanovdb_hdda_zero_crossing uses it): from an inactive
+// tile or node the HDDA steps cell by cell, each cell the size the accessor reports at it, until
+// it enters a leaf or an active tile; the march resumes a voxel before that, on the half-voxel
+// grid of its start, so its samples in occupied space are those of a march without skipping.
 #define PNANOVDB_GLSL
 #define PNANOVDB_ADDRESS_32
 layout(std430, binding = 0) readonly buffer PnanovdbGrid { uint pnanovdb_buf_data[]; };
@@ -41,6 +47,7 @@ void main() {
     float r = float(u_resolution);
     vec3 oi = o * r;
     float t = tMin * r, tEnd = tMax * r;
+    float tStart = t;
 
     pnanovdb_buf_t buf;
     pnanovdb_grid_handle_t grid;
@@ -55,11 +62,25 @@ void main() {
         ivec3 cell = ivec3(floor(p));
         uint dim = pnanovdb_readaccessor_get_dim(PNANOVDB_GRID_TYPE_FLOAT, buf, acc, cell);
         if (dim > 1u && !pnanovdb_readaccessor_is_active(PNANOVDB_GRID_TYPE_FLOAT, buf, acc, cell)) {
+#ifdef NANOVDB_HDDA
+            pnanovdb_hdda_t hdda;
+            pnanovdb_hdda_init(hdda, oi, t, d, tEnd, int(dim));
+            while (pnanovdb_hdda_step(hdda)) {
+                ivec3 ijk = pnanovdb_hdda_pos_to_ijk(pnanovdb_hdda_ray_start(oi, hdda.tmin + 1e-3, d));
+                int dimHere = int(pnanovdb_readaccessor_get_dim(PNANOVDB_GRID_TYPE_FLOAT, buf, acc, ijk));
+                pnanovdb_hdda_update(hdda, oi, d, dimHere);
+                if (dimHere == 1 || pnanovdb_readaccessor_is_active(PNANOVDB_GRID_TYPE_FLOAT, buf, acc, ijk)) break;
+            }
+            // Back on the half-voxel grid of the march's start, one voxel before the HDDA's
+            // boundary (the trilinear taps of samples before it reach over it).
+            t = max(t + 0.5, tStart + ceil((hdda.tmin - 1.0 - tStart) / 0.5) * 0.5);
+#else
             // An inactive tile or node (background 0): leave its dim^3 box in one step.
             vec3 lo = vec3((max(cell, ivec3(0)) / int(dim)) * int(dim));
             vec3 far = mix(lo, lo + float(dim), greaterThan(d, vec3(0.0)));
             vec3 exitT = (far - oi) * inv;
             t = max(t + 0.5, min(exitT.x, min(exitT.y, exitT.z)) - 0.5);  // re-enter one half voxel early
+#endif
             continue;
         }
         vec3 q = p - 0.5;
