@@ -279,9 +279,14 @@ GvMarchResult gv_cone_march(GvRay ray) {
     vec3 invDir = 1.0 / ray.dir;
     float t = ray.tMin;
     // Missing data might be opaque: once a ray meets a region whose data is not there at the
-    // wanted level, it asks for that region only and draws the rest from what is cached, so
-    // data behind it is produced only after the region proves transparent ("pay only for what
-    // you see", also while the cache fills up).
+    // wanted level, it asks for that region and draws the rest from what is cached. It asks for
+    // the next missing region only while what it drew so far, the missing regions' coarser
+    // levels included, is nearly transparent (GV_ASK_AHEAD_OPACITY): data behind an opaque
+    // region is produced only after the region proves transparent ("pay only for what you
+    // see", also while the cache fills up), while a ray that the coarse levels show passing
+    // through asks for all it will need at once. Asking for the first region only cost a round
+    // per missing region along grazing rays: 18 rounds for the llvmpipe sphere, 12 now, with
+    // the same bricks (docs/performance.md, "Asking ahead").
     bool ask = true;
     // The normal of the last lit sample (not unit; 0 before any): what a constant region, which
     // has none of its own, is lit with (normalised where used).
@@ -295,6 +300,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     resume.level = 0xFFFFFFFFu;  // nothing to resume yet
 #endif
     for (; visit < kMaxNodes && t < ray.tMax && !gv_stop(r); ++visit) {
+        ask = ask || r.color.a < GV_ASK_AHEAD_OPACITY;
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));

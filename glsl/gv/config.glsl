@@ -45,6 +45,10 @@
 //   GV_CHECK_BOUNDS         define it (with GV_BRICK_COUNT, the brick slots) to check every pool
 //                           index and brick address before use (gv/bounds.glsl): what
 //                           gv::Volume::glslDefines() gives for VolumeDesc::checkBounds
+//   GV_ASK_AHEAD_OPACITY    a ray asks for every missing region it meets while what it drew so
+//                           far (the cached coarser levels included) is less opaque than this;
+//                           beyond, for none but the first (gv/cone_march.glsl). Default 0.25;
+//                           0.0 = only ever the first region a ray meets
 //   GV_RENDER_HOOK          the library's renderer includes "gv_render_hook.glsl" (the text of
 //                           gv::ShadingDesc::hookGlsl), which defines gv_shade (GV_CUSTOM_SHADE)
 //
@@ -88,6 +92,9 @@
 #endif
 #ifndef GV_GRADIENT_SIGN
 #define GV_GRADIENT_SIGN (-1.0)
+#endif
+#ifndef GV_ASK_AHEAD_OPACITY
+#define GV_ASK_AHEAD_OPACITY 0.25
 #endif
 
 #if defined(GV_BRICK_ATLAS) && !(defined(GV_ATLAS_BRICKS_X) && defined(GV_ATLAS_BRICKS_Y) && defined(GV_ATLAS_BRICKS_Z))

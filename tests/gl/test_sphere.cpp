@@ -252,9 +252,13 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
         behindCentrePlane += box.min.z + box.size < sphere.centre.z ? 1 : 0;
     }
     MESSAGE(total << " bricks in cache (finest level " << finestLevel << "), " << hidden << " entirely hidden, " << behindCentrePlane
-                  << " entirely behind the centre plane");
+                  << " entirely behind the centre plane; converged in " << s.rounds << " rounds");
     CHECK(total > 100);
     CHECK(hidden == 0);
+    // Rays ask ahead while the coarse levels show them nearly transparent (GV_ASK_AHEAD_OPACITY),
+    // so the view converges in fewer rounds than one per missing region along grazing rays (14
+    // rounds here when rays asked for the first missing region only), still with no hidden brick.
+    CHECK(s.rounds <= 10);  // 8 measured
 }
 
 TEST_CASE("sphere: a 64-brick cache runs 200 frames: starved counted, coarse but correct, no growth") {
