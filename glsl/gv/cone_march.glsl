@@ -288,6 +288,9 @@ GvMarchResult gv_cone_march(GvRay ray) {
     // per missing region along grazing rays: 18 rounds for the llvmpipe sphere, 12 now, with
     // the same bricks (docs/performance.md, "Asking ahead").
     bool ask = true;
+    // Asking ahead needs the missing regions drawn from coarser data: past a region with nothing
+    // loaded at all (drawn as empty), what lies behind is unknown, and the ray asks no more.
+    bool askAhead = true;
     // The normal of the last lit sample (not unit; 0 before any): what a constant region, which
     // has none of its own, is lit with (normalised where used).
     vec3 lastNormal = vec3(0.0);
@@ -300,7 +303,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     resume.level = 0xFFFFFFFFu;  // nothing to resume yet
 #endif
     for (; visit < kMaxNodes && t < ray.tMax && !gv_stop(r); ++visit) {
-        ask = ask || r.color.a < GV_ASK_AHEAD_OPACITY;
+        ask = ask || (askAhead && r.color.a < GV_ASK_AHEAD_OPACITY);
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
@@ -323,7 +326,10 @@ GvMarchResult gv_cone_march(GvRay ray) {
 #else
         r.nodeVisits += d.level + 1u;
 #endif
-        if (d.incomplete) ask = false;
+        if (d.incomplete) {
+            ask = false;
+            askAhead = askAhead && (d.slot != 0u || (d.words.x & GV_NODE_CONSTANT_BIT) != 0u);
+        }
         // max(): a point that rounding put just outside its node's box (the child index is
         // clamped into the parent) would otherwise exit behind t and walk backwards for ever.
         float tExit = min(max(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), t), ray.tMax);
