@@ -400,7 +400,13 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // a voxel anyway (its border voxels are the neighbour's): a zero-length march, repeated
         // nudge by nudge, crossed the shell of grazing rays without a sample.
         b.tExit = max(tExit, min(t + 0.5 * d.slotSize / float(GV_BRICK_SIZE), ray.tMax));
+#ifdef GV_CUSTOM_BRICK_MARCH
         gv_march_brick(r, ray, t, b, lastNormal);
+#else
+        {  // the voxel brick type, in place (gv/bricks/voxels_march.glsl)
+#include "gv/bricks/voxels_march.glsl"
+        }
+#endif
         if (t >= b.tExit) t = b.tExit + nudge;
     }
 #ifndef GV_NO_FEEDBACK
