@@ -13,6 +13,7 @@
 #include "common/sphere_scene.hpp"
 
 #include "gv/error.hpp"
+#include "gv/gl/shader.hpp"
 #include "gv/image.hpp"
 #include "gv/producer.hpp"
 #include "gv/volume.hpp"
@@ -211,6 +212,40 @@ TEST_CASE("brick types: a brick type of the test's own shares the cache and the 
         CHECK(wrong[Exact] * 1000 <= counts[Exact] * 5);
         CHECK(worstExact <= 8);
     }
+}
+
+TEST_CASE("brick types: a user's fragment shader marches the test's brick type like the library's renderer") {
+    GV_REQUIRE_CONTEXT();
+    // The embedding path: GV_CUSTOM_BRICK_MARCH before the include, the marcher after it.
+    constexpr int kSize = 96;
+    const gv::Camera cam = gvtest::camera(0.0f, 20.0f);
+    gv::Volume volume(splitTree(gv::BrickStorage::Auto), std::make_shared<SplitSphereProducer>());
+    gv::RenderTarget target(kSize, kSize);
+    REQUIRE(volume.renderFrame(cam, target, gvtest::quality()).converged);
+    gv::RenderOptions frozen;
+    frozen.freezeCache = true;  // leaves the frame block holding this camera, feedback off
+    volume.renderFrame(cam, target, frozen);
+    const gv::Image compute = gv::readTexture(target.color);
+
+    const std::string fragment = "#define GV_CUSTOM_BRICK_MARCH\n#include \"gv/camera.glsl\"\n" + sphereBrickMarcher() + R"(
+layout(location = 0) out vec4 o_colour;
+void main() {
+    GvRay ray = gv_pixel_ray(gl_FragCoord.xy);
+    o_colour = ray.tMin < ray.tMax ? gv_cone_march(ray).color : vec4(0.0);
+}
+)";
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    const gv::gl::Program program = gv::gl::buildGraphicsProgram(
+        assembler.assembleFile("fullscreen.vert"), assembler.assembleText("split_sphere.frag", fragment, volume.glslDefines()));
+    gvtest::FullScreenPass pass(kSize, kSize);
+    volume.bindPools();
+    pass.draw(program);
+    const gv::Image drawn = pass.image();
+    int red = 0;
+    for (size_t i = 0; i < drawn.rgba.size(); i += 4) red += drawn.rgba[i] > 120 && drawn.rgba[i + 1] < 80;
+    MESSAGE(red << " pixels of the exact type drawn by the fragment shader");
+    CHECK(red > 500);
+    CHECK(gv::compareImages(drawn, compute).maxAbs <= 2);
 }
 
 TEST_CASE("brick types: a hook that marches every brick as voxels draws what the default brick type draws") {
