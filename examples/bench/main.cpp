@@ -207,6 +207,7 @@ public:
         return timeDispatch(query_, target, frames);
     }
     std::string macrocellName() const { return std::to_string(kCellVoxels) + "^3-voxel macrocells"; }
+    int resolution() const { return resolution_; }
 
 private:
     static constexpr int kCellVoxels = 8;  // 1/8 resolution, the usual choice
@@ -323,6 +324,21 @@ private:
 };
 #endif
 
+std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
+
+// The macrocell variant of a dense baseline, rendered right after its plain march, whose image
+// is still in `target`: its time, the sparse tree's time against it, and how far the two images
+// are apart (0: the same samples).
+void addMacrocellRow(Report& report, const std::string& section, DenseBaseline& dense, gv::RenderTarget& target,
+                     const gv::Camera& cam, int frames, double sparseMs) {
+    const gv::Image plain = gv::readTexture(target.color);
+    const Timing cellT = dense.render(target, cam, frames, true);
+    report.add({section, "dense " + std::to_string(dense.resolution()) + "^3 + " + dense.macrocellName(),
+                {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
+                 {"gigavoxels vs dense", fmt(sparseMs / cellT.ms, 2) + "x the time"},
+                 {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
+}
+
 gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb, gv::BrickStorage storage = gv::BrickStorage::Auto) {
     gv::VolumeDesc d;
     d.tree.brickStorage = storage;
@@ -340,7 +356,6 @@ gv::RenderOptions qualityOptions() {
     return o;
 }
 
-std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
 
 // A scene's converged view, measured the same way for every scene: quality rounds from an empty
 // cache (timed by the wall clock), one frozen render that counts samples and node descents per
@@ -645,14 +660,7 @@ int main(int argc, char** argv) {
             report.add({"hypertexture " + name, "dense 3D texture " + std::to_string(denseRes) + "^3",
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"}}});
-            {
-                const gv::Image plain = gv::readTexture(target.color);
-                const Timing cellT = htDense.render(target, cam, frames, true);
-                report.add({"hypertexture " + name, "dense " + std::to_string(denseRes) + "^3 + " + htDense.macrocellName(),
-                            {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
-                             {"gigavoxels vs dense", fmt(sparse.ms / cellT.ms, 2) + "x the time"},
-                             {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
-            }
+            addMacrocellRow(report, "hypertexture " + name, htDense, target, cam, frames, sparse.ms);
             report.targets.push_back({"fuzzy hypertexture within 2x of the dense baseline",
                                       std::string(sparse.ms <= 2.0 * denseT.ms ? "PASS " : "FAIL ") +
                                           fmt(sparse.ms / denseT.ms, 2) + "x the dense time"});
@@ -725,14 +733,7 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(denseT.ms, 3)}, {"timing", timingName(denseT)},
                          {"gigavoxels vs dense", fmt(sparse.ms / denseT.ms, 2) + "x the time"},
                          {"dense MiB", fmt(2.0 * double(denseRes) * denseRes * denseRes * 4 / 1048576.0, 0)}}});
-            {
-                const gv::Image plain = gv::readTexture(target.color);
-                const Timing cellT = mbDense.render(target, cam, frames, true);
-                report.add({"mandelbulb " + name, "dense " + std::to_string(denseRes) + "^3 + " + mbDense.macrocellName(),
-                            {{"ms", fmt(cellT.ms, 3)}, {"timing", timingName(cellT)},
-                             {"gigavoxels vs dense", fmt(sparse.ms / cellT.ms, 2) + "x the time"},
-                             {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
-            }
+            addMacrocellRow(report, "mandelbulb " + name, mbDense, target, cam, frames, sparse.ms);
 
             // Fly-in to level 13, progressive: frame times while detail streams in.
             const uint32_t endLevel = 13;
