@@ -517,6 +517,23 @@ int main(int argc, char** argv) {
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
             }
 
+            // Converging from an empty cache again, rays asking for the first missing region only
+            // (RenderOptions::askAhead off): what asking ahead saves, side by side.
+            {
+                gv::Volume firstOnly(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                gv::RenderOptions options = qualityOptions();
+                options.askAhead = false;
+                const double start = nowMs();
+                const gv::FrameStats f = firstOnly.renderFrame(cam, target, options);
+                const double ms = nowMs() - start;
+                report.add({"sphere " + std::string(size.name), "converge from empty, first missing region only (askAhead off)",
+                            {{"rounds to converge", std::to_string(f.rounds)}, {"converge ms", fmt(ms, 1)},
+                             {"bricks", std::to_string(f.slotsUsed)},
+                             {"asking ahead saves", fmt(ms / convergeMs, 2) + "x the time, " +
+                                                        std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds"},
+                             {"converged", f.converged ? "yes" : "no"}}});
+            }
+
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {
                 // One SSBO holds the whole buffer pool: stay inside GL_MAX_SHADER_STORAGE_BLOCK_SIZE
@@ -600,25 +617,28 @@ int main(int argc, char** argv) {
                              {"occupancy", std::to_string(volume.cache().stats().slotsUsed)}}});
             }
 
-            // Fly-in from far away (the seed's "teleportation" case), progressive.
-            {
+            // Fly-in from far away (the seed's "teleportation" case), progressive; again with rays
+            // asking for the first missing region only (RenderOptions::askAhead off).
+            for (const bool askAhead : {true, false}) {
                 gv::Volume fly(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                gv::RenderOptions progressive;
+                progressive.askAhead = askAhead;
                 const int flyFrames = quick ? 12 : 60;
                 double sum = 0.0, worst = 0.0;
                 uint64_t starved = 0;
                 for (int f = 0; f < flyFrames; ++f) {
                     const float distance = 40.0f * std::pow(1.25f / 40.0f, float(f) / float(flyFrames - 1));
-                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, distance, aspect), target, {});
+                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, distance, aspect), target, progressive);
                     sum += s.totalMs;
                     worst = std::max(worst, s.totalMs);
                     starved += s.starved;
                 }
                 int toConverge = 0;
                 for (; toConverge < 500; ++toConverge) {
-                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 1.25f, aspect), target, {});
+                    const gv::FrameStats s = fly.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 1.25f, aspect), target, progressive);
                     if (s.converged) break;
                 }
-                report.add({"sphere " + std::string(size.name), "fly-in 40 -> 1.25",
+                report.add({"sphere " + std::string(size.name), askAhead ? "fly-in 40 -> 1.25" : "fly-in 40 -> 1.25, askAhead off",
                             {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
                              {"progressive frames to converge after arrival", std::to_string(toConverge)},
                              {"starved", std::to_string(starved)}}});

@@ -290,7 +290,8 @@ GvMarchResult gv_cone_march(GvRay ray) {
     bool ask = true;
     // Asking ahead needs the missing regions drawn from coarser data: past a region with nothing
     // loaded at all (drawn as empty), what lies behind is unknown, and the ray asks no more.
-    bool askAhead = true;
+    // RenderOptions::askAhead = false turns it off for the frame.
+    bool askAhead = (gv_flags & GV_FRAME_FLAG_NO_ASK_AHEAD) == 0u;
     // The normal of the last lit sample (not unit; 0 before any): what a constant region, which
     // has none of its own, is lit with (normalised where used).
     vec3 lastNormal = vec3(0.0);

@@ -164,6 +164,7 @@ GV_CONST GV_FRAME_FLAG_INPUT_DEPTH = 1u; // end rays at the input depth texture 
 GV_CONST GV_FRAME_FLAG_NO_FEEDBACK = 2u; // render only: no requests, no usage stamps
 GV_CONST GV_FRAME_FLAG_INPUT_NEAR_DEPTH = 4u; // start rays at the input near-depth texture
 GV_CONST GV_FRAME_FLAG_CLOSED = 8u;     // no frame open (after endFrame or renderFrame, before the first beginFrame): no feedback, and each ray made counts itself
+GV_CONST GV_FRAME_FLAG_NO_ASK_AHEAD = 16u; // rays ask for the first missing region they meet only (RenderOptions::askAhead off)
 GV_CONST GV_MAX_CLIP_PLANES = 6u;       // GvFrame.gv_clip_planes (RenderOptions::clipPlanes)
 
 // ---- bindings -------------------------------------------------------------------------------

@@ -839,7 +839,8 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.definesCheck = glm::uvec4(definesHash_, 0u, 0u, 0u);
     u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) |
               (options.inputNearDepth ? GV_FRAME_FLAG_INPUT_NEAR_DEPTH : 0u) |
-              (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u);
+              (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u) |
+              (options.askAhead ? 0u : GV_FRAME_FLAG_NO_ASK_AHEAD);
     u.opacityThreshold = options.opacityThreshold;
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;

@@ -128,6 +128,11 @@ struct RenderOptions {
     // cut away is never sampled, asked for or produced. At most GV_MAX_CLIP_PLANES (6: a box).
     std::vector<glm::vec4> clipPlanes;
     bool freezeCache = false;              // render what is cached: no requests, no production
+    // Rays go on asking for missing regions past the first while what they drew so far (coarser
+    // levels included) is nearly transparent (GV_ASK_AHEAD_OPACITY): fewer rounds to converge,
+    // the same bricks, nothing hidden asked for. Off: the first missing region only, less
+    // production per progressive frame in motion (docs/performance.md, "Asking ahead").
+    bool askAhead = true;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 

@@ -256,9 +256,19 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
     CHECK(total > 100);
     CHECK(hidden == 0);
     // Rays ask ahead while the coarse levels show them nearly transparent (GV_ASK_AHEAD_OPACITY),
-    // so the view converges in fewer rounds than one per missing region along grazing rays (14
-    // rounds here when rays asked for the first missing region only), still with no hidden brick.
-    CHECK(s.rounds <= 10);  // 8 measured
+    // so the view converges in fewer rounds than one per missing region along grazing rays,
+    // still with no hidden brick; asking for the first missing region only, it takes more.
+    gv::Volume firstOnly(treeDesc(), gpuSphere());
+    gv::RenderOptions noAskAhead = quality();
+    noAskAhead.askAhead = false;
+    gv::FrameStats f;
+    renderImage(firstOnly, target, cam, noAskAhead, &f);
+    REQUIRE(f.converged);
+    MESSAGE("asking ahead: " << s.rounds << " rounds, " << s.slotsUsed << " bricks; first missing region only: " << f.rounds
+                             << " rounds, " << f.slotsUsed << " bricks");
+    CHECK(s.rounds <= 10);  // 8 measured, 14 without asking ahead
+    CHECK(s.rounds + 4 <= f.rounds);
+    CHECK(s.slotsUsed <= f.slotsUsed + f.slotsUsed / 50);  // the same bricks, within 2 %
 }
 
 TEST_CASE("sphere: a 64-brick cache runs 200 frames: starved counted, coarse but correct, no growth") {
