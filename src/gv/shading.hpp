@@ -56,7 +56,9 @@ struct ShadingDesc {
     // which marches each loaded brick a ray meets, instead of the voxel brick type
     // (gv_march_voxel_brick, which it may call for bricks that hold voxels: several types in one
     // cache). The bricks stay the tree's fixed-size chunks (its channels); what their words mean
-    // is the hook's and its producer's (docs/architecture.md, "Brick types of a volume").
+    // is the hook's and its producer's (docs/architecture.md, "Brick types of a volume"). A brick
+    // whose words are all equal still turns its node constant (drawn as a voxel value): keep one
+    // word different.
     bool hookMarchesBricks = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
