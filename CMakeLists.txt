@@ -172,6 +172,7 @@ install(TARGETS gigavoxels_data EXPORT gigavoxelsDataTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY src/gv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
         PATTERN "brick_file_checksum.hpp" EXCLUDE   # internal: the writer, the reader and the fuzz mutator
+        PATTERN "clock.hpp" EXCLUDE                 # internal: the library's wall clock
         PATTERN "node_words.hpp" EXCLUDE            # internal: the CPU side of gv/node_words.glsl
         PATTERN "plan_executor.hpp" EXCLUDE         # internal: Volume's production
         PATTERN "space_frame.hpp" EXCLUDE)          # internal: the C++ mirror of GvSpaceFrame

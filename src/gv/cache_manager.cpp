@@ -6,11 +6,11 @@
 //   [SECTION] After the plan: cancel, releaseBrick, clear, dropChildren, dropBrick, pinned structure
 //   [SECTION] Queries
 #include "gv/cache_manager.hpp"
+#include "gv/clock.hpp"
 #include "gv/error.hpp"
 
 #include <algorithm>
 #include <cassert>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -110,10 +110,6 @@ inline bool anySetBit(const uint64_t* a, const uint64_t* b, uint32_t first, uint
     for (uint32_t w = first / 64; w * 64 < end; ++w)
         if ((a[w] | b[w]) & rangeBits(w, first, end)) return true;
     return false;
-}
-
-double nowMs() {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // How far ahead the serving loop prefetches requests and victims.

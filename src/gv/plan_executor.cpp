@@ -1,12 +1,12 @@
 #include "gv/plan_executor.hpp"
 
+#include "gv/clock.hpp"
 #include "gv/error.hpp"
 #include "gv/gpu_pools.hpp"
 #include "gv/node_words.hpp"
 #include "gv/worker_pool.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -18,11 +18,6 @@ namespace gv {
 using namespace layout;
 
 namespace {
-
-double nowMs() {
-    using namespace std::chrono;
-    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 uint32_t floatBits(float f) {
     uint32_t w;

@@ -1,5 +1,6 @@
 #include "gv/space.hpp"
 
+#include "gv/clock.hpp"
 #include "gv/error.hpp"
 #include "gv/gpu_pools.hpp"
 #include "gv/layout.hpp"
@@ -14,7 +15,6 @@ namespace gv::layout {
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -24,11 +24,6 @@ namespace gv {
 using namespace layout;
 
 namespace {
-
-double nowMs() {
-    using namespace std::chrono;
-    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 // A GLSL double literal that reads back as exactly `v` (17 significant digits).
 std::string exactDoubleLiteral(double v) {

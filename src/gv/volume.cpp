@@ -1,5 +1,6 @@
 #include "gv/volume.hpp"
 
+#include "gv/clock.hpp"
 #include "gv/error.hpp"
 #include "gv/gpu_pools.hpp"
 #include "gv/log.hpp"
@@ -8,7 +9,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -38,11 +38,6 @@ uint32_t hashDefines(const gl::Defines& defines) {
         mix("\n");
     }
     return h == 0u ? 1u : h;
-}
-
-double nowMs() {
-    using namespace std::chrono;
-    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
 }
 
 PoolPlacement choosePlacement(PoolPlacement wanted) {
