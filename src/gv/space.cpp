@@ -489,11 +489,22 @@ void Space::produceOnCpu(const Plan& plan) {
     std::vector<Subdivision> cancelledTiles;
     std::vector<BrickLoad> cancelledBricks;
     std::string failure;
-    auto fail = [&](const char* what, NodeId node, uint32_t level, uint64_t key, const std::string& why) {
+    // Runs one producer call; a throw is noted (the first one becomes the error) and gives false.
+    auto attempt = [&](const char* what, NodeId node, uint32_t level, uint64_t key, const auto& call) {
+        std::string why;
+        try {
+            call();
+            return true;
+        } catch (const std::exception& e) {
+            why = e.what();
+        } catch (...) {
+            why = "an exception that is not a std::exception";
+        }
         if (failure.empty())
             failure = "Space: the CPU producer \"" + cpuProducer_->name() + "\" failed in " + what + " for node " +
                       std::to_string(node.index) + " (level " + std::to_string(level) + ", key " + std::to_string(key) +
                       "): " + why;
+        return false;
     };
     std::vector<SpaceChild> children(nodesPerTile_);
     std::vector<uint32_t> tileWords(size_t(nodesPerTile_) * GV_NODE_WORDS);
@@ -504,15 +515,10 @@ void Space::produceOnCpu(const Plan& plan) {
             tileBox_[s.tile.index] = glm::dvec4(glm::dvec3(box), box.w / desc_.branching);
         }
         std::fill(children.begin(), children.end(), SpaceChild{});
-        try {
-            cpuProducer_->produceChildren(parent, children.data());
-            checkChildren(children);
-        } catch (const std::exception& e) {
-            fail("produceChildren", s.parent, parent.level, parent.key, e.what());
-            cancelledTiles.push_back(s);
-            continue;
-        } catch (...) {
-            fail("produceChildren", s.parent, parent.level, parent.key, "an exception that is not a std::exception");
+        if (!attempt("produceChildren", s.parent, parent.level, parent.key, [&] {
+                cpuProducer_->produceChildren(parent, children.data());
+                checkChildren(children);
+            })) {
             cancelledTiles.push_back(s);
             continue;
         }
@@ -544,14 +550,7 @@ void Space::produceOnCpu(const Plan& plan) {
         SpaceNodeInfo info = nodeInfo(l.node, l.level);
         const uint32_t type = nodeBrickType_[l.node.index];
         info.brickWords = desc_.brickTypes[type].words;
-        try {
-            cpuProducer_->produceBrick(info, type, brick.data());
-        } catch (const std::exception& e) {
-            fail("produceBrick", l.node, l.level, info.key, e.what());
-            cancelledBricks.push_back(l);
-            continue;
-        } catch (...) {
-            fail("produceBrick", l.node, l.level, info.key, "an exception that is not a std::exception");
+        if (!attempt("produceBrick", l.node, l.level, info.key, [&] { cpuProducer_->produceBrick(info, type, brick.data()); })) {
             cancelledBricks.push_back(l);
             continue;
         }

@@ -627,20 +627,26 @@ TEST_CASE("space: 1 M spheres in bricks agree with a brute-force CPU ray-sphere 
 
 namespace {
 
-// A TriangleBvhProducer that writes down which leaves it was asked for.
-class RecordingBvhProducer final : public gv::SpaceCpuProducer {
+// A TriangleBvhProducer that writes down which leaves it was asked for, and fails on demand:
+// with failChildren, produceChildren of the root answers a box outside the unit cube; with
+// failBricks, the fifth produceBrick call throws.
+class TestBvhProducer final : public gv::SpaceCpuProducer {
 public:
-    explicit RecordingBvhProducer(std::shared_ptr<const gv::TriangleBvh> bvh) : inner_(std::move(bvh)) {}
-    std::string name() const override { return "recording triangle BVH"; }
+    explicit TestBvhProducer(std::shared_ptr<const gv::TriangleBvh> bvh) : inner_(std::move(bvh)) {}
+    std::string name() const override { return "test triangle BVH"; }
     gv::SpaceChild root() const override { return inner_.root(); }
     void produceChildren(const gv::SpaceNodeInfo& parent, gv::SpaceChild* children) const override {
         inner_.produceChildren(parent, children);
+        if (failChildren && parent.key == 0) children[0].boxMax.x = 1.5f;
     }
     void produceBrick(const gv::SpaceNodeInfo& node, uint32_t type, uint32_t* words) const override {
+        if (failBricks && ++bricksAsked == 5) throw std::runtime_error("the disk is gone");
         loaded.insert(uint32_t(node.key));
         inner_.produceBrick(node, type, words);
     }
     mutable std::set<uint32_t> loaded;
+    bool failChildren = false, failBricks = false;
+    mutable int bricksAsked = 0;
 
 private:
     gv::TriangleBvhProducer inner_;
@@ -711,7 +717,7 @@ gvexample::TriangleScene smallTriangleScene() {
 TEST_CASE("space: triangles in a BVH agree with an independent CPU tracer and only leaves rays reach are loaded") {
     GV_REQUIRE_CONTEXT();
     auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
-    auto producer = std::make_shared<RecordingBvhProducer>(bvh);
+    auto producer = std::make_shared<TestBvhProducer>(bvh);
     gv::Space space(gv::triangleSpaceDesc(*bvh), producer);
     gv::SpaceTarget target(kSize, kSize);
     const gv::SpaceCamera camera = gvexample::triangleSceneCamera();
@@ -894,32 +900,6 @@ TEST_CASE("space: far away, BVH nodes drawn from their voxel aggregates cover wh
     CHECK(aggregateBricks * 2 < triangleBricks);        // and far cheaper
 }
 
-namespace {
-
-// A TriangleBvhProducer that fails while `failKey` is set: produceBrick of that leaf throws,
-// produceChildren of that interior node answers a box outside the unit cube.
-class FailingBvhProducer final : public gv::SpaceCpuProducer {
-public:
-    explicit FailingBvhProducer(std::shared_ptr<const gv::TriangleBvh> bvh) : inner_(std::move(bvh)) {}
-    std::string name() const override { return "failing triangle BVH"; }
-    gv::SpaceChild root() const override { return inner_.root(); }
-    void produceChildren(const gv::SpaceNodeInfo& parent, gv::SpaceChild* children) const override {
-        inner_.produceChildren(parent, children);
-        if (failChildren && parent.key == 0) children[0].boxMax.x = 1.5f;
-    }
-    void produceBrick(const gv::SpaceNodeInfo& node, uint32_t type, uint32_t* words) const override {
-        if (failBricks && ++bricksAsked == 5) throw std::runtime_error("the disk is gone");
-        inner_.produceBrick(node, type, words);
-    }
-    bool failChildren = false, failBricks = false;
-    mutable int bricksAsked = 0;
-
-private:
-    gv::TriangleBvhProducer inner_;
-};
-
-} // namespace
-
 TEST_CASE("space: a CPU producer that fails gets its jobs given back, an error naming them, and a whole space") {
     GV_REQUIRE_CONTEXT();
     auto bvh = std::make_shared<gv::TriangleBvh>(gvexample::triangleSceneMesh(smallTriangleScene()), 8, 8);
@@ -929,7 +909,7 @@ TEST_CASE("space: a CPU producer that fails gets its jobs given back, an error n
     reference.renderFrame(camera, target);
     const std::vector<glm::vec4> expected = readHits(target);
 
-    auto producer = std::make_shared<FailingBvhProducer>(bvh);
+    auto producer = std::make_shared<TestBvhProducer>(bvh);
     gv::Space space(gv::triangleSpaceDesc(*bvh), producer);
     // The message of what renderFrame throws (empty when it does not).
     auto failure = [&]() -> std::string {
@@ -944,7 +924,7 @@ TEST_CASE("space: a CPU producer that fails gets its jobs given back, an error n
     producer->failChildren = true;
     const std::string children = failure();
     MESSAGE("failure: " << children);
-    CHECK(children.find("\"failing triangle BVH\" failed in produceChildren for node 0 (level 0, key 0): child 0's box (") !=
+    CHECK(children.find("\"test triangle BVH\" failed in produceChildren for node 0 (level 0, key 0): child 0's box (") !=
           std::string::npos);
     CHECK(children.find("outside the unit cube") != std::string::npos);
     producer->failChildren = false;
