@@ -133,7 +133,7 @@ float sphereHit(const gvtest::PixelRay& ray) {
 
 TEST_CASE("brick types: a brick type of the test's own shares the cache and the frame with voxel bricks") {
     GV_REQUIRE_CONTEXT();
-    constexpr int kSize = 192;
+    constexpr int kSize = 512;  // the size users see
     const gv::Camera cam = gvtest::camera(0.0f, 20.0f);  // the seam x = 0.5 faces the camera
     const gv::RenderOptions options = gvtest::quality();
     // Both storages: the sphere brick's words come back exactly from texels and from buffer words.
