@@ -107,10 +107,9 @@ void warmUp(Work&& work) {
 }
 
 Timing timeConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames,
-                     gv::FrameStats* last = nullptr) {
+                     gv::FrameStats* last = nullptr, const gv::RenderOptions& o = {}) {
     // Progressive with feedback on, as an application renders a converged view: usage stamps
     // are written (the LRU needs them) and nothing is left to produce.
-    gv::RenderOptions o;
     warmUp([&] { volume.renderFrame(camera, target, o); });
     double best = 1e30;
     bool gpu = false;
@@ -366,6 +365,29 @@ struct ConvergedView {
     Timing time{0.0, false};
 };
 
+// The converged view of `volume` again without the beam pre-pass (RenderOptions::beamPrepass):
+// its time, what the pre-pass saves, the descents per ray without it, and how far the images are
+// apart (0: the pre-pass changes nothing but where rays start). The view with it is in `target`.
+void addBeamRow(Report& report, const std::string& section, gv::Volume& volume, gv::RenderTarget& target,
+                const gv::Camera& cam, int frames, const ConvergedView& with) {
+    const gv::Image withBeam = gv::readTexture(target.color);
+    gv::RenderOptions off;
+    off.beamPrepass = false;
+    gv::RenderOptions statsOff = off;
+    statsOff.freezeCache = true;
+    statsOff.collectRenderStats = true;
+    const gv::FrameStats counted = volume.renderFrame(cam, target, statsOff);
+    const Timing t = timeConverged(volume, target, cam, frames, nullptr, off);
+    report.add({section, "gigavoxels converged, beam pre-pass off",
+                {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)},
+                 {"beam speed-up", fmt(t.ms / with.time.ms, 2) + "x"},
+                 {"descents/ray", fmt(counted.descentsPerRay, 1) + " (with the beam " + fmt(with.counted.descentsPerRay, 1) + ")"},
+                 {"node visits/ray", fmt(counted.nodeVisitsPerRay, 1) + " (with " + fmt(with.counted.nodeVisitsPerRay, 1) + ")"},
+                 {"max diff vs beam", std::to_string(gv::compareImages(gv::readTexture(target.color), withBeam).maxAbs)}}});
+    // Leave the view with the pre-pass in the target, as the caller rendered it.
+    volume.renderFrame(cam, target, {});
+}
+
 ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames) {
     ConvergedView v;
     const double start = nowMs();
@@ -511,6 +533,7 @@ int main(int argc, char** argv) {
                          {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
                                            std::to_string(volume.layout().brickCount)},
                          {"converged", conv.converged ? "yes" : "no"}}});
+            addBeamRow(report, "sphere " + std::string(size.name), volume, target, cam, frames, view);
             if (std::string(size.name) == "1920x1080" && !software) {
                 const double mrays = pixels / sparse.ms / 1e3;
                 report.targets.push_back({"converged opaque sphere at 1080p >= 1000 Mrays/s",
@@ -671,6 +694,7 @@ int main(int argc, char** argv) {
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
                          {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
                          {"converged", conv.converged ? "yes" : "no"}}});
+            addBeamRow(report, "hypertexture " + name, volume, target, cam, frames, view);
             gv::gl::ShaderAssembler htAssembler;
             htAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
             DenseBaseline htDense(htAssembler, *producer, denseRes);
@@ -745,6 +769,7 @@ int main(int argc, char** argv) {
                          {"empty node answers", fmt(answers > 0 ? 100.0 * double(totals.nodesEmpty) / answers : 0.0, 1) + " %"},
                          {"bricks found uniform", std::to_string(totals.bricksUniform)},
                          {"converged", conv.converged ? "yes" : "no"}}});
+            addBeamRow(report, "mandelbulb " + name, volume, target, cam, frames, view);
             gv::gl::ShaderAssembler mbAssembler;
             mbAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
             DenseBaseline mbDense(mbAssembler, *producer, denseRes);
@@ -931,6 +956,7 @@ int main(int argc, char** argv) {
                          {"bricks", std::to_string(conv.slotsUsed)}, {"bricks read", std::to_string(producer->bricksRead())},
                          {"MiB read", fmt(double(file->payloadBytesRead()) / 1048576.0, 2)},
                          {"converged", conv.converged ? "yes" : "no"}}});
+            addBeamRow(report, "mri " + name, volume, target, cam, frames, view);
             gv::gl::ShaderAssembler mriAssembler;
             mriAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
             // A .gvb holds the pyramid only; the dense baseline needs the source's voxels.

@@ -16,6 +16,7 @@ layout(rgba8, binding = GV_IMAGE_COLOR) uniform writeonly image2D gv_out_color;
 layout(r32f, binding = GV_IMAGE_DEPTH) uniform writeonly image2D gv_out_depth;
 layout(binding = GV_TEXTURE_INPUT_DEPTH) uniform sampler2D gv_in_depth;
 layout(binding = GV_TEXTURE_INPUT_NEAR_DEPTH) uniform sampler2D gv_in_near_depth;
+layout(r32f, binding = GV_IMAGE_BEAM) uniform readonly image2D gv_in_beam;  // beam.comp's starts
 #ifdef GV_RENDER_STATS
 layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv_render_stats[]; };
 #endif
@@ -52,12 +53,21 @@ void main() {
     if ((gv_flags & GV_FRAME_FLAG_INPUT_NEAR_DEPTH) != 0u)
         gv_start_ray_at_depth(ray, centre, texelFetch(gv_in_near_depth, pixel, 0).r);
 
+    // The beam pre-pass (RenderOptions::beamPrepass) found where the tile's rays may start: past
+    // the empty nodes in front, which their march would have skipped one by one.
+    bool inVolume = ray.tMin < ray.tMax;
+    if ((gv_flags & GV_FRAME_FLAG_BEAM) != 0u)
+        ray.tMin = max(ray.tMin, imageLoad(gv_in_beam, pixel / int(GV_BEAM_TILE)).r);
+
     GvMarchResult r;
     r.color = vec4(0.0);
     r.hitT = -1.0;
+    r.steps = 0u;
+    r.visits = 0u;
+    r.nodeVisits = 0u;
     if (ray.tMin < ray.tMax) r = gv_cone_march(ray);
 #ifdef GV_RENDER_STATS
-    if (ray.tMin < ray.tMax) {
+    if (inVolume) {  // rays the beam sent past the volume count, with nothing marched
         atomicAdd(gv_render_stats[0], 1u);
         atomicAdd(gv_render_stats[1], r.steps);
         atomicAdd(gv_render_stats[2], r.visits);

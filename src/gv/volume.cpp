@@ -289,6 +289,12 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
              " subtrees dropped" + (reclassifyRoot ? ", root classified again" : ""));
 }
 
+// The beam pre-pass bounds the rays of a tile by the cone of gv_cone_diameter's default; a hook's
+// own cone (hookAperture) may be anything.
+bool Volume::beamApplies(const RenderOptions& options) const {
+    return options.beamPrepass && !shading_.hookAperture;
+}
+
 gl::Defines Volume::renderDefines() const {
     gl::Defines d = glslDefines();
     if (!shading_.hookGlsl.empty()) {
@@ -835,7 +841,8 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.flags = (options.inputDepth ? GV_FRAME_FLAG_INPUT_DEPTH : 0u) |
               (options.inputNearDepth ? GV_FRAME_FLAG_INPUT_NEAR_DEPTH : 0u) |
               (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u) |
-              (options.askAhead ? 0u : GV_FRAME_FLAG_NO_ASK_AHEAD);
+              (options.askAhead ? 0u : GV_FRAME_FLAG_NO_ASK_AHEAD) |
+              (beamApplies(options) ? GV_FRAME_FLAG_BEAM : 0u);  // read by render.comp only
     u.opacityThreshold = options.opacityThreshold;
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
@@ -915,7 +922,21 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
     if (options.inputNearDepth) options.inputNearDepth->bindUnit(GV_TEXTURE_INPUT_NEAR_DEPTH);
     if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
-    glBeginQuery(GL_TIME_ELAPSED, timerQuery_);
+    glBeginQuery(GL_TIME_ELAPSED, timerQuery_);  // the beam pre-pass included: it is the render's
+    if (beamApplies(options)) {
+        const int tilesX = int((uint32_t(target.width()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE),
+                  tilesY = int((uint32_t(target.height()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE);
+        if (beamStarts_.width() != tilesX || beamStarts_.height() != tilesY)
+            beamStarts_ = gl::Texture({GL_TEXTURE_2D, GL_R32F, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-beam-starts"});
+        if (!beamProgram_) beamProgram_ = &programs_.compute("gv/beam.comp", renderDefines());
+        beamProgram_->use();
+        setHookUniforms(*beamProgram_);
+        beamStarts_.bindImage(GV_IMAGE_BEAM, GL_WRITE_ONLY);
+        glDispatchCompute(GLuint((tilesX + 7) / 8), GLuint((tilesY + 7) / 8), 1);
+        glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        program->use();
+        beamStarts_.bindImage(GV_IMAGE_BEAM, GL_READ_ONLY);
+    }
     glDispatchCompute(GLuint((uint32_t(target.width()) + renderGroupWidth_ - 1) / renderGroupWidth_),
                       GLuint((uint32_t(target.height()) + renderGroupHeight_ - 1) / renderGroupHeight_), 1);
     glEndQuery(GL_TIME_ELAPSED);

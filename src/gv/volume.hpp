@@ -133,6 +133,11 @@ struct RenderOptions {
     // the same bricks, nothing hidden asked for. Off: the first missing region only, less
     // production per progressive frame in motion (docs/performance.md, "Asking ahead").
     bool askAhead = true;
+    // The compute renderer first marches one wide cone per 8x8 pixels through the empty space in
+    // front (glsl/gv/beam.comp), and the pixels' rays start where it found something: the same
+    // image, without every ray descending the tree through that space. Renders with a hook's
+    // cone (ShadingDesc::hookAperture) go without.
+    bool beamPrepass = true;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 
@@ -383,6 +388,9 @@ private:
     // which it uses: destroyed before them).
     std::unique_ptr<PlanExecutor> executor_;
     gl::Buffer renderStats_;
+    const gl::Program* beamProgram_ = nullptr;  // beam.comp (RenderOptions::beamPrepass)
+    gl::Texture beamStarts_;                     // its output: one start per GV_BEAM_TILE^2 pixels
+    bool beamApplies(const RenderOptions& options) const;
     ShadingDesc shading_;
     uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;
     Traversal traversal_ = Traversal::Restart;

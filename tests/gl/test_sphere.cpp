@@ -364,7 +364,13 @@ TEST_CASE("sphere: depth output and an input depth texture follow GL window-spac
 
 TEST_CASE("sphere: time budget cancels what does not fit, clear cache rebuilds the same image") {
     GV_REQUIRE_CONTEXT();
-    gv::Volume volume(treeDesc(), cpuSphere());
+    // Buffer brick storage, so that the same bricks give the same image to the bit. In an atlas,
+    // a brick's texture coordinates round by where its slot lies, and which slot a brick gets
+    // depends on which ray's request won the race (its distance orders the requests): 1/255 at
+    // one pixel of this 64^2 image in about half the runs.
+    gv::VolumeDesc desc = treeDesc();
+    desc.tree.brickStorage = gv::BrickStorage::Buffer;
+    gv::Volume volume(desc, cpuSphere());
     gv::RenderTarget target(64, 64);
     gv::RenderOptions budget;
     budget.mode = gv::RenderMode::TimeBudget;

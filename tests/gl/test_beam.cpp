@@ -1,0 +1,145 @@
+// The compute renderer's beam pre-pass (RenderOptions::beamPrepass, glsl/gv/beam.comp): each
+// tile's rays start past the empty space that one wide cone per tile found in front of them.
+// It must change nothing but where the rays start: every image here, beam on and beam off, is the
+// same to the bit (colour and depth), over views that stress the tile's cone: inside the cube,
+// orthographic, a viewport of partial tiles, a coarser and a finer level of detail, wide cones,
+// clip planes, a fuzzy volume. And it must save descents, or it is not worth its pass.
+#include "common/gl_fixture.hpp"
+#include "common/sphere_scene.hpp"
+
+#include "gv/image.hpp"
+#include "gv/volume.hpp"
+
+#include "scenes/hypertexture.hpp"
+
+#include <doctest/doctest.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <memory>
+#include <utility>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct BeamCase {
+    std::string name;
+    gv::Camera camera;
+    int width = 256, height = 256;
+    gv::RenderOptions options;  // beamPrepass is set by the check
+};
+
+struct BeamOutcome {
+    int colourDiff = 0, depthDiffPixels = 0;
+    double descentsWith = 0.0, descentsWithout = 0.0;
+    bool converged = false;
+};
+
+// Converges the view (quality rounds, beam on), then renders the frozen cache with the beam on
+// and off and compares both images and both depth images.
+BeamOutcome compareBeam(gv::Volume& volume, const BeamCase& c) {
+    gv::RenderTarget target(c.width, c.height);
+    gv::RenderOptions q = c.options;
+    q.mode = gv::RenderMode::Quality;
+    q.maxQualityRounds = 200;
+    BeamOutcome out;
+    out.converged = volume.renderFrame(c.camera, target, q).converged;
+    gv::RenderOptions frozen = c.options;
+    frozen.freezeCache = true;
+    frozen.collectRenderStats = true;
+    frozen.beamPrepass = true;
+    out.descentsWith = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
+    const gv::Image colourWith = gv::readTexture(target.color);
+    const std::vector<float> depthWith = gvexample::readDepth(target.depth);
+    frozen.beamPrepass = false;
+    out.descentsWithout = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
+    const gv::Image colourWithout = gv::readTexture(target.color);
+    const std::vector<float> depthWithout = gvexample::readDepth(target.depth);
+    out.colourDiff = gv::compareImages(colourWith, colourWithout).maxAbs;
+    for (size_t i = 0; i < depthWith.size(); ++i)
+        if (depthWith[i] != depthWithout[i]) ++out.depthDiffPixels;
+    return out;
+}
+
+BeamCase makeCase(std::string name, const gv::Camera& camera, int width = 256, int height = 256) {
+    BeamCase c;
+    c.name = std::move(name);
+    c.camera = camera;
+    c.width = width;
+    c.height = height;
+    return c;
+}
+
+gv::Camera lookFrom(glm::vec3 eye, glm::vec3 at, float fovDegrees, float aspect) {
+    gv::Camera c;
+    c.view = glm::lookAt(eye, at, glm::vec3(0.0f, 1.0f, 0.0f));
+    c.projection = glm::perspective(glm::radians(fovDegrees), aspect, 0.01f, 100.0f);
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("beam pre-pass: the same sphere images to the bit, with fewer descents") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(gvtest::atUserSize(gvtest::treeDesc(10)), gvtest::gpuSphere());
+    std::vector<BeamCase> cases;
+    cases.push_back(makeCase("orbit 512^2", gvtest::camera(30.0f, 20.0f), 512, 512));
+    cases.push_back(makeCase("partial tiles 301x203", gvtest::camera(-50.0f, 35.0f), 301, 203));
+    {
+        BeamCase c = makeCase("inside the cube, near the surface", lookFrom({0.9f, 0.8f, 0.95f}, {0.5f, 0.5f, 0.5f}, 70.0f, 1.0f));
+        cases.push_back(c);
+    }
+    {
+        BeamCase c = makeCase("orthographic", gvtest::camera(75.0f, -10.0f));
+        c.camera.projection = glm::ortho(-0.9f, 0.9f, -0.9f, 0.9f, 0.1f, 10.0f);
+        cases.push_back(c);
+    }
+    {
+        BeamCase c = makeCase("far away: the cube within a tile", lookFrom({0.5f, 0.5f, 60.0f}, {0.5f, 0.5f, 0.5f}, 40.0f, 1.0f));
+        cases.push_back(c);
+    }
+    {
+        BeamCase c = makeCase("lod bias +1.5 (finer levels)", gvtest::camera(10.0f, 60.0f));
+        c.options.lodBias = 1.5f;
+        cases.push_back(c);
+    }
+    {
+        BeamCase c = makeCase("aperture 6 (wide cones, coarse levels)", gvtest::camera(200.0f, 5.0f));
+        c.options.apertureScale = 6.0f;
+        cases.push_back(c);
+    }
+    {
+        BeamCase c = makeCase("clip planes", gvtest::camera(120.0f, 25.0f));
+        c.options.clipPlanes = {glm::vec4(1.0f, 0.0f, 0.0f, 0.55f), glm::vec4(0.0f, -1.0f, 0.0f, -0.3f)};
+        cases.push_back(c);
+    }
+    for (const BeamCase& c : cases) {
+        CAPTURE(c.name);
+        const BeamOutcome o = compareBeam(volume, c);
+        MESSAGE(c.name << ": descents per ray " << o.descentsWithout << " without the beam, " << o.descentsWith << " with it");
+        CHECK(o.converged);
+        CHECK(o.colourDiff == 0);
+        CHECK(o.depthDiffPixels == 0);
+        CHECK(o.descentsWith <= o.descentsWithout);
+    }
+    // Where the rays cross much empty space before the sphere, the pass must save a good part of
+    // their descents (measured: 13.2 -> 9.5 per ray at 256^2 on the orbit view).
+    const BeamOutcome orbit = compareBeam(volume, cases.front());
+    CHECK(orbit.descentsWith < 0.85 * orbit.descentsWithout);
+}
+
+TEST_CASE("beam pre-pass: the same fuzzy hypertexture image to the bit") {
+    GV_REQUIRE_CONTEXT();
+    gvexample::HypertextureParams ht;
+    gv::VolumeDesc d = gvtest::treeDesc(5);
+    d.tree.brickPoolBytes = 128u << 20;
+    gv::Volume volume(d, std::make_shared<gvexample::HypertextureGpuProducer>(ht));
+    const BeamOutcome o = compareBeam(volume, makeCase("hypertexture", gvtest::camera(40.0f, 15.0f)));
+    MESSAGE("hypertexture: descents per ray " << o.descentsWithout << " without the beam, " << o.descentsWith << " with it");
+    CHECK(o.converged);
+    CHECK(o.colourDiff == 0);
+    CHECK(o.depthDiffPixels == 0);
+    CHECK(o.descentsWith <= o.descentsWithout);
+}
