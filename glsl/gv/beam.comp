@@ -83,6 +83,16 @@ void main() {
 
     float t = 0.0;
     float start = 0.0;             // the tile's rays may start here (0: where they would)
+    // Each corner moves on a line of its own, o + d t: what a descent found for it holds until
+    // the corner leaves that node (cornerUntil), for every step whose level is not coarser than
+    // the node's (cornerLevel). Only corners that left their node descend again. 3e38: outside
+    // the cube for good.
+    float cornerUntil[8];
+    uint cornerLevel[8];
+    for (uint k = 0u; k < 8u; ++k) {
+        cornerUntil[k] = -1.0;
+        cornerLevel[k] = 0u;
+    }
     for (uint step = 0u; step < GV_BEAM_MAX_STEPS; ++step) {
         float radius = a + b * t;
         float diameter = max((widestCone.x + widestCone.y * t) * gv_aperture_scale, 1e-7);
@@ -98,29 +108,34 @@ void main() {
                                          exp2((gv_lod_bias - boundF) * logN) / float(GV_BRICK_SIZE)));
         bool empty = true;
         bool behind = true;        // every corner has left the cube, or never meets it
-        for (uint k = 0u; k < 8u && empty; ++k) {
-            vec3 s = vec3((k & 1u) != 0u ? 1.0 : -1.0, (k & 2u) != 0u ? 1.0 : -1.0, (k & 4u) != 0u ? 1.0 : -1.0);
-            vec3 o = origin + s * a;
-            vec3 d = dir + s * b;
-            d = mix(d, vec3(1e-8), lessThan(abs(d), vec3(1e-8)));
-            vec3 q = o + d * t;
-            if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(1.0)))) {
-                // Outside the tree nothing is: empty until the corner enters the cube.
-                vec2 span = gv_unit_cube_span(o, 1.0 / d);
-                if (span.x < span.y && span.y > t) {
-                    if (span.x <= t) { empty = false; break; }  // on the face: decided next to it
-                    until = min(until, span.x);
-                    behind = false;
+        for (uint k = 0u; k < 8u; ++k) {
+            if (cornerUntil[k] <= t || cornerLevel[k] > bound) {
+                vec3 s = vec3((k & 1u) != 0u ? 1.0 : -1.0, (k & 2u) != 0u ? 1.0 : -1.0, (k & 4u) != 0u ? 1.0 : -1.0);
+                vec3 o = origin + s * a;
+                vec3 d = dir + s * b;
+                d = mix(d, vec3(1e-8), lessThan(abs(d), vec3(1e-8)));
+                vec3 q = o + d * t;
+                cornerLevel[k] = 0u;
+                if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(1.0)))) {
+                    // Outside the tree nothing is: empty until the corner enters the cube.
+                    vec2 span = gv_unit_cube_span(o, 1.0 / d);
+                    cornerUntil[k] = 3.0e38;
+                    if (span.x < span.y && span.y > t) {
+                        if (span.x <= t) { empty = false; break; }  // on the face: decided next to it
+                        cornerUntil[k] = span.x;
+                    }
+                } else {
+                    GvDescent n = gv_descend(q, bound, t, false);
+                    if ((n.words.x & GV_NODE_CONSTANT_BIT) == 0u || gv_constant_value(n.words.y).a > 0.0) {
+                        empty = false;
+                        break;
+                    }
+                    cornerUntil[k] = gv_beam_exit_(o, d, n.boxMin, n.boxSize);
+                    cornerLevel[k] = n.level;
                 }
-                continue;
             }
-            behind = false;
-            GvDescent n = gv_descend(q, bound, t, false);
-            if ((n.words.x & GV_NODE_CONSTANT_BIT) == 0u || gv_constant_value(n.words.y).a > 0.0) {
-                empty = false;
-                break;
-            }
-            until = min(until, gv_beam_exit_(o, d, n.boxMin, n.boxSize));
+            behind = behind && cornerUntil[k] >= 1.0e30;
+            until = min(until, cornerUntil[k]);
         }
         if (!empty) break;
         if (behind) {              // the box has left the tree for good: nothing to march
