@@ -528,7 +528,9 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)},
                          {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
-                         {"rounds to converge", std::to_string(conv.rounds)}, {"converge ms", fmt(convergeMs, 1)},
+                         {"rounds to converge", std::to_string(conv.rounds) + " (" + std::to_string(conv.coarseRounds) + " coarse, " +
+                                                    std::to_string(conv.partialRounds) + " partial)"},
+                         {"converge ms", fmt(convergeMs, 1)},
                          {"bricks", std::to_string(conv.slotsUsed)},
                          {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
                                            std::to_string(volume.layout().brickCount)},
@@ -554,6 +556,23 @@ int main(int argc, char** argv) {
                              {"bricks", std::to_string(f.slotsUsed)},
                              {"asking ahead saves", fmt(ms / convergeMs, 2) + "x the time, " +
                                                         std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds"},
+                             {"converged", f.converged ? "yes" : "no"}}});
+            }
+
+            // And with every quality round rendering the whole target (RenderOptions::coarseFirst
+            // and redoTiles off): what the coarse image and the partial rounds save.
+            {
+                gv::Volume whole(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                gv::RenderOptions options = qualityOptions();
+                options.coarseFirst = false;
+                options.redoTiles = false;
+                const double start = nowMs();
+                const gv::FrameStats f = whole.renderFrame(cam, target, options);
+                const double ms = nowMs() - start;
+                report.add({"sphere " + std::string(size.name), "converge from empty, every round whole (coarseFirst, redoTiles off)",
+                            {{"rounds to converge", std::to_string(f.rounds)}, {"converge ms", fmt(ms, 1)},
+                             {"bricks", std::to_string(f.slotsUsed)},
+                             {"coarse first + partial rounds save", fmt(ms / convergeMs, 2) + "x the time"},
                              {"converged", f.converged ? "yes" : "no"}}});
             }
 

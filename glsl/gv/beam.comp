@@ -28,6 +28,7 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(r32f, binding = GV_IMAGE_BEAM) uniform writeonly image2D gv_out_beam;
+layout(r32ui, binding = GV_IMAGE_TILE_ROUNDS) uniform readonly uimage2D gv_tile_rounds;  // render.comp's
 
 // Origin and unit direction of the ray through a pixel centre, as gv_pixel_ray makes it.
 void gv_beam_line_(vec2 pixel, out vec3 origin, out vec3 dir, out vec2 cone) {
@@ -56,6 +57,8 @@ void main() {
     ivec2 tile = ivec2(gl_GlobalInvocationID.xy);
     ivec2 tiles = (ivec2(gv_viewport.xy) + int(GV_BEAM_TILE) - 1) / int(GV_BEAM_TILE);
     if (any(greaterThanEqual(tile, tiles))) return;
+    // A partial round draws only the tiles whose rays met missing data in the last round.
+    if ((gv_flags & GV_FRAME_FLAG_REDO_TILES) != 0u && imageLoad(gv_tile_rounds, tile).r != gv_frame - 1u) return;
     // The tile's first and last pixel centres (the last tile of a row or column may be partial).
     vec2 first = vec2(tile * int(GV_BEAM_TILE)) + 0.5;
     vec2 last = min(first + float(GV_BEAM_TILE - 1u), gv_viewport.xy - 0.5);

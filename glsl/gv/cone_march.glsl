@@ -45,6 +45,7 @@ struct GvMarchResult {
     uint steps;         // samples taken (for statistics / heat maps)
     uint visits;        // node descents (each walks root -> node, or parent -> node: GV_PARENT_RESTART)
     uint nodeVisits;    // nodes those descents passed through (each read once, the last one twice)
+    bool incomplete;    // the ray met data missing at the level it wanted (asked for or not)
 };
 
 #ifdef GV_TRANSFER_FUNCTION
@@ -264,6 +265,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
     r.steps = 0u;
     r.visits = 0u;
     r.nodeVisits = 0u;
+    r.incomplete = false;
     // A shader compiled with another volume's defines (or an older set), or drawn while another
     // volume's pools are bound, would read them with the wrong layout or shading: it draws
     // nothing and leaves its hash (never 0, which means "none") for the volume, whose next pass
@@ -328,6 +330,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
         r.nodeVisits += d.level + 1u;
 #endif
         if (d.incomplete) {
+            r.incomplete = true;
             ask = false;
             askAhead = askAhead && (d.slot != 0u || (d.words.x & GV_NODE_CONSTANT_BIT) != 0u);
         }
@@ -412,8 +415,10 @@ GvMarchResult gv_cone_march(GvRay ray) {
     }
 #ifndef GV_NO_FEEDBACK
     if (visit >= kMaxNodes && t < ray.tMax && !gv_stop(r) &&
-        (gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u)
+        (gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) == 0u) {
         atomicAdd(gv_requests[GV_REQUEST_TRUNCATED_WORD], 1u);
+        r.incomplete = true;
+    }
 #endif
     GV_BOUNDS_FLUSH_  // the checks of this ray's descents and samples (gv/bounds.glsl)
     return r;

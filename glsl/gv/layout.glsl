@@ -166,6 +166,8 @@ GV_CONST GV_FRAME_FLAG_INPUT_NEAR_DEPTH = 4u; // start rays at the input near-de
 GV_CONST GV_FRAME_FLAG_CLOSED = 8u;     // no frame open (after endFrame or renderFrame, before the first beginFrame): no feedback, and each ray made counts itself
 GV_CONST GV_FRAME_FLAG_NO_ASK_AHEAD = 16u; // rays ask for the first missing region they meet only (RenderOptions::askAhead off)
 GV_CONST GV_FRAME_FLAG_BEAM = 32u;      // the compute renderer's rays start at their tile's beam start (GV_IMAGE_BEAM)
+GV_CONST GV_FRAME_FLAG_TRACK_TILES = 64u; // render.comp writes the frame into GV_IMAGE_TILE_ROUNDS where a ray met missing data
+GV_CONST GV_FRAME_FLAG_REDO_TILES = 128u; // render.comp and beam.comp draw only tiles whose rays met missing data in the last round
 GV_CONST GV_MAX_CLIP_PLANES = 6u;       // GvFrame.gv_clip_planes (RenderOptions::clipPlanes)
 
 // ---- bindings -------------------------------------------------------------------------------
@@ -185,6 +187,7 @@ GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
 GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;
 GV_CONST GV_IMAGE_BEAM = 2u;            // R32F, one texel per GV_BEAM_TILE^2 pixels: where the tile's rays may start (beam.comp)
+GV_CONST GV_IMAGE_TILE_ROUNDS = 3u;     // R32UI, one texel per GV_BEAM_TILE^2 pixels: the last frame a ray there met missing data
 GV_CONST GV_BEAM_TILE = 4u;             // pixels per side of a beam pre-pass tile
 GV_CONST GV_BEAM_MAX_STEPS = 64u;       // bound on a beam's steps (the tile's rays start at the last empty one found)
 GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input depth

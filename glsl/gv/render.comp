@@ -17,6 +17,9 @@ layout(r32f, binding = GV_IMAGE_DEPTH) uniform writeonly image2D gv_out_depth;
 layout(binding = GV_TEXTURE_INPUT_DEPTH) uniform sampler2D gv_in_depth;
 layout(binding = GV_TEXTURE_INPUT_NEAR_DEPTH) uniform sampler2D gv_in_near_depth;
 layout(r32f, binding = GV_IMAGE_BEAM) uniform readonly image2D gv_in_beam;  // beam.comp's starts
+// Per tile of GV_BEAM_TILE^2 pixels, the last frame where one of its rays met missing data
+// (GV_FRAME_FLAG_TRACK_TILES writes it; GV_FRAME_FLAG_REDO_TILES draws only those of the last round).
+layout(r32ui, binding = GV_IMAGE_TILE_ROUNDS) uniform coherent uimage2D gv_tile_rounds;
 #ifdef GV_RENDER_STATS
 layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv_render_stats[]; };
 #endif
@@ -44,6 +47,13 @@ void main() {
         return;
     }
 #endif
+    ivec2 tile = pixel / int(GV_BEAM_TILE);
+    if ((gv_flags & GV_FRAME_FLAG_REDO_TILES) != 0u) {
+        // The tile's rays had all they wanted in the last round: so they have now, and its
+        // pixels stay. gv_frame: a ray of the tile that ran before this one wrote it already.
+        uint last = imageLoad(gv_tile_rounds, tile).r;
+        if (last != gv_frame - 1u && last != gv_frame) return;
+    }
     vec2 centre = vec2(pixel) + 0.5;
     GvRay ray = gv_pixel_ray(centre);
     // An OpenGL depth buffer ends the ray: opaque geometry hides what lies behind it.
@@ -57,7 +67,7 @@ void main() {
     // the empty nodes in front, which their march would have skipped one by one.
     bool inVolume = ray.tMin < ray.tMax;
     if ((gv_flags & GV_FRAME_FLAG_BEAM) != 0u)
-        ray.tMin = max(ray.tMin, imageLoad(gv_in_beam, pixel / int(GV_BEAM_TILE)).r);
+        ray.tMin = max(ray.tMin, imageLoad(gv_in_beam, tile).r);
 
     GvMarchResult r;
     r.color = vec4(0.0);
@@ -65,7 +75,9 @@ void main() {
     r.steps = 0u;
     r.visits = 0u;
     r.nodeVisits = 0u;
+    r.incomplete = false;
     if (ray.tMin < ray.tMax) r = gv_cone_march(ray);
+    if ((gv_flags & GV_FRAME_FLAG_TRACK_TILES) != 0u && r.incomplete) imageStore(gv_tile_rounds, tile, uvec4(gv_frame));
 #ifdef GV_RENDER_STATS
     if (inVolume) {  // rays the beam sent past the volume count, with nothing marched
         atomicAdd(gv_render_stats[0], 1u);

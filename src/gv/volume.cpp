@@ -607,6 +607,15 @@ void checkRenderOptions(const RenderOptions& options) {
 
 } // namespace
 
+// Coarse rounds read no depth inputs (their texels are the target's) and need the default cone,
+// which apertureScale scales (a hook's own cone may ignore it); a target of a few coarse pixels
+// gains nothing.
+bool Volume::coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const {
+    return options.mode == RenderMode::Quality && options.coarseFirst && !options.inputDepth && !options.inputNearDepth &&
+           !options.freezeCache && !shading_.hookAperture && target.width() >= 8 * kCoarseFactor &&
+           target.height() >= 8 * kCoarseFactor && options.maxQualityRounds >= 2;
+}
+
 FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const RenderOptions& options) {
     if (externalFrameOpen_)
         throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
@@ -615,12 +624,57 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     FrameStats stats;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     const uint32_t rounds = options.mode == RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
-    for (uint32_t round = 0; round < rounds; ++round) {
+    uint32_t round = 0;
+    // Quality mode converges a coarse image first (RenderOptions::coarseFirst): a pixel of it
+    // covers kCoarseFactor^2 of the target's, and its cones are the target's pixel footprints
+    // (apertureScale / kCoarseFactor), so its rays ask for the levels the target's rays want,
+    // for a sixteenth of the rays per round. The target's rounds then ask only for what the
+    // coarse rays passed between (a half-size step between the two measured no faster).
+    if (coarseFirstApplies(options, target)) {
+        const int w = (target.width() + kCoarseFactor - 1) / kCoarseFactor,
+                  h = (target.height() + kCoarseFactor - 1) / kCoarseFactor;
+        if (!coarseTarget_ || coarseTarget_->width() != w || coarseTarget_->height() != h)
+            coarseTarget_ = std::make_unique<RenderTarget>(w, h);
+        RenderOptions coarse = options;
+        coarse.apertureScale = options.apertureScale / float(kCoarseFactor);
+        coarse.collectRenderStats = false;
+        while (round + 1 < rounds) {  // at least one round is left for the target
+            ++frame_;
+            const double renderStart = nowMs();
+            render(camera, *coarseTarget_, coarse, maxDepth, stats, 0u);
+            stats.renderMs += nowMs() - renderStart;
+            ++stats.coarseRounds;
+            ++round;
+            if (!feedbackRound(coarse, stats)) break;
+        }
+        stats.converged = false;  // said of the coarse image: the target's rounds say it again
+    }
+    // The target's rounds. In quality mode a pixel whose ray met nothing missing asks for
+    // nothing in the next round either (production only adds; what a round uses is stamped and
+    // kept), so a round after one that produced renders only the tiles (GV_BEAM_TILE^2 pixels)
+    // where some ray met missing data (GV_FRAME_FLAG_REDO_TILES); the others keep their pixels.
+    // Convergence is said by a whole render that asks for nothing: a partial round that asks
+    // for nothing is followed by a whole one.
+    bool partial = false;
+    const bool tracksTiles = options.mode == RenderMode::Quality && options.redoTiles && !options.freezeCache;
+    for (; round < rounds; ++round) {
         ++frame_;
         const double renderStart = nowMs();
-        render(camera, target, options, maxDepth, stats);
+        render(camera, target, options, maxDepth, stats,
+               (tracksTiles ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (partial ? GV_FRAME_FLAG_REDO_TILES : 0u));
         stats.renderMs += nowMs() - renderStart;
-        if (!feedbackRound(options, stats)) break;
+        if (partial) ++stats.partialRounds;
+        const bool more = feedbackRound(options, stats);
+        if (!more) {
+            // A partial round that asked for nothing (and could serve, so not starved): the
+            // whole image says whether it is converged.
+            if (partial && stats.converged && round + 1 < rounds) {
+                partial = false;
+                continue;
+            }
+            break;
+        }
+        partial = tracksTiles;
     }
     reportOutsideRays(stats);
     stats.tilesUsed = cache_->stats().tilesUsed;
@@ -638,7 +692,7 @@ void Volume::beginFrame(const Camera& camera, int width, int height, const Rende
     externalStart_ = nowMs();
     ++frame_;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
-    beginFrameBlock(camera, width, height, options, maxDepth);
+    beginFrameBlock(camera, width, height, options, maxDepth, 0u);
     externalFrameOpen_ = true;
 }
 
@@ -820,7 +874,7 @@ void Volume::reportOutsideRays(FrameStats& stats) {
 // Writes the frame block for a camera and a viewport, resets the request buffer and binds the
 // pools: what any pass that runs the GLSL library needs, the library's own or the user's.
 void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
-                             uint32_t maxDepth) {
+                             uint32_t maxDepth, uint32_t passFlags) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     // For the world-space shading of a model that stretches an axis (GV_STRETCHED_MODEL):
@@ -842,7 +896,7 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
               (options.inputNearDepth ? GV_FRAME_FLAG_INPUT_NEAR_DEPTH : 0u) |
               (options.freezeCache ? GV_FRAME_FLAG_NO_FEEDBACK : 0u) |
               (options.askAhead ? 0u : GV_FRAME_FLAG_NO_ASK_AHEAD) |
-              (beamApplies(options) ? GV_FRAME_FLAG_BEAM : 0u);  // read by render.comp only
+              (beamApplies(options) ? GV_FRAME_FLAG_BEAM : 0u) | passFlags;  // these two read by render.comp only
     u.opacityThreshold = options.opacityThreshold;
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
@@ -894,8 +948,8 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
 }
 
 void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
-                    FrameStats& stats) {
-    beginFrameBlock(camera, target.width(), target.height(), options, maxDepth);
+                    FrameStats& stats, uint32_t passFlags) {
+    beginFrameBlock(camera, target.width(), target.height(), options, maxDepth, passFlags);
     // The renderer in variants made when first needed, so that what a render does not use is
     // compiled out (on llvmpipe, unused code behind a uniform branch still cost 12 %): with
     // statistics, lit in world space for a model that stretches an axis (GV_STRETCHED_MODEL),
@@ -921,11 +975,19 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     target.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
     if (options.inputDepth) options.inputDepth->bindUnit(GV_TEXTURE_INPUT_DEPTH);
     if (options.inputNearDepth) options.inputNearDepth->bindUnit(GV_TEXTURE_INPUT_NEAR_DEPTH);
+    const int tilesX = int((uint32_t(target.width()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE),
+              tilesY = int((uint32_t(target.height()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE);
+    if (passFlags & (GV_FRAME_FLAG_TRACK_TILES | GV_FRAME_FLAG_REDO_TILES)) {
+        if (tileRounds_.width() != tilesX || tileRounds_.height() != tilesY) {
+            tileRounds_ = gl::Texture({GL_TEXTURE_2D, GL_R32UI, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-tile-rounds"});
+            const GLuint zero = 0;
+            glClearTexImage(tileRounds_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+        }
+        tileRounds_.bindImage(GV_IMAGE_TILE_ROUNDS, GL_READ_WRITE);
+    }
     if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);  // the beam pre-pass included: it is the render's
     if (beamApplies(options)) {
-        const int tilesX = int((uint32_t(target.width()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE),
-                  tilesY = int((uint32_t(target.height()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE);
         if (beamStarts_.width() != tilesX || beamStarts_.height() != tilesY)
             beamStarts_ = gl::Texture({GL_TEXTURE_2D, GL_R32F, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-beam-starts"});
         if (!beamProgram_) beamProgram_ = &programs_.compute("gv/beam.comp", renderDefines());

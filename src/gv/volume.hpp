@@ -138,6 +138,16 @@ struct RenderOptions {
     // image, without every ray descending the tree through that space. Renders with a hook's
     // cone (ShadingDesc::hookAperture) go without.
     bool beamPrepass = true;
+    // Quality mode first converges an image of a quarter of the target's width and height whose
+    // rays ask for the levels the target's pixels want, then renders the target until it asks
+    // for nothing more (FrameStats::coarseRounds): the same data, most rounds at a sixteenth of
+    // the rays. Off, or left out by renders with depth inputs or a hook's own cone, every round
+    // renders the target.
+    bool coarseFirst = true;
+    // Quality mode renders again, after a round that produced, only the tiles of 4x4 pixels where
+    // a ray met missing data (FrameStats::partialRounds); the others keep their pixels, and a
+    // whole render ends the frame. Off: every round renders every pixel.
+    bool redoTiles = true;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 
@@ -153,6 +163,8 @@ public:
 struct FrameStats {
     uint32_t frame = 0;          // frame number of the last round
     uint32_t rounds = 0;         // render passes this call made
+    uint32_t coarseRounds = 0;   // of which at the coarse size (RenderOptions::coarseFirst)
+    uint32_t partialRounds = 0;  // and of the target's, those that rendered only tiles with missing data (redoTiles)
     bool converged = false;      // the last render asked for nothing (and no ray gave up)
     // The last round could serve nothing: every request starved because the pools are full of
     // what this view uses. More rounds cannot help; the view needs a larger cache (the volume
@@ -363,9 +375,11 @@ public:
     uint32_t lastUsedFrame(TileId tile) const;
 
 private:
+    // passFlags: GV_FRAME_FLAG_TRACK_TILES / GV_FRAME_FLAG_REDO_TILES of a quality round.
     void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
-                FrameStats& stats);
-    void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth);
+                FrameStats& stats, uint32_t passFlags);
+    void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth,
+                         uint32_t passFlags);
     void finishFeedback(FrameStats& stats, const char* what);
     bool feedbackRound(const RenderOptions& options, FrameStats& stats);
     bool externalFrameOpen_ = false;
@@ -391,6 +405,10 @@ private:
     const gl::Program* beamProgram_ = nullptr;  // beam.comp (RenderOptions::beamPrepass)
     gl::Texture beamStarts_;                     // its output: one start per GV_BEAM_TILE^2 pixels
     bool beamApplies(const RenderOptions& options) const;
+    static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis 
+    std::unique_ptr<RenderTarget> coarseTarget_;
+    gl::Texture tileRounds_;  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data
+    bool coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const;
     ShadingDesc shading_;
     uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;
     Traversal traversal_ = Traversal::Restart;

@@ -143,3 +143,38 @@ TEST_CASE("beam pre-pass: the same fuzzy hypertexture image to the bit") {
     CHECK(o.depthDiffPixels == 0);
     CHECK(o.descentsWith <= o.descentsWithout);
 }
+
+TEST_CASE("quality rounds: the coarse first image and the partial rounds converge to the image of whole rounds") {
+    GV_REQUIRE_CONTEXT();
+    // Buffer bricks: in an atlas a brick's rounding depends on its slot, and the slots differ
+    // between the two ways of converging.
+    gv::VolumeDesc d = gvtest::treeDesc(10);
+    d.tree.brickPoolBytes = 96u << 20;  // within llvmpipe's 128 MiB storage blocks
+    d.tree.brickStorage = gv::BrickStorage::Buffer;
+    const gv::Camera cam = gvtest::camera(30.0f, 20.0f);
+    gv::RenderTarget target(256, 256);
+    gv::FrameStats fast, whole;
+    gv::Volume fastVolume(d, gvtest::gpuSphere());
+    const gv::Image fastImage = gvtest::renderImage(fastVolume, target, cam, gvtest::quality(), &fast);
+    gv::RenderOptions wholeRounds = gvtest::quality();
+    wholeRounds.coarseFirst = false;
+    wholeRounds.redoTiles = false;
+    gv::Volume wholeVolume(d, gvtest::gpuSphere());
+    const gv::Image wholeImage = gvtest::renderImage(wholeVolume, target, cam, wholeRounds, &whole);
+    const gv::ImageDiff diff = gv::compareImages(fastImage, wholeImage);
+    MESSAGE("coarse first + partial rounds: " << fast.rounds << " rounds (" << fast.coarseRounds << " coarse, " << fast.partialRounds
+                                              << " partial), " << fast.slotsUsed << " bricks; whole rounds: " << whole.rounds
+                                              << " rounds, " << whole.slotsUsed << " bricks; images: max " << diff.maxAbs << ", "
+                                              << diff.differingPixels << " pixels differ");
+    CHECK(fast.converged);
+    CHECK(whole.converged);
+    CHECK(fast.coarseRounds > 0);
+    CHECK(fast.partialRounds > 0);
+    CHECK(diff.maxAbs == 0);
+    CHECK(fast.slotsUsed <= whole.slotsUsed + whole.slotsUsed / 50);
+    // The last round renders the whole target and asks for nothing: nothing more to ask for.
+    gv::RenderOptions again;
+    again.collectRenderStats = true;
+    const gv::FrameStats next = fastVolume.renderFrame(cam, target, again);
+    CHECK(next.requests == 0);
+}

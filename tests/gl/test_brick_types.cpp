@@ -254,6 +254,9 @@ TEST_CASE("brick types: a hook that marches every brick as voxels draws what the
     const gv::Camera cam = gvtest::camera(30.0f, 20.0f);
     const auto render = [&](bool hook) {
         gv::VolumeDesc d = gvtest::treeDesc(6);
+        // Buffer bricks: in an atlas a brick's rounding depends on its slot, and which slot it
+        // gets on which ray's request wins the race (1/255 at one pixel now and then).
+        d.tree.brickStorage = gv::BrickStorage::Buffer;
         if (hook) {
             d.shading.hookGlsl = R"(
 void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegment b, inout vec3 lastNormal) {

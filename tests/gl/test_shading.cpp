@@ -225,7 +225,11 @@ float gv_cone_diameter(GvRay ray, float t) {
         }
         gv::Volume volume(d, std::make_shared<gvexample::SphereGpuProducer>());
         gv::RenderTarget target(64, 64);
-        stats = volume.renderFrame(camera(), target, quality());
+        // A hook's own cone goes without the coarse first image (RenderOptions::coarseFirst): so
+        // does the plain render here, converging the same way.
+        gv::RenderOptions options = quality();
+        options.coarseFirst = false;
+        stats = volume.renderFrame(camera(), target, options);
         CHECK(stats.converged);
         return gv::readTexture(target.color);
     };

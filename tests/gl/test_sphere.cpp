@@ -118,6 +118,9 @@ TEST_CASE("sphere: descents restarted from the left node's parent visit fewer no
     const gv::Traversal traversals[2] = {gv::Traversal::Restart, gv::Traversal::ParentRestart};
     for (int i = 0; i < 2; ++i) {
         gv::VolumeDesc d = treeDesc();
+        // Buffer bricks: in an atlas a brick's rounding depends on its slot, and which slot it
+        // gets on which ray's request wins the race (1/255 at one pixel now and then).
+        d.tree.brickStorage = gv::BrickStorage::Buffer;
         d.traversal = traversals[i];
         gv::Volume volume(d, gpuSphere());
         images[i] = renderImage(volume, target, camera(), quality(), &converge[i]);
@@ -258,17 +261,31 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
     // Rays ask ahead while the coarse levels show them nearly transparent (GV_ASK_AHEAD_OPACITY),
     // so the view converges in fewer rounds than one per missing region along grazing rays,
     // still with no hidden brick; asking for the first missing region only, it takes more.
+    // Counted with every round rendering the whole target (coarseFirst and redoTiles add rounds
+    // of their own, cheaper ones).
+    gv::RenderOptions wholeRounds = quality();
+    wholeRounds.coarseFirst = false;
+    wholeRounds.redoTiles = false;
+    gv::Volume askingAhead(treeDesc(), gpuSphere());
+    gv::FrameStats a;
+    renderImage(askingAhead, target, cam, wholeRounds, &a);
+    REQUIRE(a.converged);
     gv::Volume firstOnly(treeDesc(), gpuSphere());
-    gv::RenderOptions noAskAhead = quality();
+    gv::RenderOptions noAskAhead = wholeRounds;
     noAskAhead.askAhead = false;
     gv::FrameStats f;
     renderImage(firstOnly, target, cam, noAskAhead, &f);
     REQUIRE(f.converged);
-    MESSAGE("asking ahead: " << s.rounds << " rounds, " << s.slotsUsed << " bricks; first missing region only: " << f.rounds
-                             << " rounds, " << f.slotsUsed << " bricks");
-    CHECK(s.rounds <= 10);  // 8 measured, 14 without asking ahead
-    CHECK(s.rounds + 4 <= f.rounds);
-    CHECK(s.slotsUsed <= f.slotsUsed + f.slotsUsed / 50);  // the same bricks, within 2 %
+    MESSAGE("asking ahead: " << a.rounds << " rounds, " << a.slotsUsed << " bricks; first missing region only: " << f.rounds
+                             << " rounds, " << f.slotsUsed << " bricks; the defaults: " << s.rounds << " rounds (" << s.coarseRounds
+                             << " coarse, " << s.partialRounds << " partial), " << s.slotsUsed << " bricks");
+    CHECK(a.rounds <= 10);  // 8 measured, 14 without asking ahead
+    CHECK(a.rounds + 4 <= f.rounds);
+    CHECK(a.slotsUsed <= f.slotsUsed + f.slotsUsed / 50);  // the same bricks, within 2 %
+    // The coarse image and the partial rounds produce the same bricks, within 2 %.
+    CHECK(s.slotsUsed <= a.slotsUsed + a.slotsUsed / 50);
+    CHECK(s.coarseRounds > 0);
+    CHECK(s.partialRounds > 0);
 }
 
 TEST_CASE("sphere: a 64-brick cache runs 200 frames: starved counted, coarse but correct, no growth") {
