@@ -801,28 +801,35 @@ int main(int argc, char** argv) {
 
             // Fly-in to level 13, progressive: frame times while detail streams in.
             const uint32_t endLevel = 13;
-            gv::Volume fly(mandelbulbDesc(14), producer);
             const gvexample::ZoomPath path =
                 gvexample::makeZoomPath(mb, 30.0f, 20.0f, 3.2f, glm::vec3(0.47f, 0.56f, 0.52f), w, endLevel);
             const int flyFrames = quick ? 20 : 120;
-            double sum = 0.0, worst = 0.0, prodMs = 0.0;
-            uint64_t bricks = 0, starved = 0;
-            uint32_t deepest = 0;
-            for (int f = 0; f < flyFrames; ++f) {
-                const gv::FrameStats s = fly.renderFrame(path.camera(float(f) / float(flyFrames - 1), 1.0f), target, {});
-                sum += s.totalMs;
-                worst = std::max(worst, s.totalMs);
-                prodMs += s.productionMs;
-                bricks += s.bricksProduced;
-                starved += s.starved;
-                deepest = std::max(deepest, gvexample::deepestBrickLevel(fly));
+            // Progressive, then again on a fresh volume in time-budget mode (production stops at
+            // RenderOptions::productionBudgetMs, 8 ms): the worst frame the budget keeps.
+            for (const bool budgeted : {false, true}) {
+                gv::Volume fly(mandelbulbDesc(14), producer);
+                gv::RenderOptions flyOptions;
+                if (budgeted) flyOptions.mode = gv::RenderMode::TimeBudget;
+                double sum = 0.0, worst = 0.0, prodMs = 0.0;
+                uint64_t bricks = 0, starved = 0;
+                uint32_t deepest = 0;
+                for (int f = 0; f < flyFrames; ++f) {
+                    const gv::FrameStats s = fly.renderFrame(path.camera(float(f) / float(flyFrames - 1), 1.0f), target, flyOptions);
+                    sum += s.totalMs;
+                    worst = std::max(worst, s.totalMs);
+                    prodMs += s.productionMs;
+                    bricks += s.bricksProduced;
+                    starved += s.starved;
+                    deepest = std::max(deepest, gvexample::deepestBrickLevel(fly));
+                }
+                report.add({"mandelbulb " + name, "fly-in to level " + std::to_string(endLevel) + ", " + std::to_string(flyFrames) + " frames" +
+                                                      (budgeted ? ", time budget 8 ms" : ", progressive"),
+                            {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
+                             {"bricks/frame", fmt(double(bricks) / flyFrames, 0)},
+                             {"production ms/frame", fmt(prodMs / flyFrames, 2)},
+                             {"deepest level", std::to_string(deepest)}, {"starved", std::to_string(starved)},
+                             {"occupancy", std::to_string(fly.cache().stats().slotsUsed)}}});
             }
-            report.add({"mandelbulb " + name, "fly-in to level " + std::to_string(endLevel) + ", " + std::to_string(flyFrames) + " frames",
-                        {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
-                         {"bricks/frame", fmt(double(bricks) / flyFrames, 0)},
-                         {"production ms/frame", fmt(prodMs / flyFrames, 2)},
-                         {"deepest level", std::to_string(deepest)}, {"starved", std::to_string(starved)},
-                         {"occupancy", std::to_string(fly.cache().stats().slotsUsed)}}});
         }
 
         // Scaling: the same view at growing virtual resolution (B * 2^depth).
