@@ -388,6 +388,33 @@ void addBeamRow(Report& report, const std::string& section, gv::Volume& volume, 
     volume.renderFrame(cam, target, {});
 }
 
+ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames);
+
+// The brick occupancy bits (TreeDesc::brickOccupancy, buffer brick storage only): the same view
+// on two fresh volumes of `desc` in buffer storage, with and without the bits. Their converged
+// times, their convergence, and how far the images are apart (0: the bits only skip fetches of
+// zeros). The pool stays inside GL_MAX_SHADER_STORAGE_BLOCK_SIZE.
+void addOccupancyRow(Report& report, const std::string& section, gv::VolumeDesc desc, std::shared_ptr<const gv::Producer> producer,
+                     gv::RenderTarget& target, const gv::Camera& cam, int frames) {
+    GLint64 maxBlock = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
+    desc.tree.brickStorage = gv::BrickStorage::Buffer;
+    desc.tree.brickPoolBytes = std::min<size_t>(desc.tree.brickPoolBytes, size_t(maxBlock) - (1u << 20));
+    ConvergedView views[2];
+    gv::Image images[2];
+    for (int on = 0; on < 2; ++on) {
+        desc.tree.brickOccupancy = on == 1;
+        gv::Volume volume(desc, producer);
+        views[on] = measureConverged(volume, target, cam, frames);
+        images[on] = gv::readTexture(target.color);
+    }
+    report.add({section, "buffer bricks, brick occupancy bits on against off",
+                {{"ms on", fmt(views[1].time.ms, 3)}, {"ms off", fmt(views[0].time.ms, 3)}, {"timing", timingName(views[1].time)},
+                 {"bits speed-up", fmt(views[0].time.ms / views[1].time.ms, 2) + "x"},
+                 {"converge ms on / off", fmt(views[1].convergeMs, 1) + " / " + fmt(views[0].convergeMs, 1)},
+                 {"max diff", std::to_string(gv::compareImages(images[1], images[0]).maxAbs)}}});
+}
+
 ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames) {
     ConvergedView v;
     const double start = nowMs();
@@ -536,6 +563,9 @@ int main(int argc, char** argv) {
                                            std::to_string(volume.layout().brickCount)},
                          {"converged", conv.converged ? "yes" : "no"}}});
             addBeamRow(report, "sphere " + std::string(size.name), volume, target, cam, frames, view);
+            addOccupancyRow(report, "sphere " + std::string(size.name), benchDesc(10, poolMb),
+                            std::make_shared<gvexample::SphereGpuProducer>(), target, cam, frames);
+            volume.renderFrame(cam, target, {});  // the converged view's image again
             if (std::string(size.name) == "1920x1080" && !software) {
                 const double mrays = pixels / sparse.ms / 1e3;
                 report.targets.push_back({"converged opaque sphere at 1080p >= 1000 Mrays/s",
@@ -714,6 +744,8 @@ int main(int argc, char** argv) {
                          {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
                          {"converged", conv.converged ? "yes" : "no"}}});
             addBeamRow(report, "hypertexture " + name, volume, target, cam, frames, view);
+            addOccupancyRow(report, "hypertexture " + name, benchDesc(depth, poolMb), producer, target, cam, frames);
+            volume.renderFrame(cam, target, {});  // the converged view's image again
             gv::gl::ShaderAssembler htAssembler;
             htAssembler.addSearchPath(GV_BENCH_SOURCE_DIR);
             DenseBaseline htDense(htAssembler, *producer, denseRes);

@@ -25,6 +25,9 @@ layout(binding = GV_TEXTURE_ATLAS) uniform sampler3D gv_atlas[GV_CHANNEL_COUNT];
 #else
 layout(std430, binding = GV_BINDING_BRICKS) buffer GvBrickPool { uint gv_bricks[]; };
 #endif
+#ifdef GV_BRICK_OCCUPANCY
+layout(std430, binding = GV_BINDING_OCCUPANCY) buffer GvOccupancy { uint gv_occupancy[]; };  // occupancy.comp
+#endif
 #endif
 
 #endif // GV_POOLS_GLSL

@@ -76,6 +76,14 @@ void GpuPools::allocate(bool atlas) {
         if (!mapped) bricks_.clearToZero();
     }
     if (!mapped) nodes_.clearToZero();
+    if (layout_.occupancy) {
+        // All bits set until occupancy.comp has looked at a slot: "may hold something" is never
+        // wrong, only slower.
+        occupancy_ = gl::Buffer({size_t(sizes_.brickCount) * GV_OCCUPANCY_WORDS * 4, gl::BufferMapping::None, false, nullptr,
+                                 true, "gv-occupancy"});
+        const GLuint allSet = 0xFFFFFFFFu;
+        glClearNamedBufferData(occupancy_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &allSet);
+    }
     const size_t usageBytes = size_t(sizes_.tileCount + sizes_.brickCount) * 4;
     const size_t requestBytes = (GV_REQUEST_HEADER_WORDS + size_t(sizes_.requestCapacity) * GV_REQUEST_ENTRY_WORDS) * 4;
     if (mapped) {
@@ -99,6 +107,7 @@ void GpuPools::bind() const {
     requests_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUESTS);
     requestStamps_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_REQUEST_STAMPS);
     bricks_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_BRICKS);
+    if (occupancy_.id()) occupancy_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_OCCUPANCY);
     for (uint32_t c = 0; c < layout_.channelCount; ++c)
         if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
     glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());

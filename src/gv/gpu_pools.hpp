@@ -85,6 +85,7 @@ private:
     PoolSizes sizes_;
     bool mapped_ = false;
     gl::Buffer nodes_, usage_, requests_, requestStamps_, bricks_;
+    gl::Buffer occupancy_;  // TreeLayout::occupancy: GV_OCCUPANCY_WORDS per brick slot
     // Device-local only: rays write usage and requests into GPU memory (a mapped buffer lives in
     // host memory, where every stamp would cross the bus); one copy per pass brings the used
     // ranges to these mapped buffers for the CPU.

@@ -59,6 +59,7 @@ bool isEmptyWord(ChannelFormat format, uint32_t word) {
 PlanExecutor::PlanExecutor(const PlanExecutorDesc& desc)
     : layout_(*desc.layout), pools_(*desc.pools), cpuProducer_(desc.cpuProducer), gpuProducer_(desc.gpuProducer),
       checkBounds_(desc.checkBounds), opsProgram_(desc.opsProgram), scatterProgram_(desc.scatterProgram),
+      occupancyProgram_(desc.occupancyProgram),
       produceNodesProgram_(desc.produceNodesProgram), produceBrickProgram_(desc.produceBrickProgram),
       bindPools_(desc.bindPools), checkAnswer_(desc.checkAnswer) {
     if (cpuProducer_) workers_ = std::make_unique<WorkerPool>(desc.workerThreads);
@@ -233,9 +234,33 @@ void PlanExecutor::run(const Plan& plan, double deadline, uint32_t maxDepth, Exe
         else out.cancelledSubdivisions.push_back(s);
     }
 
+    occupancySlots_.clear();
     if (cpuProducer_) produceBricksCpu(plan, deadline, out);
     publishOps(out.bytesUploaded);  // node ops first: GPU producers then write brick pointers over fresh words
     if (gpuProducer_) produceBricksGpu(plan, deadline, out);
+    if (occupancyProgram_ && !occupancySlots_.empty()) computeOccupancy(out.bytesUploaded);
+}
+
+// The sub-block bits of every brick this execution wrote (occupancy.comp), before any ray reads
+// them: the next render follows on the same queue.
+void PlanExecutor::computeOccupancy(uint64_t& bytesUploaded) {
+    const size_t bytes = occupancySlots_.size() * 4;
+    if (occupancySlotsBuffer_.size() < bytes)
+        occupancySlotsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-occupancy-slots");
+    std::memcpy(occupancySlotsBuffer_.mapped(), occupancySlots_.data(), bytes);
+    bytesUploaded += bytes;
+    bindPools_();
+    occupancySlotsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
+    occupancyProgram_->use();
+    const GLint first = occupancyProgram_->uniform("u_first");
+    // The bricks were written by image stores, storage writes or the CPU through a mapping.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                    GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
+    for (size_t done = 0; done < occupancySlots_.size(); done += 65535) {
+        glUniform1ui(first, GLuint(done));
+        glDispatchCompute(GLuint(std::min<size_t>(65535, occupancySlots_.size() - done)), 1, 1);
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 // Runs CPU producer jobs on the worker pool until the deadline. done[i] = 1 for the jobs that
@@ -395,6 +420,7 @@ void PlanExecutor::produceBricksCpu(const Plan& plan, double deadline, ExecuteOu
         const BrickResult& r = results[i];
         if (r.answer == BrickAnswer::Data) {
             ops_.push_back({load.node.index, GV_OP_SET_BRICK, load.slot.index, 0u});
+            occupancySlots_.push_back(load.slot.index);
             if (!mapped) {
                 scatterJobs_.resize(scatterJobs_.size() + GV_JOB_WORDS);
                 encodeJob(&scatterJobs_[scatterJobs_.size() - GV_JOB_WORDS], load.node.index, load.slot.index, load.level,
@@ -470,6 +496,7 @@ void PlanExecutor::produceBricksGpu(const Plan& plan, double deadline, ExecuteOu
         const BrickLoad& l = plan.loads[order[k]];
         if (k < issued) {
             pendingGpu_.push_back({l.node, order[k]});
+            occupancySlots_.push_back(l.slot.index);
             ++out.bricksProduced;
         } else {
             out.cancelledLoads.push_back(l);

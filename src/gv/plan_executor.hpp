@@ -41,6 +41,7 @@ struct PlanExecutorDesc {
     // producers only.
     const gl::Program* opsProgram = nullptr;
     const gl::Program* scatterProgram = nullptr;
+    const gl::Program* occupancyProgram = nullptr;  // TreeLayout::occupancy: occupancy.comp
     const gl::Program* produceNodesProgram = nullptr;
     const gl::Program* produceBrickProgram = nullptr;
     // Binds the pools and the checking modes' buffers before each pass (Volume::bindPools).
@@ -149,6 +150,10 @@ private:
     bool checkBounds_;
     const gl::Program* opsProgram_;
     const gl::Program* scatterProgram_;
+    const gl::Program* occupancyProgram_;
+    std::vector<uint32_t> occupancySlots_;  // slots given a brick by this execution
+    gl::Buffer occupancySlotsBuffer_;       // their list for occupancy.comp (its own: the jobs buffer may still be read)
+    void computeOccupancy(uint64_t& bytesUploaded);
     const gl::Program* produceNodesProgram_;
     const gl::Program* produceBrickProgram_;
     std::function<void()> bindPools_;

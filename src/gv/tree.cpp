@@ -111,6 +111,10 @@ TreeLayout TreeLayout::make(const TreeDesc& d, uint32_t maxTexture3D) {
         l.atlasBricks[1] = uint32_t(y);
         l.atlasBricks[2] = uint32_t(z);
     }
+    // Buffer storage only: in an atlas the bits measured no faster (0.95-0.96x on llvmpipe, where
+    // a buffer pool's fuzzy frames gain 10 %; docs/performance.md, "Brick occupancy bits").
+    l.occupancy = d.brickOccupancy && l.storage == BrickStorage::Buffer && !d.channels.empty() && d.channels[0].format == ChannelFormat::RGBA8 && d.brickBorder >= 1 &&
+                  d.brickSize % GV_OCCUPANCY_CELLS == 0;
     return l;
 }
 
@@ -147,6 +151,7 @@ gl::Defines TreeLayout::glslDefines() const {
         {"GV_CHANNEL_COUNT", std::to_string(channelCount) + "u"},
         {"GV_TILE_COUNT", std::to_string(tileCount) + "u"},
     };
+    if (occupancy) d.emplace_back("GV_BRICK_OCCUPANCY", "1");
     if (storage == BrickStorage::Atlas) {
         d.emplace_back("GV_BRICK_ATLAS", "1");
         d.emplace_back("GV_ATLAS_BRICKS_X", std::to_string(atlasBricks[0]) + "u");

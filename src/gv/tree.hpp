@@ -60,6 +60,11 @@ struct TreeDesc {
     uint32_t stagingBricks = 2048;        // CPU producers' upload ring, in bricks (caps CPU loads per frame)
     PoolPlacement placement = PoolPlacement::Auto;
     BrickStorage brickStorage = BrickStorage::Auto;
+    // Sub-block bits per brick that let the march skip fetches of zeros (TreeLayout::occupancy):
+    // the same image, 8 bytes per slot, one pass over each brick produced. Buffer storage only
+    // (an atlas's hardware fetches measured no slower than the test); off where channel 0 is not
+    // RGBA8 (zero is no "empty" for a scalar read through a transfer function).
+    bool brickOccupancy = true;
 };
 
 // Everything derived from a TreeDesc: sizes, offsets and the GLSL configuration defines.
@@ -76,6 +81,11 @@ struct TreeLayout {
     uint32_t brickWordsAllChannels = 0;                    // one brick, every channel
     BrickStorage storage = BrickStorage::Buffer;           // resolved (never Auto)
     uint32_t atlasBricks[3] = {0, 0, 0};                   // Atlas: bricks per axis
+    // Each brick's 4^3 sub-blocks carry a bit: whether any voxel a sample inside it reads is not
+    // 0 (GV_BRICK_OCCUPANCY, glsl/gv/occupancy.comp), so that the march fetches nothing where it
+    // would read zeros. For an RGBA8 channel 0 (zero is empty there), a border >= 1 and B a
+    // multiple of 4, in buffer storage (TreeDesc::brickOccupancy).
+    bool occupancy = false;
 
     // Throws gv::Error(BadArgument) naming the field and the fix. `maxTexture3D` is the
     // driver's GL_MAX_3D_TEXTURE_SIZE (Atlas storage only).

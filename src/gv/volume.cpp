@@ -168,6 +168,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     ed.checkBounds = checkBounds_;
     ed.opsProgram = &programs_.compute("gv/node_ops.comp", defines);
     ed.scatterProgram = &programs_.compute("gv/scatter_bricks.comp", defines);
+    if (layout_.occupancy) ed.occupancyProgram = &programs_.compute("gv/occupancy.comp", defines);
     ed.bindPools = [this] { bindPools(); };
     if (validate_)
         ed.checkAnswer = [this](NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected) {

@@ -178,3 +178,49 @@ TEST_CASE("quality rounds: the coarse first image and the partial rounds converg
     const gv::FrameStats next = fastVolume.renderFrame(cam, target, again);
     CHECK(next.requests == 0);
 }
+
+TEST_CASE("brick occupancy: the march skips fetches of zeros and draws the same image to the bit") {
+    GV_REQUIRE_CONTEXT();
+    // Two volumes converge the same view with the sub-block bits on and off (TreeDesc::
+    // brickOccupancy); buffer bricks, so that the slots' places cannot round differently.
+    struct Scene {
+        const char* name;
+        gv::VolumeDesc desc;
+        std::shared_ptr<const gv::Producer> producer;
+        gv::Camera camera;
+    };
+    gv::VolumeDesc sphereDesc = gvtest::treeDesc(10);
+    sphereDesc.tree.brickPoolBytes = 96u << 20;
+    gv::VolumeDesc htDesc = gvtest::treeDesc(5);
+    htDesc.tree.brickPoolBytes = 96u << 20;
+    const Scene scenes[] = {
+        {"sphere", sphereDesc, gvtest::gpuSphere(), gvtest::camera(30.0f, 20.0f)},
+        {"sphere, close and grazing", sphereDesc, gvtest::gpuSphere(), lookFrom({0.9f, 0.8f, 0.95f}, {0.5f, 0.5f, 0.5f}, 70.0f, 1.0f)},
+        {"fuzzy hypertexture", htDesc, std::make_shared<gvexample::HypertextureGpuProducer>(), gvtest::camera(40.0f, 15.0f)},
+    };
+    for (const Scene& sc : scenes) {
+        CAPTURE(std::string(sc.name));
+        gv::Image images[2];
+        double ms[2] = {0.0, 0.0}, convergeMs[2] = {0.0, 0.0};
+        for (int on = 0; on < 2; ++on) {
+            gv::VolumeDesc d = sc.desc;
+            d.tree.brickStorage = gv::BrickStorage::Buffer;
+            d.tree.brickOccupancy = on == 1;
+            gv::Volume volume(d, sc.producer);
+            CHECK(volume.layout().occupancy == (on == 1));
+            gv::RenderTarget target(256, 256);
+            gv::FrameStats s;
+            gvtest::renderImage(volume, target, sc.camera, gvtest::quality(), &s);
+            CHECK(s.converged);
+            convergeMs[on] = s.totalMs;
+            gv::RenderOptions frozen;
+            frozen.freezeCache = true;
+            images[on] = gvtest::renderImage(volume, target, sc.camera, frozen, &s);
+            ms[on] = s.renderMs;
+        }
+        const gv::ImageDiff diff = gv::compareImages(images[1], images[0]);
+        MESSAGE(std::string(sc.name) << ": frozen frame " << ms[0] << " ms without the bits, " << ms[1] << " ms with them; converging "
+                                     << convergeMs[0] << " / " << convergeMs[1] << " ms; max diff " << diff.maxAbs);
+        CHECK(diff.maxAbs == 0);
+    }
+}

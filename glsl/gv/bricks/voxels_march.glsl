@@ -3,16 +3,25 @@
 // replaces the brick type. In place, not as a call: the call measured 3 to 7 % slower on NVIDIA
 // (docs/performance.md, "Brick types"). No include guard: included twice on purpose.
     float voxelSize = b.boxSize / float(GV_BRICK_SIZE);
+#ifdef GV_MARCH_OCCUPANCY_
+    // Sub-blocks whose samples read only zeros are not fetched (TreeLayout::occupancy): the
+    // same vec4(0), the same steps, the same image.
+    uvec2 fineBits = gv_occupancy_bits_(b.slot);
+    uvec2 coarseBits = b.fineWeight < 1.0 ? gv_occupancy_bits_(b.parentSlot) : uvec2(0u);
+#define GV_SAMPLE_IF_OCCUPIED_(bits, slot, u) (gv_occupied_(bits, u) ? gv_sample_brick(0u, slot, u) : vec4(0.0))
+#else
+#define GV_SAMPLE_IF_OCCUPIED_(bits, slot, u) gv_sample_brick(0u, slot, u)
+#endif
     while (t < b.tExit && !gv_stop(r)) {
         vec3 p = ray.origin + t * ray.dir;
         float diameter = gv_cone_diameter(ray, t);
         float dt = max(voxelSize, diameter) * gv_step_factor;
         vec3 u = gv_brick_coord(p, b.boxMin, b.boxSize);
-        vec4 premul = gv_sample_brick(0u, b.slot, u);
+        vec4 premul = GV_SAMPLE_IF_OCCUPIED_(fineBits, b.slot, u);
         vec3 uCoarse = vec3(0.0);
         if (b.fineWeight < 1.0) {
             uCoarse = gv_brick_coord(p, b.parentMin, b.parentSize);
-            premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, b.parentSlot, uCoarse)), premul, b.fineWeight);
+            premul = mix(gv_coarse_per_fine_(GV_SAMPLE_IF_OCCUPIED_(coarseBits, b.parentSlot, uCoarse)), premul, b.fineWeight);
         }
         r.steps += 1u;
         if (premul.a > 1e-4) {
@@ -37,3 +46,4 @@
         t += dt;
         if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
     }
+#undef GV_SAMPLE_IF_OCCUPIED_
