@@ -324,3 +324,21 @@ TEST_CASE("requests: a cache too small for the view is reported once with the nu
     CHECK_FALSE(q.starvedOnly);
     CHECK_FALSE(roomy.cacheTooSmall().happened);
 }
+
+TEST_CASE("requests: quality mode with a cache too small for the view stops when nothing more can be served") {
+    // The coarse first image and the partial rounds (RenderOptions::coarseFirst, redoTiles) must
+    // stop like whole rounds do: starved, not after every allowed round.
+    GV_REQUIRE_CONTEXT();
+    gv::VolumeDesc d = sphereTree();
+    d.tree.brickCount = 200;
+    gv::Volume volume(d, gpuSphere());
+    gv::RenderTarget target(128, 128);
+    gv::setLogSink([](gv::LogLevel, const std::string&) {});
+    const gv::FrameStats q = volume.renderFrame(orbit(), target, quality());
+    gv::setLogSink(nullptr);
+    MESSAGE("quality with 199 slots: " << q.rounds << " rounds (" << q.coarseRounds << " coarse, " << q.partialRounds
+                                       << " partial), starved only: " << q.starvedOnly);
+    CHECK(q.starvedOnly);
+    CHECK_FALSE(q.converged);
+    CHECK(q.rounds < 40);
+}
