@@ -148,12 +148,9 @@ void main() {
         if (until <= t) break;
         // Empty over [t, until): start just short of `until`, well inside the nodes found.
         start = t + 0.99 * (until - t);
-        // Past the exit face by the renderer's nudge (cone_march.glsl): else a corner on the face
-        // rounds back into the node it left.
-        vec3 far = abs(origin + until * dir) + vec3(radius + b * (until - t));
-        float magnitude = max(max(far.x, far.y), max(far.z, abs(until)));
-        float binade = uintBitsToFloat(floatBitsToUint(magnitude) & 0x7F800000u);
-        t = until + max(side * 1e-4, 2.0 * 1.1920929e-7 * binade);
+        // Past the exit face by the renderer's nudge, the farthest corner's: else a corner on the
+        // face rounds back into the node it left.
+        t = until + gv_exit_nudge_(abs(origin + until * dir) + vec3(radius + b * (until - t)), until, side);
     }
     imageStore(gv_out_beam, tile, vec4(start));
     GV_BOUNDS_FLUSH_

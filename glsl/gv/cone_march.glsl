@@ -337,17 +337,8 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // max(): a point that rounding put just outside its node's box (the child index is
         // clamped into the parent) would otherwise exit behind t and walk backwards for ever.
         float tExit = min(max(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), t), ray.tMax);
-        // Step past the exit face. Deep nodes are smaller than the float spacing of tree
-        // coordinates times a safety factor (level 11 and below for coordinates near 1): the
-        // nudge must then follow the magnitude of the coordinates, or origin + t*dir rounds back
-        // into the box it left and the ray never advances. Two ulps of the largest of |p| and t
-        // at the exit (|origin| <= |p| + t): not 4 * 2^-23 * max(1, ...), which is 4.8e-7 for any
-        // camera in the cube, 4 voxels of level 20, and skipped the coverage ramp into constant
-        // interior nodes (dark specks of deep zooms, tests/gl/test_deep_zoom.cpp).
-        vec3 exitAbs = abs(ray.origin + tExit * ray.dir);
-        float magnitude = max(max(exitAbs.x, exitAbs.y), max(exitAbs.z, abs(tExit)));
-        float binade = uintBitsToFloat(floatBitsToUint(magnitude) & 0x7F800000u);  // 2^floor(log2): one AND
-        float nudge = max(d.boxSize * 1e-4, 2.0 * 1.1920929e-7 * binade);
+        // Step past the exit face: by a nudge that follows the magnitude of the coordinates.
+        float nudge = gv_exit_nudge_(ray.origin + tExit * ray.dir, tExit, d.boxSize);
 
         // SKIP: constant regions cost one node; empty ones are jumped over.
         // What a constant answer means (docs/architecture.md, "Constant and empty nodes"): the

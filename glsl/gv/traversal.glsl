@@ -188,6 +188,21 @@ bool gv_can_resume(GvDescent resume, vec3 p, uint targetLevel) {
            all(lessThan(p, resume.boxMin + vec3(resume.boxSize)));
 }
 
+// Internal: how far past a node's exit face a march steps (the exit at parameter tExit, point
+// exitPoint). Deep nodes are smaller than the float spacing of tree coordinates times a safety
+// factor (level 11 and below for coordinates near 1): the nudge must then follow the magnitude
+// of the coordinates, or origin + t*dir rounds back into the box it left and the ray never
+// advances. Two ulps of the largest of |p| and t at the exit (|origin| <= |p| + t): not
+// 4 * 2^-23 * max(1, ...), which is 4.8e-7 for any camera in the cube, 4 voxels of level 20, and
+// skipped the coverage ramp into constant interior nodes (dark specks of deep zooms,
+// tests/gl/test_deep_zoom.cpp).
+float gv_exit_nudge_(vec3 exitPoint, float tExit, float boxSize) {
+    vec3 a = abs(exitPoint);
+    float magnitude = max(max(a.x, a.y), max(a.z, abs(tExit)));
+    float binade = uintBitsToFloat(floatBitsToUint(magnitude) & 0x7F800000u);  // 2^floor(log2): one AND
+    return max(boxSize * 1e-4, 2.0 * 1.1920929e-7 * binade);
+}
+
 // Public: ray parameter where the ray leaves the box (ray origin o, inverse direction invDir).
 float gv_box_exit(vec3 o, vec3 invDir, vec3 boxMin, float boxSize) {
     vec3 t1 = (boxMin - o) * invDir;
