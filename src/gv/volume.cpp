@@ -639,14 +639,20 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         RenderOptions coarse = options;
         coarse.apertureScale = options.apertureScale / float(kCoarseFactor);
         coarse.collectRenderStats = false;
+        // After its first round, the coarse image too renders only the tiles that met missing
+        // data; it is not shown, so a partial round that asks for nothing ends it.
+        const bool coarseTracks = options.redoTiles;
+        bool coarsePartial = false;
         while (round + 1 < rounds) {  // at least one round is left for the target
             ++frame_;
             const double renderStart = nowMs();
-            render(camera, *coarseTarget_, coarse, maxDepth, stats, 0u);
+            render(camera, *coarseTarget_, coarse, maxDepth, stats,
+                   (coarseTracks ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (coarsePartial ? GV_FRAME_FLAG_REDO_TILES : 0u));
             stats.renderMs += nowMs() - renderStart;
             ++stats.coarseRounds;
             ++round;
             if (!feedbackRound(coarse, stats)) break;
+            coarsePartial = coarseTracks;
         }
         stats.converged = false;  // said of the coarse image: the target's rounds say it again
     }
@@ -979,12 +985,14 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     const int tilesX = int((uint32_t(target.width()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE),
               tilesY = int((uint32_t(target.height()) + GV_BEAM_TILE - 1) / GV_BEAM_TILE);
     if (passFlags & (GV_FRAME_FLAG_TRACK_TILES | GV_FRAME_FLAG_REDO_TILES)) {
-        if (tileRounds_.width() != tilesX || tileRounds_.height() != tilesY) {
-            tileRounds_ = gl::Texture({GL_TEXTURE_2D, GL_R32UI, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-tile-rounds"});
+        // One image for the coarse target, one for the others, so they do not take turns.
+        gl::Texture& tileRounds = tileRounds_[&target == coarseTarget_.get() ? 1 : 0];
+        if (tileRounds.width() != tilesX || tileRounds.height() != tilesY) {
+            tileRounds = gl::Texture({GL_TEXTURE_2D, GL_R32UI, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-tile-rounds"});
             const GLuint zero = 0;
-            glClearTexImage(tileRounds_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+            glClearTexImage(tileRounds.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
         }
-        tileRounds_.bindImage(GV_IMAGE_TILE_ROUNDS, GL_READ_WRITE);
+        tileRounds.bindImage(GV_IMAGE_TILE_ROUNDS, GL_READ_WRITE);
     }
     if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
     glBeginQuery(GL_TIME_ELAPSED, timerQuery_);  // the beam pre-pass included: it is the render's

@@ -407,7 +407,8 @@ private:
     bool beamApplies(const RenderOptions& options) const;
     static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis 
     std::unique_ptr<RenderTarget> coarseTarget_;
-    gl::Texture tileRounds_;  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data
+    gl::Texture tileRounds_[2];  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data
+                                 // ([0] the targets, [1] the coarse target)
     bool coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const;
     ShadingDesc shading_;
     uint32_t renderGroupWidth_ = 8, renderGroupHeight_ = 8;

@@ -163,9 +163,9 @@ TEST_CASE("quality rounds: the coarse first image and the partial rounds converg
     const gv::Image wholeImage = gvtest::renderImage(wholeVolume, target, cam, wholeRounds, &whole);
     const gv::ImageDiff diff = gv::compareImages(fastImage, wholeImage);
     MESSAGE("coarse first + partial rounds: " << fast.rounds << " rounds (" << fast.coarseRounds << " coarse, " << fast.partialRounds
-                                              << " partial), " << fast.slotsUsed << " bricks; whole rounds: " << whole.rounds
-                                              << " rounds, " << whole.slotsUsed << " bricks; images: max " << diff.maxAbs << ", "
-                                              << diff.differingPixels << " pixels differ");
+                                              << " partial), " << fast.slotsUsed << " bricks, " << fast.totalMs << " ms; whole rounds: "
+                                              << whole.rounds << " rounds, " << whole.slotsUsed << " bricks, " << whole.totalMs
+                                              << " ms; images: max " << diff.maxAbs << ", " << diff.differingPixels << " pixels differ");
     CHECK(fast.converged);
     CHECK(whole.converged);
     CHECK(fast.coarseRounds > 0);
