@@ -89,7 +89,8 @@ void main() {
     // Each corner moves on a line of its own, o + d t: what a descent found for it holds until
     // the corner leaves that node (cornerUntil), for every step whose level is not coarser than
     // the node's (cornerLevel). Only corners that left their node descend again. 3e38: outside
-    // the cube for good.
+    // the cube for good (which still proves the box empty only while it is no wider than the
+    // step's level: the covering argument above).
     float cornerUntil[8];
     uint cornerLevel[8];
     for (uint k = 0u; k < 8u; ++k) {
@@ -110,7 +111,6 @@ void main() {
                           gv_beam_until_(widestCone.x * gv_aperture_scale, widestCone.y * gv_aperture_scale,
                                          exp2((gv_lod_bias - boundF) * logN) / float(GV_BRICK_SIZE)));
         bool empty = true;
-        bool behind = true;        // every corner has left the cube, or never meets it
         for (uint k = 0u; k < 8u; ++k) {
             if (cornerUntil[k] <= t || cornerLevel[k] > bound) {
                 vec3 s = vec3((k & 1u) != 0u ? 1.0 : -1.0, (k & 2u) != 0u ? 1.0 : -1.0, (k & 4u) != 0u ? 1.0 : -1.0);
@@ -137,15 +137,12 @@ void main() {
                     cornerLevel[k] = n.level;
                 }
             }
-            behind = behind && cornerUntil[k] >= 1.0e30;
             until = min(until, cornerUntil[k]);
         }
-        if (!empty) break;
-        if (behind) {              // the box has left the tree for good: nothing to march
-            start = 3.0e38;
-            break;
-        }
-        if (until <= t) break;
+        // Corners outside the cube for good prove nothing past the step's caps: a box grown wider
+        // than the cube can hold it between its corners. The caps end such steps; once the box is
+        // wider than the tree the loop ends (boundF < 0), with everything before found empty.
+        if (!empty || until <= t) break;
         // Empty over [t, until): start just short of `until`, well inside the nodes found.
         start = t + 0.99 * (until - t);
         // Past the exit face by the renderer's nudge, the farthest corner's: else a corner on the

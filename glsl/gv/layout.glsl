@@ -147,6 +147,7 @@ GV_CONST GV_BOUNDS_PASS_NODES = 3u;     // produce_nodes.comp (GPU node oracle)
 GV_CONST GV_BOUNDS_PASS_BRICKS = 4u;    // produce_brick.comp (GPU brick producer)
 GV_CONST GV_BOUNDS_PASS_SCATTER = 5u;   // scatter_bricks.comp (CPU bricks into the pool)
 GV_CONST GV_BOUNDS_PASS_HOST_OPS = 6u;  // the CPU's node updates of a mapped pool (the C++ twin of node_ops.comp)
+GV_CONST GV_BOUNDS_PASS_OCCUPANCY = 7u; // occupancy.comp (the bricks' sub-block bits)
 
 // ---- node update ops (the CPU publishes structure changes through one compute pass) ----------
 // One op = 4 words (16 bytes): node index, op, a, b. Ops on one node in one batch touch

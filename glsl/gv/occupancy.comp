@@ -13,7 +13,7 @@
 //
 // One work group of 64 invocations per slot: the voxels read once into a bit per voxel in shared
 // memory, then one invocation per sub-block.
-#define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_SCATTER
+#define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_OCCUPANCY
 #include "gv/brick.glsl"
 
 layout(local_size_x = 64) in;

@@ -52,6 +52,8 @@ public:
     void copyFeedbackForCpu(uint32_t tileEnd, uint32_t slotEnd) const;
     // What the CPU reads the feedback from (valid after the fence that follows the copy).
     const uint32_t* usageCpu() const { return (usageReadback_.id() ? usageReadback_ : usage_).mappedAs<const uint32_t>(); }
+    // The same words, for the volume's partial rounds, which carry older stamps forward before plan().
+    uint32_t* usageCpuWritable() { return (usageReadback_.id() ? usageReadback_ : usage_).mappedAs<uint32_t>(); }
     const uint32_t* requestsCpu() const {
         return (requestsReadback_.id() ? requestsReadback_ : requests_).mappedAs<const uint32_t>();
     }

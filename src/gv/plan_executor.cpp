@@ -202,12 +202,22 @@ std::vector<NodeId> PlanExecutor::collectGpuResults() {
 ExecuteOutcome PlanExecutor::execute(const Plan& plan, const ExecuteOptions& options) {
     ExecuteOutcome out;
     const double deadline = options.timeBudget ? nowMs() + options.budgetMs : 1e300;
+    occupancySlots_.clear();
     // An error part way (a GL failure, a GPU that does not finish) ends the execution with what
     // was cut so far in the outcome, so that the caller still gives those jobs back.
     try {
         run(plan, deadline, options.maxDepth, out);
     } catch (...) {
         out.error = std::current_exception();
+    }
+    // Also after an error: a slot given a brick keeps the bits of whatever it held before, and a
+    // stale clear bit would hide the new brick's voxels.
+    if (occupancyProgram_ && !occupancySlots_.empty()) {
+        try {
+            computeOccupancy(out.bytesUploaded);
+        } catch (...) {
+            if (!out.error) out.error = std::current_exception();
+        }
     }
     return out;
 }
@@ -234,15 +244,13 @@ void PlanExecutor::run(const Plan& plan, double deadline, uint32_t maxDepth, Exe
         else out.cancelledSubdivisions.push_back(s);
     }
 
-    occupancySlots_.clear();
     if (cpuProducer_) produceBricksCpu(plan, deadline, out);
     publishOps(out.bytesUploaded);  // node ops first: GPU producers then write brick pointers over fresh words
     if (gpuProducer_) produceBricksGpu(plan, deadline, out);
-    if (occupancyProgram_ && !occupancySlots_.empty()) computeOccupancy(out.bytesUploaded);
 }
 
 // The sub-block bits of every brick this execution wrote (occupancy.comp), before any ray reads
-// them: the next render follows on the same queue.
+// them: the next render follows on the same queue (execute() calls it after run()).
 void PlanExecutor::computeOccupancy(uint64_t& bytesUploaded) {
     const size_t bytes = occupancySlots_.size() * 4;
     if (occupancySlotsBuffer_.size() < bytes)

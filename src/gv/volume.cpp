@@ -494,6 +494,7 @@ std::string boundsPassName(BoundsPass pass) {
     case BoundsPass::Bricks: return "the GPU brick producer (produce_brick.comp)";
     case BoundsPass::Scatter: return "the brick upload pass (scatter_bricks.comp)";
     case BoundsPass::HostOps: return "the CPU's node updates of the mapped pool";
+    case BoundsPass::Occupancy: return "the brick occupancy pass (occupancy.comp)";
     }
     return "unknown pass " + std::to_string(uint32_t(pass));
 }
@@ -637,14 +638,21 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         if (!coarseTarget_ || coarseTarget_->width() != w || coarseTarget_->height() != h)
             coarseTarget_ = std::make_unique<RenderTarget>(w, h);
         RenderOptions coarse = options;
-        coarse.apertureScale = options.apertureScale / float(kCoarseFactor);
+        // The cone is measured from the horizontal neighbour: a coarse pixel is target.width() / w
+        // target pixels wide (a little under kCoarseFactor where the width is no multiple of it).
+        coarse.apertureScale = options.apertureScale * float(w) / float(target.width());
         coarse.collectRenderStats = false;
         // After its first round, the coarse image too renders only the tiles that met missing
         // data; it is not shown, so a partial round that asks for nothing ends it.
         const bool coarseTracks = options.redoTiles;
         bool coarsePartial = false;
-        while (round + 1 < rounds) {  // at least one round is left for the target
+        // At most half the rounds: the target's own must still fit a tight maxQualityRounds.
+        uint32_t coarseWholeFrame = 0;
+        while (round + 1 < rounds && 2 * round < rounds) {
             ++frame_;
+            if (!coarsePartial) coarseWholeFrame = frame_;
+            usedSince_ = coarsePartial ? coarseWholeFrame : frame_;
+            stats.converged = stats.starvedOnly = false;  // said of each round anew
             const double renderStart = nowMs();
             render(camera, *coarseTarget_, coarse, maxDepth, stats,
                    (coarseTracks ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (coarsePartial ? GV_FRAME_FLAG_REDO_TILES : 0u));
@@ -664,8 +672,15 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     // for nothing is followed by a whole one.
     bool partial = false;
     const bool tracksTiles = options.mode == RenderMode::Quality && options.redoTiles && !options.freezeCache;
+    uint32_t wholeFrame = 0;
     for (; round < rounds; ++round) {
         ++frame_;
+        if (!partial) wholeFrame = frame_;
+        // A partial round stamps only the tiles it draws: what the kept pixels use was stamped by
+        // the last whole round, and stays used for the cache manager (feedbackRound), or the LRU
+        // would evict it to serve the tiles drawn and the next whole round would ask for it again.
+        usedSince_ = partial ? wholeFrame : frame_;
+        stats.converged = stats.starvedOnly = false;  // said of each round anew
         const double renderStart = nowMs();
         render(camera, target, options, maxDepth, stats,
                (tracksTiles ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (partial ? GV_FRAME_FLAG_REDO_TILES : 0u));
@@ -698,6 +713,7 @@ void Volume::beginFrame(const Camera& camera, int width, int height, const Rende
     externalOptions_ = options;
     externalStart_ = nowMs();
     ++frame_;
+    usedSince_ = frame_;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     beginFrameBlock(camera, width, height, options, maxDepth, 0u);
     externalFrameOpen_ = true;
@@ -757,6 +773,18 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
         stats.converged = true;
         return false;
     }
+    if (usedSince_ != frame_) {
+        // A partial round (renderFrame): stamps since the last whole round count as this frame's.
+        uint32_t* u = pools_->usageCpuWritable();
+        const uint32_t window = frame_ - usedSince_;
+        const auto carry = [&](uint32_t* first, uint32_t n) {
+            for (uint32_t i = 0; i < n; ++i)
+                if (frame_ - first[i] <= window) first[i] = frame_;
+        };
+        carry(u, cache_->tileEnd());
+        carry(u + layout_.tileCount, cache_->slotEnd());
+    }
+    usedSince_ = frame_ + 1;  // one round only: renderFrame sets it for each
     const uint32_t* usage = pools_->usageCpu();
     FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(), count - kept, usage, usage + layout_.tileCount};
     const double planStart = nowMs();

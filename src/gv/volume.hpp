@@ -77,6 +77,7 @@ enum class BoundsPass : uint32_t {
     Bricks = layout::GV_BOUNDS_PASS_BRICKS,          // produce_brick.comp
     Scatter = layout::GV_BOUNDS_PASS_SCATTER,        // scatter_bricks.comp
     HostOps = layout::GV_BOUNDS_PASS_HOST_OPS,       // the CPU's node updates of a mapped pool
+    Occupancy = layout::GV_BOUNDS_PASS_OCCUPANCY,    // occupancy.comp
 };
 // "node index", "child tile", "brick slot", ... ("unknown kind N" beyond the list).
 std::string boundsKindName(BoundsKind kind);
@@ -133,7 +134,7 @@ struct RenderOptions {
     // the same bricks, nothing hidden asked for. Off: the first missing region only, less
     // production per progressive frame in motion (docs/performance.md, "Asking ahead").
     bool askAhead = true;
-    // The compute renderer first marches one wide cone per 8x8 pixels through the empty space in
+    // The compute renderer first marches one wide cone per 4x4 pixels through the empty space in
     // front (glsl/gv/beam.comp), and the pixels' rays start where it found something: the same
     // image, without every ray descending the tree through that space. Renders with a hook's
     // cone (ShadingDesc::hookAperture) go without.
@@ -405,8 +406,9 @@ private:
     const gl::Program* beamProgram_ = nullptr;  // beam.comp (RenderOptions::beamPrepass)
     gl::Texture beamStarts_;                     // its output: one start per GV_BEAM_TILE^2 pixels
     bool beamApplies(const RenderOptions& options) const;
-    static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis 
+    static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis
     std::unique_ptr<RenderTarget> coarseTarget_;
+    uint32_t usedSince_ = 0;  // feedbackRound: usage stamps from this frame on count as the round's (partial rounds)
     gl::Texture tileRounds_[2];  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data
                                  // ([0] the targets, [1] the coarse target)
     bool coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const;

@@ -8,8 +8,10 @@
 #include "common/sphere_scene.hpp"
 
 #include "gv/image.hpp"
+#include "gv/log.hpp"
 #include "gv/volume.hpp"
 
+#include "harness.hpp"
 #include "scenes/hypertexture.hpp"
 
 #include <doctest/doctest.h>
@@ -33,6 +35,7 @@ struct BeamCase {
 
 struct BeamOutcome {
     int colourDiff = 0, depthDiffPixels = 0;
+    size_t drawnPixels = 0;  // with the beam: pixels with some opacity
     double descentsWith = 0.0, descentsWithout = 0.0;
     bool converged = false;
 };
@@ -53,6 +56,7 @@ BeamOutcome compareBeam(gv::Volume& volume, const BeamCase& c) {
     out.descentsWith = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
     const gv::Image colourWith = gv::readTexture(target.color);
     const std::vector<float> depthWith = gvexample::readDepth(target.depth);
+    for (size_t i = 3; i < colourWith.rgba.size(); i += 4) out.drawnPixels += colourWith.rgba[i] != 0 ? 1 : 0;
     frozen.beamPrepass = false;
     out.descentsWithout = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
     const gv::Image colourWithout = gv::readTexture(target.color);
@@ -115,6 +119,10 @@ TEST_CASE("beam pre-pass: the same sphere images to the bit, with fewer descents
         c.options.clipPlanes = {glm::vec4(1.0f, 0.0f, 0.0f, 0.55f), glm::vec4(0.0f, -1.0f, 0.0f, -0.3f)};
         cases.push_back(c);
     }
+    // A cube a few pixels wide whose centre falls on a tile's centre: the corners of the tile's
+    // growing box all pass it by, and a shortcut that took "every corner misses the cube" for
+    // "the tile misses it" drew nothing (the corners' box is wider than the cube by then).
+    cases.push_back(makeCase("the cube under 4 pixels, between the tile's corners", gvexample::orbitCamera(0.0f, 0.0f, 48.0f, 1.0f), 68, 68));
     for (const BeamCase& c : cases) {
         CAPTURE(c.name);
         const BeamOutcome o = compareBeam(volume, c);
@@ -123,6 +131,7 @@ TEST_CASE("beam pre-pass: the same sphere images to the bit, with fewer descents
         CHECK(o.colourDiff == 0);
         CHECK(o.depthDiffPixels == 0);
         CHECK(o.descentsWith <= o.descentsWithout);
+        CHECK(o.drawnPixels > 0);  // every view shows some of the sphere
     }
     // Where the rays cross much empty space before the sphere, the pass must save a good part of
     // their descents (measured: 13.2 -> 9.5 per ray at 256^2 on the orbit view).
@@ -189,10 +198,12 @@ TEST_CASE("brick occupancy: the march skips fetches of zeros and draws the same 
         std::shared_ptr<const gv::Producer> producer;
         gv::Camera camera;
     };
+    // 120 MiB: within llvmpipe's 128 MiB storage blocks; at 256^2 the close view and the
+    // hypertexture need more (they starve), so the views are 192^2.
     gv::VolumeDesc sphereDesc = gvtest::treeDesc(10);
-    sphereDesc.tree.brickPoolBytes = 96u << 20;
+    sphereDesc.tree.brickPoolBytes = 120u << 20;
     gv::VolumeDesc htDesc = gvtest::treeDesc(5);
-    htDesc.tree.brickPoolBytes = 96u << 20;
+    htDesc.tree.brickPoolBytes = 120u << 20;
     const Scene scenes[] = {
         {"sphere", sphereDesc, gvtest::gpuSphere(), gvtest::camera(30.0f, 20.0f)},
         {"sphere, close and grazing", sphereDesc, gvtest::gpuSphere(), lookFrom({0.9f, 0.8f, 0.95f}, {0.5f, 0.5f, 0.5f}, 70.0f, 1.0f)},
@@ -208,9 +219,10 @@ TEST_CASE("brick occupancy: the march skips fetches of zeros and draws the same 
             d.tree.brickOccupancy = on == 1;
             gv::Volume volume(d, sc.producer);
             CHECK(volume.layout().occupancy == (on == 1));
-            gv::RenderTarget target(256, 256);
+            gv::RenderTarget target(192, 192);
             gv::FrameStats s;
             gvtest::renderImage(volume, target, sc.camera, gvtest::quality(), &s);
+            CAPTURE(s.starvedOnly);
             CHECK(s.converged);
             convergeMs[on] = s.totalMs;
             gv::RenderOptions frozen;
@@ -222,5 +234,45 @@ TEST_CASE("brick occupancy: the march skips fetches of zeros and draws the same 
         MESSAGE(std::string(sc.name) << ": frozen frame " << ms[0] << " ms without the bits, " << ms[1] << " ms with them; converging "
                                      << convergeMs[0] << " / " << convergeMs[1] << " ms; max diff " << diff.maxAbs);
         CHECK(diff.maxAbs == 0);
+    }
+}
+
+TEST_CASE("quality rounds: a cache that nearly holds the view is not thrashed by the partial rounds") {
+    GV_REQUIRE_CONTEXT();
+    // Partial rounds stamp only the tiles they draw. Unless what the kept pixels use counts as
+    // used (Volume::feedbackRound carries the last whole round's stamps forward), the LRU evicts
+    // it to serve the tiles drawn, the next whole round asks for it again, and so on: measured
+    // at 46 MiB, 64 rounds, 17 970 bricks produced and 11 942 evicted, against 9 rounds, 6 031
+    // and 3 for whole rounds. Sizes around the view's ~7 100 bricks of 8 KiB.
+    for (const size_t mib : {44u, 46u, 52u, 56u}) {
+        CAPTURE(mib);
+        gv::VolumeDesc d = gvtest::treeDesc(10);
+        d.tree.brickStorage = gv::BrickStorage::Buffer;
+        d.tree.brickPoolBytes = mib << 20;
+        const gv::Camera cam = gvtest::camera(30.0f, 20.0f);
+        gv::RenderTarget target(256, 256);
+        gv::FrameStats fast, whole;
+        gv::setLogSink([](gv::LogLevel, const std::string&) {});  // the cache-too-small warning
+        {
+            gv::Volume volume(d, gvtest::gpuSphere());
+            fast = volume.renderFrame(cam, target, gvtest::quality());
+        }
+        {
+            gv::RenderOptions wholeRounds = gvtest::quality();
+            wholeRounds.coarseFirst = false;
+            wholeRounds.redoTiles = false;
+            gv::Volume volume(d, gvtest::gpuSphere());
+            whole = volume.renderFrame(cam, target, wholeRounds);
+        }
+        gv::setLogSink(nullptr);
+        MESSAGE(mib << " MiB: coarse + partial " << fast.rounds << " rounds, " << fast.bricksProduced << " bricks produced, "
+                    << fast.slotsEvicted << " evicted, converged " << fast.converged << ", starved only " << fast.starvedOnly
+                    << "; whole rounds " << whole.rounds << ", " << whole.bricksProduced << ", " << whole.slotsEvicted << ", "
+                    << whole.converged << ", " << whole.starvedOnly);
+        CHECK(fast.converged == whole.converged);
+        CHECK_FALSE((fast.converged && fast.starvedOnly));
+        CHECK(fast.slotsEvicted <= whole.slotsEvicted + 200);
+        CHECK(fast.bricksProduced <= whole.bricksProduced + whole.bricksProduced / 10);
+        CHECK(fast.rounds < 40);
     }
 }
