@@ -338,6 +338,12 @@ void addMacrocellRow(Report& report, const std::string& section, DenseBaseline& 
                  {"max diff vs plain dense", std::to_string(gv::compareImages(gv::readTexture(target.color), plain).maxAbs)}}});
 }
 
+// "20 (13 coarse, 5 partial)": a quality convergence's rounds and their kinds.
+std::string roundsText(const gv::FrameStats& s) {
+    return std::to_string(s.rounds) + " (" + std::to_string(s.coarseRounds) + " coarse, " + std::to_string(s.partialRounds) +
+           " partial)";
+}
+
 gv::VolumeDesc benchDesc(uint32_t maxDepth, size_t brickMb, gv::BrickStorage storage = gv::BrickStorage::Auto) {
     gv::VolumeDesc d;
     d.tree.brickStorage = storage;
@@ -555,8 +561,7 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)},
                          {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
-                         {"rounds to converge", std::to_string(conv.rounds) + " (" + std::to_string(conv.coarseRounds) + " coarse, " +
-                                                    std::to_string(conv.partialRounds) + " partial)"},
+                         {"rounds to converge", roundsText(conv)},
                          {"converge ms", fmt(convergeMs, 1)},
                          {"bricks", std::to_string(conv.slotsUsed)},
                          {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
@@ -741,7 +746,7 @@ int main(int argc, char** argv) {
             report.add({"hypertexture " + name, "gigavoxels converged, " + std::to_string(8u << depth) + "^3 tree",
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
-                         {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
+                         {"rounds to converge", roundsText(conv)}, {"bricks", std::to_string(conv.slotsUsed)},
                          {"converged", conv.converged ? "yes" : "no"}}});
             addBeamRow(report, "hypertexture " + name, volume, target, cam, frames, view);
             addOccupancyRow(report, "hypertexture " + name, benchDesc(depth, poolMb), producer, target, cam, frames);
@@ -816,7 +821,7 @@ int main(int argc, char** argv) {
             report.add({"mandelbulb " + name, "gigavoxels converged, " + std::to_string(8u << depth) + "^3 tree, gradient normals",
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
-                         {"rounds to converge", std::to_string(conv.rounds)}, {"bricks", std::to_string(conv.slotsUsed)},
+                         {"rounds to converge", roundsText(conv)}, {"bricks", std::to_string(conv.slotsUsed)},
                          {"empty node answers", fmt(answers > 0 ? 100.0 * double(totals.nodesEmpty) / answers : 0.0, 1) + " %"},
                          {"bricks found uniform", std::to_string(totals.bricksUniform)},
                          {"converged", conv.converged ? "yes" : "no"}}});
@@ -1010,7 +1015,7 @@ int main(int argc, char** argv) {
                                            std::to_string(d.z) + " voxels streamed from a brick file (CPU producer)",
                         {{"ms", fmt(sparse.ms, 3)}, {"timing", timingName(sparse)}, {"Mrays/s", fmt(pixels / sparse.ms / 1e3, 1)},
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
-                         {"rounds to converge", std::to_string(conv.rounds)}, {"converge ms", fmt(convergeMs, 1)},
+                         {"rounds to converge", roundsText(conv)}, {"converge ms", fmt(convergeMs, 1)},
                          {"bricks", std::to_string(conv.slotsUsed)}, {"bricks read", std::to_string(producer->bricksRead())},
                          {"MiB read", fmt(double(file->payloadBytesRead()) / 1048576.0, 2)},
                          {"converged", conv.converged ? "yes" : "no"}}});
