@@ -627,6 +627,23 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     const uint32_t rounds = options.mode == RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
     uint32_t round = 0;
+    // One round: render (partial: only the tiles whose rays met missing data in the last round),
+    // then read its feedback, plan and produce; false when it asked for nothing or could serve
+    // nothing. A partial round stamps only the tiles it draws: what the kept pixels use was
+    // stamped by the last whole round (lastWhole) and counts as used for the cache manager
+    // (usedSince_, feedbackRound), or the LRU would evict it to serve the tiles drawn and the
+    // next whole round would ask for it again.
+    const auto runRound = [&](RenderTarget& t, const RenderOptions& o, bool tracks, bool partialRound, uint32_t& lastWhole) {
+        ++frame_;
+        if (!partialRound) lastWhole = frame_;
+        usedSince_ = lastWhole;
+        stats.converged = stats.starvedOnly = false;  // said of each round anew
+        const double renderStart = nowMs();
+        render(camera, t, o, maxDepth, stats,
+               (tracks ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (partialRound ? GV_FRAME_FLAG_REDO_TILES : 0u));
+        stats.renderMs += nowMs() - renderStart;
+        return feedbackRound(o, stats);
+    };
     // Quality mode converges a coarse image first (RenderOptions::coarseFirst): a pixel of it
     // covers kCoarseFactor^2 of the target's, and its cones are the target's pixel footprints
     // (apertureScale / kCoarseFactor), so its rays ask for the levels the target's rays want,
@@ -649,24 +666,16 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         // At most half the rounds: the target's own must still fit a tight maxQualityRounds.
         uint32_t coarseWholeFrame = 0;
         while (round + 1 < rounds && 2 * round < rounds) {
-            ++frame_;
-            if (!coarsePartial) coarseWholeFrame = frame_;
-            usedSince_ = coarsePartial ? coarseWholeFrame : frame_;
-            stats.converged = stats.starvedOnly = false;  // said of each round anew
-            const double renderStart = nowMs();
-            render(camera, *coarseTarget_, coarse, maxDepth, stats,
-                   (coarseTracks ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (coarsePartial ? GV_FRAME_FLAG_REDO_TILES : 0u));
-            stats.renderMs += nowMs() - renderStart;
             ++stats.coarseRounds;
             ++round;
-            if (!feedbackRound(coarse, stats)) break;
+            if (!runRound(*coarseTarget_, coarse, coarseTracks, coarsePartial, coarseWholeFrame)) break;
             coarsePartial = coarseTracks;
         }
         stats.converged = false;  // said of the coarse image: the target's rounds say it again
     }
     // The target's rounds. In quality mode a pixel whose ray met nothing missing asks for
-    // nothing in the next round either (production only adds; what a round uses is stamped and
-    // kept), so a round after one that produced renders only the tiles (GV_BEAM_TILE^2 pixels)
+    // nothing in the next round either (production only adds, and what the kept pixels use stays
+    // cached: runRound), so a round after one that produced renders only the tiles (GV_BEAM_TILE^2 pixels)
     // where some ray met missing data (GV_FRAME_FLAG_REDO_TILES); the others keep their pixels.
     // Convergence is said by a whole render that asks for nothing: a partial round that asks
     // for nothing is followed by a whole one.
@@ -674,20 +683,8 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     const bool tracksTiles = options.mode == RenderMode::Quality && options.redoTiles && !options.freezeCache;
     uint32_t wholeFrame = 0;
     for (; round < rounds; ++round) {
-        ++frame_;
-        if (!partial) wholeFrame = frame_;
-        // A partial round stamps only the tiles it draws: what the kept pixels use was stamped by
-        // the last whole round, and stays used for the cache manager (feedbackRound), or the LRU
-        // would evict it to serve the tiles drawn and the next whole round would ask for it again.
-        usedSince_ = partial ? wholeFrame : frame_;
-        stats.converged = stats.starvedOnly = false;  // said of each round anew
-        const double renderStart = nowMs();
-        render(camera, target, options, maxDepth, stats,
-               (tracksTiles ? GV_FRAME_FLAG_TRACK_TILES : 0u) | (partial ? GV_FRAME_FLAG_REDO_TILES : 0u));
-        stats.renderMs += nowMs() - renderStart;
         if (partial) ++stats.partialRounds;
-        const bool more = feedbackRound(options, stats);
-        if (!more) {
+        if (!runRound(target, options, tracksTiles, partial, wholeFrame)) {
             // A partial round that asked for nothing (and could serve, so not starved): the
             // whole image says whether it is converged.
             if (partial && stats.converged && round + 1 < rounds) {
