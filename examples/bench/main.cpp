@@ -577,39 +577,28 @@ int main(int argc, char** argv) {
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
             }
 
-            // Converging from an empty cache again, rays asking for the first missing region only
-            // (RenderOptions::askAhead off): what asking ahead saves, side by side.
-            {
-                gv::Volume firstOnly(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+            // Converging from an empty cache again with one quality feature off, side by side: what
+            // it saves. The rays asking for the first missing region only (askAhead off); every
+            // round rendering the whole target (coarseFirst and redoTiles off).
+            const auto convergeWithout = [&](const char* what, const char* saves, void (*turnOff)(gv::RenderOptions&),
+                                             bool roundsSaved) {
+                gv::Volume fresh(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
                 gv::RenderOptions options = qualityOptions();
-                options.askAhead = false;
+                turnOff(options);
                 const double start = nowMs();
-                const gv::FrameStats f = firstOnly.renderFrame(cam, target, options);
+                const gv::FrameStats f = fresh.renderFrame(cam, target, options);
                 const double ms = nowMs() - start;
-                report.add({"sphere " + std::string(size.name), "converge from empty, first missing region only (askAhead off)",
+                std::string saved = fmt(ms / convergeMs, 2) + "x the time";
+                if (roundsSaved) saved += ", " + std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds";
+                report.add({"sphere " + std::string(size.name), std::string("converge from empty, ") + what,
                             {{"rounds to converge", std::to_string(f.rounds)}, {"converge ms", fmt(ms, 1)},
-                             {"bricks", std::to_string(f.slotsUsed)},
-                             {"asking ahead saves", fmt(ms / convergeMs, 2) + "x the time, " +
-                                                        std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds"},
+                             {"bricks", std::to_string(f.slotsUsed)}, {saves, saved},
                              {"converged", f.converged ? "yes" : "no"}}});
-            }
-
-            // And with every quality round rendering the whole target (RenderOptions::coarseFirst
-            // and redoTiles off): what the coarse image and the partial rounds save.
-            {
-                gv::Volume whole(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
-                gv::RenderOptions options = qualityOptions();
-                options.coarseFirst = false;
-                options.redoTiles = false;
-                const double start = nowMs();
-                const gv::FrameStats f = whole.renderFrame(cam, target, options);
-                const double ms = nowMs() - start;
-                report.add({"sphere " + std::string(size.name), "converge from empty, every round whole (coarseFirst, redoTiles off)",
-                            {{"rounds to converge", std::to_string(f.rounds)}, {"converge ms", fmt(ms, 1)},
-                             {"bricks", std::to_string(f.slotsUsed)},
-                             {"coarse first + partial rounds save", fmt(ms / convergeMs, 2) + "x the time"},
-                             {"converged", f.converged ? "yes" : "no"}}});
-            }
+            };
+            convergeWithout("first missing region only (askAhead off)", "asking ahead saves",
+                            [](gv::RenderOptions& o) { o.askAhead = false; }, true);
+            convergeWithout("every round whole (coarseFirst, redoTiles off)", "coarse first + partial rounds save",
+                            [](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = false; }, false);
 
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {

@@ -43,6 +43,13 @@ gv::VolumeDesc sphereTree(uint32_t maxDepth = 10) {
     return d;
 }
 
+// 200 brick slots (199 usable) for the orbit view at 128^2, which needs ~700.
+gv::VolumeDesc tooSmallForTheOrbit() {
+    gv::VolumeDesc d = sphereTree();
+    d.tree.brickCount = 200;
+    return d;
+}
+
 gv::Camera orbit() { return gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f); }
 
 gv::RenderOptions quality(uint32_t rounds = 64) {
@@ -287,9 +294,7 @@ TEST_CASE("requests: a cache too small for the view is reported once with the nu
     // 200 brick slots for a view that needs ~700: every later request starved and a loop until
     // `converged` ran for ever with nothing logged.
     GV_REQUIRE_CONTEXT();
-    gv::VolumeDesc d = sphereTree();
-    d.tree.brickCount = 200;
-    gv::Volume volume(d, gpuSphere());
+    gv::Volume volume(tooSmallForTheOrbit(), gpuSphere());
     gv::RenderTarget target(128, 128);
     std::vector<std::string> warnings;
     gv::setLogSink([&](gv::LogLevel level, const std::string& m) {
@@ -329,9 +334,7 @@ TEST_CASE("requests: quality mode with a cache too small for the view stops when
     // The coarse first image and the partial rounds (RenderOptions::coarseFirst, redoTiles) must
     // stop like whole rounds do: starved, not after every allowed round.
     GV_REQUIRE_CONTEXT();
-    gv::VolumeDesc d = sphereTree();
-    d.tree.brickCount = 200;
-    gv::Volume volume(d, gpuSphere());
+    gv::Volume volume(tooSmallForTheOrbit(), gpuSphere());
     gv::RenderTarget target(128, 128);
     gv::setLogSink([](gv::LogLevel, const std::string&) {});
     const gv::FrameStats q = volume.renderFrame(orbit(), target, quality());
