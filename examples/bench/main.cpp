@@ -362,6 +362,14 @@ gv::RenderOptions qualityOptions() {
 }
 
 
+// Where a convergence's wall-clock time went, summed over its rounds: the render passes (dispatch
+// to fence, so the wait for the GPU is in it), CacheManager::plan, the production passes, and the
+// rest (reading the feedback back, uploads, the frame's own bookkeeping).
+std::string convergeSplit(const gv::FrameStats& s, double totalMs) {
+    const double rest = totalMs - s.renderMs - s.planMs - s.productionMs;
+    return fmt(s.renderMs, 1) + " / " + fmt(s.planMs, 1) + " / " + fmt(s.productionMs, 1) + " / " + fmt(rest, 1);
+}
+
 // A scene's converged view, measured the same way for every scene: quality rounds from an empty
 // cache (timed by the wall clock), one frozen render that counts samples and node descents per
 // ray, then the best of `frames` converged frames (timeConverged).
@@ -371,26 +379,32 @@ struct ConvergedView {
     Timing time{0.0, false};
 };
 
-// The converged view of `volume` again without the beam pre-pass (RenderOptions::beamPrepass):
-// its time, what the pre-pass saves, the descents per ray without it, and how far the images are
-// apart (0: the pre-pass changes nothing but where rays start). The view with it is in `target`.
+// The converged view of `volume` again with the beam pre-pass switched the other way from its
+// default here (RenderOptions::beamPrepass: Auto is on for llvmpipe, off on GPUs): its time, the
+// pre-pass's speed-up (time without / time with), the descents per ray of both, and how far the
+// images are apart (0: the pre-pass changes nothing but where rays start). The default view is
+// in `target`, and left there.
 void addBeamRow(Report& report, const std::string& section, gv::Volume& volume, gv::RenderTarget& target,
-                const gv::Camera& cam, int frames, const ConvergedView& with) {
-    const gv::Image withBeam = gv::readTexture(target.color);
-    gv::RenderOptions off;
-    off.beamPrepass = false;
-    gv::RenderOptions statsOff = off;
-    statsOff.freezeCache = true;
-    statsOff.collectRenderStats = true;
-    const gv::FrameStats counted = volume.renderFrame(cam, target, statsOff);
-    const Timing t = timeConverged(volume, target, cam, frames, nullptr, off);
-    report.add({section, "gigavoxels converged, beam pre-pass off",
+                const gv::Camera& cam, int frames, const ConvergedView& byDefault) {
+    const bool defaultOn = volume.featureOn(gv::RenderOptions{}.beamPrepass);
+    const gv::Image defaultImage = gv::readTexture(target.color);
+    gv::RenderOptions other;
+    other.beamPrepass = defaultOn ? gv::FeatureSwitch::Off : gv::FeatureSwitch::On;
+    gv::RenderOptions statsOther = other;
+    statsOther.freezeCache = true;
+    statsOther.collectRenderStats = true;
+    const gv::FrameStats counted = volume.renderFrame(cam, target, statsOther);
+    const Timing t = timeConverged(volume, target, cam, frames, nullptr, other);
+    const double withMs = defaultOn ? byDefault.time.ms : t.ms, withoutMs = defaultOn ? t.ms : byDefault.time.ms;
+    const gv::FrameStats& with = defaultOn ? byDefault.counted : counted;
+    const gv::FrameStats& without = defaultOn ? counted : byDefault.counted;
+    report.add({section, std::string("gigavoxels converged, beam pre-pass ") + (defaultOn ? "off" : "on (off by default here)"),
                 {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)},
-                 {"beam speed-up", fmt(t.ms / with.time.ms, 2) + "x"},
-                 {"descents/ray", fmt(counted.descentsPerRay, 1) + " (with the beam " + fmt(with.counted.descentsPerRay, 1) + ")"},
-                 {"node visits/ray", fmt(counted.nodeVisitsPerRay, 1) + " (with " + fmt(with.counted.nodeVisitsPerRay, 1) + ")"},
-                 {"max diff vs beam", std::to_string(gv::compareImages(gv::readTexture(target.color), withBeam).maxAbs)}}});
-    // Leave the view with the pre-pass in the target, as the caller rendered it.
+                 {"beam speed-up", fmt(withoutMs / withMs, 2) + "x"},
+                 {"descents/ray", fmt(without.descentsPerRay, 1) + " without, " + fmt(with.descentsPerRay, 1) + " with"},
+                 {"node visits/ray", fmt(without.nodeVisitsPerRay, 1) + " without, " + fmt(with.nodeVisitsPerRay, 1) + " with"},
+                 {"max diff vs default", std::to_string(gv::compareImages(gv::readTexture(target.color), defaultImage).maxAbs)}}});
+    // Leave the default view in the target, as the caller rendered it.
     volume.renderFrame(cam, target, {});
 }
 
@@ -563,6 +577,7 @@ int main(int argc, char** argv) {
                          {"samples/ray", fmt(counted.samplesPerRay, 1)}, {"descents/ray", fmt(counted.descentsPerRay, 1)},
                          {"rounds to converge", roundsText(conv)},
                          {"converge ms", fmt(convergeMs, 1)},
+                         {"of which render / plan / production / rest ms", convergeSplit(conv, convergeMs)},
                          {"bricks", std::to_string(conv.slotsUsed)},
                          {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
                                            std::to_string(volume.layout().brickCount)},
@@ -577,28 +592,34 @@ int main(int argc, char** argv) {
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
             }
 
-            // Converging from an empty cache again with one quality feature off, side by side: what
-            // it saves. The rays asking for the first missing region only (askAhead off); every
-            // round rendering the whole target (coarseFirst and redoTiles off).
-            const auto convergeWithout = [&](const char* what, const char* saves, void (*turnOff)(gv::RenderOptions&),
-                                             bool roundsSaved) {
+            // Converging from an empty cache again with one quality feature switched from its
+            // default, side by side: what the default saves against it ("x the time" > 1: the
+            // default converges faster). The rays asking for the first missing region only
+            // (askAhead off); coarseFirst and redoTiles the other way from their Auto here (on
+            // for llvmpipe, off on GPUs).
+            const auto convergeOther = [&](const std::string& what, const std::string& saves,
+                                           const std::function<void(gv::RenderOptions&)>& change, bool roundsSaved) {
                 gv::Volume fresh(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
                 gv::RenderOptions options = qualityOptions();
-                turnOff(options);
+                change(options);
                 const double start = nowMs();
                 const gv::FrameStats f = fresh.renderFrame(cam, target, options);
                 const double ms = nowMs() - start;
                 std::string saved = fmt(ms / convergeMs, 2) + "x the time";
                 if (roundsSaved) saved += ", " + std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds";
-                report.add({"sphere " + std::string(size.name), std::string("converge from empty, ") + what,
-                            {{"rounds to converge", std::to_string(f.rounds)}, {"converge ms", fmt(ms, 1)},
+                report.add({"sphere " + std::string(size.name), "converge from empty, " + what,
+                            {{"rounds to converge", roundsText(f)}, {"converge ms", fmt(ms, 1)},
                              {"bricks", std::to_string(f.slotsUsed)}, {saves, saved},
                              {"converged", f.converged ? "yes" : "no"}}});
             };
-            convergeWithout("first missing region only (askAhead off)", "asking ahead saves",
-                            [](gv::RenderOptions& o) { o.askAhead = false; }, true);
-            convergeWithout("every round whole (coarseFirst, redoTiles off)", "coarse first + partial rounds save",
-                            [](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = false; }, false);
+            convergeOther("first missing region only (askAhead off)", "asking ahead saves",
+                          [](gv::RenderOptions& o) { o.askAhead = false; }, true);
+            const bool coarseByDefault = volume.featureOn(gv::RenderOptions{}.coarseFirst);
+            const gv::FeatureSwitch otherWay = coarseByDefault ? gv::FeatureSwitch::Off : gv::FeatureSwitch::On;
+            convergeOther(coarseByDefault ? "every round whole (coarseFirst, redoTiles off)"
+                                          : "coarse first + partial rounds (coarseFirst, redoTiles on; off by default here)",
+                          coarseByDefault ? "coarse first + partial rounds save" : "whole rounds save",
+                          [otherWay](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = otherWay; }, false);
 
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {

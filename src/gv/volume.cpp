@@ -2,6 +2,7 @@
 
 #include "gv/clock.hpp"
 #include "gv/error.hpp"
+#include "gv/gl/context.hpp"
 #include "gv/gpu_pools.hpp"
 #include "gv/log.hpp"
 #include "gv/plan_executor.hpp"
@@ -40,16 +41,17 @@ uint32_t hashDefines(const gl::Defines& defines) {
     return h == 0u ? 1u : h;
 }
 
+bool currentRendererIsSoftware() {
+    const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    return gl::isSoftwareRenderer(renderer ? renderer : "");
+}
+
 PoolPlacement choosePlacement(PoolPlacement wanted) {
     if (wanted != PoolPlacement::Auto) return wanted;
     // Measured (docs/architecture.md, "Measured so far"): on a discrete GPU, rays reading a mapped (host) pool are
     // ~6x slower on gathers, so the pools stay device-local behind a scatter pass. On a software
     // rasterizer all memory is host memory and a mapping saves the extra copy.
-    const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const std::string r = renderer ? renderer : "";
-    const bool software = r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos ||
-                          r.find("swrast") != std::string::npos;
-    return software ? PoolPlacement::Mapped : PoolPlacement::DeviceLocal;
+    return currentRendererIsSoftware() ? PoolPlacement::Mapped : PoolPlacement::DeviceLocal;
 }
 
 uint32_t max3DTextureSize() {
@@ -86,6 +88,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") +
                                                 (sd.hookStops ? "hookStops" : sd.hookAperture ? "hookAperture" : "hookMarchesBricks") +
                                                 " is true but hookGlsl is empty: give the hook's GLSL");
+    softwareRenderer_ = currentRendererIsSoftware();
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
     if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
@@ -293,7 +296,7 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
 // The beam pre-pass bounds the rays of a tile by the cone of gv_cone_diameter's default; a hook's
 // own cone (hookAperture) may be anything.
 bool Volume::beamApplies(const RenderOptions& options) const {
-    return options.beamPrepass && !shading_.hookAperture;
+    return featureOn(options.beamPrepass) && !shading_.hookAperture;
 }
 
 gl::Defines Volume::renderDefines() const {
@@ -605,6 +608,12 @@ void checkRenderOptions(const RenderOptions& options) {
             throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
                                                 "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
     }
+    const std::pair<const char*, FeatureSwitch> switches[] = {
+        {"beamPrepass", options.beamPrepass}, {"coarseFirst", options.coarseFirst}, {"redoTiles", options.redoTiles}};
+    for (const auto& [name, value] : switches)
+        if (value != FeatureSwitch::Auto && value != FeatureSwitch::Off && value != FeatureSwitch::On)
+            throw Error(ErrorCode::BadArgument, std::string("RenderOptions::") + name + " = " + std::to_string(int(value)) +
+                                                " is not a FeatureSwitch value: use Auto, Off or On");
 }
 
 } // namespace
@@ -613,7 +622,7 @@ void checkRenderOptions(const RenderOptions& options) {
 // which apertureScale scales (a hook's own cone may ignore it); a target of a few coarse pixels
 // gains nothing.
 bool Volume::coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const {
-    return options.mode == RenderMode::Quality && options.coarseFirst && !options.inputDepth && !options.inputNearDepth &&
+    return options.mode == RenderMode::Quality && featureOn(options.coarseFirst) && !options.inputDepth && !options.inputNearDepth &&
            !options.freezeCache && !shading_.hookAperture && target.width() >= 8 * kCoarseFactor &&
            target.height() >= 8 * kCoarseFactor && options.maxQualityRounds >= 2;
 }
@@ -661,7 +670,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         coarse.collectRenderStats = false;
         // After its first round, the coarse image too renders only the tiles that met missing
         // data; it is not shown, so a partial round that asks for nothing ends it.
-        const bool coarseTracks = options.redoTiles;
+        const bool coarseTracks = featureOn(options.redoTiles);
         bool coarsePartial = false;
         // At most half the rounds: the target's own must still fit a tight maxQualityRounds.
         uint32_t coarseWholeFrame = 0;
@@ -680,7 +689,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     // Convergence is said by a whole render that asks for nothing: a partial round that asks
     // for nothing is followed by a whole one.
     bool partial = false;
-    const bool tracksTiles = options.mode == RenderMode::Quality && options.redoTiles && !options.freezeCache;
+    const bool tracksTiles = options.mode == RenderMode::Quality && featureOn(options.redoTiles) && !options.freezeCache;
     uint32_t wholeFrame = 0;
     for (; round < rounds; ++round) {
         if (partial) ++stats.partialRounds;

@@ -47,6 +47,13 @@ bool modelStretches(const glm::mat4& model);
 
 enum class RenderMode { Progressive, Quality, TimeBudget };
 
+// A renderer feature whose worth depends on the GL implementation it runs on. Auto takes the
+// choice measured for that kind (docs/performance.md, "Beam pre-pass and faster convergence" and
+// "Measured on the GPU machine"): on for software rasterizers (llvmpipe), whose cost is the rays
+// they trace, off on GPUs, where a pass of few invocations or an extra round costs more than the
+// rays it saves. On and Off force it (Volume::featureOn says what a switch means here).
+enum class FeatureSwitch { Auto, Off, On };
+
 // The bounds checking mode (VolumeDesc::checkBounds, GV_CHECK_BOUNDS in glsl/gv/bounds.glsl):
 // what an index found out of range indexed (GV_BOUNDS_KIND_* of gv/layout.glsl).
 enum class BoundsKind : uint32_t {
@@ -137,18 +144,22 @@ struct RenderOptions {
     // The compute renderer first marches one wide cone per 4x4 pixels through the empty space in
     // front (glsl/gv/beam.comp), and the pixels' rays start where it found something: the same
     // image, without every ray descending the tree through that space. Renders with a hook's
-    // cone (ShadingDesc::hookAperture) go without.
-    bool beamPrepass = true;
+    // cone (ShadingDesc::hookAperture) go without. Auto: on llvmpipe (1.05-1.24x faster), off on
+    // GPUs (an H100's converged 1080p sphere took 1.48x the time with it: one invocation per
+    // tile is a long serial march the GPU cannot hide).
+    FeatureSwitch beamPrepass = FeatureSwitch::Auto;
     // Quality mode first converges an image of a quarter of the target's width and height whose
     // rays ask for the levels the target's pixels want, then renders the target until it asks
     // for nothing more (FrameStats::coarseRounds): the same data, most rounds at a sixteenth of
     // the rays. Off, or left out by renders with depth inputs or a hook's own cone, every round
-    // renders the target.
-    bool coarseFirst = true;
+    // renders the target. Auto: on llvmpipe (together with redoTiles, 2.1x faster to converge),
+    // off on GPUs, where a round's cost is its fixed part and the coarse image's rounds come on
+    // top (an H100 converged a 512^2 sphere in 59 ms with both, 30 ms without).
+    FeatureSwitch coarseFirst = FeatureSwitch::Auto;
     // Quality mode renders again, after a round that produced, only the tiles of 4x4 pixels where
     // a ray met missing data (FrameStats::partialRounds); the others keep their pixels, and a
-    // whole render ends the frame. Off: every round renders every pixel.
-    bool redoTiles = true;
+    // whole render ends the frame. Off: every round renders every pixel. Auto: as coarseFirst.
+    FeatureSwitch redoTiles = FeatureSwitch::Auto;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 
@@ -339,6 +350,9 @@ public:
     const CacheShortfall& cacheTooSmall() const { return shortfall_; }
 
     const TreeLayout& layout() const { return layout_; }
+    // What a RenderOptions switch means on this volume's GL: On, Off, or Auto's choice for it
+    // (on for a software rasterizer, off on a GPU).
+    bool featureOn(FeatureSwitch s) const { return s == FeatureSwitch::On || (s == FeatureSwitch::Auto && softwareRenderer_); }
     // Defines for your own shaders (docs/glsl-api.md): the tree's layout (layout().glslDefines())
     // plus its shading (GV_NORMALS, GV_GRADIENT_SIGN, GV_TRANSFER_FUNCTION), when the volume
     // checks bounds GV_CHECK_BOUNDS with GV_BRICK_COUNT, and last GV_DEFINES_HASH, a hash of all
@@ -406,6 +420,7 @@ private:
     const gl::Program* beamProgram_ = nullptr;  // beam.comp (RenderOptions::beamPrepass)
     gl::Texture beamStarts_;                     // its output: one start per GV_BEAM_TILE^2 pixels
     bool beamApplies(const RenderOptions& options) const;
+    bool softwareRenderer_ = false;  // the context's GL is a software rasterizer (FeatureSwitch::Auto)
     static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis
     std::unique_ptr<RenderTarget> coarseTarget_;
     uint32_t usedSince_ = 0;  // feedbackRound: usage stamps from this frame on count as the round's (partial rounds)

@@ -52,12 +52,12 @@ BeamOutcome compareBeam(gv::Volume& volume, const BeamCase& c) {
     gv::RenderOptions frozen = c.options;
     frozen.freezeCache = true;
     frozen.collectRenderStats = true;
-    frozen.beamPrepass = true;
+    frozen.beamPrepass = gv::FeatureSwitch::On;
     out.descentsWith = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
     const gv::Image colourWith = gv::readTexture(target.color);
     const std::vector<float> depthWith = gvexample::readDepth(target.depth);
     for (size_t i = 3; i < colourWith.rgba.size(); i += 4) out.drawnPixels += colourWith.rgba[i] != 0 ? 1 : 0;
-    frozen.beamPrepass = false;
+    frozen.beamPrepass = gv::FeatureSwitch::Off;
     out.descentsWithout = volume.renderFrame(c.camera, target, frozen).descentsPerRay;
     const gv::Image colourWithout = gv::readTexture(target.color);
     const std::vector<float> depthWithout = gvexample::readDepth(target.depth);
@@ -74,6 +74,14 @@ BeamCase makeCase(std::string name, const gv::Camera& camera, int width = 256, i
     c.width = width;
     c.height = height;
     return c;
+}
+
+// Quality rounds with the coarse first image and the partial rounds forced on: their Auto is
+// off on GPUs (RenderOptions::coarseFirst), and these tests are about them.
+gv::RenderOptions coarseAndPartial() {
+    gv::RenderOptions o = gvtest::quality();
+    o.coarseFirst = o.redoTiles = gv::FeatureSwitch::On;
+    return o;
 }
 
 gv::Camera lookFrom(glm::vec3 eye, glm::vec3 at, float fovDegrees, float aspect) {
@@ -164,10 +172,10 @@ TEST_CASE("quality rounds: the coarse first image and the partial rounds converg
     gv::RenderTarget target(256, 256);
     gv::FrameStats fast, whole;
     gv::Volume fastVolume(d, gvtest::gpuSphere());
-    const gv::Image fastImage = gvtest::renderImage(fastVolume, target, cam, gvtest::quality(), &fast);
+    const gv::Image fastImage = gvtest::renderImage(fastVolume, target, cam, coarseAndPartial(), &fast);
     gv::RenderOptions wholeRounds = gvtest::quality();
-    wholeRounds.coarseFirst = false;
-    wholeRounds.redoTiles = false;
+    wholeRounds.coarseFirst = gv::FeatureSwitch::Off;
+    wholeRounds.redoTiles = gv::FeatureSwitch::Off;
     gv::Volume wholeVolume(d, gvtest::gpuSphere());
     const gv::Image wholeImage = gvtest::renderImage(wholeVolume, target, cam, wholeRounds, &whole);
     const gv::ImageDiff diff = gv::compareImages(fastImage, wholeImage);
@@ -255,12 +263,12 @@ TEST_CASE("quality rounds: a cache that nearly holds the view is not thrashed by
         gv::setLogSink([](gv::LogLevel, const std::string&) {});  // the cache-too-small warning
         {
             gv::Volume volume(d, gvtest::gpuSphere());
-            fast = volume.renderFrame(cam, target, gvtest::quality());
+            fast = volume.renderFrame(cam, target, coarseAndPartial());
         }
         {
             gv::RenderOptions wholeRounds = gvtest::quality();
-            wholeRounds.coarseFirst = false;
-            wholeRounds.redoTiles = false;
+            wholeRounds.coarseFirst = gv::FeatureSwitch::Off;
+            wholeRounds.redoTiles = gv::FeatureSwitch::Off;
             gv::Volume volume(d, gvtest::gpuSphere());
             whole = volume.renderFrame(cam, target, wholeRounds);
         }
@@ -275,4 +283,20 @@ TEST_CASE("quality rounds: a cache that nearly holds the view is not thrashed by
         CHECK(fast.bricksProduced <= whole.bricksProduced + whole.bricksProduced / 10);
         CHECK(fast.rounds < 40);
     }
+}
+
+TEST_CASE("render options: FeatureSwitch Auto is the GL implementation's measured choice, On and Off force it") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(gvtest::treeDesc(6), gvtest::gpuSphere());
+    // On for software rasterizers, off on GPUs (docs/performance.md): the context says which.
+    CHECK(volume.featureOn(gv::FeatureSwitch::Auto) == gvtest::context()->info().isSoftware);
+    CHECK(volume.featureOn(gv::FeatureSwitch::On));
+    CHECK_FALSE(volume.featureOn(gv::FeatureSwitch::Off));
+    CHECK(gv::gl::isSoftwareRenderer("llvmpipe (LLVM 15.0.6, 256 bits)"));
+    CHECK_FALSE(gv::gl::isSoftwareRenderer("NVIDIA H100 80GB HBM3/PCIe/SSE2"));
+    gv::RenderTarget target(32, 32);
+    gv::RenderOptions bad;
+    bad.coarseFirst = static_cast<gv::FeatureSwitch>(7);
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(30.0f, 20.0f), target, bad),
+                         doctest::Contains("RenderOptions::coarseFirst = 7"), gv::Error);
 }

@@ -393,6 +393,12 @@ void Context::makeCurrent() {
     }
 }
 
+bool isSoftwareRenderer(const std::string& renderer) {
+    for (const char* sw : {"llvmpipe", "softpipe", "swrast"})
+        if (renderer.find(sw) != std::string::npos) return true;
+    return false;
+}
+
 void Context::finishCreation(Backend backend, bool debug) {
     g_loadedContext = nullptr;
     makeCurrent();
@@ -406,8 +412,7 @@ void Context::finishCreation(Backend backend, bool debug) {
     info_.renderer = str(GL_RENDERER);
     info_.version = str(GL_VERSION);
     info_.glslVersion = str(GL_SHADING_LANGUAGE_VERSION);
-    for (const char* sw : {"llvmpipe", "softpipe", "swrast"})
-        if (info_.renderer.find(sw) != std::string::npos) info_.isSoftware = true;
+    info_.isSoftware = isSoftwareRenderer(info_.renderer);
     if (debug) {
         glEnable(GL_DEBUG_OUTPUT);
         glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);

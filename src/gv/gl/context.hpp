@@ -40,8 +40,12 @@ struct ContextDesc {
 struct ContextInfo {
     Backend backend = Backend::Auto;
     std::string vendor, renderer, version, glslVersion;
-    bool isSoftware = false;          // llvmpipe / softpipe / swrast
+    bool isSoftware = false;          // llvmpipe / softpipe / swrast (isSoftwareRenderer)
 };
+
+// Whether a GL_RENDERER string names one of Mesa's software rasterizers (llvmpipe, softpipe,
+// swrast): all memory is host memory there, and the cost of a frame is the rays it traces.
+bool isSoftwareRenderer(const std::string& renderer);
 
 class Context {
 public:
