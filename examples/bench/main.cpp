@@ -437,6 +437,14 @@ void addOccupancyRow(Report& report, const std::string& section, gv::VolumeDesc 
 
 ConvergedView measureConverged(gv::Volume& volume, gv::RenderTarget& target, const gv::Camera& camera, int frames) {
     ConvergedView v;
+    // Converged once and emptied again before the timed convergence: the first frames of a
+    // process compile the volume's programs, cold (an H100 took 46-59 ms to converge the 512^2
+    // sphere first in a process, and 20-30 ms from empty afterwards). After clearCache() every
+    // tile and slot is free again, taken lowest index first, so the timed run allocates as a
+    // fresh volume would.
+    volume.renderFrame(camera, target, qualityOptions());
+    volume.clearCache();
+    glFinish();
     const double start = nowMs();
     v.converge = volume.renderFrame(camera, target, qualityOptions());
     v.convergeMs = nowMs() - start;
@@ -595,8 +603,7 @@ int main(int argc, char** argv) {
             // Converging from an empty cache again with one quality feature switched from its
             // default, side by side: what the default saves against it ("x the time" > 1: the
             // default converges faster). The rays asking for the first missing region only
-            // (askAhead off); coarseFirst and redoTiles the other way from their Auto here (on
-            // for llvmpipe, off on GPUs).
+            // (askAhead off); every round rendering the whole target (coarseFirst, redoTiles off).
             const auto convergeOther = [&](const std::string& what, const std::string& saves,
                                            const std::function<void(gv::RenderOptions&)>& change, bool roundsSaved) {
                 gv::Volume fresh(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
@@ -614,12 +621,8 @@ int main(int argc, char** argv) {
             };
             convergeOther("first missing region only (askAhead off)", "asking ahead saves",
                           [](gv::RenderOptions& o) { o.askAhead = false; }, true);
-            const bool coarseByDefault = volume.featureOn(gv::RenderOptions{}.coarseFirst);
-            const gv::FeatureSwitch otherWay = coarseByDefault ? gv::FeatureSwitch::Off : gv::FeatureSwitch::On;
-            convergeOther(coarseByDefault ? "every round whole (coarseFirst, redoTiles off)"
-                                          : "coarse first + partial rounds (coarseFirst, redoTiles on; off by default here)",
-                          coarseByDefault ? "coarse first + partial rounds save" : "whole rounds save",
-                          [otherWay](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = otherWay; }, false);
+            convergeOther("every round whole (coarseFirst, redoTiles off)", "coarse first + partial rounds save",
+                          [](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = false; }, false);
 
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {

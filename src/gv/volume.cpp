@@ -608,12 +608,10 @@ void checkRenderOptions(const RenderOptions& options) {
             throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
                                                 "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
     }
-    const std::pair<const char*, FeatureSwitch> switches[] = {
-        {"beamPrepass", options.beamPrepass}, {"coarseFirst", options.coarseFirst}, {"redoTiles", options.redoTiles}};
-    for (const auto& [name, value] : switches)
-        if (value != FeatureSwitch::Auto && value != FeatureSwitch::Off && value != FeatureSwitch::On)
-            throw Error(ErrorCode::BadArgument, std::string("RenderOptions::") + name + " = " + std::to_string(int(value)) +
-                                                " is not a FeatureSwitch value: use Auto, Off or On");
+    const FeatureSwitch beam = options.beamPrepass;
+    if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
+                                            " is not a FeatureSwitch value: use Auto, Off or On");
 }
 
 } // namespace
@@ -622,7 +620,7 @@ void checkRenderOptions(const RenderOptions& options) {
 // which apertureScale scales (a hook's own cone may ignore it); a target of a few coarse pixels
 // gains nothing.
 bool Volume::coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const {
-    return options.mode == RenderMode::Quality && featureOn(options.coarseFirst) && !options.inputDepth && !options.inputNearDepth &&
+    return options.mode == RenderMode::Quality && options.coarseFirst && !options.inputDepth && !options.inputNearDepth &&
            !options.freezeCache && !shading_.hookAperture && target.width() >= 8 * kCoarseFactor &&
            target.height() >= 8 * kCoarseFactor && options.maxQualityRounds >= 2;
 }
@@ -670,7 +668,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         coarse.collectRenderStats = false;
         // After its first round, the coarse image too renders only the tiles that met missing
         // data; it is not shown, so a partial round that asks for nothing ends it.
-        const bool coarseTracks = featureOn(options.redoTiles);
+        const bool coarseTracks = options.redoTiles;
         bool coarsePartial = false;
         // At most half the rounds: the target's own must still fit a tight maxQualityRounds.
         uint32_t coarseWholeFrame = 0;
@@ -689,7 +687,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     // Convergence is said by a whole render that asks for nothing: a partial round that asks
     // for nothing is followed by a whole one.
     bool partial = false;
-    const bool tracksTiles = options.mode == RenderMode::Quality && featureOn(options.redoTiles) && !options.freezeCache;
+    const bool tracksTiles = options.mode == RenderMode::Quality && options.redoTiles && !options.freezeCache;
     uint32_t wholeFrame = 0;
     for (; round < rounds; ++round) {
         if (partial) ++stats.partialRounds;

@@ -50,8 +50,8 @@ enum class RenderMode { Progressive, Quality, TimeBudget };
 // A renderer feature whose worth depends on the GL implementation it runs on. Auto takes the
 // choice measured for that kind (docs/performance.md, "Beam pre-pass and faster convergence" and
 // "Measured on the GPU machine"): on for software rasterizers (llvmpipe), whose cost is the rays
-// they trace, off on GPUs, where a pass of few invocations or an extra round costs more than the
-// rays it saves. On and Off force it (Volume::featureOn says what a switch means here).
+// they trace, off on GPUs, where a pass of few invocations costs more than the descents it
+// saves. On and Off force it (Volume::featureOn says what a switch means here).
 enum class FeatureSwitch { Auto, Off, On };
 
 // The bounds checking mode (VolumeDesc::checkBounds, GV_CHECK_BOUNDS in glsl/gv/bounds.glsl):
@@ -152,14 +152,13 @@ struct RenderOptions {
     // rays ask for the levels the target's pixels want, then renders the target until it asks
     // for nothing more (FrameStats::coarseRounds): the same data, most rounds at a sixteenth of
     // the rays. Off, or left out by renders with depth inputs or a hook's own cone, every round
-    // renders the target. Auto: on llvmpipe (together with redoTiles, 2.1x faster to converge),
-    // off on GPUs, where a round's cost is its fixed part and the coarse image's rounds come on
-    // top (an H100 converged a 512^2 sphere in 59 ms with both, 30 ms without).
-    FeatureSwitch coarseFirst = FeatureSwitch::Auto;
+    // renders the target. With redoTiles: 2.1x faster to converge on llvmpipe, about even on an
+    // H100 (docs/performance.md, "Measured on the GPU machine").
+    bool coarseFirst = true;
     // Quality mode renders again, after a round that produced, only the tiles of 4x4 pixels where
     // a ray met missing data (FrameStats::partialRounds); the others keep their pixels, and a
-    // whole render ends the frame. Off: every round renders every pixel. Auto: as coarseFirst.
-    FeatureSwitch redoTiles = FeatureSwitch::Auto;
+    // whole render ends the frame. Off: every round renders every pixel.
+    bool redoTiles = true;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 

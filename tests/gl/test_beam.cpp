@@ -76,14 +76,6 @@ BeamCase makeCase(std::string name, const gv::Camera& camera, int width = 256, i
     return c;
 }
 
-// Quality rounds with the coarse first image and the partial rounds forced on: their Auto is
-// off on GPUs (RenderOptions::coarseFirst), and these tests are about them.
-gv::RenderOptions coarseAndPartial() {
-    gv::RenderOptions o = gvtest::quality();
-    o.coarseFirst = o.redoTiles = gv::FeatureSwitch::On;
-    return o;
-}
-
 gv::Camera lookFrom(glm::vec3 eye, glm::vec3 at, float fovDegrees, float aspect) {
     gv::Camera c;
     c.view = glm::lookAt(eye, at, glm::vec3(0.0f, 1.0f, 0.0f));
@@ -172,10 +164,10 @@ TEST_CASE("quality rounds: the coarse first image and the partial rounds converg
     gv::RenderTarget target(256, 256);
     gv::FrameStats fast, whole;
     gv::Volume fastVolume(d, gvtest::gpuSphere());
-    const gv::Image fastImage = gvtest::renderImage(fastVolume, target, cam, coarseAndPartial(), &fast);
+    const gv::Image fastImage = gvtest::renderImage(fastVolume, target, cam, gvtest::quality(), &fast);
     gv::RenderOptions wholeRounds = gvtest::quality();
-    wholeRounds.coarseFirst = gv::FeatureSwitch::Off;
-    wholeRounds.redoTiles = gv::FeatureSwitch::Off;
+    wholeRounds.coarseFirst = false;
+    wholeRounds.redoTiles = false;
     gv::Volume wholeVolume(d, gvtest::gpuSphere());
     const gv::Image wholeImage = gvtest::renderImage(wholeVolume, target, cam, wholeRounds, &whole);
     const gv::ImageDiff diff = gv::compareImages(fastImage, wholeImage);
@@ -263,12 +255,12 @@ TEST_CASE("quality rounds: a cache that nearly holds the view is not thrashed by
         gv::setLogSink([](gv::LogLevel, const std::string&) {});  // the cache-too-small warning
         {
             gv::Volume volume(d, gvtest::gpuSphere());
-            fast = volume.renderFrame(cam, target, coarseAndPartial());
+            fast = volume.renderFrame(cam, target, gvtest::quality());
         }
         {
             gv::RenderOptions wholeRounds = gvtest::quality();
-            wholeRounds.coarseFirst = gv::FeatureSwitch::Off;
-            wholeRounds.redoTiles = gv::FeatureSwitch::Off;
+            wholeRounds.coarseFirst = false;
+            wholeRounds.redoTiles = false;
             gv::Volume volume(d, gvtest::gpuSphere());
             whole = volume.renderFrame(cam, target, wholeRounds);
         }
@@ -296,7 +288,7 @@ TEST_CASE("render options: FeatureSwitch Auto is the GL implementation's measure
     CHECK_FALSE(gv::gl::isSoftwareRenderer("NVIDIA H100 80GB HBM3/PCIe/SSE2"));
     gv::RenderTarget target(32, 32);
     gv::RenderOptions bad;
-    bad.coarseFirst = static_cast<gv::FeatureSwitch>(7);
+    bad.beamPrepass = static_cast<gv::FeatureSwitch>(7);
     CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(30.0f, 20.0f), target, bad),
-                         doctest::Contains("RenderOptions::coarseFirst = 7"), gv::Error);
+                         doctest::Contains("RenderOptions::beamPrepass = 7"), gv::Error);
 }

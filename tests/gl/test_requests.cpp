@@ -337,9 +337,7 @@ TEST_CASE("requests: quality mode with a cache too small for the view stops when
     gv::Volume volume(tooSmallForTheOrbit(), gpuSphere());
     gv::RenderTarget target(128, 128);
     gv::setLogSink([](gv::LogLevel, const std::string&) {});
-    gv::RenderOptions options = quality();
-    options.coarseFirst = options.redoTiles = gv::FeatureSwitch::On;  // their Auto is off on GPUs
-    const gv::FrameStats q = volume.renderFrame(orbit(), target, options);
+    const gv::FrameStats q = volume.renderFrame(orbit(), target, quality());
     gv::setLogSink(nullptr);
     MESSAGE("quality with 199 slots: " << q.rounds << " rounds (" << q.coarseRounds << " coarse, " << q.partialRounds
                                        << " partial), starved only: " << q.starvedOnly);

@@ -228,7 +228,7 @@ float gv_cone_diameter(GvRay ray, float t) {
         // A hook's own cone goes without the coarse first image (RenderOptions::coarseFirst): so
         // does the plain render here, converging the same way.
         gv::RenderOptions options = quality();
-        options.coarseFirst = gv::FeatureSwitch::Off;
+        options.coarseFirst = false;
         stats = volume.renderFrame(camera(), target, options);
         CHECK(stats.converged);
         return gv::readTexture(target.color);

@@ -264,8 +264,8 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
     // Counted with every round rendering the whole target (coarseFirst and redoTiles add rounds
     // of their own, cheaper ones).
     gv::RenderOptions wholeRounds = quality();
-    wholeRounds.coarseFirst = gv::FeatureSwitch::Off;
-    wholeRounds.redoTiles = gv::FeatureSwitch::Off;
+    wholeRounds.coarseFirst = false;
+    wholeRounds.redoTiles = false;
     gv::Volume askingAhead(treeDesc(), gpuSphere());
     gv::FrameStats a;
     renderImage(askingAhead, target, cam, wholeRounds, &a);
