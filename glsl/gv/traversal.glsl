@@ -7,7 +7,8 @@
 //   an ancestor an earlier descent of the same ray passed (gv_descend_from, GV_PARENT_RESTART).
 //   The tile of the deepest node of each descent is stamped with the frame number; the CPU
 //   cache manager closes the stamps upwards (ancestors of a used tile are used), so a tile is
-//   never older than its descendants and evicting whole subtrees is safe.
+//   never older than its descendants and evicting whole subtrees is safe. So are the bricks a
+//   descent leaves for drawing: the deepest loaded one on its path and the one above it.
 //   Requests are deduplicated per node and kind with gv_request_stamps (one atomicExchange),
 //   so a node asks at most once per frame however many rays meet it.
 #ifndef GV_TRAVERSAL_GLSL
@@ -72,6 +73,20 @@ struct GvDescent {
     float parentSize;
 };
 
+// Internal: the usage stamps of a descent that ended at d. Only the deepest tile: the CPU cache
+// manager closes "used" upwards (a used tile makes its ancestors used), so stamping every tile
+// of every descent was redundant memory traffic (each ray repeats the upper levels on every
+// descent). Only the bricks a ray draws from here: the deepest loaded one on the path and its
+// blend partner one level above. The coarser bricks of the path are not drawn, and left
+// unstamped they age in the LRU like any brick no ray reads; stamping every brick on the path
+// (a load per level per descent) cost 5 % of a converged 1080p sphere frame on an H100 and 7 % of
+// a fuzzy one (docs/performance.md, "Measured on the GPU machine").
+void gv_touch_descent_(GvDescent d) {
+    gv_touch_tile(d.node);
+    if (d.slot != 0u) gv_touch_brick(d.slot);
+    if (d.parentSlot != 0u) gv_touch_brick(d.parentSlot);
+}
+
 // Public: child index and box of the child of (boxMin, boxSize) containing p.
 uint gv_child_of(vec3 p, inout vec3 boxMin, inout float boxSize) {
     boxSize /= float(GV_BRANCHING);
@@ -120,7 +135,6 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
         if (hasData && w.y != GV_NULL_SLOT && !gv_in_bounds_(GV_BOUNDS_KIND_BRICK_SLOT, w.y, GV_BRICK_COUNT)) hasData = false;
 #endif
         if (hasData && w.y != GV_NULL_SLOT) {
-            gv_touch_brick(w.y);
             bool adjacent = d.slot != 0u && d.slotLevel + 1u == d.level;
             d.parentSlot = adjacent ? d.slot : 0u;
             d.parentMin = d.slotMin;
@@ -137,7 +151,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
             // Returning here rather than breaking to the shared tail: the two are equivalent,
             // yet with `break` llvmpipe's converged sphere took 17.3 samples/ray instead of
             // 12.1 (measured with --stats; cause not found, likely code generation).
-            gv_touch_tile(d.node);
+            gv_touch_descent_(d);
             d.words = w;
             return d;
         }
@@ -154,10 +168,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
         d.level += 1u;
         entered = d;
     }
-    // Only the deepest tile is stamped: the CPU cache manager closes "used" upwards (a used
-    // tile makes its ancestors used), so stamping every tile of every descent was redundant
-    // memory traffic (each ray repeats the upper levels on every descent).
-    gv_touch_tile(d.node);
+    gv_touch_descent_(d);
     // Read again, not kept from the loop: kept in `d` through the loop, llvmpipe (Mesa 22.3)
     // returned d.words as (0, 0) after a `break` for some descents while feedback was on
     // (14 079 of them while a 96^2 sphere converged; none in a frozen frame, none for constant
