@@ -863,9 +863,15 @@ int main(int argc, char** argv) {
                 double sum = 0.0, worst = 0.0, prodMs = 0.0;
                 uint64_t bricks = 0, starved = 0;
                 uint32_t deepest = 0;
+                gv::FrameStats worstFrame;
+                int worstIndex = 0;
                 for (int f = 0; f < flyFrames; ++f) {
                     const gv::FrameStats s = fly.renderFrame(path.camera(float(f) / float(flyFrames - 1), 1.0f), target, flyOptions);
                     sum += s.totalMs;
+                    if (s.totalMs > worst) {
+                        worstFrame = s;
+                        worstIndex = f;
+                    }
                     worst = std::max(worst, s.totalMs);
                     prodMs += s.productionMs;
                     bricks += s.bricksProduced;
@@ -877,6 +883,9 @@ int main(int argc, char** argv) {
                             {{"mean ms", fmt(sum / flyFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
                              {"bricks/frame", fmt(double(bricks) / flyFrames, 0)},
                              {"production ms/frame", fmt(prodMs / flyFrames, 2)},
+                             {"worst frame: index, render / plan / production / rest ms, subdivisions + loads",
+                              std::to_string(worstIndex) + ", " + convergeSplit(worstFrame, worstFrame.totalMs) + ", " +
+                                  std::to_string(worstFrame.subdivisions) + " + " + std::to_string(worstFrame.loads)},
                              {"deepest level", std::to_string(deepest)}, {"starved", std::to_string(starved)},
                              {"occupancy", std::to_string(fly.cache().stats().slotsUsed)}}});
             }
