@@ -682,14 +682,21 @@ int main(int argc, char** argv) {
                                           std::string(sparse.ms < denseT.ms ? "PASS " : "FAIL ") + fmt(denseT.ms / sparse.ms, 2) + "x"});
             }
 
-            // Orbit: progressive, starting from the converged cache.
-            {
+            // Orbit: progressive, starting from the converged cache; again with the next frame's
+            // render overlapping this one's plan and production (RenderOptions::overlapProduction,
+            // device-local pools only: on llvmpipe the row runs sequentially).
+            for (const bool overlap : {false, true}) {
+                // Each from its own volume converged at the start view, so both see the same cache.
+                gv::Volume orbiting(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                orbiting.renderFrame(cam, target, qualityOptions());
                 const int orbitFrames = quick ? 12 : 60;
                 double worst = 0.0, sum = 0.0, planMs = 0.0, prodMs = 0.0;
                 uint64_t bricks = 0, bytes = 0;
+                gv::RenderOptions o;
+                o.overlapProduction = overlap;
                 for (int f = 0; f < orbitFrames; ++f) {
                     const gv::Camera c = gvexample::orbitCamera(30.0f + 6.0f * float(f), 20.0f, 3.2f, aspect);
-                    const gv::FrameStats s = volume.renderFrame(c, target, {});
+                    const gv::FrameStats s = orbiting.renderFrame(c, target, o);
                     const double ms = s.totalMs;
                     worst = std::max(worst, ms);
                     sum += ms;
@@ -698,13 +705,14 @@ int main(int argc, char** argv) {
                     bricks += s.bricksProduced;
                     bytes += s.bytesUploaded;
                 }
-                report.add({"sphere " + std::string(size.name), "orbit 6 deg/frame",
+                if (overlap) glFinish();  // the last overlapped pass, before the next row
+                report.add({"sphere " + std::string(size.name), overlap ? "orbit 6 deg/frame, production overlapped" : "orbit 6 deg/frame",
                             {{"mean ms", fmt(sum / orbitFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
                              {"bricks/frame", fmt(double(bricks) / orbitFrames, 0)},
                              {"plan ms/frame", fmt(planMs / orbitFrames, 3)},
                              {"production ms/frame", fmt(prodMs / orbitFrames, 2)},
                              {"upload KiB/frame", fmt(double(bytes) / 1024.0 / orbitFrames, 1)},
-                             {"occupancy", std::to_string(volume.cache().stats().slotsUsed)}}});
+                             {"occupancy", std::to_string(orbiting.cache().stats().slotsUsed)}}});
             }
 
             // Fly-in from far away (the seed's "teleportation" case), progressive; again with rays

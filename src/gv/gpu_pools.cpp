@@ -2,6 +2,7 @@
 
 #include "gv/error.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace gv {
@@ -98,7 +99,16 @@ void GpuPools::allocate(bool atlas) {
     }
     requestStamps_ = gl::Buffer({size_t(nodeCount) * 2 * 4, gl::BufferMapping::None, false, nullptr, true, "gv-request-stamps"});
     requestStamps_.clearToZero();
-    frameUbo_ = makeMappedBuffer(sizes_.frameBlockBytes, false, "gv-frame");
+    GLint alignment = 256;
+    glGetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &alignment);
+    const size_t a = size_t(std::max(alignment, 1));
+    frameBlockStride_ = (sizes_.frameBlockBytes + a - 1) / a * a;
+    frameUbo_ = makeMappedBuffer(frameBlockStride_ * kFrameBlockSlots, false, "gv-frame");
+}
+
+void GpuPools::bindFrameBlock(uint32_t slot) const {
+    glBindBufferRange(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id(), GLintptr(slot * frameBlockStride_),
+                      GLsizeiptr(sizes_.frameBlockBytes));
 }
 
 void GpuPools::bind() const {
@@ -110,7 +120,7 @@ void GpuPools::bind() const {
     if (occupancy_.id()) occupancy_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_OCCUPANCY);
     for (uint32_t c = 0; c < layout_.channelCount; ++c)
         if (atlas_[c].id()) atlas_[c].bindUnit(GV_TEXTURE_ATLAS + c);
-    glBindBufferBase(GL_UNIFORM_BUFFER, GV_BINDING_FRAME_UBO, frameUbo_.id());
+    bindFrameBlock(0);
 }
 
 void GpuPools::bindAtlasImages() const {

@@ -59,8 +59,15 @@ public:
     }
 
     // The frame block (persistently mapped, write-only for the CPU: never read through it).
-    FrameUniforms* frameBlock() { return static_cast<FrameUniforms*>(frameUbo_.mapped()); }
+    // Slot 0 is the one bind() binds. Slots 1 and 2 are a ring for renders that overlap the
+    // next frame's CPU work (RenderOptions::overlapProduction): a slot is written only once the
+    // render that read it two frames ago has finished, and bound with bindFrameBlock.
+    static constexpr uint32_t kFrameBlockSlots = 3;
+    FrameUniforms* frameBlock(uint32_t slot = 0) {
+        return reinterpret_cast<FrameUniforms*>(static_cast<uint8_t*>(frameUbo_.mapped()) + slot * frameBlockStride_);
+    }
     void* frameBlockBytes() { return frameUbo_.mapped(); }
+    void bindFrameBlock(uint32_t slot) const;
 
     bool mapped() const { return mapped_; }
     // CPU producers write bricks straight into the pool (mapped buffer storage).
@@ -94,6 +101,7 @@ private:
     gl::Buffer usageReadback_, requestsReadback_;
     gl::Texture atlas_[layout::GV_MAX_CHANNELS];
     gl::Buffer frameUbo_;
+    size_t frameBlockStride_ = 0;  // frameBlockBytes rounded up to GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT
 };
 
 // A buffer mapped persistently and coherently (CPU-written; `cpuReads` adds read access).

@@ -217,6 +217,8 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
 Volume::~Volume() {
     if (timerQuery_) glDeleteQueries(1, &timerQuery_);
     if (productionQuery_) glDeleteQueries(1, &productionQuery_);
+    for (GLuint& q : overlapTimerQueries_)
+        if (q) glDeleteQueries(1, &q);
 }
 
 void Volume::bindPools() const {
@@ -235,6 +237,10 @@ uint32_t Volume::lastUsedFrame(TileId tile) const { return pools_->usageCpu()[ti
 NodeBox Volume::nodeBox(NodeId node) const { return executor_->nodeBox(node); }
 
 void Volume::clearCache() {
+    {
+        FrameStats drained;
+        drainOverlapped(drained);
+    }
     const Plan plan = cache_->clear();
     executor_->forgetGpuResults();
     executor_->queueUnlinks(plan);
@@ -247,6 +253,10 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
             throw Error(ErrorCode::BadArgument, "Volume::invalidate: the box must be finite with boxMin <= boxMax "
                                                 "on every axis (tree space)");
     if (glm::any(glm::greaterThan(boxMin, glm::vec3(1.0f))) || glm::any(glm::lessThan(boxMax, glm::vec3(0.0f)))) return;
+    {
+        FrameStats drained;
+        drainOverlapped(drained);
+    }
     // Settle the GPU first: bricks of the last round report "uniform" only once they ran, and a
     // brick dropped below must not be released again by that report.
     glFinish();
@@ -629,9 +639,14 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     if (externalFrameOpen_)
         throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
     checkRenderOptions(options);
+    const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
+    if (overlapApplies(options)) return renderOverlapped(camera, target, options, maxDepth);
+    {
+        FrameStats drained;
+        drainOverlapped(drained);
+    }
     const double start = nowMs();
     FrameStats stats;
-    const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     const uint32_t rounds = options.mode == RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
     uint32_t round = 0;
     // One round: render (partial: only the tiles whose rays met missing data in the last round),
@@ -709,8 +724,82 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     return stats;
 }
 
+// [SECTION] overlapped frames (RenderOptions::overlapProduction)
+// Device-local pools only: there the rays' feedback is copied to mapped readbacks after the pass,
+// so the CPU can read one frame's feedback while the GPU writes the next one's. (Mapped pools
+// are written by the rays themselves.) The checking modes and render statistics read their
+// results with the pass's own fence, and the other modes render several rounds per call.
+bool Volume::overlapApplies(const RenderOptions& options) const {
+    return options.overlapProduction && options.mode == RenderMode::Progressive && !options.freezeCache &&
+           !options.collectRenderStats && !pools_->mapped() && !validate_ && !checkBounds_;
+}
+
+// Frame k: its render goes out on ring slot 1 + k % 2 of the frame block; then, while the GPU
+// renders, the CPU reads frame k - 1's feedback, plans and produces (queued after this render,
+// so this frame draws the cache as it was); then frame k's feedback copy and fence go out for
+// the next call. The GPU runs: render k-1, production k-2, copy k-1, | render k, production k-1,
+// copy k, | ... A plan may recycle what the render in flight reads: that render ends before
+// the production that overwrites it starts (the render's barrier), and the rays of frame k that
+// asked for what plan k - 1 served find it stale in plan k (the node has it by then).
+FrameStats Volume::renderOverlapped(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth) {
+    const double start = nowMs();
+    FrameStats stats;
+    ++frame_;
+    usedSince_ = frame_;
+    const double renderStart = nowMs();
+    render(camera, target, options, maxDepth, stats, 0u, 1u + (frame_ & 1u));
+    stats.renderMs = nowMs() - renderStart;  // the dispatch: the pass runs behind what follows
+    if (overlapPending_) finishOverlapped(stats);
+    pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
+    overlapFence_.insert();
+    overlapPending_ = true;
+    overlapFrame_ = frame_;
+    overlapOptions_ = options;
+    stats.rounds = 1;
+    stats.frame = frame_;
+    reportOutsideRays(stats);
+    stats.tilesUsed = cache_->stats().tilesUsed;
+    stats.slotsUsed = cache_->stats().slotsUsed;
+    stats.totalMs = nowMs() - start;
+    return stats;
+}
+
+bool Volume::finishOverlapped(FrameStats& stats) {
+    overlapPending_ = false;
+    if (!overlapFence_.wait(30'000'000'000ull))
+        throw Error(ErrorCode::GlError, "an overlapped render pass did not finish within 30 s (driver hang?)");
+    gl::checkGlError("overlapped render pass");
+    readPassWords(stats);
+    GLuint64 elapsedNs = 0;
+    glGetQueryObjectui64v(overlapTimerQueries_[overlapFrame_ & 1u], GL_QUERY_RESULT, &elapsedNs);
+    stats.renderGpuMs = double(elapsedNs) * 1e-6;
+    // The plan reads the stamps of the frame that wrote them.
+    const uint32_t current = frame_;
+    frame_ = overlapFrame_;
+    usedSince_ = frame_;
+    bool more = false;
+    try {
+        more = feedbackRound(overlapOptions_, stats);
+    } catch (...) {
+        frame_ = current;
+        usedSince_ = current;
+        throw;
+    }
+    frame_ = current;
+    usedSince_ = current;
+    return more;
+}
+
+void Volume::drainOverlapped(FrameStats& stats) {
+    if (overlapPending_) finishOverlapped(stats);
+}
+
 void Volume::beginFrame(const Camera& camera, int width, int height, const RenderOptions& options) {
     if (externalFrameOpen_) throw Error(ErrorCode::BadArgument, "Volume::beginFrame called twice; call endFrame in between");
+    {
+        FrameStats drained;
+        drainOverlapped(drained);
+    }
     checkRenderOptions(options);
     if (width <= 0 || height <= 0)
         throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
@@ -913,7 +1002,7 @@ void Volume::reportOutsideRays(FrameStats& stats) {
 // Writes the frame block for a camera and a viewport, resets the request buffer and binds the
 // pools: what any pass that runs the GLSL library needs, the library's own or the user's.
 void Volume::beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options,
-                             uint32_t maxDepth, uint32_t passFlags) {
+                             uint32_t maxDepth, uint32_t passFlags, uint32_t frameSlot) {
     const glm::mat4 clipFromTree = camera.projection * camera.view * camera.model;
     FrameUniforms u{};
     // For the world-space shading of a model that stretches an axis (GV_STRETCHED_MODEL):
@@ -950,16 +1039,25 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
         const glm::vec4& p = options.clipPlanes[i];
         u.clipPlanes[i] = glm::vec4(glm::vec3(p), -p.w);
     }
-    // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in their
-    // shaders): wait for it before the CPU writes the mapped buffers.
-    fence_.insert();
-    waitForGpu("work queued before the render pass");
-    std::memcpy(pools_->frameBlock(), &u, sizeof u);
-    frameFlags_ = u.flags;
+    if (frameSlot == 0) {
+        // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in
+        // their shaders): wait for it before the CPU writes the mapped buffers.
+        fence_.insert();
+        waitForGpu("work queued before the render pass");
+        std::memcpy(pools_->frameBlock(), &u, sizeof u);
+        frameFlags_ = u.flags;
+    } else {
+        // An overlapped frame's ring slot: the render that read it last, two frames ago, ended
+        // before the fence the previous call waited for (renderOverlapped). Slot 0, which user
+        // draws see, stays closed.
+        std::memcpy(pools_->frameBlock(frameSlot), &u, sizeof u);
+    }
     // Words 0..3 only: the outside-ray counter runs on (finishFeedback reads how far), and a
-    // defines mismatch reported since the last pass stays for checkShaderDefines.
+    // defines mismatch reported since the last pass stays for checkShaderDefines. (Device-local
+    // pools: an upload, ordered after the copy of the last pass's requests.)
     resetRequestHeader(GV_REQUEST_RESET_WORDS);
     bindPools();
+    if (frameSlot != 0) pools_->bindFrameBlock(frameSlot);
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
 
@@ -970,6 +1068,11 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
     waitForGpu(what);
     gl::checkGlError(what);
     closeFrameBlock();
+    readPassWords(stats);
+}
+
+// What a finished pass left in the request header, and the production timer of the round before.
+void Volume::readPassWords(FrameStats& stats) {
     // Rays made on the closed frame block before this pass (user draws outside beginFrame /
     // endFrame) counted themselves in a word that only runs on: what it gained since the last
     // look, reported by this frame's stats. From the feedback just read, with no extra readback.
@@ -987,8 +1090,8 @@ void Volume::finishFeedback(FrameStats& stats, const char* what) {
 }
 
 void Volume::render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
-                    FrameStats& stats, uint32_t passFlags) {
-    beginFrameBlock(camera, target.width(), target.height(), options, maxDepth, passFlags);
+                    FrameStats& stats, uint32_t passFlags, uint32_t frameSlot) {
+    beginFrameBlock(camera, target.width(), target.height(), options, maxDepth, passFlags, frameSlot);
     // The renderer in variants made when first needed, so that what a render does not use is
     // compiled out (on llvmpipe, unused code behind a uniform branch still cost 12 %): with
     // statistics, lit in world space for a model that stretches an axis (GV_STRETCHED_MODEL),
@@ -1026,8 +1129,9 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         }
         tileRounds.bindImage(GV_IMAGE_TILE_ROUNDS, GL_READ_WRITE);
     }
-    if (!timerQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &timerQuery_);
-    glBeginQuery(GL_TIME_ELAPSED, timerQuery_);  // the beam pre-pass included: it is the render's
+    GLuint& query = frameSlot == 0 ? timerQuery_ : overlapTimerQueries_[frame_ & 1u];
+    if (!query) glCreateQueries(GL_TIME_ELAPSED, 1, &query);
+    glBeginQuery(GL_TIME_ELAPSED, query);  // the beam pre-pass included: it is the render's
     if (beamApplies(options)) {
         if (beamStarts_.width() != tilesX || beamStarts_.height() != tilesY)
             beamStarts_ = gl::Texture({GL_TEXTURE_2D, GL_R32F, tilesX, tilesY, 1, 1, GL_NEAREST, "gv-beam-starts"});
@@ -1048,6 +1152,11 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
                     GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT |
                     GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    if (frameSlot != 0) {
+        // Overlapped: the next call reads this pass's feedback. User draws see slot 0, closed.
+        pools_->bindFrameBlock(0);
+        return;
+    }
     finishFeedback(stats, "render pass");
     GLuint64 elapsedNs = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed

@@ -159,6 +159,15 @@ struct RenderOptions {
     // a ray met missing data (FrameStats::partialRounds); the others keep their pixels, and a
     // whole render ends the frame. Off: every round renders every pixel.
     bool redoTiles = true;
+    // Progressive mode with device-local pools (GPUs): the call dispatches this frame's render,
+    // then reads, plans and produces the previous frame's feedback while the GPU renders, so the
+    // CPU's plan and the GPU's render run side by side instead of one after the other. What the
+    // rays of frame k ask for is produced during frame k + 1 and drawn from frame k + 2 (one
+    // frame later than without), and a call's FrameStats feedback fields (requests, production,
+    // converged, renderGpuMs) are the previous frame's. Left out (the frame runs as without it)
+    // for mapped pools (software rasterizers), other modes, freezeCache, collectRenderStats and
+    // the checking modes; anything else that needs the cache first finishes the pending frame.
+    bool overlapProduction = false;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
 };
 
@@ -390,11 +399,29 @@ public:
 
 private:
     // passFlags: GV_FRAME_FLAG_TRACK_TILES / GV_FRAME_FLAG_REDO_TILES of a quality round.
+    // frameSlot 0: the pass is finished and its feedback read before it returns. 1 or 2
+    // (RenderOptions::overlapProduction): the pass only goes out, on that ring slot of the frame
+    // block, and the next frame's call reads its feedback (finishOverlapped).
     void render(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth,
-                FrameStats& stats, uint32_t passFlags);
+                FrameStats& stats, uint32_t passFlags, uint32_t frameSlot = 0);
     void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth,
-                         uint32_t passFlags);
+                         uint32_t passFlags, uint32_t frameSlot = 0);
     void finishFeedback(FrameStats& stats, const char* what);
+    void readPassWords(FrameStats& stats);  // finishFeedback's reads once the pass's fence passed
+    // RenderOptions::overlapProduction: a progressive frame whose feedback is read, planned and
+    // produced while the GPU renders the next one.
+    bool overlapApplies(const RenderOptions& options) const;
+    FrameStats renderOverlapped(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth);
+    // Reads, plans and produces the overlapped frame still pending, if any: before anything
+    // that needs the cache as the GPU will see it (a sequential frame, beginFrame, clearCache,
+    // invalidate).
+    void drainOverlapped(FrameStats& stats);
+    bool finishOverlapped(FrameStats& stats);  // the pending frame's feedback: feedbackRound's answer
+    bool overlapPending_ = false;
+    uint32_t overlapFrame_ = 0;                // its frame number
+    RenderOptions overlapOptions_;             // and options
+    gl::Fence overlapFence_;                   // after its pass and its feedback copy
+    GLuint overlapTimerQueries_[2] = {};       // its GL_TIME_ELAPSED, by frame parity
     bool feedbackRound(const RenderOptions& options, FrameStats& stats);
     bool externalFrameOpen_ = false;
     RenderOptions externalOptions_;
