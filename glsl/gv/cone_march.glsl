@@ -150,12 +150,35 @@ bool gv_stop(GvMarchResult r);  // the user's, defined before or after this file
 bool gv_stop(GvMarchResult r) { return r.color.a >= gv_opacity_threshold; }
 #endif
 
+// Public: the cone width a thin lens asks of the level of detail at t (GV_LENS;
+// gv::RenderOptions::lensRadius, focusDistance). Every ray from the lens through the pixel passes
+// through a bi-cone whose apex is where the ray meets the focal plane (gv_lens_plane) and which is
+// as wide as the lens (2 * gv_lens.x) at the eye, coneNear / coneSlope behind the ray's origin
+// (where the pixel's cone has no width). The level is chosen for half that diameter: a level's
+// sample is a voxel's average read trilinearly, which spreads it over about two voxels, so a voxel
+// of half the circle of confusion blurs about as a disc of it does. Against the mean of 64
+// pinhole renders through the lens (tests/gl/test_lens.cpp) the whole diameter measured
+// 19.5-27.7 dB, half of it 26.6-30.7 dB. 0 for a ray parallel to the focal plane or an
+// orthographic cone (coneSlope 0).
+float gv_lens_diameter(GvRay ray, float t) {
+    float towards = dot(gv_lens_plane.xyz, ray.dir);
+    if (abs(towards) < 1e-12 || ray.coneSlope <= 0.0) return 0.0;
+    float tFocus = -(dot(gv_lens_plane.xyz, ray.origin) + gv_lens_plane.w) / towards;
+    float eyeToFocus = tFocus + ray.coneNear / ray.coneSlope;
+    return eyeToFocus > 0.0 ? gv_lens.x * abs(t - tFocus) / eyeToFocus : 0.0;  // half of 2 * radius * ...
+}
+
 #ifdef GV_CUSTOM_APERTURE
 float gv_cone_diameter(GvRay ray, float t);  // the user's, defined after this file (GvRay is declared here)
 #else
-// Default cone: the pixel footprint times gv_aperture_scale.
+// Default cone: the pixel footprint times gv_aperture_scale; with GV_LENS (depth of field) the
+// wider of that and the lens's bi-cone, so out-of-focus regions read coarser levels.
 float gv_cone_diameter(GvRay ray, float t) {
-    return max((ray.coneNear + ray.coneSlope * t) * gv_aperture_scale, 1e-7);
+    float diameter = (ray.coneNear + ray.coneSlope * t) * gv_aperture_scale;
+#ifdef GV_LENS
+    diameter = max(diameter, gv_lens_diameter(ray, t));
+#endif
+    return max(diameter, 1e-7);
 }
 #endif
 

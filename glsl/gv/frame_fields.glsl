@@ -27,3 +27,6 @@ GV_FRAME_FIELD(mat4, gv_world_from_tree, worldFromTree)    // the camera's model
 GV_FRAME_FIELD(mat4, gv_normal_from_tree, normalFromTree)  // its inverse transpose (upper 3x3): normals to world
 GV_FRAME_FIELD(uvec4, gv_defines_check, definesCheck)      // x: GV_DEFINES_HASH of the volume's glslDefines(), which
                                                            // every march compares with its own; yzw reserved
+GV_FRAME_FIELD(vec4, gv_lens_plane, lensPlane)             // thin lens (GV_LENS): the focal plane, tree space,
+                                                           // (n, w) with dot(n, p) + w = 0 on it
+GV_FRAME_FIELD(vec4, gv_lens, lens)                        // x: lens radius in tree units (0: pinhole), yzw reserved

@@ -161,7 +161,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         if (validate_ && !desc.shading.hookGlsl.empty() && desc.shading.hookShades) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
         return d;
     }();
-    renderPrograms_[0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
+    renderPrograms_[0][0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
     PlanExecutorDesc ed;
     ed.layout = &layout_;
     ed.pools = pools_.get();
@@ -306,7 +306,7 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
 // The beam pre-pass bounds the rays of a tile by the cone of gv_cone_diameter's default; a hook's
 // own cone (hookAperture) may be anything.
 bool Volume::beamApplies(const RenderOptions& options) const {
-    return featureOn(options.beamPrepass) && !shading_.hookAperture;
+    return featureOn(options.beamPrepass) && !shading_.hookAperture && options.lensRadius <= 0.0f;
 }
 
 gl::Defines Volume::renderDefines() const {
@@ -618,10 +618,25 @@ void checkRenderOptions(const RenderOptions& options) {
             throw Error(ErrorCode::BadArgument, "RenderOptions::clipPlanes[" + std::to_string(i) +
                                                 "] needs a non-zero, finite normal and a finite offset (nx, ny, nz, d)");
     }
+    if (!std::isfinite(options.lensRadius) || options.lensRadius < 0.0f)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensRadius = " + std::to_string(options.lensRadius) +
+                                            ": the lens radius must be finite and >= 0 (world units; 0 = pinhole, no depth of field)");
+    if (options.lensRadius > 0.0f && !(std::isfinite(options.focusDistance) && options.focusDistance > 0.0f))
+        throw Error(ErrorCode::BadArgument, "RenderOptions::focusDistance = " + std::to_string(options.focusDistance) +
+                                            " with lensRadius " + std::to_string(options.lensRadius) +
+                                            ": a lens needs a focus distance > 0 (world units in front of the eye)");
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
         throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
                                             " is not a FeatureSwitch value: use Auto, Off or On");
+}
+
+// A thin lens needs an eye: an orthographic projection (w of clip space constant) has none.
+void checkLens(const Camera& camera, const RenderOptions& options) {
+    if (options.lensRadius > 0.0f && camera.projection[2][3] == 0.0f)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensRadius = " + std::to_string(options.lensRadius) +
+                                            " with an orthographic projection: depth of field needs a perspective "
+                                            "camera (set lensRadius to 0)");
 }
 
 } // namespace
@@ -639,6 +654,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     if (externalFrameOpen_)
         throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
     checkRenderOptions(options);
+    checkLens(camera, options);
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     if (overlapApplies(options)) return renderOverlapped(camera, target, options, maxDepth);
     {
@@ -796,13 +812,14 @@ void Volume::drainOverlapped(FrameStats& stats) {
 
 void Volume::beginFrame(const Camera& camera, int width, int height, const RenderOptions& options) {
     if (externalFrameOpen_) throw Error(ErrorCode::BadArgument, "Volume::beginFrame called twice; call endFrame in between");
+    checkRenderOptions(options);
+    checkLens(camera, options);
+    if (width <= 0 || height <= 0)
+        throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
     {
         FrameStats drained;
         drainOverlapped(drained);
     }
-    checkRenderOptions(options);
-    if (width <= 0 || height <= 0)
-        throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
     externalOptions_ = options;
     externalStart_ = nowMs();
     ++frame_;
@@ -1035,6 +1052,20 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     // space so that every draw turns them into its own tree space (gv_clip_ray_to_world_planes
     // with its model: the frame camera's, or an instance's).
     u.clipInfo = glm::uvec4(uint32_t(options.clipPlanes.size()), 0u, 0u, 0u);
+    if (options.lensRadius > 0.0f) {
+        // The focal plane: perpendicular to the view axis, focusDistance in front of the eye
+        // (world), turned into tree space (a point x_w = M x_t is on it where dot(M^T n, x_t) +
+        // w = 0). The radius in tree units: world lengths shrink by the model's scale (the cube
+        // root of its volume change, for a model that stretches an axis).
+        const glm::mat4 worldFromView = glm::inverse(camera.view);
+        const glm::vec3 eye(worldFromView[3]);
+        const glm::vec3 forward = -glm::normalize(glm::vec3(worldFromView[2]));
+        const glm::vec3 onPlane = eye + options.focusDistance * forward;
+        const glm::vec4 worldPlane(forward, -glm::dot(forward, onPlane));
+        u.lensPlane = glm::transpose(camera.model) * worldPlane;
+        const float scale = std::cbrt(std::abs(glm::determinant(glm::mat3(camera.model))));
+        u.lens = glm::vec4(options.lensRadius / scale, 0.0f, 0.0f, 0.0f);
+    }
     for (size_t i = 0; i < options.clipPlanes.size(); ++i) {
         const glm::vec4& p = options.clipPlanes[i];
         u.clipPlanes[i] = glm::vec4(glm::vec3(p), -p.w);
@@ -1097,13 +1128,14 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     // statistics, lit in world space for a model that stretches an axis (GV_STRETCHED_MODEL),
     // with clip planes (GV_CLIP_PLANES).
     const bool withStats = options.collectRenderStats, stretched = modelStretches(camera.model),
-               clipped = !options.clipPlanes.empty();
-    const gl::Program*& program = renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0];
+               clipped = !options.clipPlanes.empty(), lens = options.lensRadius > 0.0f;
+    const gl::Program*& program = renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0][lens ? 1 : 0];
     if (!program) {
         gl::Defines defines = renderDefines();
         if (withStats) defines.emplace_back("GV_RENDER_STATS", "1");
         if (stretched) defines.emplace_back("GV_STRETCHED_MODEL", "1");
         if (clipped) defines.emplace_back("GV_CLIP_PLANES", "1");
+        if (lens) defines.emplace_back("GV_LENS", "1");
         program = &programs_.compute("gv/render.comp", defines);
     }
     if (withStats) {

@@ -121,6 +121,13 @@ struct RenderOptions {
     float lodBias = 0.0f;                  // +1 = one level finer than the pixel footprint
     float stepFactor = 0.5f;               // march step in voxels of the sampled level
     float apertureScale = 1.0f;            // cone diameter = apertureScale * pixel footprint
+    // Depth of field, thin lens (perspective cameras): a lens of this radius (world units; 0 =
+    // pinhole) focused on the plane at focusDistance (world units in front of the eye, along the
+    // view axis). Each pixel's cone becomes the wider of its footprint and the lens's bi-cone,
+    // whose apex lies on the focal plane: out-of-focus regions read coarser levels, which are
+    // blurred and cheaper (GV_LENS in glsl/gv/cone_march.glsl, gv_lens_diameter).
+    float lensRadius = 0.0f;
+    float focusDistance = 0.0f;
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light (a stretched
                                            // model is shaded in world space: the light turned by
                                            // the model, normals by its inverse transpose)
@@ -436,7 +443,7 @@ private:
     std::unique_ptr<CacheManager> cache_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
-    const gl::Program* renderPrograms_[2][2][2] = {};  // [statistics][stretched model][clip planes]
+    const gl::Program* renderPrograms_[2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens]
 
     std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
     // Production: producers, job buffers, staging, node updates (after pools_ and programs_,
