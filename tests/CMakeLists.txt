@@ -180,7 +180,8 @@ if(GV_BUILD_GL_TESTS)
     # Each run: test name, example, its flags joined by commas ("-": none).
     set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
         08-proxy-geometry:08-proxy-geometry:- 08-proxy-geometry-torus:08-proxy-geometry:--proxy,torus
-        09-instancing:09-instancing:- 17-menger-sponge:17-menger-sponge:--zoom,12
+        09-instancing:09-instancing:- 11-depth-of-field:11-depth-of-field:- 11-depth-of-field-far:11-depth-of-field:--focus,4.5,--aperture,0.3
+        17-menger-sponge:17-menger-sponge:--zoom,12
         18-simple-triangles:18-simple-triangles:--segments,128,--terrain,32 19-sphere-ray-tracing:19-sphere-ray-tracing:--grid,64)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)
       list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
