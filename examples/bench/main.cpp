@@ -600,6 +600,29 @@ int main(int argc, char** argv) {
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
             }
 
+            // Depth of field (RenderOptions::lensRadius, focusDistance), the view of example
+            // 11-depth-of-field: a fresh volume converged through the lens, then its frames. The
+            // seed's claim: the blur reads coarser levels, so fewer bricks and less time.
+            {
+                gv::Volume lensVolume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+                gv::RenderOptions lens;
+                lens.lensRadius = 0.15f;
+                lens.focusDistance = 2.0f;
+                gv::RenderOptions lensQuality = qualityOptions();
+                lensQuality.lensRadius = lens.lensRadius;
+                lensQuality.focusDistance = lens.focusDistance;
+                const double lensStart = nowMs();
+                const gv::FrameStats lc = lensVolume.renderFrame(cam, target, lensQuality);
+                const double lensConvergeMs = nowMs() - lensStart;
+                const Timing lt = timeConverged(lensVolume, target, cam, frames, nullptr, lens);
+                report.add({"sphere " + std::string(size.name), "depth of field, lens 0.15 focused at 2.0 (example 11)",
+                            {{"ms", fmt(lt.ms, 3)}, {"timing", timingName(lt)},
+                             {"vs pinhole", fmt(lt.ms / sparse.ms, 2) + "x the time"},
+                             {"bricks", std::to_string(lc.slotsUsed) + " (pinhole " + std::to_string(conv.slotsUsed) + ")"},
+                             {"converge ms", fmt(lensConvergeMs, 1) + " (pinhole " + fmt(convergeMs, 1) + ")"},
+                             {"converged", lc.converged ? "yes" : "no"}}});
+            }
+
             // Converging from an empty cache again with one quality feature switched from its
             // default, side by side: what the default saves against it ("x the time" > 1: the
             // default converges faster). The rays asking for the first missing region only
@@ -706,7 +729,9 @@ int main(int argc, char** argv) {
                     bytes += s.bytesUploaded;
                 }
                 if (overlap) glFinish();  // the last overlapped pass, before the next row
-                report.add({"sphere " + std::string(size.name), overlap ? "orbit 6 deg/frame, production overlapped" : "orbit 6 deg/frame",
+                report.add({"sphere " + std::string(size.name), !overlap ? "orbit 6 deg/frame"
+                                  : software ? "orbit 6 deg/frame, overlap asked for (left out: mapped pools, so sequential)"
+                                             : "orbit 6 deg/frame, production overlapped",
                             {{"mean ms", fmt(sum / orbitFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
                              {"bricks/frame", fmt(double(bricks) / orbitFrames, 0)},
                              {"plan ms/frame", fmt(planMs / orbitFrames, 3)},
