@@ -404,3 +404,30 @@ TEST_CASE("fragment: a frame whose draws cover no pixel says it made no ray and 
     CHECK(warnings[0].find("made no ray") != std::string::npos);
     CHECK(warnings[0].find("glViewport") != std::string::npos);
 }
+
+TEST_CASE("fragment: with GV_LENS a user's fragment shader draws the compute renderer's depth of field") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    // The frozen frame leaves the frame block with the lens's focal plane and radius.
+    gv::RenderTarget target(kSize, kSize);
+    gv::RenderOptions lens;
+    lens.mode = gv::RenderMode::Quality;
+    lens.lensRadius = 0.15f;
+    lens.focusDistance = 2.0f;
+    REQUIRE(volume.renderFrame(testCamera(), target, lens).converged);
+    lens.mode = gv::RenderMode::Progressive;
+    lens.freezeCache = true;
+    volume.renderFrame(testCamera(), target, lens);
+    const gv::Image compute = gv::readTexture(target.color);
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    gv::gl::Defines defines = volume.glslDefines();
+    defines.emplace_back("GV_LENS", "1");
+    gv::gl::Program program = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
+                                                           assembler.assembleFile("user_volume.frag", defines));
+    const gv::Image fragment = drawFullScreen(program, volume);
+    gvtest::checkImage(fragment, compute, "fragment_lens_vs_compute", {2, 0.05, 0.0});
+    // And the lens shows: the same shader without GV_LENS draws the sharp pinhole image.
+    gv::gl::Program pinhole = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
+                                                           assembler.assembleFile("user_volume.frag", volume.glslDefines()));
+    CHECK(gv::compareImages(drawFullScreen(pinhole, volume), compute).maxAbs > 16);
+}
