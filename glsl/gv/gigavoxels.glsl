@@ -38,6 +38,8 @@
 //             float gv_window_depth(GvRay, float t) / gv_window_depth_with(..., clipFromTree)
 //   Sampling  vec4 gv_sample_lod(vec3 p, float lod, bool ask)       premultiplied colour +
 //             vec4 gv_sample_region(vec3 centre, float size, bool ask)   opacity per voxel
+//   Shadows   float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius,
+//                                  float startDiameter, bool ask)  visibility of a sphere light
 #ifndef GV_GIGAVOXELS_GLSL
 #define GV_GIGAVOXELS_GLSL
 
@@ -83,6 +85,38 @@ vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
 vec4 gv_sample_region(vec3 centre, float size, bool ask) {
     float lod = log2(1.0 / (float(GV_BRICK_SIZE) * max(size, 1e-7))) / log2(float(GV_BRANCHING));
     return gv_sample_lod(centre, max(lod, 0.0), ask);
+}
+
+// Public: how much of a spherical light (tree-space centre and radius) point p sees, in [0, 1]
+// (the seed's soft shadows). A cone from p that holds the light is marched through the volume's
+// pre-filtered levels: its diameter grows from startDiameter at p by 2 * lightRadius per
+// distance to the light, so its far, wide part reads coarse levels, already cached and few.
+// lightRadius 0 gives a hard shadow (a thin cone of startDiameter, which should be about the
+// voxel p is drawn at: its own voxel is stepped over). With `ask`, what the cone misses is
+// requested like a primary ray's (seen by the next endFrame); until it arrives the nearest
+// loaded ancestor stands in. Steps of half the cone's width (or of a voxel of its level), each
+// sample's opacity restated for the step's length; it stops once the light is 99 % hidden.
+float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDiameter, bool ask) {
+    vec3 toLight = lightCentre - p;
+    float dist = max(length(toLight), 1e-7);
+    float slope = 2.0 * max(lightRadius, 0.0) / dist;
+    GvRay ray = gv_ray(p, toLight, startDiameter, slope);
+    // One exit, no early return: inlined into a caller's loop, an early return made llvmpipe
+    // (Mesa 22.3) leave the caller's loop after some iterations.
+    float tEnd = min(ray.tMax, dist - lightRadius);  // inside the light: tEnd <= 0, fully visible
+    float t = max(ray.tMin, startDiameter);
+    float transmittance = 1.0;
+    for (uint i = 0u; i < 1024u && t < tEnd && transmittance > 0.01; ++i) {
+        float diameter = max(startDiameter + slope * t, 1e-7);
+        float lod = max(gv_lod_for_diameter_(diameter), 0.0);
+        float level = min(ceil(lod), float(gv_max_depth));
+        float voxel = 1.0 / (float(GV_BRICK_SIZE) * pow(float(GV_BRANCHING), level));
+        float dt = 0.5 * max(diameter, voxel);
+        float alpha = gv_sample_lod(ray.origin + t * ray.dir, lod, ask).a;  // per voxel of `level`
+        transmittance *= pow(max(1.0 - alpha, 0.0), min(dt, tEnd - t) / voxel);
+        t += dt;
+    }
+    return transmittance;
 }
 
 #endif // GV_GIGAVOXELS_GLSL
