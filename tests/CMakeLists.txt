@@ -101,6 +101,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_overlap.cpp
     gl/test_lens.cpp
     gl/test_shadows.cpp
+    gl/test_opacity_lod.cpp
     gl/test_shading.cpp
     gl/test_mandelbulb.cpp
     gl/test_csg.cpp

@@ -795,6 +795,29 @@ int main(int argc, char** argv) {
                          {"rounds to converge", roundsText(conv)}, {"bricks", std::to_string(conv.slotsUsed)},
                          {"converged", conv.converged ? "yes" : "no"}}});
             addBeamRow(report, "hypertexture " + name, volume, target, cam, frames, view);
+            // Opacity-driven LOD (RenderOptions::opacityLod): the same view on a fresh volume, its
+            // converged frame against the default's, and how far its image is from the default.
+            {
+                const gv::Image byDefault = gv::readTexture(target.color);
+                gv::Volume coarser(benchDesc(depth, poolMb), producer);
+                gv::RenderOptions o;
+                o.opacityLod = 1.0f;
+                gv::RenderOptions oq = qualityOptions();
+                oq.opacityLod = o.opacityLod;
+                const gv::FrameStats oc = coarser.renderFrame(cam, target, oq);
+                gv::RenderOptions stats = o;
+                stats.freezeCache = true;
+                stats.collectRenderStats = true;
+                const gv::FrameStats os = coarser.renderFrame(cam, target, stats);
+                const double psnr = gv::compareImages(gv::readTexture(target.color), byDefault).psnr;
+                const Timing ot = timeConverged(coarser, target, cam, frames, nullptr, o);
+                report.add({"hypertexture " + name, "gigavoxels converged, opacity LOD 1",
+                            {{"ms", fmt(ot.ms, 3)}, {"timing", timingName(ot)},
+                             {"vs default", fmt(ot.ms / sparse.ms, 2) + "x the time"},
+                             {"samples/ray", fmt(os.samplesPerRay, 1) + " (default " + fmt(counted.samplesPerRay, 1) + ")"},
+                             {"bricks", std::to_string(oc.slotsUsed) + " (default " + std::to_string(conv.slotsUsed) + ")"},
+                             {"PSNR vs default", fmt(psnr, 1) + " dB"}, {"converged", oc.converged ? "yes" : "no"}}});
+            }
             addOccupancyRow(report, "hypertexture " + name, benchDesc(depth, poolMb), producer, target, cam, frames);
             volume.renderFrame(cam, target, {});  // the converged view's image again
             gv::gl::ShaderAssembler htAssembler;

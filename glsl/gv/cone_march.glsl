@@ -48,6 +48,18 @@ struct GvMarchResult {
     bool incomplete;    // the ray met data missing at the level it wanted (asked for or not)
 };
 
+// Internal: how much wider the cone is read behind what the ray already holds
+// (gv::RenderOptions::opacityLod, gv_shading.z; GV_OPACITY_LOD): by transmittance^-strength, so
+// with strength 1 one level coarser (N = 2) each time the light left to the ray halves. What lies
+// behind contributes in proportion to that light, so its detail matters that much less.
+float gv_opacity_widening_(GvMarchResult r) {
+#ifdef GV_OPACITY_LOD
+    return pow(max(1.0 - r.color.a, 1e-3), -gv_shading.z);
+#else
+    return 1.0;
+#endif
+}
+
 #ifdef GV_TRANSFER_FUNCTION
 layout(binding = GV_TEXTURE_TRANSFER) uniform sampler2D gv_transfer_lut;
 
@@ -229,7 +241,7 @@ void gv_march_constant_blend_(inout GvMarchResult r, GvRay ray, inout float t, f
     float voxelSize = d.boxSize / float(GV_BRICK_SIZE);
     while (t < tExit && !gv_stop(r)) {
         vec3 p = ray.origin + t * ray.dir;
-        float diameter = gv_cone_diameter(ray, t);
+        float diameter = gv_cone_diameter(ray, t) * gv_opacity_widening_(r);
         float dt = max(voxelSize, diameter) * gv_step_factor;
         vec3 uCoarse = gv_brick_coord(p, d.slotMin, d.slotSize);
         vec4 premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, d.slot, uCoarse)), value, fineWeight);
@@ -332,7 +344,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
         ask = ask || (askAhead && r.color.a < GV_ASK_AHEAD_OPACITY);
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
-        float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t));
+        float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t) * gv_opacity_widening_(r));
         uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
 #ifdef GV_PARENT_RESTART
         // Restart from the last node's parent where the point is still inside it (a depth-1

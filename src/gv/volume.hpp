@@ -128,6 +128,11 @@ struct RenderOptions {
     // blurred and cheaper (GV_LENS in glsl/gv/cone_march.glsl, gv_lens_diameter).
     float lensRadius = 0.0f;
     float focusDistance = 0.0f;
+    // Opacity-driven level of detail (seed §11.4): behind what a ray already holds, its cone is
+    // read wider by transmittance^-opacityLod, one level coarser (N = 2) per halving of the light
+    // left at 1, so semi-transparent depths cost fewer samples and bricks. 0 = off (the default);
+    // at most 4.
+    float opacityLod = 0.0f;
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light (a stretched
                                            // model is shaded in world space: the light turned by
                                            // the model, normals by its inverse transpose)
@@ -443,7 +448,7 @@ private:
     std::unique_ptr<CacheManager> cache_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
-    const gl::Program* renderPrograms_[2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens]
+    const gl::Program* renderPrograms_[2][2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens][opacity LOD]
 
     std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
     // Production: producers, job buffers, staging, node updates (after pools_ and programs_,

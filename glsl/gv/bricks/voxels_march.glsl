@@ -14,7 +14,7 @@
 #endif
     while (t < b.tExit && !gv_stop(r)) {
         vec3 p = ray.origin + t * ray.dir;
-        float diameter = gv_cone_diameter(ray, t);
+        float diameter = gv_cone_diameter(ray, t) * gv_opacity_widening_(r);
         float dt = max(voxelSize, diameter) * gv_step_factor;
         vec3 u = gv_brick_coord(p, b.boxMin, b.boxSize);
         vec4 premul = GV_SAMPLE_IF_OCCUPIED_(fineBits, b.slot, u);
