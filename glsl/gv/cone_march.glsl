@@ -111,6 +111,22 @@ vec4 gv_shade_lit(GvSample s, mat3 normalFromTree, mat3 worldFromTree) {
     return vec4(rgb, c.a);
 }
 
+#ifdef GV_SHADOWS
+// gv/gigavoxels.glsl defines it: a shader with GV_SHADOWS includes that file (the library's renderer does).
+float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDiameter, bool ask);
+
+// Public (GV_SHADOWS): how much of the light (gv_light_dir, angular radius atan(gv_shading.w))
+// a lit sample sees: a shadow cone from two voxels off the surface along the normal, towards a
+// light placed 2 tree units away (past the cube) and as wide as the angle says. It asks for what
+// it misses, like the sample's own ray.
+float gv_light_visibility(GvSample s) {
+    vec3 l = normalize(gv_light_dir.xyz);
+    vec3 origin = s.position + s.normal * (2.0 * s.voxelSize);
+    const float kFar = 2.0;
+    return gv_shadow_cone(origin, origin + kFar * l, kFar * gv_shading.w, s.voxelSize, true);
+}
+#endif
+
 vec4 gv_shade_default(GvSample s) {
 #ifdef GV_STRETCHED_MODEL
     // A stretched model (anisotropic voxels) is lit in world space.
@@ -127,6 +143,9 @@ vec4 gv_shade_default(GvSample s) {
     vec3 l = normalize(gv_light_dir.xyz);
     float ambient = gv_light_dir.w;
     float diffuse = max(dot(s.normal, l), 0.0);
+#ifdef GV_SHADOWS
+    if (diffuse > 0.0) diffuse *= gv_light_visibility(s);  // the highlight below follows it
+#endif
     vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
     if (gv_shading.x > 0.0 && diffuse > 0.0) {
         vec3 h = normalize(l + s.viewDir);

@@ -19,7 +19,8 @@ GV_FRAME_FIELD(float, gv_lod_bias, lodBias)                // added to the level
 GV_FRAME_FIELD(float, gv_step_factor, stepFactor)          // march step in voxels of the current level (default 0.5)
 GV_FRAME_FIELD(float, gv_aperture_scale, apertureScale)    // multiplies the pixel footprint (1 = one pixel)
 GV_FRAME_FIELD(vec4, gv_shading, shading)                  // x specular strength, y Blinn-Phong exponent,
-                                                           // z opacity-driven LOD strength (GV_OPACITY_LOD), w reserved
+                                                           // z opacity-driven LOD strength (GV_OPACITY_LOD),
+                                                           // w tan of the light's angular radius (GV_SHADOWS)
 GV_FRAME_FIELD(vec4, gv_transfer, transfer)                // transfer function: x domain min, y 1 / (max - min),
                                                            // z tree-space length its opacities are given for, w reserved
 GV_FRAME_FIELD(uvec4, gv_clip_info, clipInfo)              // x: clip planes in use (<= GV_MAX_CLIP_PLANES), yzw reserved

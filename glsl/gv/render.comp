@@ -2,6 +2,9 @@
 // Writes premultiplied RGBA and GL window-space depth (1 = nothing hit).
 #define GV_BOUNDS_THIS_PASS GV_BOUNDS_PASS_RENDER
 #include "gv/camera.glsl"
+#ifdef GV_SHADOWS
+#include "gv/gigavoxels.glsl"  // gv_shadow_cone, which gv_light_visibility calls
+#endif
 #ifdef GV_RENDER_HOOK
 #include "gv_render_hook.glsl"  // gv::ShadingDesc::hookGlsl: gv_shade and its uniforms
 #endif

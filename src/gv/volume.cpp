@@ -161,7 +161,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         if (validate_ && !desc.shading.hookGlsl.empty() && desc.shading.hookShades) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
         return d;
     }();
-    renderPrograms_[0][0][0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
+    renderPrograms_[0][0][0][0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
     PlanExecutorDesc ed;
     ed.layout = &layout_;
     ed.pools = pools_.get();
@@ -628,6 +628,9 @@ void checkRenderOptions(const RenderOptions& options) {
     if (!std::isfinite(options.opacityLod) || options.opacityLod < 0.0f || options.opacityLod > 4.0f)
         throw Error(ErrorCode::BadArgument, "RenderOptions::opacityLod = " + std::to_string(options.opacityLod) +
                                             ": give a strength in [0, 4] (0 = off, 1 = a level coarser per halving of the light left)");
+    if (!std::isfinite(options.lightAngularRadius) || options.lightAngularRadius < 0.0f || options.lightAngularRadius > 0.5f)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lightAngularRadius = " + std::to_string(options.lightAngularRadius) +
+                                            ": give the light's angular radius in [0, 0.5] radians (0 = hard shadows)");
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
         throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
@@ -1049,7 +1052,7 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     u.lodBias = options.lodBias;
     u.stepFactor = options.stepFactor;
     u.apertureScale = options.apertureScale;
-    u.shading = glm::vec4(options.specular, options.shininess, options.opacityLod, 0.0f);
+    u.shading = glm::vec4(options.specular, options.shininess, options.opacityLod, std::tan(options.lightAngularRadius));
     u.transfer = glm::vec4(transfer_.domainMin, 1.0f / (transfer_.domainMax - transfer_.domainMin), transfer_.opacityLength, 0.0f);
     // World planes as (n, -d): a point is cut where dot(plane, (x, 1)) > 0. They stay in world
     // space so that every draw turns them into its own tree space (gv_clip_ray_to_world_planes
@@ -1131,9 +1134,10 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     // statistics, lit in world space for a model that stretches an axis (GV_STRETCHED_MODEL),
     // with clip planes (GV_CLIP_PLANES).
     const bool withStats = options.collectRenderStats, stretched = modelStretches(camera.model),
-               clipped = !options.clipPlanes.empty(), lens = options.lensRadius > 0.0f, opacityLod = options.opacityLod > 0.0f;
+               clipped = !options.clipPlanes.empty(), lens = options.lensRadius > 0.0f, opacityLod = options.opacityLod > 0.0f,
+               shadows = options.shadows && !stretched;  // a stretched model is lit in world space: not yet shadowed
     const gl::Program*& program =
-        renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0][lens ? 1 : 0][opacityLod ? 1 : 0];
+        renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0][lens ? 1 : 0][opacityLod ? 1 : 0][shadows ? 1 : 0];
     if (!program) {
         gl::Defines defines = renderDefines();
         if (withStats) defines.emplace_back("GV_RENDER_STATS", "1");
@@ -1141,6 +1145,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         if (clipped) defines.emplace_back("GV_CLIP_PLANES", "1");
         if (lens) defines.emplace_back("GV_LENS", "1");
         if (opacityLod) defines.emplace_back("GV_OPACITY_LOD", "1");
+        if (shadows) defines.emplace_back("GV_SHADOWS", "1");
         program = &programs_.compute("gv/render.comp", defines);
     }
     if (withStats) {

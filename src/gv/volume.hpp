@@ -133,6 +133,13 @@ struct RenderOptions {
     // left at 1, so semi-transparent depths cost fewer samples and bricks. 0 = off (the default);
     // at most 4.
     float opacityLod = 0.0f;
+    // Self-shadowing (trees with normals, models that keep angles): every lit sample's diffuse
+    // term and highlight are scaled by how much of the light it sees, one cone towards it
+    // (gv_light_visibility, GLSL). The light lies along lightDirection and subtends
+    // lightAngularRadius (radians; 0 = hard shadows, at most 0.5): wider lights, softer
+    // penumbrae. Off by default.
+    bool shadows = false;
+    float lightAngularRadius = 0.05f;
     glm::vec3 lightDirection{0.4f, 0.7f, 0.6f};  // tree space, towards the light (a stretched
                                            // model is shaded in world space: the light turned by
                                            // the model, normals by its inverse transpose)
@@ -448,7 +455,7 @@ private:
     std::unique_ptr<CacheManager> cache_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
-    const gl::Program* renderPrograms_[2][2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens][opacity LOD]
+    const gl::Program* renderPrograms_[2][2][2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens][opacity LOD][shadows]
 
     std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
     // Production: producers, job buffers, staging, node updates (after pools_ and programs_,

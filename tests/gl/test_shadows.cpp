@@ -4,9 +4,12 @@
 // over the light's disc. On a floor under the sphere, across its shadow's edge.
 #include "common/gl_fixture.hpp"
 #include "harness.hpp"
+#include "mandelbulb.hpp"
 #include "sphere.hpp"
 
+#include "gv/error.hpp"
 #include "gv/gl/shader.hpp"
+#include "gv/image.hpp"
 #include "gv/volume.hpp"
 
 #include <doctest/doctest.h>
@@ -103,4 +106,52 @@ TEST_CASE("shadows: a cone's soft shadow matches the mean of 64 thin shadow cone
         CHECK(penumbra > lastPenumbra);
         lastPenumbra = penumbra;
     }
+}
+
+TEST_CASE("shadows: RenderOptions::shadows darkens what the Mandelbulb hides from the light and leaves the sphere's lit side as it was") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(128, 128);
+    const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    const auto render = [&](gv::Volume& volume, bool shadows) {
+        gv::RenderOptions o;
+        o.mode = gv::RenderMode::Quality;
+        o.shadows = shadows;
+        const gv::FrameStats s = volume.renderFrame(cam, target, o);
+        REQUIRE(s.converged);
+        return gv::readTexture(target.color);
+    };
+    const auto luminance = [](const gv::Image& image) {
+        double sum = 0.0;
+        for (size_t i = 0; i < image.rgba.size(); i += 4) sum += image.rgba[i] + image.rgba[i + 1] + image.rgba[i + 2];
+        return sum;
+    };
+    // A convex sphere shadows nothing of itself: its lit side keeps its colour (no self-shadow
+    // acne from the shadow cone's start two voxels off the surface).
+    {
+        gv::VolumeDesc desc;
+        desc.tree.brickPoolBytes = size_t(48) << 20;
+        gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
+        const gv::Image plain = render(volume, false), shadowed = render(volume, true);
+        const gv::ImageDiff diff = gv::compareImages(shadowed, plain);
+        MESSAGE("sphere with shadows against without: mean " << diff.meanAbs << ", max " << diff.maxAbs << ", " << diff.psnr << " dB");
+        CHECK(diff.meanAbs <= 1.0);
+    }
+    // The Mandelbulb's lobes hide one another from the light.
+    {
+        gvexample::MandelbulbParams mb;
+        gv::VolumeDesc desc;
+        desc.tree.maxDepth = 6;
+        desc.tree.brickPoolBytes = size_t(48) << 20;
+        gvexample::configureMandelbulbTree(desc);
+        gv::Volume volume(desc, std::make_shared<gvexample::MandelbulbGpuProducer>(mb));
+        const gv::Image plain = render(volume, false), shadowed = render(volume, true);
+        const double ratio = luminance(shadowed) / luminance(plain);
+        MESSAGE("Mandelbulb with shadows: " << ratio << " of the light without");
+        CHECK(ratio < 0.97);
+        CHECK(ratio > 0.5);
+    }
+    gv::Volume volume(gv::VolumeDesc{}, std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderOptions bad;
+    bad.lightAngularRadius = -0.1f;
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, bad), doctest::Contains("RenderOptions::lightAngularRadius"), gv::Error);
 }
