@@ -237,10 +237,7 @@ uint32_t Volume::lastUsedFrame(TileId tile) const { return pools_->usageCpu()[ti
 NodeBox Volume::nodeBox(NodeId node) const { return executor_->nodeBox(node); }
 
 void Volume::clearCache() {
-    {
-        FrameStats drained;
-        drainOverlapped(drained);
-    }
+    drainOverlapped();
     const Plan plan = cache_->clear();
     executor_->forgetGpuResults();
     executor_->queueUnlinks(plan);
@@ -253,10 +250,7 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
             throw Error(ErrorCode::BadArgument, "Volume::invalidate: the box must be finite with boxMin <= boxMax "
                                                 "on every axis (tree space)");
     if (glm::any(glm::greaterThan(boxMin, glm::vec3(1.0f))) || glm::any(glm::lessThan(boxMax, glm::vec3(0.0f)))) return;
-    {
-        FrameStats drained;
-        drainOverlapped(drained);
-    }
+    drainOverlapped();
     // Settle the GPU first: bricks of the last round report "uniform" only once they ran, and a
     // brick dropped below must not be released again by that report.
     glFinish();
@@ -663,10 +657,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     checkLens(camera, options);
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     if (overlapApplies(options)) return renderOverlapped(camera, target, options, maxDepth);
-    {
-        FrameStats drained;
-        drainOverlapped(drained);
-    }
+    drainOverlapped();
     const double start = nowMs();
     FrameStats stats;
     const uint32_t rounds = options.mode == RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
@@ -786,7 +777,7 @@ FrameStats Volume::renderOverlapped(const Camera& camera, RenderTarget& target, 
     return stats;
 }
 
-bool Volume::finishOverlapped(FrameStats& stats) {
+void Volume::finishOverlapped(FrameStats& stats) {
     overlapPending_ = false;
     if (!overlapFence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, "an overlapped render pass did not finish within 30 s (driver hang?)");
@@ -799,9 +790,8 @@ bool Volume::finishOverlapped(FrameStats& stats) {
     const uint32_t current = frame_;
     frame_ = overlapFrame_;
     usedSince_ = frame_;
-    bool more = false;
     try {
-        more = feedbackRound(overlapOptions_, stats);
+        feedbackRound(overlapOptions_, stats);
     } catch (...) {
         frame_ = current;
         usedSince_ = current;
@@ -809,11 +799,14 @@ bool Volume::finishOverlapped(FrameStats& stats) {
     }
     frame_ = current;
     usedSince_ = current;
-    return more;
 }
 
-void Volume::drainOverlapped(FrameStats& stats) {
-    if (overlapPending_) finishOverlapped(stats);
+// The drained frame is planned and produced; its statistics are not reported (the call that
+// drains it reports its own).
+void Volume::drainOverlapped() {
+    if (!overlapPending_) return;
+    FrameStats drained;
+    finishOverlapped(drained);
 }
 
 void Volume::beginFrame(const Camera& camera, int width, int height, const RenderOptions& options) {
@@ -822,10 +815,7 @@ void Volume::beginFrame(const Camera& camera, int width, int height, const Rende
     checkLens(camera, options);
     if (width <= 0 || height <= 0)
         throw Error(ErrorCode::BadArgument, "Volume::beginFrame: the viewport must be at least 1 x 1 pixels");
-    {
-        FrameStats drained;
-        drainOverlapped(drained);
-    }
+    drainOverlapped();
     externalOptions_ = options;
     externalStart_ = nowMs();
     ++frame_;

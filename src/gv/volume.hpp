@@ -434,8 +434,8 @@ private:
     // Reads, plans and produces the overlapped frame still pending, if any: before anything
     // that needs the cache as the GPU will see it (a sequential frame, beginFrame, clearCache,
     // invalidate).
-    void drainOverlapped(FrameStats& stats);
-    bool finishOverlapped(FrameStats& stats);  // the pending frame's feedback: feedbackRound's answer
+    void drainOverlapped();
+    void finishOverlapped(FrameStats& stats);  // reads, plans and produces the pending frame's feedback into stats
     bool overlapPending_ = false;
     uint32_t overlapFrame_ = 0;                // its frame number
     RenderOptions overlapOptions_;             // and options
