@@ -100,6 +100,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_beam.cpp
     gl/test_overlap.cpp
     gl/test_lens.cpp
+    gl/test_lens_maps.cpp
     gl/test_shadows.cpp
     gl/test_opacity_lod.cpp
     gl/test_shading.cpp
@@ -183,6 +184,10 @@ if(GV_BUILD_GL_TESTS)
     set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
         08-proxy-geometry:08-proxy-geometry:- 08-proxy-geometry-torus:08-proxy-geometry:--proxy,torus
         09-instancing:09-instancing:- 11-depth-of-field:11-depth-of-field:- 11-depth-of-field-far:11-depth-of-field:--focus,4.5,--aperture,0.3
+        12-lens-effects:12-lens-effects:--width,256,--height,256
+        12-lens-effects-panorama:12-lens-effects:--lens,panorama,--width,384,--height,192
+        12-lens-effects-magnifier:12-lens-effects:--lens,magnifier,--width,256,--height,256
+        12-lens-effects-ray-map:12-lens-effects:--lens,ray-map,--width,256,--height,256
         17-menger-sponge:17-menger-sponge:--zoom,12
         18-simple-triangles:18-simple-triangles:--segments,128,--terrain,32 19-sphere-ray-tracing:19-sphere-ray-tracing:--grid,64)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)

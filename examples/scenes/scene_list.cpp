@@ -2,6 +2,7 @@
 
 #include "csg.hpp"
 #include "density_ball.hpp"
+#include "lens_effects.hpp"
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
@@ -127,6 +128,14 @@ const std::vector<SceneEntry>& sceneList() {
         {"05-csg-scene", "signed-distance primitives combined by CSG, colours from the producer", plain(csgScene)},
         {"06-volume-viewer", "the ch2 MRI template streamed from its brick file (e: transfer function)", mriScene},
         {"08-density-ball", "an R16F density ball coloured by a transfer function (e: editor)", plain(densityBallScene)},
+        {"11-depth-of-field", "the sphere through a thin lens (PageUp/PageDown: aperture)",
+         [](const ExampleOptions&) {
+             return ViewerScene{depthOfFieldScene(std::make_shared<DepthOfFieldSettings>())};
+         }},
+        {"12-lens-effects", "fisheye, panorama, magnifier, ray map (PageUp/PageDown: lens)",
+         [](const ExampleOptions& options) {
+             return ViewerScene{lensEffectScene(std::make_shared<LensEffectSettings>(), options)};
+         }},
     };
     return scenes;
 }

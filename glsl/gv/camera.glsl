@@ -104,6 +104,100 @@ GvRay gv_pixel_ray(vec2 pixel) {
     return ray;
 }
 
+#ifdef GV_RAY_MAP
+// ---- Lens maps (seed §6.3.3): GV_RAY_MAP is one of the GV_RAY_MAP_* kinds (gv::LensMap) -----
+// Declared for every kind (unused ones cost nothing): the kinds are GLSL constants, which the
+// branches below compare like every other compile-time choice of the library, folded away.
+layout(binding = GV_TEXTURE_RAY_MAP) uniform sampler2D gv_ray_map_directions;
+layout(binding = GV_TEXTURE_RAY_ORIGINS) uniform sampler2D gv_ray_map_origins;
+
+// Internal: the tree-space origin and direction (any length) of the ray the lens sends through
+// window position `pixel`; false where it sends none (outside a fisheye's image circle, a zero
+// direction in a ray map). `farEnd`: the magnifier's rays end at the far plane, dir reaching it.
+bool gv_lens_ray_at_(vec2 pixel, out vec3 origin, out vec3 dir, out bool farEnd) {
+    farEnd = GV_RAY_MAP == GV_RAY_MAP_MAGNIFIER;
+    if (GV_RAY_MAP == GV_RAY_MAP_MAGNIFIER) {
+        // Inside the disc, window positions move towards its centre by 1 / zoom: the
+        // projection's rays of a smaller region spread over the disc.
+        vec2 aspect = vec2(gv_viewport.x * gv_viewport.w, 1.0);
+        vec2 q = (pixel * gv_viewport.zw * 2.0 - 1.0) * aspect;
+        vec2 off = q - gv_ray_map.xy;
+        if (dot(off, off) < gv_ray_map.z * gv_ray_map.z) q = gv_ray_map.xy + off / gv_ray_map.w;
+        vec2 ndc = q / aspect;
+        origin = gv_unproject_(ndc, -1.0);
+        dir = gv_unproject_(ndc, 1.0) - origin;
+        return true;
+    }
+    vec3 eyeOrigin = vec3(0.0), eyeDir;
+    if (GV_RAY_MAP == GV_RAY_MAP_FISHEYE) {
+        // Equidistant: the angle from the view axis is the radius times the half field of view,
+        // over the largest circle that fits the image.
+        vec2 u = (pixel - 0.5 * gv_viewport.xy) / (0.5 * min(gv_viewport.x, gv_viewport.y));
+        float r = length(u);
+        float theta = r * gv_ray_map.x;
+        eyeDir = r > 1.0 ? vec3(0.0) : vec3(r > 0.0 ? sin(theta) * (u / r) : vec2(0.0), -cos(theta));
+    } else if (GV_RAY_MAP == GV_RAY_MAP_PANORAMA) {
+        // Longitude across the width (-180..180 degrees, 0 ahead), latitude up the height.
+        vec2 a = (pixel * gv_viewport.zw * 2.0 - 1.0) * vec2(3.14159265, 1.57079633);
+        eyeDir = vec3(cos(a.y) * sin(a.x), sin(a.y), -cos(a.y) * cos(a.x));
+    } else {  // GV_RAY_MAP_TEXTURE
+        vec2 uv = pixel * gv_viewport.zw;  // the map covers the viewport whatever its size
+        eyeDir = textureLod(gv_ray_map_directions, uv, 0.0).xyz;
+        if ((gv_flags & GV_FRAME_FLAG_RAY_ORIGINS) != 0u) eyeOrigin = textureLod(gv_ray_map_origins, uv, 0.0).xyz;
+    }
+    origin = (gv_tree_from_eye * vec4(eyeOrigin, 1.0)).xyz;
+    dir = mat3(gv_tree_from_eye) * eyeDir;
+    return dot(eyeDir, eyeDir) > 0.0;
+}
+
+// Internal: how far apart the rays of `pixel` and of its neighbour `pixel + step` are: x at
+// their origins, y per unit of distance along them (unit directions). -1 where the neighbour
+// has no ray.
+vec2 gv_lens_spread_(vec2 pixel, vec2 step, vec3 origin, vec3 unitDir) {
+    vec3 o, d;
+    bool farEnd;
+    if (!gv_lens_ray_at_(pixel + step, o, d, farEnd)) return vec2(-1.0);
+    return vec2(distance(o, origin), distance(normalize(d), unitDir));
+}
+
+// Public (GV_RAY_MAP): the cone through window position `pixel` for the frame block's lens map
+// (gv::RenderOptions::lensMap): the ray the map gives, and a cone as wide as the map's local
+// footprint, measured against the neighbouring pixels on each axis (the nearer of the two sides,
+// so that a seam or the magnifier's rim does not widen it): magnified regions read finer levels,
+// compressed ones coarser. tMin >= tMax where the lens sends no ray. With GV_CLIP_PLANES, clipped
+// to the frame block's planes too.
+GvRay gv_lens_ray(vec2 pixel) {
+    vec3 origin, dir;
+    bool farEnd;
+    bool made = gv_lens_ray_at_(pixel, origin, dir, farEnd);
+    GvRay ray = gv_ray(origin, made ? dir : vec3(0.0, 0.0, 1.0), 0.0, 0.0);
+    if (!made) {
+        ray.tMax = ray.tMin - 1.0;
+        return ray;
+    }
+    vec2 widest = vec2(0.0);
+    for (int axis = 0; axis < 2; ++axis) {
+        vec2 step = axis == 0 ? vec2(1.0, 0.0) : vec2(0.0, 1.0);
+        vec2 ahead = gv_lens_spread_(pixel, step, ray.origin, ray.dir);
+        vec2 behind = gv_lens_spread_(pixel, -step, ray.origin, ray.dir);
+        vec2 nearer = ahead.y < 0.0 ? behind : behind.y < 0.0 ? ahead : (ahead.y < behind.y ? ahead : behind);
+        widest = max(widest, nearer);
+    }
+    ray.coneNear = widest.x;
+    ray.coneSlope = widest.y;
+    if (GV_RAY_MAP == GV_RAY_MAP_TEXTURE) {
+        // The map's own cone angle, where it gives one, instead of the neighbours' spread.
+        float angle = textureLod(gv_ray_map_directions, pixel * gv_viewport.zw, 0.0).w;
+        if (angle > 0.0) ray.coneSlope = angle;
+    }
+    if (farEnd) ray.tMax = min(ray.tMax, length(dir));
+#ifdef GV_CLIP_PLANES
+    gv_clip_ray_to_frame_planes(ray);
+#endif
+    return ray;
+}
+#endif // GV_RAY_MAP
+
 // Public: ends the ray at a GL window-space depth (e.g. from the scene's depth buffer), for a
 // camera given by its NDC -> tree matrix and 1 / viewport size (per-instance rays).
 void gv_clip_ray_to_depth_with(inout GvRay ray, vec2 pixel, float windowDepth, mat4 treeFromNdc, vec2 invViewport) {

@@ -32,3 +32,8 @@ GV_FRAME_FIELD(uvec4, gv_defines_check, definesCheck)      // x: GV_DEFINES_HASH
 GV_FRAME_FIELD(vec4, gv_lens_plane, lensPlane)             // thin lens (GV_LENS): the focal plane, tree space,
                                                            // (n, w) with dot(n, p) + w = 0 on it
 GV_FRAME_FIELD(vec4, gv_lens, lens)                        // x: lens radius in tree units (0: pinhole), yzw reserved
+GV_FRAME_FIELD(mat4, gv_tree_from_eye, treeFromEye)        // inverse(view * model): eye space (the camera at the origin
+                                                           // looking down -z) -> tree space, for lens maps' rays
+GV_FRAME_FIELD(vec4, gv_ray_map, rayMap)                   // the lens map's parameters (GV_RAY_MAP): fisheye x = half the
+                                                           // field of view (radians); magnifier xy = disc centre, z = its
+                                                           // radius (NDC, x scaled by width / height), w = zoom

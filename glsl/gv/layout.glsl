@@ -169,6 +169,7 @@ GV_CONST GV_FRAME_FLAG_NO_ASK_AHEAD = 16u; // rays ask for the first missing reg
 GV_CONST GV_FRAME_FLAG_BEAM = 32u;      // the compute renderer's rays start at their tile's beam start (GV_IMAGE_BEAM)
 GV_CONST GV_FRAME_FLAG_TRACK_TILES = 64u; // render.comp writes the frame into GV_IMAGE_TILE_ROUNDS where a ray met missing data
 GV_CONST GV_FRAME_FLAG_REDO_TILES = 128u; // render.comp and beam.comp draw only tiles whose rays met missing data in the last round
+GV_CONST GV_FRAME_FLAG_RAY_ORIGINS = 256u; // GV_RAY_MAP_TEXTURE: ray origins from GV_TEXTURE_RAY_ORIGINS (else the eye)
 GV_CONST GV_MAX_CLIP_PLANES = 6u;       // GvFrame.gv_clip_planes (RenderOptions::clipPlanes)
 
 // ---- bindings -------------------------------------------------------------------------------
@@ -199,6 +200,14 @@ GV_CONST GV_TEXTURE_ATLAS = 1u;         // atlas storage: channel c's 3D texture
 GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channel c on image unit c
 GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FUNCTION): after the atlas units
 GV_CONST GV_TEXTURE_INPUT_NEAR_DEPTH = 6u; // texture unit of the optional near (start) depth
+GV_CONST GV_TEXTURE_RAY_MAP = 7u;       // GV_RAY_MAP_TEXTURE: RGBA32F eye-space ray directions (xyz) and cone angles (w)
+GV_CONST GV_TEXTURE_RAY_ORIGINS = 8u;   // GV_RAY_MAP_TEXTURE: optional RGBA32F eye-space ray origins (xyz)
+
+// ---- lens maps (GV_RAY_MAP: gv::LensMap::Kind, gv_lens_ray in gv/camera.glsl) ---------------
+GV_CONST GV_RAY_MAP_FISHEYE = 1u;       // equidistant fisheye: angle from the axis grows with the radius
+GV_CONST GV_RAY_MAP_PANORAMA = 2u;      // equirectangular 360 x 180 degrees
+GV_CONST GV_RAY_MAP_MAGNIFIER = 3u;     // the camera's projection, magnified over a disc of the image
+GV_CONST GV_RAY_MAP_TEXTURE = 4u;       // the user's ray map (GV_TEXTURE_RAY_MAP)
 // ---- GigaSpace: node and brick types of your own (gv::Space, glsl/gv/space/) ------------------
 // The node words above, with one difference in the data word of a node that has a brick: its
 // top bits say which of the space's brick types the brick is (SpaceDesc::brickTypes), so one

@@ -58,7 +58,11 @@ void main() {
         if (last != gv_frame - 1u && last != gv_frame) return;
     }
     vec2 centre = vec2(pixel) + 0.5;
+#ifdef GV_RAY_MAP
+    GvRay ray = gv_lens_ray(centre);  // RenderOptions::lensMap (no depth inputs, no beam with it)
+#else
     GvRay ray = gv_pixel_ray(centre);
+#endif
     // An OpenGL depth buffer ends the ray: opaque geometry hides what lies behind it.
     if ((gv_flags & GV_FRAME_FLAG_INPUT_DEPTH) != 0u)
         gv_clip_ray_to_depth(ray, centre, texelFetch(gv_in_depth, pixel, 0).r);

@@ -28,7 +28,7 @@ struct FrameUniforms {
 
 // What the std140 rules give for the list as ordered there: a member added in the wrong place
 // (or a vec3) breaks this first, before the GL test compares every offset.
-static_assert(sizeof(FrameUniforms) == 512, "GvFrame is 512 bytes in std140");
+static_assert(sizeof(FrameUniforms) == 592, "GvFrame is 592 bytes in std140");
 static_assert(offsetof(FrameUniforms, flags) == 172, "std140 offset of gv_flags (Volume::closeFrameBlock writes it alone)");
 
 } // namespace gv

@@ -161,7 +161,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
         if (validate_ && !desc.shading.hookGlsl.empty() && desc.shading.hookShades) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
         return d;
     }();
-    renderPrograms_[0][0][0][0][0][0] = &programs_.compute("gv/render.comp", renderDefines());
+    renderPrograms_[0] = &programs_.compute("gv/render.comp", renderDefines());
     PlanExecutorDesc ed;
     ed.layout = &layout_;
     ed.pools = pools_.get();
@@ -300,7 +300,8 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax) {
 // The beam pre-pass bounds the rays of a tile by the cone of gv_cone_diameter's default; a hook's
 // own cone (hookAperture) may be anything.
 bool Volume::beamApplies(const RenderOptions& options) const {
-    return featureOn(options.beamPrepass) && !shading_.hookAperture && options.lensRadius <= 0.0f;
+    return featureOn(options.beamPrepass) && !shading_.hookAperture && options.lensRadius <= 0.0f &&
+           options.lensMap.kind == LensMap::Kind::None;
 }
 
 gl::Defines Volume::renderDefines() const {
@@ -599,6 +600,69 @@ bool modelStretches(const glm::mat4& model) {
 
 namespace {
 
+std::string texturesSize(const gl::Texture& t) { return std::to_string(t.width()) + " x " + std::to_string(t.height()); }
+
+void checkRayMapTexture(const gl::Texture* texture, const char* field) {
+    if (texture->desc().format != GL_RGBA32F || texture->desc().target != GL_TEXTURE_2D)
+        throw Error(ErrorCode::BadArgument, std::string("RenderOptions::lensMap.") + field +
+                                            " must be a 2D RGBA32F texture (xyz eye-space vectors" +
+                                            (std::string(field) == "directions" ? ", w cone angle" : "") + ")");
+}
+
+static_assert(uint32_t(LensMap::Kind::Fisheye) == GV_RAY_MAP_FISHEYE && uint32_t(LensMap::Kind::Panorama) == GV_RAY_MAP_PANORAMA &&
+                  uint32_t(LensMap::Kind::Magnifier) == GV_RAY_MAP_MAGNIFIER && uint32_t(LensMap::Kind::Texture) == GV_RAY_MAP_TEXTURE,
+              "LensMap::Kind is the GV_RAY_MAP value of its render variant");
+
+void checkLensMap(const RenderOptions& options) {
+    const LensMap& m = options.lensMap;
+    using Kind = LensMap::Kind;
+    if (m.kind != Kind::None && m.kind != Kind::Fisheye && m.kind != Kind::Panorama && m.kind != Kind::Magnifier &&
+        m.kind != Kind::Texture)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.kind = " + std::to_string(int(m.kind)) +
+                                            " is not a LensMap::Kind: use None, Fisheye, Panorama, Magnifier or Texture");
+    if (m.kind == Kind::None) return;
+    if (options.lensRadius > 0.0f)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap with lensRadius " + std::to_string(options.lensRadius) +
+                                            ": a lens map and a thin lens do not combine; set one of them off");
+    if (options.inputDepth || options.inputNearDepth)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap with inputDepth / inputNearDepth: depth images are "
+                                            "the camera projection's, which a lens map's rays do not follow; drop them");
+    if (m.kind == Kind::Fisheye && !(std::isfinite(m.fieldOfView) && m.fieldOfView > 0.0f && m.fieldOfView <= 6.2832f))
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.fieldOfView = " + std::to_string(m.fieldOfView) +
+                                            ": give the fisheye's field of view in (0, 2 pi] radians (pi = 180 degrees)");
+    if (m.kind == Kind::Magnifier) {
+        if (!(std::isfinite(m.magnifierRadius) && m.magnifierRadius > 0.0f))
+            throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.magnifierRadius = " + std::to_string(m.magnifierRadius) +
+                                                ": give a radius > 0 (1 = half the image height)");
+        if (!(std::isfinite(m.zoom) && m.zoom >= 1.0f / 16.0f && m.zoom <= 16.0f))
+            throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.zoom = " + std::to_string(m.zoom) +
+                                                ": give a zoom in [1/16, 16] (2 = twice as large)");
+        if (!std::isfinite(m.magnifierCentre.x) || !std::isfinite(m.magnifierCentre.y))
+            throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.magnifierCentre must be finite (NDC)");
+    }
+    if (m.kind == Kind::Texture) {
+        if (!m.directions)
+            throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.directions is null with kind Texture: give an "
+                                                "RGBA32F texture of eye-space ray directions");
+        checkRayMapTexture(m.directions, "directions");
+        if (m.origins) {
+            checkRayMapTexture(m.origins, "origins");
+            if (m.origins->width() != m.directions->width() || m.origins->height() != m.directions->height())
+                throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.origins is " + texturesSize(*m.origins) +
+                                                    ", directions " + texturesSize(*m.directions) + ": give both the same size");
+        }
+    }
+}
+
+// A ray map is read per pixel: one of another size would stretch over the image unnoticed.
+void checkLensMapSize(const RenderOptions& options, int width, int height) {
+    const LensMap& m = options.lensMap;
+    if (m.kind == LensMap::Kind::Texture && m.directions && (m.directions->width() != width || m.directions->height() != height))
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.directions is " + texturesSize(*m.directions) +
+                                            " for a " + std::to_string(width) + " x " + std::to_string(height) +
+                                            " render: give a ray map of the target's size");
+}
+
 // What a render cannot check later without having started: refused before the frame counter moves.
 void checkRenderOptions(const RenderOptions& options) {
     if (options.clipPlanes.size() > GV_MAX_CLIP_PLANES)
@@ -625,6 +689,7 @@ void checkRenderOptions(const RenderOptions& options) {
     if (!std::isfinite(options.lightAngularRadius) || options.lightAngularRadius < 0.0f || options.lightAngularRadius > 0.5f)
         throw Error(ErrorCode::BadArgument, "RenderOptions::lightAngularRadius = " + std::to_string(options.lightAngularRadius) +
                                             ": give the light's angular radius in [0, 0.5] radians (0 = hard shadows)");
+    checkLensMap(options);
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
         throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
@@ -655,6 +720,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         throw Error(ErrorCode::BadArgument, "Volume::renderFrame inside beginFrame/endFrame; call endFrame first");
     checkRenderOptions(options);
     checkLens(camera, options);
+    checkLensMapSize(options, target.width(), target.height());
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     if (overlapApplies(options)) return renderOverlapped(camera, target, options, maxDepth);
     drainOverlapped();
@@ -1066,6 +1132,18 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
         const glm::vec4& p = options.clipPlanes[i];
         u.clipPlanes[i] = glm::vec4(glm::vec3(p), -p.w);
     }
+    const LensMap& lensMap = options.lensMap;
+    u.treeFromEye = glm::inverse(camera.view * camera.model);
+    if (lensMap.kind == LensMap::Kind::Fisheye) u.rayMap = glm::vec4(0.5f * lensMap.fieldOfView, 0.0f, 0.0f, 0.0f);
+    if (lensMap.kind == LensMap::Kind::Magnifier)
+        u.rayMap = glm::vec4(lensMap.magnifierCentre, lensMap.magnifierRadius, lensMap.zoom);
+    if (lensMap.kind == LensMap::Kind::Texture) {
+        if (lensMap.directions) lensMap.directions->bindUnit(GV_TEXTURE_RAY_MAP);
+        if (lensMap.origins) {
+            lensMap.origins->bindUnit(GV_TEXTURE_RAY_ORIGINS);
+            u.flags |= GV_FRAME_FLAG_RAY_ORIGINS;
+        }
+    }
     if (frameSlot == 0) {
         // The user's own GL work may still read the frame block or the pools (gv/frame.glsl in
         // their shaders): wait for it before the CPU writes the mapped buffers.
@@ -1126,8 +1204,10 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     const bool withStats = options.collectRenderStats, stretched = modelStretches(camera.model),
                clipped = !options.clipPlanes.empty(), lens = options.lensRadius > 0.0f, opacityLod = options.opacityLod > 0.0f,
                shadows = options.shadows && !stretched;  // a stretched model is lit in world space: not yet shadowed
-    const gl::Program*& program =
-        renderPrograms_[withStats ? 1 : 0][stretched ? 1 : 0][clipped ? 1 : 0][lens ? 1 : 0][opacityLod ? 1 : 0][shadows ? 1 : 0];
+    const uint32_t rayMap = uint32_t(options.lensMap.kind);  // LensMap::Kind = GV_RAY_MAP_* (0 = none)
+    const uint32_t key = (withStats ? 1u : 0u) | (stretched ? 2u : 0u) | (clipped ? 4u : 0u) | (lens ? 8u : 0u) |
+                         (opacityLod ? 16u : 0u) | (shadows ? 32u : 0u) | rayMap << 6;
+    const gl::Program*& program = renderPrograms_[key];
     if (!program) {
         gl::Defines defines = renderDefines();
         if (withStats) defines.emplace_back("GV_RENDER_STATS", "1");
@@ -1136,6 +1216,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         if (lens) defines.emplace_back("GV_LENS", "1");
         if (opacityLod) defines.emplace_back("GV_OPACITY_LOD", "1");
         if (shadows) defines.emplace_back("GV_SHADOWS", "1");
+        if (rayMap) defines.emplace_back("GV_RAY_MAP", std::to_string(rayMap) + "u");
         program = &programs_.compute("gv/render.comp", defines);
     }
     if (withStats) {

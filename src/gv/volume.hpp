@@ -25,6 +25,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace gv {
@@ -111,6 +112,35 @@ struct BoundsReport {
     BoundsViolation first;                            // valid when hasFirst
 };
 
+// Where each pixel's ray comes from, instead of the camera's projection (seed §6.3.3, lens
+// effects; RenderOptions::lensMap, gv_lens_ray in glsl/gv/camera.glsl). Every kind's cone is as
+// wide as the map's footprint at that pixel (the spread of the neighbouring pixels' rays), so
+// magnified regions read finer levels and compressed ones coarser. The depth image holds the
+// camera projection's window depth of each hit: meaningful for the magnifier, not for rays
+// beside or behind the view axis.
+struct LensMap {
+    enum class Kind {
+        None,       // the camera's projection
+        Fisheye,    // equidistant fisheye from the eye (Camera::view), over the largest centred
+                    // circle of the image; fieldOfView across it (default 180 degrees)
+        Panorama,   // equirectangular 360 x 180 degrees around the eye (a 2:1 image keeps angles)
+        Magnifier,  // the projection, magnified by `zoom` over a disc of the image
+        Texture,    // the user's map: `directions` (and `origins`)
+    };
+    Kind kind = Kind::None;
+    float fieldOfView = 3.14159265f;       // Fisheye: radians, (0, 2 pi]
+    glm::vec2 magnifierCentre{0.0f};       // Magnifier: NDC, x scaled by width / height
+    float magnifierRadius = 0.3f;          // Magnifier: in the same units (1 = half the image height)
+    float zoom = 2.0f;                     // Magnifier: [1/16, 16]; < 1 shrinks the view instead
+    // Texture: RGBA32F, the render target's size (it is read at each pixel's centre, GL_LINEAR
+    // for the coarse rounds of RenderOptions::coarseFirst): xyz the eye-space direction (the
+    // camera looks down -z; any length; 0 = no ray there), w the cone's full angle in radians
+    // (0 = from the neighbouring texels' directions).
+    const gl::Texture* directions = nullptr;
+    // Texture, optional: RGBA32F of the same size, xyz eye-space origins (null: the eye).
+    const gl::Texture* origins = nullptr;
+};
+
 // Default configuration: progressive, early termination at 0.99 opacity, one-pixel cones,
 // half-voxel steps, light from the upper right front with 0.25 ambient.
 struct RenderOptions {
@@ -128,6 +158,9 @@ struct RenderOptions {
     // blurred and cheaper (GV_LENS in glsl/gv/cone_march.glsl, gv_lens_diameter).
     float lensRadius = 0.0f;
     float focusDistance = 0.0f;
+    // Lens effects: fisheye, panorama, magnifier or the user's ray map (LensMap). Not with depth
+    // inputs or a thin lens (lensRadius); renders with one go without the beam pre-pass.
+    LensMap lensMap;
     // Opacity-driven level of detail (seed §11.4): behind what a ray already holds, its cone is
     // read wider by transmittance^-opacityLod, one level coarser (N = 2) per halving of the light
     // left at 1, so semi-transparent depths cost fewer samples and bricks. 0 = off (the default);
@@ -455,7 +488,9 @@ private:
     std::unique_ptr<CacheManager> cache_;
     gl::ShaderAssembler assembler_;
     gl::ProgramCache programs_;
-    const gl::Program* renderPrograms_[2][2][2][2][2][2] = {};  // [statistics][stretched model][clip planes][lens][opacity LOD][shadows]
+    // The renderer's variants made so far, by renderVariantKey (statistics, stretched model,
+    // clip planes, lens, opacity LOD, shadows, lens map kind).
+    std::unordered_map<uint32_t, const gl::Program*> renderPrograms_;
 
     std::unique_ptr<GpuPools> pools_;  // the tree's GPU memory: pools, feedback, frame block
     // Production: producers, job buffers, staging, node updates (after pools_ and programs_,
