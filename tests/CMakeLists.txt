@@ -102,6 +102,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_lens.cpp
     gl/test_lens_maps.cpp
     gl/test_shadows.cpp
+    gl/test_shadow_floor.cpp
     gl/test_opacity_lod.cpp
     gl/test_shading.cpp
     gl/test_mandelbulb.cpp
@@ -183,7 +184,8 @@ if(GV_BUILD_GL_TESTS)
     # Each run: test name, example, its flags joined by commas ("-": none).
     set(headless_runs 03-mandelbulb:03-mandelbulb:- 05-csg-scene:05-csg-scene:--edit
         08-proxy-geometry:08-proxy-geometry:- 08-proxy-geometry-torus:08-proxy-geometry:--proxy,torus
-        09-instancing:09-instancing:- 11-depth-of-field:11-depth-of-field:- 11-depth-of-field-far:11-depth-of-field:--focus,4.5,--aperture,0.3
+        09-instancing:09-instancing:- 10-soft-shadows:10-soft-shadows:- 10-soft-shadows-map:10-soft-shadows:--shadow-map
+        11-depth-of-field:11-depth-of-field:- 11-depth-of-field-far:11-depth-of-field:--focus,4.5,--aperture,0.3
         12-lens-effects:12-lens-effects:--width,256,--height,256
         12-lens-effects-panorama:12-lens-effects:--lens,panorama,--width,384,--height,192
         12-lens-effects-magnifier:12-lens-effects:--lens,magnifier,--width,256,--height,256

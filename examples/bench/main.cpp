@@ -9,6 +9,7 @@
 #include "harness.hpp"
 #include "hypertexture.hpp"
 #include "mandelbulb.hpp"
+#include "soft_shadows.hpp"
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
@@ -498,7 +499,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, producers, mri, cache\n");
+                        "                traversal, producers, mri, cache, shadows\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -766,6 +767,85 @@ int main(int argc, char** argv) {
                              {"progressive frames to converge after arrival", std::to_string(toConverge)},
                              {"starved", std::to_string(starved)}}});
             }
+        }
+
+        // Soft shadows (examples/scenes/soft_shadows.hpp), the view of example 10-soft-shadows: the
+        // sphere over a GL floor lit by a spherical light, side by side on one volume. Frames:
+        // unshadowed; cone shadows (the renderer's self-shadowing + one cone per floor fragment;
+        // or per texel of the 512^2 shadow map). Then the shadow-map pass alone at a small map,
+        // one wide cone per texel against the brute force it stands for, 64 thin cones per texel
+        // to points over the light's disc. Every configuration converges (quality) first, then
+        // its progressive frames are timed by the wall clock (floor and volume passes together).
+        for (const Size& size : runs("shadows") ? sizes : std::vector<Size>{}) {
+            std::printf("\n[shadows %s]\n", size.name);
+            const std::string section = "shadows " + std::string(size.name);
+            const gv::Camera cam = gvexample::orbitCamera(-20.0f, 28.0f, 4.6f, float(size.w) / float(size.h));
+            gv::Volume volume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+            const auto timeFrames = [&](const std::function<gv::FrameStats(const gv::RenderOptions&)>& frame) {
+                const gv::FrameStats converged = frame(qualityOptions());
+                double best = 1e30;
+                for (int i = 0; i < frames; ++i) {
+                    const double start = nowMs();
+                    frame({});
+                    glFinish();
+                    best = std::min(best, nowMs() - start);
+                }
+                return std::make_pair(best, converged);
+            };
+            const auto frameOf = [&](gvexample::FloorShadows shadows) {
+                gvexample::SoftShadowParams p;
+                p.shadows = shadows;
+                gvexample::SoftShadowScene scene(volume, size.w, size.h, p);
+                const auto [ms, converged] = timeFrames([&](const gv::RenderOptions& o) { return scene.render(volume, cam, o); });
+                if (!imagesDir.empty())
+                    gv::writePng(imagesDir + "/soft-shadows-" + std::string(gvexample::floorShadowsName(shadows)) + "-" + size.name + ".png",
+                                 gvexample::onBackground(scene.framebuffer.readColor()));
+                return std::make_pair(ms, converged);
+            };
+            const auto plain = frameOf(gvexample::FloorShadows::None);
+            const auto perFragment = frameOf(gvexample::FloorShadows::PerFragment);
+            const auto mapped = frameOf(gvexample::FloorShadows::ShadowMap);
+            report.add({section, "unshadowed frame (floor + sphere)",
+                        {{"ms", fmt(plain.first, 1)}, {"timing", "wall-clock"}, {"bricks", std::to_string(plain.second.slotsUsed)}}});
+            report.add({section, "cone soft shadows, per floor fragment",
+                        {{"ms", fmt(perFragment.first, 1)}, {"timing", "wall-clock"},
+                         {"vs unshadowed", fmt(perFragment.first / plain.first, 2) + "x the time"},
+                         {"bricks", std::to_string(perFragment.second.slotsUsed)}}});
+            report.add({section, "cone soft shadows, 512^2 shadow map",
+                        {{"ms", fmt(mapped.first, 1)}, {"timing", "wall-clock"},
+                         {"vs unshadowed", fmt(mapped.first / plain.first, 2) + "x the time"},
+                         {"bricks", std::to_string(mapped.second.slotsUsed)}}});
+
+            // The pass alone: 64 thin cones per texel cost minutes per 512^2 pass on llvmpipe.
+            const int mapSize = software ? (quick ? 64 : 128) : 512;
+            const auto passOf = [&](int samples, std::vector<float>& visibility) {
+                gvexample::SoftShadowParams p;
+                p.shadows = gvexample::FloorShadows::ShadowMap;
+                p.shadowMapSize = mapSize;
+                p.lightSamples = samples;
+                gvexample::SoftShadowScene scene(volume, size.w, size.h, p);
+                const auto result = timeFrames([&](const gv::RenderOptions& o) { return scene.computeShadowMap(volume, cam, o); });
+                visibility = scene.readShadowMap();
+                return result;
+            };
+            std::vector<float> coneMap, bruteMap;
+            const auto cone = passOf(1, coneMap);
+            const auto brute = passOf(64, bruteMap);
+            double difference = 0.0;
+            for (size_t t = 0; t < coneMap.size(); ++t) difference += std::abs(double(coneMap[t]) - double(bruteMap[t]));
+            difference /= double(coneMap.size());
+            const std::string pass = std::to_string(mapSize) + "^2 shadow-map pass";
+            report.add({section, pass + ", one cone per texel",
+                        {{"ms", fmt(cone.first, 2)}, {"timing", "wall-clock"}, {"converged", cone.second.converged ? "yes" : "no"}}});
+            report.add({section, pass + ", 64 thin cones per texel (brute force)",
+                        {{"ms", fmt(brute.first, 2)}, {"timing", "wall-clock"},
+                         {"cone vs brute force", fmt(cone.first / brute.first, 3) + "x the time"},
+                         {"mean |cone - brute force|", fmt(difference, 3)}, {"converged", brute.second.converged ? "yes" : "no"}}});
+            const double frameRatio = perFragment.first / plain.first, passRatio = cone.first / brute.first;
+            report.targets.push_back({"cone soft shadows <= 1.5x the unshadowed frame (" + std::string(size.name) + ")",
+                                      std::string(frameRatio <= 1.5 ? "PASS " : "FAIL ") + fmt(frameRatio, 2) + "x"});
+            report.targets.push_back({"cone shadow pass < 1/10 of 64 thin cones (" + std::string(size.name) + ")",
+                                      std::string(passRatio < 0.1 ? "PASS " : "FAIL ") + fmt(passRatio, 3) + "x"});
         }
 
         // Fuzzy hypertexture: semi-transparent, so rays take many samples before they saturate:

@@ -192,6 +192,15 @@ std::string parsePlane(const std::string& text, glm::vec4& plane) {
     return "";
 }
 
+std::string parseVec3(const std::string& text, glm::vec3& out) {
+    glm::vec3 v(0.0f);
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%f,%f,%f%c", &v.x, &v.y, &v.z, &tail) != 3) return text + ": give it as X,Y,Z";
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return text + ": every component must be a finite number";
+    out = v;
+    return "";
+}
+
 gv::VolumeDesc volumeDescFor(const ExampleOptions& o) {
     gv::VolumeDesc d;
     d.tree.maxDepth = o.maxDepth;

@@ -77,6 +77,8 @@ std::string parseWholeNumber(const std::string& value, double lo, double hi, dou
 // A plane given as "NX,NY,NZ,D" (the half-space n.p > D): "" on success, else the fix. The normal
 // must be non-zero and finite; it is not normalised.
 std::string parsePlane(const std::string& text, glm::vec4& plane);
+// A point or vector given as "X,Y,Z": "" on success, else the fix. Every component must be finite.
+std::string parseVec3(const std::string& text, glm::vec3& out);
 // An ExtraOption::parse that stores a number in [lo, hi] into `target` (which must outlive it).
 std::function<std::string(const std::string&)> numberInto(float& target, double lo, double hi);
 

@@ -396,6 +396,7 @@ void accumulate(gv::FrameStats& a, const gv::FrameStats& b) {
     a.bytesUploaded += b.bytesUploaded;
     a.lastRequests += b.lastRequests;
     a.raysTruncated += b.raysTruncated;
+    a.raysMade = a.raysMade || b.raysMade;  // a frame of several passes made rays if one of them did
     a.tilesUsed = b.tilesUsed;
     a.slotsUsed = b.slotsUsed;
     a.renderMs += b.renderMs;
@@ -545,21 +546,28 @@ void ProxyVolumeProgram::drawInstances(const gv::Camera& camera, const std::vect
     resetDrawState();
 }
 
-gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
-                                  const gv::RenderOptions& options, const std::function<void()>& draw) {
+gv::FrameStats feedbackRounds(gv::Volume& volume, const gv::Camera& camera, int width, int height,
+                              const gv::RenderOptions& options, const std::function<void()>& pass) {
     const uint32_t rounds = options.mode == gv::RenderMode::Quality ? std::max(1u, options.maxQualityRounds) : 1u;
     gv::FrameStats total;
     for (uint32_t r = 0; r < rounds; ++r) {
-        volume.beginFrame(camera, target.width(), target.height(), options);
-        target.bind();
-        target.clear(glm::vec4(0.0f));
-        draw();
+        volume.beginFrame(camera, width, height, options);
+        pass();
         const gv::FrameStats s = volume.endFrame();
         accumulate(total, s);
         total.converged = s.converged;  // rounds of one frame: the last one decides
         if (s.converged) break;
     }
     return total;
+}
+
+gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
+                                  const gv::RenderOptions& options, const std::function<void()>& draw) {
+    return feedbackRounds(volume, camera, target.width(), target.height(), options, [&] {
+        target.bind();
+        target.clear(glm::vec4(0.0f));
+        draw();
+    });
 }
 
 } // namespace gvexample

@@ -12,7 +12,8 @@
 //                         with its own transfer function, blended front to back
 //   ProxyVolumeProgram    a volume drawn by a fragment shader over a proxy box (gv/gigavoxels.glsl),
 //                         one box per draw or many instances per draw, with per-instance shading
-//   drawFeedbackRounds    the rounds of a frame drawn by the user's own shaders
+//   drawFeedbackRounds    the rounds of a frame drawn by the user's own shaders (feedbackRounds:
+//                         of any passes, compute ones too)
 //   (the run loop is the harness's: a Scene whose draw function does the GL passes)
 //
 // Conventions (the same as the library's):
@@ -272,10 +273,14 @@ private:
     mutable size_t instanceCapacity_ = 0;
 };
 
-// Rounds of one frame drawn by the user's own shaders: beginFrame, `draw` (into `target`,
-// which is bound and cleared to transparent black first), endFrame; options.mode Quality
-// repeats rounds until the rays ask for nothing (at most options.maxQualityRounds), other modes
-// do one. Returns the rounds' statistics summed (converged: the last round's).
+// Rounds of one frame made by the user's own passes (draws or compute dispatches) over a
+// width x height view: beginFrame, `pass`, endFrame; options.mode Quality repeats rounds until
+// the rays ask for nothing (at most options.maxQualityRounds), other modes do one. Returns the
+// rounds' statistics summed (converged: the last round's).
+gv::FrameStats feedbackRounds(gv::Volume& volume, const gv::Camera& camera, int width, int height,
+                              const gv::RenderOptions& options, const std::function<void()>& pass);
+// The same for draws into `target`, which each round binds and clears to transparent black
+// before `draw`.
 gv::FrameStats drawFeedbackRounds(gv::Volume& volume, const gv::Camera& camera, const Framebuffer& target,
                                   const gv::RenderOptions& options, const std::function<void()>& draw);
 

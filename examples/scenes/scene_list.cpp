@@ -2,6 +2,7 @@
 
 #include "csg.hpp"
 #include "density_ball.hpp"
+#include "soft_shadows.hpp"
 #include "lens_effects.hpp"
 #include "sphere.hpp"
 #include "volume_scene.hpp"
@@ -127,6 +128,12 @@ const std::vector<SceneEntry>& sceneList() {
          [](const ExampleOptions&) { return hypertextureScene(HyperVariant::Dynamic); }},
         {"05-csg-scene", "signed-distance primitives combined by CSG, colours from the producer", plain(csgScene)},
         {"06-volume-viewer", "the ch2 MRI template streamed from its brick file (e: transfer function)", mriScene},
+        {"10-soft-shadows", "the sphere's cone-traced soft shadow on an OpenGL floor (PageUp/PageDown: light radius)",
+         [](const ExampleOptions& o) {
+             return ViewerScene{softShadowScene(std::make_shared<SoftShadowParams>(), o.width, o.height)};
+         }},
+        // Last, out of order: the viewer tour (tests/viewer/tour.txt) reaches it with `b` for the
+        // transfer-function editor.
         {"08-density-ball", "an R16F density ball coloured by a transfer function (e: editor)", plain(densityBallScene)},
         {"11-depth-of-field", "the sphere through a thin lens (PageUp/PageDown: aperture)",
          [](const ExampleOptions&) {
