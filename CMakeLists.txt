@@ -82,6 +82,7 @@ add_library(gigavoxels_base STATIC
   src/gv/tree.cpp
   src/gv/producer.cpp
   src/gv/shading.cpp
+  src/gv/spectral.cpp
   src/gv/noise.cpp
   src/gv/worker_pool.cpp)
 add_library(gigavoxels::base ALIAS gigavoxels_base)

@@ -101,6 +101,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_overlap.cpp
     gl/test_lens.cpp
     gl/test_lens_maps.cpp
+    gl/test_spectral.cpp
     gl/test_shadows.cpp
     gl/test_shadow_floor.cpp
     gl/test_opacity_lod.cpp
@@ -190,6 +191,8 @@ if(GV_BUILD_GL_TESTS)
         12-lens-effects-panorama:12-lens-effects:--lens,panorama,--width,384,--height,192
         12-lens-effects-magnifier:12-lens-effects:--lens,magnifier,--width,256,--height,256
         12-lens-effects-ray-map:12-lens-effects:--lens,ray-map,--width,256,--height,256
+        13-spectral:13-spectral:--width,256,--height,256 13-spectral-rgb-bands:13-spectral:--bands,3,--width,256,--height,256
+        13-spectral-log-depth:13-spectral:--display,log-depth,--bands,8,--width,128,--height,128
         17-menger-sponge:17-menger-sponge:--zoom,12
         18-simple-triangles:18-simple-triangles:--segments,128,--terrain,32 19-sphere-ray-tracing:19-sphere-ray-tracing:--grid,64)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)

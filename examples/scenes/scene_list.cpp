@@ -4,6 +4,7 @@
 #include "density_ball.hpp"
 #include "soft_shadows.hpp"
 #include "lens_effects.hpp"
+#include "spectral_scene.hpp"
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
@@ -142,6 +143,12 @@ const std::vector<SceneEntry>& sceneList() {
         {"12-lens-effects", "fisheye, panorama, magnifier, ray map (PageUp/PageDown: lens)",
          [](const ExampleOptions& options) {
              return ViewerScene{lensEffectScene(std::make_shared<LensEffectSettings>(), options)};
+         }},
+        {"13-spectral", "a dichroic ball in 16 wavelength bands (PageUp/PageDown: bands)",
+         [](const ExampleOptions&) {
+             ViewerScene v{spectralScene(std::make_shared<SpectralSceneSettings>())};
+             v.maxDepth = kSpectralSceneDepth;
+             return v;
          }},
     };
     return scenes;

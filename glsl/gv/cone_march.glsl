@@ -46,7 +46,36 @@ struct GvMarchResult {
     uint visits;        // node descents (each walks root -> node, or parent -> node: GV_PARENT_RESTART)
     uint nodeVisits;    // nodes those descents passed through (each read once, the last one twice)
     bool incomplete;    // the ray met data missing at the level it wanted (asked for or not)
+#ifdef GV_SPECTRAL_BANDS
+    // gv/spectral.glsl: per band, what reached the eye and what of the light behind still
+    // passes. color.a is then 1 - the largest transmittance (rays stop once every band is
+    // opaque); color.rgb is not composited.
+    float radiance[GV_SPECTRAL_BANDS];
+    float transmittance[GV_SPECTRAL_BANDS];
+#endif
 };
+
+#ifdef GV_SPECTRAL_BANDS
+#include "gv/spectral.glsl"
+#endif
+
+// Public: a march that has drawn nothing yet (what a ray that misses the volume returns).
+GvMarchResult gv_march_result_empty() {
+    GvMarchResult r;
+    r.color = vec4(0.0);
+    r.hitT = -1.0;
+    r.steps = 0u;
+    r.visits = 0u;
+    r.nodeVisits = 0u;
+    r.incomplete = false;
+#ifdef GV_SPECTRAL_BANDS
+    for (uint k = 0u; k < GV_SPECTRAL_BANDS; ++k) {
+        r.radiance[k] = 0.0;
+        r.transmittance[k] = 1.0;
+    }
+#endif
+    return r;
+}
 
 // Internal: how much wider the cone is read behind what the ray already holds
 // (gv::RenderOptions::opacityLod, gv_shading.z; GV_OPACITY_LOD): by transmittance^-strength, so
@@ -226,6 +255,23 @@ void gv_composite_(inout GvMarchResult r, vec4 straight, float dt, float voxelSi
     if (r.hitT < 0.0 && r.color.a >= 0.5) r.hitT = t;
 }
 
+#ifdef GV_SPECTRAL_BANDS
+// Internal: the spectral twin of gv_composite_, for a shaded sample over a segment of length dt.
+void gv_composite_spectral_(inout GvMarchResult r, GvSample s, vec4 shaded, float dt) {
+    float extinction[GV_SPECTRAL_BANDS], source[GV_SPECTRAL_BANDS];
+    gv_spectrum(s, shaded, extinction, source);
+    float clearest = 0.0;
+    for (uint k = 0u; k < GV_SPECTRAL_BANDS; ++k) {
+        float absorbed = 1.0 - exp(-max(extinction[k], 0.0) * dt);
+        r.radiance[k] += r.transmittance[k] * absorbed * source[k];
+        r.transmittance[k] *= 1.0 - absorbed;
+        clearest = max(clearest, r.transmittance[k]);
+    }
+    r.color.a = 1.0 - clearest;
+    if (r.hitT < 0.0 && r.color.a >= 0.5) r.hitT = s.t;
+}
+#endif
+
 // Internal: a coarse sample's opacity restated per fine voxel (opacity is per voxel of its own
 // level), premultiplied.
 vec4 gv_coarse_per_fine_(vec4 coarse) {
@@ -248,7 +294,11 @@ void gv_lay_sample_(inout GvMarchResult r, GvRay ray, vec4 premul, vec3 normal, 
     s.voxelSize = voxelSize;
     s.slot = slot;
     s.brickCoord = u;
+#ifdef GV_SPECTRAL_BANDS
+    gv_composite_spectral_(r, s, gv_shade(s), dt);
+#else
     gv_composite_(r, gv_shade(s), dt, voxelSize, t);
+#endif
 }
 
 // Internal: marches a constant node of the wanted level (box d.boxMin, d.boxSize, value `value`,
@@ -296,7 +346,22 @@ struct GvBrickSegment {
 // over a segment of length dt at parameter t, front to back, into r (sets r.hitT where opacity
 // first reaches 0.5). For brick types of one's own.
 void gv_composite(inout GvMarchResult r, vec4 straight, float dt, float unitLength, float t) {
+#ifdef GV_SPECTRAL_BANDS
+    // A brick type's sample knows its colour and opacity only: a sample of that much.
+    GvSample s;
+    s.color = straight;
+    s.normal = vec3(0.0);
+    s.position = vec3(0.0);
+    s.viewDir = vec3(0.0);
+    s.t = t;
+    s.level = 0u;
+    s.voxelSize = unitLength;
+    s.slot = 0u;
+    s.brickCoord = vec3(0.0);
+    gv_composite_spectral_(r, s, straight, dt);
+#else
     gv_composite_(r, straight, dt, unitLength, t);
+#endif
 }
 
 #include "gv/bricks/voxels.glsl"
@@ -313,13 +378,7 @@ void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegm
 
 // Public: marches one cone through the tree.
 GvMarchResult gv_cone_march(GvRay ray) {
-    GvMarchResult r;
-    r.color = vec4(0.0);
-    r.hitT = -1.0;
-    r.steps = 0u;
-    r.visits = 0u;
-    r.nodeVisits = 0u;
-    r.incomplete = false;
+    GvMarchResult r = gv_march_result_empty();
     // A shader compiled with another volume's defines (or an older set), or drawn while another
     // volume's pools are bound, would read them with the wrong layout or shading: it draws
     // nothing and leaves its hash (never 0, which means "none") for the volume, whose next pass

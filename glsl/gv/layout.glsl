@@ -186,6 +186,7 @@ GV_CONST GV_BINDING_ORACLE_COUNTS = 9u; // GPU node oracle answers so far: [0] e
 GV_CONST GV_BINDING_VALIDATION = 10u;  // VolumeDesc::validateProducers: checked answers (GV_VALIDATION_*)
 GV_CONST GV_BINDING_BOUNDS = 11u;      // VolumeDesc::checkBounds: out-of-range indices (GV_BOUNDS_*)
 GV_CONST GV_BINDING_OCCUPANCY = 13u;   // GV_BRICK_OCCUPANCY: per brick slot, GV_OCCUPANCY_WORDS words of sub-block bits (occupancy.comp)
+GV_CONST GV_BINDING_SPECTRAL = 14u;    // GV_SPECTRAL_BANDS: the frame's spectral parameters (gv/spectral.glsl, GvSpectral)
 GV_CONST GV_OCCUPANCY_WORDS = 2u;       // 64 bits: 4 x 4 x 4 sub-blocks of a brick, bit x + 4 y + 16 z
 GV_CONST GV_OCCUPANCY_CELLS = 4u;       // sub-blocks per brick axis (GV_BRICK_SIZE a multiple of it)
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
@@ -193,6 +194,7 @@ GV_CONST GV_IMAGE_COLOR = 0u;           // image units of the compute renderer
 GV_CONST GV_IMAGE_DEPTH = 1u;
 GV_CONST GV_IMAGE_BEAM = 2u;            // R32F, one texel per GV_BEAM_TILE^2 pixels: where the tile's rays may start (beam.comp)
 GV_CONST GV_IMAGE_TILE_ROUNDS = 3u;     // R32UI, one texel per GV_BEAM_TILE^2 pixels: the last frame a ray there met missing data
+GV_CONST GV_IMAGE_BANDS = 4u;           // GV_SPECTRAL_BANDS: RGBA32F 2D array, the bands' radiance then transmittance, 4 per layer
 GV_CONST GV_BEAM_TILE = 4u;             // pixels per side of a beam pre-pass tile
 GV_CONST GV_BEAM_MAX_STEPS = 64u;       // bound on a beam's steps (the tile's rays start at the last empty one found)
 GV_CONST GV_TEXTURE_INPUT_DEPTH = 0u;   // texture unit of the optional input depth
@@ -202,6 +204,11 @@ GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FU
 GV_CONST GV_TEXTURE_INPUT_NEAR_DEPTH = 6u; // texture unit of the optional near (start) depth
 GV_CONST GV_TEXTURE_RAY_MAP = 7u;       // GV_RAY_MAP_TEXTURE: RGBA32F eye-space ray directions (xyz) and cone angles (w)
 GV_CONST GV_TEXTURE_RAY_ORIGINS = 8u;   // GV_RAY_MAP_TEXTURE: optional RGBA32F eye-space ray origins (xyz)
+
+// ---- spectral display (gv::SpectralOptions::Display, gv/spectral_display.comp) -----------------
+GV_CONST GV_SPECTRAL_DISPLAY_CIE = 0u;   // CIE 1931 colour matching into sRGB
+GV_CONST GV_SPECTRAL_DISPLAY_GROUPS = 1u; // each RGB channel the mean of its group of bands (K bands as RGB)
+GV_CONST GV_SPECTRAL_DISPLAY_LOG_DEPTH = 2u; // log10 of the optical depth, -2..2 as black..white
 
 // ---- lens maps (GV_RAY_MAP: gv::LensMap::Kind, gv_lens_ray in gv/camera.glsl) ---------------
 GV_CONST GV_RAY_MAP_FISHEYE = 1u;       // equidistant fisheye: angle from the axis grows with the radius

@@ -23,6 +23,9 @@ layout(r32f, binding = GV_IMAGE_BEAM) uniform readonly image2D gv_in_beam;  // b
 // Per tile of GV_BEAM_TILE^2 pixels, the last frame where one of its rays met missing data
 // (GV_FRAME_FLAG_TRACK_TILES writes it; GV_FRAME_FLAG_REDO_TILES draws only those of the last round).
 layout(r32ui, binding = GV_IMAGE_TILE_ROUNDS) uniform coherent uimage2D gv_tile_rounds;
+#ifdef GV_SPECTRAL_BANDS
+layout(rgba32f, binding = GV_IMAGE_BANDS) uniform writeonly image2DArray gv_out_bands;
+#endif
 #ifdef GV_RENDER_STATS
 layout(std430, binding = GV_BINDING_RENDER_STATS) buffer GvRenderStats { uint gv_render_stats[]; };
 #endif
@@ -76,13 +79,7 @@ void main() {
     if ((gv_flags & GV_FRAME_FLAG_BEAM) != 0u)
         ray.tMin = max(ray.tMin, imageLoad(gv_in_beam, tile).r);
 
-    GvMarchResult r;
-    r.color = vec4(0.0);
-    r.hitT = -1.0;
-    r.steps = 0u;
-    r.visits = 0u;
-    r.nodeVisits = 0u;
-    r.incomplete = false;
+    GvMarchResult r = gv_march_result_empty();
     if (ray.tMin < ray.tMax) r = gv_cone_march(ray);
     if ((gv_flags & GV_FRAME_FLAG_TRACK_TILES) != 0u && r.incomplete) imageStore(gv_tile_rounds, tile, uvec4(gv_frame));
 #ifdef GV_RENDER_STATS
@@ -93,7 +90,22 @@ void main() {
         atomicAdd(gv_render_stats[3], r.nodeVisits);
     }
 #endif
+#ifdef GV_SPECTRAL_BANDS
+    // The bands, four per layer: radiance in the first layers, transmittance in the next
+    // (gv/spectral_display.comp turns them into the colour image after the pass).
+    const uint layers = (GV_SPECTRAL_BANDS + 3u) / 4u;
+    for (uint layer = 0u; layer < layers; ++layer) {
+        vec4 radiance = vec4(0.0), transmittance = vec4(1.0);
+        for (uint c = 0u; c < 4u && layer * 4u + c < GV_SPECTRAL_BANDS; ++c) {
+            radiance[c] = r.radiance[layer * 4u + c];
+            transmittance[c] = r.transmittance[layer * 4u + c];
+        }
+        imageStore(gv_out_bands, ivec3(pixel, int(layer)), radiance);
+        imageStore(gv_out_bands, ivec3(pixel, int(layers + layer)), transmittance);
+    }
+#else
     imageStore(gv_out_color, pixel, r.color);
+#endif
     imageStore(gv_out_depth, pixel, vec4(gv_window_depth(ray, r.hitT)));
     GV_BOUNDS_FLUSH_  // gv_pixel_ray's checks when the ray missed the volume (gv_cone_march flushes its own)
 }

@@ -60,6 +60,14 @@ struct ShadingDesc {
     // whose words are all equal still turns its node constant (drawn as a voxel value): keep one
     // word different.
     bool hookMarchesBricks = false;
+    // The hook also defines the medium's spectrum for spectral renders (GV_CUSTOM_SPECTRUM;
+    // RenderOptions::spectral, glsl/gv/spectral.glsl):
+    //   void gv_spectrum(GvSample s, vec4 shaded, out float extinction[GV_SPECTRAL_BANDS],
+    //                    out float source[GV_SPECTRAL_BANDS])
+    // per band the extinction per tree unit and the radiance emitted per unit of opacity, from
+    // the sample and its shaded colour (gv_spectrum_default(s, shaded, ...) is the library's).
+    // The hook is compiled into RGB renders too: put gv_spectrum inside #ifdef GV_SPECTRAL_BANDS.
+    bool hookSpectrum = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
     std::function<void(const gl::Program&)> setHookUniforms;

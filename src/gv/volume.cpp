@@ -81,12 +81,15 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                                 ": each must be >= 1 and their product <= 1024 (OpenGL's guaranteed "
                                                 "workgroup size); the default is 8 x 8");
     const ShadingDesc& sd = desc.shading;
-    if (!sd.hookGlsl.empty() && !(sd.hookShades || sd.hookStops || sd.hookAperture || sd.hookMarchesBricks))
-        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops, hookAperture and "
-                                            "hookMarchesBricks are all false: say which functions the hook defines");
-    if (sd.hookGlsl.empty() && (sd.hookStops || sd.hookAperture || sd.hookMarchesBricks))
+    if (!sd.hookGlsl.empty() && !(sd.hookShades || sd.hookStops || sd.hookAperture || sd.hookMarchesBricks || sd.hookSpectrum))
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.hookGlsl is set but hookShades, hookStops, hookAperture, "
+                                            "hookMarchesBricks and hookSpectrum are all false: say which functions the hook defines");
+    if (sd.hookGlsl.empty() && (sd.hookStops || sd.hookAperture || sd.hookMarchesBricks || sd.hookSpectrum))
         throw Error(ErrorCode::BadArgument, std::string("VolumeDesc::shading.") +
-                                                (sd.hookStops ? "hookStops" : sd.hookAperture ? "hookAperture" : "hookMarchesBricks") +
+                                                (sd.hookStops      ? "hookStops"
+                                                 : sd.hookAperture ? "hookAperture"
+                                                 : sd.hookSpectrum ? "hookSpectrum"
+                                                                   : "hookMarchesBricks") +
                                                 " is true but hookGlsl is empty: give the hook's GLSL");
     softwareRenderer_ = currentRendererIsSoftware();
     renderGroupWidth_ = desc.renderGroupWidth;
@@ -312,6 +315,7 @@ gl::Defines Volume::renderDefines() const {
         if (shading_.hookStops) d.emplace_back("GV_CUSTOM_STOP", "1");
         if (shading_.hookAperture) d.emplace_back("GV_CUSTOM_APERTURE", "1");
         if (shading_.hookMarchesBricks) d.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
+        if (shading_.hookSpectrum) d.emplace_back("GV_CUSTOM_SPECTRUM", "1");
     }
     if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));
@@ -600,6 +604,34 @@ bool modelStretches(const glm::mat4& model) {
 
 namespace {
 
+// The GvSpectral block (glsl/gv/spectral_params.glsl), std430.
+struct SpectralBlock {
+    glm::vec4 params;
+    float absorption[kMaxSpectralBands];
+    float backlight[kMaxSpectralBands];
+    glm::vec4 toRgb[kMaxSpectralBands];
+};
+static_assert(sizeof(SpectralBlock) == 16 + 64 + 64 + 256, "GvSpectral in std430: float arrays of stride 4");
+
+static_assert(uint32_t(SpectralOptions::Display::Cie1931) == GV_SPECTRAL_DISPLAY_CIE &&
+                  uint32_t(SpectralOptions::Display::RgbGroups) == GV_SPECTRAL_DISPLAY_GROUPS &&
+                  uint32_t(SpectralOptions::Display::LogOpticalDepth) == GV_SPECTRAL_DISPLAY_LOG_DEPTH,
+              "SpectralOptions::Display is the display pass's GV_SPECTRAL_DISPLAY_* value");
+
+void uploadSpectralParams(const SpectralOptions& o, gl::Buffer& buffer) {
+    SpectralBlock b{};
+    b.params = glm::vec4(o.emission, o.backlight.empty() ? 0.0f : 1.0f, float(int(o.display)), float(o.logDepthBand));
+    const std::vector<glm::vec4> toRgb = spectralDisplayWeights(o);
+    for (uint32_t k = 0; k < o.bands; ++k) {
+        b.absorption[k] = o.absorption.empty() ? 1.0f : o.absorption[k];
+        b.backlight[k] = o.backlight.empty() ? 0.0f : o.backlight[k];
+        b.toRgb[k] = toRgb[k];
+    }
+    if (!buffer.id()) buffer = gl::Buffer({sizeof b, gl::BufferMapping::None, false, nullptr, true, "gv-spectral-params"});
+    buffer.upload(0, sizeof b, &b);
+    buffer.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_SPECTRAL);
+}
+
 std::string texturesSize(const gl::Texture& t) { return std::to_string(t.width()) + " x " + std::to_string(t.height()); }
 
 void checkRayMapTexture(const gl::Texture* texture, const char* field) {
@@ -690,6 +722,7 @@ void checkRenderOptions(const RenderOptions& options) {
         throw Error(ErrorCode::BadArgument, "RenderOptions::lightAngularRadius = " + std::to_string(options.lightAngularRadius) +
                                             ": give the light's angular radius in [0, 0.5] radians (0 = hard shadows)");
     checkLensMap(options);
+    validateSpectralOptions(options.spectral);
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
         throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
@@ -1205,8 +1238,9 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
                clipped = !options.clipPlanes.empty(), lens = options.lensRadius > 0.0f, opacityLod = options.opacityLod > 0.0f,
                shadows = options.shadows && !stretched;  // a stretched model is lit in world space: not yet shadowed
     const uint32_t rayMap = uint32_t(options.lensMap.kind);  // LensMap::Kind = GV_RAY_MAP_* (0 = none)
+    const uint32_t bands = options.spectral.bands;  // 0 = RGB
     const uint32_t key = (withStats ? 1u : 0u) | (stretched ? 2u : 0u) | (clipped ? 4u : 0u) | (lens ? 8u : 0u) |
-                         (opacityLod ? 16u : 0u) | (shadows ? 32u : 0u) | rayMap << 6;
+                         (opacityLod ? 16u : 0u) | (shadows ? 32u : 0u) | rayMap << 6 | bands << 9;
     const gl::Program*& program = renderPrograms_[key];
     if (!program) {
         gl::Defines defines = renderDefines();
@@ -1217,7 +1251,20 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         if (opacityLod) defines.emplace_back("GV_OPACITY_LOD", "1");
         if (shadows) defines.emplace_back("GV_SHADOWS", "1");
         if (rayMap) defines.emplace_back("GV_RAY_MAP", std::to_string(rayMap) + "u");
+        if (bands) defines.emplace_back("GV_SPECTRAL_BANDS", std::to_string(bands) + "u");
         program = &programs_.compute("gv/render.comp", defines);
+    }
+    gl::Texture* spectralBands = nullptr;
+    if (bands) {
+        // The bands four to a layer, radiance layers first, then transmittance.
+        const int layers = int(2 * ((bands + 3) / 4));
+        spectralBands = &spectralBands_[&target == coarseTarget_.get() ? 1 : 0];
+        const gl::TextureDesc& have = spectralBands->desc();
+        if (!spectralBands->id() || have.width != target.width() || have.height != target.height() || have.depth != layers)
+            *spectralBands = gl::Texture({GL_TEXTURE_2D_ARRAY, GL_RGBA32F, target.width(), target.height(), layers, 1,
+                                          GL_NEAREST, "gv-spectral-bands"});
+        spectralBands->bindImage(GV_IMAGE_BANDS, GL_WRITE_ONLY);
+        uploadSpectralParams(options.spectral, spectralParams_);
     }
     if (withStats) {
         if (!renderStats_.id()) renderStats_ = makeMappedBuffer(4 * 4, true, "gv-render-stats");
@@ -1259,6 +1306,10 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     }
     glDispatchCompute(GLuint((uint32_t(target.width()) + renderGroupWidth_ - 1) / renderGroupWidth_),
                       GLuint((uint32_t(target.height()) + renderGroupHeight_ - 1) / renderGroupHeight_), 1);
+    if (spectralBands) {
+        glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        runSpectralDisplay(options, target, *spectralBands);
+    }
     glEndQuery(GL_TIME_ELAPSED);
     // Outputs are read next by texture fetches (another volume's input depth, user shaders),
     // framebuffer blits, readbacks and the feedback copies below.
@@ -1281,6 +1332,18 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         stats.descentsPerRay = c[0] ? double(c[2]) / c[0] : 0.0;
         stats.nodeVisitsPerRay = c[0] ? double(c[3]) / c[0] : 0.0;
     }
+}
+
+// The spectral display pass (gv/spectral_display.comp): the bands into the target's colour.
+void Volume::runSpectralDisplay(const RenderOptions& options, RenderTarget& target, gl::Texture& bands) {
+    const uint32_t k = options.spectral.bands;
+    const gl::Program*& program = spectralDisplay_[k];
+    if (!program)
+        program = &programs_.compute("gv/spectral_display.comp", {{"GV_SPECTRAL_BANDS", std::to_string(k) + "u"}});
+    program->use();
+    bands.bindImage(GV_IMAGE_BANDS, GL_READ_ONLY);
+    target.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
+    glDispatchCompute(GLuint((target.width() + 7) / 8), GLuint((target.height() + 7) / 8), 1);
 }
 
 // GPU bricks of the previous round that turned out uniform: their slots go back to the cache.

@@ -15,6 +15,7 @@
 #include "gv/gl/shader.hpp"
 #include "gv/producer.hpp"
 #include "gv/shading.hpp"
+#include "gv/spectral.hpp"
 #include "gv/tree.hpp"
 
 #include <glm/glm.hpp>
@@ -161,6 +162,9 @@ struct RenderOptions {
     // Lens effects: fisheye, panorama, magnifier or the user's ray map (LensMap). Not with depth
     // inputs or a thin lens (lensRadius); renders with one go without the beam pre-pass.
     LensMap lensMap;
+    // Spectral rendering (SpectralOptions, gv/spectral.hpp): bands > 0 marches that many
+    // wavelength bands instead of RGB, and a display pass writes the colour image from them.
+    SpectralOptions spectral;
     // Opacity-driven level of detail (seed §11.4): behind what a ray already holds, its cone is
     // read wider by transmittance^-opacityLod, one level coarser (N = 2) per halving of the light
     // left at 1, so semi-transparent depths cost fewer samples and bricks. 0 = off (the default);
@@ -504,6 +508,12 @@ private:
     static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis
     std::unique_ptr<RenderTarget> coarseTarget_;
     uint32_t usedSince_ = 0;  // feedbackRound: usage stamps from this frame on count as the round's (partial rounds)
+    // Spectral renders: per target (the coarse one apart, as for tileRounds_) an RGBA32F array of
+    // the bands' radiance and transmittance; the display pass and the parameters it and the march read.
+    gl::Texture spectralBands_[2];
+    gl::Buffer spectralParams_;
+    const gl::Program* spectralDisplay_[kMaxSpectralBands + 1] = {};
+    void runSpectralDisplay(const RenderOptions& options, RenderTarget& target, gl::Texture& bands);
     gl::Texture tileRounds_[2];  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data
                                  // ([0] the targets, [1] the coarse target)
     bool coarseFirstApplies(const RenderOptions& options, const RenderTarget& target) const;

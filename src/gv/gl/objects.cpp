@@ -120,7 +120,7 @@ void Buffer::clearToZero() const {
 // [SECTION] Texture
 Texture::Texture(const TextureDesc& desc) : desc_(desc) {
     glCreateTextures(desc.target, 1, &id_);
-    if (desc.target == GL_TEXTURE_3D)
+    if (desc.target == GL_TEXTURE_3D || desc.target == GL_TEXTURE_2D_ARRAY)
         glTextureStorage3D(id_, desc.levels, desc.format, desc.width, desc.height, desc.depth);
     else
         glTextureStorage2D(id_, desc.levels, desc.format, desc.width, desc.height);
@@ -149,7 +149,8 @@ Texture& Texture::operator=(Texture&& o) noexcept {
 }
 
 void Texture::bindImage(GLuint unit, GLenum access, int level) const {
-    glBindImageTexture(unit, id_, level, desc_.target == GL_TEXTURE_3D ? GL_TRUE : GL_FALSE, 0, access,
+    const bool layered = desc_.target == GL_TEXTURE_3D || desc_.target == GL_TEXTURE_2D_ARRAY;
+    glBindImageTexture(unit, id_, level, layered ? GL_TRUE : GL_FALSE, 0, access,
                        desc_.format);
 }
 

@@ -62,7 +62,7 @@ private:
 
 // [SECTION] Texture
 struct TextureDesc {
-    GLenum target = GL_TEXTURE_2D;   // GL_TEXTURE_2D or GL_TEXTURE_3D
+    GLenum target = GL_TEXTURE_2D;   // GL_TEXTURE_2D, GL_TEXTURE_3D or GL_TEXTURE_2D_ARRAY (depth = layers)
     GLenum format = GL_RGBA8;        // sized internal format
     int width = 1, height = 1, depth = 1;
     int levels = 1;
