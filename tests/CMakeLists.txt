@@ -102,6 +102,7 @@ if(GV_BUILD_GL_TESTS)
     gl/test_lens.cpp
     gl/test_lens_maps.cpp
     gl/test_spectral.cpp
+    gl/test_adaptive.cpp
     gl/test_shadows.cpp
     gl/test_shadow_floor.cpp
     gl/test_opacity_lod.cpp

@@ -231,6 +231,10 @@ void mainPanel(Viewer& v) {
         ImGui::SliderFloat("opacity threshold", &ro.opacityThreshold, 0.5f, 1.0f);
         ImGui::SliderFloat("step factor", &ro.stepFactor, 0.1f, 2.0f);
         ImGui::SliderFloat("cone aperture", &ro.apertureScale, 0.25f, 8.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+        int adaptive = int(ro.adaptiveResolution);
+        if (ImGui::SliderInt("1/N size in motion", &adaptive, 1, 4)) ro.adaptiveResolution = uint32_t(adaptive);
+        ImGui::SliderFloat("opacity LOD", &ro.opacityLod, 0.0f, 4.0f);
+        ImGui::Checkbox("self-shadowing", &ro.shadows);
         ImGui::Checkbox("freeze cache (d)", &st.frozen);
         ImGui::SameLine();
         ImGui::Checkbox("tune light (l)", &st.lightTuning);

@@ -203,6 +203,8 @@ GV_CONST GV_IMAGE_ATLAS = 0u;           // atlas storage: producers write channe
 GV_CONST GV_TEXTURE_TRANSFER = 5u;      // transfer-function LUT (GV_TRANSFER_FUNCTION): after the atlas units
 GV_CONST GV_TEXTURE_INPUT_NEAR_DEPTH = 6u; // texture unit of the optional near (start) depth
 GV_CONST GV_TEXTURE_RAY_MAP = 7u;       // GV_RAY_MAP_TEXTURE: RGBA32F eye-space ray directions (xyz) and cone angles (w)
+GV_CONST GV_TEXTURE_UPSAMPLE_COLOR = 9u;  // adaptive resolution (gv/upsample.comp): the reduced frame's colour
+GV_CONST GV_TEXTURE_UPSAMPLE_DEPTH = 10u; // and its depth
 GV_CONST GV_TEXTURE_RAY_ORIGINS = 8u;   // GV_RAY_MAP_TEXTURE: optional RGBA32F eye-space ray origins (xyz)
 
 // ---- spectral display (gv::SpectralOptions::Display, gv/spectral_display.comp) -----------------

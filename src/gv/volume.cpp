@@ -723,6 +723,10 @@ void checkRenderOptions(const RenderOptions& options) {
                                             ": give the light's angular radius in [0, 0.5] radians (0 = hard shadows)");
     checkLensMap(options);
     validateSpectralOptions(options.spectral);
+    if (options.adaptiveResolution < 1 || options.adaptiveResolution > 8)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::adaptiveResolution = " + std::to_string(options.adaptiveResolution) +
+                                            ": give 1 (off) to 8, the factor the width and height shrink by in motion");
+
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
         throw Error(ErrorCode::BadArgument, "RenderOptions::beamPrepass = " + std::to_string(int(beam)) +
@@ -754,6 +758,28 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     checkRenderOptions(options);
     checkLens(camera, options);
     checkLensMapSize(options, target.width(), target.height());
+    const bool moved = !haveLastCamera_ || camera.model != lastCamera_.model || camera.view != lastCamera_.view ||
+                       camera.projection != lastCamera_.projection;
+    lastCamera_ = camera;
+    haveLastCamera_ = true;
+    // Depth inputs and a ray-map texture are the target's size, which the reduced frame is not.
+    const bool reducible = !options.inputDepth && !options.inputNearDepth && options.lensMap.kind != LensMap::Kind::Texture;
+    if (options.adaptiveResolution > 1 && moved && reducible) {
+        // In motion: the frame at the reduced size (the cones follow its wider pixels), then
+        // upsampled. The reduced render is an ordinary frame of this volume: production, stats.
+        const uint32_t f = options.adaptiveResolution;
+        const int w = int((uint32_t(target.width()) + f - 1) / f), h = int((uint32_t(target.height()) + f - 1) / f);
+        if (!adaptiveTarget_ || adaptiveTarget_->width() != w || adaptiveTarget_->height() != h)
+            adaptiveTarget_ = std::make_unique<RenderTarget>(w, h);
+        RenderOptions reduced = options;
+        reduced.adaptiveResolution = 1;
+        FrameStats stats = renderFrame(camera, *adaptiveTarget_, reduced);
+        const double start = nowMs();
+        upsample(camera, *adaptiveTarget_, target);
+        stats.renderMs += nowMs() - start;
+        stats.renderScale = f;
+        return stats;
+    }
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     if (overlapApplies(options)) return renderOverlapped(camera, target, options, maxDepth);
     drainOverlapped();
@@ -1332,6 +1358,22 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         stats.descentsPerRay = c[0] ? double(c[2]) / c[0] : 0.0;
         stats.nodeVisitsPerRay = c[0] ? double(c[3]) / c[0] : 0.0;
     }
+}
+
+// Adaptive resolution's upsampling (gv/upsample.comp): the reduced frame into the target.
+void Volume::upsample(const Camera& camera, const RenderTarget& from, RenderTarget& to) {
+    if (!upsampleProgram_) upsampleProgram_ = &programs_.compute("gv/upsample.comp", {});
+    upsampleProgram_->use();
+    const glm::mat4 viewFromNdc = glm::inverse(camera.projection);
+    glUniformMatrix4fv(upsampleProgram_->uniform("u_view_from_ndc"), 1, GL_FALSE, &viewFromNdc[0][0]);
+    from.color.bindUnit(GV_TEXTURE_UPSAMPLE_COLOR);
+    from.depth.bindUnit(GV_TEXTURE_UPSAMPLE_DEPTH);
+    to.color.bindImage(GV_IMAGE_COLOR, GL_WRITE_ONLY);
+    to.depth.bindImage(GV_IMAGE_DEPTH, GL_WRITE_ONLY);
+    glDispatchCompute(GLuint((to.width() + 7) / 8), GLuint((to.height() + 7) / 8), 1);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                    GL_FRAMEBUFFER_BARRIER_BIT);
+    gl::checkGlError("adaptive resolution upsampling");
 }
 
 // The spectral display pass (gv/spectral_display.comp): the bands into the target's colour.

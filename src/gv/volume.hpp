@@ -225,6 +225,14 @@ struct RenderOptions {
     // the checking modes; anything else that needs the cache first finishes the pending frame.
     bool overlapProduction = false;
     bool collectRenderStats = false;       // count samples and node descents per ray (slower)
+    // Adaptive resolution (seed §11.4): while the camera moves (its matrices differ from those
+    // of this volume's last renderFrame), the frame is rendered at 1 / adaptiveResolution of the
+    // target's width and height, its cones as wide as those pixels (coarser levels: fewer rays,
+    // samples and bricks), and upsampled into the target with depth-aware weights
+    // (glsl/gv/upsample.comp); a frame whose camera stands still is rendered at full size.
+    // FrameStats::renderScale says which. 1 = off (the default), at most 8. Renders with depth
+    // inputs or a ray-map texture (both the target's size) are left at full size.
+    uint32_t adaptiveResolution = 1;
 };
 
 // Colour (RGBA8, premultiplied) and depth (R32F, GL window-space, 1 = empty) images.
@@ -241,6 +249,7 @@ struct FrameStats {
     uint32_t rounds = 0;         // render passes this call made
     uint32_t coarseRounds = 0;   // of which at the coarse size (RenderOptions::coarseFirst)
     uint32_t partialRounds = 0;  // and of the target's, those that rendered only tiles with missing data (redoTiles)
+    uint32_t renderScale = 1;    // 1: rendered at the target's size; N: at 1/N, upsampled (RenderOptions::adaptiveResolution)
     bool converged = false;      // the last render asked for nothing (and no ray gave up)
     // The last round could serve nothing: every request starved because the pools are full of
     // what this view uses. More rounds cannot help; the view needs a larger cache (the volume
@@ -507,6 +516,13 @@ private:
     bool softwareRenderer_ = false;  // the context's GL is a software rasterizer (FeatureSwitch::Auto)
     static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis
     std::unique_ptr<RenderTarget> coarseTarget_;
+    // Adaptive resolution: the reduced target, the last renderFrame's camera (motion is a change
+    // of it) and the upsampling pass.
+    std::unique_ptr<RenderTarget> adaptiveTarget_;
+    Camera lastCamera_;
+    bool haveLastCamera_ = false;
+    const gl::Program* upsampleProgram_ = nullptr;
+    void upsample(const Camera& camera, const RenderTarget& from, RenderTarget& to);
     uint32_t usedSince_ = 0;  // feedbackRound: usage stamps from this frame on count as the round's (partial rounds)
     // Spectral renders: per target (the coarse one apart, as for tileRounds_) an RGBA32F array of
     // the bands' radiance and transmittance; the display pass and the parameters it and the march read.
