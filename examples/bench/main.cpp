@@ -771,8 +771,9 @@ int main(int argc, char** argv) {
 
         // Soft shadows (examples/scenes/soft_shadows.hpp), the view of example 10-soft-shadows: the
         // sphere over a GL floor lit by a spherical light, side by side on one volume. Frames:
-        // unshadowed; cone shadows (the renderer's self-shadowing + one cone per floor fragment;
-        // or per texel of the 512^2 shadow map). Then the shadow-map pass alone at a small map,
+        // unshadowed; the floor's cones alone (one per fragment, no self-shadowing); the
+        // renderer's self-shadowing alone (floor unshadowed); cone shadows (both: self-shadowing
+        // + one cone per floor fragment; or per texel of the 512^2 shadow map). Then the shadow-map pass alone at a small map,
         // one wide cone per texel against the brute force it stands for, 64 thin cones per texel
         // to points over the light's disc. Every configuration converges (quality) first, then
         // its progressive frames are timed by the wall clock (floor and volume passes together).
@@ -792,29 +793,36 @@ int main(int argc, char** argv) {
                 }
                 return std::make_pair(best, converged);
             };
-            const auto frameOf = [&](gvexample::FloorShadows shadows) {
+            // selfShadows: the volume's RenderOptions::shadows, apart from the floor's cones.
+            const auto frameOf = [&](gvexample::FloorShadows shadows, bool selfShadows, const char* imageName) {
                 gvexample::SoftShadowParams p;
                 p.shadows = shadows;
+                p.selfShadows = selfShadows;
                 gvexample::SoftShadowScene scene(volume, size.w, size.h, p);
                 const auto [ms, converged] = timeFrames([&](const gv::RenderOptions& o) { return scene.render(volume, cam, o); });
                 if (!imagesDir.empty())
-                    gv::writePng(imagesDir + "/soft-shadows-" + std::string(gvexample::floorShadowsName(shadows)) + "-" + size.name + ".png",
+                    gv::writePng(imagesDir + "/soft-shadows-" + imageName + "-" + size.name + ".png",
                                  gvexample::onBackground(scene.framebuffer.readColor()));
                 return std::make_pair(ms, converged);
             };
-            const auto plain = frameOf(gvexample::FloorShadows::None);
-            const auto perFragment = frameOf(gvexample::FloorShadows::PerFragment);
-            const auto mapped = frameOf(gvexample::FloorShadows::ShadowMap);
+            using gvexample::FloorShadows;
+            const auto plain = frameOf(FloorShadows::None, false, "none");
+            const auto floorOnly = frameOf(FloorShadows::PerFragment, false, "floor-only");
+            const auto selfOnly = frameOf(FloorShadows::None, true, "self-only");
+            const auto perFragment = frameOf(FloorShadows::PerFragment, true, "per-fragment");
+            const auto mapped = frameOf(FloorShadows::ShadowMap, true, "shadow-map");
             report.add({section, "unshadowed frame (floor + sphere)",
                         {{"ms", fmt(plain.first, 1)}, {"timing", "wall-clock"}, {"bricks", std::to_string(plain.second.slotsUsed)}}});
-            report.add({section, "cone soft shadows, per floor fragment",
-                        {{"ms", fmt(perFragment.first, 1)}, {"timing", "wall-clock"},
-                         {"vs unshadowed", fmt(perFragment.first / plain.first, 2) + "x the time"},
-                         {"bricks", std::to_string(perFragment.second.slotsUsed)}}});
-            report.add({section, "cone soft shadows, 512^2 shadow map",
-                        {{"ms", fmt(mapped.first, 1)}, {"timing", "wall-clock"},
-                         {"vs unshadowed", fmt(mapped.first / plain.first, 2) + "x the time"},
-                         {"bricks", std::to_string(mapped.second.slotsUsed)}}});
+            const auto shadowedRow = [&](const std::string& name, const std::pair<double, gv::FrameStats>& f) {
+                report.add({section, name,
+                            {{"ms", fmt(f.first, 1)}, {"timing", "wall-clock"},
+                             {"vs unshadowed", fmt(f.first / plain.first, 2) + "x the time"},
+                             {"bricks", std::to_string(f.second.slotsUsed)}}});
+            };
+            shadowedRow("floor cones only (one per fragment; no self-shadowing)", floorOnly);
+            shadowedRow("self-shadowing only (floor unshadowed)", selfOnly);
+            shadowedRow("cone soft shadows, per floor fragment", perFragment);
+            shadowedRow("cone soft shadows, 512^2 shadow map", mapped);
 
             // The pass alone: 64 thin cones per texel cost minutes per 512^2 pass on llvmpipe.
             const int mapSize = software ? (quick ? 64 : 128) : 512;

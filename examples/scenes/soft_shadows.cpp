@@ -96,7 +96,7 @@ gv::RenderOptions SoftShadowScene::volumeOptions(gv::RenderOptions options, cons
     const glm::vec3 toLight = params.light.centre - volumeCentre;
     const float distance = glm::length(toLight);
     options.lightDirection = treeLightDirection(model, toLight / distance);
-    options.shadows = params.shadows != FloorShadows::None;
+    options.shadows = params.selfShadows.value_or(params.shadows != FloorShadows::None);
     // The light's radius seen from the volume's centre (tan = radius / distance: the renderer's
     // shadow cone reaches a light of that radius at that distance).
     options.lightAngularRadius = std::min(std::atan(params.light.radius / distance), kMaxLightAngularRadius);

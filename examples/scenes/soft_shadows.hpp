@@ -29,6 +29,7 @@
 #include <glm/glm.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace gvexample {
@@ -60,6 +61,9 @@ struct SoftShadowParams {
     SphereLight light;
     FloorSquare floor;
     FloorShadows shadows = FloorShadows::PerFragment;
+    // The volume's self-shadowing (RenderOptions::shadows): by default on exactly when the floor
+    // is shadowed; set to separate the two (gv-bench times each alone).
+    std::optional<bool> selfShadows;
     int shadowMapSize = 512;      // texels per side of the visibility texture over the floor
     // Cones per floor point: 1 = one cone as wide as the light (the method); more = the
     // brute-force reference, that many thin cones (radius 0) to points spread over the light's
@@ -99,8 +103,8 @@ public:
     // The visibility texture (R16F, params.shadowMapSize^2; row j is z = cz - h + (j + 0.5) 2h / size).
     const gv::gl::Texture& shadowMap() const { return shadowMap_; }
     std::vector<float> readShadowMap() const;
-    // `options` with the volume's self-shadowing towards the light (none for FloorShadows::None)
-    // for a volume placed by `model`.
+    // `options` with the volume's self-shadowing towards the light (params.selfShadows; unset:
+    // none for FloorShadows::None) for a volume placed by `model`.
     gv::RenderOptions volumeOptions(gv::RenderOptions options, const glm::mat4& model) const;
 
     SoftShadowParams params;  // edits apply from the next frame (shadowMapSize and lightSamples excepted)

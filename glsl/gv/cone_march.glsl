@@ -53,6 +53,18 @@ struct GvMarchResult {
     float radiance[GV_SPECTRAL_BANDS];
     float transmittance[GV_SPECTRAL_BANDS];
 #endif
+#ifdef GV_SHADOWS
+    // The ray's deferred shadow cone (GV_SHADOW_DEFER_: the library's shading, RGB): the lit
+    // part its samples composited as if the light were seen (diffuse, and highlight, which stays
+    // unless the light is hidden), and where the cone starts (xyz) and the voxel size there (w;
+    // 0: no cone waits). gv_cone_march resolves it at its end (gv_resolve_shadow), unless the
+    // caller defines GV_SHADOW_RESOLVE_BY_CALLER (the library's renderer shares one cone among
+    // the rays of a 2 x 2 pixel quad).
+    vec3 shadowLit;
+    vec3 shadowHighlight;
+    vec4 shadowOrigin;
+    vec4 shadowAnchor;  // the sample the cone's start is anchored to (w 1), or follows (w 0)
+#endif
 };
 
 #ifdef GV_SPECTRAL_BANDS
@@ -73,6 +85,12 @@ GvMarchResult gv_march_result_empty() {
         r.radiance[k] = 0.0;
         r.transmittance[k] = 1.0;
     }
+#endif
+#ifdef GV_SHADOWS
+    r.shadowLit = vec3(0.0);
+    r.shadowHighlight = vec3(0.0);
+    r.shadowOrigin = vec4(0.0);
+    r.shadowAnchor = vec4(0.0);
 #endif
     return r;
 }
@@ -145,16 +163,97 @@ vec4 gv_shade_lit(GvSample s, mat3 normalFromTree, mat3 worldFromTree) {
 float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDiameter, bool ask);
 
 // Public (GV_SHADOWS): how much of the light (gv_light_dir, angular radius atan(gv_shading.w))
-// a lit sample sees: a shadow cone from two voxels off the surface along the normal, towards a
-// light placed 2 tree units away (past the cube) and as wide as the angle says. It asks for what
-// it misses, like the sample's own ray.
+// a lit sample sees: a shadow cone from two voxels off the surface along the normal, two voxels
+// wide there, towards a light placed 2 tree units away (past the cube) and as wide as the angle
+// says. It asks for what it misses, like the sample's own ray. (Starting one voxel wide cost
+// 1.14x as much on llvmpipe.)
 float gv_light_visibility(GvSample s) {
     vec3 l = normalize(gv_light_dir.xyz);
     vec3 origin = s.position + s.normal * (2.0 * s.voxelSize);
     const float kFar = 2.0;
-    return gv_shadow_cone(origin, origin + kFar * l, kFar * gv_shading.w, s.voxelSize, true);
+    return gv_shadow_cone(origin, origin + kFar * l, kFar * gv_shading.w, 2.0 * s.voxelSize, true);
+}
+
+// The ray's last shadow cone (an invocation marches one ray at a time: gv_cone_march resets it
+// at its start): where it started, how far its answer reaches, the answer; reach < 0: none yet.
+// A ray's samples across a surface lie within a few voxels of one another, and a cone a voxel
+// wide sees about the same light from each: they share one cone (GV_SHADOW_REUSE_VOXELS voxels
+// of the first one's level).
+#ifndef GV_SHADOW_REUSE_VOXELS
+#define GV_SHADOW_REUSE_VOXELS 4.0
+#endif
+vec3 gv_ray_shadow_origin_ = vec3(0.0);
+float gv_ray_shadow_reach_ = -1.0;
+float gv_ray_shadow_visibility_ = 1.0;
+
+// Internal: gv_light_visibility(s), or the ray's last cone's answer where it reaches s.
+float gv_light_visibility_of_ray_(GvSample s) {
+    vec3 origin = s.position + s.normal * (2.0 * s.voxelSize);
+    if (!(distance(origin, gv_ray_shadow_origin_) <= gv_ray_shadow_reach_)) {
+        gv_ray_shadow_visibility_ = gv_light_visibility(s);
+        gv_ray_shadow_origin_ = origin;
+        gv_ray_shadow_reach_ = GV_SHADOW_REUSE_VOXELS * s.voxelSize;
+    }
+    return gv_ray_shadow_visibility_;
+}
+
+// With the library's shading and RGB compositing (GV_SHADOW_DEFER_), a ray casts one shadow
+// cone, after its march: its lit samples composite their lit part apart
+// (GvMarchResult::shadowLit), which the cone's answer scales afterwards, and the cone starts at
+// the lit sample where the ray's opacity reaches GV_SHADOW_ANCHOR_OPACITY (until then, at the
+// last lit one). For a surface that is the shadow of the surface; for translucent matter, the
+// shadow at the depth of the ray's median contribution, given to all its samples. What is
+// composited is linear in the visibility, so this is exact where that one cone holds for the
+// samples. The cones of neighbouring rays then run together, and the library's renderer shares
+// one among the rays of a pixel quad whose surfaces meet (render.comp). Cones cast during the
+// march instead (gv_shade_default's, one per lit sample within a few voxels) made the march
+// loop long enough, inlined at its three sample sites, that on llvmpipe a shadowed frame took
+// 2.1x the unshadowed one with none of them cast (docs/performance.md, "Soft shadows"). Users'
+// shaders with a hook of their own keep gv_shade_default's per-sample cones.
+#if !defined(GV_CUSTOM_SHADE) && !defined(GV_SPECTRAL_BANDS) && !defined(GV_STRETCHED_MODEL)
+#define GV_SHADOW_DEFER_ 1
+#ifndef GV_SHADOW_ANCHOR_OPACITY
+#define GV_SHADOW_ANCHOR_OPACITY 0.5
+#endif
+#endif
+
+// Internal: the visibility of a deferred cone from origin.xyz (voxel size origin.w there).
+float gv_deferred_visibility_(vec4 origin) {
+    const float kFar = 2.0;
+    vec3 o = origin.xyz;
+    return gv_shadow_cone(o, o + kFar * normalize(gv_light_dir.xyz), kFar * gv_shading.w, 2.0 * origin.w, true);
+}
+
+// Public (GV_SHADOWS): applies a deferred cone's answer to the march result it waited for.
+void gv_resolve_shadow(inout GvMarchResult r, float visibility) {
+    r.color.rgb -= (1.0 - visibility) * r.shadowLit + (visibility > 0.0 ? vec3(0.0) : r.shadowHighlight);
+    r.shadowLit = vec3(0.0);
+    r.shadowHighlight = vec3(0.0);
+    r.shadowOrigin.w = 0.0;
 }
 #endif
+
+// Internal: the library's shading (tree-space light) in parts: the ambient colour and the
+// opacity (returned), the diffuse term and highlight as if the light were seen, and the cosine.
+vec4 gv_shade_parts_(GvSample s, out vec3 lit, out vec3 highlight, out float diffuse) {
+    lit = vec3(0.0);
+    highlight = vec3(0.0);
+    diffuse = 0.0;
+    vec4 c = s.color;
+#ifdef GV_TRANSFER_FUNCTION
+    c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
+#endif
+    if (GV_NORMALS == GV_NORMALS_NONE) return c;
+    vec3 l = normalize(gv_light_dir.xyz);
+    float ambient = gv_light_dir.w;
+    diffuse = max(dot(s.normal, l), 0.0);
+    lit = c.rgb * ((1.0 - ambient) * diffuse);
+    if (gv_shading.x > 0.0 && diffuse > 0.0) {
+        vec3 h = normalize(l + s.viewDir);
+        highlight = vec3(gv_shading.x * pow(max(dot(s.normal, h), 0.0), gv_shading.y));
+    }
+    return vec4(c.rgb * ambient, c.a);
+}
 
 vec4 gv_shade_default(GvSample s) {
 #ifdef GV_STRETCHED_MODEL
@@ -164,23 +263,17 @@ vec4 gv_shade_default(GvSample s) {
     // A rotation times a uniform scale keeps angles: tree-space normals and light give the
     // world's dot products. A compile-time choice: behind a uniform branch, the unused world path
     // still cost 12 % of a converged llvmpipe sphere frame (docs/performance.md).
-    vec4 c = s.color;
-#ifdef GV_TRANSFER_FUNCTION
-    c = gv_apply_transfer(gv_sample_scalar(s), s.voxelSize);
-#endif
-    if (GV_NORMALS == GV_NORMALS_NONE) return c;
-    vec3 l = normalize(gv_light_dir.xyz);
-    float ambient = gv_light_dir.w;
-    float diffuse = max(dot(s.normal, l), 0.0);
+    vec3 lit, highlight;
+    float diffuse;
+    vec4 c = gv_shade_parts_(s, lit, highlight, diffuse);
 #ifdef GV_SHADOWS
-    if (diffuse > 0.0) diffuse *= gv_light_visibility(s);  // the highlight below follows it
-#endif
-    vec3 rgb = c.rgb * (ambient + (1.0 - ambient) * diffuse);
-    if (gv_shading.x > 0.0 && diffuse > 0.0) {
-        vec3 h = normalize(l + s.viewDir);
-        rgb += vec3(gv_shading.x * pow(max(dot(s.normal, h), 0.0), gv_shading.y));
+    if (diffuse > 0.0) {
+        float visibility = gv_light_visibility_of_ray_(s);
+        lit *= visibility;
+        if (visibility <= 0.0) highlight = vec3(0.0);  // the highlight needs some of the light
     }
-    return vec4(rgb, c.a);
+#endif
+    return vec4(c.rgb + lit + highlight, c.a);
 #endif
 }
 
@@ -294,8 +387,23 @@ void gv_lay_sample_(inout GvMarchResult r, GvRay ray, vec4 premul, vec3 normal, 
     s.voxelSize = voxelSize;
     s.slot = slot;
     s.brickCoord = u;
-#ifdef GV_SPECTRAL_BANDS
+#if defined(GV_SPECTRAL_BANDS)
     gv_composite_spectral_(r, s, gv_shade(s), dt);
+#elif defined(GV_SHADOWS) && defined(GV_SHADOW_DEFER_)
+    // gv_shade_default with the ray's deferred cone (above).
+    vec3 lit, highlight;
+    float diffuse;
+    vec4 c = gv_shade_parts_(s, lit, highlight, diffuse);
+    float weight = (1.0 - r.color.a) * (1.0 - pow(max(1.0 - c.a, 0.0), dt / voxelSize));
+    gv_composite_(r, vec4(c.rgb + lit + highlight, c.a), dt, voxelSize, t);
+    if (diffuse > 0.0) {
+        r.shadowLit += weight * lit;
+        r.shadowHighlight += weight * highlight;
+        if (r.shadowAnchor.w == 0.0) {  // not anchored yet: the cone starts at this sample
+            r.shadowOrigin = vec4(s.position + s.normal * (2.0 * s.voxelSize), s.voxelSize);
+            r.shadowAnchor = vec4(s.position, r.color.a >= GV_SHADOW_ANCHOR_OPACITY ? 1.0 : 0.0);
+        }
+    }
 #else
     gv_composite_(r, gv_shade(s), dt, voxelSize, t);
 #endif
@@ -379,6 +487,9 @@ void gv_march_brick(inout GvMarchResult r, GvRay ray, inout float t, GvBrickSegm
 // Public: marches one cone through the tree.
 GvMarchResult gv_cone_march(GvRay ray) {
     GvMarchResult r = gv_march_result_empty();
+#ifdef GV_SHADOWS
+    gv_ray_shadow_reach_ = -1.0;  // no shadow cone of this ray yet (gv_light_visibility_of_ray_)
+#endif
     // A shader compiled with another volume's defines (or an older set), or drawn while another
     // volume's pools are bound, would read them with the wrong layout or shading: it draws
     // nothing and leaves its hash (never 0, which means "none") for the volume, whose next pass
@@ -523,6 +634,11 @@ GvMarchResult gv_cone_march(GvRay ray) {
         atomicAdd(gv_requests[GV_REQUEST_TRUNCATED_WORD], 1u);
         r.incomplete = true;
     }
+#endif
+#ifdef GV_SHADOW_DEFER_
+#ifndef GV_SHADOW_RESOLVE_BY_CALLER
+    if (r.shadowOrigin.w > 0.0) gv_resolve_shadow(r, gv_deferred_visibility_(r.shadowOrigin));
+#endif
 #endif
     GV_BOUNDS_FLUSH_  // the checks of this ray's descents and samples (gv/bounds.glsl)
     return r;

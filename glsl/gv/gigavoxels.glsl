@@ -48,6 +48,8 @@
 // Public: cone-traces a ray through the volume (the library's renderer calls the same).
 GvMarchResult gv_cone_trace(GvRay ray) { return gv_cone_march(ray); }
 
+vec4 gv_sample_descent_(GvDescent d, vec3 p, float lod, uint target);
+
 // Public: the volume's colour + opacity (premultiplied, opacity per voxel of level ceil(lod))
 // at tree-space point p and a continuous level of detail (0 = the root's voxels), blended
 // between the two levels around lod like the renderer does. Missing data gives the nearest
@@ -59,7 +61,11 @@ vec4 gv_sample_lod(vec3 p, float lod, bool ask) {
 #endif
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return vec4(0.0);
     uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
-    GvDescent d = gv_descend(p, target, 0.0, ask);
+    return gv_sample_descent_(gv_descend(p, target, 0.0, ask), p, lod, target);
+}
+
+// Internal: gv_sample_lod's value at p from the descent d towards level `target` there.
+vec4 gv_sample_descent_(GvDescent d, vec3 p, float lod, uint target) {
     if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) return gv_constant_value(d.words.y);
     if (d.slot == 0u) return vec4(0.0);
     vec4 fine = gv_sample_brick(0u, d.slot, gv_brick_coord(p, d.slotMin, d.slotSize));
@@ -94,8 +100,9 @@ vec4 gv_sample_region(vec3 centre, float size, bool ask) {
 // lightRadius 0 gives a hard shadow (a thin cone of startDiameter, which should be about the
 // voxel p is drawn at: its own voxel is stepped over). With `ask`, what the cone misses is
 // requested like a primary ray's (seen by the next endFrame); until it arrives the nearest
-// loaded ancestor stands in. Steps of half the cone's width (or of a voxel of its level), each
-// sample's opacity restated for the step's length; it stops once the light is 99 % hidden.
+// loaded ancestor stands in. Steps of the cone's width (or of a voxel of its level), each
+// sample's opacity restated for the step's length, one descent per node crossed, empty nodes
+// crossed at once; it stops once the light is 99 % hidden.
 float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDiameter, bool ask) {
     vec3 toLight = lightCentre - p;
     float dist = max(length(toLight), 1e-7);
@@ -106,16 +113,42 @@ float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDia
     float tEnd = min(ray.tMax, dist - lightRadius);  // inside the light: tEnd <= 0, fully visible
     float t = max(ray.tMin, startDiameter);
     float transmittance = 1.0;
+    vec3 invDir = 1.0 / ray.dir;
     for (uint i = 0u; i < 1024u && t < tEnd && transmittance > 0.01; ++i) {
         float diameter = max(startDiameter + slope * t, 1e-7);
         float lod = max(gv_lod_for_diameter_(diameter), 0.0);
-        float level = min(ceil(lod), float(gv_max_depth));
-        float voxel = 1.0 / (float(GV_BRICK_SIZE) * pow(float(GV_BRANCHING), level));
-        float dt = 0.5 * max(diameter, voxel);
-        float alpha = gv_sample_lod(ray.origin + t * ray.dir, lod, ask).a;  // per voxel of `level`
-        transmittance *= pow(max(1.0 - alpha, 0.0), min(dt, tEnd - t) / voxel);
-        t += dt;
+        uint target = uint(min(ceil(lod), float(gv_max_depth)));
+        vec3 p = ray.origin + t * ray.dir;
+        GvDescent d = gv_descend(p, target, 0.0, ask);
+        if ((d.words.x & GV_NODE_CONSTANT_BIT) == 0u && (d.slot == 0u || (d.words.x & GV_NODE_HAS_DATA_BIT) == 0u)) {
+            // Nothing stored here (an empty node, empty at the level above too, or nothing loaded
+            // on the path yet): every sample in the node's box would read 0, so the cone crosses
+            // it in one step, as primary rays do. Stepping through empty space by half the cone's
+            // width made a cone towards a light two units away cost about 17 primary rays on
+            // llvmpipe (docs/performance.md, "Soft shadows").
+            float tExit = max(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), t);
+            t = tExit + gv_exit_nudge_(ray.origin + tExit * ray.dir, tExit, d.boxSize);
+            continue;
+        }
+        // The node's brick serves every step inside its box while the cone wants the same level:
+        // one descent per node crossed, not per step.
+        // At least one step: a point that rounding put on the box's exit face (its exit at or
+        // behind t) would otherwise descend to the same node again and again without moving.
+        float tExit = min(max(gv_box_exit(ray.origin, invDir, d.boxMin, d.boxSize), t + 1e-7), tEnd);
+        for (; i < 1024u && t < tExit && transmittance > 0.01; ++i) {
+            float voxel = 1.0 / (float(GV_BRICK_SIZE) * pow(float(GV_BRANCHING), float(target)));
+            // Steps of the cone's width: half of it measured the same visibility against 64 thin
+            // cones (tests/gl/test_shadows.cpp) at 1.4x the cost.
+            float dt = max(diameter, voxel);
+            float alpha = gv_sample_descent_(d, ray.origin + t * ray.dir, lod, target).a;  // per voxel of `target`
+            transmittance *= pow(max(1.0 - alpha, 0.0), min(dt, tEnd - t) / voxel);
+            t += dt;
+            diameter = max(startDiameter + slope * t, 1e-7);
+            lod = max(gv_lod_for_diameter_(diameter), 0.0);
+            if (uint(min(ceil(lod), float(gv_max_depth))) != target) break;  // a coarser level: descend again
+        }
     }
+    GV_BOUNDS_FLUSH_  // the checks of its descents and samples (gv/bounds.glsl)
     return transmittance;
 }
 

@@ -3,6 +3,7 @@
 // reaches it, against the brute force it stands for, the mean of 64 thin cones to points spread
 // over the light's disc. On a floor under the sphere, across its shadow's edge.
 #include "common/gl_fixture.hpp"
+#include "common/image_check.hpp"
 #include "harness.hpp"
 #include "mandelbulb.hpp"
 #include "sphere.hpp"
@@ -154,4 +155,41 @@ TEST_CASE("shadows: RenderOptions::shadows darkens what the Mandelbulb hides fro
     gv::RenderOptions bad;
     bad.lightAngularRadius = -0.1f;
     CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, bad), doctest::Contains("RenderOptions::lightAngularRadius"), gv::Error);
+}
+
+TEST_CASE("shadows: the renderer's one cone per ray, shared by pixel quads, draws what a cone per lit sample draws") {
+    GV_REQUIRE_CONTEXT();
+    // The library's renderer defers each ray's cone to the end of its march, anchored where the
+    // ray's opacity reaches one half, and shares it among a pixel quad whose surfaces meet. A
+    // shading hook that calls gv_shade_default (GV_CUSTOM_SHADE) keeps the per-sample cones:
+    // the reference, on the Mandelbulb, whose lobes shadow one another.
+    constexpr int kSize = 192;
+    gv::RenderTarget target(kSize, kSize);
+    const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, 1.0f);
+    gvexample::MandelbulbParams mb;
+    gv::VolumeDesc desc;
+    desc.tree.maxDepth = 6;
+    desc.tree.brickPoolBytes = size_t(48) << 20;
+    gvexample::configureMandelbulbTree(desc);
+    gv::VolumeDesc perSample = desc;
+    perSample.shading.hookGlsl = "vec4 gv_shade(GvSample s) { return gv_shade_default(s); }\n";
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.shadows = true;
+    o.lightAngularRadius = 0.1f;
+    gv::Volume deferred(desc, std::make_shared<gvexample::MandelbulbGpuProducer>(mb));
+    gv::Volume reference(perSample, std::make_shared<gvexample::MandelbulbGpuProducer>(mb));
+    REQUIRE(deferred.renderFrame(cam, target, o).converged);
+    const gv::Image a = gv::readTexture(target.color);
+    REQUIRE(reference.renderFrame(cam, target, o).converged);
+    const gv::Image b = gv::readTexture(target.color);
+    gvtest::Tolerance close;
+    close.maxAbs = 255;
+    // Measured 1.75/255 and 34 dB (Mesa 22.3 llvmpipe): a lobe's samples behind the anchoring one
+    // take its light, where the per-sample cones saw each their own.
+    close.meanAbs = 2.5;
+    close.minPsnr = 32.0;
+    const gvtest::ImageCheck c = gvtest::checkImage(a, b, "shadows/per_ray_vs_per_sample", close);
+    MESSAGE("one cone per ray (quads) against one per lit sample: mean " << c.meanAbs << "/255, max " << c.maxAbs << ", "
+                                                                           << c.psnr << " dB");
 }
