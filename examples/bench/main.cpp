@@ -6,10 +6,12 @@
 // Timings: GPU timer queries (GL_TIME_ELAPSED) where the driver reports them, CPU wall clock
 // otherwise (llvmpipe reports 0); every row says which. Rays/s counts every pixel of the image.
 #include "cache_workload.hpp"
+#include "density_ball.hpp"
 #include "harness.hpp"
 #include "hypertexture.hpp"
 #include "mandelbulb.hpp"
 #include "soft_shadows.hpp"
+#include "spectral_scene.hpp"
 #include "sphere.hpp"
 #include "volume_scene.hpp"
 
@@ -499,7 +501,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, producers, mri, cache, shadows\n");
+                        "                traversal, producers, mri, cache, shadows, effects\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -622,6 +624,11 @@ int main(int argc, char** argv) {
                              {"bricks", std::to_string(lc.slotsUsed) + " (pinhole " + std::to_string(conv.slotsUsed) + ")"},
                              {"converge ms", fmt(lensConvergeMs, 1) + " (pinhole " + fmt(convergeMs, 1) + ")"},
                              {"converged", lc.converged ? "yes" : "no"}}});
+                if (size.w == sizes.front().w)
+                    report.targets.push_back({"depth of field: less time and fewer bricks than the pinhole view (" + std::string(size.name) + ")",
+                                              std::string(lt.ms < sparse.ms && lc.slotsUsed < conv.slotsUsed ? "PASS " : "FAIL ") +
+                                                  fmt(lt.ms / sparse.ms, 2) + "x the time, " + std::to_string(lc.slotsUsed) + " / " +
+                                                  std::to_string(conv.slotsUsed) + " bricks"});
             }
 
             // Converging from an empty cache again with one quality feature switched from its
@@ -854,6 +861,88 @@ int main(int argc, char** argv) {
                                       std::string(frameRatio <= 1.5 ? "PASS " : "FAIL ") + fmt(frameRatio, 2) + "x"});
             report.targets.push_back({"cone shadow pass < 1/10 of 64 thin cones (" + std::string(size.name) + ")",
                                       std::string(passRatio < 0.1 ? "PASS " : "FAIL ") + fmt(passRatio, 3) + "x"});
+        }
+
+        // Cone effects beside the plain frame of the same view, each on a fresh volume converged
+        // with the effect, then its progressive frames: lens maps (example 12), spectral bands
+        // (example 13) and adaptive resolution in an orbit.
+        for (const Size& size : runs("effects") ? sizes : std::vector<Size>{}) {
+            std::printf("\n[effects %s]\n", size.name);
+            const std::string section = "effects " + std::string(size.name);
+            const float aspect = float(size.w) / float(size.h);
+            gv::RenderTarget target(size.w, size.h);
+            // A fresh volume converged with `change`, then its best progressive frame with it.
+            const auto measure = [&](const gv::VolumeDesc& desc, std::shared_ptr<const gv::Producer> producer,
+                                     const gv::Camera& cam, const std::function<void(gv::RenderOptions&)>& change,
+                                     const std::function<void(gv::Volume&)>& start = {}) {
+                gv::Volume volume(desc, std::move(producer));
+                if (start) start(volume);
+                gv::RenderOptions quality = qualityOptions(), progressive;
+                change(quality);
+                change(progressive);
+                const gv::FrameStats c = volume.renderFrame(cam, target, quality);
+                const Timing t = timeConverged(volume, target, cam, frames, nullptr, progressive);
+                return std::make_pair(t, c);
+            };
+            const auto none = [](gv::RenderOptions&) {};
+            const auto sphere = [] { return std::make_shared<gvexample::SphereGpuProducer>(); };
+            const gv::Camera near = gvexample::orbitCamera(30.0f, 20.0f, 1.9f, aspect);
+            const auto plain = measure(benchDesc(10, poolMb), sphere(), near, none);
+            report.add({section, "sphere from 1.9, the camera's projection",
+                        {{"ms", fmt(plain.first.ms, 3)}, {"timing", timingName(plain.first)}, {"bricks", std::to_string(plain.second.slotsUsed)}}});
+            for (const auto& lens : {std::make_pair("fisheye 180 deg", gv::LensMap::Kind::Fisheye),
+                                     std::make_pair("magnifier x2.5 over a disc of 0.35", gv::LensMap::Kind::Magnifier)}) {
+                const auto m = measure(benchDesc(10, poolMb), sphere(), near, [&](gv::RenderOptions& o) {
+                    o.lensMap.kind = lens.second;
+                    o.lensMap.zoom = 2.5f;
+                    o.lensMap.magnifierRadius = 0.35f;
+                });
+                report.add({section, std::string("sphere from 1.9, lens map: ") + lens.first,
+                            {{"ms", fmt(m.first.ms, 3)}, {"timing", timingName(m.first)},
+                             {"vs projection", fmt(m.first.ms / plain.first.ms, 2) + "x the time"},
+                             {"bricks", std::to_string(m.second.slotsUsed)}, {"converged", m.second.converged ? "yes" : "no"}}});
+            }
+            // Spectral: the dichroic ball of example 13 in 16 bands against its RGB render.
+            const gv::Camera ballCam = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, aspect);
+            gv::VolumeDesc ballDesc = gvexample::densityBallTree(benchDesc(gvexample::kSpectralSceneDepth, poolMb), false);
+            const auto ballStart = [](gv::Volume& v) { v.setTransferFunction(gv::TransferFunction::preset("grey")); };
+            const auto ball = [] { return std::make_shared<gvexample::DensityBallGpuProducer>(); };
+            const auto rgb = measure(ballDesc, ball(), ballCam, none, ballStart);
+            for (const uint32_t bands : {4u, 16u}) {
+                const auto sp = measure(ballDesc, ball(), ballCam, [&](gv::RenderOptions& o) {
+                    o.spectral.bands = bands;
+                    o.spectral.absorption = gvexample::dichroicAbsorption(o.spectral);
+                    o.spectral.backlight.assign(bands, 1.0f);
+                    o.spectral.emission = 0.0f;
+                }, ballStart);
+                report.add({section, "density ball, " + std::to_string(bands) + " spectral bands",
+                            {{"ms", fmt(sp.first.ms, 3)}, {"timing", timingName(sp.first)},
+                             {"vs RGB", fmt(sp.first.ms / rgb.first.ms, 2) + "x the time (RGB " + fmt(rgb.first.ms, 3) + " ms)"},
+                             {"bricks", std::to_string(sp.second.slotsUsed) + " (RGB " + std::to_string(rgb.second.slotsUsed) + ")"}}});
+            }
+            // Adaptive resolution: an orbit of progressive frames (6 degrees a frame) from the
+            // converged start view, whole frames (render, plan, production), 1/2 size in motion.
+            for (const uint32_t factor : {1u, 2u}) {
+                gv::Volume orbiting(benchDesc(10, poolMb), sphere());
+                const gv::Camera start = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, aspect);
+                orbiting.renderFrame(start, target, qualityOptions());
+                const int orbitFrames = quick ? 12 : 60;
+                double sum = 0.0, worst = 0.0;
+                uint64_t bricks = 0;
+                gv::RenderOptions o;
+                o.adaptiveResolution = factor;
+                for (int f = 0; f < orbitFrames; ++f) {
+                    const gv::FrameStats s = orbiting.renderFrame(gvexample::orbitCamera(30.0f + 6.0f * float(f), 20.0f, 3.2f, aspect), target, o);
+                    sum += s.totalMs;
+                    worst = std::max(worst, s.totalMs);
+                    bricks += s.bricksProduced;
+                }
+                glFinish();
+                report.add({section, factor == 1 ? "sphere orbit, full size" : "sphere orbit, adaptive resolution 1/2 in motion",
+                            {{"mean ms", fmt(sum / orbitFrames, 2)}, {"worst ms", fmt(worst, 2)}, {"timing", "wall-clock"},
+                             {"bricks/frame", fmt(double(bricks) / orbitFrames, 0)},
+                             {"occupancy", std::to_string(orbiting.cache().stats().slotsUsed)}}});
+            }
         }
 
         // Fuzzy hypertexture: semi-transparent, so rays take many samples before they saturate:
