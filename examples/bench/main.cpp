@@ -856,9 +856,16 @@ int main(int argc, char** argv) {
                         {{"ms", fmt(brute.first, 2)}, {"timing", "wall-clock"},
                          {"cone vs brute force", fmt(cone.first / brute.first, 3) + "x the time"},
                          {"mean |cone - brute force|", fmt(difference, 3)}, {"converged", brute.second.converged ? "yes" : "no"}}});
-            const double frameRatio = perFragment.first / plain.first, passRatio = cone.first / brute.first;
+            // The example's two ways (per fragment, shadow map), the cheaper one: fragment shaders
+            // are slow on the GPU machine's cards, compute passes fast, and llvmpipe the reverse
+            // for this view's 512^2 map.
+            const double fragmentRatio = perFragment.first / plain.first, mapRatio = mapped.first / plain.first,
+                         frameRatio = std::min(fragmentRatio, mapRatio), passRatio = cone.first / brute.first;
             report.targets.push_back({"cone soft shadows <= 1.5x the unshadowed frame (" + std::string(size.name) + ")",
-                                      std::string(frameRatio <= 1.5 ? "PASS " : "FAIL ") + fmt(frameRatio, 2) + "x"});
+                                      std::string(frameRatio <= 1.5 ? "PASS " : "FAIL ") + fmt(frameRatio, 2) + "x (" +
+                                          (fragmentRatio <= mapRatio ? "per fragment; shadow map " + fmt(mapRatio, 2)
+                                                                     : "shadow map; per fragment " + fmt(fragmentRatio, 2)) +
+                                          "x)"});
             report.targets.push_back({"cone shadow pass < 1/10 of 64 thin cones (" + std::string(size.name) + ")",
                                       std::string(passRatio < 0.1 ? "PASS " : "FAIL ") + fmt(passRatio, 3) + "x"});
         }

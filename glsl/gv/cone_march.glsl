@@ -58,8 +58,7 @@ struct GvMarchResult {
     // part its samples composited as if the light were seen (diffuse, and highlight, which stays
     // unless the light is hidden), and where the cone starts (xyz) and the voxel size there (w;
     // 0: no cone waits). gv_cone_march resolves it at its end (gv_resolve_shadow), unless the
-    // caller defines GV_SHADOW_RESOLVE_BY_CALLER (the library's renderer shares one cone among
-    // the rays of a 2 x 2 pixel quad).
+    // caller defines GV_SHADOW_RESOLVE_BY_CALLER to cast or share the cone itself.
     vec3 shadowLit;
     vec3 shadowHighlight;
     vec4 shadowOrigin;
@@ -204,8 +203,9 @@ float gv_light_visibility_of_ray_(GvSample s) {
 // last lit one). For a surface that is the shadow of the surface; for translucent matter, the
 // shadow at the depth of the ray's median contribution, given to all its samples. What is
 // composited is linear in the visibility, so this is exact where that one cone holds for the
-// samples. The cones of neighbouring rays then run together, and the library's renderer shares
-// one among the rays of a pixel quad whose surfaces meet (render.comp). Cones cast during the
+// samples, and the cones of neighbouring rays run together, after their marches. (Sharing one
+// cone among the rays of a 2 x 2 pixel quad, through shared memory, was no faster on llvmpipe
+// and made the H100's shadowed 512^2 frame 2.3x slower.) Cones cast during the
 // march instead (gv_shade_default's, one per lit sample within a few voxels) made the march
 // loop long enough, inlined at its three sample sites, that on llvmpipe a shadowed frame took
 // 2.1x the unshadowed one with none of them cast (docs/performance.md, "Soft shadows"). Users'

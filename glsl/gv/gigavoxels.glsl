@@ -95,7 +95,7 @@ vec4 gv_sample_region(vec3 centre, float size, bool ask) {
 
 // Public: how much of a spherical light (tree-space centre and radius) point p sees, in [0, 1]
 // (the seed's soft shadows). A cone from p that holds the light is marched through the volume's
-// pre-filtered levels: its diameter grows from startDiameter at p by 2 * lightRadius per
+// pre-filtered levels (the one whose voxels are half its width): its diameter grows from startDiameter at p by 2 * lightRadius per
 // distance to the light, so its far, wide part reads coarse levels, already cached and few.
 // lightRadius 0 gives a hard shadow (a thin cone of startDiameter, which should be about the
 // voxel p is drawn at: its own voxel is stepped over). With `ask`, what the cone misses is
@@ -116,7 +116,12 @@ float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDia
     vec3 invDir = 1.0 / ray.dir;
     for (uint i = 0u; i < 1024u && t < tEnd && transmittance > 0.01; ++i) {
         float diameter = max(startDiameter + slope * t, 1e-7);
-        float lod = max(gv_lod_for_diameter_(diameter), 0.0);
+        // The level for half the cone's width, as for depth of field (gv_lens_diameter): a level's
+        // trilinear sample spreads over about two of its voxels. For the whole width the cone
+        // read a blurred, too transparent rim: against 64 thin cones 0.0077 / 0.013 / 0.028 /
+        // 0.070 for light radii 0.05-0.4, against 0.0027 / 0.0061 / 0.0099 / 0.027 now
+        // (tests/gl/test_shadows.cpp), its penumbra then wider than the true one, now narrower.
+        float lod = max(gv_lod_for_diameter_(0.5 * diameter), 0.0);
         uint target = uint(min(ceil(lod), float(gv_max_depth)));
         vec3 p = ray.origin + t * ray.dir;
         GvDescent d = gv_descend(p, target, 0.0, ask);
@@ -144,7 +149,7 @@ float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDia
             transmittance *= pow(max(1.0 - alpha, 0.0), min(dt, tEnd - t) / voxel);
             t += dt;
             diameter = max(startDiameter + slope * t, 1e-7);
-            lod = max(gv_lod_for_diameter_(diameter), 0.0);
+            lod = max(gv_lod_for_diameter_(0.5 * diameter), 0.0);
             if (uint(min(ceil(lod), float(gv_max_depth))) != target) break;  // a coarser level: descend again
         }
     }

@@ -77,7 +77,8 @@ gv::RenderOptions frozen() {
 // What the last frozen renderFrame of `volume` drew (its frame block and pools, still bound),
 // drawn again by gv/render.comp built here (once, into `program`) with the volume's defines less
 // GV_CHECK_BOUNDS.
-gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, std::unique_ptr<gv::gl::Program>& program) {
+gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, const gv::RenderOptions& ro,
+                          std::unique_ptr<gv::gl::Program>& program) {
     const gv::ShadingDesc& shading = volume.shading();
     if (!program) {
         gv::gl::Defines defines;
@@ -93,6 +94,11 @@ gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, std::uni
             if (shading.hookMarchesBricks) defines.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
         }
         if (gv::modelStretches(camera.model)) defines.emplace_back("GV_STRETCHED_MODEL", "1");
+        // And the render variants the scene's options select (Volume::render).
+        if (ro.lensRadius > 0.0f) defines.emplace_back("GV_LENS", "1");
+        if (ro.lensMap.kind != gv::LensMap::Kind::None)
+            defines.emplace_back("GV_RAY_MAP", std::to_string(uint32_t(ro.lensMap.kind)) + "u");
+        if (ro.shadows && !gv::modelStretches(camera.model)) defines.emplace_back("GV_SHADOWS", "1");
         gv::gl::ShaderAssembler assembler = gvtest::assembler();
         assembler.addVirtualFile("gv_render_hook.glsl", shading.hookGlsl);
         program = std::make_unique<gv::gl::Program>(gv::gl::buildComputeProgram(assembler.assembleFile("gv/render.comp", defines)));
@@ -151,7 +157,9 @@ CaseRun runCase(const BoundsCase& c, bool check) {
             const gv::FrameStats f = volume.renderFrame(camera, target, again);
             run.statsViolations += f.boundsViolations;
             CHECK_MESSAGE(gv::compareImages(gv::readTexture(target.color), run.images.back()).maxAbs == 0, c.name);
-            run.unchecked.push_back(renderUnchecked(volume, camera, unchecked));
+            // Spectral frames are drawn by a display pass after the march: compared as above only.
+            if (ro.spectral.bands == 0) run.unchecked.push_back(renderUnchecked(volume, camera, ro, unchecked));
+            else run.unchecked.push_back(run.images.back());
         }
     }
     gv::gl::checkGlError(c.name.c_str());
@@ -185,7 +193,7 @@ void deviceLocal(gv::VolumeDesc& d) {
     d.tree.placement = gv::PoolPlacement::DeviceLocal;
 }
 
-// The scene list's scenes (the examples 01 to 08).
+// The scene list's scenes (the examples 01 to 13).
 std::vector<BoundsCase> sceneListCases() {
     std::vector<BoundsCase> cases;
     gvexample::ExampleOptions options;
@@ -194,7 +202,8 @@ std::vector<BoundsCase> sceneListCases() {
     const std::vector<std::pair<std::string, glm::uvec2>> pools = {
         {"01-simple-sphere", {640, 180}}, {"02-simple-sphere-cpu", {640, 180}}, {"03-mandelbulb", {600, 230}},
         {"04-hypertexture", {330, 190}},  {"04-hypertexture-dynamic", {1450, 250}}, {"05-csg-scene", {810, 175}},
-        {"08-density-ball", {790, 190}},
+        {"08-density-ball", {790, 190}}, {"10-soft-shadows", {700, 200}}, {"11-depth-of-field", {330, 110}},
+        {"12-lens-effects", {28, 8}}, {"13-spectral", {800, 200}},
     };
     for (const gvexample::SceneEntry& entry : gvexample::sceneList()) {
         if (entry.name == "06-volume-viewer") continue;  // real data: the synthetic brick file below instead

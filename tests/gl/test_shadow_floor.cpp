@@ -79,7 +79,7 @@ glm::vec3 texelPoint(const gvexample::FloorSquare& f, int i, int j) {
 gv::VolumeDesc testDesc() {
     gv::VolumeDesc desc;
     desc.tree.maxDepth = 8;
-    desc.tree.brickPoolBytes = size_t(96) << 20;
+    desc.tree.brickPoolBytes = size_t(192) << 20;  // the hard shadow's thin cones read the sphere fine: 12 581 bricks starved at 96 MiB
     desc.tree.nodePoolBytes = size_t(4) << 20;
     return desc;
 }
@@ -109,6 +109,7 @@ struct Profile {
 Profile shadowMapRow(gv::Volume& volume, gvexample::SoftShadowScene& scene) {
     const gv::Camera camera = topDownCamera(scene.params.floor);
     const gv::FrameStats s = scene.computeShadowMap(volume, camera, quality());
+    INFO(gvexample::frameStatsLine(s));
     REQUIRE(s.converged);
     const std::vector<float> map = scene.readShadowMap();
     const int row = kTexels / 2;

@@ -157,11 +157,10 @@ TEST_CASE("shadows: RenderOptions::shadows darkens what the Mandelbulb hides fro
     CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, bad), doctest::Contains("RenderOptions::lightAngularRadius"), gv::Error);
 }
 
-TEST_CASE("shadows: the renderer's one cone per ray, shared by pixel quads, draws what a cone per lit sample draws") {
+TEST_CASE("shadows: the renderer's one cone per ray draws what a cone per lit sample draws") {
     GV_REQUIRE_CONTEXT();
     // The library's renderer defers each ray's cone to the end of its march, anchored where the
-    // ray's opacity reaches one half, and shares it among a pixel quad whose surfaces meet. A
-    // shading hook that calls gv_shade_default (GV_CUSTOM_SHADE) keeps the per-sample cones:
+    // ray's opacity reaches one half. A shading hook that calls gv_shade_default (GV_CUSTOM_SHADE) keeps the per-sample cones:
     // the reference, on the Mandelbulb, whose lobes shadow one another.
     constexpr int kSize = 192;
     gv::RenderTarget target(kSize, kSize);
@@ -185,11 +184,11 @@ TEST_CASE("shadows: the renderer's one cone per ray, shared by pixel quads, draw
     const gv::Image b = gv::readTexture(target.color);
     gvtest::Tolerance close;
     close.maxAbs = 255;
-    // Measured 1.75/255 and 34 dB (Mesa 22.3 llvmpipe): a lobe's samples behind the anchoring one
+    // Measured 0.62/255 and 39 dB (Mesa 22.3 llvmpipe): a lobe's samples behind the anchoring one
     // take its light, where the per-sample cones saw each their own.
-    close.meanAbs = 2.5;
-    close.minPsnr = 32.0;
+    close.meanAbs = 1.5;
+    close.minPsnr = 35.0;
     const gvtest::ImageCheck c = gvtest::checkImage(a, b, "shadows/per_ray_vs_per_sample", close);
-    MESSAGE("one cone per ray (quads) against one per lit sample: mean " << c.meanAbs << "/255, max " << c.maxAbs << ", "
+    MESSAGE("one cone per ray against one per lit sample: mean " << c.meanAbs << "/255, max " << c.maxAbs << ", "
                                                                            << c.psnr << " dB");
 }
