@@ -892,14 +892,14 @@ int main(int argc, char** argv) {
                 return std::make_pair(t, c);
             };
             const auto none = [](gv::RenderOptions&) {};
-            const auto sphere = [] { return std::make_shared<gvexample::SphereGpuProducer>(); };
+            const auto sphereOf = [] { return std::make_shared<gvexample::SphereGpuProducer>(); };
             const gv::Camera near = gvexample::orbitCamera(30.0f, 20.0f, 1.9f, aspect);
-            const auto plain = measure(benchDesc(10, poolMb), sphere(), near, none);
+            const auto plain = measure(benchDesc(10, poolMb), sphereOf(), near, none);
             report.add({section, "sphere from 1.9, the camera's projection",
                         {{"ms", fmt(plain.first.ms, 3)}, {"timing", timingName(plain.first)}, {"bricks", std::to_string(plain.second.slotsUsed)}}});
             for (const auto& lens : {std::make_pair("fisheye 180 deg", gv::LensMap::Kind::Fisheye),
                                      std::make_pair("magnifier x2.5 over a disc of 0.35", gv::LensMap::Kind::Magnifier)}) {
-                const auto m = measure(benchDesc(10, poolMb), sphere(), near, [&](gv::RenderOptions& o) {
+                const auto m = measure(benchDesc(10, poolMb), sphereOf(), near, [&](gv::RenderOptions& o) {
                     o.lensMap.kind = lens.second;
                     o.lensMap.zoom = 2.5f;
                     o.lensMap.magnifierRadius = 0.35f;
@@ -930,7 +930,7 @@ int main(int argc, char** argv) {
             // Adaptive resolution: an orbit of progressive frames (6 degrees a frame) from the
             // converged start view, whole frames (render, plan, production), 1/2 size in motion.
             for (const uint32_t factor : {1u, 2u}) {
-                gv::Volume orbiting(benchDesc(10, poolMb), sphere());
+                gv::Volume orbiting(benchDesc(10, poolMb), sphereOf());
                 const gv::Camera start = gvexample::orbitCamera(30.0f, 20.0f, 3.2f, aspect);
                 orbiting.renderFrame(start, target, qualityOptions());
                 const int orbitFrames = quick ? 12 : 60;
