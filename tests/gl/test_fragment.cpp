@@ -431,3 +431,27 @@ TEST_CASE("fragment: with GV_LENS a user's fragment shader draws the compute ren
                                                            assembler.assembleFile("user_volume.frag", volume.glslDefines()));
     CHECK(gv::compareImages(drawFullScreen(pinhole, volume), compute).maxAbs > 16);
 }
+
+TEST_CASE("fragment: with GV_RAY_MAP a user's fragment shader draws the compute renderer's lens map") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(sphereDesc(), std::make_shared<gvexample::SphereGpuProducer>());
+    gv::RenderTarget target(kSize, kSize);
+    gv::gl::ShaderAssembler& assembler = gvtest::assembler();
+    for (const gv::LensMap::Kind kind : {gv::LensMap::Kind::Fisheye, gv::LensMap::Kind::Magnifier}) {
+        CAPTURE(int(kind));
+        // The frozen frame leaves the frame block with the lens map's parameters.
+        gv::RenderOptions lens;
+        lens.mode = gv::RenderMode::Quality;
+        lens.lensMap.kind = kind;
+        REQUIRE(volume.renderFrame(testCamera(), target, lens).converged);
+        lens.mode = gv::RenderMode::Progressive;
+        lens.freezeCache = true;
+        volume.renderFrame(testCamera(), target, lens);
+        const gv::Image compute = gv::readTexture(target.color);
+        gv::gl::Defines defines = volume.glslDefines();
+        defines.emplace_back("GV_RAY_MAP", std::to_string(uint32_t(kind)) + "u");
+        gv::gl::Program program = gv::gl::buildGraphicsProgram(assembler.assembleFile("fullscreen.vert"),
+                                                               assembler.assembleFile("user_volume.frag", defines));
+        gvtest::checkImage(drawFullScreen(program, volume), compute, "fragment_lens_map_vs_compute", {2, 0.05, 0.0});
+    }
+}
