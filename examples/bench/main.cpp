@@ -603,6 +603,21 @@ int main(int argc, char** argv) {
                                           std::string(mrays >= 1000.0 ? "PASS " : "FAIL ") + fmt(mrays, 0) + " Mrays/s"});
             }
 
+            // The level blend off (RenderOptions::levelBlend): the same converged cache, each
+            // sample one fetch instead of two; how far the image moves.
+            {
+                volume.renderFrame(cam, target, {});
+                const gv::Image blended = gv::readTexture(target.color);
+                gv::RenderOptions noBlend;
+                noBlend.levelBlend = false;
+                const Timing nb = timeConverged(volume, target, cam, frames, nullptr, noBlend);
+                const gv::ImageDiff d = gv::compareImages(gv::readTexture(target.color), blended);
+                report.add({"sphere " + std::string(size.name), "gigavoxels converged, level blend off",
+                            {{"ms", fmt(nb.ms, 3)}, {"timing", timingName(nb)}, {"vs blended", fmt(nb.ms / sparse.ms, 2) + "x the time"},
+                             {"vs blended image", "mean " + fmt(d.meanAbs, 2) + "/255, max " + std::to_string(d.maxAbs) +
+                                                      ", " + fmt(d.psnr, 1) + " dB"}}});
+            }
+
             // Depth of field (RenderOptions::lensRadius, focusDistance), the view of example
             // 11-depth-of-field: a fresh volume converged through the lens, then its frames. The
             // seed's claim: the blur reads coarser levels, so fewer bricks and less time.

@@ -577,7 +577,11 @@ GvMarchResult gv_cone_march(GvRay ray) {
         // it loses nothing of the blend.
         if ((d.words.x & GV_NODE_CONSTANT_BIT) != 0u) {
             vec4 value = gv_constant_value(d.words.y);
+#ifdef GV_NO_LEVEL_BLEND
+            float fineWeight = 1.0;  // RenderOptions::levelBlend off: the level alone
+#else
             float fineWeight = lod - float(target) + 1.0;
+#endif
             if (value.a > 0.0 && d.words.y != 0u && d.level == target && d.slot != 0u && d.slotLevel + 1u == d.level &&
                 fineWeight < 1.0) {
                 gv_march_constant_blend_(r, ray, t, tExit, d, value, fineWeight, lastNormal);
@@ -611,7 +615,11 @@ GvMarchResult gv_cone_march(GvRay ray) {
         b.parentMin = d.parentMin;
         b.parentSize = d.parentSize;
         bool exact = d.slotLevel == target;  // blend only when the wanted level is present
+#ifdef GV_NO_LEVEL_BLEND
+        b.fineWeight = 1.0;  // RenderOptions::levelBlend off: no second fetch from the level above
+#else
         b.fineWeight = exact && d.parentSlot != 0u ? clamp(lod - float(target) + 1.0, 0.0, 1.0) : 1.0;
+#endif
         b.node = d.node;
         b.nodeLevel = d.level;
         // A point nearly on a face rounds (1 ulp of p: half a voxel at level 20) into the node

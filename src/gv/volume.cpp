@@ -1266,7 +1266,8 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
     const uint32_t rayMap = uint32_t(options.lensMap.kind);  // LensMap::Kind = GV_RAY_MAP_* (0 = none)
     const uint32_t bands = options.spectral.bands;  // 0 = RGB
     const uint32_t key = (withStats ? 1u : 0u) | (stretched ? 2u : 0u) | (clipped ? 4u : 0u) | (lens ? 8u : 0u) |
-                         (opacityLod ? 16u : 0u) | (shadows ? 32u : 0u) | rayMap << 6 | bands << 9;
+                         (opacityLod ? 16u : 0u) | (shadows ? 32u : 0u) | rayMap << 6 | bands << 9 |
+                         (options.levelBlend ? 0u : 1u << 14);
     const gl::Program*& program = renderPrograms_[key];
     if (!program) {
         gl::Defines defines = renderDefines();
@@ -1278,6 +1279,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         if (shadows) defines.emplace_back("GV_SHADOWS", "1");
         if (rayMap) defines.emplace_back("GV_RAY_MAP", std::to_string(rayMap) + "u");
         if (bands) defines.emplace_back("GV_SPECTRAL_BANDS", std::to_string(bands) + "u");
+        if (!options.levelBlend) defines.emplace_back("GV_NO_LEVEL_BLEND", "1");
         program = &programs_.compute("gv/render.comp", defines);
     }
     gl::Texture* spectralBands = nullptr;

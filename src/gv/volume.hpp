@@ -204,6 +204,12 @@ struct RenderOptions {
     // GPUs (an H100's converged 1080p sphere took 1.48x the time with it: one invocation per
     // tile is a long serial march the GPU cannot hide).
     FeatureSwitch beamPrepass = FeatureSwitch::Auto;
+    // Each sample blends the level its cone wants with the one above by the fraction of the
+    // level of detail, so the image changes continuously with distance (GigaVoxels' quadrilinear
+    // filtering). Off, a sample reads its level alone: a change of level shows as a seam that
+    // moves with the camera, and the second brick fetch per sample goes (GV_NO_LEVEL_BLEND;
+    // docs/performance.md, "Level blend off": the H100's converged 1080p sphere).
+    bool levelBlend = true;
     // Quality mode first converges an image of a quarter of the target's width and height whose
     // rays ask for the levels the target's pixels want, then renders the target until it asks
     // for nothing more (FrameStats::coarseRounds): the same data, most rounds at a sixteenth of

@@ -426,3 +426,25 @@ TEST_CASE("sphere: a close-up from just outside the cube converges with no ray g
     CHECK(s.converged);
     CHECK(s.raysTruncated == 0);
 }
+
+TEST_CASE("sphere: with the level blend off each sample reads its level alone, close to the analytic sphere") {
+    GV_REQUIRE_CONTEXT();
+    // RenderOptions::levelBlend = false (GV_NO_LEVEL_BLEND): one brick fetch per sample. The
+    // silhouette moves by up to half a voxel where the blend stood between two levels, so the
+    // analytic check keeps its edge margin and PSNR floor; the image must differ from the
+    // blended one (the option took effect) yet not by much.
+    gv::Volume volume(gvtest::atUserSize(gvtest::treeDesc(10)), gvtest::gpuSphere());
+    gv::RenderTarget target(256, 256);
+    const gv::Camera cam = gvtest::camera();
+    const gv::Image blended = gvtest::renderImage(volume, target, cam, gvtest::quality());
+    gv::RenderOptions o = gvtest::quality();
+    o.levelBlend = false;
+    gv::FrameStats stats;
+    const gv::Image single = gvtest::renderImage(volume, target, cam, o, &stats);
+    CHECK(stats.converged);
+    const gv::ImageDiff d = gv::compareImages(single, blended);
+    MESSAGE("level blend off against on: mean " << d.meanAbs << "/255, max " << d.maxAbs << ", " << d.psnr << " dB");
+    CHECK(d.maxAbs > 0);
+    CHECK(d.psnr > 35.0);
+    gvtest::checkAgainstAnalytic(single, cam, "sphere_no_level_blend", 30.0);
+}
