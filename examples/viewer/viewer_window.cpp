@@ -235,6 +235,8 @@ void mainPanel(Viewer& v) {
         if (ImGui::SliderInt("1/N size in motion", &adaptive, 1, 4)) ro.adaptiveResolution = uint32_t(adaptive);
         ImGui::SliderFloat("opacity LOD", &ro.opacityLod, 0.0f, 4.0f);
         ImGui::Checkbox("self-shadowing", &ro.shadows);
+        ImGui::SameLine();
+        ImGui::Checkbox("level blend", &ro.levelBlend);
         ImGui::Checkbox("freeze cache (d)", &st.frozen);
         ImGui::SameLine();
         ImGui::Checkbox("tune light (l)", &st.lightTuning);
