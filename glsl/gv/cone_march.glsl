@@ -166,11 +166,12 @@ float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius, float startDia
 // wide there, towards a light placed 2 tree units away (past the cube) and as wide as the angle
 // says. It asks for what it misses, like the sample's own ray. (Starting one voxel wide cost
 // 1.14x as much on llvmpipe.)
-float gv_light_visibility(GvSample s) {
-    vec3 l = normalize(gv_light_dir.xyz);
-    vec3 origin = s.position + s.normal * (2.0 * s.voxelSize);
+float gv_light_visibility_from_(vec3 origin, float voxelSize) {
     const float kFar = 2.0;
-    return gv_shadow_cone(origin, origin + kFar * l, kFar * gv_shading.w, 2.0 * s.voxelSize, true);
+    return gv_shadow_cone(origin, origin + kFar * normalize(gv_light_dir.xyz), kFar * gv_shading.w, 2.0 * voxelSize, true);
+}
+float gv_light_visibility(GvSample s) {
+    return gv_light_visibility_from_(s.position + s.normal * (2.0 * s.voxelSize), s.voxelSize);
 }
 
 // The ray's last shadow cone (an invocation marches one ray at a time: gv_cone_march resets it
@@ -216,13 +217,6 @@ float gv_light_visibility_of_ray_(GvSample s) {
 #define GV_SHADOW_ANCHOR_OPACITY 0.5
 #endif
 #endif
-
-// Internal: the visibility of a deferred cone from origin.xyz (voxel size origin.w there).
-float gv_deferred_visibility_(vec4 origin) {
-    const float kFar = 2.0;
-    vec3 o = origin.xyz;
-    return gv_shadow_cone(o, o + kFar * normalize(gv_light_dir.xyz), kFar * gv_shading.w, 2.0 * origin.w, true);
-}
 
 // Public (GV_SHADOWS): applies a deferred cone's answer to the march result it waited for.
 void gv_resolve_shadow(inout GvMarchResult r, float visibility) {
@@ -645,7 +639,7 @@ GvMarchResult gv_cone_march(GvRay ray) {
 #endif
 #ifdef GV_SHADOW_DEFER_
 #ifndef GV_SHADOW_RESOLVE_BY_CALLER
-    if (r.shadowOrigin.w > 0.0) gv_resolve_shadow(r, gv_deferred_visibility_(r.shadowOrigin));
+    if (r.shadowOrigin.w > 0.0) gv_resolve_shadow(r, gv_light_visibility_from_(r.shadowOrigin.xyz, r.shadowOrigin.w));
 #endif
 #endif
     GV_BOUNDS_FLUSH_  // the checks of this ray's descents and samples (gv/bounds.glsl)

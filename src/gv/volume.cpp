@@ -618,7 +618,20 @@ static_assert(uint32_t(SpectralOptions::Display::Cie1931) == GV_SPECTRAL_DISPLAY
                   uint32_t(SpectralOptions::Display::LogOpticalDepth) == GV_SPECTRAL_DISPLAY_LOG_DEPTH,
               "SpectralOptions::Display is the display pass's GV_SPECTRAL_DISPLAY_* value");
 
-void uploadSpectralParams(const SpectralOptions& o, gl::Buffer& buffer) {
+bool sameSpectrum(const SpectralOptions& a, const SpectralOptions& b) {
+    return a.bands == b.bands && a.wavelengthMin == b.wavelengthMin && a.wavelengthMax == b.wavelengthMax &&
+           a.absorption == b.absorption && a.emission == b.emission && a.backlight == b.backlight &&
+           a.display == b.display && a.logDepthBand == b.logDepthBand;
+}
+
+// Writes the block when the options changed since `uploaded` (the display weights integrate the
+// matching functions per band: not work for every quality round), and binds it.
+void uploadSpectralParams(const SpectralOptions& o, gl::Buffer& buffer, SpectralOptions& uploaded) {
+    if (buffer.id() && sameSpectrum(o, uploaded)) {
+        buffer.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_SPECTRAL);
+        return;
+    }
+    uploaded = o;
     SpectralBlock b{};
     b.params = glm::vec4(o.emission, o.backlight.empty() ? 0.0f : 1.0f, float(int(o.display)), float(o.logDepthBand));
     const std::vector<glm::vec4> toRgb = spectralDisplayWeights(o);
@@ -632,7 +645,7 @@ void uploadSpectralParams(const SpectralOptions& o, gl::Buffer& buffer) {
     buffer.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_SPECTRAL);
 }
 
-std::string texturesSize(const gl::Texture& t) { return std::to_string(t.width()) + " x " + std::to_string(t.height()); }
+std::string sizeText(const gl::Texture& t) { return std::to_string(t.width()) + " x " + std::to_string(t.height()); }
 
 void checkRayMapTexture(const gl::Texture* texture, const char* field) {
     if (texture->desc().format != GL_RGBA32F || texture->desc().target != GL_TEXTURE_2D)
@@ -680,8 +693,8 @@ void checkLensMap(const RenderOptions& options) {
         if (m.origins) {
             checkRayMapTexture(m.origins, "origins");
             if (m.origins->width() != m.directions->width() || m.origins->height() != m.directions->height())
-                throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.origins is " + texturesSize(*m.origins) +
-                                                    ", directions " + texturesSize(*m.directions) + ": give both the same size");
+                throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.origins is " + sizeText(*m.origins) +
+                                                    ", directions " + sizeText(*m.directions) + ": give both the same size");
         }
     }
 }
@@ -690,7 +703,7 @@ void checkLensMap(const RenderOptions& options) {
 void checkLensMapSize(const RenderOptions& options, int width, int height) {
     const LensMap& m = options.lensMap;
     if (m.kind == LensMap::Kind::Texture && m.directions && (m.directions->width() != width || m.directions->height() != height))
-        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.directions is " + texturesSize(*m.directions) +
+        throw Error(ErrorCode::BadArgument, "RenderOptions::lensMap.directions is " + sizeText(*m.directions) +
                                             " for a " + std::to_string(width) + " x " + std::to_string(height) +
                                             " render: give a ray map of the target's size");
 }
@@ -1292,7 +1305,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
             *spectralBands = gl::Texture({GL_TEXTURE_2D_ARRAY, GL_RGBA32F, target.width(), target.height(), layers, 1,
                                           GL_NEAREST, "gv-spectral-bands"});
         spectralBands->bindImage(GV_IMAGE_BANDS, GL_WRITE_ONLY);
-        uploadSpectralParams(options.spectral, spectralParams_);
+        uploadSpectralParams(options.spectral, spectralParams_, spectralUploaded_);
     }
     if (withStats) {
         if (!renderStats_.id()) renderStats_ = makeMappedBuffer(4 * 4, true, "gv-render-stats");

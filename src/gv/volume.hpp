@@ -534,6 +534,7 @@ private:
     // the bands' radiance and transmittance; the display pass and the parameters it and the march read.
     gl::Texture spectralBands_[2];
     gl::Buffer spectralParams_;
+    SpectralOptions spectralUploaded_;  // what spectralParams_ holds
     const gl::Program* spectralDisplay_[kMaxSpectralBands + 1] = {};
     void runSpectralDisplay(const RenderOptions& options, RenderTarget& target, gl::Texture& bands);
     gl::Texture tileRounds_[2];  // R32UI per GV_BEAM_TILE^2 pixels: the last round a ray there met missing data

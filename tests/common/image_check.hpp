@@ -29,6 +29,17 @@ struct ImageCheck : gv::ImageDiff {
     gv::OutlierReport outliers;
 };
 
+// A mean bound and an outlier count (pixels more than `outlierThreshold` off, edges excluded),
+// no bound on the largest difference: two renders of one view that may differ at a few edges.
+inline Tolerance meanAndOutliers(double meanAbs, size_t maxOutliers, int outlierThreshold = 24) {
+    Tolerance t;
+    t.maxAbs = 255;
+    t.meanAbs = meanAbs;
+    t.outlierThreshold = outlierThreshold;
+    t.maxOutliers = maxOutliers;
+    return t;
+}
+
 // Returns the comparison; CHECKs the tolerance. `name` may contain '/' (becomes '_').
 ImageCheck checkImage(const gv::Image& actual, const gv::Image& expected, const std::string& name,
                       const Tolerance& tolerance);

@@ -20,7 +20,7 @@
 
 TEST_CASE("adaptive resolution: in motion a reduced frame upsampled close to the full one, at rest the full one") {
     GV_REQUIRE_CONTEXT();
-    constexpr int kSize = 256;
+    constexpr int kSize = 512;  // the size users see: outliers counted there
     gv::RenderTarget target(kSize, kSize);
     gv::RenderOptions adaptive = gvtest::quality();
     adaptive.adaptiveResolution = 2;
@@ -44,12 +44,8 @@ TEST_CASE("adaptive resolution: in motion a reduced frame upsampled close to the
 
     // Upsampled: close to the full frame away from the silhouette, where the reduced frame's
     // pixels are four times as large.
-    gvtest::Tolerance close;
-    close.maxAbs = 255;
-    close.meanAbs = 2.0;
+    gvtest::Tolerance close = gvtest::meanAndOutliers(2.0, 0);
     close.minPsnr = 30.0;
-    close.outlierThreshold = 24;
-    close.maxOutliers = 0;
     close.edgeMargin = 3;
     const gvtest::ImageCheck c = gvtest::checkImage(moving, reference, "adaptive/moving", close);
     MESSAGE("in motion vs full size: mean " << c.meanAbs << "/255, PSNR " << c.psnr << " dB, outliers "
@@ -58,12 +54,7 @@ TEST_CASE("adaptive resolution: in motion a reduced frame upsampled close to the
     // The camera stops: the same matrices again render at full size, the full frame's image.
     const gv::Image still = gvtest::renderImage(volume, target, gvtest::camera(35.0f, 20.0f), adaptive, &stats);
     CHECK(stats.renderScale == 1);
-    gvtest::Tolerance same;
-    same.maxAbs = 255;
-    same.meanAbs = 0.5;
-    same.outlierThreshold = 24;
-    same.maxOutliers = 0;
-    gvtest::checkImage(still, reference, "adaptive/still", same);
+    gvtest::checkImage(still, reference, "adaptive/still", gvtest::meanAndOutliers(0.5, 0));
 }
 
 TEST_CASE("adaptive resolution: the depth of an upsampled pixel is one of its neighbours', never a blend across an edge") {
@@ -95,20 +86,11 @@ TEST_CASE("adaptive resolution: bad factors are refused naming the field, depth 
     GV_REQUIRE_CONTEXT();
     gv::Volume volume(gvtest::treeDesc(8), gvtest::gpuSphere());
     gv::RenderTarget target(32, 32);
-    auto refusedWith = [&](const gv::RenderOptions& o) {
-        try {
-            volume.renderFrame(gvtest::camera(), target, o);
-        } catch (const gv::Error& e) {
-            CHECK_MESSAGE(std::string(e.what()).find("adaptiveResolution") != std::string::npos, e.what());
-            return;
-        }
-        FAIL_CHECK("not refused");
-    };
     gv::RenderOptions o = gvtest::quality();
     o.adaptiveResolution = 0;
-    refusedWith(o);
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("adaptiveResolution"), gv::Error);
     o.adaptiveResolution = 9;
-    refusedWith(o);
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("adaptiveResolution"), gv::Error);
     // Depth inputs are the target's size: such a render stays at full size, moving or not.
     gv::RenderTarget depthSource(32, 32);
     o.adaptiveResolution = 2;

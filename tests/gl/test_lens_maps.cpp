@@ -156,11 +156,7 @@ TEST_CASE("lens maps: the magnifier's disc shows a zoomed camera's image and rea
                 if (r < rimPixels + 1.5f) lensOutside.rgba[i + size_t(c)] = refOutside.rgba[i + size_t(c)] = 0;
             }
         }
-    gvtest::Tolerance same;
-    same.maxAbs = 255;
-    same.meanAbs = 1.0;
-    same.outlierThreshold = 24;
-    same.maxOutliers = 8;
+    const gvtest::Tolerance same = gvtest::meanAndOutliers(1.0, 8);
     gvtest::checkImage(lensInside, refInside, "lens_maps/magnifier_inside", same);
     gvtest::checkImage(lensOutside, refOutside, "lens_maps/magnifier_outside", same);
 
@@ -190,7 +186,7 @@ TEST_CASE("lens maps: the magnifier's disc shows a zoomed camera's image and rea
 
 TEST_CASE("lens maps: a ray map of the camera's own directions renders the camera's image") {
     GV_REQUIRE_CONTEXT();
-    constexpr int kSize = 160;
+    constexpr int kSize = 512;  // the size users see: outliers counted there
     gv::Volume volume(gvtest::atUserSize(gvtest::treeDesc(10)), gvtest::gpuSphere());
     gv::RenderTarget target(kSize, kSize);
     const gv::Camera cam = gvtest::camera();
@@ -213,11 +209,7 @@ TEST_CASE("lens maps: a ray map of the camera's own directions renders the camer
     const gv::Image fromMap = gvtest::renderImage(volume, target, cam, mapped, &stats);
     CHECK(stats.converged);
     const gv::Image camera = gvtest::renderImage(volume, target, cam, gvtest::quality());
-    gvtest::Tolerance same;
-    same.maxAbs = 255;
-    same.meanAbs = 1.0;
-    same.outlierThreshold = 24;
-    same.maxOutliers = 4;
+    const gvtest::Tolerance same = gvtest::meanAndOutliers(1.0, 4);
     gvtest::checkImage(fromMap, camera, "lens_maps/ray_map_pinhole", same);
 }
 
@@ -226,40 +218,31 @@ TEST_CASE("lens maps: bad lens map parameters are refused naming the field") {
     gv::Volume volume(gvtest::treeDesc(8), gvtest::gpuSphere());
     gv::RenderTarget target(32, 32);
     const gv::Camera cam = gvtest::camera();
-    auto refused = [&](const gv::RenderOptions& o, const std::string& field) {
-        try {
-            volume.renderFrame(cam, target, o);
-        } catch (const gv::Error& e) {
-            CHECK_MESSAGE(std::string(e.what()).find(field) != std::string::npos, e.what());
-            return;
-        }
-        FAIL_CHECK("not refused: " << field);
-    };
     gv::RenderOptions o = withLensMap(gv::LensMap::Kind::Fisheye);
     o.lensMap.fieldOfView = 0.0f;
-    refused(o, "lensMap.fieldOfView");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.fieldOfView"), gv::Error);
     o.lensMap.fieldOfView = std::nanf("");
-    refused(o, "lensMap.fieldOfView");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.fieldOfView"), gv::Error);
     o = withLensMap(gv::LensMap::Kind::Magnifier);
     o.lensMap.zoom = 0.0f;
-    refused(o, "lensMap.zoom");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.zoom"), gv::Error);
     o.lensMap.zoom = 2.0f;
     o.lensMap.magnifierRadius = -1.0f;
-    refused(o, "lensMap.magnifierRadius");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.magnifierRadius"), gv::Error);
     o = withLensMap(gv::LensMap::Kind::Texture);
-    refused(o, "lensMap.directions");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.directions"), gv::Error);
     gv::gl::Texture wrongFormat({GL_TEXTURE_2D, GL_RGBA8, 32, 32, 1, 1, GL_NEAREST, "test-rgba8"});
     o.lensMap.directions = &wrongFormat;
-    refused(o, "lensMap.directions");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.directions"), gv::Error);
     gv::gl::Texture wrongSize({GL_TEXTURE_2D, GL_RGBA32F, 16, 32, 1, 1, GL_NEAREST, "test-small"});
     o.lensMap.directions = &wrongSize;
-    refused(o, "lensMap.directions");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.directions"), gv::Error);
     o = withLensMap(gv::LensMap::Kind::Fisheye);
     o.lensRadius = 0.1f;
     o.focusDistance = 2.0f;
-    refused(o, "lensMap");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap"), gv::Error);
     o = withLensMap(gv::LensMap::Kind(9));
-    refused(o, "lensMap.kind");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(cam, target, o), doctest::Contains("lensMap.kind"), gv::Error);
     // And a good one still renders after the refusals.
     CHECK_NOTHROW(volume.renderFrame(cam, target, withLensMap(gv::LensMap::Kind::Fisheye)));
 }

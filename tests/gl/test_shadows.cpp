@@ -4,6 +4,7 @@
 // over the light's disc. On a floor under the sphere, across its shadow's edge.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
+#include "common/sphere_scene.hpp"
 #include "harness.hpp"
 #include "mandelbulb.hpp"
 #include "sphere.hpp"
@@ -67,10 +68,8 @@ Visibility shadowOnTheFloor(gv::Volume& volume, const gv::gl::Program& program, 
 
 TEST_CASE("shadows: a cone's soft shadow matches the mean of 64 thin shadow cones, and its penumbra widens with the light") {
     GV_REQUIRE_CONTEXT();
-    gv::VolumeDesc desc;
-    desc.tree.maxDepth = 8;
+    gv::VolumeDesc desc = gvtest::treeDesc(8);
     desc.tree.brickPoolBytes = size_t(64) << 20;
-    desc.tree.nodePoolBytes = size_t(4) << 20;
     gv::Volume volume(desc, std::make_shared<gvexample::SphereGpuProducer>());
     gv::gl::Program program =
         gv::gl::buildComputeProgram(gvtest::assembler().assembleFile("shadow_queries.comp", volume.glslDefines()));

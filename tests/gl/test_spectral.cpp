@@ -138,11 +138,7 @@ TEST_CASE("spectral: with flat spectra the K-band render equals the RGB render")
     GV_REQUIRE_CONTEXT();
     constexpr int kSize = 192;
     gv::RenderTarget target(kSize, kSize);
-    gvtest::Tolerance same;
-    same.maxAbs = 255;
-    same.meanAbs = 1.0;  // the acceptance bound: mean <= 1/255
-    same.outlierThreshold = 8;
-    same.maxOutliers = 0;
+    const gvtest::Tolerance same = gvtest::meanAndOutliers(1.0, 0, 8);  // the acceptance bound: mean <= 1/255
     const gv::RenderOptions rgb = gvtest::quality();
     for (uint32_t bands : {3u, 9u, 16u}) {
         CAPTURE(bands);
@@ -248,40 +244,31 @@ TEST_CASE("spectral: bad spectral parameters are refused naming the field") {
     GV_REQUIRE_CONTEXT();
     gv::Volume volume(gvtest::treeDesc(8), gvtest::gpuSphere());
     gv::RenderTarget target(32, 32);
-    auto refused = [&](const gv::RenderOptions& o, const std::string& field) {
-        try {
-            volume.renderFrame(gvtest::camera(), target, o);
-        } catch (const gv::Error& e) {
-            CHECK_MESSAGE(std::string(e.what()).find(field) != std::string::npos, e.what());
-            return;
-        }
-        FAIL_CHECK("not refused: " << field);
-    };
     gv::RenderOptions o = spectralOptions(17, gv::SpectralOptions::Display::Cie1931);
-    refused(o, "spectral.bands");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.bands"), gv::Error);
     o.spectral.bands = 8;
     o.spectral.absorption = {1.0f, 2.0f};
-    refused(o, "spectral.absorption");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.absorption"), gv::Error);
     o.spectral.absorption.assign(8, 1.0f);
     o.spectral.absorption[3] = -1.0f;
-    refused(o, "spectral.absorption[3]");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.absorption[3]"), gv::Error);
     o.spectral.absorption.clear();
     o.spectral.backlight.assign(8, std::nanf(""));
-    refused(o, "spectral.backlight[0]");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.backlight[0]"), gv::Error);
     o.spectral.backlight.clear();
     o.spectral.wavelengthMin = 700.0f;
     o.spectral.wavelengthMax = 400.0f;
-    refused(o, "spectral.wavelengthMin");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.wavelengthMin"), gv::Error);
     o.spectral.wavelengthMin = 380.0f;
     o.spectral.wavelengthMax = 730.0f;
     o.spectral.logDepthBand = 8;
-    refused(o, "spectral.logDepthBand");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.logDepthBand"), gv::Error);
     o.spectral.logDepthBand = -1;
     o.spectral.display = gv::SpectralOptions::Display(7);
-    refused(o, "spectral.display");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.display"), gv::Error);
     o.spectral.display = gv::SpectralOptions::Display::Cie1931;
     o.spectral.emission = -0.5f;
-    refused(o, "spectral.emission");
+    CHECK_THROWS_WITH_AS(volume.renderFrame(gvtest::camera(), target, o), doctest::Contains("spectral.emission"), gv::Error);
     o.spectral.emission = 1.0f;
     CHECK_NOTHROW(volume.renderFrame(gvtest::camera(), target, o));
 }
