@@ -360,8 +360,11 @@ void gv_composite_spectral_(inout GvMarchResult r, GvSample s, vec4 shaded, floa
 #endif
 
 // Internal: a coarse sample's opacity restated per fine voxel (opacity is per voxel of its own
-// level), premultiplied.
+// level), premultiplied; as it is with GV_LINEAR_LEVEL_BLEND.
 vec4 gv_coarse_per_fine_(vec4 coarse) {
+#ifdef GV_LINEAR_LEVEL_BLEND
+    return coarse;  // channel 0's alpha is a value the hook reads, not an opacity (ShadingDesc::linearLevelBlend)
+#endif
     float perFine = 1.0 - pow(max(1.0 - coarse.a, 0.0), 1.0 / float(GV_BRANCHING));
     return coarse.a > 1e-6 ? vec4(coarse.rgb * (perFine / coarse.a), perFine) : vec4(0.0);
 }

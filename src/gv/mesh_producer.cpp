@@ -71,7 +71,10 @@ MeshProducer::MeshProducer(std::vector<MeshInstance> instances, MeshProducerDesc
     sdfBand_ = sdfBand(desc_, defaults.maxDepth, defaults.brickSize, defaults.branching);
     if (instances_.empty())
         throw Error(ErrorCode::BadArgument, "MeshProducer: no instances; give at least one MeshInstance with a MeshBvh");
-    if (!(desc_.rampWidth > 0.0f) || !std::isfinite(desc_.rampOffset))
+    const bool sharpened = desc_.sharpenCoverage;
+    if (!desc_.rampOffset) desc_.rampOffset = sharpened ? 1.0f : 0.1f;
+    if (!desc_.rampWidth) desc_.rampWidth = sharpened ? 2.0f : 1.0f;
+    if (!(*desc_.rampWidth > 0.0f) || !std::isfinite(*desc_.rampOffset) || !std::isfinite(*desc_.rampWidth))
         throw Error(ErrorCode::BadArgument, "MeshProducerDesc: rampWidth must be > 0 (voxels) and rampOffset finite");
     if (desc_.mode == MeshVoxelization::SignedDistance && !(desc_.surfaceReach >= 0.0f))
         throw Error(ErrorCode::BadArgument, "MeshProducerDesc::surfaceReach must be >= 0 (tree units)");
@@ -162,14 +165,20 @@ void MeshProducer::setUniforms(const gl::Program& program) const {
         tableDirty_ = false;
     }
     gpu_->buffer.bindBase(GL_SHADER_STORAGE_BUFFER, layout::GV_BINDING_MESH);
-    glUniform1f(program.uniform("u_mesh_ramp_offset"), desc_.rampOffset);
-    glUniform1f(program.uniform("u_mesh_ramp_width"), desc_.rampWidth);
+    glUniform1f(program.uniform("u_mesh_ramp_offset"), *desc_.rampOffset);
+    glUniform1f(program.uniform("u_mesh_ramp_width"), *desc_.rampWidth);
     glUniform1f(program.uniform("u_mesh_winding_beta"), desc_.windingBeta);
     glUniform1f(program.uniform("u_mesh_surface_reach"), desc_.surfaceReach);
     glUniform1f(program.uniform("u_mesh_sdf_band"), sdfBand_);
     glUniform1f(program.uniform("u_mesh_band_voxels"), kBandVoxels);
     glUniform1f(program.uniform("u_mesh_data_reach_voxels"), kDataReachVoxels);
-    glUniform1f(program.uniform("u_mesh_empty_reach_voxels"), kEmptyReachVoxels);
+    glUniform1f(program.uniform("u_mesh_empty_reach_voxels"), emptyReachVoxels());
+}
+
+float MeshProducer::emptyReachVoxels() const {
+    const float rounding = 0.05f;
+    if (desc_.mode == MeshVoxelization::SignedDistance) return 2.0f + 2.0f * std::sqrt(3.0f) + rounding;
+    return 2.0f + 2.0f * std::max(*desc_.rampOffset, 0.0f) + rounding;
 }
 
 float MeshProducer::invalidationMargin() const {
@@ -195,10 +204,23 @@ TreeDesc MeshProducer::treeDesc(TreeDesc base) const {
 ShadingDesc MeshProducer::shadingDesc() const {
     ShadingDesc shading;
     shading.normals = NormalSource::Stored;
-    if (desc_.mode != MeshVoxelization::SignedDistance) return shading;
+    std::shared_ptr<SdfRender> render = sdfRender_;
+    if (desc_.mode == MeshVoxelization::Coverage) {
+        if (!desc_.sharpenCoverage) return shading;
+        shading.hookGlsl = "#include \"gv/mesh/coverage_shading.glsl\"\n";
+        shading.hookShades = true;
+        shading.linearLevelBlend = true;
+        const float storedOffset = *desc_.rampOffset, storedWidth = *desc_.rampWidth;
+        shading.setHookUniforms = [render, storedOffset, storedWidth](const gl::Program& program) {
+            glUniform1f(program.uniform("u_cov_stored_offset"), storedOffset);
+            glUniform1f(program.uniform("u_cov_stored_width"), storedWidth);
+            glUniform1f(program.uniform("u_cov_offset"), render->rampOffset);
+            glUniform1f(program.uniform("u_cov_width"), std::max(render->rampWidth, 1e-3f));
+        };
+        return shading;
+    }
     shading.hookGlsl = "#define GV_SDF_COLOR_CHANNEL 2\n#include \"gv/mesh/sdf_shading.glsl\"\n";
     shading.hookShades = true;
-    std::shared_ptr<SdfRender> render = sdfRender_;
     const float band = sdfBand_;
     shading.setHookUniforms = [render, band](const gl::Program& program) {
         glUniform1f(program.uniform("u_sdf_scale"), 1.0f);

@@ -28,8 +28,10 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,17 +55,26 @@ struct MeshInstance {
 
 struct MeshProducerDesc {
     MeshVoxelization mode = MeshVoxelization::Coverage;
-    // Coverage: coverage = clamp((rampOffset - sd / voxel) / rampWidth, 0, 1), sd the signed
-    // distance (negative inside) and voxel the level's: 0 from rampOffset voxels out, 1 from
-    // rampWidth voxels further in. The renderer composites it as opacity per voxel length, so a
-    // ray meets opacity 0.5 (its depth) about 0.91 rampWidth - rampOffset voxels behind the
-    // surface, and rays grazing a silhouette gather the part of the ramp outside the surface over
-    // a long path: moving the ramp out brings the depth to the surface and fattens silhouettes
-    // (tests/gl/test_mesh_acceptance.cpp has the measured trade; SignedDistance has neither).
-    // 0.1: the most outward offset whose silhouettes still agree with the mesh's on 99 % (bunny
-    // and torus at 256^2), the surface then about 0.9 finest voxels deep.
-    float rampOffset = 0.1f;
-    float rampWidth = 1.0f;
+    // Coverage: the stored ramp, coverage = clamp((rampOffset - sd / voxel) / rampWidth, 0, 1),
+    // sd the signed distance (negative inside) and voxel the level's: 0 from rampOffset voxels
+    // out, 1 from rampWidth voxels further in.
+    //
+    // sharpenCoverage (the default): a render hook (glsl/gv/mesh/coverage_shading.glsl) reads the
+    // interpolated coverage back as a distance and remakes a steep ramp at the surface
+    // (SdfRender::rampOffset, rampWidth), so the hit depth lies within a march step of the mesh
+    // and silhouettes stay the mesh's; the stored ramp then defaults to (1, 2), linear over a
+    // voxel each side of the surface, wide enough for the read-back.
+    //
+    // Not sharpened: the library's default shading composites the stored coverage as opacity
+    // per voxel length, so a ray meets opacity 0.5 (its depth) about 0.91 rampWidth - rampOffset
+    // voxels behind the surface, and rays grazing a silhouette gather the part of the ramp
+    // outside the surface over a long path: moving the ramp out brings the depth to the surface
+    // and fattens silhouettes (tests/gl/test_mesh_acceptance.cpp has the measured trade). The
+    // stored ramp then defaults to (0.1, 1): the most outward offset whose silhouettes still agree
+    // with the mesh's on 99 % (bunny and torus at 256^2), the surface about 0.9 finest voxels deep.
+    // Use it where other shaders read the tree's coverage as opacity.
+    bool sharpenCoverage = true;
+    std::optional<float> rampOffset, rampWidth;  // unset: the defaults above
     // SignedDistance: how far (tree units) the render hook may move the surface outwards (iso
     // offset + noise amplitude); the oracle keeps nodes this near the mesh as DATA.
     float surfaceReach = 0.0f;
@@ -87,14 +98,17 @@ public:
     std::string glsl() const override;
     void setUniforms(const gl::Program& program) const override;
 
+    // The description, its ramp resolved (rampOffset and rampWidth always set).
     const MeshProducerDesc& desc() const { return desc_; }
     const std::vector<MeshInstance>& instances() const { return instances_; }
     // The tree the mode needs: `base` with its channels, shading (the SDF hook) and maxDepth kept.
     TreeDesc treeDesc(TreeDesc base = {}) const;
     // SignedDistance: the hook (glsl/gv/mesh/sdf_shading.glsl) with its uniforms; Coverage:
-    // the default shading with stored normals. Call treeDesc first (the band depends on its depth).
+    // stored normals, sharpened by glsl/gv/mesh/coverage_shading.glsl (sharpenCoverage) or the
+    // default shading. Call treeDesc first (the band depends on its depth).
     ShadingDesc shadingDesc() const;
-    // Render-time parameters of the SignedDistance hook (no brick is re-produced for them).
+    // Render-time parameters of the SignedDistance hook, and for the Coverage mode's sharpening
+    // its rampOffset and rampWidth (no brick is re-produced for them).
     struct SdfRender {
         float iso = 0.0f;         // tree units, > 0 grows the surface
         int amplify = 0;          // 0 none, 1 surface, 2 volume
@@ -121,15 +135,22 @@ public:
     // voxels) around the box grown by invalidationMargin (tree units).
     void invalidate(Volume& volume, const MeshBounds& box) const;
 
-    // Reaches, in voxels of the node's own level. A voxel's nearest surface within the band
-    // gives it distance, colour and normal (the coverage ramp spans one voxel of it). DATA: a
-    // border voxel centre lies within sqrt(3)/2 voxel of the box, plus the band: 3. EMPTY: the
-    // parent's voxels that samples inside the box read lie within 2 sqrt(3) of the node's voxels,
-    // plus the parent's band of 4: 7.6 (docs/architecture.md, "Constant and empty nodes").
+    // Reaches, in voxels of the node's own level, each tested as a triangle meeting the node's
+    // box grown by that much along every axis (conservative: the box's corners reach sqrt(3)
+    // times as far). A voxel's nearest surface within the band gives it distance, colour and
+    // normal (the coverage ramp lies inside it). DATA: border voxel centres lie half a voxel
+    // outside the box along each axis, and the band is 2 voxels: 3 keeps every voxel the band
+    // reaches. EMPTY (emptyReachVoxels) needs the node's voxels and the parent's voxels that
+    // samples inside the node read (centres within one parent voxel, 2 of the node's, of the box
+    // along each axis) to store nothing, the rule of docs/architecture.md "Constant and empty
+    // nodes": Coverage stores something where sd < rampOffset voxels of a level, so 2 + 2
+    // max(rampOffset, 0) (4 sharpened, 2.2 not); SignedDistance stores distances to sqrt(3) voxels
+    // outside (plus the hook's reach, added in tree units), so 2 + 2 sqrt(3). Each takes 0.05 more
+    // for rounding.
     static constexpr float kBandVoxels = 2.0f;
     static constexpr float kDataReachVoxels = 3.0f;
-    static constexpr float kEmptyReachVoxels = 7.6f;
-    static float invalidationReachVoxels() { return kEmptyReachVoxels; }
+    float emptyReachVoxels() const;
+    float invalidationReachVoxels() const { return std::max(emptyReachVoxels(), kDataReachVoxels); }
     // SignedDistance: the hook's surface reach plus the stored band (tree units); Coverage: 0.
     float invalidationMargin() const;
 

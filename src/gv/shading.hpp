@@ -68,6 +68,12 @@ struct ShadingDesc {
     // the sample and its shaded colour (gv_spectrum_default(s, shaded, ...) is the library's).
     // The hook is compiled into RGB renders too: put gv_spectrum inside #ifdef GV_SPECTRAL_BANDS.
     bool hookSpectrum = false;
+    // Channel 0's alpha is a value the hook turns into opacity (e.g. a coverage ramp it sharpens,
+    // glsl/gv/mesh/coverage_shading.glsl), not opacity per voxel length: the two levels of a
+    // sample blend it linearly instead of restating the coarse one's opacity per fine voxel
+    // (GV_LINEAR_LEVEL_BLEND). Needs a hook that shades, and one that shows an alpha of 0 as
+    // nothing: the checking mode (VolumeDesc::validateProducers) then still checks empty answers.
+    bool linearLevelBlend = false;
     // Sets the hook's uniforms; called with the renderer bound before every render pass, so
     // parameters it reads take effect in the next frame without touching the cache.
     std::function<void(const gl::Program&)> setHookUniforms;

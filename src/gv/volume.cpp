@@ -25,6 +25,12 @@ using namespace layout;
 
 namespace {
 
+// Whether a tree's hook, not channel 0, says what is empty: the checking mode then checks only
+// constant answers. A linear-blend hook shows channel 0's zero as nothing (ShadingDesc).
+bool hookDecidesEmpty(const ShadingDesc& shading) {
+    return !shading.hookGlsl.empty() && shading.hookShades && !shading.linearLevelBlend;
+}
+
 // FNV-1a over "NAME=VALUE\n" of each define, in order: GV_DEFINES_HASH. Never 0, which the
 // request header's defines word means "no mismatch".
 uint32_t hashDefines(const gl::Defines& defines) {
@@ -91,6 +97,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
                                                  : sd.hookSpectrum ? "hookSpectrum"
                                                                    : "hookMarchesBricks") +
                                                 " is true but hookGlsl is empty: give the hook's GLSL");
+    if (sd.linearLevelBlend && (sd.hookGlsl.empty() || !sd.hookShades))
+        throw Error(ErrorCode::BadArgument, "VolumeDesc::shading.linearLevelBlend is true without a hook that shades "
+                                            "(hookGlsl with hookShades): the library's shading reads channel 0's alpha as "
+                                            "opacity, which must blend per voxel length");
     softwareRenderer_ = currentRendererIsSoftware();
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
@@ -161,7 +171,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     const gl::Defines producerDefines = [&] {
         gl::Defines d = defines;
         if (validate_) d.emplace_back("GV_VALIDATE_PRODUCERS", "1");
-        if (validate_ && !desc.shading.hookGlsl.empty() && desc.shading.hookShades) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
+        if (validate_ && hookDecidesEmpty(desc.shading)) d.emplace_back("GV_VALIDATE_CONSTANTS_ONLY", "1");
         return d;
     }();
     renderPrograms_[0] = &programs_.compute("gv/render.comp", renderDefines());
@@ -335,6 +345,7 @@ gl::Defines Volume::renderDefines() const {
         if (shading_.hookAperture) d.emplace_back("GV_CUSTOM_APERTURE", "1");
         if (shading_.hookMarchesBricks) d.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
         if (shading_.hookSpectrum) d.emplace_back("GV_CUSTOM_SPECTRUM", "1");
+        if (shading_.linearLevelBlend) d.emplace_back("GV_LINEAR_LEVEL_BLEND", "1");
     }
     if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));
@@ -434,7 +445,7 @@ std::string ProducerInconsistency::describe(const std::string& producerName) con
 // CPU producers' twin of gv_validate_answer (gv/validate.glsl). Called from worker threads.
 void Volume::checkCpuAnswer(NodeId node, const NodeBox& box, NodeKind kind, uint32_t expected) {
     const bool empty = kind == NodeKind::Empty || isEmptyWord(layout_.desc.channels[0].format, expected);
-    if (empty && !shading_.hookGlsl.empty() && shading_.hookShades) return;  // its hook, not channel 0, says what is empty
+    if (empty && hookDecidesEmpty(shading_)) return;  // its hook, not channel 0, says what is empty
     ++cpuChecked_;
     ProducerInconsistency bad;
     bool ok = executor_->cpuBrickHolds(box, box, 1e30f, expected, empty, bad.found, bad.where);

@@ -332,8 +332,8 @@ struct VolumeDesc {
     // against the producer's own brick fill at the node's level and, for empty ones, the level
     // above it (the rule in docs/architecture.md, "Constant and empty nodes"); counts in
     // FrameStats, the first inconsistent node in Volume::producerValidation() and the log.
-    // Empty answers of trees whose shading hook decides opacity (ShadingDesc::hookShades) are
-    // not checked: what is empty there is the hook's to say.
+    // Empty answers of trees whose shading hook decides opacity (ShadingDesc::hookShades, unless
+    // linearLevelBlend) are not checked: what is empty there is the hook's to say.
     // Costs a brick fill or two per such answer: for tests and for developing producers. The
     // environment variable GV_VALIDATE_PRODUCERS=1 turns it on for every volume (the examples).
     bool validateProducers = false;
@@ -352,6 +352,9 @@ struct ProducerTotals {
     uint64_t nodesEmpty = 0, nodesConstant = 0, nodesData = 0;  // node oracle answers
     uint64_t bricksData = 0;       // bricks kept
     uint64_t bricksUniform = 0;    // bricks found empty or uniform after production: no slot kept
+    uint64_t bricksFoundEmpty = 0; // of bricksUniform: empty, and so was the parent's brick near
+                                   // them, so the node oracle could have answered EMPTY (an exact
+                                   // oracle makes none; a conservative one wastes a brick fill each)
     uint64_t bricksKeptEmpty = 0;  // of bricksData: empty, yet kept because the parent's brick is
                                    // not empty near them (an empty node would lose that blend)
 };

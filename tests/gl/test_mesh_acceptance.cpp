@@ -19,18 +19,19 @@
 //   SignedDistance (SdfRender's ramp: from the surface, 0.1 voxel wide): bunny 99.38 %, 99.89 %;
 //     torus 99.64 %, 99.98 %, colour 0.12 / 255. The ramp is made after the distance is
 //     interpolated, so it can be that steep: the hit lies within a march step of the surface.
-//   Coverage (rampOffset 0.1, rampWidth 1): bunny 99.29 %, 59 % (within 2 finest voxels 99.5 %,
-//     within 1 cone diameter 97.2 %), colour (lit, not vertex-coloured) 7.6 / 255;
-//     torus 99.22 %, 65 % (within 2: 99.4 %, within 1 cone diameter 98.3 %), colour 0.65 / 255.
-//     The issue's depth is not met in this mode, and cannot be with the library's compositing:
-//     the stored coverage is interpolated, so its ramp is at least a voxel wide, and composited
-//     as opacity per voxel length a ray reaches 0.5 about 0.91 ramp widths after the ramp starts;
-//     starting it that far out fattens silhouettes, because rays grazing them gather the outer
-//     ramp over a long path. Bunny (silhouette, depth within 1 finest voxel) by rampOffset and
-//     rampWidth: (-0.25, 1) 98.76 %, 25 %; (0, 1) 99.29 %, 52 %; (0.25, 1) 99.11 %, 75 %;
-//     (0.5, 1) 98.63 %, 95 %; (0.25, 0.5) 98.87 %, 93 %; (0.5, 0.5) 98.15 %, 99.5 %; torus
-//     (0.25, 1) 98.69 %. So the Coverage cases CHECK the silhouette and colour, the depth within
-//     2 finest voxels, and WARN the issue's depth.
+//   Coverage, sharpened (the default: stored ramp (1, 2), read back as a distance by
+//     glsl/gv/mesh/coverage_shading.glsl, which remakes the SDF mode's steep ramp): bunny 99.38 %,
+//     99.63 %, interior colour (lit) 1.41 / 255 (SDF 1.40).
+//   Coverage, not sharpened (sharpenCoverage false: rampOffset 0.1, rampWidth 1, composited as
+//     stored): bunny 99.29 %, 59 % (within 2 finest voxels 99.5 %), colour (lit) 7.6 / 255; torus
+//     99.22 %, 65 %. With the library's compositing no stored ramp meets both: interpolated, it is
+//     at least a voxel wide, and composited as opacity per voxel length a ray reaches 0.5 about
+//     0.91 ramp widths after the ramp starts; starting it that far out fattens silhouettes,
+//     because rays grazing them gather the outer ramp over a long path. Bunny (silhouette, depth
+//     within 1 finest voxel) by rampOffset and rampWidth: (-0.25, 1) 98.76 %, 25 %; (0, 1)
+//     99.29 %, 52 %; (0.25, 1) 99.11 %, 75 %; (0.5, 1) 98.63 %, 95 %; (0.25, 0.5) 98.87 %, 93 %;
+//     (0.5, 0.5) 98.15 %, 99.5 %; torus (0.25, 1) 98.69 %. That is why the mode sharpens by
+//     default; these cases test the default.
 #include "common/gl_fixture.hpp"
 #include "common/mesh_reference.hpp"
 #include "common/sphere_scene.hpp"
@@ -159,8 +160,6 @@ gv::Mesh colouredTorus() {
 // The issue's thresholds (the union of the silhouettes, depth per finest voxel, colour in 8-bit
 // steps).
 constexpr double kSilhouette = 0.99, kDepth = 0.99, kColour = 2.0;
-// Coverage: what the mode reaches (above), the depth within 2 finest voxels.
-constexpr double kCoverageDepthTwo = 0.95;
 
 // The bunny converged in `mode` against Embree's render of it at kSize^2: the silhouette CHECKed
 // at the issue's thresholds by checkAgainstMeshReference, the depth returned in finest voxels.
@@ -179,12 +178,10 @@ DepthInVoxels checkBunny(gv::MeshVoxelization mode, const char* name) {
     return d;
 }
 
-TEST_CASE("mesh acceptance: the converged voxel bunny agrees with Embree's render of its mesh at 256^2 (coverage)") {
+TEST_CASE("mesh acceptance: the converged voxel bunny agrees with Embree's render of its mesh at 256^2 (sharpened coverage)") {
     GV_REQUIRE_CONTEXT();
     const DepthInVoxels d = checkBunny(gv::MeshVoxelization::Coverage, "mesh_acceptance_bunny_coverage");
-    CHECK(d.agreementTwo() >= kCoverageDepthTwo);
-    WARN(d.agreement() >= kDepth);
-    WARN(d.agreementCone() >= kDepth);
+    CHECK(d.agreement() >= kDepth);
 }
 
 TEST_CASE("mesh acceptance: the converged signed-distance bunny agrees with Embree's render of its mesh at 256^2") {
@@ -216,11 +213,6 @@ TEST_CASE("mesh acceptance: a vertex-coloured torus keeps its interpolated colou
         const gvtest::MeshComparison m = gvtest::checkAgainstMeshReference(
             c.image, c.depth, reference, cam, d.finest, t, std::string("mesh_acceptance_torus_colour_") + modes[sdf ? 1 : 0]);
         CHECK(m.interiorPixels > 15000);
-        if (sdf) CHECK(d.agreement() >= kDepth);
-        else {
-            CHECK(d.agreementTwo() >= kCoverageDepthTwo);
-            WARN(d.agreement() >= kDepth);
-            WARN(d.agreementCone() >= kDepth);
-        }
+        CHECK(d.agreement() >= kDepth);
     }
 }

@@ -121,7 +121,7 @@ TEST_CASE("scene graph: moving one mesh re-produces only what its old and new bo
     const std::map<uint32_t, Resident> now = residentBricks(*graph.volume);
 
     // Nodes out of the boxes' reach keep their bricks: none of the sphere's is produced again.
-    const float reach = gv::MeshProducer::invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
+    const float reach = graph.producer->invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
     size_t untouched = 0, kept = 0, sphereKept = 0, sphereUntouched = 0;
     for (const auto& [node, r] : before) {
         if (reaches(r.box, boxes[0], reach, margin) || reaches(r.box, boxes[1], reach, margin)) continue;
@@ -175,7 +175,7 @@ TEST_CASE("scene graph: bricks are made only within the oracle's reach of some i
     Graph graph = makeGraph(0.40f);
     converge(*graph.volume, target);
     // Every resident brick's node lies within reach of some instance's box.
-    const float reach = gv::MeshProducer::invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
+    const float reach = graph.producer->invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
     const std::map<uint32_t, Resident> bricks = residentBricks(*graph.volume);
     size_t outside = 0;
     for (const auto& [node, r] : bricks)

@@ -271,6 +271,11 @@ TEST_CASE("shading: bad shading descriptions are refused with the field named") 
     bad.domainMax = bad.domainMin;
     CHECK_THROWS_WITH_AS(tf.setTransferFunction(bad), doctest::Contains("domain"), gv::Error);
     CHECK_THROWS_WITH_AS(gv::TransferFunction::preset("nope"), doctest::Contains("grey"), gv::Error);
+    // A linear level blend of channel 0's alpha is only right where a hook turns it into opacity.
+    gv::VolumeDesc linear = smallTree();
+    linear.shading.linearLevelBlend = true;
+    CHECK_THROWS_WITH_AS(gv::Volume(linear, std::make_shared<gvexample::SphereGpuProducer>()),
+                         doctest::Contains("shading.linearLevelBlend"), gv::Error);
 }
 
 TEST_CASE("producers: a GPU producer reads its parent's brick, complete, when the parent is resident") {

@@ -3,8 +3,8 @@
 // quality mode, against the same mesh ray traced by Embree (tests/common/mesh_reference.hpp).
 //
 //   gv_mesh_render [MESH] [--size N|WxH] [--mode coverage|sdf] [--depth D] [--subdivide K]
-//                  [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O]
-//                  [--normals stored|gradient] [--backend egl|egl-device|osmesa] --render-only PREFIX
+//                  [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] [--ramp-width W]
+//                  [--sharpen on|off] [--normals stored|gradient] [--backend egl|egl-device|osmesa] --render-only PREFIX
 //   gv_mesh_check  the same options, and either --compare PREFIX (reads what gv_mesh_render
 //                  wrote there) or --out PREFIX (renders, then compares, in one run)
 //   MESH: --bunny (the bundled Stanford bunny, the default), --torus (a vertex-coloured torus)
@@ -61,6 +61,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,7 +80,8 @@ struct Options {
     uint32_t maxDepth = 10;
     int subdivide = 0;
     float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
-    float rampOffset = gv::MeshProducerDesc{}.rampOffset;
+    std::optional<float> rampOffset, rampWidth;  // the stored ramp; unset: the producer's default for the mode
+    bool sharpen = true;                          // --sharpen off: Coverage composited as stored
     bool gradientNormals = false;  // --normals gradient: the coverage's gradient instead of the stored normals
     std::string backend;
     std::string renderOnly, compare, out;
@@ -88,7 +90,7 @@ struct Options {
 [[noreturn]] void usage(const std::string& why) {
     std::fprintf(stderr,
                  "%s: %s\nusage: %s [--bunny|--torus|--mesh FILE] [--size N|WxH] [--mode coverage|sdf] [--depth D] "
-                 "[--subdivide K] [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] "
+                 "[--subdivide K] [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] [--ramp-width W] [--sharpen on|off] "
                  "[--normals stored|gradient] [--backend egl|egl-device|osmesa] (--render-only PREFIX | --compare PREFIX | --out PREFIX)\n",
                  kProgram, why.c_str(), kProgram);
     std::exit(2);
@@ -127,6 +129,11 @@ Options parse(int argc, char** argv) {
         else if (flag == "--elevation") o.elevation = float(number(flag, value, -89, 89));
         else if (flag == "--distance") o.distance = float(number(flag, value, 0.1, 100));
         else if (flag == "--ramp-offset") o.rampOffset = float(number(flag, value, -4, 4));
+        else if (flag == "--ramp-width") o.rampWidth = float(number(flag, value, 0.01, 8));
+        else if (flag == "--sharpen") {
+            if (value != "on" && value != "off") usage("--sharpen takes on or off");
+            o.sharpen = value == "on";
+        }
         else if (flag == "--normals") {
             if (value != "stored" && value != "gradient") usage("--normals takes stored or gradient");
             o.gradientNormals = value == "gradient";
@@ -209,6 +216,8 @@ void render(const Options& o, const gv::Mesh& mesh, const std::string& prefix) {
     gv::MeshProducerDesc pd;
     pd.mode = o.mode;
     pd.rampOffset = o.rampOffset;
+    pd.rampWidth = o.rampWidth;
+    pd.sharpenCoverage = o.sharpen;
     auto producer = std::make_shared<gv::MeshProducer>(std::vector<gv::MeshInstance>{{bvh, glm::mat4(1.0f)}}, pd);
 
     gvexample::ExampleOptions eo;
@@ -232,10 +241,11 @@ void render(const Options& o, const gv::Mesh& mesh, const std::string& prefix) {
     gv::gl::checkGlError("renderFrame");
     const gv::ProducerTotals totals = volume.producerTotals();
     std::printf("%s: %dx%d %s depth %u: %s in %u rounds, %.0f ms (render %.0f, production %.0f); %llu bricks kept, "
-                "%llu uniform; cache %u tiles, %u bricks; %llu starved\n",
+                "%llu uniform (%llu of them empty where the oracle could have said so, %llu empty kept); cache %u tiles, %u bricks; %llu starved\n",
                 kProgram, o.width, o.height, o.mode == gv::MeshVoxelization::Coverage ? "coverage" : "sdf", o.maxDepth,
                 s.converged ? "converged" : "NOT converged", s.rounds, convergeMs, s.renderMs, s.productionMs,
-                (unsigned long long)totals.bricksData, (unsigned long long)totals.bricksUniform, s.tilesUsed, s.slotsUsed,
+                (unsigned long long)totals.bricksData, (unsigned long long)totals.bricksUniform,
+                (unsigned long long)totals.bricksFoundEmpty, (unsigned long long)totals.bricksKeptEmpty, s.tilesUsed, s.slotsUsed,
                 (unsigned long long)s.starved);
     const std::vector<gv::MeshOracleCounts> levels = producer->oracleCountsByLevel();
     for (size_t level = 0; level < levels.size(); ++level) {
