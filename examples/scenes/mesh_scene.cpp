@@ -43,8 +43,9 @@ Scene meshScene(const std::shared_ptr<gv::MeshProducer>& producer, const std::st
                         100.0 * double(c.constant) / total, 100.0 * double(c.data) / total);
         }
         const gv::ProducerTotals t = volume.producerTotals();
-        std::printf("gv-%s: %llu bricks produced (kept), %llu uniform\n", name.c_str(), (unsigned long long)t.bricksData,
-                    (unsigned long long)t.bricksUniform);
+        std::printf("gv-%s: %llu bricks produced (kept), %llu uniform (%llu empty that the oracle could have answered empty)\n",
+                    name.c_str(), (unsigned long long)t.bricksData, (unsigned long long)t.bricksUniform,
+                    (unsigned long long)t.bricksFoundEmpty);
     };
     return scene;
 }

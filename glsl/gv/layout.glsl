@@ -92,6 +92,8 @@ GV_CONST GV_ANSWER_TERMINAL_FLAG = 4u;
 GV_CONST GV_BRICK_RESULT_DATA = 0u;     // keep the slot
 GV_CONST GV_BRICK_RESULT_CONSTANT = 1u; // the brick was uniform: node made CONSTANT, slot free
 GV_CONST GV_BRICK_RESULT_KEPT_EMPTY = 2u; // empty, kept: the parent's brick is not empty near it
+GV_CONST GV_BRICK_RESULT_EMPTY = 3u;      // empty, and the parent's brick near it too: node made EMPTY,
+                                          // slot free (an answer the node oracle could have given)
 
 // ---- producer checking mode (VolumeDesc::validateProducers, glsl/gv/validate.glsl) -----------
 // Words of the validation buffer: counts, then the first inconsistent answer found.

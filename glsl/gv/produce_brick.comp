@@ -116,7 +116,7 @@ void main() {
         uint childWord = gv_nodes[node].x, dataWord = 0u;  // the node op the CPU sends for uniform CPU bricks
         gv_apply_node_op(GV_OP_MAKE_CONSTANT, value, 0u, childWord, dataWord);
         gv_nodes[node] = uvec2(childWord, dataWord);
-        gv_results[resultIndex] = GV_BRICK_RESULT_CONSTANT;
+        gv_results[resultIndex] = gv_empty_word_(value) ? GV_BRICK_RESULT_EMPTY : GV_BRICK_RESULT_CONSTANT;
     } else {
         gv_nodes[node].y = slot;
         gv_results[resultIndex] = s_uniform != 0u ? GV_BRICK_RESULT_KEPT_EMPTY : GV_BRICK_RESULT_DATA;

@@ -191,7 +191,10 @@ std::vector<NodeId> PlanExecutor::collectGpuResults() {
     const uint32_t* results = resultsBuffer_.mappedAs<const uint32_t>();
     for (const PendingGpuBrick& p : pendingGpu_)
         if (results[p.resultIndex] == GV_BRICK_RESULT_CONSTANT) uniform.push_back(p.node);
-        else if (results[p.resultIndex] == GV_BRICK_RESULT_KEPT_EMPTY) ++totals_.bricksKeptEmpty;
+        else if (results[p.resultIndex] == GV_BRICK_RESULT_EMPTY) {
+            uniform.push_back(p.node);
+            ++totals_.bricksFoundEmpty;
+        } else if (results[p.resultIndex] == GV_BRICK_RESULT_KEPT_EMPTY) ++totals_.bricksKeptEmpty;
     totals_.bricksUniform += uniform.size();
     totals_.bricksData += pendingGpu_.size() - uniform.size();
     pendingGpu_.clear();
@@ -440,6 +443,7 @@ void PlanExecutor::produceBricksCpu(const Plan& plan, double deadline, ExecuteOu
             totals_.bricksKeptEmpty += keptEmpty[i];
         } else {
             ++totals_.bricksUniform;
+            totals_.bricksFoundEmpty += r.answer == BrickAnswer::Empty;
             lateOps_.push_back({load.node.index, GV_OP_MAKE_CONSTANT, r.answer == BrickAnswer::Constant ? r.constantValue : 0u, 0u});
             out.uniformBricks.push_back(load.node);
         }

@@ -133,9 +133,18 @@ TEST_CASE("mesh producer: the oracle obeys the constant and empty rule, and coun
                               << (v.hasFirst ? ", first: " + v.first.describe(producer->name()) : std::string()));
     CHECK(v.enabled);
     CHECK(v.checked > 20);
-    // Open: 12 of 316 CONSTANT answers at level 4 meet a voxel of 0 deep inside the sphere
-    // (the CPU MeshBvh says inside, no triangle near); under investigation, so a warning for now.
     CHECK(v.inconsistent == 0);
+    // The other side of the rule: DATA answers whose brick came out empty with the parent's brick
+    // empty near it, which an exact oracle would have answered EMPTY. The reaches are tested on
+    // the box grown along each axis, so some of these remain (at its corners the box reaches
+    // sqrt(3) times as far); the count guards against a reach grown loose again.
+    const gv::ProducerTotals totals = volume.producerTotals();
+    const uint64_t filled = totals.bricksData + totals.bricksUniform;
+    MESSAGE("mesh producer: " << filled << " bricks filled, " << totals.bricksFoundEmpty
+                              << " found empty where the oracle could have answered so, " << totals.bricksKeptEmpty
+                              << " empty but kept for the parent's blend");
+    CHECK(filled > 0);
+    CHECK(double(totals.bricksFoundEmpty) <= 0.25 * double(filled));
     const std::vector<gv::MeshOracleCounts> levels = producer->oracleCountsByLevel();
     REQUIRE(levels.size() >= 4);
     uint64_t empty = 0, constant = 0, data = 0;
