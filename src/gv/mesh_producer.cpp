@@ -177,8 +177,10 @@ void MeshProducer::setUniforms(const gl::Program& program) const {
 
 float MeshProducer::emptyReachVoxels() const {
     const float rounding = 0.05f;
-    if (desc_.mode == MeshVoxelization::SignedDistance) return 2.0f + 2.0f * std::sqrt(3.0f) + rounding;
-    return 2.0f + 2.0f * std::max(*desc_.rampOffset, 0.0f) + rounding;
+    // The parent's voxels are `branching` of the node's.
+    const float n = float(branching_);
+    if (desc_.mode == MeshVoxelization::SignedDistance) return n * (1.0f + std::sqrt(3.0f)) + rounding;
+    return n * (1.0f + std::max(*desc_.rampOffset, 0.0f)) + rounding;
 }
 
 float MeshProducer::invalidationMargin() const {
@@ -198,6 +200,7 @@ TreeDesc MeshProducer::treeDesc(TreeDesc base) const {
         base.channels = {{ChannelFormat::RGBA8, "color"}, {ChannelFormat::RGBA8, "normal"}};
     }
     sdfBand_ = sdfBand(desc_, base.maxDepth, base.brickSize, base.branching);
+    branching_ = base.branching;
     return base;
 }
 

@@ -141,12 +141,12 @@ public:
     // normal (the coverage ramp lies inside it). DATA: border voxel centres lie half a voxel
     // outside the box along each axis, and the band is 2 voxels: 3 keeps every voxel the band
     // reaches. EMPTY (emptyReachVoxels) needs the node's voxels and the parent's voxels that
-    // samples inside the node read (centres within one parent voxel, 2 of the node's, of the box
+    // samples inside the node read (centres within one parent voxel, N of the node's, of the box
     // along each axis) to store nothing, the rule of docs/architecture.md "Constant and empty
-    // nodes": Coverage stores something where sd < rampOffset voxels of a level, so 2 + 2
-    // max(rampOffset, 0) (4 sharpened, 2.2 not); SignedDistance stores distances to sqrt(3) voxels
-    // outside (plus the hook's reach, added in tree units), so 2 + 2 sqrt(3). Each takes 0.05 more
-    // for rounding.
+    // nodes": Coverage stores something where sd < rampOffset voxels of a level, so N (1 +
+    // max(rampOffset, 0)) for branching N (octree: 4 sharpened, 2.2 not); SignedDistance stores
+    // distances to sqrt(3) voxels outside (plus the hook's reach, added in tree units), so
+    // N (1 + sqrt(3)). Each takes 0.05 more for rounding. Call treeDesc first (it sets N).
     static constexpr float kBandVoxels = 2.0f;
     static constexpr float kDataReachVoxels = 3.0f;
     float emptyReachVoxels() const;
@@ -174,6 +174,7 @@ private:
     mutable std::unique_ptr<Gpu> gpu_;  // made in the first setUniforms (a context is current there)
     mutable bool tableDirty_ = true;
     mutable float sdfBand_ = 0.0f;  // SignedDistance: the stored band R, set by treeDesc (its depth)
+    mutable uint32_t branching_ = 2;  // the tree's, set by treeDesc (the empty reach depends on it)
 };
 
 } // namespace gv

@@ -350,6 +350,14 @@ int compare(const gv::Mesh& mesh, const std::string& prefix) {
     std::printf("%s: finest voxel 1/%.0f to 1/%.0f tree units over the shared pixels; depth within one finest voxel "
                 "of the pixel on %.2f %% of %zu (mean signed error %.2f of those voxels, > 0 behind the mesh)\n",
                 kProgram, 1.0 / finest, 1.0 / coarsest, 100.0 * depthAgreement, shared, shared ? signedSum / double(shared) : 0.0);
+    // Outliers at the size rendered, both images over the examples' background: pixels off by more
+    // than 24 steps in a channel, edges (2 pixels around the reference's) left out.
+    const gv::Image imageShown = gvexample::onBackground(image), referenceShown = gvexample::onBackground(reference.image);
+    const gv::OutlierReport outliers = gv::countOutliers(imageShown, referenceShown);
+    const gv::ImageDiff diff = gv::compareImages(imageShown, referenceShown);
+    std::printf("%s: against the reference over the background: %zu outliers of %zu pixels away from edges (> 24/255), "
+                "max %d; mean %.2f/255, PSNR %.1f dB\n",
+                kProgram, outliers.outliers, outliers.counted, outliers.maxDeviation, diff.meanAbs, diff.psnr);
     const bool coloured = !mesh.colors.empty();
     const bool silhouetteOk = c.silhouetteAgreementUnion >= 0.99, depthOk = depthAgreement >= 0.99;
     const bool colourOk = !coloured || c.meanColourDifference <= 2.0;
