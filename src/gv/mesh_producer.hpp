@@ -6,10 +6,18 @@
 //
 // Node oracle, per node box B at voxel size v (cheapest test first):
 //   1. B grown by the reach does not meet any instance's tree-space box        -> EMPTY
-//   2. some instance has a triangle within kDataReach voxels of B               -> DATA
+//   2. some instance has a triangle within kDataReach voxels of B               -> DATA, unless
+//      the surface is beyond the box the node's voxels surely see, the centre is outside and the
+//      empty rule's voxels (the node's, the parent's near it) would all store nothing -> EMPTY
 //   3. the node's centre is inside an instance (winding number >= 1/2)           -> CONSTANT
-//   4. some instance has a triangle within kEmptyReach voxels of B               -> DATA
+//   4. some instance has a triangle within emptyReachVoxels() of B              -> DATA, unless
+//      the rule's voxels would all store nothing                                -> EMPTY
 //   5.                                                                          -> EMPTY
+// The "unless" evaluates the rule without filling the brick: a bounded nearest-point search from
+// each of its voxel centres that a surface may be near (glsl/gv/mesh/mesh_producer.glsl,
+// gv_mesh_rule_needs_data_), so no DATA answer's brick comes out empty where EMPTY was allowed
+// (ProducerTotals::bricksFoundEmpty stays 0; not for an unsharpened ramp starting within
+// sqrt(3)/2 voxel of the surface, whose voxels do not cover their brick's box).
 // kDataReach covers the voxel function's search band from the brick's border; kEmptyReach also
 // the parent's voxels that samples inside B read, the rule of docs/architecture.md "Constant
 // and empty nodes" (VolumeDesc::validateProducers checks it: tests/gl/test_mesh_producer.cpp).

@@ -103,60 +103,65 @@ TEST_CASE("mesh queries: GLSL closest, winding number, side and anyWithin equal 
     }
 }
 
-TEST_CASE("mesh producer: the oracle obeys the constant and empty rule, and counts its answers per level") {
+TEST_CASE("mesh producer: the oracle obeys the constant and empty rule, answers EMPTY wherever the brick would be, and counts its answers per level") {
     GV_REQUIRE_CONTEXT();
     gv::Mesh sphere = gv::makeSphereMesh(glm::vec3(0.5f), 0.35f, 32, glm::vec4(1, 0.5f, 0.2f, 1), glm::vec4(0.2f, 0.5f, 1, 1));
-    auto producer = gvexample::makeMeshProducer({}, &sphere);
-    gvexample::ExampleOptions options;
-    options.width = options.height = 48;
-    options.maxDepth = 5;
-    gv::VolumeDesc desc = gvexample::volumeDescFor(options);
-    desc.tree.brickPoolBytes = size_t(24) << 20;
-    desc.tree.nodePoolBytes = size_t(2) << 20;
-    gvexample::Scene scene = gvexample::meshScene(producer, "test");
-    scene.configure(desc);
-    // The checking mode fills a node's whole brick (and its parent's) in one invocation: one
-    // nearest-point search per voxel. llvmpipe ends an invocation's loops after about 65 000
-    // iterations in all (Mesa 22.3 gallivm's loop limiter: the searches then find nothing and
-    // deep voxels read as outside; at 8^3 bricks one invocation needs about 150 000). Bricks of
-    // 4^3 keep the check within it; production itself spreads a brick over 64 invocations.
-    desc.tree.brickSize = 4;
-    desc.validateProducers = true;
-    gv::Volume volume(desc, producer);
-    gv::RenderTarget target(options.width, options.height);
-    gv::RenderOptions ro;
-    ro.mode = gv::RenderMode::Quality;
-    volume.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 2.0f, 1.0f), target, ro);
-    volume.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 2.0f, 1.0f), target, ro);  // reads the checks' feedback
-    const gv::ProducerValidation v = volume.producerValidation();
-    MESSAGE("mesh producer: " << v.checked << " empty/constant answers checked, " << v.inconsistent << " inconsistent"
-                              << (v.hasFirst ? ", first: " + v.first.describe(producer->name()) : std::string()));
-    CHECK(v.enabled);
-    CHECK(v.checked > 20);
-    CHECK(v.inconsistent == 0);
-    // The other side of the rule: DATA answers whose brick came out empty with the parent's brick
-    // empty near it, which an exact oracle would have answered EMPTY. The reaches are tested on
-    // the box grown along each axis, so some of these remain (at its corners the box reaches
-    // sqrt(3) times as far); the count guards against a reach grown loose again.
-    const gv::ProducerTotals totals = volume.producerTotals();
-    const uint64_t filled = totals.bricksData + totals.bricksUniform;
-    MESSAGE("mesh producer: " << filled << " bricks filled, " << totals.bricksFoundEmpty
-                              << " found empty where the oracle could have answered so, " << totals.bricksKeptEmpty
-                              << " empty but kept for the parent's blend");
-    CHECK(filled > 0);
-    CHECK(double(totals.bricksFoundEmpty) <= 0.25 * double(filled));
-    const std::vector<gv::MeshOracleCounts> levels = producer->oracleCountsByLevel();
-    REQUIRE(levels.size() >= 4);
-    uint64_t empty = 0, constant = 0, data = 0;
-    for (const gv::MeshOracleCounts& c : levels) {
-        empty += c.empty;
-        constant += c.constant;
-        data += c.data;
+    for (gv::MeshVoxelization mode : {gv::MeshVoxelization::Coverage, gv::MeshVoxelization::SignedDistance}) {
+        CAPTURE(mode == gv::MeshVoxelization::Coverage ? "coverage" : "signed distance");
+        gvexample::MeshSceneParams params;
+        params.mode = mode;
+        auto producer = gvexample::makeMeshProducer(params, &sphere);
+        gvexample::ExampleOptions options;
+        options.width = options.height = 48;
+        options.maxDepth = 5;
+        gv::VolumeDesc desc = gvexample::volumeDescFor(options);
+        desc.tree.brickPoolBytes = size_t(24) << 20;
+        desc.tree.nodePoolBytes = size_t(2) << 20;
+        gvexample::Scene scene = gvexample::meshScene(producer, "test");
+        scene.configure(desc);
+        // The checking mode fills a node's whole brick (and its parent's) in one invocation: one
+        // nearest-point search per voxel. llvmpipe ends an invocation's loops after about 65 000
+        // iterations in all (Mesa 22.3 gallivm's loop limiter: the searches then find nothing and
+        // deep voxels read as outside; at 8^3 bricks one invocation needs about 150 000). Bricks of
+        // 4^3 keep the check within it; production itself spreads a brick over 64 invocations.
+        desc.tree.brickSize = 4;
+        desc.validateProducers = true;
+        gv::Volume volume(desc, producer);
+        gv::RenderTarget target(options.width, options.height);
+        gv::RenderOptions ro;
+        ro.mode = gv::RenderMode::Quality;
+        volume.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 2.0f, 1.0f), target, ro);
+        volume.renderFrame(gvexample::orbitCamera(30.0f, 20.0f, 2.0f, 1.0f), target, ro);  // reads the checks' feedback
+        const gv::ProducerValidation v = volume.producerValidation();
+        MESSAGE("mesh producer: " << v.checked << " empty/constant answers checked, " << v.inconsistent << " inconsistent"
+                                  << (v.hasFirst ? ", first: " + v.first.describe(producer->name()) : std::string()));
+        CHECK(v.enabled);
+        // Signed distance: the hook decides what shows, so only constant answers are checked.
+        CHECK(v.checked > (mode == gv::MeshVoxelization::Coverage ? 20u : 0u));
+        CHECK(v.inconsistent == 0);
+        // The other side of the rule: no DATA answer whose brick comes out empty with the parent's
+        // brick empty near it (an answer the oracle could have given EMPTY). Near the shell the
+        // oracle evaluates the rule's voxels itself (gv_mesh_rule_needs_data_), so there are none.
+        const gv::ProducerTotals totals = volume.producerTotals();
+        const uint64_t filled = totals.bricksData + totals.bricksUniform;
+        MESSAGE("mesh producer: " << filled << " bricks filled, " << totals.bricksFoundEmpty
+                                  << " found empty where the oracle could have answered so, " << totals.bricksKeptEmpty
+                                  << " empty but kept for the parent's blend");
+        CHECK(filled > 0);
+        CHECK(totals.bricksFoundEmpty == 0);
+        const std::vector<gv::MeshOracleCounts> levels = producer->oracleCountsByLevel();
+        REQUIRE(levels.size() >= 4);
+        uint64_t empty = 0, constant = 0, data = 0;
+        for (const gv::MeshOracleCounts& c : levels) {
+            empty += c.empty;
+            constant += c.constant;
+            data += c.data;
+        }
+        CHECK(empty > 0);
+        CHECK(constant > 0);
+        CHECK(data > 0);
+        CHECK(levels[0].data == levels[0].total());  // the root's children all touch the sphere
     }
-    CHECK(empty > 0);
-    CHECK(constant > 0);
-    CHECK(data > 0);
-    CHECK(levels[0].data == levels[0].total());  // the root's children all touch the sphere
 }
 
 namespace {

@@ -116,6 +116,78 @@ float gv_mesh_extra_reach_() {
 #endif
 }
 
+// The distance (tree units) within which an outside voxel of this size stores something in
+// channel 0 (gv_produce_voxel): coverage that packs to a non-zero alpha, at least half an 8-bit
+// step, where sd <= (rampOffset - rampWidth / 510) voxels; SDF: the reach of the stored distances.
+float gv_mesh_stored_reach_(float voxelSize) {
+#ifdef GV_MESH_SDF
+    return min(1.7321 * voxelSize + u_mesh_surface_reach, gv_mesh_band_(voxelSize));
+#else
+    return max(u_mesh_ramp_offset - u_mesh_ramp_width * (0.5 / 255.0), 0.0) * voxelSize;
+#endif
+}
+
+// The distance (tree units) from p to the nearest surface of any instance, searched no farther
+// than `bound` (beyond: GV_MESH_FAR); the voxel function's own arithmetic.
+float gv_mesh_point_distance_(vec3 p, float bound) {
+    uint count = gv_mesh_instance_count_();
+    float best = GV_MESH_FAR;
+    for (uint i = 0u; i < count; ++i) {
+        uint inst = gv_mesh_instance_(i);
+        float limit = min(bound, best);
+        if (gv_mesh_instance_box_gap_sq_(inst, p, p) <= limit * limit) {
+            float scale = gv_mesh_float_(inst + GV_MESH_INSTANCE_SCALE);
+            GvMeshClosest c = gv_mesh_closest(gv_mesh_words[inst + GV_MESH_INSTANCE_MESH], gv_mesh_to_local_(inst, p), limit / scale);
+            if (c.distance < GV_MESH_FAR) best = min(best, c.distance * scale);
+        }
+    }
+    return best;
+}
+
+// The empty rule's voxels of one brick, evaluated without filling it: the voxels of the brick of
+// (gridMin, gridSize) whose centres lie within `window` (per axis, open) of the box (lo, hi), as
+// gv_voxel_holds_ picks them (gv/empty_rule.glsl). Every surface is known to lie farther than
+// `clear` from the box (Euclidean: gv_mesh_instance_near_box_ finds every triangle that near)
+// and the box's centre to be outside every instance. The box grown by a ball of `clear` is convex
+// and crossed by no surface, so it is outside. A centre at distance `offset` from the box is
+// outside and stores something only within `reach` of a surface: `clear - offset` bounds its
+// distance from below (the triangle inequality), which skips most centres; the others take one
+// bounded search. A centre beyond the grown box is outside too when no surface is within
+// `offset - clear` of it (that ball meets the grown box); were one nearer, its side would not be
+// known, and it counts as storing. True when some voxel may store something.
+bool gv_mesh_rule_voxels_store_(vec3 gridMin, float gridSize, vec3 lo, vec3 hi, float window, float reach, float clear) {
+    float voxel = gridSize / float(GV_BRICK_SIZE);
+    bool stores = false;
+    for (uint i = 0u; i < GV_BRICK_VOXELS && !stores; ++i) {
+        uvec3 v = uvec3(i % GV_BRICK_SIDE, (i / GV_BRICK_SIDE) % GV_BRICK_SIDE, i / (GV_BRICK_SIDE * GV_BRICK_SIDE));
+        vec3 p = gridMin + (vec3(v) - float(GV_BRICK_BORDER) + 0.5) * voxel;
+        vec3 outside = max(max(lo - p, p - hi), vec3(0.0));
+        if (all(lessThan(outside, vec3(window)))) {
+            vec3 depth = min(p - lo, hi - p);
+            float offset = any(greaterThan(outside, vec3(0.0))) ? length(outside) : -min(min(depth.x, depth.y), depth.z);
+            if (clear - offset <= reach) {
+                float unknownSide = offset - clear;  // a surface this near could put the centre inside
+                float d = gv_mesh_point_distance_(p, max(reach, unknownSide));
+                stores = d <= reach || d <= unknownSide;
+            }
+        }
+    }
+    return stores;
+}
+
+// Whether the node's brick or the parent's voxels near it store something (the empty rule's
+// question, docs/architecture.md "Constant and empty nodes"), for a node whose centre is outside
+// every instance and whose box no surface comes within `clear` of.
+bool gv_mesh_rule_needs_data_(vec3 boxMin, float boxSize, float clear) {
+    float voxel = boxSize / float(GV_BRICK_SIZE);
+    vec3 lo = boxMin, hi = boxMin + boxSize;
+    if (gv_mesh_rule_voxels_store_(boxMin, boxSize, lo, hi, 1e30, gv_mesh_stored_reach_(voxel), clear)) return true;
+    float parentSize = boxSize * float(GV_BRANCHING);
+    vec3 parentMin = floor(boxMin / parentSize + 1e-3) * parentSize;  // as produce_brick.comp finds it
+    float parentVoxel = parentSize / float(GV_BRICK_SIZE);
+    return gv_mesh_rule_voxels_store_(parentMin, parentSize, lo, hi, parentVoxel, gv_mesh_stored_reach_(parentVoxel), clear);
+}
+
 uint gv_mesh_answer_(vec3 boxMin, float boxSize, uint level, out uint constantValue) {
     float voxel = boxSize / float(GV_BRICK_SIZE);
     vec3 lo = boxMin, hi = boxMin + boxSize;
@@ -128,11 +200,30 @@ uint gv_mesh_answer_(vec3 boxMin, float boxSize, uint level, out uint constantVa
     bool anyBox = false;
     for (uint i = 0u; i < count; ++i) anyBox = anyBox || gv_mesh_instance_box_gap_sq_(gv_mesh_instance_(i), lo, hi) <= emptyReach * emptyReach;
     if (!anyBox) return GV_ANSWER_EMPTY;
-    // 2. The surface within reach of the node's own voxels.
-    for (uint i = 0u; i < count; ++i)
-        if (gv_mesh_instance_near_box_(gv_mesh_instance_(i), lo, hi, dataReach)) return GV_ANSWER_DATA;
-    // 3. Far from every surface: inside or outside for the whole node (no surface crossed).
+    // The node's voxel centres (border included) lie within half a voxel of the box along each
+    // axis, a voxel apart: where they store something within `ownReach` of a surface, their balls
+    // of that radius cover the box grown by `covered` along each axis (a corner of the grid's cube
+    // is the last point covered), so a triangle meeting that box (what gv_mesh_instance_near_box_
+    // finds true) surely makes the brick store something, and when none is found no surface
+    // comes within `covered` of the box.
+    // Without such a cover (a ramp starting within sqrt(3)/2 voxel of the surface) the exact rule
+    // below is not used: the reaches alone decide, and may give data whose brick turns out empty.
+    float ownReach = gv_mesh_stored_reach_(voxel);
+    float covered = ownReach >= 0.8661 * voxel ? 0.5 * voxel + ownReach * 0.57735 : 0.0;
+    // 2. The surface within reach of the node's own voxels: data, unless the rule's voxels all
+    //    turn out to store nothing (then the brick would be found empty: answered EMPTY now).
+    bool near = false;
+    for (uint i = 0u; i < count && !near; ++i) near = gv_mesh_instance_near_box_(gv_mesh_instance_(i), lo, hi, dataReach);
     vec3 centre = boxMin + 0.5 * boxSize;
+    if (near) {
+        if (covered <= 0.0) return GV_ANSWER_DATA;
+        for (uint i = 0u; i < count; ++i)
+            if (gv_mesh_instance_near_box_(gv_mesh_instance_(i), lo, hi, covered)) return GV_ANSWER_DATA;
+        for (uint i = 0u; i < count; ++i)
+            if (gv_mesh_instance_inside_(gv_mesh_instance_(i), centre)) return GV_ANSWER_DATA;  // inside voxels store the colour
+        return gv_mesh_rule_needs_data_(boxMin, boxSize, covered) ? GV_ANSWER_DATA : GV_ANSWER_EMPTY;
+    }
+    // 3. Far from every surface: inside or outside for the whole node (no surface crossed).
     for (uint i = 0u; i < count; ++i) {
         uint inst = gv_mesh_instance_(i);
         if (gv_mesh_instance_inside_(inst, centre)) {
@@ -141,9 +232,11 @@ uint gv_mesh_answer_(vec3 boxMin, float boxSize, uint level, out uint constantVa
         }
     }
     // 4. Outside: empty only where the parent's voxels near the node see no surface either.
-    for (uint i = 0u; i < count; ++i)
-        if (gv_mesh_instance_near_box_(gv_mesh_instance_(i), lo, hi, emptyReach)) return GV_ANSWER_DATA;
-    return GV_ANSWER_EMPTY;
+    near = false;
+    for (uint i = 0u; i < count && !near; ++i) near = gv_mesh_instance_near_box_(gv_mesh_instance_(i), lo, hi, emptyReach);
+    if (!near) return GV_ANSWER_EMPTY;
+    if (covered <= 0.0) return GV_ANSWER_DATA;
+    return gv_mesh_rule_needs_data_(boxMin, boxSize, dataReach) ? GV_ANSWER_DATA : GV_ANSWER_EMPTY;
 }
 
 uint gv_produce_node(vec3 boxMin, float boxSize, uint level, out uint constantValue) {
