@@ -146,9 +146,6 @@ TEST_CASE("checking mode: every shipped producer's empty and constant answers ag
         if (entry.name == "06-volume-viewer") continue;  // real data: tests/gl/test_volume_viewer.cpp
         gvexample::ExampleOptions options;
         options.width = options.height = 64;
-        // gv::MeshSdfProducer answers constant-inside with the deepest stored depth (1.0) where its
-        // bricks hold a little less (0.995), both solid to the hook: not the rule's equality.
-        if (entry.name == "15-amplified-bunny") continue;
         gvexample::ViewerScene v = entry.make(options);
         if (entry.name == "14-simple-bunny") {
             // 4^3 bricks, as tests/gl/test_mesh_producer.cpp says why: the check fills a brick in

@@ -150,10 +150,18 @@ NodeAnswer MeshSdfProducer::classify(const NodeBox& box) const {
     const Pyramid& p = file().pyramid();
     const uint32_t level = p.levels - 1 - box.level;
     const glm::uvec3 brick(glm::floor(box.min / box.size + 0.5f));
-    switch (bandKind(p.index(level, brick), box.voxelSize, band_)) {
+    const uint64_t index = p.index(level, brick);
+    switch (bandKind(index, box.voxelSize, band_)) {
     case BandKind::Empty: return NodeAnswer::empty();
-    // The deepest stored depth: solid for every band (the hook reads depth, not this node's).
-    case BandKind::Inside: return NodeAnswer::constant(packVoxel(ChannelFormat::R16F, glm::vec4(1.0f)));
+    case BandKind::Inside: {
+        // Solid for the hook, but a constant answer stands for the node's brick word for word
+        // (docs/architecture.md, "Constant and empty nodes"): only a brick of one depth is one.
+        // Near the band's saturation the mip means differ a little (0.995 against 1.0) and stay
+        // bricks; deeper the file holds the subtree as constant already.
+        const IndexEntry& e = file().entry(index);
+        if (e.min == e.max) return NodeAnswer::constant(packVoxel(ChannelFormat::R16F, glm::vec4(e.min)));
+        break;
+    }
     case BandKind::Data: break;
     }
     return answer;
