@@ -155,6 +155,33 @@ gv::Mesh colouredTorus() {
     return m;
 }
 
+// The same torus with a base colour texture instead: texture coordinates a planar projection of
+// the position (u = 2x, v = 2y, wrapping twice across the torus), a smooth 32^2 pattern, so that
+// what is compared is the texture's bilinear lookup at the voxels' nearest points (the GPU's
+// gv_mesh_sample_texture against gv::meshSurfaceColor in Embree's reference), not detail finer
+// than the voxels.
+gv::Mesh texturedTorus() {
+    gv::Mesh m = gv::makeTorusMesh(glm::vec3(0.5f), 0.3f, 0.12f, 128, 48);
+    m.source = "textured torus";
+    m.colors.clear();
+    m.uvs.clear();
+    for (const glm::vec3& p : m.positions) m.uvs.push_back(glm::vec2(2.0f * p.x, 2.0f * p.y));
+    const int side = 32;
+    m.baseColorTexture = gv::Image(side, side);
+    const float tau = 6.2831853f;
+    for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+            const float u = (float(x) + 0.5f) / float(side), v = (float(y) + 0.5f) / float(side);
+            uint8_t* px = m.baseColorTexture.pixel(x, y);
+            px[0] = uint8_t(std::lround(255.0f * (0.5f + 0.35f * std::sin(tau * u))));
+            px[1] = uint8_t(std::lround(255.0f * (0.5f + 0.35f * std::cos(tau * v))));
+            px[2] = uint8_t(std::lround(255.0f * (0.3f + 0.2f * std::sin(tau * (u + v)))));
+            px[3] = 255;
+        }
+    m.baseColorFactor = glm::vec4(0.9f, 0.9f, 1.0f, 1.0f);
+    return m;
+}
+
 } // namespace
 
 // The issue's thresholds (the union of the silhouettes, depth per finest voxel, colour in 8-bit
@@ -215,4 +242,22 @@ TEST_CASE("mesh acceptance: a vertex-coloured torus keeps its interpolated colou
         CHECK(m.interiorPixels > 15000);
         CHECK(d.agreement() >= kDepth);
     }
+}
+
+TEST_CASE("mesh acceptance: a textured torus keeps its base colour texture within 2/255 at 256^2 (sharpened coverage)") {
+    GV_REQUIRE_CONTEXT();
+    const gv::Mesh mesh = texturedTorus();
+    const gv::Camera cam = acceptanceCamera();
+    gv::RenderOptions ro = gvtest::quality();
+    ro.ambient = 1.0f;  // unlit, as the vertex-coloured case: the colours compared are the texture's
+    const gvtest::MeshReference reference = gvtest::renderMeshReference(mesh, cam, kSize, kSize, ro);
+    const Converged c = renderConverged(mesh, gv::MeshVoxelization::Coverage, ro);
+    REQUIRE(c.stats.converged);
+    const DepthInVoxels d = depthInFinestVoxels(c, reference, cam);
+    gvtest::MeshThresholds t;
+    t.minSilhouetteUnion = kSilhouette;
+    t.maxMeanColourDifference = kColour;
+    const gvtest::MeshComparison m = gvtest::checkAgainstMeshReference(c.image, c.depth, reference, cam, d.finest, t, "mesh_acceptance_torus_texture");
+    CHECK(m.interiorPixels > 15000);
+    CHECK(d.agreement() >= kDepth);
 }
