@@ -996,9 +996,14 @@ int main(int argc, char** argv) {
                 const std::string name = meshName + " (" + std::to_string(mesh.triangles.size()) + " triangles)";
                 std::printf("  %s: subdivided in %.0f ms, BVH built in %.0f ms\n", name.c_str(), subdivideMs, bvhMs);
                 gvbench::MeshRaster raster(mesh, size.w, size.h);
-                for (const float distance : {2.6f, 24.0f}) {
+                // The near view also without the oracle's exact empty rule (MeshProducerDesc::
+                // exactEmptyRule): its searches against the bricks it saves from being filled.
+                const std::pair<float, bool> views[] = {{2.6f, true}, {2.6f, false}, {24.0f, true}};
+                for (const auto& [distance, exactRule] : views) {
                     const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, distance, aspect);
-                    auto producer = std::make_shared<gv::MeshProducer>(std::vector<gv::MeshInstance>{{bvh, glm::mat4(1.0f)}});
+                    gv::MeshProducerDesc meshDesc;
+                    meshDesc.exactEmptyRule = exactRule;
+                    auto producer = std::make_shared<gv::MeshProducer>(std::vector<gv::MeshInstance>{{bvh, glm::mat4(1.0f)}}, meshDesc);
                     gv::VolumeDesc desc = benchDesc(10, poolMb);
                     desc.tree = producer->treeDesc(desc.tree);
                     desc.shading = producer->shadingDesc();
@@ -1042,16 +1047,17 @@ int main(int argc, char** argv) {
                     }
                     const double perBrick = sampled ? double(tested) / double(sampled) : 0.0;
                     const std::string view = distance < 10.0f ? "near" : "far";
-                    report.add({section, name + ", " + view + " view",
+                    report.add({section, name + ", " + view + " view" + (exactRule ? "" : ", exact empty rule off"),
                                 {{"ms", fmt(t.ms, 3)}, {"timing", timingName(t)},
                                  {"vs rasterized", fmt(t.ms / rasterMs, 2) + "x the time (GL " + fmt(rasterMs, 3) + " ms)"},
                                  {"converge ms", fmt(c.totalMs, 1)}, {"rounds", std::to_string(c.rounds)},
                                  {"bricks filled", std::to_string(filled)}, {"kept", std::to_string(totals.bricksData)},
+                                 {"found empty", std::to_string(totals.bricksFoundEmpty)},
                                  {"voxelization", fmt(double(filled) / std::max(productionMs, 1e-3) * 1e3, 0) + " bricks/s"},
                                  {"triangles tested per brick", fmt(perBrick, 0) + " (" + fmt(perBrick / 1000.0, 1) + " per voxel, " +
                                                                     std::to_string(sampled) + " bricks sampled)"},
                                  {"converged", c.converged ? "yes" : "no"}}});
-                    if (!imagesDir.empty()) {
+                    if (!imagesDir.empty() && exactRule) {
                         const std::string stem = imagesDir + "/mesh_" + std::to_string(subdivisions) + "_" + view;
                         gv::writePng(stem + "_gigavoxels.png", gvexample::onBackground(gv::readTexture(target.color)));
                         gv::writePng(stem + "_gl.png", raster.image());

@@ -168,6 +168,7 @@ void MeshProducer::setUniforms(const gl::Program& program) const {
     glUniform1f(program.uniform("u_mesh_ramp_offset"), *desc_.rampOffset);
     glUniform1f(program.uniform("u_mesh_ramp_width"), *desc_.rampWidth);
     glUniform1f(program.uniform("u_mesh_winding_beta"), desc_.windingBeta);
+    glUniform1i(program.uniform("u_mesh_exact_rule"), desc_.exactEmptyRule ? 1 : 0);
     glUniform1f(program.uniform("u_mesh_surface_reach"), desc_.surfaceReach);
     glUniform1f(program.uniform("u_mesh_sdf_band"), sdfBand_);
     glUniform1f(program.uniform("u_mesh_band_voxels"), kBandVoxels);

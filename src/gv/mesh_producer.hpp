@@ -87,6 +87,11 @@ struct MeshProducerDesc {
     // offset + noise amplitude); the oracle keeps nodes this near the mesh as DATA.
     float surfaceReach = 0.0f;
     float windingBeta = 2.0f;  // MeshBvh::windingNumber's accuracy / speed trade
+    // Near the shell the oracle evaluates the empty rule's voxels itself (bounded nearest-point
+    // searches from the parent's voxel centres near the node), so that no data answer's brick
+    // comes out empty; false: the reaches alone decide, and such bricks are filled, then dropped
+    // (ProducerTotals::bricksFoundEmpty). docs/performance.md has the measured trade.
+    bool exactEmptyRule = true;
 };
 
 // Node oracle answers of one level, counted on the GPU as nodes are produced.

@@ -147,9 +147,11 @@ TEST_CASE("checking mode: every shipped producer's empty and constant answers ag
         gvexample::ExampleOptions options;
         options.width = options.height = 64;
         gvexample::ViewerScene v = entry.make(options);
-        if (entry.name == "14-simple-bunny") {
+        if (entry.name == "14-simple-bunny" || entry.name == "16-scene-graph") {
             // 4^3 bricks, as tests/gl/test_mesh_producer.cpp says why: the check fills a brick in
-            // one invocation, and llvmpipe's loop limit cuts an 8^3 one's nearest-point searches.
+            // one invocation, and llvmpipe's loop limit cuts an 8^3 one's nearest-point searches
+            // (the scene graph's five instances after the oracle's own searches: a search cut
+            // short gives a voxel a far triangle's side, and the check a false inside voxel).
             v.scene.configure = [configure = v.scene.configure](gv::VolumeDesc& d) {
                 configure(d);
                 d.tree.brickSize = 4;

@@ -4,7 +4,7 @@
 //
 //   gv_mesh_render [MESH] [--size N|WxH] [--mode coverage|sdf] [--depth D] [--subdivide K]
 //                  [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] [--ramp-width W]
-//                  [--sharpen on|off] [--normals stored|gradient] [--backend egl|egl-device|osmesa] --render-only PREFIX
+//                  [--sharpen on|off] [--exact-rule on|off] [--normals stored|gradient] [--backend egl|egl-device|osmesa] --render-only PREFIX
 //   gv_mesh_check  the same options, and either --compare PREFIX (reads what gv_mesh_render
 //                  wrote there) or --out PREFIX (renders, then compares, in one run)
 //   MESH: --bunny (the bundled Stanford bunny, the default), --torus (a vertex-coloured torus)
@@ -82,6 +82,7 @@ struct Options {
     float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
     std::optional<float> rampOffset, rampWidth;  // the stored ramp; unset: the producer's default for the mode
     bool sharpen = true;                          // --sharpen off: Coverage composited as stored
+    bool exactRule = true;                        // --exact-rule off: the oracle's reaches alone
     bool gradientNormals = false;  // --normals gradient: the coverage's gradient instead of the stored normals
     std::string backend;
     std::string renderOnly, compare, out;
@@ -90,7 +91,7 @@ struct Options {
 [[noreturn]] void usage(const std::string& why) {
     std::fprintf(stderr,
                  "%s: %s\nusage: %s [--bunny|--torus|--mesh FILE] [--size N|WxH] [--mode coverage|sdf] [--depth D] "
-                 "[--subdivide K] [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] [--ramp-width W] [--sharpen on|off] "
+                 "[--subdivide K] [--azimuth A] [--elevation E] [--distance R] [--ramp-offset O] [--ramp-width W] [--sharpen on|off] [--exact-rule on|off] "
                  "[--normals stored|gradient] [--backend egl|egl-device|osmesa] (--render-only PREFIX | --compare PREFIX | --out PREFIX)\n",
                  kProgram, why.c_str(), kProgram);
     std::exit(2);
@@ -130,7 +131,10 @@ Options parse(int argc, char** argv) {
         else if (flag == "--distance") o.distance = float(number(flag, value, 0.1, 100));
         else if (flag == "--ramp-offset") o.rampOffset = float(number(flag, value, -4, 4));
         else if (flag == "--ramp-width") o.rampWidth = float(number(flag, value, 0.01, 8));
-        else if (flag == "--sharpen") {
+        else if (flag == "--exact-rule") {
+            if (value != "on" && value != "off") usage("--exact-rule takes on or off");
+            o.exactRule = value == "on";
+        } else if (flag == "--sharpen") {
             if (value != "on" && value != "off") usage("--sharpen takes on or off");
             o.sharpen = value == "on";
         }
@@ -218,6 +222,7 @@ void render(const Options& o, const gv::Mesh& mesh, const std::string& prefix) {
     pd.rampOffset = o.rampOffset;
     pd.rampWidth = o.rampWidth;
     pd.sharpenCoverage = o.sharpen;
+    pd.exactEmptyRule = o.exactRule;
     auto producer = std::make_shared<gv::MeshProducer>(std::vector<gv::MeshInstance>{{bvh, glm::mat4(1.0f)}}, pd);
 
     gvexample::ExampleOptions eo;

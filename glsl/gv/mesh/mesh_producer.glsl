@@ -9,6 +9,7 @@ layout(std430, binding = GV_BINDING_MESH) buffer GvMeshScene { uint gv_mesh_word
 uniform float u_mesh_ramp_offset;    // coverage = clamp((rampOffset - sd / voxel) / rampWidth, 0, 1)
 uniform float u_mesh_ramp_width;     // (SDF: the hook's, which makes the coverage)
 uniform float u_mesh_winding_beta;
+uniform int u_mesh_exact_rule;       // MeshProducerDesc::exactEmptyRule
 uniform float u_mesh_surface_reach;  // SDF: tree distance the render hook may move the surface
 uniform float u_mesh_sdf_band;       // SDF: R, the hook decodes d = stored + R (gv_produce_voxel)
 
@@ -181,11 +182,20 @@ bool gv_mesh_rule_voxels_store_(vec3 gridMin, float gridSize, vec3 lo, vec3 hi, 
 bool gv_mesh_rule_needs_data_(vec3 boxMin, float boxSize, float clear) {
     float voxel = boxSize / float(GV_BRICK_SIZE);
     vec3 lo = boxMin, hi = boxMin + boxSize;
-    if (gv_mesh_rule_voxels_store_(boxMin, boxSize, lo, hi, 1e30, gv_mesh_stored_reach_(voxel), clear)) return true;
+    float ownReach = gv_mesh_stored_reach_(voxel);
     float parentSize = boxSize * float(GV_BRANCHING);
     vec3 parentMin = floor(boxMin / parentSize + 1e-3) * parentSize;  // as produce_brick.comp finds it
     float parentVoxel = parentSize / float(GV_BRICK_SIZE);
-    return gv_mesh_rule_voxels_store_(parentMin, parentSize, lo, hi, parentVoxel, gv_mesh_stored_reach_(parentVoxel), clear);
+    float parentReach = gv_mesh_stored_reach_(parentVoxel);
+    // The parent's centres first: fewer, and each sees farther.
+    if (gv_mesh_rule_voxels_store_(parentMin, parentSize, lo, hi, parentVoxel, parentReach, clear)) return true;
+    // In an octree of even bricks the node's box lies on the parent's voxel boundaries: each of its
+    // centres is sqrt(3)/2 voxel from a parent centre the rule reads, so a surface within
+    // ownReach of it is within ownReach + 0.87 voxel of that one, which stores something when
+    // that is within parentReach (sharpened coverage: 1.86 against 1.99 voxels). None of those
+    // did: neither does the node's brick, whose 1000 centres need no search.
+    bool ownFollowsParent = GV_BRANCHING == 2u && (GV_BRICK_SIZE % 2u) == 0u && ownReach + 0.8661 * voxel <= parentReach;
+    return !ownFollowsParent && gv_mesh_rule_voxels_store_(boxMin, boxSize, lo, hi, 1e30, ownReach, clear);
 }
 
 uint gv_mesh_answer_(vec3 boxMin, float boxSize, uint level, out uint constantValue) {
@@ -209,7 +219,7 @@ uint gv_mesh_answer_(vec3 boxMin, float boxSize, uint level, out uint constantVa
     // Without such a cover (a ramp starting within sqrt(3)/2 voxel of the surface) the exact rule
     // below is not used: the reaches alone decide, and may give data whose brick turns out empty.
     float ownReach = gv_mesh_stored_reach_(voxel);
-    float covered = ownReach >= 0.8661 * voxel ? 0.5 * voxel + ownReach * 0.57735 : 0.0;
+    float covered = u_mesh_exact_rule != 0 && ownReach >= 0.8661 * voxel ? 0.5 * voxel + ownReach * 0.57735 : 0.0;
     // 2. The surface within reach of the node's own voxels: data, unless the rule's voxels all
     //    turn out to store nothing (then the brick would be found empty: answered EMPTY now).
     bool near = false;
