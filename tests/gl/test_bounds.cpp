@@ -92,6 +92,7 @@ gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, const gv
             if (shading.hookStops) defines.emplace_back("GV_CUSTOM_STOP", "1");
             if (shading.hookAperture) defines.emplace_back("GV_CUSTOM_APERTURE", "1");
             if (shading.hookMarchesBricks) defines.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
+            if (shading.linearLevelBlend) defines.emplace_back("GV_LINEAR_LEVEL_BLEND", "1");
         }
         if (gv::modelStretches(camera.model)) defines.emplace_back("GV_STRETCHED_MODEL", "1");
         // And the render variants the scene's options select (Volume::render).

@@ -70,6 +70,7 @@ struct Converged {
     gv::TreeDesc tree;
     double wallMs = 0.0;
     uint64_t bricksKept = 0;
+    uint64_t bricksFoundEmpty = 0;  // filled for a node the oracle could have answered empty
 };
 
 Converged renderConverged(const gv::Mesh& mesh, gv::MeshVoxelization mode, const gv::RenderOptions& ro) {
@@ -92,6 +93,7 @@ Converged renderConverged(const gv::Mesh& mesh, gv::MeshVoxelization mode, const
     c.wallMs = watch.wallMs();
     c.depth = gvexample::readDepth(target.depth);
     c.bricksKept = volume.producerTotals().bricksData;
+    c.bricksFoundEmpty = volume.producerTotals().bricksFoundEmpty;
     const std::string modeName = mode == gv::MeshVoxelization::Coverage ? "coverage" : "signed distance";
     const std::string converged = c.stats.converged ? "converged" : "NOT converged";
     MESSAGE(mesh.source << " (" << mesh.triangles.size() << " triangles, " << modeName << "): " << converged << " in " << c.stats.rounds << " rounds, "
@@ -195,6 +197,7 @@ DepthInVoxels checkBunny(gv::MeshVoxelization mode, const char* name) {
     const gv::Camera cam = acceptanceCamera();
     const Converged c = renderConverged(mesh, mode, gvtest::quality());
     REQUIRE(c.stats.converged);
+    CHECK(c.bricksFoundEmpty == 0);  // the oracle's exact empty rule: no brick filled only to be dropped
     const gvtest::MeshReference reference = gvtest::renderMeshReference(mesh, cam, kSize, kSize);
     const DepthInVoxels d = depthInFinestVoxels(c, reference, cam);
     gvtest::MeshThresholds t;
@@ -217,47 +220,34 @@ TEST_CASE("mesh acceptance: the converged signed-distance bunny agrees with Embr
     CHECK(d.agreement() >= kDepth);
 }
 
-TEST_CASE("mesh acceptance: a vertex-coloured torus keeps its interpolated colours within 2/255 at 256^2 in both modes") {
-    GV_REQUIRE_CONTEXT();
-    const gv::Mesh mesh = colouredTorus();
+// A coloured mesh converged in `mode` against Embree's render of it, both unlit (ambient 1:
+// colour = the surface colour, whatever the normal), so that the colours compared are the
+// surface's alone (the stored normals' effect on shading is the bunny's case above): silhouette,
+// interior colour and depth at the issue's thresholds.
+void checkSurfaceColours(const gv::Mesh& mesh, gv::MeshVoxelization mode, const std::string& name) {
     const gv::Camera cam = acceptanceCamera();
-    // Unlit on both sides (ambient 1: colour = the surface colour, whatever the normal), so that
-    // the colours compared are the interpolated vertex colours alone; the stored normals' effect
-    // on shading is the bunny's case above.
     gv::RenderOptions ro = gvtest::quality();
     ro.ambient = 1.0f;
     const gvtest::MeshReference reference = gvtest::renderMeshReference(mesh, cam, kSize, kSize, ro);
-    const char* modes[] = {"coverage", "sdf"};
-    for (gv::MeshVoxelization mode : {gv::MeshVoxelization::Coverage, gv::MeshVoxelization::SignedDistance}) {
-        const bool sdf = mode == gv::MeshVoxelization::SignedDistance;
-        CAPTURE(modes[sdf ? 1 : 0]);
-        const Converged c = renderConverged(mesh, mode, ro);
-        REQUIRE(c.stats.converged);
-        const DepthInVoxels d = depthInFinestVoxels(c, reference, cam);
-        gvtest::MeshThresholds t;
-        t.minSilhouetteUnion = kSilhouette;
-        t.maxMeanColourDifference = kColour;
-        const gvtest::MeshComparison m = gvtest::checkAgainstMeshReference(
-            c.image, c.depth, reference, cam, d.finest, t, std::string("mesh_acceptance_torus_colour_") + modes[sdf ? 1 : 0]);
-        CHECK(m.interiorPixels > 15000);
-        CHECK(d.agreement() >= kDepth);
-    }
-}
-
-TEST_CASE("mesh acceptance: a textured torus keeps its base colour texture within 2/255 at 256^2 (sharpened coverage)") {
-    GV_REQUIRE_CONTEXT();
-    const gv::Mesh mesh = texturedTorus();
-    const gv::Camera cam = acceptanceCamera();
-    gv::RenderOptions ro = gvtest::quality();
-    ro.ambient = 1.0f;  // unlit, as the vertex-coloured case: the colours compared are the texture's
-    const gvtest::MeshReference reference = gvtest::renderMeshReference(mesh, cam, kSize, kSize, ro);
-    const Converged c = renderConverged(mesh, gv::MeshVoxelization::Coverage, ro);
+    const Converged c = renderConverged(mesh, mode, ro);
     REQUIRE(c.stats.converged);
     const DepthInVoxels d = depthInFinestVoxels(c, reference, cam);
     gvtest::MeshThresholds t;
     t.minSilhouetteUnion = kSilhouette;
     t.maxMeanColourDifference = kColour;
-    const gvtest::MeshComparison m = gvtest::checkAgainstMeshReference(c.image, c.depth, reference, cam, d.finest, t, "mesh_acceptance_torus_texture");
+    const gvtest::MeshComparison m = gvtest::checkAgainstMeshReference(c.image, c.depth, reference, cam, d.finest, t, name);
     CHECK(m.interiorPixels > 15000);
     CHECK(d.agreement() >= kDepth);
+}
+
+TEST_CASE("mesh acceptance: a vertex-coloured torus keeps its interpolated colours within 2/255 at 256^2 in both modes") {
+    GV_REQUIRE_CONTEXT();
+    const gv::Mesh mesh = colouredTorus();
+    checkSurfaceColours(mesh, gv::MeshVoxelization::Coverage, "mesh_acceptance_torus_colour_coverage");
+    checkSurfaceColours(mesh, gv::MeshVoxelization::SignedDistance, "mesh_acceptance_torus_colour_sdf");
+}
+
+TEST_CASE("mesh acceptance: a textured torus keeps its base colour texture within 2/255 at 256^2 (sharpened coverage)") {
+    GV_REQUIRE_CONTEXT();
+    checkSurfaceColours(texturedTorus(), gv::MeshVoxelization::Coverage, "mesh_acceptance_torus_texture");
 }

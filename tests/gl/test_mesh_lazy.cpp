@@ -61,6 +61,9 @@ TEST_CASE("mesh lazy: a far view of the bunny costs the same bricks at tree dept
     CHECK(deep.stats.converged);
     CHECK(shallow.filled() > 100);
     CHECK(double(deep.filled()) <= 1.5 * double(shallow.filled()));
+    // No brick filled for a node the oracle could have answered empty (its exact empty rule).
+    CHECK(shallow.totals.bricksFoundEmpty == 0);
+    CHECK(deep.totals.bricksFoundEmpty == 0);
 }
 
 TEST_CASE("mesh lazy: the hidden back half of an opaque mesh produces no brick at the finest level") {

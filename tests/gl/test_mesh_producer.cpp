@@ -106,10 +106,11 @@ TEST_CASE("mesh queries: GLSL closest, winding number, side and anyWithin equal 
 TEST_CASE("mesh producer: the oracle obeys the constant and empty rule, answers EMPTY wherever the brick would be, and counts its answers per level") {
     GV_REQUIRE_CONTEXT();
     gv::Mesh sphere = gv::makeSphereMesh(glm::vec3(0.5f), 0.35f, 32, glm::vec4(1, 0.5f, 0.2f, 1), glm::vec4(0.2f, 0.5f, 1, 1));
-    for (gv::MeshVoxelization mode : {gv::MeshVoxelization::Coverage, gv::MeshVoxelization::SignedDistance}) {
-        CAPTURE(mode == gv::MeshVoxelization::Coverage ? "coverage" : "signed distance");
+    // Coverage mode, whose empty answers the checking mode checks (signed distance: its hook says
+    // what shows, and the acceptance bunny checks its bricks found empty).
+    {
         gvexample::MeshSceneParams params;
-        params.mode = mode;
+        params.mode = gv::MeshVoxelization::Coverage;
         auto producer = gvexample::makeMeshProducer(params, &sphere);
         gvexample::ExampleOptions options;
         options.width = options.height = 48;
@@ -136,8 +137,7 @@ TEST_CASE("mesh producer: the oracle obeys the constant and empty rule, answers 
         MESSAGE("mesh producer: " << v.checked << " empty/constant answers checked, " << v.inconsistent << " inconsistent"
                                   << (v.hasFirst ? ", first: " + v.first.describe(producer->name()) : std::string()));
         CHECK(v.enabled);
-        // Signed distance: the hook decides what shows, so only constant answers are checked.
-        CHECK(v.checked > (mode == gv::MeshVoxelization::Coverage ? 20u : 0u));
+        CHECK(v.checked > 20);
         CHECK(v.inconsistent == 0);
         // The other side of the rule: no DATA answer whose brick comes out empty with the parent's
         // brick empty near it (an answer the oracle could have given EMPTY). Near the shell the
