@@ -194,6 +194,10 @@ if(GV_BUILD_GL_TESTS)
               -DDIFF=$<TARGET_FILE:gv_image_diff> -DWORK_DIR=${GV_TEST_OUTPUT_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/examples_agree.cmake)
     set_tests_properties(examples/01-equals-02 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
+    add_test(NAME examples/01-no-display-falls-back-to-headless
+      COMMAND ${CMAKE_COMMAND} -DEXAMPLE=$<TARGET_FILE:gv-01-simple-sphere> -DDIFF=$<TARGET_FILE:gv_image_diff>
+              -DWORK_DIR=${GV_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_no_display.cmake)
+    set_tests_properties(examples/01-no-display-falls-back-to-headless PROPERTIES SKIP_REGULAR_EXPRESSION "\\[gv-skip\\]")
     # `./gv.sh example`: example 01 at its defaults (512^2), the PNG against the analytic sphere,
     # no outlier allowed (01-equals-02 renders at 128^2).
     add_test(NAME examples/01-default-image-outliers

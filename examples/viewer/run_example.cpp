@@ -31,11 +31,19 @@ std::vector<ScriptCommand> loadScriptOrExit(const ExampleOptions& o) {
     }
 }
 
-int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene) {
-    const std::vector<ScriptCommand> script = loadScriptOrExit(o);
+int runExample(const ExampleOptions& options, const std::function<Scene()>& makeScene) {
+    const std::vector<ScriptCommand> script = loadScriptOrExit(options);
     try {
-        bool headless = o.headless;
-        const std::unique_ptr<gv::gl::Context> context = createExampleContext(o, headless);
+        bool headless = options.headless;
+        const std::unique_ptr<gv::gl::Context> context = createExampleContext(options, headless);
+        // No window could open: run as --headless would, converging in quality mode (unless a
+        // mode was given) and writing NAME.png, instead of one progressive frame of the window's.
+        ExampleOptions o = options;
+        if (headless && !options.headless) {
+            o.headless = true;
+            if (!o.modeGiven) o.mode = gv::RenderMode::Quality;
+            if (o.out.empty()) o.out = o.name + ".png";
+        }
         if (!headless || !script.empty()) {
             // In a window (or replaying a script), the example is the viewer's one scene: its
             // keys, camera and panels.
@@ -87,7 +95,7 @@ int runExample(const ExampleOptions& o, const std::function<Scene()>& makeScene)
         if (!o.out.empty()) writeExamplePng(o.name, o.out, *image);
         return 0;
     } catch (const gv::Error& e) {
-        return exampleError(o.name, e);
+        return exampleError(options.name, e);
     }
 }
 
