@@ -448,6 +448,10 @@ public:
     // next endFrame (or renderFrame) throws, naming both hashes. The render hook is the library
     // renderer's own and is not included.
     gl::Defines glslDefines() const;
+    // What the library's renderer (gv/render.comp) compiles with besides a frame's options:
+    // glslDefines(), the render hook's (GV_RENDER_HOOK, GV_CUSTOM_*, GV_LINEAR_LEVEL_BLEND), the
+    // traversal and the workgroup shape. For tests and tools that build that shader themselves.
+    gl::Defines renderDefines() const;
     uint32_t definesHash() const { return definesHash_; }  // the GV_DEFINES_HASH glslDefines() gives
     const ShadingDesc& shading() const { return shading_; }
     const CacheManager& cache() const { return *cache_; }
@@ -554,7 +558,6 @@ private:
     TransferFunction transfer_;
     gl::Texture transferLut_;
     void setHookUniforms(const gl::Program& program) const;
-    gl::Defines renderDefines() const;
     gl::Fence fence_;
     GLuint timerQuery_ = 0, productionQuery_ = 0;
     bool productionQueryPending_ = false;

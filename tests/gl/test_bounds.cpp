@@ -81,19 +81,10 @@ gv::Image renderUnchecked(gv::Volume& volume, const gv::Camera& camera, const gv
                           std::unique_ptr<gv::gl::Program>& program) {
     const gv::ShadingDesc& shading = volume.shading();
     if (!program) {
+        // The library's renderer's defines (the hook's among them), less the checks.
         gv::gl::Defines defines;
-        for (const auto& d : volume.glslDefines())
+        for (const auto& d : volume.renderDefines())
             if (d.first != "GV_CHECK_BOUNDS" && d.first != "GV_BRICK_COUNT") defines.push_back(d);
-        // As the library's renderer compiles a hook (Volume::renderDefines; no scene here sets
-        // VolumeDesc::traversal or renders with clip planes).
-        if (!shading.hookGlsl.empty()) {
-            defines.emplace_back("GV_RENDER_HOOK", "1");
-            if (shading.hookShades) defines.emplace_back("GV_CUSTOM_SHADE", "1");
-            if (shading.hookStops) defines.emplace_back("GV_CUSTOM_STOP", "1");
-            if (shading.hookAperture) defines.emplace_back("GV_CUSTOM_APERTURE", "1");
-            if (shading.hookMarchesBricks) defines.emplace_back("GV_CUSTOM_BRICK_MARCH", "1");
-            if (shading.linearLevelBlend) defines.emplace_back("GV_LINEAR_LEVEL_BLEND", "1");
-        }
         if (gv::modelStretches(camera.model)) defines.emplace_back("GV_STRETCHED_MODEL", "1");
         // And the render variants the scene's options select (Volume::render).
         if (ro.lensRadius > 0.0f) defines.emplace_back("GV_LENS", "1");
