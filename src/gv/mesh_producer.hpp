@@ -18,8 +18,8 @@
 // gv_mesh_rule_needs_data_), so no DATA answer's brick comes out empty where EMPTY was allowed
 // (ProducerTotals::bricksFoundEmpty stays 0; not for an unsharpened ramp starting within
 // sqrt(3)/2 voxel of the surface, whose voxels do not cover their brick's box).
-// kDataReach covers the voxel function's search band from the brick's border; kEmptyReach also
-// the parent's voxels that samples inside B read, the rule of docs/architecture.md "Constant
+// kDataReachVoxels covers the voxel function's search band from the brick's border;
+// emptyReachVoxels() also the parent's voxels that samples inside B read, the rule of docs/architecture.md "Constant
 // and empty nodes" (VolumeDesc::validateProducers checks it: tests/gl/test_mesh_producer.cpp).
 // Voxels: the union of the instances' signed distances, each from one nearest-point search,
 // signed by the pseudonormal of the feature the nearest point lies on (gv::MeshBvh: a winding
