@@ -1306,7 +1306,8 @@ int main(int argc, char** argv) {
 
         // Traversal (VolumeDesc::traversal): every descent from the root, against descents that
         // restart from the left node's parent while the ray is still inside it (a short stack of
-        // depth one). Same views as the workgroup shapes; both must give the same image.
+        // depth one), and from the deepest ancestor on the ray's stack of the last path. Same
+        // views as the workgroup shapes; all must give the same image.
         if (runs("traversal")) {
             std::printf("\n[traversal]\n");
             const int sw = software ? 256 : 1920, sh = software ? 256 : 1080, hw = software ? 256 : 1024;
@@ -1326,12 +1327,18 @@ int main(int argc, char** argv) {
             const auto scene = [&](const std::string& name, auto makeProducer, uint32_t depth, int w, int h) {
                 const Run restart = measure(gv::Traversal::Restart, makeProducer(), depth, w, h);
                 const Run parent = measure(gv::Traversal::ParentRestart, makeProducer(), depth, w, h);
+                const Run stack = measure(gv::Traversal::AncestorStack, makeProducer(), depth, w, h);
                 const gv::ImageDiff diff = gv::compareImages(parent.image, restart.image);
+                const gv::ImageDiff stackDiff = gv::compareImages(stack.image, restart.image);
                 report.add({"traversal", name + " " + std::to_string(w) + "x" + std::to_string(h),
                             {{"restart ms", fmt(restart.time.ms, 3)}, {"parent restart ms", fmt(parent.time.ms, 3)},
+                             {"ancestor stack ms", fmt(stack.time.ms, 3)},
                              {"parent restart vs restart", fmt(parent.time.ms / restart.time.ms, 2) + "x the time"},
-                             {"node visits/ray", fmt(restart.nodeVisits, 1) + " vs " + fmt(parent.nodeVisits, 1)},
-                             {"image max diff", std::to_string(diff.maxAbs)}, {"timing", timingName(restart.time)}}});
+                             {"ancestor stack vs restart", fmt(stack.time.ms / restart.time.ms, 2) + "x the time"},
+                             {"node visits/ray", fmt(restart.nodeVisits, 1) + " / " + fmt(parent.nodeVisits, 1) + " / " +
+                                                     fmt(stack.nodeVisits, 1)},
+                             {"image max diff", std::to_string(diff.maxAbs) + " / " + std::to_string(stackDiff.maxAbs)},
+                             {"timing", timingName(restart.time)}}});
             };
             scene("sphere", [] { return std::make_shared<gvexample::SphereGpuProducer>(); }, 10, sw, sh);
             scene("hypertexture", [] {

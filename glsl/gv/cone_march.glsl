@@ -526,13 +526,19 @@ GvMarchResult gv_cone_march(GvRay ray) {
     GvDescent resume = gv_descent_at_root();
     resume.level = 0xFFFFFFFFu;  // nothing to resume yet
 #endif
+#ifdef GV_ANCESTOR_STACK
+    // The last descent's node: its level (none yet: 0xFFFFFFFF) and integer coordinates; the
+    // nodes above it are in gv_stack_nodes_ (VolumeDesc::traversal = AncestorStack).
+    uint stackLevel = 0xFFFFFFFFu;
+    uvec3 stackCoord = uvec3(0u);
+#endif
     for (; visit < kMaxNodes && t < ray.tMax && !gv_stop(r); ++visit) {
         ask = ask || (askAhead && r.color.a < GV_ASK_AHEAD_OPACITY);
         // DESCEND: find the node at the cone's level of detail containing the current point.
         vec3 p = ray.origin + t * ray.dir;
         float lod = gv_lod_for_diameter_(gv_cone_diameter(ray, t) * gv_opacity_widening_(r));
         uint target = uint(clamp(ceil(lod), 0.0, float(gv_max_depth)));
-#ifdef GV_PARENT_RESTART
+#if defined(GV_PARENT_RESTART)
         // Restart from the last node's parent where the point is still inside it (a depth-1
         // short stack: VolumeDesc::traversal), else from the root.
         GvDescent start = gv_descent_at_root();
@@ -541,15 +547,52 @@ GvMarchResult gv_cone_march(GvRay ray) {
             start.incomplete = false;
         }
         GvDescent d = gv_descend_from(start, p, target, t, ask, resume);
+        uint startLevel = start.level;
+#elif defined(GV_ANCESTOR_STACK)
+        // Start at the deepest node of the last descent's path that still holds p (the levels
+        // where p's integer coordinates equal the last node's), or one above the target level if
+        // that is shallower: the target's parent gives the blend's brick and owes the request for
+        // it. What a descent owes above its start was read, stamped and asked for by the descent
+        // that left the stack. The stack holds node indices; their words are read again (hits).
+        uint startLevel = 0u;
+        uvec3 startCoord = uvec3(0u);
+        if (stackLevel != 0xFFFFFFFFu && target > 0u) {
+            float stackScale = gv_level_scale_(stackLevel);
+            vec3 f = floor(p * stackScale);
+            if (all(greaterThanEqual(f, vec3(0.0))) && all(lessThan(f, vec3(stackScale)))) {
+                uvec3 a = uvec3(f);
+                uvec3 b = stackCoord;
+                uint k = stackLevel;
+                while (k > 0u && any(notEqual(a, b))) {
+                    a = gv_parent_coord_(a);
+                    b = gv_parent_coord_(b);
+                    k -= 1u;
+                }
+                uint level = k < target ? k : target - 1u;
+                for (; k > level; --k) b = gv_parent_coord_(b);
+                startLevel = level;
+                startCoord = b;
+            }
+        }
+        GvDescent d = gv_descend_int_(startLevel == 0u ? GV_ROOT_NODE : gv_stack_nodes_[startLevel], startLevel,
+                                      startCoord, p, target, t, ask, true);
+        // A start below the root knows no brick above it: where a node that is not constant
+        // found no brick from the start down (data still missing), a brick above may be the
+        // one to draw: descend again from the root. (A constant node's blend reads its parent's
+        // brick, at or below the start; an inexact segment blends nothing.)
+        if (startLevel > 0u && d.slot == 0u && (d.words.x & GV_NODE_CONSTANT_BIT) == 0u) {
+            r.nodeVisits += d.level - startLevel + 1u;
+            startLevel = 0u;
+            d = gv_descend_int_(GV_ROOT_NODE, 0u, uvec3(0u), p, target, t, ask, true);
+        }
+        stackLevel = d.level;
+        stackCoord = uvec3(d.boxMin * gv_level_scale_(d.level) + 0.5);
 #else
         GvDescent d = gv_descend(p, target, t, ask);
+        const uint startLevel = 0u;
 #endif
         r.visits += 1u;
-#ifdef GV_PARENT_RESTART
-        r.nodeVisits += d.level - start.level + 1u;
-#else
-        r.nodeVisits += d.level + 1u;
-#endif
+        r.nodeVisits += d.level - startLevel + 1u;
         if (d.incomplete) {
             r.incomplete = true;
             ask = false;

@@ -182,11 +182,110 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
     return d;
 }
 
+// Internal: N^level as a float, exactly (a node of `level` has side 1 / gv_level_scale_(level)):
+// a power of two for octrees and 64-trees, a product of small integers otherwise (3^14 < 2^24).
+float gv_level_scale_(uint level) {
+    if ((GV_BRANCHING & (GV_BRANCHING - 1u)) == 0u) return ldexp(1.0, int(level) * findMSB(GV_BRANCHING));
+    float scale = 1.0;
+    for (uint l = 0u; l < level; ++l) scale *= float(GV_BRANCHING);
+    return scale;
+}
+
+// Internal: 1 / gv_level_scale_(level), the side of a node of `level`: exact for powers of two
+// (ldexp, no division whose rounding a software rasterizer may leave to a reciprocal estimate).
+float gv_level_size_(uint level) {
+    if ((GV_BRANCHING & (GV_BRANCHING - 1u)) == 0u) return ldexp(1.0, -int(level) * findMSB(GV_BRANCHING));
+    return 1.0 / gv_level_scale_(level);
+}
+
+// Internal: integer node coordinates one level up (a node's parent holds its coordinates / N).
+uvec3 gv_parent_coord_(uvec3 c) { return c / GV_BRANCHING; }
+
+#ifndef GV_STACK_LEVELS
+#define GV_STACK_LEVELS 24u  // > the deepest tree level (maxTreeDepth: 23 for 1-voxel octree bricks)
+#endif
+// The march's ancestor stack (GV_ANCESTOR_STACK): the node the last descent entered at each level.
+// Private to one invocation, as a march is; valid within one march (nodes do not change during a
+// frame), written only by gv_descend_int_ with `record`.
+uint gv_stack_nodes_[GV_STACK_LEVELS];
+
+// Internal: the descent of gv_descend in integer node coordinates, from `node` at `level` whose
+// integer coordinates (tree-space box min times N^level) are `coord`: a child's coordinates are
+// the parent's times N plus the digit of p, so a level costs a multiply, a floor and a clamp
+// (no division, no box carried along), and the boxes are made once at the end. The same nodes as
+// gv_descend_from for octrees and 64-trees (every box exact in binary); the child is clamped into
+// the parent as gv_child_of clamps it. With `record`, the node entered at each level is kept in
+// gv_stack_nodes_ (levels below `level` are left as they are: still the ancestors of p).
+// The slot bookkeeping is gv_descend_from's (deepest loaded brick on the path read, the loaded
+// one above it), read from the levels this descent reads only.
+GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targetLevel, float distance, bool ask,
+                          bool record) {
+    GvDescent d;
+    d.incomplete = false;
+    d.slot = 0u;
+    d.slotLevel = 0u;
+    d.parentSlot = 0u;
+    float scale = gv_level_scale_(level);
+    for (;;) {
+        if (record) gv_stack_nodes_[min(level, GV_STACK_LEVELS - 1u)] = node;
+        uvec2 w = gv_nodes[GV_BOUNDS_INDEX_(GV_BOUNDS_KIND_NODE, node, GV_NODE_COUNT_)];
+        bool hasData = (w.x & GV_NODE_HAS_DATA_BIT) != 0u;
+#ifdef GV_CHECK_BOUNDS
+        if (hasData && w.y != GV_NULL_SLOT && !gv_in_bounds_(GV_BOUNDS_KIND_BRICK_SLOT, w.y, GV_BRICK_COUNT)) hasData = false;
+#endif
+        if (hasData && w.y != GV_NULL_SLOT) {
+            d.parentSlot = d.slot != 0u && d.slotLevel + 1u == level ? d.slot : 0u;
+            d.slot = w.y;
+            d.slotLevel = level;
+        } else if (hasData && level + 1u == targetLevel) {
+            d.incomplete = true;
+            if (ask) gv_request(node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
+        }
+        if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) break;
+        if (level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
+        uint child = w.x & GV_NODE_CHILD_MASK;
+        GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHILD_TILE, child, GV_TILE_COUNT, break)  // out of range: a leaf here
+        if (child == GV_NULL_TILE) {
+            d.incomplete = true;
+            if (ask) gv_request(node, GV_REQUEST_KIND_SUBDIVIDE, distance);
+            break;
+        }
+        scale *= float(GV_BRANCHING);
+        ivec3 first = ivec3(coord * GV_BRANCHING);
+        ivec3 q = clamp(ivec3(floor(p * scale)), first, first + ivec3(int(GV_BRANCHING) - 1));
+        uvec3 digit = uvec3(q - first);
+        coord = uvec3(q);
+        node = child * GV_NODES_PER_TILE + digit.x + GV_BRANCHING * (digit.y + GV_BRANCHING * digit.z);
+        level += 1u;
+    }
+    d.node = node;
+    d.level = level;
+    d.boxSize = gv_level_size_(level);
+    d.boxMin = vec3(coord) * d.boxSize;
+    // The bricks' boxes, from the node's coordinates (usually the node itself and its parent).
+    uvec3 slotCoord = coord;
+    for (uint l = level; l > d.slotLevel; --l) slotCoord = gv_parent_coord_(slotCoord);
+    d.slotSize = gv_level_size_(d.slotLevel);
+    d.slotMin = vec3(slotCoord) * d.slotSize;
+    d.parentSize = d.slotSize * float(GV_BRANCHING);
+    d.parentMin = vec3(gv_parent_coord_(slotCoord)) * d.parentSize;
+    gv_touch_descent_(d);
+    // Read again, not kept from the loop: a word kept past the loop's `break` came out as (0, 0)
+    // for some descents on llvmpipe (Mesa 22.3; see gv_descend_from), constant nodes included
+    // (then marched as data: 1.4 % more descents at 96^2). The node's line is in the cache.
+    d.words = gv_nodes[GV_BOUNDS_INDEX_(GV_BOUNDS_KIND_NODE, d.node, GV_NODE_COUNT_)];
+    if ((d.words.x & GV_NODE_CONSTANT_BIT) == 0u && (d.words.x & GV_NODE_HAS_DATA_BIT) != 0u &&
+        d.words.y == GV_NULL_SLOT) {
+        d.incomplete = true;
+        if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+    }
+    return d;
+}
+
 // Public: descends from the root towards `targetLevel` at tree-space point p (see
-// gv_descend_from; every node on the path is read).
+// gv_descend_from; every node on the path is read, in integer coordinates: gv_descend_int_).
 GvDescent gv_descend(vec3 p, uint targetLevel, float distance, bool ask) {
-    GvDescent unused;
-    return gv_descend_from(gv_descent_at_root(), p, targetLevel, distance, ask, unused);
+    return gv_descend_int_(GV_ROOT_NODE, 0u, uvec3(0u), p, targetLevel, distance, ask, false);
 }
 
 // Public: whether a later descent at p towards `targetLevel` may start from `resume` (see

@@ -104,8 +104,10 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     softwareRenderer_ = currentRendererIsSoftware();
     renderGroupWidth_ = desc.renderGroupWidth;
     renderGroupHeight_ = desc.renderGroupHeight;
-    if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart)
-        throw Error(ErrorCode::BadArgument, "VolumeDesc::traversal is not a Traversal value: use Restart or ParentRestart");
+    if (desc.traversal != Traversal::Restart && desc.traversal != Traversal::ParentRestart &&
+        desc.traversal != Traversal::AncestorStack)
+        throw Error(ErrorCode::BadArgument,
+                    "VolumeDesc::traversal is not a Traversal value: use Restart, ParentRestart or AncestorStack");
     traversal_ = desc.traversal;
     const char* validateEnv = std::getenv("GV_VALIDATE_PRODUCERS");
     validate_ = desc.validateProducers || (validateEnv && std::strcmp(validateEnv, "1") == 0);
@@ -348,6 +350,7 @@ gl::Defines Volume::renderDefines() const {
         if (shading_.linearLevelBlend) d.emplace_back("GV_LINEAR_LEVEL_BLEND", "1");
     }
     if (traversal_ == Traversal::ParentRestart) d.emplace_back("GV_PARENT_RESTART", "1");
+    if (traversal_ == Traversal::AncestorStack) d.emplace_back("GV_ANCESTOR_STACK", "1");
     d.emplace_back("GV_RENDER_GROUP_X", std::to_string(renderGroupWidth_));
     d.emplace_back("GV_RENDER_GROUP_Y", std::to_string(renderGroupHeight_));
     return d;

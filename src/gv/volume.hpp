@@ -310,7 +310,7 @@ struct FrameStats {
     uint32_t boundsFirstValue = 0;
 };
 
-enum class Traversal { Restart, ParentRestart };
+enum class Traversal { Restart, ParentRestart, AncestorStack };
 
 struct VolumeDesc {
     TreeDesc tree;
@@ -323,10 +323,13 @@ struct VolumeDesc {
     // in all. 8 x 8 measured best of the shapes in docs/performance.md ("Workgroup shape").
     uint32_t renderGroupWidth = 8, renderGroupHeight = 8;
     // How the compute renderer finds the next node after leaving one: from the root every time
-    // (Restart), or from the left node's parent while the ray is still inside it (ParentRestart,
-    // a short stack of depth one). Both find the same nodes and give the same image; the parent
-    // restart visits a third fewer nodes but measured no faster on llvmpipe, where sampling
-    // dominates (docs/performance.md, "Traversal"), so Restart stays the default.
+    // (Restart), from the left node's parent while the ray is still inside it (ParentRestart, a
+    // short stack of depth one), or from the deepest node of the last path that still holds the
+    // point (AncestorStack: each level's node index kept per ray, ESVO's stack; the common
+    // ancestor found from integer node coordinates). All three find the same nodes and give the
+    // same image. The stacks read a third and a half fewer nodes, yet measured slower than
+    // Restart on the GPU machine (1.35x and 1.28x the time, 1080p sphere, H200) and on llvmpipe
+    // (1.11x, 1.06-1.13x), so Restart stays the default (docs/performance.md, "Integer descents").
     Traversal traversal = Traversal::Restart;
     // The producer checking mode: every empty or constant answer of the node oracle is checked
     // against the producer's own brick fill at the node's level and, for empty ones, the level

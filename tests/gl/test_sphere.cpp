@@ -110,13 +110,15 @@ TEST_CASE("sphere: any renderer workgroup shape gives the same image, impossible
     }
 }
 
-TEST_CASE("sphere: descents restarted from the left node's parent visit fewer nodes for the same image, requests and bricks") {
+TEST_CASE("sphere: descents restarted from the left node's parent or from the ancestor stack visit fewer nodes for the same image, requests and bricks") {
     GV_REQUIRE_CONTEXT();
     gv::RenderTarget target(96, 96);
-    gv::Image images[2];
-    gv::FrameStats converge[2], counted[2];
-    const gv::Traversal traversals[2] = {gv::Traversal::Restart, gv::Traversal::ParentRestart};
-    for (int i = 0; i < 2; ++i) {
+    constexpr int kTraversals = 3;
+    gv::Image images[kTraversals];
+    gv::FrameStats converge[kTraversals], counted[kTraversals];
+    const gv::Traversal traversals[kTraversals] = {gv::Traversal::Restart, gv::Traversal::ParentRestart,
+                                                   gv::Traversal::AncestorStack};
+    for (int i = 0; i < kTraversals; ++i) {
         gv::VolumeDesc d = treeDesc();
         // Buffer bricks: in an atlas a brick's rounding depends on its slot, and which slot it
         // gets on which ray's request wins the race (1/255 at one pixel now and then).
@@ -130,19 +132,24 @@ TEST_CASE("sphere: descents restarted from the left node's parent visit fewer no
         renderImage(volume, target, camera(), stats, &counted[i]);
         CHECK(converge[i].converged);
     }
-    const gv::ImageDiff diff = gv::compareImages(images[1], images[0]);
-    MESSAGE("restart: " << counted[0].descentsPerRay << " descents, " << counted[0].nodeVisitsPerRay
-                        << " node visits per ray; parent restart: " << counted[1].descentsPerRay << " descents, "
-                        << counted[1].nodeVisitsPerRay << " node visits; images: max " << diff.maxAbs << ", "
-                        << diff.differingPixels << " pixels differ; " << converge[0].requests << " / "
-                        << converge[1].requests << " requests, " << converge[0].bricksProduced << " / "
-                        << converge[1].bricksProduced << " bricks");
-    // The same nodes are found, so everything downstream is identical, not merely close.
-    CHECK(diff.maxAbs == 0);
-    CHECK(converge[1].requests == converge[0].requests);
-    CHECK(converge[1].bricksProduced == converge[0].bricksProduced);
-    CHECK(counted[1].descentsPerRay == counted[0].descentsPerRay);
-    CHECK(counted[1].nodeVisitsPerRay < 0.75 * counted[0].nodeVisitsPerRay);
+    for (int i = 1; i < kTraversals; ++i) {
+        const gv::ImageDiff diff = gv::compareImages(images[i], images[0]);
+        MESSAGE("restart: " << counted[0].descentsPerRay << " descents, " << counted[0].nodeVisitsPerRay
+                            << " node visits per ray; traversal " << i << ": " << counted[i].descentsPerRay
+                            << " descents, " << counted[i].nodeVisitsPerRay << " node visits; images: max "
+                            << diff.maxAbs << ", " << diff.differingPixels << " pixels differ; " << converge[0].requests
+                            << " / " << converge[i].requests << " requests, " << converge[0].bricksProduced << " / "
+                            << converge[i].bricksProduced << " bricks");
+        // The same nodes are found, so everything downstream is identical, not merely close.
+        CHECK(diff.maxAbs == 0);
+        CHECK(converge[i].requests == converge[0].requests);
+        CHECK(converge[i].bricksProduced == converge[0].bricksProduced);
+        CHECK(counted[i].descentsPerRay == counted[0].descentsPerRay);
+        CHECK(counted[i].nodeVisitsPerRay < 0.75 * counted[0].nodeVisitsPerRay);
+    }
+    // The stack starts most descents a level or two above the node they end at.
+    CHECK(counted[2].nodeVisitsPerRay < counted[1].nodeVisitsPerRay);
+    CHECK(counted[2].nodeVisitsPerRay < 0.65 * counted[0].nodeVisitsPerRay);
 
     gv::VolumeDesc bad = treeDesc();
     bad.traversal = static_cast<gv::Traversal>(7);
