@@ -146,6 +146,51 @@ vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
 #endif
 }
 
+// A ray's line through one brick (gv_brick_line): brick coordinates and atlas texture
+// coordinates as affine functions of the ray parameter, made once per brick segment, so a
+// sample's fetch costs a multiply-add, a clamp and a multiply-add instead of a division and the
+// slot's atlas position per fetch. The brick coordinates are those of gv_brick_coord up to
+// rounding (the camera's offset folded in: within 1e-4 voxel while the level follows the
+// pixel footprint). Atlas storage without GV_CHECK_BOUNDS only: elsewhere the line keeps slot,
+// box and ray and gv_brick_line_sample falls back to gv_sample_brick.
+struct GvBrickLine {
+    vec3 uBase;         // brick coordinates at t = 0
+    vec3 uDir;          // their change per unit t
+    vec3 atlasOffset;   // texture coordinates of brick coordinate 0 (the slot's atlas corner + 0.5 texel)
+    uint slot;
+};
+
+// Public: the line of the ray (origin o, unit direction dir) through brick `slot` of node box
+// (boxMin, boxSize).
+GvBrickLine gv_brick_line(vec3 o, vec3 dir, uint slot, vec3 boxMin, float boxSize) {
+    GvBrickLine l;
+    float k = float(GV_BRICK_SIZE) / boxSize;
+    l.uBase = (o - boxMin) * k + (float(GV_BRICK_BORDER) - 0.5);
+    l.uDir = dir * k;
+    l.slot = slot;
+#if defined(GV_BRICK_ATLAS) && !defined(GV_CHECK_BOUNDS)
+    l.atlasOffset = (vec3(gv_atlas_origin_(slot)) + 0.5) * gv_atlas_inv_size_;
+#else
+    l.atlasOffset = vec3(0.0);
+#endif
+    return l;
+}
+
+// Public: brick coordinates of the line at t.
+vec3 gv_brick_line_coord(GvBrickLine l, float t) { return l.uBase + t * l.uDir; }
+
+// Public: channel `channel` of the line's brick at brick coordinates u (gv_brick_line_coord),
+// as gv_sample_brick(channel, l.slot, u) reads it.
+vec4 gv_brick_line_sample(uint channel, GvBrickLine l, vec3 u) {
+#if defined(GV_BRICK_ATLAS) && !defined(GV_CHECK_BOUNDS)
+    vec3 c = clamp(u, vec3(0.0), vec3(float(GV_BRICK_SIDE - 1u)));
+    vec4 t = textureLod(gv_atlas[channel], c * gv_atlas_inv_size_ + l.atlasOffset, 0.0);
+    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+#else
+    return gv_sample_brick(channel, l.slot, u);
+#endif
+}
+
 // Public: the value a CONSTANT node stands for, decoded like a voxel of channel 0.
 vec4 gv_constant_value(uint dataWord) {
     return gv_unpack_voxel(GV_CHANNEL0_FORMAT, dataWord, 0u);

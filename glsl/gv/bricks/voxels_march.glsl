@@ -8,29 +8,38 @@
     // same vec4(0), the same steps, the same image.
     uvec2 fineBits = gv_occupancy_bits_(b.slot);
     uvec2 coarseBits = b.fineWeight < 1.0 ? gv_occupancy_bits_(b.parentSlot) : uvec2(0u);
-#define GV_SAMPLE_IF_OCCUPIED_(bits, slot, u) (gv_occupied_(bits, u) ? gv_sample_brick(0u, slot, u) : vec4(0.0))
-#else
-#define GV_SAMPLE_IF_OCCUPIED_(bits, slot, u) gv_sample_brick(0u, slot, u)
 #endif
+    // The ray's lines through the brick and its blend partner: a fetch is a multiply-add away.
+    GvBrickLine fineLine = gv_brick_line(ray.origin, ray.dir, b.slot, b.boxMin, b.boxSize);
+    GvBrickLine coarseLine = gv_brick_line(ray.origin, ray.dir, b.parentSlot, b.parentMin, b.parentSize);
     while (t < b.tExit && !gv_stop(r)) {
-        vec3 p = ray.origin + t * ray.dir;
         float diameter = gv_cone_diameter(ray, t) * gv_opacity_widening_(r);
         float dt = max(voxelSize, diameter) * gv_step_factor;
-        vec3 u = gv_brick_coord(p, b.boxMin, b.boxSize);
-        vec4 premul = GV_SAMPLE_IF_OCCUPIED_(fineBits, b.slot, u);
+        vec3 u = gv_brick_line_coord(fineLine, t);
+#ifdef GV_MARCH_OCCUPANCY_
+        vec4 premul = gv_occupied_(fineBits, u) ? gv_brick_line_sample(0u, fineLine, u) : vec4(0.0);
+#else
+        vec4 premul = gv_brick_line_sample(0u, fineLine, u);
+#endif
         vec3 uCoarse = vec3(0.0);
         if (b.fineWeight < 1.0) {
-            uCoarse = gv_brick_coord(p, b.parentMin, b.parentSize);
-            premul = mix(gv_coarse_per_fine_(GV_SAMPLE_IF_OCCUPIED_(coarseBits, b.parentSlot, uCoarse)), premul, b.fineWeight);
+            uCoarse = gv_brick_line_coord(coarseLine, t);
+#ifdef GV_MARCH_OCCUPANCY_
+            vec4 coarse = gv_occupied_(coarseBits, uCoarse) ? gv_brick_line_sample(0u, coarseLine, uCoarse) : vec4(0.0);
+#else
+            vec4 coarse = gv_brick_line_sample(0u, coarseLine, uCoarse);
+#endif
+            premul = mix(gv_coarse_per_fine_(coarse), premul, b.fineWeight);
         }
         r.steps += 1u;
         if (premul.a > 1e-4) {
+            vec3 p = ray.origin + t * ray.dir;
             // Only samples that contribute pay for the other channels.
             vec3 normal = vec3(0.0);
             if (GV_NORMALS == GV_NORMALS_STORED) {
-                normal = gv_sample_brick(1u, b.slot, u).xyz * 2.0 - 1.0;
+                normal = gv_brick_line_sample(1u, fineLine, u).xyz * 2.0 - 1.0;
                 if (b.fineWeight < 1.0)
-                    normal = mix(gv_sample_brick(1u, b.parentSlot, uCoarse).xyz * 2.0 - 1.0, normal, b.fineWeight);
+                    normal = mix(gv_brick_line_sample(1u, coarseLine, uCoarse).xyz * 2.0 - 1.0, normal, b.fineWeight);
             } else if (GV_NORMALS == GV_NORMALS_GRADIENT) {
                 // Not stored: the seed's trade-off of memory and production time for
                 // render time (six more taps for samples that contribute only).
@@ -46,4 +55,3 @@
         t += dt;
         if (diameter > voxelSize * float(GV_BRANCHING)) break;  // re-descend to a coarser level
     }
-#undef GV_SAMPLE_IF_OCCUPIED_
