@@ -623,6 +623,21 @@ int main(int argc, char** argv) {
                                                       ", " + fmt(d.psnr, 1) + " dB"}}});
             }
 
+            // The tree read no finer than the dense baseline's resolution (RenderOptions::maxDepth:
+            // B * 2^depth = denseRes): the same detail as the dense march, where the converged
+            // row above reads the finer levels the pixel footprint asks for.
+            {
+                uint32_t sameDepth = 0;
+                while ((8u << sameDepth) < uint32_t(denseRes)) ++sameDepth;
+                gv::RenderOptions same;
+                same.maxDepth = sameDepth;
+                const Timing st = timeConverged(volume, target, cam, frames, nullptr, same);
+                report.add({"sphere " + std::string(size.name),
+                            "gigavoxels converged, maxDepth " + std::to_string(sameDepth) + " (" + std::to_string(denseRes) +
+                                "^3, the dense baseline's detail)",
+                            {{"ms", fmt(st.ms, 3)}, {"timing", timingName(st)}, {"vs footprint levels", fmt(st.ms / sparse.ms, 2) + "x the time"}}});
+            }
+
             // Depth of field (RenderOptions::lensRadius, focusDistance), the view of example
             // 11-depth-of-field: a fresh volume converged through the lens, then its frames. The
             // seed's claim: the blur reads coarser levels, so fewer bricks and less time.
