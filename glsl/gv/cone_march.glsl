@@ -290,6 +290,19 @@ vec3 gv_gradient_normal(uint slot, vec3 u) {
     return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
 }
 
+// Public: gv_gradient_normal along a brick line (gv_brick_line): the six taps at the line's
+// brick, each fetch a multiply-add away (what the voxel march uses).
+vec3 gv_gradient_normal_line(GvBrickLine l, vec3 u) {
+    const vec3 e = vec3(1.0, 0.0, 0.0);
+    bool rgba = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8;
+#define GV_SCALAR_AT_(o) (rgba ? gv_brick_line_sample(0u, l, u + (o)).a : gv_brick_line_sample(0u, l, u + (o)).r)
+    vec3 g = vec3(GV_SCALAR_AT_(e.xyz) - GV_SCALAR_AT_(-e.xyz), GV_SCALAR_AT_(e.yxz) - GV_SCALAR_AT_(-e.yxz),
+                  GV_SCALAR_AT_(e.zyx) - GV_SCALAR_AT_(-e.zyx));
+#undef GV_SCALAR_AT_
+    float len = length(g);
+    return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
+}
+
 #ifdef GV_CUSTOM_STOP
 bool gv_stop(GvMarchResult r);  // the user's, defined before or after this file
 #else

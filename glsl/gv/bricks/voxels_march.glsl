@@ -43,7 +43,7 @@
             } else if (GV_NORMALS == GV_NORMALS_GRADIENT) {
                 // Not stored: the seed's trade-off of memory and production time for
                 // render time (six more taps for samples that contribute only).
-                normal = gv_gradient_normal(b.slot, u);
+                normal = gv_gradient_normal_line(fineLine, u);
             }
             if (dot(normal, normal) > 1e-12) lastNormal = normal;
             gv_lay_sample_(r, ray, premul, normal, p, t, b.level, voxelSize, b.slot, u, min(dt, b.tExit - t));
