@@ -278,20 +278,8 @@ vec4 gv_shade(GvSample s) { return gv_shade_default(s); }
 #endif
 
 // Public: unit normal from central differences of channel 0's scalar around brick coordinates u
-// (one voxel each way; the brick border keeps the taps inside the brick).
-vec3 gv_gradient_normal(uint slot, vec3 u) {
-    const vec3 e = vec3(1.0, 0.0, 0.0);
-    bool rgba = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8;
-#define GV_SCALAR_AT_(o) (rgba ? gv_sample_brick(0u, slot, u + (o)).a : gv_sample_brick(0u, slot, u + (o)).r)
-    vec3 g = vec3(GV_SCALAR_AT_(e.xyz) - GV_SCALAR_AT_(-e.xyz), GV_SCALAR_AT_(e.yxz) - GV_SCALAR_AT_(-e.yxz),
-                  GV_SCALAR_AT_(e.zyx) - GV_SCALAR_AT_(-e.zyx));
-#undef GV_SCALAR_AT_
-    float len = length(g);
-    return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
-}
-
-// Public: gv_gradient_normal along a brick line (gv_brick_line): the six taps at the line's
-// brick, each fetch a multiply-add away (what the voxel march uses).
+// of line l's brick (gv_brick_line; one voxel each way, the brick border keeps the taps inside
+// the brick): six taps, each a multiply-add away (what the voxel march uses).
 vec3 gv_gradient_normal_line(GvBrickLine l, vec3 u) {
     const vec3 e = vec3(1.0, 0.0, 0.0);
     bool rgba = GV_CHANNEL0_FORMAT == GV_FORMAT_RGBA8;
@@ -301,6 +289,11 @@ vec3 gv_gradient_normal_line(GvBrickLine l, vec3 u) {
 #undef GV_SCALAR_AT_
     float len = length(g);
     return len > 1e-6 ? (GV_GRADIENT_SIGN / len) * g : vec3(0.0);
+}
+
+// Public: the same around brick coordinates u of brick `slot`.
+vec3 gv_gradient_normal(uint slot, vec3 u) {
+    return gv_gradient_normal_line(gv_brick_line(vec3(0.0), vec3(0.0), slot, vec3(0.0), 1.0), u);
 }
 
 #ifdef GV_CUSTOM_STOP
