@@ -1229,6 +1229,13 @@ int main(int argc, char** argv) {
                 gv::Volume fly(mandelbulbDesc(14), producer);
                 gv::RenderOptions flyOptions;
                 if (budgeted) flyOptions.mode = gv::RenderMode::TimeBudget;
+                // The path's first frame rendered once and the cache emptied again, as in
+                // measureConverged: a fresh volume makes its programs on its first frame, whose
+                // render pass then took 62-64 ms on an H200 (the time-budget runs' worst frame
+                // every time), a cost an application pays once at start-up, not per fly-in.
+                fly.renderFrame(path.camera(0.0f, 1.0f), target, flyOptions);
+                fly.clearCache();
+                glFinish();
                 double sum = 0.0, worst = 0.0, prodMs = 0.0;
                 uint64_t bricks = 0, starved = 0;
                 uint32_t deepest = 0;
