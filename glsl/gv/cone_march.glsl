@@ -419,16 +419,17 @@ void gv_lay_sample_(inout GvMarchResult r, GvRay ray, vec4 premul, vec3 normal, 
 void gv_march_constant_blend_(inout GvMarchResult r, GvRay ray, inout float t, float tExit, GvDescent d, vec4 value,
                               float fineWeight, inout vec3 lastNormal) {
     float voxelSize = d.boxSize / float(GV_BRICK_SIZE);
+    GvBrickLine coarseLine = gv_brick_line(ray.origin, ray.dir, d.slot, d.slotMin, d.slotSize);
     while (t < tExit && !gv_stop(r)) {
         vec3 p = ray.origin + t * ray.dir;
         float diameter = gv_cone_diameter(ray, t) * gv_opacity_widening_(r);
         float dt = max(voxelSize, diameter) * gv_step_factor;
-        vec3 uCoarse = gv_brick_coord(p, d.slotMin, d.slotSize);
-        vec4 premul = mix(gv_coarse_per_fine_(gv_sample_brick(0u, d.slot, uCoarse)), value, fineWeight);
+        vec3 uCoarse = gv_brick_line_coord(coarseLine, t);
+        vec4 premul = mix(gv_coarse_per_fine_(gv_brick_line_sample(0u, coarseLine, uCoarse)), value, fineWeight);
         r.steps += 1u;
         vec3 normal = vec3(0.0);
-        if (GV_NORMALS == GV_NORMALS_STORED) normal = gv_sample_brick(1u, d.slot, uCoarse).xyz * 2.0 - 1.0;
-        else if (GV_NORMALS == GV_NORMALS_GRADIENT) normal = gv_gradient_normal(d.slot, uCoarse);
+        if (GV_NORMALS == GV_NORMALS_STORED) normal = gv_brick_line_sample(1u, coarseLine, uCoarse).xyz * 2.0 - 1.0;
+        else if (GV_NORMALS == GV_NORMALS_GRADIENT) normal = gv_gradient_normal_line(coarseLine, uCoarse);
         if (dot(normal, normal) > 1e-12) lastNormal = normal;
         else normal = lastNormal;
         gv_lay_sample_(r, ray, premul, normal, p, t, d.level, voxelSize, 0u, vec3(0.0), min(dt, tExit - t));
