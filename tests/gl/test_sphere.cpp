@@ -151,6 +151,28 @@ TEST_CASE("sphere: descents restarted from the left node's parent or from the an
     CHECK(counted[2].nodeVisitsPerRay < counted[1].nodeVisitsPerRay);
     CHECK(counted[2].nodeVisitsPerRay < 0.65 * counted[0].nodeVisitsPerRay);
 
+    // A 27-tree, whose node boxes are not exact in binary: the stack's common ancestor, found
+    // from integer coordinates, is still the node a descent from the root passes.
+    {
+        gv::Image n3[2];
+        gv::FrameStats n3Converge[2];
+        const gv::Traversal integerTraversals[2] = {gv::Traversal::Restart, gv::Traversal::AncestorStack};
+        for (int i = 0; i < 2; ++i) {
+            gv::VolumeDesc d = treeDesc(6, 0, 3);
+            d.tree.brickStorage = gv::BrickStorage::Buffer;
+            d.traversal = integerTraversals[i];
+            gv::Volume volume(d, gpuSphere());
+            n3[i] = renderImage(volume, target, camera(), quality(), &n3Converge[i]);
+            CHECK(n3Converge[i].converged);
+        }
+        const gv::ImageDiff diff = gv::compareImages(n3[1], n3[0]);
+        MESSAGE("N = 3, restart against ancestor stack: max " << diff.maxAbs << ", " << diff.differingPixels
+                                                              << " pixels differ; " << n3Converge[0].bricksProduced << " / "
+                                                              << n3Converge[1].bricksProduced << " bricks");
+        CHECK(diff.maxAbs == 0);
+        CHECK(n3Converge[1].bricksProduced == n3Converge[0].bricksProduced);
+    }
+
     gv::VolumeDesc bad = treeDesc();
     bad.traversal = static_cast<gv::Traversal>(7);
     try {
