@@ -100,6 +100,16 @@ vec3 gv_brick_coord(vec3 p, vec3 boxMin, float boxSize) {
     return (p - boxMin) / boxSize * float(GV_BRICK_SIZE) + (float(GV_BRICK_BORDER) - 0.5);
 }
 
+#ifdef GV_BRICK_ATLAS
+// Internal: channel `channel` of the atlas at texture coordinates tc, hardware trilinear, decoded as
+// gv_sample_brick returns it (R16F/R32F as (value, 0, 0, 1)). textureLod: no implicit
+// derivatives, so the same code works in divergent loops of fragment shaders.
+vec4 gv_atlas_sample_(uint channel, vec3 tc) {
+    vec4 t = textureLod(gv_atlas[channel], tc, 0.0);
+    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+}
+#endif
+
 // Public: trilinear sample of `channel` at brick coordinates u.
 vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
 #ifdef GV_CHECK_BOUNDS
@@ -116,10 +126,7 @@ vec4 gv_sample_brick(uint channel, uint slot, vec3 u) {
 #ifdef GV_BRICK_ATLAS
     // Hardware trilinear: texel centres sit at integer brick coordinates + 0.5 in texture space;
     // the clamp keeps every tap inside this brick.
-    // textureLod: no implicit derivatives, so the same code works in divergent loops of
-    // fragment shaders.
-    vec4 t = textureLod(gv_atlas[channel], (vec3(gv_atlas_origin_(slot)) + c + 0.5) * gv_atlas_inv_size_, 0.0);
-    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+    return gv_atlas_sample_(channel, (vec3(gv_atlas_origin_(slot)) + c + 0.5) * gv_atlas_inv_size_);
 #else
     uvec3 i0 = uvec3(min(floor(c), vec3(float(GV_BRICK_SIDE - 2u))));
 #ifdef GV_CHECK_BOUNDS
@@ -164,9 +171,8 @@ struct GvBrickLine {
 // (boxMin, boxSize).
 GvBrickLine gv_brick_line(vec3 o, vec3 dir, uint slot, vec3 boxMin, float boxSize) {
     GvBrickLine l;
-    float k = float(GV_BRICK_SIZE) / boxSize;
-    l.uBase = (o - boxMin) * k + (float(GV_BRICK_BORDER) - 0.5);
-    l.uDir = dir * k;
+    l.uBase = gv_brick_coord(o, boxMin, boxSize);
+    l.uDir = dir * (float(GV_BRICK_SIZE) / boxSize);
     l.slot = slot;
 #if defined(GV_BRICK_ATLAS) && !defined(GV_CHECK_BOUNDS)
     l.atlasOffset = (vec3(gv_atlas_origin_(slot)) + 0.5) * gv_atlas_inv_size_;
@@ -183,9 +189,7 @@ vec3 gv_brick_line_coord(GvBrickLine l, float t) { return l.uBase + t * l.uDir; 
 // as gv_sample_brick(channel, l.slot, u) reads it.
 vec4 gv_brick_line_sample(uint channel, GvBrickLine l, vec3 u) {
 #if defined(GV_BRICK_ATLAS) && !defined(GV_CHECK_BOUNDS)
-    vec3 c = clamp(u, vec3(0.0), vec3(float(GV_BRICK_SIDE - 1u)));
-    vec4 t = textureLod(gv_atlas[channel], c * gv_atlas_inv_size_ + l.atlasOffset, 0.0);
-    return gv_channel_format_[channel] == GV_FORMAT_RGBA8 ? t : vec4(t.r, 0.0, 0.0, 1.0);
+    return gv_atlas_sample_(channel, clamp(u, vec3(0.0), vec3(float(GV_BRICK_SIDE - 1u))) * gv_atlas_inv_size_ + l.atlasOffset);
 #else
     return gv_sample_brick(channel, l.slot, u);
 #endif
