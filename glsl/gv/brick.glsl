@@ -171,8 +171,10 @@ struct GvBrickLine {
 // (boxMin, boxSize).
 GvBrickLine gv_brick_line(vec3 o, vec3 dir, uint slot, vec3 boxMin, float boxSize) {
     GvBrickLine l;
-    l.uBase = gv_brick_coord(o, boxMin, boxSize);
-    l.uDir = dir * (float(GV_BRICK_SIZE) / boxSize);
+    // gv_brick_coord's map, as a multiply by one reciprocal (the form measured on the GPU machine).
+    float k = float(GV_BRICK_SIZE) / boxSize;
+    l.uBase = (o - boxMin) * k + (float(GV_BRICK_BORDER) - 0.5);
+    l.uDir = dir * k;
     l.slot = slot;
 #if defined(GV_BRICK_ATLAS) && !defined(GV_CHECK_BOUNDS)
     l.atlasOffset = (vec3(gv_atlas_origin_(slot)) + 0.5) * gv_atlas_inv_size_;

@@ -9,11 +9,12 @@
     uvec2 fineBits = gv_occupancy_bits_(b.slot);
     uvec2 coarseBits = b.fineWeight < 1.0 ? gv_occupancy_bits_(b.parentSlot) : uvec2(0u);
 #endif
-    // The ray's lines through the brick and, when blending, its blend partner: a fetch is a
-    // multiply-add away.
+    // The ray's lines through the brick and its blend partner: a fetch is a multiply-add away.
+    // Both made for every segment: built only for segments that blend, llvmpipe compiled a hook's
+    // variant and the bounds-checking one differently, and images that must match to the bit
+    // (tests/gl/test_shading.cpp, the bounds tests) moved by a step.
     GvBrickLine fineLine = gv_brick_line(ray.origin, ray.dir, b.slot, b.boxMin, b.boxSize);
-    GvBrickLine coarseLine = fineLine;
-    if (b.fineWeight < 1.0) coarseLine = gv_brick_line(ray.origin, ray.dir, b.parentSlot, b.parentMin, b.parentSize);
+    GvBrickLine coarseLine = gv_brick_line(ray.origin, ray.dir, b.parentSlot, b.parentMin, b.parentSize);
     while (t < b.tExit && !gv_stop(r)) {
         float diameter = gv_cone_diameter(ray, t) * gv_opacity_widening_(r);
         float dt = max(voxelSize, diameter) * gv_step_factor;
