@@ -595,6 +595,8 @@ int main(int argc, char** argv) {
                          {"converge ms", fmt(convergeMs, 1)},
                          {"of which render / plan / production / rest ms", convergeSplit(conv, convergeMs)},
                          {"bricks", std::to_string(conv.slotsUsed)},
+                         {"tiles (predicted subdivisions)", std::to_string(conv.tilesUsed) + " (" +
+                                                                std::to_string(conv.predictedSubdivisions) + ")"},
                          {"occupancy", fmt(100.0 * conv.slotsUsed / volume.layout().brickCount, 1) + "% of " +
                                            std::to_string(volume.layout().brickCount)},
                          {"converged", conv.converged ? "yes" : "no"}}});
@@ -682,13 +684,16 @@ int main(int argc, char** argv) {
                 if (roundsSaved) saved += ", " + std::to_string(int(f.rounds) - int(conv.rounds)) + " rounds";
                 report.add({"sphere " + std::string(size.name), "converge from empty, " + what,
                             {{"rounds to converge", roundsText(f)}, {"converge ms", fmt(ms, 1)},
-                             {"bricks", std::to_string(f.slotsUsed)}, {saves, saved},
+                             {"bricks", std::to_string(f.slotsUsed)}, {"tiles", std::to_string(f.tilesUsed)}, {saves, saved},
                              {"converged", f.converged ? "yes" : "no"}}});
             };
             convergeOther("first missing region only (askAhead off)", "asking ahead saves",
                           [](gv::RenderOptions& o) { o.askAhead = false; }, true);
             convergeOther("every round whole (coarseFirst, redoTiles off)", "coarse first + partial rounds save",
                           [](gv::RenderOptions& o) { o.coarseFirst = o.redoTiles = false; }, false);
+            convergeOther("one level per round (levelsAhead 0)", "predicted subdivisions save",
+                          [](gv::RenderOptions& o) { o.levelsAhead = 0; }, true);
+            convergeOther("levelsAhead 1", "levelsAhead 3 saves", [](gv::RenderOptions& o) { o.levelsAhead = 1; }, true);
 
             // The other brick storage, same view: the measurement behind BrickStorage::Auto.
             {

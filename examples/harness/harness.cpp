@@ -115,12 +115,13 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
             std::printf("gv-%s: %s\n\nOptions:\n"
                         "  --headless  --frames N  --out FILE.png  --width W (default %d)  --height H (default %d)\n"
                         "  --max-depth D (1-%u, default %u)  --cache-mb M  --mode progressive|quality|budget  --budget-ms T\n"
+                        "  --levels-ahead L (0-3, default %u: levels a round may subdivide ahead of the rays)\n"
                         "  --azimuth DEG (default %g)  --elevation DEG (default %g)  --distance R (default %g)\n"
                         "  --backend egl|egl-device|osmesa|glfw  --stats  --bricks atlas|buffer\n"
                         "  --script FILE (viewer input: keys and camera moves, docs/viewer.md)\n"
                         "  --cut NX,NY,NZ,D (repeatable, up to 6: cut away the world half-space n.p > D)\n",
                         name.c_str(), summary.c_str(), defaults.width, defaults.height, maxDepthLimit,
-                        defaults.maxDepth, double(defaults.azimuth), double(defaults.elevation), double(defaults.distance));
+                        defaults.maxDepth, defaults.levelsAhead, double(defaults.azimuth), double(defaults.elevation), double(defaults.distance));
             if (!extras.empty()) std::printf("\nOptions of this example:\n");
             for (const ExtraOption& e : extras)
                 std::printf("  %s%s%s  %s\n", e.flag.c_str(), e.valueName.empty() ? "" : " ", e.valueName.c_str(), e.help.c_str());
@@ -136,6 +137,7 @@ ExampleOptions parseOptions(int argc, char** argv, const std::string& name, cons
         else if (a == "--max-depth") o.maxDepth = uint32_t(wholeNumber(i, 1, maxDepthLimit));
         else if (a == "--cache-mb") o.cacheMb = number(i, 0.05, 1048576);  // what the GL can hold: makeExampleVolume
         else if (a == "--budget-ms") o.budgetMs = number(i, 0.01, 10000);
+        else if (a == "--levels-ahead") o.levelsAhead = uint32_t(wholeNumber(i, 0, 3));
         else if (a == "--azimuth") o.azimuth = float(number(i, -3600, 3600));
         else if (a == "--elevation") o.elevation = float(number(i, -89, 89));
         else if (a == "--distance") o.distance = float(number(i, 0.01, 1000));

@@ -43,6 +43,7 @@ struct ExampleOptions {
     gv::RenderMode mode = gv::RenderMode::Quality;
     bool modeGiven = false;
     double budgetMs = 8.0;
+    uint32_t levelsAhead = gv::RenderOptions{}.levelsAhead;  // --levels-ahead: gv::RenderOptions::levelsAhead
     float azimuth = 30.0f, elevation = 20.0f, distance = 3.2f;
     std::string backend;
     bool stats = false;

@@ -75,6 +75,7 @@ int runExample(const ExampleOptions& options, const std::function<Scene()>& make
         gv::RenderOptions ro;
         ro.mode = o.mode;
         ro.productionBudgetMs = o.budgetMs;
+        ro.levelsAhead = o.levelsAhead;
         ro.collectRenderStats = o.stats;
         ro.clipPlanes = o.cuts;
         const int frames = o.frames > 0 ? o.frames : 1;

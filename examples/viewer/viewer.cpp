@@ -302,6 +302,7 @@ Viewer::Viewer(const ViewerOptions& options, std::vector<SceneEntry> scenes, siz
     startCamera_ = camera_;
     render_.mode = o.mode;
     render_.productionBudgetMs = o.budgetMs;
+    render_.levelsAhead = o.levelsAhead;
     render_.collectRenderStats = o.stats;
     render_.clipPlanes = o.cuts;
     target_ = std::make_unique<gv::RenderTarget>(o.width, o.height);

@@ -28,9 +28,15 @@
 //       was open; [5] GV_DEFINES_HASH of a shader whose defines are not this volume's;
 //       [6] a gv::Space pass: its nearest hit; [7] reserved), then entries of
 //       GV_REQUEST_ENTRY_WORDS words:
-//       (node | kind, floatBitsToUint(distance along the ray)).
+//       (node | levels ahead | kind, floatBitsToUint(distance along the ray)). Levels ahead
+//       (subdivisions only, 0..3): how many levels below the node's children the rays that
+//       asked want (the CPU subdivides that far in one round); the largest any ray asked for
+//       (request_ahead.comp copies it from the stamp after the pass).
 //  Request stamps (binding GV_BINDING_REQUEST_STAMPS): uint[2 * nodeCapacity]; word 2n+kind
-//      holds the last frame node n asked for that kind, so each node asks once per frame.
+//      holds the last frame node n asked for that kind, so each node asks once per frame:
+//      frame & GV_REQUEST_STAMP_FRAME_MASK for loads, (frame << 2) | levels ahead for
+//      subdivisions (an atomicMax keeps the largest; the host clears the stamps before the
+//      frame number's low 30 bits wrap).
 //  Brick pool (binding GV_BINDING_BRICKS): uint words; channel c occupies a region starting at
 //      word GV_CHANNELc_OFFSET; slot s of channel c starts at OFFSET + s * wordsPerBrick(c).
 #ifndef GV_LAYOUT_GLSL
@@ -56,8 +62,11 @@ GV_CONST GV_NULL_SLOT = 0u;
 // ---- requests ------------------------------------------------------------------------------
 GV_CONST GV_REQUEST_KIND_SUBDIVIDE = 0u;
 GV_CONST GV_REQUEST_KIND_LOAD_BRICK = 1u;
-GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (kind << 31)
-GV_CONST GV_REQUEST_NODE_MASK = 0x7FFFFFFFu;
+GV_CONST GV_REQUEST_KIND_SHIFT = 31u;   // entry word 0 = node | (levels ahead << 29) | (kind << 31)
+GV_CONST GV_REQUEST_NODE_MASK = 0x1FFFFFFFu;  // node indices stay below 2^29 (GV_NODE_CHILD_MASK)
+GV_CONST GV_REQUEST_AHEAD_SHIFT = 29u;
+GV_CONST GV_REQUEST_AHEAD_MASK = 3u;    // levels ahead, 0..3
+GV_CONST GV_REQUEST_STAMP_FRAME_MASK = 0x3FFFFFFFu;  // frame bits a subdivision stamp keeps
 GV_CONST GV_REQUEST_HEADER_WORDS = 8u;  // count, capacity, truncated rays, a ray made, rays made outside a frame, defines mismatch, 2 reserved (32 bytes)
 GV_CONST GV_REQUEST_TRUNCATED_WORD = 2u;// rays that hit the march's visit bound this frame
 GV_CONST GV_REQUEST_RAYS_WORD = 3u;     // 1 once a ray was made in the open frame (a draw that covers no pixel makes none)
@@ -182,7 +191,7 @@ GV_CONST GV_BINDING_REQUEST_STAMPS = 3u;
 GV_CONST GV_BINDING_BRICKS = 4u;
 GV_CONST GV_BINDING_JOBS = 5u;          // producer job list / node ops
 GV_CONST GV_BINDING_STAGING = 6u;       // CPU producers' staging ring (mapped)
-GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer brick results
+GV_CONST GV_BINDING_RESULTS = 7u;       // GPU producer results: bricks' (produce_brick.comp), nodes' child words (produce_nodes.comp)
 GV_CONST GV_BINDING_RENDER_STATS = 8u;  // renderer counters (GV_RENDER_STATS builds): rays, samples, descents, node visits
 GV_CONST GV_BINDING_ORACLE_COUNTS = 9u; // GPU node oracle answers so far: [0] empty, [1] constant, [2] data
 GV_CONST GV_BINDING_VALIDATION = 10u;  // VolumeDesc::validateProducers: checked answers (GV_VALIDATION_*)

@@ -17,6 +17,9 @@ layout(local_size_x = 64) in;
 layout(std430, binding = GV_BINDING_JOBS) readonly buffer GvJobs { uint gv_jobs[]; };
 // Running totals of the answers (gv::Volume::producerTotals), e.g. the share of empty nodes.
 layout(std430, binding = GV_BINDING_ORACLE_COUNTS) buffer GvOracleCounts { uint gv_oracle_counts[]; };
+// Each node's child word, job by job: the CPU reads which children may be subdivided again in the
+// same round (gv::RenderOptions::levelsAhead, the predicted subdivisions).
+layout(std430, binding = GV_BINDING_RESULTS) writeonly buffer GvNodeAnswers { uint gv_node_answers[]; };
 uniform uint u_job_count;
 uniform uint u_max_depth;
 
@@ -46,5 +49,6 @@ void main() {
     uint childWord = 0u, dataWord = 0u;  // what the CPU writes for its producers' answers too
     gv_node_words_for_answer(answer, value, level, u_max_depth, childWord, dataWord);
     gv_nodes[tile * GV_NODES_PER_TILE + child] = uvec2(childWord, dataWord);
+    if (gl_GlobalInvocationID.x < uint(gv_node_answers.length())) gv_node_answers[gl_GlobalInvocationID.x] = childWord;
     GV_BOUNDS_FLUSH_  // the producer's own reads (gv/parent.glsl)
 }

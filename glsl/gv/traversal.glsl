@@ -9,7 +9,8 @@
 //   cache manager closes the stamps upwards (ancestors of a used tile are used), so a tile is
 //   never older than its descendants and evicting whole subtrees is safe. So are the bricks a
 //   descent leaves for drawing: the deepest loaded one on its path and the one above it.
-//   Requests are deduplicated per node and kind with gv_request_stamps (one atomicExchange),
+//   Requests are deduplicated per node and kind with gv_request_stamps (one atomic: exchange
+//   for loads, max for subdivisions, which also keeps the levels ahead the rays want),
 //   so a node asks at most once per frame however many rays meet it.
 #ifndef GV_TRAVERSAL_GLSL
 #define GV_TRAVERSAL_GLSL
@@ -36,23 +37,48 @@ void gv_touch_brick(uint slot) {
 #endif
 }
 
-// Public: asks the CPU for a subdivision (GV_REQUEST_KIND_SUBDIVIDE) or a brick
-// (GV_REQUEST_KIND_LOAD_BRICK) of `node`; `distance` feeds the nearest-first policy.
-void gv_request(uint node, uint kind, float distance) {
+// Internal: gv_request with the levels the ray wants below the node's children (subdivisions;
+// 0..3, GV_REQUEST_AHEAD_MASK). The subdivision stamp keeps (frame << 2) | levels ahead through
+// an atomicMax, so the largest wish of the frame's rays is what the CPU reads (request_ahead.comp
+// copies it into the entry), whichever ray won the entry: the same subdivisions every run.
+void gv_request_ahead_(uint node, uint kind, float distance, uint levelsAhead) {
 #ifndef GV_NO_FEEDBACK
     if ((gv_flags & GV_FRAME_FLAG_NO_FEEDBACK) != 0u) return;
     GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST_STAMP, node, GV_NODE_COUNT_, return)
     GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST_STAMP, kind, 2u, return)
-    if (atomicExchange(gv_request_stamps[2u * node + kind], gv_frame) == gv_frame) return;
+    uint ahead = 0u;
+    if (kind == GV_REQUEST_KIND_SUBDIVIDE) {
+        ahead = min(levelsAhead, GV_REQUEST_AHEAD_MASK);
+        uint stamp = ((gv_frame & GV_REQUEST_STAMP_FRAME_MASK) << 2u) | ahead;
+        uint old = atomicMax(gv_request_stamps[2u * node], stamp);
+        if ((old >> 2u) == (stamp >> 2u)) return;  // asked this frame already (the max now holds)
+    } else if (atomicExchange(gv_request_stamps[2u * node + kind], gv_frame) == gv_frame) {
+        return;
+    }
     uint i = atomicAdd(gv_requests[0], 1u);
     if (i < gv_request_capacity) {  // beyond: counted as overflowed by the CPU (count - capacity)
         uint at = GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS;
         GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_REQUEST, at + 1u, uint(gv_requests.length()), return)
-        gv_requests[at] = node | (kind << GV_REQUEST_KIND_SHIFT);
+        gv_requests[at] = node | (ahead << GV_REQUEST_AHEAD_SHIFT) | (kind << GV_REQUEST_KIND_SHIFT);
         gv_requests[at + 1u] = floatBitsToUint(distance);
     }
 #endif
 }
+
+// Public: asks the CPU for a subdivision (GV_REQUEST_KIND_SUBDIVIDE) or a brick
+// (GV_REQUEST_KIND_LOAD_BRICK) of `node`; `distance` feeds the nearest-first policy. The
+// descents ask through gv_request_ahead_ with the levels their target lies below.
+void gv_request(uint node, uint kind, float distance) { gv_request_ahead_(node, kind, distance, 0u); }
+
+// Internal: no node (the descents' bookkeeping).
+#define GV_INVALID_NODE_ 0xFFFFFFFFu
+
+// Internal: the brick one level below the deepest one loaded on a descent's path, asked for beside
+// the brick of the node the descent ends at when levels made ahead (gv::RenderOptions::levelsAhead)
+// lie between them: bricks still arrive a level at a time from the coarse end, which is what a
+// cache that cannot hold them all keeps (coarse-first service), and what the march's opacity (the
+// ask-ahead rule) was drawn from. Without levels made ahead the two are the same node.
+void gv_request_bridge_(uint node, float distance) { gv_request(node, GV_REQUEST_KIND_LOAD_BRICK, distance); }
 
 // Result of a descent: the deepest node reached that contains the point, plus the deepest
 // loaded brick on the path (what rays draw when the node's own data is missing: the nearest
@@ -125,6 +151,7 @@ GvDescent gv_descent_at_root() {
 GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float distance, bool ask, out GvDescent resume) {
     GvDescent d = start;
     GvDescent entered = start;  // the state on entering d.node
+    uint bridge = GV_INVALID_NODE_;  // the first brickless data node below the deepest loaded brick
     resume = start;
     resume.level = 0xFFFFFFFFu;
     for (;;) {
@@ -143,9 +170,12 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
             d.slotLevel = d.level;
             d.slotMin = d.boxMin;
             d.slotSize = d.boxSize;
+            bridge = GV_INVALID_NODE_;
         } else if (hasData && d.level + 1u == targetLevel) {
             d.incomplete = true;
             if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
+        } else if (hasData && bridge == GV_INVALID_NODE_) {
+            bridge = d.node;
         }
         if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) {
             // Returning here rather than breaking to the shared tail: the two are equivalent,
@@ -160,7 +190,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
         GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHILD_TILE, child, GV_TILE_COUNT, break)  // out of range: a leaf here
         if (child == GV_NULL_TILE) {
             d.incomplete = true;
-            if (ask) gv_request(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance);
+            if (ask) gv_request_ahead_(d.node, GV_REQUEST_KIND_SUBDIVIDE, distance, targetLevel - d.level - 1u);
             break;
         }
         resume = entered;
@@ -178,6 +208,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+        if (ask && bridge != GV_INVALID_NODE_ && bridge != d.node) gv_request_bridge_(bridge, distance);
     }
     return d;
 }
@@ -225,6 +256,7 @@ GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targe
     d.slot = 0u;
     d.slotLevel = 0u;
     d.parentSlot = 0u;
+    uint bridge = GV_INVALID_NODE_;  // the first brickless data node below the deepest loaded brick
     float scale = gv_level_scale_(level);
     for (;;) {
         if (record) gv_stack_nodes_[min(level, GV_STACK_LEVELS - 1u)] = node;
@@ -237,9 +269,12 @@ GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targe
             d.parentSlot = d.slot != 0u && d.slotLevel + 1u == level ? d.slot : 0u;
             d.slot = w.y;
             d.slotLevel = level;
+            bridge = GV_INVALID_NODE_;
         } else if (hasData && level + 1u == targetLevel) {
             d.incomplete = true;
             if (ask) gv_request(node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
+        } else if (hasData && bridge == GV_INVALID_NODE_) {
+            bridge = node;
         }
         if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) break;
         if (level >= targetLevel || (w.x & GV_NODE_TERMINAL_BIT) != 0u) break;
@@ -247,7 +282,7 @@ GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targe
         GV_BOUNDS_CHECK_(GV_BOUNDS_KIND_CHILD_TILE, child, GV_TILE_COUNT, break)  // out of range: a leaf here
         if (child == GV_NULL_TILE) {
             d.incomplete = true;
-            if (ask) gv_request(node, GV_REQUEST_KIND_SUBDIVIDE, distance);
+            if (ask) gv_request_ahead_(node, GV_REQUEST_KIND_SUBDIVIDE, distance, targetLevel - level - 1u);
             break;
         }
         scale *= float(GV_BRANCHING);
@@ -278,6 +313,7 @@ GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targe
         d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
+        if (ask && bridge != GV_INVALID_NODE_ && bridge != d.node) gv_request_bridge_(bridge, distance);
     }
     return d;
 }

@@ -594,7 +594,8 @@ const Plan& CacheManager::plan(const FrameInput& input) {
     stats_.overflowed = input.overflowed;
 
     timings_ = PlanTimings{};
-    touchFromUsage(input);
+    freeObjectsOnly_ = input.freeObjectsOnly;
+    if (input.tileUsage) touchFromUsage(input);  // null: a re-plan of the same frame (checkInput)
     const double scanned = nowMs();
     classifyRequests(input);
     const double classified = nowMs();
@@ -616,9 +617,11 @@ void CacheManager::checkInput(const FrameInput& input) const {
     if (input.requestCount != 0 && input.requests == nullptr)
         throw Error(ErrorCode::BadArgument, "FrameInput::requests is null but requestCount is " +
                                     std::to_string(input.requestCount));
-    if (input.tileUsage == nullptr || input.slotUsage == nullptr)
+    const bool replan = sawFrame_ && input.frame == frame_;
+    if ((input.tileUsage == nullptr) != (input.slotUsage == nullptr) || (input.tileUsage == nullptr && !replan))
         throw Error(ErrorCode::BadArgument, "FrameInput::tileUsage and slotUsage must point to tileCapacity and "
-                                    "slotCapacity stamps (rays write frame numbers there)");
+                                    "slotCapacity stamps (rays write frame numbers there); only a re-plan of the "
+                                    "same frame may leave both null");
     // Recency is "last frame used"; a frame going backwards would make used objects look old.
     if (sawFrame_ && input.frame < frame_)
         throw Error(ErrorCode::BadArgument, "FrameInput::frame = " + std::to_string(input.frame) +
@@ -779,7 +782,7 @@ void CacheManager::classifyRequests(const FrameInput& input) {
         const bool has = testBit(r.kind == RequestKind::Subdivide ? hasChildBits_ : hasSlotBits_, node);
         stats_.stale += has;
         const bool parentHasBrick = parentMatters && tile != 0 && testBit(hasSlotBits_, tileParent_[tile]);
-        sortKeys_[count] = requestKey(node, tileLevel_[tile], r.distance, r.kind, parentHasBrick);
+        sortKeys_[count] = requestKey(node, tileLevel_[tile], r.distance, r.kind, r.levelsAhead, parentHasBrick);
         count += !has;
     }
     pendingCount_ = count;
@@ -850,7 +853,7 @@ void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, 
 // field-by-field comparison: floats order like their bit patterns once mapped to unsigned (-0 is
 // folded to +0; NaN never gets here, classifyRequests rejects it).
 detail::RequestKey CacheManager::requestKey(uint32_t node, uint32_t level, float distance, RequestKind kind,
-                                            bool parentHasBrick) const {
+                                            uint32_t levelsAhead, bool parentHasBrick) const {
     const float d = distance == 0.0f ? 0.0f : distance;
     uint32_t bits;
     std::memcpy(&bits, &d, sizeof bits);
@@ -861,7 +864,10 @@ detail::RequestKey CacheManager::requestKey(uint32_t node, uint32_t level, float
     // far below 2^31, so bit 63 is free in the other two.
     const uint64_t high = (uint64_t{parentHasBrick} << 63) | (uint64_t{level} << keyLevelShift_) |
                           (uint64_t{ordered} << keyDistanceShift_);
-    return detail::RequestKey{high, (uint64_t{node} << 1) | static_cast<uint32_t>(kind)};
+    // Levels ahead (0..3) in bits 30-31, above the node (< 2^29, kMaxNodeCount) and the kind:
+    // carried to the Subdivision, and the sort's digits stay within 32 bits of the low word.
+    return detail::RequestKey{high, (uint64_t{std::min(levelsAhead, 3u)} << 30) | (uint64_t{node} << 1) |
+                                        static_cast<uint32_t>(kind)};
 }
 
 uint32_t CacheManager::levelOfKey(const detail::RequestKey& key) const {
@@ -879,11 +885,12 @@ void CacheManager::serveRequests() {
     for (size_t i = 0; i < count; ++i) {
         if (i + kPrefetchAhead < count) {
             const uint64_t low = sortKeys_[i + kPrefetchAhead].low;
-            const uint32_t node = static_cast<uint32_t>(low >> 1);
+            const uint32_t node = static_cast<uint32_t>(low >> 1) & (uint32_t(kMaxNodeCount) - 1);
             GV_PREFETCH(low & 1u ? &nodes_[node].slot : &nodes_[node].child);
         }
         const detail::RequestKey& key = sortKeys_[i];
-        const uint32_t node = static_cast<uint32_t>(key.low >> 1), level = levelOfKey(key);
+        const uint32_t node = static_cast<uint32_t>(key.low >> 1) & (uint32_t(kMaxNodeCount) - 1), level = levelOfKey(key);
+        const uint32_t levelsAhead = static_cast<uint32_t>(key.low >> 30) & 3u;
         const bool subdivide = (key.low & 1u) == static_cast<uint32_t>(RequestKind::Subdivide);
         const size_t k = subdivide ? 0 : 1;
         // The request's tile chain was touched, so no eviction of this frame can have freed it.
@@ -906,7 +913,11 @@ void CacheManager::serveRequests() {
             continue;
         }
         if (subdivide) {
-            const uint32_t tile = takeTile();
+            const uint32_t tile = freeObjectsOnly_ ? takeFreeTile() : takeTile();
+            if (tile == 0 && freeObjectsOnly_) {
+                ++stats_.deferred;
+                continue;
+            }
             if (tile == 0) {
                 starved[k] = true;
                 ++stats_.starved;
@@ -918,10 +929,14 @@ void CacheManager::serveRequests() {
             setBit(tileBornBits_, tile);
             tileRecency_.touch(tile);
             setChild(node, tile);
-            plan_.subdivisions.push_back(Subdivision{NodeId{node}, TileId{tile}, level + 1});
+            plan_.subdivisions.push_back(Subdivision{NodeId{node}, TileId{tile}, level + 1, levelsAhead});
             ++stats_.subdivisions;
         } else {
-            const uint32_t slot = takeSlot();
+            const uint32_t slot = freeObjectsOnly_ ? takeFreeSlot() : takeSlot();
+            if (slot == 0 && freeObjectsOnly_) {
+                ++stats_.deferred;
+                continue;
+            }
             if (slot == 0) {
                 starved[k] = true;
                 ++stats_.starved;
@@ -972,13 +987,24 @@ void CacheManager::setSlot(uint32_t node, uint32_t slot) {
     assignBit(hasSlotBits_, node, slot != 0);
 }
 
+// A free tile detached from everything, or 0 when none is free (FrameInput::freeObjectsOnly).
+uint32_t CacheManager::takeFreeTile() {
+    if (freeTiles_.empty()) return 0;
+    const uint32_t t = freeTiles_.pop();
+    tileEnd_ = std::max(tileEnd_, t + 1);
+    return t;
+}
+
+uint32_t CacheManager::takeFreeSlot() {
+    if (freeSlots_.empty()) return 0;
+    const uint32_t s = freeSlots_.pop();
+    slotEnd_ = std::max(slotEnd_, s + 1);
+    return s;
+}
+
 // Returns a tile detached from everything (not free, not allocated), or 0 when starved.
 uint32_t CacheManager::takeTile() {
-    if (!freeTiles_.empty()) {
-        const uint32_t t = freeTiles_.pop();
-        tileEnd_ = std::max(tileEnd_, t + 1);
-        return t;
-    }
+    if (const uint32_t t = takeFreeTile()) return t;
     const uint32_t victim = nextTileVictim();
     if (victim == 0) return 0;
     evictTile(victim);
@@ -986,11 +1012,7 @@ uint32_t CacheManager::takeTile() {
 }
 
 uint32_t CacheManager::takeSlot() {
-    if (!freeSlots_.empty()) {
-        const uint32_t s = freeSlots_.pop();
-        slotEnd_ = std::max(slotEnd_, s + 1);
-        return s;
-    }
+    if (const uint32_t s = takeFreeSlot()) return s;
     const uint32_t victim = nextSlotVictim();
     if (victim == 0) return 0;
     const uint32_t owner = slotOwner_[victim];

@@ -88,6 +88,11 @@ struct Request {
     NodeId node;
     RequestKind kind;
     float distance;  // from the camera, in the units the renderer uses; only compared
+    // Subdivisions: how many levels below the new tile the rays that asked want, 0..3 (more is
+    // taken as 3; the
+    // renderer's largest wish; gv/traversal.glsl). Passed through to Subdivision::levelsAhead for
+    // the caller's predicted subdivisions; the manager's own order and service ignore it.
+    uint32_t levelsAhead = 0;
 };
 
 // Which requests are served first when budgets or capacity cannot serve them all.
@@ -121,14 +126,22 @@ struct FrameInput {
     const Request* requests;    // may be null when requestCount == 0
     size_t requestCount;
     uint32_t overflowed;        // requests the GPU dropped because its buffer was full
-    const uint32_t* tileUsage;  // tileCapacity entries, entry == frame if rays touched the tile
-    const uint32_t* slotUsage;  // slotCapacity entries, entry == frame if rays touched the slot
+    // tileCapacity / slotCapacity entries, entry == frame if rays touched the tile / slot. Both
+    // may be null in a re-plan of the same frame: the latest plan's usage then stands (the
+    // scan is not repeated).
+    const uint32_t* tileUsage;
+    const uint32_t* slotUsage;
+    // Serve from free tiles and slots only, never recycling (cached data is not given up for it):
+    // for speculative work such as predicted subdivisions. Requests that find nothing free are
+    // counted as deferred.
+    bool freeObjectsOnly = false;
 };
 
 struct Subdivision {
     NodeId parent;
     TileId tile;
     uint32_t level;  // of the new tile's nodes
+    uint32_t levelsAhead = 0;  // the request's (Request::levelsAhead)
 };
 
 struct BrickLoad {
@@ -288,7 +301,7 @@ private:
 
 // A pending request's place in the priority order as one 128-bit integer (CacheManager::sortRequests).
 struct RequestKey {
-    uint64_t high, low;  // high: the policy's fields (level, distance, parent brick); low: node << 1 | kind
+    uint64_t high, low;  // high: the policy's fields (level, distance, parent brick); low: levels ahead << 30 | node << 1 | kind
 };
 // Sorts keys[0, n) (scratch grows to n if smaller; the two may trade buffers).
 void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, size_t n);
@@ -418,11 +431,13 @@ private:
     void touchTile(uint32_t tile);
     void touchTileChain(uint32_t tile);
     void classifyRequests(const FrameInput& input);
-    detail::RequestKey requestKey(uint32_t node, uint32_t level, float distance, RequestKind kind,
+    detail::RequestKey requestKey(uint32_t node, uint32_t level, float distance, RequestKind kind, uint32_t levelsAhead,
                                   bool parentHasBrick) const;
     uint32_t levelOfKey(const detail::RequestKey& key) const;
     void sortRequests();
     void serveRequests();
+    uint32_t takeFreeTile();
+    uint32_t takeFreeSlot();
     uint32_t takeTile();
     uint32_t takeSlot();
     uint32_t nextTileVictim();
@@ -501,6 +516,7 @@ private:
     uint32_t tileEnd_ = 1, slotEnd_ = 1;
     uint32_t frame_ = 0;
     bool sawFrame_ = false;
+    bool freeObjectsOnly_ = false;  // the current plan's FrameInput::freeObjectsOnly
 
     Plan plan_;
     CacheStats stats_{};

@@ -87,6 +87,8 @@ public:
     std::vector<uint32_t> readBrick(uint32_t slot, uint32_t channel) const;
     std::vector<uint32_t> readNodes() const;
     std::vector<uint32_t> readRequestStamps() const;
+    // Zeroes the request stamps (before a subdivision stamp's 30 frame bits wrap: gv/layout.glsl).
+    void clearRequestStamps() { requestStamps_.clearToZero(); }
 
 private:
     void allocate(bool atlas);

@@ -47,6 +47,12 @@ void setLogLevel(LogLevel level) {
     state().level = level;
 }
 
+bool logEnabled(LogLevel level) {
+    LogState& s = state();
+    std::lock_guard<std::mutex> lock(s.mutex);
+    return level >= s.level;
+}
+
 void log(LogLevel level, const std::string& message) {
     LogState& s = state();
     std::lock_guard<std::mutex> lock(s.mutex);

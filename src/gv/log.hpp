@@ -16,6 +16,8 @@ void setLogSink(LogSink sink);
 void setLogLevel(LogLevel level);
 
 void log(LogLevel level, const std::string& message);
+// Whether messages of `level` are kept: for callers that would build a costly message per frame.
+bool logEnabled(LogLevel level);
 inline void logDebug(const std::string& m) { log(LogLevel::Debug, m); }
 inline void logInfo(const std::string& m) { log(LogLevel::Info, m); }
 inline void logWarning(const std::string& m) { log(LogLevel::Warning, m); }

@@ -165,6 +165,7 @@ void PlanExecutor::produceRoot() {
         bindPools_();
         jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
         oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
+        bindNodeAnswers(layout_.nodesPerTile);
         produceNodesProgram_->use();
         gpuProducer_->setUniforms(*produceNodesProgram_);
         glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
@@ -206,6 +207,8 @@ ExecuteOutcome PlanExecutor::execute(const Plan& plan, const ExecuteOptions& opt
     ExecuteOutcome out;
     const double deadline = options.timeBudget ? nowMs() + options.budgetMs : 1e300;
     occupancySlots_.clear();
+    wantChildWords_ = options.childWords;
+    if (wantChildWords_) out.childWords.assign(plan.subdivisions.size() * layout_.nodesPerTile, 0u);
     // An error part way (a GL failure, a GPU that does not finish) ends the execution with what
     // was cut so far in the outcome, so that the caller still gives those jobs back.
     try {
@@ -317,6 +320,7 @@ void PlanExecutor::produceNodesCpu(const Plan& plan, uint32_t maxDepth, double d
         for (uint32_t c = 0; c < npt; ++c) {
             const uint32_t x = words[(i * npt + c) * 2], y = words[(i * npt + c) * 2 + 1];
             ops_.push_back({first + c, GV_OP_SET_NODE, x, y});
+            if (wantChildWords_) out.childWords[i * npt + c] = x;
             if (x & GV_NODE_HAS_DATA_BIT) ++totals_.nodesData;
             else if (y != 0u) ++totals_.nodesConstant;
             else ++totals_.nodesEmpty;
@@ -338,6 +342,7 @@ void PlanExecutor::produceNodesGpu(const Plan& plan, uint32_t maxDepth, ExecuteO
     bindPools_();
     jobsBuffer_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_JOBS);
     oracleCounts_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_ORACLE_COUNTS);
+    bindNodeAnswers(count * layout_.nodesPerTile);
     produceNodesProgram_->use();
     gpuProducer_->setUniforms(*produceNodesProgram_);
     glUniform1ui(produceNodesProgram_->uniform("u_job_count"), uint32_t(count));
@@ -351,6 +356,15 @@ void PlanExecutor::produceNodesGpu(const Plan& plan, uint32_t maxDepth, ExecuteO
     // The jobs buffer is reused by the brick producer below: wait until this pass has read it.
     fence_.insert();
     waitForGpu("node production");
+    if (wantChildWords_)
+        std::memcpy(out.childWords.data(), nodeAnswers_.mappedAs<const uint32_t>(), size_t(invocations) * 4);
+}
+
+// The buffer produce_nodes.comp writes each node's child word to, for `words` nodes.
+void PlanExecutor::bindNodeAnswers(size_t words) {
+    if (nodeAnswers_.size() < words * 4)
+        nodeAnswers_ = makeMappedBuffer(std::max<size_t>(words * 8, 4096), true, "gv-node-answers");
+    nodeAnswers_.bindBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_RESULTS);
 }
 
 void PlanExecutor::produceBricksCpu(const Plan& plan, double deadline, ExecuteOutcome& out) {

@@ -56,6 +56,7 @@ struct ExecuteOptions {
     uint32_t maxDepth = 0;      // where oracles mark nodes terminal (the tree's, not a render's limit)
     bool timeBudget = false;    // RenderMode::TimeBudget: stop producing once budgetMs is spent
     double budgetMs = 0.0;      // from the start of execute()
+    bool childWords = false;    // fill ExecuteOutcome::childWords (the caller predicts subdivisions)
 };
 
 struct ExecuteOutcome {
@@ -68,6 +69,10 @@ struct ExecuteOutcome {
     // Nodes whose freshly produced brick was found empty or constant (CPU producers): their node
     // words were made constant, and their slots go back with CacheManager::releaseBrick.
     std::vector<NodeId> uniformBricks;
+    // With ExecuteOptions::childWords: for each subdivision of the plan, in plan order, the child
+    // words (GV_NODE_* flags, gv/layout.glsl) of its tile's N^3 nodes as the oracle answered; 0
+    // for a subdivision that was not carried out.
+    std::vector<uint32_t> childWords;
     // For FrameStats (see its fields).
     uint64_t nodesProduced = 0, bricksProduced = 0, bytesUploaded = 0;
     // The first exception of a CPU producer (its jobs are in the cancelled lists, everything else
@@ -165,6 +170,9 @@ private:
     gl::Buffer staging_;
     gl::Buffer oracleCounts_;         // GPU producers: GV_BINDING_ORACLE_COUNTS (device-local)
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
+    gl::Buffer nodeAnswers_;          // GPU producers: produce_nodes.comp's child words (mapped, grown on demand)
+    bool wantChildWords_ = false;     // the current execution's ExecuteOptions::childWords
+    void bindNodeAnswers(size_t words);
     gl::Fence fence_;
     uint32_t stagingCursor_ = 0;      // next brick of the staging ring
     std::vector<glm::vec4> tileBox_;  // per tile: parent's box min (xyz) and child side (w)

@@ -116,6 +116,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     checkBounds_ = desc.checkBounds || (boundsEnv && std::strcmp(boundsEnv, "1") == 0);
     bounds_.enabled = checkBounds_;
     const GpuProducer* gpuProducer = producer_->isGpu() ? static_cast<const GpuProducer*>(producer_.get()) : nullptr;
+    readsParentBricks_ = gpuProducer && gpuProducer->readsParentBrick();
     const CpuProducer* cpuProducer = gpuProducer ? nullptr : static_cast<const CpuProducer*>(producer_.get());
 
     CacheDesc cd;
@@ -185,6 +186,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     ed.workerThreads = desc.workerThreads;
     ed.checkBounds = checkBounds_;
     ed.opsProgram = &programs_.compute("gv/node_ops.comp", defines);
+    requestAheadProgram_ = &programs_.compute("gv/request_ahead.comp", defines);
     ed.scatterProgram = &programs_.compute("gv/scatter_bricks.comp", defines);
     if (layout_.occupancy) ed.occupancyProgram = &programs_.compute("gv/occupancy.comp", defines);
     ed.bindPools = [this] { bindPools(); };
@@ -404,7 +406,19 @@ ProducerTotals Volume::producerTotals() const { return executor_->totals(); }
 
 std::vector<uint32_t> Volume::readNodes() const { return pools_->readNodes(); }
 
-std::vector<uint32_t> Volume::readRequestStamps() const { return pools_->readRequestStamps(); }
+std::vector<uint32_t> Volume::readRequestStamps() const {
+    std::vector<uint32_t> stamps = pools_->readRequestStamps();
+    // A subdivision's stamp is (frame << 2) | levels ahead (gv/layout.glsl): its frame's low 30
+    // bits, completed with those of the latest frame (never newer than it; 0 stays "never").
+    const uint32_t low = GV_REQUEST_STAMP_FRAME_MASK;
+    for (size_t i = 0; i < stamps.size(); i += 2) {
+        if (stamps[i] == 0u) continue;
+        uint32_t frame = (frame_ & ~low) | (stamps[i] >> 2);
+        if (frame > frame_) frame -= low + 1u;
+        stamps[i] = frame;
+    }
+    return stamps;
+}
 
 void Volume::waitForGpu(const char* what) {
     if (!fence_.wait(30'000'000'000ull))
@@ -772,6 +786,10 @@ void checkRenderOptions(const RenderOptions& options) {
     if (options.adaptiveResolution < 1 || options.adaptiveResolution > 8)
         throw Error(ErrorCode::BadArgument, "RenderOptions::adaptiveResolution = " + std::to_string(options.adaptiveResolution) +
                                             ": give 1 (off) to 8, the factor the width and height shrink by in motion");
+    if (options.levelsAhead > GV_REQUEST_AHEAD_MASK)
+        throw Error(ErrorCode::BadArgument, "RenderOptions::levelsAhead = " + std::to_string(options.levelsAhead) +
+                                            ": give 0 (one level per round) to 3, the levels a round may subdivide "
+                                            "below the nodes rays asked to subdivide");
 
     const FeatureSwitch beam = options.beamPrepass;
     if (beam != FeatureSwitch::Auto && beam != FeatureSwitch::Off && beam != FeatureSwitch::On)
@@ -840,7 +858,7 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
     // (usedSince_, feedbackRound), or the LRU would evict it to serve the tiles drawn and the
     // next whole round would ask for it again.
     const auto runRound = [&](RenderTarget& t, const RenderOptions& o, bool tracks, bool partialRound, uint32_t& lastWhole) {
-        ++frame_;
+        advanceFrame();
         if (!partialRound) lastWhole = frame_;
         usedSince_ = lastWhole;
         stats.converged = stats.starvedOnly = false;  // said of each round anew
@@ -871,11 +889,18 @@ FrameStats Volume::renderFrame(const Camera& camera, RenderTarget& target, const
         bool coarsePartial = false;
         // At most half the rounds: the target's own must still fit a tight maxQualityRounds.
         uint32_t coarseWholeFrame = 0;
+        // It also ends once a round asks for less than 1/kCoarseTailDivisor of its busiest round:
+        // the tail of a convergence is a few regions a round (rays near the silhouette that
+        // finer data lets pass further), which the target's first round asks for anyway, in the
+        // same render. On a 1080p sphere that cut 10 of 23 coarse rounds, for the same bricks.
+        uint32_t mostAsked = 0;
         while (round + 1 < rounds && 2 * round < rounds) {
             ++stats.coarseRounds;
             ++round;
             if (!runRound(*coarseTarget_, coarse, coarseTracks, coarsePartial, coarseWholeFrame)) break;
             coarsePartial = coarseTracks;
+            mostAsked = std::max(mostAsked, stats.lastRequests);
+            if (uint64_t(stats.lastRequests) * kCoarseTailDivisor < mostAsked) break;
         }
         stats.converged = false;  // said of the coarse image: the target's rounds say it again
     }
@@ -928,12 +953,13 @@ bool Volume::overlapApplies(const RenderOptions& options) const {
 FrameStats Volume::renderOverlapped(const Camera& camera, RenderTarget& target, const RenderOptions& options, uint32_t maxDepth) {
     const double start = nowMs();
     FrameStats stats;
-    ++frame_;
+    advanceFrame();
     usedSince_ = frame_;
     const double renderStart = nowMs();
     render(camera, target, options, maxDepth, stats, 0u, 1u + (frame_ & 1u));
     stats.renderMs = nowMs() - renderStart;  // the dispatch: the pass runs behind what follows
     if (overlapPending_) finishOverlapped(stats);
+    finishRequests();
     pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
     overlapFence_.insert();
     overlapPending_ = true;
@@ -989,7 +1015,7 @@ void Volume::beginFrame(const Camera& camera, int width, int height, const Rende
     drainOverlapped();
     externalOptions_ = options;
     externalStart_ = nowMs();
-    ++frame_;
+    advanceFrame();
     usedSince_ = frame_;
     const uint32_t maxDepth = options.maxDepth ? std::min(options.maxDepth, layout_.desc.maxDepth) : layout_.desc.maxDepth;
     beginFrameBlock(camera, width, height, options, maxDepth, 0u);
@@ -1042,7 +1068,8 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
         const uint32_t w0 = req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS];
         float distance;
         std::memcpy(&distance, &req[GV_REQUEST_HEADER_WORDS + i * GV_REQUEST_ENTRY_WORDS + 1], 4);
-        requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance};
+        requestScratch_[i] = {NodeId{w0 & GV_REQUEST_NODE_MASK}, RequestKind(w0 >> GV_REQUEST_KIND_SHIFT), distance,
+                              (w0 >> GV_REQUEST_AHEAD_SHIFT) & GV_REQUEST_AHEAD_MASK};
     }
     stats.lastRequests = count;
     stats.raysTruncated = req[GV_REQUEST_TRUNCATED_WORD];
@@ -1066,7 +1093,9 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     FrameInput input{frame_, requestScratch_.data(), requestScratch_.size(), count - kept, usage, usage + layout_.tileCount};
     const double planStart = nowMs();
     const Plan& plan = cache_->plan(input);
-    stats.planMs += nowMs() - planStart;
+    const double roundPlanMs = nowMs() - planStart;
+    const CacheStats cs = cache_->stats();  // this round's plan (predicted subdivisions re-plan: produce)
+    stats.planMs += roundPlanMs;
     const double productionStart = nowMs();
     if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
     glBeginQuery(GL_TIME_ELAPSED, productionQuery_);
@@ -1084,7 +1113,6 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     // every frame wait for its own production instead of overlapping it with the caller.
     productionQueryPending_ = true;
 
-    const CacheStats& cs = cache_->stats();
     stats.requests += cs.requests;
     stats.served += cs.served;
     stats.subdivisions += cs.subdivisions;
@@ -1092,10 +1120,18 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     stats.starved += cs.starved;
     stats.deferred += cs.deferred;
     stats.overflowed += cs.overflowed;
-    stats.cancelled += cs.cancelled;
     stats.tilesEvicted += cs.tilesEvicted;
     stats.slotsEvicted += cs.slotsEvicted;
     // Nothing could be served (cache full of this frame's data): more rounds cannot help.
+    if (logEnabled(LogLevel::Debug))  // one line per round: where a convergence's rounds go
+        logDebug("round " + std::to_string(stats.rounds) + " (frame " + std::to_string(frame_) + "): " +
+                 std::to_string(cs.requests) + " requests, " + std::to_string(cs.subdivisions) + " subdivisions, " +
+                 std::to_string(cs.loads) + " loads, " + std::to_string(cs.stale) + " stale, " +
+                 std::to_string(cs.starved) + " starved; plan " + std::to_string(roundPlanMs) + " ms (usage scan " +
+                 std::to_string(cache_->timings().usageScan) + ", classify " + std::to_string(cache_->timings().classify) +
+                 ", sort " + std::to_string(cache_->timings().sort) + ", serve " + std::to_string(cache_->timings().serve) +
+                 "), production " +
+                 std::to_string(nowMs() - productionStart) + " ms (CPU side)");
     if (cs.served == 0 && cs.starved != 0) {
         stats.starvedOnly = true;
         noteShortfall(cs);
@@ -1271,8 +1307,32 @@ void Volume::beginFrameBlock(const Camera& camera, int width, int height, const 
     if (transferLut_.id()) transferLut_.bindUnit(GV_TEXTURE_TRANSFER);
 }
 
+// The next frame number. A subdivision's request stamp keeps the frame's low 30 bits (beside the
+// levels ahead, gv/layout.glsl), so before they wrap to 0 - which the stamps' cleared value
+// would match - the stamps are cleared and the frame skips two numbers (an overlapped frame's
+// ring slot follows the frame's parity).
+void Volume::advanceFrame() {
+    ++frame_;
+    if ((frame_ & GV_REQUEST_STAMP_FRAME_MASK) != 0u) return;
+    drainOverlapped();
+    pools_->clearRequestStamps();
+    frame_ += 2;
+}
+
+// After a pass that asked: the largest levels ahead any ray wanted, from each subdivision's stamp
+// into its request entry (request_ahead.comp), so what the CPU predicts does not depend on which
+// ray won the entry.
+void Volume::finishRequests() {
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    bindPools();
+    requestAheadProgram_->use();
+    glDispatchCompute((layout_.desc.requestCapacity + 63) / 64, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
 // After the pass that wrote requests and usage stamps: brings them to the CPU and waits for them.
 void Volume::finishFeedback(FrameStats& stats, const char* what) {
+    finishRequests();
     pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
     fence_.insert();
     waitForGpu(what);
@@ -1450,10 +1510,62 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
     eo.maxDepth = maxDepth;
     eo.timeBudget = options.mode == RenderMode::TimeBudget;
     eo.budgetMs = options.productionBudgetMs;
-    const ExecuteOutcome out = executor_->execute(plan, eo);
-    // The executor cannot reach the cache, so nothing took a cut job's tile or slot while it ran:
-    // giving them back now, after the execution, is as safe as giving each back when it was cut.
+    // Not for producers that read their parent's brick (a level made ahead has no bricks yet, so
+    // its children would compute afresh what they would otherwise inherit), nor under per-frame
+    // subdivision budgets (CacheDesc: a re-plan would serve another budget's worth).
+    const bool predicts = options.levelsAhead > 0 && !eo.timeBudget && !readsParentBricks_ &&
+                          cache_->desc().maxSubdivisionsPerFrame == 0 &&
+                          std::any_of(plan.subdivisions.begin(), plan.subdivisions.end(),
+                                      [](const Subdivision& s) { return s.levelsAhead > 0; });
+    eo.childWords = predicts;
+    if (predicts) predictedFrom_.assign(plan.subdivisions.begin(), plan.subdivisions.end());
+    ExecuteOutcome out = executor_->execute(plan, eo);
+    takeOutcome(out, stats);
+    if (!predicts || out.error || !out.cancelledSubdivisions.empty()) return;
+    // Predicted subdivisions (RenderOptions::levelsAhead): the data children of the tiles just
+    // made are subdivided now, while the rays that asked wanted levels below them, instead of
+    // waiting a round each for a ray to find them childless. Nodes only, from free tiles only.
+    const uint32_t npt = layout_.nodesPerTile;
+    for (uint32_t step = 0; step < options.levelsAhead; ++step) {
+        predictedScratch_.clear();
+        for (size_t i = 0; i < predictedFrom_.size(); ++i) {
+            const Subdivision& made = predictedFrom_[i];
+            if (made.levelsAhead == 0) continue;
+            for (uint32_t c = 0; c < npt; ++c) {
+                const uint32_t word = out.childWords[i * npt + c];
+                const bool subdividable = (word & GV_NODE_HAS_DATA_BIT) != 0u &&
+                                          (word & (GV_NODE_TERMINAL_BIT | GV_NODE_CONSTANT_BIT)) == 0u;
+                if (subdividable)
+                    predictedScratch_.push_back(
+                        {NodeId{made.tile.index * npt + c}, RequestKind::Subdivide, 0.0f, made.levelsAhead - 1});
+            }
+        }
+        if (predictedScratch_.empty()) return;
+        FrameInput input{frame_, predictedScratch_.data(), predictedScratch_.size(), 0, nullptr, nullptr, true};
+        const double planStart = nowMs();
+        const Plan& next = cache_->plan(input);
+        stats.planMs += nowMs() - planStart;
+        stats.predictedSubdivisions += cache_->stats().subdivisions;
+        stats.subdivisions += cache_->stats().subdivisions;
+        stats.served += cache_->stats().served;
+        if (logEnabled(LogLevel::Debug))
+            logDebug("  predicted level " + std::to_string(step + 1) + ": " + std::to_string(predictedScratch_.size()) +
+                     " nodes, " + std::to_string(cache_->stats().subdivisions) + " subdivided, " +
+                     std::to_string(cache_->stats().deferred) + " without a free tile");
+        if (next.subdivisions.empty()) return;
+        predictedFrom_.assign(next.subdivisions.begin(), next.subdivisions.end());
+        out = executor_->execute(next, eo);
+        takeOutcome(out, stats);
+        if (out.error || !out.cancelledSubdivisions.empty()) return;
+    }
+}
+
+// What one execution leaves for the cache and the frame's statistics. The executor cannot reach
+// the cache, so nothing took a cut job's tile or slot while it ran: giving them back now, after
+// the execution, is as safe as giving each back when it was cut.
+void Volume::takeOutcome(const ExecuteOutcome& out, FrameStats& stats) {
     cache_->cancel(out.cancelledSubdivisions, out.cancelledLoads);
+    stats.cancelled += out.cancelledSubdivisions.size() + out.cancelledLoads.size();
     for (NodeId n : out.uniformBricks) cache_->releaseBrick(n);
     stats.nodesProduced += out.nodesProduced;
     stats.bricksProduced += out.bricksProduced;

@@ -33,6 +33,7 @@ namespace gv {
 
 class GpuPools;      // gv/gpu_pools.hpp: the tree's GPU memory
 class PlanExecutor;  // gv/plan_executor.hpp: carries out the cache manager's plans
+struct ExecuteOutcome;  // gv/plan_executor.hpp: what one execution of a plan did
 
 // Where the volume sits and how it is seen. `model` maps tree space [0,1]^3 to world space.
 struct Camera {
@@ -197,6 +198,15 @@ struct RenderOptions {
     // the same bricks, nothing hidden asked for. Off: the first missing region only, less
     // production per progressive frame in motion (docs/performance.md, "Asking ahead").
     bool askAhead = true;
+    // Predicted subdivisions: a ray that asks to subdivide a node also says how many levels below
+    // the node's children its cone wants (up to 3), and a round subdivides that far at once: the
+    // children of each new tile that hold data are subdivided in the same round, before the next
+    // render, until the levels wanted are made, at most levelsAhead of them. So a view converges
+    // in about one round per levelsAhead + 1 levels instead of one per level. Only nodes are made
+    // ahead (no bricks: rays ask for those where they land), only from free tiles (nothing cached
+    // is recycled for them), and not in RenderMode::TimeBudget (its production is cut by time).
+    // 0 = one level per round (docs/performance.md, "Several levels per round"). At most 3.
+    uint32_t levelsAhead = 3;
     // The compute renderer first marches one wide cone per 4x4 pixels through the empty space in
     // front (glsl/gv/beam.comp), and the pixels' rays start where it found something: the same
     // image, without every ray descending the tree through that space. Renders with a hook's
@@ -276,6 +286,7 @@ struct FrameStats {
     uint64_t requests = 0, served = 0, subdivisions = 0, loads = 0, starved = 0, deferred = 0,
              overflowed = 0, cancelled = 0, tilesEvicted = 0, slotsEvicted = 0;
     uint64_t nodesProduced = 0;       // node words written by oracles
+    uint64_t predictedSubdivisions = 0;  // of subdivisions: made ahead of the rays (RenderOptions::levelsAhead)
     uint64_t bricksProduced = 0;      // bricks filled and kept, except that a GPU producer's bricks
                                       // are counted when filled, before they may turn out uniform
                                       // (exact totals: Volume::producerTotals())
@@ -492,6 +503,8 @@ private:
                 FrameStats& stats, uint32_t passFlags, uint32_t frameSlot = 0);
     void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth,
                          uint32_t passFlags, uint32_t frameSlot = 0);
+    void advanceFrame();
+    void finishRequests();
     void finishFeedback(FrameStats& stats, const char* what);
     void readPassWords(FrameStats& stats);  // finishFeedback's reads once the pass's fence passed
     // RenderOptions::overlapProduction: a progressive frame whose feedback is read, planned and
@@ -515,6 +528,7 @@ private:
     uint32_t collectGpuResults();
     void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
+    void takeOutcome(const ExecuteOutcome& out, FrameStats& stats);
 
     TreeLayout layout_;
     PoolPlacement placement_;
@@ -535,6 +549,7 @@ private:
     gl::Texture beamStarts_;                     // its output: one start per GV_BEAM_TILE^2 pixels
     bool beamApplies(const RenderOptions& options) const;
     bool softwareRenderer_ = false;  // the context's GL is a software rasterizer (FeatureSwitch::Auto)
+    static constexpr uint32_t kCoarseTailDivisor = 64;  // RenderOptions::coarseFirst: its rounds end below 1/64 of the busiest one's requests
     static constexpr int kCoarseFactor = 4;      // RenderOptions::coarseFirst: target pixels per coarse pixel, per axis
     std::unique_ptr<RenderTarget> coarseTarget_;
     // Adaptive resolution: the reduced target, the last renderFrame's camera (motion is a change
@@ -543,6 +558,10 @@ private:
     Camera lastCamera_;
     bool haveLastCamera_ = false;
     const gl::Program* upsampleProgram_ = nullptr;
+    const gl::Program* requestAheadProgram_ = nullptr;  // request_ahead.comp, after each pass that asks
+    bool readsParentBricks_ = false;                    // GpuProducer::readsParentBrick: no predicted subdivisions
+    std::vector<Request> predictedScratch_;             // the synthetic requests of a predicted level
+    std::vector<Subdivision> predictedFrom_;            // the subdivisions they come from
     void upsample(const Camera& camera, const RenderTarget& from, RenderTarget& to);
     uint32_t usedSince_ = 0;  // feedbackRound: usage stamps from this frame on count as the round's (partial rounds)
     // Spectral renders: per target (the coarse one apart, as for tileRounds_) an RGBA32F array of

@@ -403,6 +403,56 @@ TEST_CASE("cache: what the current frame used is never recycled, a full cache st
     }
 }
 
+TEST_CASE("cache: predicted subdivisions re-plan the frame without its usage, from free tiles only") {
+    CacheDesc d;
+    d.tileCapacity = 3;  // tiles 1, 2
+    CacheManager cm(d);
+    // A ray's levels ahead go through to the subdivision that serves it (capped at 3).
+    FrameBuilder f1(cm, 1);
+    f1.requests.push_back(Request{kRootNode, RequestKind::Subdivide, 1.0f, 7});
+    const Plan& p1 = cm.plan(f1.input());
+    REQUIRE(p1.subdivisions.size() == 1);
+    CHECK(p1.subdivisions[0].levelsAhead == 3);
+    const TileId t1 = p1.subdivisions[0].tile;
+    // The prediction: the same frame again, no usage buffers (the scan stands), free tiles only.
+    const NodeId a = nodeIn(cm, t1, 0), b = nodeIn(cm, t1, 1);
+    const Request predicted{a, RequestKind::Subdivide, 0.0f, 2};
+    const Plan& p1b = cm.plan(FrameInput{1, &predicted, 1, 0, nullptr, nullptr, true});
+    REQUIRE(p1b.subdivisions.size() == 1);
+    CHECK(p1b.subdivisions[0].parent == a);
+    CHECK(p1b.subdivisions[0].levelsAhead == 2);
+    const TileId t2 = p1b.subdivisions[0].tile;
+    checkBucketsAddUp(cm.stats());
+
+    // Frame 2: rays reach b only, so tile t2 (under a) is unused and the LRU victim. A predicted
+    // plan finds no free tile and defers; it recycles nothing.
+    FrameBuilder f2(cm, 2);
+    visit(cm, f2, b);
+    f2.subdivide(b);
+    FrameInput speculative = f2.input();
+    speculative.freeObjectsOnly = true;
+    const Plan& p2 = cm.plan(speculative);
+    CHECK(p2.subdivisions.empty());
+    CHECK(p2.unlinkChild.empty());
+    CHECK(cm.stats().deferred == 1);
+    CHECK(cm.stats().starved == 0);
+    CHECK(cm.stats().tilesEvicted == 0);
+    CHECK(cm.childTile(a) == t2);
+    checkBucketsAddUp(cm.stats());
+    // The rays' own request recycles it.
+    const Plan& p2b = cm.plan(f2.input());
+    REQUIRE(p2b.subdivisions.size() == 1);
+    CHECK(p2b.subdivisions[0].tile == t2);
+    CHECK(p2b.unlinkChild == std::vector<NodeId>{a});
+
+    // Only a re-plan of the same frame may leave the usage out.
+    CHECK_THROWS_AS(cm.plan(FrameInput{3, &predicted, 1, 0, nullptr, nullptr, true}), Error);
+    FrameBuilder f3(cm, 3);
+    FrameInput halfUsage = f3.input();
+    halfUsage.slotUsage = nullptr;
+    CHECK_THROWS_AS(cm.plan(halfUsage), Error);
+}
+
 TEST_CASE("cache: per-frame budgets defer the rest, they do not starve it") {
     CacheDesc d;
     d.tileCapacity = 16;

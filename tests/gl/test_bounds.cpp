@@ -271,7 +271,7 @@ std::vector<BoundsCase> otherCases() {
     volumeFile.producer = producer;
     volumeFile.configure = [producer](gv::VolumeDesc& d) { d = producer->treeDesc(d, true); };
     volumeFile.start = [](gv::Volume& v) { v.setTransferFunction(gvexample::viewerTransferFunction("fire")); };
-    cases.push_back({"brick file (synthetic volume)", volumeFile, 225, 75, {}, gvexample::viewerModel(*producer), false});
+    cases.push_back({"brick file (synthetic volume)", volumeFile, 210, 75, {}, gvexample::viewerModel(*producer), false});
     return cases;
 }
 

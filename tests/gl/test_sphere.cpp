@@ -183,6 +183,67 @@ TEST_CASE("sphere: descents restarted from the left node's parent or from the an
     }
 }
 
+TEST_CASE("sphere: levels made ahead converge in fewer rounds to the image of one level per round, the same every run") {
+    GV_REQUIRE_CONTEXT();
+    gv::RenderTarget target(128, 128);
+    struct Run {
+        gv::Image image;
+        gv::FrameStats stats;
+    };
+    const auto converge = [&](std::shared_ptr<const gv::Producer> producer, uint32_t levelsAhead) {
+        gv::VolumeDesc d = treeDesc();
+        // Buffer bricks: in an atlas a brick's rounding depends on its slot (see the traversal test).
+        d.tree.brickStorage = gv::BrickStorage::Buffer;
+        gv::Volume volume(d, std::move(producer));
+        gv::RenderOptions o = quality();
+        o.levelsAhead = levelsAhead;
+        Run r;
+        r.image = renderImage(volume, target, camera(), o, &r.stats);
+        CHECK(r.stats.converged);
+        return r;
+    };
+    for (const bool gpu : {true, false}) {
+        CAPTURE(gpu);
+        const Run one = converge(gpu ? gpuSphere() : cpuSphere(), 0);
+        const Run ahead = converge(gpu ? gpuSphere() : cpuSphere(), 3);
+        const Run again = converge(gpu ? gpuSphere() : cpuSphere(), 3);
+        const gv::ImageDiff d = gv::compareImages(ahead.image, one.image);
+        MESSAGE((gpu ? "GPU" : "CPU") << " producer: one level per round " << one.stats.rounds << " rounds, "
+                                      << one.stats.tilesUsed << " tiles, " << one.stats.slotsUsed << " bricks; three ahead "
+                                      << ahead.stats.rounds << " rounds, " << ahead.stats.tilesUsed << " tiles ("
+                                      << ahead.stats.predictedSubdivisions << " predicted), " << ahead.stats.slotsUsed
+                                      << " bricks; images max " << d.maxAbs << ", " << d.differingPixels << " pixels differ");
+        CHECK(one.stats.predictedSubdivisions == 0);
+        CHECK(ahead.stats.predictedSubdivisions > 0);
+        CHECK(ahead.stats.rounds < one.stats.rounds);
+        // Nodes made ahead of the rays, bricks only where they land: a few more tiles, no more
+        // bricks (the levels skipped need none).
+        CHECK(ahead.stats.tilesUsed > one.stats.tilesUsed);
+        CHECK(ahead.stats.tilesUsed < 2 * one.stats.tilesUsed);
+        CHECK(ahead.stats.slotsUsed <= one.stats.slotsUsed);
+        // The same converged image: identical here; up to 3/255 at 0.2 % of the pixels of the
+        // example's 1080p sphere in an atlas (rays drawn from other brick slots).
+        CHECK(d.maxAbs <= 4);
+        CHECK(d.differingPixels < target.width() * target.height() / 50);
+        // The largest levels ahead any ray asked for (request_ahead.comp), not the wish of whichever
+        // ray won the request: the same tree every run.
+        CHECK(again.stats.rounds == ahead.stats.rounds);
+        CHECK(again.stats.requests == ahead.stats.requests);
+        CHECK(again.stats.tilesUsed == ahead.stats.tilesUsed);
+        CHECK(again.stats.slotsUsed == ahead.stats.slotsUsed);
+        CHECK(gv::compareImages(again.image, ahead.image).maxAbs == 0);
+    }
+    gv::Volume volume(treeDesc(), gpuSphere());
+    gv::RenderOptions bad = quality();
+    bad.levelsAhead = 4;
+    try {
+        volume.renderFrame(camera(), target, bad);
+        FAIL("levelsAhead = 4 was accepted");
+    } catch (const gv::Error& e) {
+        CHECK(std::string(e.what()).find("RenderOptions::levelsAhead") != std::string::npos);
+    }
+}
+
 TEST_CASE("sphere: GPU and CPU producers, mapped and device-local pools, give the same image") {
     GV_REQUIRE_CONTEXT();
     gv::RenderTarget target(96, 96);
@@ -291,10 +352,13 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
     // so the view converges in fewer rounds than one per missing region along grazing rays,
     // still with no hidden brick; asking for the first missing region only, it takes more.
     // Counted with every round rendering the whole target (coarseFirst and redoTiles add rounds
-    // of their own, cheaper ones).
+    // of their own, cheaper ones) and one level per round (levelsAhead makes several levels a
+    // round, which leaves fewer rounds for asking ahead to save: measured on its own below).
     gv::RenderOptions wholeRounds = quality();
     wholeRounds.coarseFirst = false;
     wholeRounds.redoTiles = false;
+    gv::RenderOptions predicting = wholeRounds;
+    wholeRounds.levelsAhead = 0;
     gv::Volume askingAhead(treeDesc(), gpuSphere());
     gv::FrameStats a;
     renderImage(askingAhead, target, cam, wholeRounds, &a);
@@ -311,6 +375,17 @@ TEST_CASE("sphere: lazy - no brick is produced whose node is entirely hidden beh
     CHECK(a.rounds <= 10);  // 8 measured, 14 without asking ahead
     CHECK(a.rounds + 4 <= f.rounds);
     CHECK(a.slotsUsed <= f.slotsUsed + f.slotsUsed / 50);  // the same bricks, within 2 %
+    // Levels made ahead (the default levelsAhead): fewer whole rounds again, the same bricks
+    // within 2 %, and still none hidden (the defaults' cache above).
+    gv::Volume ahead(treeDesc(), gpuSphere());
+    gv::FrameStats p;
+    renderImage(ahead, target, cam, predicting, &p);
+    REQUIRE(p.converged);
+    MESSAGE("levels made ahead: " << p.rounds << " whole rounds, " << p.slotsUsed << " bricks, " << p.predictedSubdivisions
+                                  << " predicted subdivisions");
+    CHECK(p.predictedSubdivisions > 0);
+    CHECK(p.rounds + 1 <= a.rounds);  // 7 against 8 measured
+    CHECK(p.slotsUsed <= a.slotsUsed + a.slotsUsed / 50);
     // The coarse image and the partial rounds produce the same bricks, within 2 %.
     CHECK(s.slotsUsed <= a.slotsUsed + a.slotsUsed / 50);
     CHECK(s.coarseRounds > 0);

@@ -25,7 +25,8 @@ const float kDistances[2] = {3.2f, 1.6f};
 
 // Renders `scene` (the harness's way of making its volume) at 64^2 from both distances with the
 // checking mode on; returns what it found.
-gv::ProducerValidation checkScene(gvexample::Scene scene, uint32_t maxDepth, const std::string& name) {
+gv::ProducerValidation checkScene(gvexample::Scene scene, uint32_t maxDepth, const std::string& name,
+                                  uint32_t levelsAhead = gv::RenderOptions{}.levelsAhead) {
     gvexample::ExampleOptions options;
     options.width = options.height = 64;
     options.maxDepth = maxDepth ? maxDepth : 8;
@@ -43,6 +44,7 @@ gv::ProducerValidation checkScene(gvexample::Scene scene, uint32_t maxDepth, con
         gv::Camera camera = gvexample::orbitCamera(30.0f, 20.0f, distance, 1.0f);
         gv::RenderOptions ro;
         ro.mode = gv::RenderMode::Quality;
+        ro.levelsAhead = levelsAhead;
         if (scene.beforeFrame) scene.beforeFrame(volume, 0, 1, camera, ro);
         const gv::FrameStats s = volume.renderFrame(camera, target, ro);
         checkedInStats += s.answersChecked;
@@ -157,7 +159,16 @@ TEST_CASE("checking mode: every shipped producer's empty and constant answers ag
                 d.tree.brickSize = 4;
             };
         }
-        const gv::ProducerValidation found = checkScene(v.scene, v.maxDepth, entry.name);
+        // The meshes with one level per round (RenderOptions::levelsAhead 0): levels made ahead
+        // classify nodes deep inside the bunny that no ray reaches, and the check's fill of such
+        // a node's brick runs an unbounded nearest-point search per voxel in one invocation,
+        // which llvmpipe's loop limit cuts short (a farther triangle's side: "outside"). Measured
+        // on the CPU (gv::MeshBvh) for the one node it flagged, level 4 at (0.4375, 0.3125,
+        // 0.4375): all 216 voxel centres inside (winding number 1.00), the nearest triangle 0.075
+        // from the box, beyond the oracle's 0.047 reach: the CONSTANT answer is right.
+        const bool mesh = entry.name == "14-simple-bunny" || entry.name == "16-scene-graph";
+        const gv::ProducerValidation found =
+            checkScene(v.scene, v.maxDepth, entry.name, mesh ? 0u : gv::RenderOptions{}.levelsAhead);
         CHECK_MESSAGE(found.inconsistent == 0, entry.name);
         // Trees whose hook decides opacity have only their constant answers checked.
         if (v.scene.configure) {
