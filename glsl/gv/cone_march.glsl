@@ -603,10 +603,10 @@ GvMarchResult gv_cone_march(GvRay ray) {
         if (d.incomplete) {
             r.incomplete = true;
             ask = false;
-            // Past a region drawn from nothing, or from a brick two or more levels coarser than
+            // Past a region drawn from nothing, or from a brick three or more levels coarser than
             // its node (levels made ahead, gv::RenderOptions::levelsAhead: a blur whose opacity
             // says little about what hides what), it asks no more.
-            askAhead = askAhead && ((d.slot != 0u && d.slotLevel + 1u >= d.level) || (d.words.x & GV_NODE_CONSTANT_BIT) != 0u);
+            askAhead = askAhead && ((d.slot != 0u && d.slotLevel + 2u >= d.level) || (d.words.x & GV_NODE_CONSTANT_BIT) != 0u);
         }
         // max(): a point that rounding put just outside its node's box (the child index is
         // clamped into the parent) would otherwise exit behind t and walk backwards for ever.

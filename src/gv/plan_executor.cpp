@@ -80,6 +80,7 @@ PlanExecutor::~PlanExecutor() = default;
 void PlanExecutor::waitForGpu(const char* what) {
     if (!fence_.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, std::string(what) + " did not finish within 30 s (driver hang?)");
+    jobsInFlight_ = opsInFlight_ = false;  // everything queued before the fence is done
 }
 
 NodeBox PlanExecutor::nodeBox(NodeId node) const {
@@ -171,6 +172,7 @@ void PlanExecutor::produceRoot() {
         glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
         glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
         glDispatchCompute(1, 1, 1);
+        jobsInFlight_ = true;
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     }
 }
@@ -212,10 +214,29 @@ ExecuteOutcome PlanExecutor::execute(const Plan& plan, const ExecuteOptions& opt
     // An error part way (a GL failure, a GPU that does not finish) ends the execution with what
     // was cut so far in the outcome, so that the caller still gives those jobs back.
     try {
-        run(plan, deadline, options.maxDepth, out);
+        run(plan, deadline, options.maxDepth, options.deferBricks, out);
     } catch (...) {
         out.error = std::current_exception();
     }
+    finishOccupancy(out);
+    return out;
+}
+
+ExecuteOutcome PlanExecutor::executeDeferredBricks() {
+    ExecuteOutcome out;
+    occupancySlots_.clear();
+    Plan bricks;
+    bricks.loads.swap(deferredLoads_);
+    try {
+        runBricks(bricks, deferredDeadline_, out);
+    } catch (...) {
+        out.error = std::current_exception();
+    }
+    finishOccupancy(out);
+    return out;
+}
+
+void PlanExecutor::finishOccupancy(ExecuteOutcome& out) {
     // Also after an error: a slot given a brick keeps the bits of whatever it held before, and a
     // stale clear bit would hide the new brick's voxels.
     if (occupancyProgram_ && !occupancySlots_.empty()) {
@@ -225,12 +246,11 @@ ExecuteOutcome PlanExecutor::execute(const Plan& plan, const ExecuteOptions& opt
             if (!out.error) out.error = std::current_exception();
         }
     }
-    return out;
 }
 
 // Nothing here allocates from the cache (the executor cannot reach it), so a job cut here keeps
 // its tile or slot to itself until the caller cancels it after the execution.
-void PlanExecutor::run(const Plan& plan, double deadline, uint32_t maxDepth, ExecuteOutcome& out) {
+void PlanExecutor::run(const Plan& plan, double deadline, uint32_t maxDepth, bool deferBricks, ExecuteOutcome& out) {
     queueUnlinks(plan);
 
     // Record where each new tile sits before any producer runs (children boxes derive from it).
@@ -249,7 +269,16 @@ void PlanExecutor::run(const Plan& plan, double deadline, uint32_t maxDepth, Exe
         if (done[i]) ops_.push_back({s.parent.index, GV_OP_SET_CHILD, s.tile.index, 0u});
         else out.cancelledSubdivisions.push_back(s);
     }
+    if (deferBricks) {
+        deferredLoads_.insert(deferredLoads_.end(), plan.loads.begin(), plan.loads.end());
+        deferredDeadline_ = deadline;
+        publishOps(out.bytesUploaded);
+        return;
+    }
+    runBricks(plan, deadline, out);
+}
 
+void PlanExecutor::runBricks(const Plan& plan, double deadline, ExecuteOutcome& out) {
     if (cpuProducer_) produceBricksCpu(plan, deadline, out);
     publishOps(out.bytesUploaded);  // node ops first: GPU producers then write brick pointers over fresh words
     if (gpuProducer_) produceBricksGpu(plan, deadline, out);
@@ -511,6 +540,7 @@ void PlanExecutor::produceBricksGpu(const Plan& plan, double deadline, ExecuteOu
         }
         glUniform1ui(jobBase, uint32_t(issued));
         glDispatchCompute(GLuint(n), 1, 1);
+        jobsInFlight_ = true;
         issued += n;
         // The next level samples the bricks (and node words) this pass wrote.
         if (byLevel && issued < count)
@@ -530,9 +560,15 @@ void PlanExecutor::produceBricksGpu(const Plan& plan, double deadline, ExecuteOu
     }
 }
 
-// Copies jobs into the mapped jobs buffer, growing it (the GPU no longer reads the old one:
-// callers upload only after the previous pass that used it was waited for).
+// Copies jobs into the mapped jobs buffer, growing it. A pass that read it and was not waited for
+// (the root's node job, a brick or scatter pass) is waited for first: the next round's uploads
+// come after its render's fence, but predicted subdivisions (Volume::produce) execute another
+// plan right after a brick pass.
 void PlanExecutor::uploadJobs(const uint32_t* words, size_t count, uint64_t& bytesUploaded) {
+    if (jobsInFlight_) {
+        fence_.insert();
+        waitForGpu("the last pass that read the jobs buffer");
+    }
     const size_t bytes = count * 4;
     if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
     std::memcpy(jobsBuffer_.mapped(), words, bytes);
@@ -564,9 +600,12 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
         } else {
             const size_t bytes = ops.size() * sizeof(Op);
             if (opsBuffer_.size() < bytes) opsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
-            // The ops buffer may still be read by the previous batch of this frame.
-            fence_.insert();
-            waitForGpu("node update batch");
+            // The ops buffer may still be read by the previous batch (not when a wait came since,
+            // e.g. the node pass's: a fence wait on an idle GPU still costs a round trip).
+            if (opsInFlight_) {
+                fence_.insert();
+                waitForGpu("node update batch");
+            }
             std::memcpy(opsBuffer_.mapped(), ops.data(), bytes);
             bytesUploaded += bytes;
             bindPools_();
@@ -574,6 +613,7 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
             opsProgram_->use();
             glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
             glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
+            opsInFlight_ = true;
             glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         }
         ops.clear();
@@ -589,6 +629,7 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
         pools_.bindAtlasImages();
         scatterProgram_->use();
         glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
+        jobsInFlight_ = true;
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
         scatterJobs_.clear();
     }

@@ -57,6 +57,10 @@ struct ExecuteOptions {
     bool timeBudget = false;    // RenderMode::TimeBudget: stop producing once budgetMs is spent
     double budgetMs = 0.0;      // from the start of execute()
     bool childWords = false;    // fill ExecuteOutcome::childWords (the caller predicts subdivisions)
+    // Produce the nodes now and keep the loads for executeDeferredBricks(): the caller executes
+    // more plans of nodes first (predicted subdivisions), each waiting for its node pass, without
+    // queueing that wait behind this plan's bricks.
+    bool deferBricks = false;
 };
 
 struct ExecuteOutcome {
@@ -102,6 +106,9 @@ public:
     // updates are published before GPU brick producers run: they write brick pointers over the
     // fresh node words.
     ExecuteOutcome execute(const Plan& plan, const ExecuteOptions& options);
+    // The loads that executions with ExecuteOptions::deferBricks kept back, in their order and
+    // under the first one's time budget; they fill the outcome's brick fields and cancelledLoads.
+    ExecuteOutcome executeDeferredBricks();
 
     // Classifies the root (once at start, again after an invalidation of a uniform tree).
     void produceRoot();
@@ -137,7 +144,9 @@ private:
     struct Op { uint32_t node, op, a, b; };
     struct PendingGpuBrick { NodeId node; uint32_t resultIndex; };
 
-    void run(const Plan& plan, double deadline, uint32_t maxDepth, ExecuteOutcome& out);
+    void run(const Plan& plan, double deadline, uint32_t maxDepth, bool deferBricks, ExecuteOutcome& out);
+    void runBricks(const Plan& plan, double deadline, ExecuteOutcome& out);
+    void finishOccupancy(ExecuteOutcome& out);
     void runCpuJobs(size_t count, double deadline, std::vector<uint8_t>& done, ExecuteOutcome& out,
                     const std::function<void(size_t)>& job);
     void produceNodesCpu(const Plan& plan, uint32_t maxDepth, double deadline, std::vector<uint8_t>& done,
@@ -172,6 +181,10 @@ private:
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Buffer nodeAnswers_;          // GPU producers: produce_nodes.comp's child words (mapped, grown on demand)
     bool wantChildWords_ = false;     // the current execution's ExecuteOptions::childWords
+    bool jobsInFlight_ = false;       // a pass reading jobsBuffer_ may still run (uploadJobs waits for it)
+    bool opsInFlight_ = false;        // likewise opsBuffer_ (publishOps)
+    std::vector<BrickLoad> deferredLoads_;  // ExecuteOptions::deferBricks
+    double deferredDeadline_ = 1e300;
     void bindNodeAnswers(size_t words);
     gl::Fence fence_;
     uint32_t stagingCursor_ = 0;      // next brick of the staging ring

@@ -1095,6 +1095,7 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
     const Plan& plan = cache_->plan(input);
     const double roundPlanMs = nowMs() - planStart;
     const CacheStats cs = cache_->stats();  // this round's plan (predicted subdivisions re-plan: produce)
+    const PlanTimings planTimings = cache_->timings();
     stats.planMs += roundPlanMs;
     const double productionStart = nowMs();
     if (!productionQuery_) glCreateQueries(GL_TIME_ELAPSED, 1, &productionQuery_);
@@ -1128,8 +1129,8 @@ bool Volume::feedbackRound(const RenderOptions& options, FrameStats& stats) {
                  std::to_string(cs.requests) + " requests, " + std::to_string(cs.subdivisions) + " subdivisions, " +
                  std::to_string(cs.loads) + " loads, " + std::to_string(cs.stale) + " stale, " +
                  std::to_string(cs.starved) + " starved; plan " + std::to_string(roundPlanMs) + " ms (usage scan " +
-                 std::to_string(cache_->timings().usageScan) + ", classify " + std::to_string(cache_->timings().classify) +
-                 ", sort " + std::to_string(cache_->timings().sort) + ", serve " + std::to_string(cache_->timings().serve) +
+                 std::to_string(planTimings.usageScan) + ", classify " + std::to_string(planTimings.classify) +
+                 ", sort " + std::to_string(planTimings.sort) + ", serve " + std::to_string(planTimings.serve) +
                  "), production " +
                  std::to_string(nowMs() - productionStart) + " ms (CPU side)");
     if (cs.served == 0 && cs.starved != 0) {
@@ -1517,27 +1518,42 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
                           cache_->desc().maxSubdivisionsPerFrame == 0 &&
                           std::any_of(plan.subdivisions.begin(), plan.subdivisions.end(),
                                       [](const Subdivision& s) { return s.levelsAhead > 0; });
-    eo.childWords = predicts;
-    if (predicts) predictedFrom_.assign(plan.subdivisions.begin(), plan.subdivisions.end());
+    if (!predicts) {
+        takeOutcome(executor_->execute(plan, eo), stats);
+        return;
+    }
+    // The plan's nodes first, then the levels made ahead, each a plan of nodes whose node pass the
+    // next one waits for, then the first plan's bricks: so those waits do not queue behind them.
+    eo.childWords = eo.deferBricks = true;
+    predictedFrom_.assign(plan.subdivisions.begin(), plan.subdivisions.end());
     ExecuteOutcome out = executor_->execute(plan, eo);
-    takeOutcome(out, stats);
-    if (!predicts || out.error || !out.cancelledSubdivisions.empty()) return;
-    // Predicted subdivisions (RenderOptions::levelsAhead): the data children of the tiles just
-    // made are subdivided now, while the rays that asked wanted levels below them, instead of
-    // waiting a round each for a ray to find them childless. Nodes only, from free tiles only.
+    std::exception_ptr error;
+    try {
+        takeOutcome(out, stats);
+        if (out.cancelledSubdivisions.empty()) predictLevels(options, out, eo, stats);
+    } catch (...) {
+        error = std::current_exception();
+    }
+    takeOutcome(executor_->executeDeferredBricks(), stats);  // also after an error: the loads were planned
+    if (error) std::rethrow_exception(error);
+}
+
+// Predicted subdivisions (RenderOptions::levelsAhead): the data children of the tiles just made
+// (`made`'s outcome) are subdivided now, while the rays that asked wanted levels below them,
+// instead of waiting a round each for a ray to find them childless. Nodes only, from free tiles only.
+void Volume::predictLevels(const RenderOptions& options, ExecuteOutcome made, const ExecuteOptions& eo, FrameStats& stats) {
     const uint32_t npt = layout_.nodesPerTile;
     for (uint32_t step = 0; step < options.levelsAhead; ++step) {
         predictedScratch_.clear();
         for (size_t i = 0; i < predictedFrom_.size(); ++i) {
-            const Subdivision& made = predictedFrom_[i];
-            if (made.levelsAhead == 0) continue;
+            const Subdivision& s = predictedFrom_[i];
+            if (s.levelsAhead == 0) continue;
             for (uint32_t c = 0; c < npt; ++c) {
-                const uint32_t word = out.childWords[i * npt + c];
+                const uint32_t word = made.childWords[i * npt + c];
                 const bool subdividable = (word & GV_NODE_HAS_DATA_BIT) != 0u &&
                                           (word & (GV_NODE_TERMINAL_BIT | GV_NODE_CONSTANT_BIT)) == 0u;
                 if (subdividable)
-                    predictedScratch_.push_back(
-                        {NodeId{made.tile.index * npt + c}, RequestKind::Subdivide, 0.0f, made.levelsAhead - 1});
+                    predictedScratch_.push_back({NodeId{s.tile.index * npt + c}, RequestKind::Subdivide, 0.0f, s.levelsAhead - 1});
             }
         }
         if (predictedScratch_.empty()) return;
@@ -1545,18 +1561,19 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
         const double planStart = nowMs();
         const Plan& next = cache_->plan(input);
         stats.planMs += nowMs() - planStart;
-        stats.predictedSubdivisions += cache_->stats().subdivisions;
-        stats.subdivisions += cache_->stats().subdivisions;
-        stats.served += cache_->stats().served;
+        const CacheStats& cs = cache_->stats();
+        stats.predictedSubdivisions += cs.subdivisions;
+        stats.subdivisions += cs.subdivisions;
+        stats.served += cs.served;
         if (logEnabled(LogLevel::Debug))
             logDebug("  predicted level " + std::to_string(step + 1) + ": " + std::to_string(predictedScratch_.size()) +
-                     " nodes, " + std::to_string(cache_->stats().subdivisions) + " subdivided, " +
-                     std::to_string(cache_->stats().deferred) + " without a free tile");
+                     " nodes, " + std::to_string(cs.subdivisions) + " subdivided, " + std::to_string(cs.deferred) +
+                     " without a free tile");
         if (next.subdivisions.empty()) return;
         predictedFrom_.assign(next.subdivisions.begin(), next.subdivisions.end());
-        out = executor_->execute(next, eo);
-        takeOutcome(out, stats);
-        if (out.error || !out.cancelledSubdivisions.empty()) return;
+        made = executor_->execute(next, eo);
+        takeOutcome(made, stats);
+        if (!made.cancelledSubdivisions.empty()) return;
     }
 }
 

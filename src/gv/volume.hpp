@@ -34,6 +34,7 @@ namespace gv {
 class GpuPools;      // gv/gpu_pools.hpp: the tree's GPU memory
 class PlanExecutor;  // gv/plan_executor.hpp: carries out the cache manager's plans
 struct ExecuteOutcome;  // gv/plan_executor.hpp: what one execution of a plan did
+struct ExecuteOptions;
 
 // Where the volume sits and how it is seen. `model` maps tree space [0,1]^3 to world space.
 struct Camera {
@@ -529,6 +530,7 @@ private:
     void waitForGpu(const char* what);
     void produce(const Plan& plan, const RenderOptions& options, uint32_t maxDepth, FrameStats& stats);
     void takeOutcome(const ExecuteOutcome& out, FrameStats& stats);
+    void predictLevels(const RenderOptions& options, ExecuteOutcome made, const ExecuteOptions& eo, FrameStats& stats);
 
     TreeLayout layout_;
     PoolPlacement placement_;
