@@ -625,6 +625,24 @@ int main(int argc, char** argv) {
                                                       ", " + fmt(d.psnr, 1) + " dB"}}});
             }
 
+            // Early ray termination for opaque surfaces (RenderOptions::opacityThreshold, 0.99 by
+            // default): the same converged cache stopped at lower opacities, and how far the
+            // image moves (the samples a ray spends inside the surface's ramp).
+            {
+                volume.renderFrame(cam, target, {});
+                const gv::Image byDefault = gv::readTexture(target.color);
+                for (const float threshold : {0.95f, 0.9f}) {
+                    gv::RenderOptions early;
+                    early.opacityThreshold = threshold;
+                    const Timing et = timeConverged(volume, target, cam, frames, nullptr, early);
+                    const gv::ImageDiff d = gv::compareImages(gv::readTexture(target.color), byDefault);
+                    report.add({"sphere " + std::string(size.name), "gigavoxels converged, rays stop at opacity " + fmt(threshold, 2),
+                                {{"ms", fmt(et.ms, 3)}, {"timing", timingName(et)}, {"vs 0.99", fmt(et.ms / sparse.ms, 2) + "x the time"},
+                                 {"vs 0.99 image", "mean " + fmt(d.meanAbs, 2) + "/255, max " + std::to_string(d.maxAbs) + ", " +
+                                                        std::to_string(d.differingPixels) + " pixels differ"}}});
+                }
+            }
+
             // The tree read no finer than the dense baseline's resolution (RenderOptions::maxDepth:
             // B * 2^depth = denseRes): the same detail as the dense march, where the converged
             // row above reads the finer levels the pixel footprint asks for.

@@ -97,6 +97,7 @@ struct GvDescent {
     uint parentSlot;    // loaded brick one level above `slot` (0 = none or not adjacent)
     vec3 parentMin;
     float parentSize;
+    uint bridge;        // the first data node without a brick below `slot` on the path (0xFFFFFFFF: none)
 };
 
 // Internal: the usage stamps of a descent that ended at d. Only the deepest tile: the CPU cache
@@ -137,6 +138,7 @@ GvDescent gv_descent_at_root() {
     d.parentSlot = 0u;
     d.parentMin = vec3(0.0);
     d.parentSize = 1.0;
+    d.bridge = GV_INVALID_NODE_;
     return d;
 }
 
@@ -150,8 +152,8 @@ GvDescent gv_descent_at_root() {
 // above (a short stack of depth one).
 GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float distance, bool ask, out GvDescent resume) {
     GvDescent d = start;
-    GvDescent entered = start;  // the state on entering d.node
-    uint bridge = GV_INVALID_NODE_;  // the first brickless data node below the deepest loaded brick
+    GvDescent entered = start;  // the state on entering d.node (its bridge too: a resumed descent
+                                // asks for the bridge the levels above it found)
     resume = start;
     resume.level = 0xFFFFFFFFu;
     for (;;) {
@@ -170,12 +172,12 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
             d.slotLevel = d.level;
             d.slotMin = d.boxMin;
             d.slotSize = d.boxSize;
-            bridge = GV_INVALID_NODE_;
+            d.bridge = GV_INVALID_NODE_;
         } else if (hasData && d.level + 1u == targetLevel) {
             d.incomplete = true;
             if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);  // the blend partner
-        } else if (hasData && bridge == GV_INVALID_NODE_) {
-            bridge = d.node;
+        } else if (hasData && d.bridge == GV_INVALID_NODE_) {
+            d.bridge = d.node;
         }
         if ((w.x & GV_NODE_CONSTANT_BIT) != 0u) {
             // Returning here rather than breaking to the shared tail: the two are equivalent,
@@ -208,7 +210,7 @@ GvDescent gv_descend_from(GvDescent start, vec3 p, uint targetLevel, float dista
     if ((d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
-        if (ask && bridge != GV_INVALID_NODE_ && bridge != d.node) gv_request_bridge_(bridge, distance);
+        if (ask && d.bridge != GV_INVALID_NODE_ && d.bridge != d.node) gv_request_bridge_(d.bridge, distance);
     }
     return d;
 }
@@ -313,8 +315,11 @@ GvDescent gv_descend_int_(uint node, uint level, uvec3 coord, vec3 p, uint targe
         d.words.y == GV_NULL_SLOT) {
         d.incomplete = true;
         if (ask) gv_request(d.node, GV_REQUEST_KIND_LOAD_BRICK, distance);
-        if (ask && bridge != GV_INVALID_NODE_ && bridge != d.node) gv_request_bridge_(bridge, distance);
+        // Only below a brick found in the levels read: a descent started part-way down whose path
+        // held none is made again from the root (GV_ANCESTOR_STACK), which finds the bridge above.
+        if (ask && d.slot != 0u && bridge != GV_INVALID_NODE_ && bridge != d.node) gv_request_bridge_(bridge, distance);
     }
+    d.bridge = bridge;
     return d;
 }
 

@@ -572,6 +572,9 @@ const Plan& CacheManager::plan(const FrameInput& input) {
     // each object at most one touch (CacheManager::nextTileVictim says why).
     tileRecency_.renumberIfNeeded(tileParent_.data(), 2 * uint64_t{desc_.tileCapacity} + 2, tilePinnedBits_.data());
     slotRecency_.renumberIfNeeded(slotOwner_.data(), 2 * uint64_t{desc_.slotCapacity} + 2, slotPinnedBits_.data());
+    // A predicted re-plan (same frame, free objects only) keeps the frame's earlier allocations
+    // cancellable: their jobs may still be executed after it (Volume::produce defers bricks).
+    const bool keepsBorn = sawFrame_ && input.frame == frame_ && input.freeObjectsOnly;
     if (!sawFrame_ || input.frame != frame_) {
         // Stamps above these clocks are "used this frame"; a re-plan of the same frame keeps them.
         tileRecency_.beginFrame();
@@ -580,10 +583,14 @@ const Plan& CacheManager::plan(const FrameInput& input) {
     frame_ = input.frame;
     sawFrame_ = true;
 
-    // Only this plan's allocations are "born in the latest plan" (cancel() checks it); cancel and
-    // the drops never edit plan_, so its lists still name every allocation of the previous plan.
-    for (const Subdivision& job : plan_.subdivisions) clearBit(tileBornBits_, job.tile.index);
-    for (const BrickLoad& job : plan_.loads) clearBit(slotBornBits_, job.slot.index);
+    // Only this plan's allocations are "born in the latest plan" (cancel() checks it), and those of
+    // the plans of this frame it is a predicted re-plan of (keepsBorn).
+    if (!keepsBorn) {
+        for (const uint32_t t : bornTiles_) clearBit(tileBornBits_, t);
+        for (const uint32_t b : bornSlots_) clearBit(slotBornBits_, b);
+        bornTiles_.clear();
+        bornSlots_.clear();
+    }
     plan_.unlinkChild.clear();
     plan_.unlinkBrick.clear();
     plan_.subdivisions.clear();
@@ -927,6 +934,7 @@ void CacheManager::serveRequests() {
             tileParent_[tile] = node;
             tileLevel_[tile] = level + 1;
             setBit(tileBornBits_, tile);
+            bornTiles_.push_back(tile);
             tileRecency_.touch(tile);
             setChild(node, tile);
             plan_.subdivisions.push_back(Subdivision{NodeId{node}, TileId{tile}, level + 1, levelsAhead});
@@ -945,6 +953,7 @@ void CacheManager::serveRequests() {
             }
             slotOwner_[slot] = node;
             setBit(slotBornBits_, slot);
+            bornSlots_.push_back(slot);
             slotRecency_.touch(slot);  // the root's brick too: harmless, its slot is never a candidate
             setSlot(node, slot);
             plan_.loads.push_back(BrickLoad{NodeId{node}, SlotId{slot}, level});

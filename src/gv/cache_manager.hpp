@@ -133,7 +133,8 @@ struct FrameInput {
     const uint32_t* slotUsage;
     // Serve from free tiles and slots only, never recycling (cached data is not given up for it):
     // for speculative work such as predicted subdivisions. Requests that find nothing free are
-    // counted as deferred.
+    // counted as deferred. In a re-plan of the same frame, the jobs of this frame's earlier plans
+    // stay cancellable too (cancel() takes them as of the latest plan).
     bool freeObjectsOnly = false;
 };
 
@@ -498,6 +499,7 @@ private:
     // per-object plan number, because serving writes them for every allocation and a bitmap stays
     // in cache where a pool-sized array would cost a miss each.
     std::vector<uint64_t> tileBornBits_, slotBornBits_;
+    std::vector<uint32_t> bornTiles_, bornSlots_;  // the objects whose born bits are set
     // One bit per tile / slot from pinTile / pinSlot, and their counts. Bits, read where victims are
     // gathered (the usage scan ORs them into the touched bits below) and where a drop meets a link,
     // so pinning costs the per-frame paths a word operation per 64 objects, no pass of its own.

@@ -410,10 +410,13 @@ TEST_CASE("cache: predicted subdivisions re-plan the frame without its usage, fr
     // A ray's levels ahead go through to the subdivision that serves it (capped at 3).
     FrameBuilder f1(cm, 1);
     f1.requests.push_back(Request{kRootNode, RequestKind::Subdivide, 1.0f, 7});
+    f1.load(kRootNode);
     const Plan& p1 = cm.plan(f1.input());
     REQUIRE(p1.subdivisions.size() == 1);
+    REQUIRE(p1.loads.size() == 1);
     CHECK(p1.subdivisions[0].levelsAhead == 3);
     const TileId t1 = p1.subdivisions[0].tile;
+    const BrickLoad rootLoad = p1.loads[0];
     // The prediction: the same frame again, no usage buffers (the scan stands), free tiles only.
     const NodeId a = nodeIn(cm, t1, 0), b = nodeIn(cm, t1, 1);
     const Request predicted{a, RequestKind::Subdivide, 0.0f, 2};
@@ -423,6 +426,11 @@ TEST_CASE("cache: predicted subdivisions re-plan the frame without its usage, fr
     CHECK(p1b.subdivisions[0].levelsAhead == 2);
     const TileId t2 = p1b.subdivisions[0].tile;
     checkBucketsAddUp(cm.stats());
+    // The first plan's jobs stay cancellable after it (their bricks may be produced after the
+    // predicted levels); cancelling one twice still throws.
+    cm.cancel(rootLoad);
+    CHECK(cm.brickSlot(kRootNode) == kNoSlot);
+    CHECK_THROWS_AS(cm.cancel(rootLoad), Error);
 
     // Frame 2: rays reach b only, so tile t2 (under a) is unused and the LRU victim. A predicted
     // plan finds no free tile and defers; it recycles nothing.

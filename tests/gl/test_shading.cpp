@@ -212,6 +212,10 @@ TEST_CASE("shading: a GLSL aperture hook sets the cone, so wider cones sample an
     // The hook alone (no gv_shade): the default footprint times u_widen.
     const auto render = [](float widen, bool hook, gv::FrameStats& stats) {
         gv::VolumeDesc d = smallTree();
+        // Buffer bricks: in an atlas a brick's rounding depends on its slot, and the hook's shader
+        // compiles the same cone to a float a rounding apart at some samples, enough to make
+        // another level ahead wanted there and so another allocation order.
+        d.tree.brickStorage = gv::BrickStorage::Buffer;
         if (hook) {
             d.shading.hookGlsl = R"(
 uniform float u_widen;
