@@ -204,8 +204,10 @@ struct RenderOptions {
     // children of each new tile that hold data are subdivided in the same round, before the next
     // render, until the levels wanted are made, at most levelsAhead of them. So a view converges
     // in about one round per levelsAhead + 1 levels instead of one per level. Only nodes are made
-    // ahead (no bricks: rays ask for those where they land), only from free tiles (nothing cached
-    // is recycled for them), and not in RenderMode::TimeBudget (its production is cut by time).
+    // ahead (no bricks: rays ask for those where they land, and for the one below the deepest
+    // brick on their path, so bricks still come from the coarse end), only from free tiles
+    // (nothing cached is recycled for them); left out in RenderMode::TimeBudget (its production
+    // is cut by time), under CacheDesc budgets and for producers that read their parent's brick.
     // 0 = one level per round (docs/performance.md, "Several levels per round"). At most 3.
     uint32_t levelsAhead = 3;
     // The compute renderer first marches one wide cone per 4x4 pixels through the empty space in
@@ -224,7 +226,9 @@ struct RenderOptions {
     // Quality mode first converges an image of a quarter of the target's width and height whose
     // rays ask for the levels the target's pixels want, then renders the target until it asks
     // for nothing more (FrameStats::coarseRounds): the same data, most rounds at a sixteenth of
-    // the rays. Off, or left out by renders with depth inputs or a hook's own cone, every round
+    // the rays. The coarse image ends early once a round asks for less than 1/64 of its busiest
+    // round (the target's first round asks for that tail anyway, in one render). Off, or left out
+    // by renders with depth inputs or a hook's own cone, every round
     // renders the target. With redoTiles: 2.1x faster to converge on llvmpipe, about even on an
     // H100 (docs/performance.md, "Measured on the GPU machine").
     bool coarseFirst = true;
