@@ -77,10 +77,13 @@ PlanExecutor::PlanExecutor(const PlanExecutorDesc& desc)
 
 PlanExecutor::~PlanExecutor() = default;
 
-void PlanExecutor::waitForGpu(const char* what) {
-    if (!fence_.wait(30'000'000'000ull))
+void PlanExecutor::waitForGpu(const char* what) { waitFor(fence_, what); }
+
+// A fence inserted after the last pass that read a buffer: already signalled (the render's fence
+// came after it) costs no round trip to the GPU, unlike a fresh fence.
+void PlanExecutor::waitFor(gl::Fence& fence, const char* what) {
+    if (!fence.wait(30'000'000'000ull))
         throw Error(ErrorCode::GlError, std::string(what) + " did not finish within 30 s (driver hang?)");
-    jobsInFlight_ = opsInFlight_ = false;  // everything queued before the fence is done
 }
 
 NodeBox PlanExecutor::nodeBox(NodeId node) const {
@@ -172,7 +175,7 @@ void PlanExecutor::produceRoot() {
         glUniform1ui(produceNodesProgram_->uniform("u_job_count"), 1u);
         glUniform1ui(produceNodesProgram_->uniform("u_max_depth"), maxDepth);
         glDispatchCompute(1, 1, 1);
-        jobsInFlight_ = true;
+        jobsRead_.insert();
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     }
 }
@@ -540,7 +543,7 @@ void PlanExecutor::produceBricksGpu(const Plan& plan, double deadline, ExecuteOu
         }
         glUniform1ui(jobBase, uint32_t(issued));
         glDispatchCompute(GLuint(n), 1, 1);
-        jobsInFlight_ = true;
+        jobsRead_.insert();
         issued += n;
         // The next level samples the bricks (and node words) this pass wrote.
         if (byLevel && issued < count)
@@ -565,10 +568,7 @@ void PlanExecutor::produceBricksGpu(const Plan& plan, double deadline, ExecuteOu
 // come after its render's fence, but predicted subdivisions (Volume::produce) execute another
 // plan right after a brick pass.
 void PlanExecutor::uploadJobs(const uint32_t* words, size_t count, uint64_t& bytesUploaded) {
-    if (jobsInFlight_) {
-        fence_.insert();
-        waitForGpu("the last pass that read the jobs buffer");
-    }
+    waitFor(jobsRead_, "the last pass that read the jobs buffer");
     const size_t bytes = count * 4;
     if (jobsBuffer_.size() < bytes) jobsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-jobs");
     std::memcpy(jobsBuffer_.mapped(), words, bytes);
@@ -600,12 +600,8 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
         } else {
             const size_t bytes = ops.size() * sizeof(Op);
             if (opsBuffer_.size() < bytes) opsBuffer_ = makeMappedBuffer(std::max<size_t>(bytes * 2, 4096), false, "gv-ops");
-            // The ops buffer may still be read by the previous batch (not when a wait came since,
-            // e.g. the node pass's: a fence wait on an idle GPU still costs a round trip).
-            if (opsInFlight_) {
-                fence_.insert();
-                waitForGpu("node update batch");
-            }
+            // The ops buffer may still be read by the previous batch.
+            waitFor(opsRead_, "node update batch");
             std::memcpy(opsBuffer_.mapped(), ops.data(), bytes);
             bytesUploaded += bytes;
             bindPools_();
@@ -613,7 +609,7 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
             opsProgram_->use();
             glUniform1ui(opsProgram_->uniform("u_op_count"), uint32_t(ops.size()));
             glDispatchCompute(GLuint((ops.size() + 63) / 64), 1, 1);
-            opsInFlight_ = true;
+            opsRead_.insert();
             glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         }
         ops.clear();
@@ -629,7 +625,7 @@ void PlanExecutor::publishOps(uint64_t& bytesUploaded) {
         pools_.bindAtlasImages();
         scatterProgram_->use();
         glDispatchCompute(GLuint(scatterJobs_.size() / GV_JOB_WORDS), 1, 1);
-        jobsInFlight_ = true;
+        jobsRead_.insert();
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
         scatterJobs_.clear();
     }

@@ -157,6 +157,7 @@ private:
     void publishOps(uint64_t& bytesUploaded);
     void uploadJobs(const uint32_t* words, size_t count, uint64_t& bytesUploaded);
     void waitForGpu(const char* what);
+    void waitFor(gl::Fence& fence, const char* what);
     bool hostOpInBounds(const Op& op);
 
     const TreeLayout& layout_;
@@ -181,8 +182,7 @@ private:
     gl::Buffer opsBuffer_, jobsBuffer_, resultsBuffer_;  // grown on demand
     gl::Buffer nodeAnswers_;          // GPU producers: produce_nodes.comp's child words (mapped, grown on demand)
     bool wantChildWords_ = false;     // the current execution's ExecuteOptions::childWords
-    bool jobsInFlight_ = false;       // a pass reading jobsBuffer_ may still run (uploadJobs waits for it)
-    bool opsInFlight_ = false;        // likewise opsBuffer_ (publishOps)
+    gl::Fence jobsRead_, opsRead_;    // after the last pass that read jobsBuffer_ / opsBuffer_ (waited for before rewriting them)
     std::vector<BrickLoad> deferredLoads_;  // ExecuteOptions::deferBricks
     double deferredDeadline_ = 1e300;
     void bindNodeAnswers(size_t words);

@@ -959,7 +959,7 @@ FrameStats Volume::renderOverlapped(const Camera& camera, RenderTarget& target, 
     render(camera, target, options, maxDepth, stats, 0u, 1u + (frame_ & 1u));
     stats.renderMs = nowMs() - renderStart;  // the dispatch: the pass runs behind what follows
     if (overlapPending_) finishOverlapped(stats);
-    finishRequests();
+    finishRequests(options);
     pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
     overlapFence_.insert();
     overlapPending_ = true;
@@ -1028,7 +1028,7 @@ FrameStats Volume::endFrame() {
     FrameStats stats;
     // The user's draws wrote usage stamps and requests through image/buffer stores.
     glMemoryBarrier(GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    finishFeedback(stats, "the frame's draws");
+    finishFeedback(stats, "the frame's draws", externalOptions_);
     reportOutsideRays(stats);
     if (!stats.raysMade && !warnedNoRays_) {
         logWarning("volume: the draws between beginFrame and endFrame made no ray, so they asked for nothing and the frame "
@@ -1320,10 +1320,19 @@ void Volume::advanceFrame() {
     frame_ += 2;
 }
 
-// After a pass that asked: the largest levels ahead any ray wanted, from each subdivision's stamp
-// into its request entry (request_ahead.comp), so what the CPU predicts does not depend on which
-// ray won the entry.
-void Volume::finishRequests() {
+// Whether a round of these options may make levels ahead: not in time-budget mode (its production
+// is cut by time), not for producers that read their parent's brick (readsParentBricks_), nor under
+// per-frame subdivision budgets (CacheDesc: each re-plan would serve another budget's worth).
+bool Volume::predictsLevels(const RenderOptions& options) const {
+    return options.levelsAhead > 0 && options.mode != RenderMode::TimeBudget && !readsParentBricks_ &&
+           cache_->desc().maxSubdivisionsPerFrame == 0;
+}
+
+// After a pass that asked, for rounds that may make levels ahead: the largest levels ahead any ray
+// wanted, from each subdivision's stamp into its request entry (request_ahead.comp), so what the
+// CPU predicts does not depend on which ray won the entry.
+void Volume::finishRequests(const RenderOptions& options) {
+    if (!predictsLevels(options)) return;
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     bindPools();
     requestAheadProgram_->use();
@@ -1332,8 +1341,8 @@ void Volume::finishRequests() {
 }
 
 // After the pass that wrote requests and usage stamps: brings them to the CPU and waits for them.
-void Volume::finishFeedback(FrameStats& stats, const char* what) {
-    finishRequests();
+void Volume::finishFeedback(FrameStats& stats, const char* what, const RenderOptions& options) {
+    finishRequests(options);
     pools_->copyFeedbackForCpu(cache_->tileEnd(), cache_->slotEnd());
     fence_.insert();
     waitForGpu(what);
@@ -1456,7 +1465,7 @@ void Volume::render(const Camera& camera, RenderTarget& target, const RenderOpti
         pools_->bindFrameBlock(0);
         return;
     }
-    finishFeedback(stats, "render pass");
+    finishFeedback(stats, "render pass", options);
     GLuint64 elapsedNs = 0;
     glGetQueryObjectui64v(timerQuery_, GL_QUERY_RESULT, &elapsedNs);  // ready: the fence passed
     stats.renderGpuMs = double(elapsedNs) * 1e-6;
@@ -1511,11 +1520,7 @@ void Volume::produce(const Plan& plan, const RenderOptions& options, uint32_t ma
     eo.maxDepth = maxDepth;
     eo.timeBudget = options.mode == RenderMode::TimeBudget;
     eo.budgetMs = options.productionBudgetMs;
-    // Not for producers that read their parent's brick (a level made ahead has no bricks yet, so
-    // its children would compute afresh what they would otherwise inherit), nor under per-frame
-    // subdivision budgets (CacheDesc: a re-plan would serve another budget's worth).
-    const bool predicts = options.levelsAhead > 0 && !eo.timeBudget && !readsParentBricks_ &&
-                          cache_->desc().maxSubdivisionsPerFrame == 0 &&
+    const bool predicts = predictsLevels(options) &&
                           std::any_of(plan.subdivisions.begin(), plan.subdivisions.end(),
                                       [](const Subdivision& s) { return s.levelsAhead > 0; });
     if (!predicts) {

@@ -509,8 +509,9 @@ private:
     void beginFrameBlock(const Camera& camera, int width, int height, const RenderOptions& options, uint32_t maxDepth,
                          uint32_t passFlags, uint32_t frameSlot = 0);
     void advanceFrame();
-    void finishRequests();
-    void finishFeedback(FrameStats& stats, const char* what);
+    bool predictsLevels(const RenderOptions& options) const;
+    void finishRequests(const RenderOptions& options);
+    void finishFeedback(FrameStats& stats, const char* what, const RenderOptions& options);
     void readPassWords(FrameStats& stats);  // finishFeedback's reads once the pass's fence passed
     // RenderOptions::overlapProduction: a progressive frame whose feedback is read, planned and
     // produced while the GPU renders the next one.
@@ -565,7 +566,9 @@ private:
     bool haveLastCamera_ = false;
     const gl::Program* upsampleProgram_ = nullptr;
     const gl::Program* requestAheadProgram_ = nullptr;  // request_ahead.comp, after each pass that asks
-    bool readsParentBricks_ = false;                    // GpuProducer::readsParentBrick: no predicted subdivisions
+    // GpuProducer::readsParentBrick: no levels made ahead (a level made ahead has no bricks yet, so
+    // its children would compute afresh what they would otherwise inherit)
+    bool readsParentBricks_ = false;
     std::vector<Request> predictedScratch_;             // the synthetic requests of a predicted level
     std::vector<Subdivision> predictedFrom_;            // the subdivisions they come from
     void upsample(const Camera& camera, const RenderTarget& from, RenderTarget& to);
