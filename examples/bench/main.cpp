@@ -506,7 +506,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1384,6 +1384,34 @@ int main(int argc, char** argv) {
                                                      fmt(stack.nodeVisits, 1)},
                              {"image max diff", std::to_string(diff.maxAbs) + " / " + std::to_string(stackDiff.maxAbs)},
                              {"timing", timingName(restart.time)}}});
+            };
+            scene("sphere", [] { return std::make_shared<gvexample::SphereGpuProducer>(); }, 10, sw, sh);
+            scene("hypertexture", [] {
+                return std::make_shared<gvexample::HypertextureGpuProducer>(gvexample::HypertextureParams{});
+            }, htDepth, hw, hw);
+        }
+
+        // Node pool layout (VolumeDesc::scatterTiles): tiles handed out lowest free first, so that
+        // a view converged from empty has each round's tiles (and the children of one parent)
+        // side by side, against tiles scattered over the pool as a long LRU churn leaves them.
+        // The same tree either way: the images must be equal.
+        if (runs("layout")) {
+            std::printf("\n[layout]\n");
+            const int sw = software ? 256 : 1920, sh = software ? 256 : 1080, hw = software ? 256 : 1024;
+            uint32_t htDepth = 0;
+            while ((8u << htDepth) < uint32_t(denseRes)) ++htDepth;
+            const auto scene = [&](const std::string& name, auto makeProducer, uint32_t depth, int w, int h) {
+                gv::VolumeDesc d = benchDesc(depth, poolMb);
+                gv::Image inOrder, scattered;
+                const ConvergedView a = measureFresh(d, makeProducer(), w, h, frames, &inOrder);
+                d.scatterTiles = true;
+                const ConvergedView b = measureFresh(d, makeProducer(), w, h, frames, &scattered);
+                const gv::ImageDiff diff = gv::compareImages(scattered, inOrder);
+                report.add({"layout", name + " " + std::to_string(w) + "x" + std::to_string(h),
+                            {{"tiles in order ms", fmt(a.time.ms, 3)}, {"tiles scattered ms", fmt(b.time.ms, 3)},
+                             {"scattered vs in order", fmt(b.time.ms / a.time.ms, 2) + "x the time"},
+                             {"image max diff", std::to_string(diff.maxAbs)},
+                             {"timing", timingName(a.time)}}});
             };
             scene("sphere", [] { return std::make_shared<gvexample::SphereGpuProducer>(); }, 10, sw, sh);
             scene("hypertexture", [] {

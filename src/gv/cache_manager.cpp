@@ -469,11 +469,25 @@ void FreeIndices::refill(uint32_t except) {
     count_ = 0;
     firstSummary_ = 0;
     for (uint32_t i = 1; i < capacity_; ++i)
-        if (i != except) push(i);
+        if (i != except) push(i);  // external indices: push() maps them
     firstSummary_ = 0;
 }
 
-void FreeIndices::push(uint32_t i) {
+void FreeIndices::scatter(uint32_t seed) {
+    order_.resize(capacity_);
+    orderInverse_.resize(capacity_);
+    for (uint32_t i = 0; i < capacity_; ++i) order_[i] = i;
+    uint32_t state = seed | 1u;
+    for (uint32_t i = capacity_ - 1; i > 1; --i) {  // Fisher-Yates over 1..capacity-1: 0 stays put
+        state ^= state << 13, state ^= state >> 17, state ^= state << 5;
+        std::swap(order_[i], order_[1 + state % i]);
+    }
+    for (uint32_t i = 0; i < capacity_; ++i) orderInverse_[order_[i]] = i;
+    refill();
+}
+
+void FreeIndices::push(uint32_t index) {
+    const uint32_t i = orderInverse_.empty() ? index : orderInverse_[index];
     const uint32_t w = i / 64;
     assert((words_[w] >> (i % 64) & 1u) == 0 && "index pushed twice");
     words_[w] |= uint64_t{1} << (i % 64);
@@ -490,7 +504,7 @@ uint32_t FreeIndices::pop() {
     words_[w] &= words_[w] - 1;  // clears the lowest bit: i
     if (words_[w] == 0) summary_[firstSummary_] &= summary_[firstSummary_] - 1;  // w was its lowest bit
     --count_;
-    return i;
+    return order_.empty() ? i : order_[i];
 }
 
 }  // namespace detail
@@ -548,6 +562,7 @@ CacheManager::CacheManager(const CacheDesc& desc)
       slotRecency_(desc.slotCapacity),
       freeTiles_(desc.tileCapacity),
       freeSlots_(desc.slotCapacity) {
+    if (desc.scatterTiles) freeTiles_.scatter(0x9E3779B9u);
     // The drop stack holds each tile at most once, so its worst case is small next to the node
     // arrays. The plan and request vectors are only cleared, never shrunk: they stop allocating
     // once they reach the largest frame seen (reserving their worst case would cost far more).

@@ -117,6 +117,10 @@ struct CacheDesc {
     uint32_t maxSubdivisionsPerFrame = 0;  // 0 = unlimited
     uint32_t maxLoadsPerFrame = 0;         // 0 = unlimited
     PriorityPolicy policy = PriorityPolicy::CoarseFirst;
+    // Measurement only: new tiles come from a fixed pseudo-random place in the pool instead of the
+    // lowest free one, so the tiles of one parent lie far apart (what a long LRU churn does).
+    // gv-bench's "layout" section compares the two orders (docs/performance.md).
+    bool scatterTiles = false;
 };
 
 // One frame of GPU feedback, read through the mapped request and usage buffers. Pointers are
@@ -313,6 +317,9 @@ void radixSort(std::vector<RequestKey>& keys, std::vector<RequestKey>& scratch, 
 class FreeIndices {
 public:
     explicit FreeIndices(uint32_t capacity);
+    // Hands indices out in a fixed pseudo-random order instead of lowest first (from then on, and
+    // refills all). Only for measuring what the pool's layout costs (CacheDesc::scatterTiles).
+    void scatter(uint32_t seed);
     void push(uint32_t i);
     uint32_t pop();  // !empty()
     void refill(uint32_t except = 0);  // all indices but `except`
@@ -325,6 +332,7 @@ private:
     uint32_t firstSummary_ = 0;          // no summary word below this one has a bit set
     std::vector<uint64_t> words_;        // bit i % 64 of word i / 64: index i is free
     std::vector<uint64_t> summary_;      // bit w % 64 of word w / 64: words_[w] != 0
+    std::vector<uint32_t> order_, orderInverse_;  // scatter(): bit i stands for index order_[i]
 };
 
 }  // namespace detail

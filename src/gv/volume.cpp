@@ -125,6 +125,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
     cd.slotCapacity = layout_.brickCount;
     cd.maxSubdivisionsPerFrame = desc.maxSubdivisionsPerFrame;
     cd.maxLoadsPerFrame = desc.maxLoadsPerFrame;
+    cd.scatterTiles = desc.scatterTiles;
     // CPU bricks go through the staging ring unless the pool is mapped: one ring per frame.
     const bool bricksMapped = placement_ == PoolPlacement::Mapped && layout_.storage == BrickStorage::Buffer;
     if (cpuProducer && !bricksMapped) {

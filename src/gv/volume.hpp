@@ -364,6 +364,9 @@ struct VolumeDesc {
     // Volume::glslDefines() (GV_CHECK_BOUNDS). Off, the shaders are the unchecked ones, token for
     // token. The environment variable GV_CHECK_BOUNDS=1 turns it on for every volume.
     bool checkBounds = false;
+    // Measurement only (CacheDesc::scatterTiles): new node tiles scattered over the pool instead of
+    // the lowest free ones, to measure what the node pool's layout costs the traversal.
+    bool scatterTiles = false;
 };
 
 // Running totals of what the producer answered since the volume was made.

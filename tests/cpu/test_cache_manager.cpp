@@ -807,6 +807,35 @@ TEST_CASE("cache: clear keeps only the root and its pinned brick") {
     CHECK(loadBrick(cm, 4, NodeId{8}) == SlotId{2});  // slot 1 still belongs to the root
 }
 
+TEST_CASE("cache: scattered tiles are each handed out once, out of index order, and come back on clear") {
+    CacheDesc d;
+    d.tileCapacity = 64;
+    d.slotCapacity = 4;
+    d.scatterTiles = true;
+    CacheManager cm(d);
+    // Subdivide the root, then the first child of each new tile: one new tile per frame.
+    const auto growChain = [&](uint32_t firstFrame) {
+        std::vector<uint32_t> order;
+        NodeId parent = kRootNode;
+        for (uint32_t frame = firstFrame; frame < firstFrame + d.tileCapacity - 1; ++frame) {
+            const TileId t = grow(cm, frame, parent);
+            order.push_back(t.index);
+            parent = nodeIn(cm, t, 0);
+        }
+        return order;
+    };
+    std::vector<uint32_t> order = growChain(1);
+    std::vector<uint32_t> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<uint32_t> all(d.tileCapacity - 1);
+    for (uint32_t i = 0; i < all.size(); ++i) all[i] = i + 1;
+    CHECK(sorted == all);     // every usable tile, each once, never the null tile
+    CHECK(order != all);      // and not lowest first
+    CHECK(cm.stats().tilesUsed == d.tileCapacity - 1);
+    cm.clear();
+    CHECK(growChain(1000) == order);  // the same fixed order after a clear
+}
+
 TEST_CASE("cache: branching 3 and 4 index, level and drop whole tiles") {
     for (uint32_t n : {3u, 4u}) {
         CAPTURE(n);
