@@ -102,6 +102,7 @@ add_library(gigavoxels
   src/gv/image.cpp
   src/gv/gpu_pools.cpp
   src/gv/volume.cpp
+  src/gv/volume_query.cpp
   src/gv/plan_executor.cpp
   src/gv/space.cpp
   src/gv/space_triangles.cpp

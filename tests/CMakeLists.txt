@@ -124,7 +124,8 @@ if(GV_BUILD_GL_TESTS)
     gl/test_mesh_producer.cpp
     gl/test_viewer.cpp
     gl/test_amplified_mesh.cpp
-    gl/test_volume_viewer.cpp)
+    gl/test_volume_viewer.cpp
+    gl/test_query.cpp)
   target_link_libraries(gv_tests_gl PRIVATE gv_test_common gv_example_viewer)
   # test_fragment.cpp compiles the minimal fragment shader of docs/glsl-api.md as printed there.
   target_compile_definitions(gv_tests_gl PRIVATE GV_GLSL_API_DOC="${PROJECT_SOURCE_DIR}/docs/glsl-api.md")

@@ -38,12 +38,18 @@
 //             float gv_window_depth(GvRay, float t) / gv_window_depth_with(..., clipFromTree)
 //   Sampling  vec4 gv_sample_lod(vec3 p, float lod, bool ask)       premultiplied colour +
 //             vec4 gv_sample_region(vec3 centre, float size, bool ask)   opacity per voxel
+//   Queries   GvQueryAnswer gv_query_value(vec3 p, float level, uint channel, bool ask)
+//             GvQueryAnswer gv_query_region(vec3 centre, float size, uint channel, bool ask)
+//             GvQueryAnswer gv_query_occupancy(vec3 p, float level, bool ask)   (normal, occupancy)
+//             GvQueryAnswer gv_query_first_hit(vec3 a, vec3 b, float level, float threshold, bool ask)
+//             (gv/query.glsl: value, level read, exact; batches: gv::Volume::query)
 //   Shadows   float gv_shadow_cone(vec3 p, vec3 lightCentre, float lightRadius,
 //                                  float startDiameter, bool ask)  visibility of a sphere light
 #ifndef GV_GIGAVOXELS_GLSL
 #define GV_GIGAVOXELS_GLSL
 
 #include "gv/camera.glsl"
+#include "gv/query.glsl"
 
 // Public: cone-traces a ray through the volume (the library's renderer calls the same).
 GvMarchResult gv_cone_trace(GvRay ray) { return gv_cone_march(ray); }

@@ -199,6 +199,10 @@ GV_CONST GV_BINDING_BOUNDS = 11u;      // VolumeDesc::checkBounds: out-of-range 
 GV_CONST GV_BINDING_OCCUPANCY = 13u;   // GV_BRICK_OCCUPANCY: per brick slot, GV_OCCUPANCY_WORDS words of sub-block bits (occupancy.comp)
 GV_CONST GV_BINDING_SPECTRAL = 14u;    // GV_SPECTRAL_BANDS: the frame's spectral parameters (gv/spectral.glsl, GvSpectral)
 GV_CONST GV_BINDING_MESH = 15u;       // gv::MeshProducer: the meshes, their instance table and oracle counters (gv/mesh/mesh_layout.glsl)
+GV_CONST GV_BINDING_QUERY_INPUT = 16u;   // gv::Volume::query (gv/query.comp): the batch's vec4 inputs
+GV_CONST GV_BINDING_QUERY_ANSWERS = 17u; // its vec4 answers
+GV_CONST GV_BINDING_QUERY_LEVELS = 18u;  // optional: a uint per query, level read | GV_QUERY_EXACT_BIT
+GV_CONST GV_BINDING_QUERY_COUNTS = 19u;  // [0] exact answers, [1] coarser ones (added to)
 GV_CONST GV_OCCUPANCY_WORDS = 2u;       // 64 bits: 4 x 4 x 4 sub-blocks of a brick, bit x + 4 y + 16 z
 GV_CONST GV_OCCUPANCY_CELLS = 4u;       // sub-blocks per brick axis (GV_BRICK_SIZE a multiple of it)
 GV_CONST GV_BINDING_FRAME_UBO = 0u;     // uniform block binding of GvFrame
@@ -218,6 +222,13 @@ GV_CONST GV_TEXTURE_RAY_MAP = 7u;       // GV_RAY_MAP_TEXTURE: RGBA32F eye-space
 GV_CONST GV_TEXTURE_UPSAMPLE_COLOR = 9u;  // adaptive resolution (gv/upsample.comp): the reduced frame's colour
 GV_CONST GV_TEXTURE_UPSAMPLE_DEPTH = 10u; // and its depth
 GV_CONST GV_TEXTURE_RAY_ORIGINS = 8u;   // GV_RAY_MAP_TEXTURE: optional RGBA32F eye-space ray origins (xyz)
+
+// ---- queries (gv::QueryKind, gv/query.comp) ------------------------------------------------
+GV_CONST GV_QUERY_VALUE = 0u;       // in: (p, level)           out: the channel's value
+GV_CONST GV_QUERY_REGION = 1u;      // in: (centre, size)       out: the channel's average
+GV_CONST GV_QUERY_OCCUPANCY = 2u;   // in: (p, level)           out: (normal, occupancy)
+GV_CONST GV_QUERY_FIRST_HIT = 3u;   // in: (a, level), (b, threshold)   out: (hit point, distance or -1)
+GV_CONST GV_QUERY_EXACT_BIT = 0x80000000u;  // levels word: read at the level asked for
 
 // ---- spectral display (gv::SpectralOptions::Display, gv/spectral_display.comp) -----------------
 GV_CONST GV_SPECTRAL_DISPLAY_CIE = 0u;   // CIE 1931 colour matching into sRGB

@@ -235,6 +235,7 @@ Volume::Volume(const VolumeDesc& desc, std::shared_ptr<const Producer> producer,
 Volume::~Volume() {
     if (timerQuery_) glDeleteQueries(1, &timerQuery_);
     if (productionQuery_) glDeleteQueries(1, &productionQuery_);
+    if (queryTimer_) glDeleteQueries(1, &queryTimer_);
     for (GLuint& q : overlapTimerQueries_)
         if (q) glDeleteQueries(1, &q);
 }

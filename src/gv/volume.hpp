@@ -326,6 +326,38 @@ struct FrameStats {
     uint32_t boundsFirstValue = 0;
 };
 
+// Spatial queries on the tree (gv/query.glsl; Volume::query runs a batch of them on the GPU).
+enum class QueryKind : uint32_t {
+    Value = 0,      // in: vec4 (point, level)      answer: the channel's value there (trilinear)
+    Region = 1,     // in: vec4 (centre, size)      answer: the channel averaged over that cube
+    Occupancy = 2,  // in: vec4 (point, level)      answer: (unit normal, occupancy = channel 0's scalar)
+    FirstHit = 3,   // in: two vec4 per query, (a, level) and (b, threshold)
+                    // answer: (first point of a -> b where the scalar reaches threshold, its
+                    // distance from a), or (b, -1) for none
+};
+
+// A batch of queries in GL buffers of yours: the points (or segments) in, the answers out, one
+// vec4 per answer, all on the GPU (std430 arrays of vec4; the buffers' ids, offsets in bytes).
+struct QueryBatch {
+    QueryKind kind = QueryKind::Value;
+    uint32_t count = 0;            // queries
+    GLuint input = 0;              // count vec4 (2 * count for FirstHit)
+    GLuint answers = 0;            // count vec4
+    GLuint levels = 0;             // optional (0: none): count uint, level read | 0x80000000 if exact
+    uint32_t channel = 0;          // Value and Region: the channel read
+    bool ask = true;               // request what the queries miss (produced by this round, or the open frame's endFrame)
+};
+
+// What a batch found. Exact answers were read at the level asked for; coarser ones came from the
+// deepest loaded ancestor because the data was still missing (asked for when QueryBatch::ask).
+struct QueryCounts {
+    uint64_t exact = 0, coarser = 0;
+    double gpuMs = 0.0;            // GL_TIME_ELAPSED of the batch's pass (0 where the driver reports none)
+    // Outside a frame the batch is a round of its own: its requests are planned and produced at
+    // once (these statistics). Inside beginFrame/endFrame they join the frame's (rounds == 0 here).
+    FrameStats round;
+};
+
 enum class Traversal { Restart, ParentRestart, AncestorStack };
 
 struct VolumeDesc {
@@ -420,6 +452,14 @@ public:
     // RenderMode::Progressive). Throws gv::Error (BadArgument) when the calls do not pair up.
     void beginFrame(const Camera& camera, int width, int height, const RenderOptions& options = {});
     FrameStats endFrame();
+
+    // Runs a batch of spatial queries (QueryKind) on the GPU: no per-query read back, only the
+    // two counters. Between beginFrame and endFrame the batch's requests join the frame's; outside
+    // a frame the call is a round of its own (frame block of the last camera, requests planned
+    // and produced before it returns), so a loop of query() calls until `coarser == 0` converges
+    // like rendering does. Throws gv::Error (BadArgument) naming the field for a buffer that is
+    // missing or too small, a channel the tree lacks or an unknown kind. Waits for the pass.
+    QueryCounts query(const QueryBatch& batch);
 
     // Drops every tile and brick but the root (the viewer's "clear cache" key, c).
     void clearCache();
@@ -569,6 +609,9 @@ private:
     bool haveLastCamera_ = false;
     const gl::Program* upsampleProgram_ = nullptr;
     const gl::Program* requestAheadProgram_ = nullptr;  // request_ahead.comp, after each pass that asks
+    const gl::Program* queryProgram_ = nullptr;         // query.comp (made on the first query())
+    gl::Buffer queryCounts_;                             // its counters (GV_BINDING_QUERY_COUNTS)
+    GLuint queryTimer_ = 0;                              // its GL_TIME_ELAPSED
     // GpuProducer::readsParentBrick: no levels made ahead (a level made ahead has no bricks yet, so
     // its children would compute afresh what they would otherwise inherit)
     bool readsParentBricks_ = false;
