@@ -506,7 +506,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, layout, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, queries, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1417,6 +1417,70 @@ int main(int argc, char** argv) {
             scene("hypertexture", [] {
                 return std::make_shared<gvexample::HypertextureGpuProducer>(gvexample::HypertextureParams{});
             }, htDepth, hw, hw);
+        }
+
+        // Spatial queries (Volume::query): batches of points and segments on the converged sphere,
+        // the queries asking for their data first (rounds of query() until every answer is
+        // exact), then timed alone: the pass's GPU time, or the call's wall clock on software GL.
+        if (runs("queries")) {
+            std::printf("\n[queries]\n");
+            const uint32_t level = software ? 5u : 7u;
+            const size_t pointCount = software ? (size_t(1) << 18) : (size_t(1) << 20);
+            gv::VolumeDesc d = benchDesc(10, poolMb);
+            gv::Volume volume(d, std::make_shared<gvexample::SphereGpuProducer>());
+            const gvexample::SphereParams sp;
+            std::mt19937 rng(5);
+            std::uniform_real_distribution<float> u(-1.0f, 1.0f), shell(-0.02f, 0.02f);
+            std::vector<glm::vec4> points, segments;
+            while (points.size() < pointCount) {
+                const glm::vec3 dir(u(rng), u(rng), u(rng));
+                const float len2 = glm::dot(dir, dir);
+                if (len2 > 1.0f || len2 < 1e-4f) continue;
+                const glm::vec3 n = dir / std::sqrt(len2);
+                points.emplace_back(sp.centre + (sp.radius + shell(rng)) * n, float(level));
+                if (segments.size() < pointCount / 4 * 2) {  // a quarter as many segments, radially inwards
+                    segments.emplace_back(sp.centre + 0.49f * n, float(level));
+                    segments.emplace_back(sp.centre, 0.5f);
+                }
+            }
+            const auto buffer = [](const std::vector<glm::vec4>& v) {
+                return gv::gl::Buffer({v.size() * sizeof(glm::vec4), gv::gl::BufferMapping::None, false, v.data(), true, "bench-queries"});
+            };
+            const gv::gl::Buffer pointBuf = buffer(points), segmentBuf = buffer(segments);
+            const gv::gl::Buffer answers = buffer(std::vector<glm::vec4>(points.size()));
+            const auto measure = [&](const std::string& name, gv::QueryKind kind, const gv::gl::Buffer& in, size_t count) {
+                gv::QueryBatch b;
+                b.kind = kind;
+                b.count = uint32_t(count);
+                b.input = in.id();
+                b.answers = answers.id();
+                int rounds = 0;
+                gv::QueryCounts c;
+                const double t0 = nowMs();
+                for (; rounds < 64; ++rounds) {
+                    c = volume.query(b);
+                    if (c.coarser == 0) break;
+                }
+                const double convergeMs = nowMs() - t0;
+                b.ask = false;
+                warmUp([&] { volume.query(b); });
+                double best = 1e30;
+                for (int f = 0; f < frames; ++f) {
+                    const double w0 = nowMs();
+                    const gv::QueryCounts t = volume.query(b);
+                    const double ms = g_gpuTimers && t.gpuMs > 0.0 ? t.gpuMs : nowMs() - w0;
+                    best = std::min(best, ms);
+                }
+                const Timing time{best, g_gpuTimers && c.gpuMs > 0.0};
+                report.add({"queries", name, {{"queries", std::to_string(count)}, {"level", std::to_string(level)},
+                                              {"ms", fmt(time.ms, 3)}, {"Mqueries/s", fmt(double(count) / time.ms * 1e-3, 1)},
+                                              {"exact", std::to_string(c.exact) + " of " + std::to_string(count)},
+                                              {"rounds to exact", std::to_string(rounds + 1)}, {"converge ms", fmt(convergeMs, 1)},
+                                              {"timing", timingName(time)}}});
+            };
+            measure("point values, sphere shell", gv::QueryKind::Value, pointBuf, points.size());
+            measure("occupancy + normal, sphere shell", gv::QueryKind::Occupancy, pointBuf, points.size());
+            measure("first hit, radial segments", gv::QueryKind::FirstHit, segmentBuf, segments.size() / 2);
         }
 
         // Producers: bricks per second from an empty cache (quality rounds).
