@@ -176,8 +176,8 @@ GvQueryAnswer gv_query_first_hit(vec3 a, vec3 b, float level, float threshold, b
             }
             previous = s;
             tPrevious = t;
-            if (t + dt >= tExit) break;
-            t += dt;
+            if (t >= tExit) break;
+            t = min(t + dt, tExit);  // the node's (or the segment's) end is sampled too
         }
         if (hit) break;
         t = tExit + gv_exit_nudge_(a + tExit * dir, tExit, d.boxSize);
