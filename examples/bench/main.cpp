@@ -11,6 +11,8 @@
 #include "hypertexture.hpp"
 #include "mandelbulb.hpp"
 #include "mesh_raster.hpp"
+#include "noise_torus.hpp"
+#include "particles.hpp"
 #include "soft_shadows.hpp"
 #include "spectral_scene.hpp"
 #include "sphere.hpp"
@@ -506,7 +508,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, layout, queries, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, queries, collision, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1481,6 +1483,41 @@ int main(int argc, char** argv) {
             measure("point values, sphere shell", gv::QueryKind::Value, pointBuf, points.size());
             measure("occupancy + normal, sphere shell", gv::QueryKind::Occupancy, pointBuf, points.size());
             measure("first hit, radial segments", gv::QueryKind::FirstHit, segmentBuf, segments.size() / 2);
+        }
+
+        // Collision (examples/20-collision): the particle step on the noise torus, 131072 particles
+        // colliding at level 6, after 120 steps of rain have brought the torus's bricks in; the
+        // step alone (gpu-timer) and the step with its frame (beginFrame, endFrame: the plan of
+        // what its queries still miss), as the example runs it.
+        if (runs("collision")) {
+            std::printf("\n[collision]\n");
+            gv::VolumeDesc d = benchDesc(6, poolMb);
+            gv::Volume volume(d, std::make_shared<gvexample::NoiseTorusGpuProducer>());
+            gvexample::ParticleParams pp;
+            gvexample::Particles particles(volume, pp);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 32.0f, 3.0f, 1.0f);
+            const auto step = [&](bool timed) {
+                volume.beginFrame(cam, 512, 512);
+                const double gpuMs = particles.step(1.0f / 60.0f, 6, true, timed);
+                volume.endFrame();
+                return gpuMs;
+            };
+            for (int i = 0; i < 120; ++i) step(false);
+            double bestStep = 1e30, bestFrame = 1e30;
+            for (int f = 0; f < std::max(frames, 5); ++f) {
+                const double w0 = nowMs();
+                const double gpuMs = step(true);
+                bestFrame = std::min(bestFrame, nowMs() - w0);
+                bestStep = std::min(bestStep, gpuMs > 0.0 ? gpuMs : 1e30);
+            }
+            const bool gpuTimed = g_gpuTimers && bestStep < 1e29;
+            const gvexample::ParticleStats st = particles.stats();
+            report.add({"collision", "noise torus, " + std::to_string(pp.count) + " particles",
+                        {{"step ms", gpuTimed ? fmt(bestStep, 3) : std::string("-")},
+                         {"step + frame ms", fmt(bestFrame, 3)},
+                         {"Mparticles/s", fmt(double(pp.count) / (gpuTimed ? bestStep : bestFrame) * 1e-3, 1)},
+                         {"bounces", std::to_string(st.bounces)}, {"resting", std::to_string(st.resting)},
+                         {"timing", gpuTimed ? "gpu-timer (step), wall-clock (step + frame)" : "wall-clock"}}});
         }
 
         // Producers: bricks per second from an empty cache (quality rounds).
