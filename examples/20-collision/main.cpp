@@ -7,7 +7,8 @@
 // at the level they collide with, and until it arrives a coarser level answers.
 //
 // At the end the example checks every particle against the producer's own field evaluated on the
-// CPU: none may be inside the solid by more than one voxel of the collision level.
+// CPU: none may be inside the solid by more than one voxel of the collision level (exit status 3
+// if one is).
 #include "gl_scene.hpp"
 #include "harness.hpp"
 #include "noise_torus.hpp"
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
          gvexample::numberInto(torus.amplitude, 0.0, 0.08)},
         {"--point-size", "PIXELS", "size of the drawn points (default 1)",
          [&](const std::string& v) { return gvexample::parseNumber(v, 1, 16, pointSize); }},
-        {"--no-collide", "", "the particles fall through the torus (a control run: the check then fails)",
+        {"--no-collide", "", "the particles fall through the torus (a control run: the check then fails, exit status 3)",
          [&](const std::string&) {
              collide = false;
              return std::string();
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
     uint64_t steps = 0;
     double stepGpuMs = 0.0;
     uint64_t stepBricks = 0;
+    bool checkFailed = false;
 
     // One simulation step in a frame of its own: what the particles' queries miss is produced by
     // its endFrame (after the step: the next step finds it).
@@ -105,7 +107,7 @@ int main(int argc, char** argv) {
                     s.meanSpeed, s.meanEnergy, static_cast<unsigned long long>(stepBricks), stepGpuMs);
     };
 
-    return gvexample::runExample(options, [&] {
+    const int status = gvexample::runExample(options, [&] {
         gvexample::Scene scene;
         scene.producer = std::make_shared<gvexample::NoiseTorusGpuProducer>(torus);
         scene.start = [&](gv::Volume& volume) {
@@ -133,7 +135,9 @@ int main(int argc, char** argv) {
             std::printf("gv-20-collision: check against the producer's field on the CPU: deepest particle %.2f voxels "
                         "inside the solid, %u deeper than one voxel (%s)\n",
                         double(p.deepestVoxels), p.deeperThanOneVoxel, p.deeperThanOneVoxel == 0 ? "pass" : "FAIL");
+            checkFailed = p.deeperThanOneVoxel != 0;
         };
         return scene;
     });
+    return status == 0 && checkFailed ? 3 : status;  // 3: a particle ended inside the torus
 }
