@@ -72,8 +72,10 @@ SolidTextureScene::SolidTextureScene()
     : torus_(torusMesh(0.3f, 96, 32)), ball_(uvSphereMesh(64, 32)), cube_(cubeMesh()) {
     using glm::vec3;
     const glm::mat4 I(1.0f);
-    shapes_ = {{&torus_, glm::translate(I, vec3(0.3f, 0.05f, -0.25f)) * glm::rotate(I, glm::radians(60.0f), vec3(1, 0, 0.3f)) *
-                             glm::scale(I, vec3(1.1f))},
+    // Every mesh inside the world cube [-1, 1]^3, the texture's space (outside it a fragment would
+    // read the cube's border).
+    shapes_ = {{&torus_, glm::translate(I, vec3(0.15f, 0.05f, -0.25f)) * glm::rotate(I, glm::radians(60.0f), vec3(1, 0, 0.3f)) *
+                             glm::scale(I, vec3(0.95f))},
                {&ball_, glm::translate(I, vec3(-0.5f, -0.1f, 0.3f)) * glm::scale(I, vec3(0.9f))},
                {&cube_, glm::translate(I, vec3(0.35f, -0.55f, 0.5f)) * glm::rotate(I, glm::radians(30.0f), vec3(0, 1, 0)) *
                             glm::scale(I, vec3(0.55f))}};
