@@ -13,6 +13,7 @@
 #include "mesh_raster.hpp"
 #include "noise_torus.hpp"
 #include "particles.hpp"
+#include "solid_texture.hpp"
 #include "soft_shadows.hpp"
 #include "spectral_scene.hpp"
 #include "sphere.hpp"
@@ -508,7 +509,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, layout, queries, collision, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, queries, collision, solid-texture, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1518,6 +1519,65 @@ int main(int argc, char** argv) {
                          {"Mparticles/s", fmt(double(pp.count) / (gpuTimed ? bestStep : bestFrame) * 1e-3, 1)},
                          {"bounces", std::to_string(st.bounces)}, {"resting", std::to_string(st.resting)},
                          {"timing", gpuTimed ? "gpu-timer (step), wall-clock (step + frame)" : "wall-clock"}}});
+        }
+
+        // Solid texture (examples/22-solid-texture): the meshes' frame with the marble read from the
+        // tree once it is cached (the fragments' queries, no production left), against the same
+        // frame evaluating the marble per fragment; and what caching it cost first.
+        if (runs("solid-texture")) {
+            std::printf("\n[solid-texture]\n");
+            const int w = software ? 512 : 1920, h = software ? 512 : 1080;
+            gv::Volume volume(gvexample::solidTextureTree(benchDesc(10, poolMb)), std::make_shared<gvexample::SolidTextureProducer>());
+            const gvexample::SolidTextureScene scene;
+            const gvexample::SolidMeshProgram cached(volume, {}, false), direct(volume, {}, true);
+            gvexample::Framebuffer fb(w, h);
+            const gv::Camera cam = gvexample::orbitCamera(30.0f, 20.0f, 4.0f, float(w) / float(h));
+            gv::RenderOptions ro;
+            ro.mode = gv::RenderMode::Quality;
+            ro.maxQualityRounds = 64;
+            ro.levelsAhead = 1;
+            const double c0 = nowMs();
+            const gv::FrameStats first = gvexample::drawFeedbackRounds(volume, cam, fb, ro, [&] { scene.draw(cached, cam); });
+            const double convergeMs = nowMs() - c0;
+            GLuint query = 0;
+            glGenQueries(1, &query);
+            const auto time = [&](const std::function<void()>& draw, const std::function<void()>& before,
+                                  const std::function<void()>& after) {
+                double best = 1e30;
+                for (int f = 0; f < std::max(frames, 3); ++f) {
+                    before();
+                    fb.bind();
+                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                    glFinish();
+                    const double w0 = nowMs();
+                    if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
+                    draw();
+                    if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
+                    glFinish();
+                    double ms = nowMs() - w0;
+                    if (g_gpuTimers) {
+                        GLuint64 ns = 0;
+                        glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+                        if (ns > 0) ms = double(ns) * 1e-6;
+                    }
+                    after();
+                    best = std::min(best, ms);
+                }
+                return best;
+            };
+            // The cached frame as users draw it: inside a frame, its queries stamping what they use
+            // (beginFrame and endFrame, which finds nothing to produce, outside the timed draw).
+            const auto nothing = [] {};
+            const double cachedMs = time([&] { scene.draw(cached, cam); }, [&] { volume.beginFrame(cam, w, h, ro); },
+                                         [&] { volume.endFrame(); });
+            const double directMs = time([&] { scene.draw(direct, cam); }, nothing, nothing);
+            glDeleteQueries(1, &query);
+            const Timing t{cachedMs, g_gpuTimers};
+            report.add({"solid-texture", "marble on 3 meshes " + std::to_string(w) + "x" + std::to_string(h),
+                        {{"cached ms", fmt(cachedMs, 3)}, {"direct ms", fmt(directMs, 3)},
+                         {"cached vs direct", fmt(cachedMs / directMs, 2) + "x the time"},
+                         {"bricks", std::to_string(first.bricksProduced)}, {"rounds", std::to_string(first.rounds)},
+                         {"first frame ms", fmt(convergeMs, 1)}, {"timing", timingName(t)}}});
         }
 
         // Producers: bricks per second from an empty cache (quality rounds).

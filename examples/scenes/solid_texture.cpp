@@ -23,6 +23,7 @@ void setSolidTextureUniforms(const gv::gl::Program& program, const SolidTextureP
     glUniform1i(program.uniform("u_solid_octaves"), p.octaves);
     glUniform1f(program.uniform("u_solid_veins"), p.veins);
     glUniform1f(program.uniform("u_solid_warp"), p.warp);
+    glUniform1f(program.uniform("u_solid_domain_warp"), p.domainWarp);
     glUniform3fv(program.uniform("u_solid_light_colour"), 1, &p.lightColour.x);
     glUniform3fv(program.uniform("u_solid_dark_colour"), 1, &p.darkColour.x);
 }

@@ -15,6 +15,7 @@ uniform float u_solid_frequency;   // octave 0 per tree unit
 uniform int u_solid_octaves;       // at most
 uniform float u_solid_veins;       // veins per tree unit along the stripe direction
 uniform float u_solid_warp;        // how far the noise bends the veins (radians per unit fbm)
+uniform float u_solid_domain_warp; // how far three more fbm sums displace the point first (tree units)
 uniform vec3 u_solid_light_colour;
 uniform vec3 u_solid_dark_colour;
 
@@ -31,7 +32,12 @@ float solid_fbm(vec3 p, float footprint) {
 }
 
 vec3 solid_marble(vec3 p, float footprint) {
-    float phase = u_solid_veins * 6.2831853 * (p.x + 0.6 * p.y + 0.3 * p.z) + u_solid_warp * solid_fbm(p, footprint);
+    // Domain warping (noise displacing the point the noise is read at): four fbm sums per point,
+    // the kind of cost a cache is for.
+    vec3 q = p + u_solid_domain_warp * vec3(solid_fbm(p + vec3(3.1, 7.7, 1.3), footprint),
+                                            solid_fbm(p + vec3(8.3, 2.8, 5.9), footprint),
+                                            solid_fbm(p + vec3(4.6, 9.2, 6.4), footprint));
+    float phase = u_solid_veins * 6.2831853 * (q.x + 0.6 * q.y + 0.3 * q.z) + u_solid_warp * solid_fbm(q, footprint);
     float vein = pow(0.5 + 0.5 * sin(phase), 3.0);
     return mix(u_solid_light_colour, u_solid_dark_colour, vein);
 }

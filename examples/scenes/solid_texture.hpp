@@ -21,6 +21,7 @@ struct SolidTextureParams {
     int octaves = 8;               // at most (the footprint decides how many are in)
     float veins = 2.5f;            // veins per tree unit along the stripe direction
     float warp = 3.0f;             // radians per unit of fbm: how far the noise bends the veins
+    float domainWarp = 0.08f;      // tree units: three more fbm sums displace the point first (0: off, 4x cheaper)
     glm::vec3 lightColour{0.93f, 0.91f, 0.86f};
     glm::vec3 darkColour{0.32f, 0.27f, 0.30f};
 };
