@@ -142,6 +142,8 @@ CullStats PointCloud::cull(const gv::Camera& camera, const gv::gl::Texture& voxe
         glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
     }
     counts_.clearToZero();
+    const uint32_t largest = 0xFFFFFFFFu;  // the key that sorts last: the padding past the kept chunks
+    glClearNamedBufferData(pairs_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &largest);
     const glm::mat4 clipFromWorld = camera.projection * camera.view;
     const glm::vec3 eye(glm::inverse(camera.view)[3]);
     cullProgram_.use();
@@ -156,26 +158,31 @@ CullStats PointCloud::cull(const gv::Camera& camera, const gv::gl::Texture& voxe
     chunks_.bindBase(GL_SHADER_STORAGE_BUFFER, 0);
     pairs_.bindBase(GL_SHADER_STORAGE_BUFFER, 1);
     counts_.bindBase(GL_SHADER_STORAGE_BUFFER, 2);
-    glDispatchCompute((pairCount_ + 63) / 64, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    // Bitonic sort of the (key, chunk) pairs: back to front, culled chunks last.
+    glDispatchCompute((chunkCount_ + 63) / 64, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    // How many were kept (two words read back): the sort and the draw cover those alone.
+    uint32_t counts[2] = {0, 0};
+    counts_.download(0, sizeof counts, counts);
+    kept_ = counts[0];
+    uint32_t size = 1;
+    while (size < kept_) size *= 2;
+    // Bitonic sort of the kept (key, chunk) pairs: back to front.
     sortProgram_.use();
     const GLint k = sortProgram_.uniform("u_k"), j = sortProgram_.uniform("u_j");
-    for (uint32_t size = 2; size <= pairCount_; size *= 2)
-        for (uint32_t stride = size / 2; stride > 0; stride /= 2) {
-            glUniform1ui(k, size);
+    glUniform1ui(sortProgram_.uniform("u_size"), size);
+    for (uint32_t block = 2; block <= size; block *= 2)
+        for (uint32_t stride = block / 2; stride > 0; stride /= 2) {
+            glUniform1ui(k, block);
             glUniform1ui(j, stride);
-            glDispatchCompute((pairCount_ + 63) / 64, 1, 1);
+            glDispatchCompute((size + 63) / 64, 1, 1);
             glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         }
     emitProgram_.use();
-    glUniform1ui(emitProgram_.uniform("u_chunk_count"), chunkCount_);
+    glUniform1ui(emitProgram_.uniform("u_chunk_count"), kept_);
     commands_.bindBase(GL_SHADER_STORAGE_BUFFER, 2);
-    glDispatchCompute((chunkCount_ + 63) / 64, 1, 1);
+    glDispatchCompute((kept_ + 63) / 64, 1, 1);
     glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     glEndQuery(GL_TIME_ELAPSED);
-    uint32_t counts[2] = {0, 0};
-    counts_.download(0, sizeof counts, counts);
     GLuint64 ns = 0;
     glGetQueryObjectui64v(timer_, GL_QUERY_RESULT, &ns);
     CullStats s;
@@ -203,7 +210,7 @@ void PointCloud::drawState(const gv::Camera& camera, float pointSize) const {
 void PointCloud::drawCulled(const gv::Camera& camera, float pointSize) const {
     drawState(camera, pointSize);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, commands_.id());
-    glMultiDrawArraysIndirect(GL_POINTS, nullptr, GLsizei(chunkCount_), 0);
+    if (kept_ > 0) glMultiDrawArraysIndirect(GL_POINTS, nullptr, GLsizei(kept_), 0);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     glBindVertexArray(0);
     glDisable(GL_BLEND);

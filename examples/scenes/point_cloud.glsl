@@ -4,10 +4,11 @@
 // voxel scene, its depth (where each pixel's ray became opaque) says what the voxels hide:
 //   PC_HIZ    a max-depth pyramid of that depth, one level per dispatch
 //   PC_CULL   per chunk: in the frustum, and not behind the pyramid's depth over its screen rect
-//             (conservative: a chunk that touches the near plane is kept); its sort key is its
-//             distance from the eye, reversed so that an ascending sort puts the farthest first
-//   PC_SORT   one bitonic merge step over (key, chunk) pairs
-//   PC_EMIT   the indirect draw list in that order: culled chunks draw no instance
+//             (conservative: a chunk that touches the near plane is kept); the kept ones are
+//             packed into (key, chunk) pairs, the key their distance from the eye reversed so that
+//             an ascending sort puts the farthest first
+//   PC_SORT   one bitonic merge step over the pairs (the kept ones, padded to a power of two)
+//   PC_EMIT   the indirect draw list in that order, one command per kept chunk
 //   (else)    the points themselves: vertex (PC_VERTEX_STAGE) and fragment stages
 #if defined(PC_HIZ)
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -35,7 +36,7 @@ struct Chunk {
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Chunks { Chunk chunks[]; };
 layout(std430, binding = 1) buffer Pairs { uvec2 pairs[]; };  // (key, chunk)
-uniform uint u_chunk_count;
+uniform uint u_chunk_count;      // PC_CULL: chunks; PC_EMIT: kept chunks
 #ifdef PC_CULL
 layout(std430, binding = 2) buffer Counts { uint counts[]; };  // [0] chunks kept, [1] their points
 uniform mat4 u_clip_from_world;
@@ -74,20 +75,16 @@ bool hidden(vec3 lo, vec3 hi) {
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
-    if (i >= uint(pairs.length())) return;
-    if (i >= u_chunk_count) {
-        pairs[i] = uvec2(0xFFFFFFFFu, i);  // padding to the sort's power of two
-        return;
-    }
+    if (i >= u_chunk_count) return;
     Chunk c = chunks[i];
-    bool keep = !hidden(c.boxMin.xyz, c.boxMax.xyz);
+    if (hidden(c.boxMin.xyz, c.boxMax.xyz)) return;
+    // Kept chunks are packed at the front (the CPU clears the rest to the largest key), so that
+    // the sort covers them alone. ~bits of a positive float: the farther, the smaller the key
+    // (back to front ascending).
     float distance = length(0.5 * (c.boxMin.xyz + c.boxMax.xyz) - u_eye);
-    // ~bits of a positive float: the farther, the smaller the key (back to front ascending).
-    pairs[i] = uvec2(keep ? ~floatBitsToUint(distance) : 0xFFFFFFFFu, i);
-    if (keep) {
-        atomicAdd(counts[0], 1u);
-        atomicAdd(counts[1], floatBitsToUint(c.boxMax.w));
-    }
+    uint slot = atomicAdd(counts[0], 1u);
+    pairs[slot] = uvec2(~floatBitsToUint(distance), i);
+    atomicAdd(counts[1], floatBitsToUint(c.boxMax.w));
 }
 #else
 struct DrawArraysCommand { uint count, instanceCount, first, baseInstance; };
@@ -95,9 +92,8 @@ layout(std430, binding = 2) writeonly buffer Commands { DrawArraysCommand comman
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i >= u_chunk_count) return;
-    uvec2 pair = pairs[i];
-    Chunk c = chunks[pair.y];
-    commands[i] = DrawArraysCommand(floatBitsToUint(c.boxMax.w), pair.x != 0xFFFFFFFFu ? 1u : 0u, floatBitsToUint(c.boxMin.w), 0u);
+    Chunk c = chunks[pairs[i].y];
+    commands[i] = DrawArraysCommand(floatBitsToUint(c.boxMax.w), 1u, floatBitsToUint(c.boxMin.w), 0u);
 }
 #endif
 
@@ -105,9 +101,10 @@ void main() {
 layout(local_size_x = 64) in;
 layout(std430, binding = 1) buffer Pairs { uvec2 pairs[]; };
 uniform uint u_k, u_j;  // the bitonic network's block and distance
+uniform uint u_size;    // the power of two sorted
 void main() {
     uint i = gl_GlobalInvocationID.x, l = i ^ u_j;
-    if (i >= uint(pairs.length()) || l <= i) return;
+    if (i >= u_size || l <= i) return;
     uvec2 a = pairs[i], b = pairs[l];
     bool ascending = (i & u_k) == 0u;
     // Ties by chunk index, so that the order (and the image) is the same every run.

@@ -19,7 +19,7 @@ namespace gvexample {
 struct PointCloudParams {
     uint32_t points = 10u << 20;        // 10 485 760
     uint32_t clusters = 700;            // "leaves" clouds: Gaussian blobs, in a ring around the sphere
-    uint32_t grid = 64;                 // chunk cells per axis over the points. box
+    uint32_t grid = 128;                // chunk cells per axis over the points. box
     float alpha = 0.35f;                // each point's opacity
     float ringInner = 0.95f, ringOuter = 2.0f;  // world radii of the ring (the voxel sphere's is 0.8)
     float height = 0.9f;                // the ring spans y in [-height, height]
@@ -29,7 +29,7 @@ struct PointCloudParams {
 struct CullStats {
     uint32_t chunks = 0, chunksDrawn = 0;
     uint64_t pointsDrawn = 0;
-    double gpuMs = 0.0;                 // the cull, sort and emit passes (GL_TIME_ELAPSED; 0 where none)
+    double gpuMs = 0.0;                 // the pyramid, cull, sort and emit passes (GL_TIME_ELAPSED; 0 where none)
 };
 
 class PointCloud {
@@ -62,7 +62,7 @@ private:
     void drawState(const gv::Camera& camera, float pointSize) const;
     PointCloudParams params_;
     std::vector<glm::vec4> positions_;
-    uint32_t chunkCount_ = 0, pairCount_ = 0;
+    uint32_t chunkCount_ = 0, pairCount_ = 0, kept_ = 0;  // kept_: chunks the last cull kept (draws)
     gv::gl::Buffer vertices_, chunks_, pairs_, commands_, counts_, sortedIndices_;
     gv::gl::Texture hiz_;
     int hizLevels_ = 0, hizWidth_ = 0, hizHeight_ = 0;
