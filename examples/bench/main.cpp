@@ -13,6 +13,7 @@
 #include "mesh_raster.hpp"
 #include "noise_torus.hpp"
 #include "particles.hpp"
+#include "point_cloud.hpp"
 #include "solid_texture.hpp"
 #include "soft_shadows.hpp"
 #include "spectral_scene.hpp"
@@ -509,7 +510,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, layout, queries, collision, solid-texture, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, queries, collision, vbo-culling, solid-texture, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1519,6 +1520,71 @@ int main(int argc, char** argv) {
                          {"Mparticles/s", fmt(double(pp.count) / (gpuTimed ? bestStep : bestFrame) * 1e-3, 1)},
                          {"bounces", std::to_string(st.bounces)}, {"resting", std::to_string(st.resting)},
                          {"timing", gpuTimed ? "gpu-timer (step), wall-clock (step + frame)" : "wall-clock"}}});
+        }
+
+        // VBO culling (examples/21-vbo-culling): ten million foliage points around the voxel sphere
+        // (two million on software GL), drawn every one in the buffer's order against the culled,
+        // chunk-sorted draw, the cull itself (depth pyramid, cull, sort, emit) included; an
+        // occluded view close to the sphere and the example's default one. The voxel pass is not
+        // in either time (both need it).
+        if (runs("vbo-culling")) {
+            std::printf("\n[vbo-culling]\n");
+            const int w = software ? 512 : 1920, h = software ? 512 : 1080;
+            gvexample::PointCloudParams pp;
+            if (software) pp.points = 2u << 20;
+            gvexample::PointCloud cloud(pp);
+            gv::Volume volume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+            gvexample::SceneRenderer renderer;
+            gvexample::Framebuffer fb(w, h);
+            gv::RenderTarget target(w, h);
+            GLuint query = 0;
+            glGenQueries(1, &query);
+            struct View { const char* name; float distance, elevation; };
+            for (const View& view : {View{"occluded (close to the sphere)", 2.3f, 10.0f}, View{"default", 4.4f, 30.0f}}) {
+                const gv::Camera cam = gvexample::orbitCamera(30.0f, view.elevation, view.distance, float(w) / float(h));
+                gv::RenderOptions ro;
+                ro.mode = gv::RenderMode::Quality;
+                ro.maxQualityRounds = 64;
+                volume.renderFrame(cam, target, ro);
+                const auto time = [&](const std::function<void()>& draw) {
+                    double best = 1e30;
+                    for (int f = 0; f < std::max(frames, 3); ++f) {
+                        fb.bind();
+                        fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                        renderer.composite(target, gvexample::Composite::DepthTested);
+                        glFinish();
+                        const double w0 = nowMs();
+                        if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
+                        draw();
+                        if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
+                        glFinish();
+                        double ms = nowMs() - w0;
+                        if (g_gpuTimers) {
+                            GLuint64 ns = 0;
+                            glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+                            // The cull reads two counters back inside the query: on GPUs the wall
+                            // clock of the whole is the honest figure; the timer is the floor.
+                            ms = std::max(ms, double(ns) * 1e-6);
+                        }
+                        best = std::min(best, ms);
+                    }
+                    return best;
+                };
+                gvexample::CullStats c;
+                const double allMs = time([&] { cloud.drawAll(cam, 2.0f); });
+                const double culledMs = time([&] {
+                    c = cloud.cull(cam, target.depth);
+                    cloud.drawCulled(cam, 2.0f);
+                });
+                report.add({"vbo-culling", std::string(view.name) + " " + std::to_string(w) + "x" + std::to_string(h),
+                            {{"points", std::to_string(cloud.pointCount())}, {"all points ms", fmt(allMs, 3)},
+                             {"culled + sorted ms", fmt(culledMs, 3)},
+                             {"culled vs all", fmt(culledMs / allMs, 2) + "x the time"},
+                             {"points drawn", fmt(100.0 * double(c.pointsDrawn) / double(cloud.pointCount()), 1) + " %"},
+                             {"cull passes ms", fmt(c.gpuMs, 3)},
+                             {"timing", software ? "wall-clock" : "max(wall-clock, gpu-timer)"}}});
+            }
+            glDeleteQueries(1, &query);
         }
 
         // Solid texture (examples/22-solid-texture): the meshes' frame with the marble read from the
