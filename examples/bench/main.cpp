@@ -13,6 +13,7 @@
 #include "mesh_raster.hpp"
 #include "noise_torus.hpp"
 #include "particles.hpp"
+#include "effects_booster.hpp"
 #include "point_cloud.hpp"
 #include "solid_texture.hpp"
 #include "soft_shadows.hpp"
@@ -510,7 +511,7 @@ int main(int argc, char** argv) {
                         "                mricron-data when installed; none: the scene is left out)\n"
                         "  --cache-manager  only the CPU cache manager's section (no GL context): 5 runs of 300 frames\n"
                         "  --only SECTIONS  comma-separated: sphere, hypertexture, mandelbulb, scaling, workgroup,\n"
-                        "                traversal, layout, queries, collision, vbo-culling, solid-texture, producers, mri, cache, shadows, effects, meshes\n");
+                        "                traversal, layout, queries, collision, vbo-culling, solid-texture, booster, producers, mri, cache, shadows, effects, meshes\n");
             return 0;
         } else {
             std::fprintf(stderr, "gv-bench: unknown option %s (see --help)\n", a.c_str());
@@ -1584,6 +1585,66 @@ int main(int argc, char** argv) {
                              {"cull passes ms", fmt(c.gpuMs, 3)},
                              {"timing", software ? "wall-clock" : "max(wall-clock, gpu-timer)"}}});
             }
+            glDeleteQueries(1, &query);
+        }
+
+        // Effects booster (examples/23-effects-booster): the mirror's pass alone, its cones
+        // converged, as its roughness grows (wider cones read coarser levels), and the floor's and
+        // slab's passes; each timed without production (the rounds before it converged the view).
+        if (runs("booster")) {
+            std::printf("\n[booster]\n");
+            const int w = software ? 512 : 1920, h = software ? 512 : 1080;
+            gv::Volume volume(benchDesc(10, poolMb), std::make_shared<gvexample::SphereGpuProducer>());
+            gvexample::EffectsBooster booster(volume);
+            gvexample::BoosterParams params;
+            gvexample::Framebuffer fb(w, h);
+            const gv::Camera cam = gvexample::orbitCamera(20.0f, 18.0f, 4.6f, float(w) / float(h));
+            gv::RenderOptions ro;
+            ro.mode = gv::RenderMode::Quality;
+            ro.maxQualityRounds = 64;
+            GLuint query = 0;
+            glGenQueries(1, &query);
+            const auto pass = [&](gvexample::BoosterSurface surface, const std::string& name) {
+                const gv::FrameStats first = gvexample::feedbackRounds(volume, cam, w, h, ro, [&] {
+                    fb.bind();
+                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                    booster.draw(surface, params, cam, h);
+                });
+                double best = 1e30;
+                for (int f = 0; f < std::max(frames, 3); ++f) {
+                    volume.beginFrame(cam, w, h, ro);
+                    fb.bind();
+                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                    glFinish();
+                    const double w0 = nowMs();
+                    if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
+                    booster.draw(surface, params, cam, h);
+                    if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
+                    glFinish();
+                    double ms = nowMs() - w0;
+                    if (g_gpuTimers) {
+                        GLuint64 ns = 0;
+                        glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+                        if (ns > 0) ms = double(ns) * 1e-6;
+                    }
+                    volume.endFrame();
+                    best = std::min(best, ms);
+                }
+                report.add({"booster", name + " " + std::to_string(w) + "x" + std::to_string(h),
+                            {{"ms", fmt(best, 3)}, {"bricks produced for it", std::to_string(first.bricksProduced)},
+                             {"rounds", std::to_string(first.rounds)}, {"timing", timingName(Timing{best, g_gpuTimers})}}});
+                return best;
+            };
+            double sharp = 0.0;
+            for (const float roughness : {0.0f, 0.1f, 0.2f, 0.4f}) {
+                params.roughness = roughness;
+                const double ms = pass(gvexample::BoosterSurface::Mirror, "mirror, roughness " + fmt(roughness, 1));
+                if (roughness == 0.0f) sharp = ms;
+                else std::printf("  (roughness %.1f: %.2fx the sharp mirror's time)\n", double(roughness), ms / sharp);
+            }
+            params.roughness = 0.0f;
+            pass(gvexample::BoosterSurface::Slab, "glass slab (refraction)");
+            pass(gvexample::BoosterSurface::Floor, "floor (soft shadow + 5 occlusion cones)");
             glDeleteQueries(1, &query);
         }
 
