@@ -230,7 +230,8 @@ if(GV_BUILD_GL_TESTS)
         20-collision:20-collision:--width,256,--height,256,--warmup-steps,120
         21-vbo-culling:21-vbo-culling:--compare,--points,1000000,--width,256,--height,256
         22-solid-texture:22-solid-texture:--compare,--width,256,--height,256
-        23-effects-booster:23-effects-booster:--width,256,--height,256 23-effects-booster-glossy:23-effects-booster:--roughness,0.3,--width,256,--height,256)
+        23-effects-booster:23-effects-booster:--width,256,--height,256 23-effects-booster-glossy:23-effects-booster:--roughness,0.3,--width,256,--height,256
+        23-effects-booster-meshes:23-effects-booster:--meshes,--animate,--frames,2,--max-depth,5,--width,128,--height,128)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)
       list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
     endforeach()

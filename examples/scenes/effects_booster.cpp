@@ -1,5 +1,6 @@
 #include "effects_booster.hpp"
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <cmath>
@@ -71,6 +72,74 @@ void EffectsBooster::draw(BoosterSurface surface, const BoosterParams& p, const 
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
     glBindVertexArray(0);
+}
+
+namespace {
+
+// A library mesh (tree space) as the GL mesh that draws it: per-vertex normals (the mesh's, or
+// the area-weighted face normals).
+MeshData glMeshOf(const gv::Mesh& m) {
+    MeshData d;
+    d.positions = m.positions;
+    d.normals = m.normals;
+    if (d.normals.empty()) {
+        d.normals.assign(m.positions.size(), glm::vec3(0.0f));
+        for (const glm::uvec3& t : m.triangles) {
+            const glm::vec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+            for (int k = 0; k < 3; ++k) d.normals[t[k]] += n;
+        }
+        for (glm::vec3& n : d.normals) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0, 1, 0);
+    }
+    for (const glm::uvec3& t : m.triangles) d.indices.insert(d.indices.end(), {t.x, t.y, t.z});
+    return d;
+}
+
+}  // namespace
+
+BoosterMeshScene::BoosterMeshScene() {
+    // Tree space: the floor quad's height (-0.96 world) is tree y 0.02.
+    gv::Mesh ball = gv::makeSphereMesh(glm::vec3(0.38f, 0.22f, 0.5f), 0.2f, 48);
+    ball.baseColorFactor = glm::vec4(0.9f, 0.45f, 0.2f, 1.0f);
+    gv::Mesh box = gv::makeBoxMesh(glm::vec3(0.58f, 0.02f, 0.42f), glm::vec3(0.76f, 0.34f, 0.6f));
+    box.baseColorFactor = glm::vec4(0.3f, 0.5f, 0.85f, 1.0f);
+    gv::Mesh torus = gv::makeTorusMesh(glm::vec3(0.5f), 0.33f, 0.12f, 96, 32);
+    torus.baseColorFactor = glm::vec4(0.35f, 0.8f, 0.4f, 1.0f);
+    std::vector<gv::MeshInstance> instances;
+    for (gv::Mesh* m : {&ball, &box, &torus}) {
+        gv::validateMesh(*m);
+        gl_.push_back(std::make_unique<Mesh>(glMeshOf(*m)));
+        Material mat;
+        mat.color = glm::vec3(m->baseColorFactor);
+        materials_.push_back(mat);
+        const bool isTorus = m == &torus;
+        instances.push_back({std::make_shared<const gv::MeshBvh>(std::move(*m)), isTorus ? torusTransform(0.0f) : glm::mat4(1.0f)});
+    }
+    producer_ = std::make_shared<gv::MeshProducer>(std::move(instances));
+}
+
+glm::mat4 BoosterMeshScene::torusTransform(float orbitDegrees) {
+    const float a = glm::radians(orbitDegrees);
+    const glm::vec3 centre(0.5f + 0.26f * std::cos(a), 0.5f, 0.5f + 0.26f * std::sin(a));
+    return glm::translate(glm::mat4(1.0f), centre) * glm::rotate(glm::mat4(1.0f), glm::radians(70.0f), glm::vec3(1, 0, 0)) *
+           glm::scale(glm::mat4(1.0f), glm::vec3(0.3f)) * glm::translate(glm::mat4(1.0f), glm::vec3(-0.5f));
+}
+
+bool BoosterMeshScene::moveTorus(gv::Volume& volume, float orbitDegrees) {
+    if (orbitDegrees == orbit_) return false;
+    const size_t torus = producer_->instances().size() - 1;
+    // Only the nodes its old and new boxes reach are voxelized again; the rest stays cached.
+    for (const gv::MeshBounds& b : producer_->setInstanceTransform(torus, torusTransform(orbitDegrees))) producer_->invalidate(volume, b);
+    orbit_ = orbitDegrees;
+    ++moves;
+    return true;
+}
+
+void BoosterMeshScene::draw(const SceneRenderer& renderer, const gv::Camera& camera, const glm::vec3& lightDirection) const {
+    SceneLight light;
+    light.direction = lightDirection;
+    const std::vector<gv::MeshInstance>& instances = producer_->instances();
+    for (size_t i = 0; i < instances.size(); ++i)
+        renderer.drawLit(*gl_[i], camera.model * instances[i].transform, materials_[i], clipFromWorld(camera), light);
 }
 
 glm::mat4 reflectionAbout(const Quad& mirror) {

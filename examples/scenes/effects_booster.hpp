@@ -8,9 +8,13 @@
 #include "gl_scene.hpp"
 
 #include <gv/gl/shader.hpp>
+#include <gv/mesh_producer.hpp>
 #include <gv/volume.hpp>
 
 #include <glm/glm.hpp>
+
+#include <memory>
+#include <vector>
 
 namespace gvexample {
 
@@ -57,6 +61,28 @@ public:
     ~EffectsBooster();
     EffectsBooster(const EffectsBooster&) = delete;
     EffectsBooster& operator=(const EffectsBooster&) = delete;
+};
+
+// The scene as GL meshes and as their coarse voxelization (--meshes): a ball and a box standing on
+// the floor and a torus circling them, rasterised for the picture and voxelized by one
+// gv::MeshProducer for the surfaces' cones. Moving the torus changes its instance transform and
+// invalidates its old and new boxes: only that region is voxelized again.
+class BoosterMeshScene {
+public:
+    BoosterMeshScene();
+    std::shared_ptr<gv::MeshProducer> producer() const { return producer_; }
+    // Moves the torus to `orbitDegrees` on its circle; false when it is there already.
+    bool moveTorus(gv::Volume& volume, float orbitDegrees);
+    // The meshes lit, into the bound framebuffer, placed in the world by camera.model.
+    void draw(const SceneRenderer& renderer, const gv::Camera& camera, const glm::vec3& lightDirection) const;
+    uint64_t moves = 0;
+
+private:
+    static glm::mat4 torusTransform(float orbitDegrees);
+    std::shared_ptr<gv::MeshProducer> producer_;
+    std::vector<std::unique_ptr<Mesh>> gl_;       // one per instance
+    std::vector<Material> materials_;
+    float orbit_ = 0.0f;
 };
 
 // The mirror's reflection about its plane (world), det -1: a camera whose model is

@@ -184,3 +184,51 @@ TEST_CASE("effects booster: the slab shifts the silhouette as Snell's law does, 
     CHECK(wrong == 0);
     CHECK(straightWrong > 50);  // the shift is several pixels: the check can fail
 }
+
+TEST_CASE("effects booster: GL meshes voxelized for the cones, and moving one voxelizes again only its region") {
+    GV_REQUIRE_CONTEXT();
+    const int size = 128;
+    auto meshes = std::make_shared<gvexample::BoosterMeshScene>();
+    gv::VolumeDesc d;
+    d.tree = meshes->producer()->treeDesc(d.tree);
+    d.tree.maxDepth = 6;
+    d.tree.brickPoolBytes = size_t(64) << 20;
+    d.tree.nodePoolBytes = size_t(4) << 20;
+    d.shading = meshes->producer()->shadingDesc();
+    d.workerThreads = 2;
+    gv::Volume volume(d, meshes->producer());
+    gvexample::EffectsBooster booster(volume);
+    gvexample::SceneRenderer renderer;
+    gvexample::Framebuffer fb(size, size);
+    const gvexample::BoosterParams params;
+    const gv::Camera camera = gvexample::orbitCamera(20.0f, 18.0f, 4.6f, 1.0f);
+    gv::RenderOptions o;
+    o.mode = gv::RenderMode::Quality;
+    o.maxQualityRounds = 64;
+    const glm::vec3 light = glm::normalize(params.lightCentre);
+    o.lightDirection = gvexample::treeLightDirection(camera.model, light);
+    const auto frame = [&] {
+        const gv::FrameStats s = gvexample::feedbackRounds(volume, camera, size, size, o, [&] {
+            fb.bind();
+            fb.clear(glm::vec4(params.background, 1.0f));
+            meshes->draw(renderer, camera, light);
+            booster.drawAll(params, camera, size);
+        });
+        REQUIRE(s.converged);
+        return s;
+    };
+    const gv::FrameStats first = frame();
+    const gv::Image before = fb.readColor();
+    REQUIRE(meshes->moveTorus(volume, 120.0f));
+    const gv::FrameStats moved = frame();
+    const gv::Image after = fb.readColor();
+    const gv::FrameStats still = frame();
+    MESSAGE("bricks: " << first.bricksProduced << " for the first frame, " << moved.bricksProduced << " after the torus moved, "
+                       << still.bricksProduced << " for the same view again");
+    CHECK(first.bricksProduced > 0);
+    CHECK(moved.bricksProduced > 0);                                 // its region voxelized again
+    // The rest stayed cached: measured 157 of 283 at this size (the torus is a large part of the scene).
+    CHECK(double(moved.bricksProduced) < 0.75 * double(first.bricksProduced));
+    CHECK(still.bricksProduced == 0);
+    CHECK(gv::compareImages(after, before).differingPixels > 100);   // its shadow and reflection moved
+}
