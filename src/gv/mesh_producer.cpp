@@ -188,9 +188,9 @@ float MeshProducer::invalidationMargin() const {
     return desc_.mode == MeshVoxelization::SignedDistance ? desc_.surfaceReach + sdfBand_ : 0.0f;
 }
 
-void MeshProducer::invalidate(Volume& volume, const MeshBounds& box) const {
+InvalidationStats MeshProducer::invalidate(Volume& volume, const MeshBounds& box) const {
     const glm::vec3 margin(invalidationMargin());
-    volume.invalidate(box.min - margin, box.max + margin, invalidationReachVoxels());
+    return volume.invalidate(box.min - margin, box.max + margin, invalidationReachVoxels());
 }
 
 TreeDesc MeshProducer::treeDesc(TreeDesc base) const {

@@ -46,6 +46,7 @@
 namespace gv {
 
 class Volume;
+struct InvalidationStats;
 
 enum class MeshVoxelization {
     // channel 0 RGBA8 premultiplied colour x coverage, channel 1 RGBA8 normal: the library's
@@ -145,8 +146,8 @@ public:
     std::array<MeshBounds, 2> setInstanceTransform(size_t i, const glm::mat4& transform);
     // Drops from `volume` every node whose answer or voxels the geometry inside `box` decides:
     // Volume::invalidate with the oracle's reach (invalidationReachVoxels of each node's own
-    // voxels) around the box grown by invalidationMargin (tree units).
-    void invalidate(Volume& volume, const MeshBounds& box) const;
+    // voxels) around the box grown by invalidationMargin (tree units). Returns what it dropped.
+    InvalidationStats invalidate(Volume& volume, const MeshBounds& box) const;
 
     // Reaches, in voxels of the node's own level, each tested as a triangle meeting the node's
     // box grown by that much along every axis (conservative: the box's corners reach sqrt(3)

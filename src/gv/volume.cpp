@@ -263,17 +263,21 @@ void Volume::clearCache() {
     executor_->publishOps();
 }
 
-void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float reachVoxels) {
+InvalidationStats Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float reachVoxels, LevelRange levels) {
     for (int a = 0; a < 3; ++a)
         if (!std::isfinite(boxMin[a]) || !std::isfinite(boxMax[a]) || boxMin[a] > boxMax[a])
             throw Error(ErrorCode::BadArgument, "Volume::invalidate: the box must be finite with boxMin <= boxMax "
                                                 "on every axis (tree space)");
     if (!(reachVoxels >= 0.0f && reachVoxels <= 1e6f))
         throw Error(ErrorCode::BadArgument, "Volume::invalidate: reachVoxels must be a finite number >= 0 (voxels of each node's level)");
+    if (levels.minLevel > levels.maxLevel)
+        throw Error(ErrorCode::BadArgument, "Volume::invalidate: levels.minLevel (" + std::to_string(levels.minLevel) +
+                                                ") is above levels.maxLevel (" + std::to_string(levels.maxLevel) + ")");
+    InvalidationStats stats;
     const float rootReach = reachVoxels / float(layout_.desc.brickSize);  // in the root's voxels, tree units
     if (glm::any(glm::greaterThan(boxMin - rootReach, glm::vec3(1.0f))) ||
-        glm::any(glm::lessThan(boxMax + rootReach, glm::vec3(0.0f))))
-        return;
+        glm::any(glm::lessThan(boxMax + rootReach, glm::vec3(0.0f))) || levels.minLevel > layout_.desc.maxDepth)
+        return stats;
     drainOverlapped();
     // Settle the GPU first: bricks of the last round report "uniform" only once they ran, and a
     // brick dropped below must not be released again by that report.
@@ -290,16 +294,17 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float 
     uint32_t bricksDropped = 0, subtreesDropped = 0, nodesReopened = 0;
     const uint32_t npt = layout_.nodesPerTile;
     std::vector<uint32_t> stack{kRootNode.index};
-    bool reclassifyRoot = isConstant(kRootNode.index);
+    bool reclassifyRoot = isConstant(kRootNode.index) && levels.contains(0);
     while (!stack.empty() && !reclassifyRoot) {
         const NodeId node{stack.back()};
         stack.pop_back();
-        if (cache_->brickSlot(node) != kNoSlot) {
+        const uint32_t level = nodeBox(node).level;
+        if (cache_->brickSlot(node) != kNoSlot && levels.contains(level)) {
             emit(cache_->dropBrick(node));
             ++bricksDropped;
         }
         const TileId tile = cache_->childTile(node);
-        if (tile == kNoTile) continue;
+        if (tile == kNoTile || level + 1 > levels.maxLevel) continue;  // finer than the range: left as they are
         for (uint32_t c = 0; c < npt; ++c) {
             const NodeId child{tile.index * npt + c};
             const NodeBox box = nodeBox(child);
@@ -308,6 +313,7 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float 
                 stack.push_back(child.index);
                 continue;
             }
+            if (!levels.contains(box.level)) continue;  // a coarser uniform node stays what it is
             // An empty or constant child that meets the box may hold data now. The oracle
             // classifies whole tiles, and classifying this one again would drop its siblings'
             // subtrees too (at coarse levels, most of the cache). So it becomes a data node with
@@ -333,6 +339,11 @@ void Volume::invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float 
     logDebug("invalidate: " + std::to_string(bricksDropped) + " bricks and " + std::to_string(subtreesDropped) +
              " subtrees dropped, " + std::to_string(nodesReopened) + " empty or constant nodes made data nodes again" +
              (reclassifyRoot ? ", root classified again" : ""));
+    stats.bricksDropped = bricksDropped;
+    stats.subtreesDropped = subtreesDropped;
+    stats.nodesReopened = nodesReopened;
+    stats.rootReclassified = reclassifyRoot;
+    return stats;
 }
 
 // The beam pre-pass bounds the rays of a tile by the cone of gv_cone_diameter's default; a hook's

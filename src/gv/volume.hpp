@@ -326,6 +326,20 @@ struct FrameStats {
     uint32_t boundsFirstValue = 0;
 };
 
+// Levels [minLevel, maxLevel] of the tree (Volume::invalidate).
+struct LevelRange {
+    uint32_t minLevel = 0, maxLevel = 0xFFFFFFFFu;
+    bool contains(uint32_t level) const { return level >= minLevel && level <= maxLevel; }
+};
+
+// What Volume::invalidate dropped.
+struct InvalidationStats {
+    uint32_t bricksDropped = 0;     // bricks of data nodes meeting the box (produced again when rays next need them)
+    uint32_t subtreesDropped = 0;   // subtrees below empty or constant nodes that met the box
+    uint32_t nodesReopened = 0;     // empty or constant nodes made data nodes again (their next brick says what they are)
+    bool rootReclassified = false;  // the whole tree was one empty or constant node: the root was classified again
+};
+
 // Spatial queries on the tree (gv/query.glsl; Volume::query runs a batch of them on the GPU).
 enum class QueryKind : uint32_t {
     Value = 0,      // in: vec4 (point, level)      answer: the channel's value there (trilinear)
@@ -473,7 +487,12 @@ public:
     // voxels does: what a producer whose voxels depend on data near them, not only at them,
     // needs (a mesh's coverage ramp and search band; the brick border). Nodes of every level
     // then lose what they would draw differently, and no coarse margin spills over fine levels.
-    void invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float reachVoxels = 0.0f);
+    // `levels`: only nodes of these levels lose their bricks or are reopened (a change that only
+    // the finer levels show, such as a fine noise octave's amplitude: minLevel its first level);
+    // coarser nodes in the box keep their bricks and finer nodes outside the range are left too.
+    // Returns what was dropped; what is produced again shows in the next frames' FrameStats.
+    InvalidationStats invalidate(const glm::vec3& boxMin, const glm::vec3& boxMax, float reachVoxels = 0.0f,
+                                 LevelRange levels = {});
 
     // Uploads the LUT the renderer applies (ShadingDesc::transferFunction). Produces nothing:
     // the next frame shows it. Throws gv::Error (BadArgument) for an invalid table or when the

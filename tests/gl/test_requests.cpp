@@ -9,6 +9,7 @@
 #include "harness.hpp"
 #include "sphere.hpp"
 
+#include "gv/layout.hpp"
 #include "gv/log.hpp"
 #include "gv/volume.hpp"
 
@@ -20,6 +21,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -344,4 +346,73 @@ TEST_CASE("requests: quality mode with a cache too small for the view stops when
     CHECK(q.starvedOnly);
     CHECK_FALSE(q.converged);
     CHECK(q.rounds < 40);
+}
+
+namespace {
+
+// Every data node holding a brick: node -> (slot, level, box).
+struct ResidentBrick {
+    uint32_t slot;
+    gv::NodeBox box;
+};
+std::map<uint32_t, ResidentBrick> residentBricks(const gv::Volume& volume) {
+    const std::vector<uint32_t> words = volume.readNodes();
+    const gv::CacheManager& cache = volume.cache();
+    std::map<uint32_t, ResidentBrick> out;
+    for (uint32_t tile = 0; tile < cache.tileEnd(); ++tile) {
+        if (tile != 0 && !cache.isAllocated(gv::TileId{tile})) continue;
+        for (uint32_t c = 0; c < (tile == 0 ? 1u : cache.nodesPerTile()); ++c) {
+            const uint32_t node = tile * cache.nodesPerTile() + c;
+            const uint32_t data = words[2 * node + 1];
+            if ((words[2 * node] & gv::layout::GV_NODE_CONSTANT_BIT) != 0u || (words[2 * node] & gv::layout::GV_NODE_HAS_DATA_BIT) == 0u ||
+                data == gv::layout::GV_NULL_SLOT)
+                continue;
+            out[node] = {data, volume.nodeBox(gv::NodeId{node})};
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("requests: invalidating a box with a level range drops only those levels' bricks there, and says how many") {
+    GV_REQUIRE_CONTEXT();
+    gv::Volume volume(sphereTree(), gpuSphere());
+    gv::RenderTarget target(96, 96);
+    gv::FrameStats s;
+    const gv::Image before = render(volume, target, orbit(), quality(), &s);
+    REQUIRE(s.converged);
+    const glm::vec3 lo(0.75f, 0.35f, 0.35f), hi(0.95f, 0.65f, 0.65f);  // a patch of the surface (x = 0.9)
+    const gv::LevelRange fine{4, 0xFFFFFFFFu};
+    const std::map<uint32_t, ResidentBrick> resident = residentBricks(volume);
+    const auto meets = [&](const gv::NodeBox& b) {
+        return glm::all(glm::lessThanEqual(b.min, hi)) && glm::all(glm::greaterThanEqual(b.min + b.size, lo));
+    };
+    uint32_t inRange = 0, coarser = 0;
+    for (const auto& [node, r] : resident)
+        if (meets(r.box)) (fine.contains(r.box.level) ? inRange : coarser) += 1;
+    REQUIRE(inRange > 10);
+    REQUIRE(coarser > 0);
+
+    const gv::InvalidationStats dropped = volume.invalidate(lo, hi, 0.0f, fine);
+    MESSAGE("box: " << inRange << " resident bricks of levels >= 4, " << coarser << " coarser; dropped " << dropped.bricksDropped
+                    << " bricks, " << dropped.subtreesDropped << " subtrees, reopened " << dropped.nodesReopened);
+    CHECK(dropped.bricksDropped == inRange);
+    const std::map<uint32_t, ResidentBrick> now = residentBricks(volume);
+    for (const auto& [node, r] : resident) {
+        const bool keeps = !meets(r.box) || !fine.contains(r.box.level);
+        const auto found = now.find(node);
+        CHECK_MESSAGE((found != now.end() && found->second.slot == r.slot) == keeps, "node " << node << " level " << r.box.level);
+    }
+
+    const gv::Image after = render(volume, target, orbit(), quality(), &s);
+    REQUIRE(s.converged);
+    MESSAGE("produced again: " << s.bricksProduced << " bricks");
+    CHECK(s.bricksProduced > 0);
+    // The dropped bricks, and one fill for each reopened empty or constant node that rays reach
+    // (it turns uniform again): nothing outside the box and the range.
+    CHECK(s.bricksProduced <= uint64_t(dropped.bricksDropped) + dropped.nodesReopened);
+    CHECK(gv::compareImages(after, before).maxAbs <= 1);  // the same producer: the same image
+
+    CHECK_THROWS_WITH_AS(volume.invalidate(lo, hi, 0.0f, gv::LevelRange{5, 2}), doctest::Contains("levels.minLevel"), gv::Error);
 }
