@@ -7,7 +7,7 @@
 # gv_examples_common links all three, for programs that need everything.
 set(GV_EXAMPLES_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(GV_SCENE_GLSL sphere hypertexture mandelbulb hypertexture_variants csg gl_scene_mesh gl_scene_composite gl_scene_proxy
-    density_ball forest forest_shade sphere_field soft_shadows amplified_mesh noise_torus particles solid_texture point_cloud effects_booster)
+    density_ball forest forest_shade sphere_field soft_shadows amplified_mesh noise_torus particles solid_texture point_cloud effects_booster render_animation)
 set(GV_SCENE_GLSL_INC)
 foreach(name IN LISTS GV_SCENE_GLSL)
   add_custom_command(
@@ -25,7 +25,7 @@ gv_set_warnings(gv_example_harness)
 
 add_library(gv_example_scenes STATIC scenes/sphere.cpp scenes/hypertexture.cpp scenes/hypertexture_variants.cpp
             scenes/mandelbulb.cpp scenes/csg.cpp scenes/gl_scene.cpp scenes/density_ball.cpp scenes/forest.cpp
-            scenes/volume_scene.cpp scenes/scene_list.cpp scenes/menger.cpp scenes/sphere_field.cpp scenes/triangle_meshes.cpp scenes/lens_effects.cpp scenes/spectral_scene.cpp scenes/soft_shadows.cpp scenes/amplified_mesh.cpp scenes/mesh_scene.cpp scenes/scene_graph.cpp scenes/noise_torus.cpp scenes/particles.cpp scenes/solid_texture.cpp scenes/point_cloud.cpp scenes/effects_booster.cpp
+            scenes/volume_scene.cpp scenes/scene_list.cpp scenes/menger.cpp scenes/sphere_field.cpp scenes/triangle_meshes.cpp scenes/lens_effects.cpp scenes/spectral_scene.cpp scenes/soft_shadows.cpp scenes/amplified_mesh.cpp scenes/mesh_scene.cpp scenes/scene_graph.cpp scenes/noise_torus.cpp scenes/particles.cpp scenes/solid_texture.cpp scenes/point_cloud.cpp scenes/effects_booster.cpp scenes/render_animation.cpp
             ${GV_SCENE_GLSL_INC})
 target_include_directories(gv_example_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenes PRIVATE ${GV_EXAMPLES_GENERATED})
 # The volume viewer's scenes (06) read real data (gigavoxels::data).
@@ -87,6 +87,7 @@ if(GV_BUILD_EXAMPLES)
   gv_add_example(21-vbo-culling)
   gv_add_example(22-solid-texture)
   gv_add_example(23-effects-booster)
+  gv_add_example(25-time-series)
 endif()
 
 # The complete minimal program of docs/glsl-api.md (installed with the docs by the top-level

@@ -157,7 +157,7 @@ if(GV_BUILD_GL_TESTS)
   # do not depend on the backend either.
   add_executable(gv_tests_gl_once $<TARGET_OBJECTS:gv_test_main> gl/test_user_size.cpp gl/test_validation.cpp gl/test_deep_zoom.cpp gl/test_bounds.cpp
               gl/test_space.cpp gl/test_mesh_reference.cpp gl/test_mesh_acceptance.cpp gl/test_scene_graph.cpp gl/test_mesh_lazy.cpp
-              gl/test_collision.cpp gl/test_solid_texture.cpp gl/test_vbo_culling.cpp gl/test_effects_booster.cpp)
+              gl/test_collision.cpp gl/test_solid_texture.cpp gl/test_vbo_culling.cpp gl/test_effects_booster.cpp gl/test_render_animation.cpp)
   target_link_libraries(gv_tests_gl_once PRIVATE gv_test_common gv_example_viewer)
   target_include_directories(gv_tests_gl_once PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   gv_set_warnings(gv_tests_gl_once)
@@ -231,7 +231,8 @@ if(GV_BUILD_GL_TESTS)
         21-vbo-culling:21-vbo-culling:--compare,--points,1000000,--width,256,--height,256
         22-solid-texture:22-solid-texture:--compare,--width,256,--height,256
         23-effects-booster:23-effects-booster:--width,256,--height,256 23-effects-booster-glossy:23-effects-booster:--roughness,0.3,--width,256,--height,256
-        23-effects-booster-meshes:23-effects-booster:--meshes,--animate,--frames,2,--max-depth,5,--width,128,--height,128)
+        23-effects-booster-meshes:23-effects-booster:--meshes,--animate,--frames,2,--max-depth,5,--width,128,--height,128
+        25-time-series-fan:25-time-series:--mode,fan,--frames,3,--width,128,--height,128 25-time-series-flip-book:25-time-series:--mode,flip-book,--frames,3,--period,2,--width,128,--height,128)
     foreach(variant IN ITEMS density skin lazy inherit dynamic)
       list(APPEND headless_runs 04-hypertexture-${variant}:04-hypertexture:--variant,${variant})
     endforeach()
