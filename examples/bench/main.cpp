@@ -338,6 +338,37 @@ private:
 
 std::string timingName(const Timing& t) { return t.gpu ? "gpu-timer" : "wall-clock"; }
 
+// The best of `runs` runs of GL work `work`, each between glFinish calls with `before` and `after`
+// untimed around it: GL_TIME_ELAPSED where the driver reports it, else the wall clock. With
+// `wallFloor` the larger of the two (work that reads back inside the timed span, whose stall the
+// timer does not see). Shared by the sections that time draws of their own.
+double bestGlTime(int runs, const std::function<void()>& before, const std::function<void()>& work,
+                  const std::function<void()>& after, bool wallFloor = false) {
+    GLuint query = 0;
+    if (g_gpuTimers) glGenQueries(1, &query);
+    double best = 1e30;
+    for (int r = 0; r < runs; ++r) {
+        before();
+        glFinish();
+        const double w0 = nowMs();
+        if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
+        work();
+        if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
+        glFinish();
+        double ms = nowMs() - w0;
+        if (g_gpuTimers) {
+            GLuint64 ns = 0;
+            glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+            if (wallFloor) ms = std::max(ms, double(ns) * 1e-6);
+            else if (ns > 0) ms = double(ns) * 1e-6;
+        }
+        after();
+        best = std::min(best, ms);
+    }
+    if (query) glDeleteQueries(1, &query);
+    return best;
+}
+
 // The macrocell variant of a dense baseline, rendered right after its plain march, whose image
 // is still in `target`: its time, the sparse tree's time against it, and how far the two images
 // are apart (0: the same samples).
@@ -1538,8 +1569,6 @@ int main(int argc, char** argv) {
             gvexample::SceneRenderer renderer;
             gvexample::Framebuffer fb(w, h);
             gv::RenderTarget target(w, h);
-            GLuint query = 0;
-            glGenQueries(1, &query);
             struct View { const char* name; float distance, elevation; };
             for (const View& view : {View{"occluded (close to the sphere)", 2.3f, 10.0f}, View{"default", 4.4f, 30.0f}}) {
                 const gv::Camera cam = gvexample::orbitCamera(30.0f, view.elevation, view.distance, float(w) / float(h));
@@ -1547,29 +1576,16 @@ int main(int argc, char** argv) {
                 ro.mode = gv::RenderMode::Quality;
                 ro.maxQualityRounds = 64;
                 volume.renderFrame(cam, target, ro);
+                const auto voxels = [&] {
+                    fb.bind();
+                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                    renderer.composite(target, gvexample::Composite::DepthTested);
+                };
+                const auto nothing = [] {};
+                // The cull reads two counters back inside the timed span: on GPUs the wall clock
+                // of the whole is the honest figure, the timer its floor.
                 const auto time = [&](const std::function<void()>& draw) {
-                    double best = 1e30;
-                    for (int f = 0; f < std::max(frames, 3); ++f) {
-                        fb.bind();
-                        fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-                        renderer.composite(target, gvexample::Composite::DepthTested);
-                        glFinish();
-                        const double w0 = nowMs();
-                        if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
-                        draw();
-                        if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
-                        glFinish();
-                        double ms = nowMs() - w0;
-                        if (g_gpuTimers) {
-                            GLuint64 ns = 0;
-                            glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
-                            // The cull reads two counters back inside the query: on GPUs the wall
-                            // clock of the whole is the honest figure; the timer is the floor.
-                            ms = std::max(ms, double(ns) * 1e-6);
-                        }
-                        best = std::min(best, ms);
-                    }
-                    return best;
+                    return bestGlTime(std::max(frames, 3), voxels, draw, nothing, true);
                 };
                 gvexample::CullStats c;
                 const double allMs = time([&] { cloud.drawAll(cam, 2.0f); });
@@ -1585,7 +1601,6 @@ int main(int argc, char** argv) {
                              {"cull passes ms", fmt(c.gpuMs, 3)},
                              {"timing", software ? "wall-clock" : "max(wall-clock, gpu-timer)"}}});
             }
-            glDeleteQueries(1, &query);
         }
 
         // Effects booster (examples/23-effects-booster): the mirror's pass alone, its cones
@@ -1602,34 +1617,20 @@ int main(int argc, char** argv) {
             gv::RenderOptions ro;
             ro.mode = gv::RenderMode::Quality;
             ro.maxQualityRounds = 64;
-            GLuint query = 0;
-            glGenQueries(1, &query);
             const auto pass = [&](gvexample::BoosterSurface surface, const std::string& name) {
                 const gv::FrameStats first = gvexample::feedbackRounds(volume, cam, w, h, ro, [&] {
                     fb.bind();
                     fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
                     booster.draw(surface, params, cam, h);
                 });
-                double best = 1e30;
-                for (int f = 0; f < std::max(frames, 3); ++f) {
-                    volume.beginFrame(cam, w, h, ro);
-                    fb.bind();
-                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-                    glFinish();
-                    const double w0 = nowMs();
-                    if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
-                    booster.draw(surface, params, cam, h);
-                    if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
-                    glFinish();
-                    double ms = nowMs() - w0;
-                    if (g_gpuTimers) {
-                        GLuint64 ns = 0;
-                        glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
-                        if (ns > 0) ms = double(ns) * 1e-6;
-                    }
-                    volume.endFrame();
-                    best = std::min(best, ms);
-                }
+                const double best = bestGlTime(
+                    std::max(frames, 3),
+                    [&] {
+                        volume.beginFrame(cam, w, h, ro);
+                        fb.bind();
+                        fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+                    },
+                    [&] { booster.draw(surface, params, cam, h); }, [&] { volume.endFrame(); });
                 report.add({"booster", name + " " + std::to_string(w) + "x" + std::to_string(h),
                             {{"ms", fmt(best, 3)}, {"bricks produced for it", std::to_string(first.bricksProduced)},
                              {"rounds", std::to_string(first.rounds)}, {"timing", timingName(Timing{best, g_gpuTimers})}}});
@@ -1645,7 +1646,6 @@ int main(int argc, char** argv) {
             params.roughness = 0.0f;
             pass(gvexample::BoosterSurface::Slab, "glass slab (refraction)");
             pass(gvexample::BoosterSurface::Floor, "floor (soft shadow + 5 occlusion cones)");
-            glDeleteQueries(1, &query);
         }
 
         // Solid texture (examples/22-solid-texture): the meshes' frame with the marble read from the
@@ -1666,39 +1666,21 @@ int main(int argc, char** argv) {
             const double c0 = nowMs();
             const gv::FrameStats first = gvexample::drawFeedbackRounds(volume, cam, fb, ro, [&] { scene.draw(cached, cam); });
             const double convergeMs = nowMs() - c0;
-            GLuint query = 0;
-            glGenQueries(1, &query);
-            const auto time = [&](const std::function<void()>& draw, const std::function<void()>& before,
-                                  const std::function<void()>& after) {
-                double best = 1e30;
-                for (int f = 0; f < std::max(frames, 3); ++f) {
-                    before();
-                    fb.bind();
-                    fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-                    glFinish();
-                    const double w0 = nowMs();
-                    if (g_gpuTimers) glBeginQuery(GL_TIME_ELAPSED, query);
-                    draw();
-                    if (g_gpuTimers) glEndQuery(GL_TIME_ELAPSED);
-                    glFinish();
-                    double ms = nowMs() - w0;
-                    if (g_gpuTimers) {
-                        GLuint64 ns = 0;
-                        glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
-                        if (ns > 0) ms = double(ns) * 1e-6;
-                    }
-                    after();
-                    best = std::min(best, ms);
-                }
-                return best;
+            const auto clear = [&] {
+                fb.bind();
+                fb.clear(glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
             };
+            const auto nothing = [] {};
             // The cached frame as users draw it: inside a frame, its queries stamping what they use
             // (beginFrame and endFrame, which finds nothing to produce, outside the timed draw).
-            const auto nothing = [] {};
-            const double cachedMs = time([&] { scene.draw(cached, cam); }, [&] { volume.beginFrame(cam, w, h, ro); },
-                                         [&] { volume.endFrame(); });
-            const double directMs = time([&] { scene.draw(direct, cam); }, nothing, nothing);
-            glDeleteQueries(1, &query);
+            const double cachedMs = bestGlTime(
+                std::max(frames, 3),
+                [&] {
+                    volume.beginFrame(cam, w, h, ro);
+                    clear();
+                },
+                [&] { scene.draw(cached, cam); }, [&] { volume.endFrame(); });
+            const double directMs = bestGlTime(std::max(frames, 3), clear, [&] { scene.draw(direct, cam); }, nothing);
             const Timing t{cachedMs, g_gpuTimers};
             report.add({"solid-texture", "marble on 3 meshes " + std::to_string(w) + "x" + std::to_string(h),
                         {{"cached ms", fmt(cachedMs, 3)}, {"direct ms", fmt(directMs, 3)},

@@ -13,19 +13,11 @@ const char* kBoosterGlsl =
 #include "effects_booster.glsl.inc"
     ;
 
-const gv::gl::ShaderAssembler& assembler() {
-    static const gv::gl::ShaderAssembler a;
-    return a;
-}
 
 }  // namespace
 
 EffectsBooster::EffectsBooster(const gv::Volume& volume) {
-    gv::gl::Defines defines = volume.glslDefines();
-    gv::gl::Defines vertex = defines;
-    vertex.emplace_back("GLS_VERTEX_STAGE", "1");
-    program_ = gv::gl::buildGraphicsProgram(assembler().assembleText("effects_booster.vert", kBoosterGlsl, vertex),
-                                            assembler().assembleText("effects_booster.frag", kBoosterGlsl, defines));
+    program_ = buildStages(defaultAssembler(), "effects_booster", kBoosterGlsl, volume.glslDefines());
     glCreateVertexArrays(1, &vao_);
 }
 

@@ -27,19 +27,6 @@ const char* kProxyGlsl =
 
 constexpr float kPi = 3.14159265358979f;
 
-gv::gl::Program buildStages(const gv::gl::ShaderAssembler& assembler, const std::string& name, const char* text,
-                            gv::gl::Defines defines) {
-    gv::gl::Defines vertexDefines = defines;
-    vertexDefines.emplace_back("GLS_VERTEX_STAGE", "1");
-    return gv::gl::buildGraphicsProgram(assembler.assembleText(name + ".vert", text, vertexDefines),
-                                        assembler.assembleText(name + ".frag", text, defines));
-}
-
-const gv::gl::ShaderAssembler& defaultAssembler() {
-    static const gv::gl::ShaderAssembler assembler;
-    return assembler;
-}
-
 void addQuad(MeshData& m, const glm::vec3& origin, const glm::vec3& u, const glm::vec3& v, const glm::vec3& normal) {
     const uint32_t base = uint32_t(m.positions.size());
     for (int i = 0; i < 4; ++i) {
@@ -57,6 +44,19 @@ template <class T> void flipRows(std::vector<T>& values, int width, int height) 
 }
 
 } // namespace
+
+gv::gl::Program buildStages(const gv::gl::ShaderAssembler& assembler, const std::string& name, const char* text,
+                            gv::gl::Defines defines) {
+    gv::gl::Defines vertexDefines = defines;
+    vertexDefines.emplace_back("GLS_VERTEX_STAGE", "1");
+    return gv::gl::buildGraphicsProgram(assembler.assembleText(name + ".vert", text, vertexDefines),
+                                        assembler.assembleText(name + ".frag", text, defines));
+}
+
+const gv::gl::ShaderAssembler& defaultAssembler() {
+    static const gv::gl::ShaderAssembler assembler;
+    return assembler;
+}
 
 // [SECTION] meshes
 MeshData cubeMesh() {

@@ -53,6 +53,13 @@ namespace gvexample {
 
 constexpr unsigned kProxyInstanceBinding = 12;  // GVX_BINDING_INSTANCES of gl_scene_proxy.glsl
 
+// [SECTION] programs
+// The library's default include paths (one assembler for every scene program).
+const gv::gl::ShaderAssembler& defaultAssembler();
+// A vertex and a fragment stage from one text: the vertex stage compiled with GLS_VERTEX_STAGE.
+gv::gl::Program buildStages(const gv::gl::ShaderAssembler& assembler, const std::string& name, const char* text,
+                            gv::gl::Defines defines);
+
 // [SECTION] meshes
 // Counter-clockwise front faces, outward normals.
 struct MeshData {

@@ -1,5 +1,7 @@
 #include "particles.hpp"
 
+#include "gl_scene.hpp"
+
 #include <gv/error.hpp>
 
 #include <cmath>
@@ -14,10 +16,6 @@ const char* kParticlesGlsl =
 #include "particles.glsl.inc"
     ;
 
-const gv::gl::ShaderAssembler& defaultAssembler() {
-    static const gv::gl::ShaderAssembler assembler;
-    return assembler;
-}
 
 std::vector<Particle> startingParticles(const ParticleParams& p) {
     std::mt19937 rng(p.seed);
@@ -43,8 +41,7 @@ Particles::Particles(const gv::Volume& volume, const ParticleParams& params, con
     step.emplace_back("PARTICLES_STEP", "1");
     step.emplace_back("PARTICLES_BINDING", std::to_string(kBinding));
     stepProgram_ = gv::gl::buildComputeProgram(a.assembleText("particles_step.comp", kParticlesGlsl, step));
-    drawProgram_ = gv::gl::buildGraphicsProgram(a.assembleText("particles.vert", kParticlesGlsl, {{"PARTICLES_VERTEX_STAGE", "1"}}),
-                                                a.assembleText("particles.frag", kParticlesGlsl, {}));
+    drawProgram_ = buildStages(a, "particles", kParticlesGlsl, {});
     glCreateVertexArrays(1, &vao_);
     glVertexArrayVertexBuffer(vao_, 0, buffer_.id(), 0, sizeof(Particle));
     for (GLuint attrib = 0; attrib < 2; ++attrib) {

@@ -1,7 +1,7 @@
 // Particles that collide with a GigaVoxels volume (examples/20-collision, gvexample::Particles).
 // PARTICLES_STEP: the compute pass that advances them, querying the tree (gv/query.glsl) for the
 // first hit along each step's segment and the surface normal there; else the GL points that draw
-// them (PARTICLES_VERTEX_STAGE for the vertex shader). Tree space throughout (y up, the volume's
+// them (GLS_VERTEX_STAGE for the vertex shader). Tree space throughout (y up, the volume's
 // unit cube); the buffer is the vertex buffer the points are drawn from.
 struct Particle {
     vec4 position;  // xyz, w: bounces so far
@@ -79,7 +79,7 @@ void main() {
     particles[i] = Particle(vec4(p, q.position.w), vec4(v, q.velocity.w));
 }
 
-#elif defined(PARTICLES_VERTEX_STAGE)
+#elif defined(GLS_VERTEX_STAGE)
 layout(location = 0) in vec4 a_position;  // the particle buffer as a vertex buffer
 layout(location = 1) in vec4 a_velocity;
 uniform mat4 u_clip_from_tree;

@@ -1,5 +1,7 @@
 #include "point_cloud.hpp"
 
+#include "gl_scene.hpp"
+
 #include <gv/error.hpp>
 #include <gv/producer.hpp>
 
@@ -20,13 +22,9 @@ const char* kPointCloudGlsl =
 #include "point_cloud.glsl.inc"
     ;
 
-const gv::gl::ShaderAssembler& assembler() {
-    static const gv::gl::ShaderAssembler a;
-    return a;
-}
 
 gv::gl::Program compute(const char* name, const char* define) {
-    return gv::gl::buildComputeProgram(assembler().assembleText(name, kPointCloudGlsl, {{define, "1"}}));
+    return gv::gl::buildComputeProgram(defaultAssembler().assembleText(name, kPointCloudGlsl, {{define, "1"}}));
 }
 
 struct GpuChunk {
@@ -103,8 +101,7 @@ PointCloud::PointCloud(const PointCloudParams& params) : params_(params) {
     cullProgram_ = compute("point_cloud_cull.comp", "PC_CULL");
     sortProgram_ = compute("point_cloud_sort.comp", "PC_SORT");
     emitProgram_ = compute("point_cloud_emit.comp", "PC_EMIT");
-    drawProgram_ = gv::gl::buildGraphicsProgram(assembler().assembleText("point_cloud.vert", kPointCloudGlsl, {{"PC_VERTEX_STAGE", "1"}}),
-                                                assembler().assembleText("point_cloud.frag", kPointCloudGlsl, {}));
+    drawProgram_ = buildStages(defaultAssembler(), "point_cloud", kPointCloudGlsl, {});
     glCreateVertexArrays(1, &vao_);
     glVertexArrayVertexBuffer(vao_, 0, vertices_.id(), 0, sizeof(glm::vec4));
     glEnableVertexArrayAttrib(vao_, 0);

@@ -9,7 +9,7 @@
 //             an ascending sort puts the farthest first
 //   PC_SORT   one bitonic merge step over the pairs (the kept ones, padded to a power of two)
 //   PC_EMIT   the indirect draw list in that order, one command per kept chunk
-//   (else)    the points themselves: vertex (PC_VERTEX_STAGE) and fragment stages
+//   (else)    the points themselves: vertex (GLS_VERTEX_STAGE) and fragment stages
 #if defined(PC_HIZ)
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(r32f, binding = 0) uniform readonly image2D u_finer;
@@ -115,7 +115,7 @@ void main() {
     }
 }
 
-#elif defined(PC_VERTEX_STAGE)
+#elif defined(GLS_VERTEX_STAGE)
 layout(location = 0) in vec3 a_position;   // world space
 layout(location = 1) in vec4 a_colour;     // straight RGBA8
 uniform mat4 u_clip_from_world;

@@ -11,10 +11,6 @@ const char* kSolidTextureGlsl =
 #include "solid_texture.glsl.inc"
     ;
 
-const gv::gl::ShaderAssembler& defaultAssembler() {
-    static const gv::gl::ShaderAssembler assembler;
-    return assembler;
-}
 
 }  // namespace
 
@@ -39,11 +35,7 @@ SolidMeshProgram::SolidMeshProgram(const gv::Volume& volume, const SolidTextureP
     gv::gl::Defines defines = volume.glslDefines();
     defines.emplace_back("SOLID_MESH", "1");
     if (direct) defines.emplace_back("SOLID_DIRECT", "1");
-    gv::gl::Defines vertex = defines;
-    vertex.emplace_back("GLS_VERTEX_STAGE", "1");
-    const gv::gl::ShaderAssembler& a = defaultAssembler();
-    program_ = gv::gl::buildGraphicsProgram(a.assembleText("solid_texture.vert", kSolidTextureGlsl, vertex),
-                                            a.assembleText("solid_texture.frag", kSolidTextureGlsl, defines));
+    program_ = buildStages(defaultAssembler(), "solid_texture", kSolidTextureGlsl, defines);
 }
 
 void SolidMeshProgram::draw(const Mesh& mesh, const glm::mat4& model, const glm::mat4& treeFromWorld,
