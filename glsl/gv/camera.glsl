@@ -14,7 +14,8 @@ vec3 gv_unproject_(vec2 ndcXY, float ndcZ) { return gv_unproject_with_(gv_tree_f
 
 // Public: a ray from a tree-space origin and direction; the cone's diameter is coneNear at t = 0
 // and grows by coneSlope per unit t. Clipped to the unit cube (tMin >= tMax: it misses).
-GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
+// Internal: the frame's bookkeeping of one ray (or query, gv/query.glsl).
+void gv_note_ray_() {
 #ifndef GV_NO_FEEDBACK
     // A draw outside beginFrame/endFrame (the frame block is closed, feedback off): each ray it
     // makes is counted, so that the next frame reports it (FrameStats::raysOutsideFrame) instead
@@ -25,6 +26,10 @@ GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
     // first: one store per frame in the end, not one per ray.
     else if (gv_requests[GV_REQUEST_RAYS_WORD] == 0u) gv_requests[GV_REQUEST_RAYS_WORD] = 1u;
 #endif
+}
+
+GvRay gv_ray(vec3 origin, vec3 dir, float coneNear, float coneSlope) {
+    gv_note_ray_();
     GvRay ray;
     ray.origin = origin;
     ray.dir = normalize(dir);

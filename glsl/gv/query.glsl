@@ -7,6 +7,8 @@
 #ifndef GV_QUERY_GLSL
 #define GV_QUERY_GLSL
 
+#include "gv/camera.glsl"
+
 // One answer. `value`: what the query returns (see each function). `level`: the level it was
 // read at (the deepest loaded brick's, or the node's for empty and constant regions). `exact`:
 // every node and brick the query needed at the level asked for was there; false means coarser
@@ -46,19 +48,10 @@ uint gv_query_answer_level_(GvDescent d) {
     return (d.words.x & GV_NODE_HAS_DATA_BIT) != 0u && d.slot != 0u ? d.slotLevel : d.level;
 }
 
-// Internal: a query counts as a ray for the frame's bookkeeping (gv_ray's: FrameStats::raysMade,
-// and raysOutsideFrame for one made while no frame is open).
-void gv_query_note_() {
-#ifndef GV_NO_FEEDBACK
-    if ((gv_flags & GV_FRAME_FLAG_CLOSED) != 0u) atomicAdd(gv_requests[GV_REQUEST_OUTSIDE_WORD], 1u);
-    else if (gv_requests[GV_REQUEST_RAYS_WORD] == 0u) gv_requests[GV_REQUEST_RAYS_WORD] = 1u;
-#endif
-}
-
 // Public: `channel`'s stored value (trilinear, as the renderer's samples read it) at tree-space
 // point p and `level` (an integer level: 0 the root's voxels). Outside the unit cube: 0, exact.
 GvQueryAnswer gv_query_value(vec3 p, float level, uint channel, bool ask) {
-    gv_query_note_();
+    gv_note_ray_();  // a query counts as a ray of the frame (FrameStats::raysMade, raysOutsideFrame)
     GvQueryAnswer a = GvQueryAnswer(vec4(0.0), 0u, true);
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return a;
     uint target = gv_query_level_(level);
@@ -73,7 +66,7 @@ GvQueryAnswer gv_query_value(vec3 p, float level, uint channel, bool ask) {
 // are that wide, blended linearly between the two around it (a mip-map read: a level's voxel is
 // its children's average for the library's producers). Sizes above the root's voxel read level 0.
 GvQueryAnswer gv_query_region(vec3 centre, float size, uint channel, bool ask) {
-    gv_query_note_();
+    gv_note_ray_();  // a query counts as a ray of the frame (FrameStats::raysMade, raysOutsideFrame)
     GvQueryAnswer a = GvQueryAnswer(vec4(0.0), 0u, true);
     if (any(lessThan(centre, vec3(0.0))) || any(greaterThan(centre, vec3(1.0)))) return a;
     float lod = clamp(log2(1.0 / (float(GV_BRICK_SIZE) * max(size, 1e-7))) / log2(float(GV_BRANCHING)), 0.0,
@@ -110,7 +103,7 @@ vec3 gv_query_normal_(GvDescent d, vec3 p) {
 // channel 0's scalar (an RGBA8 tree's opacity, a scalar tree's value) and the normal pointing out
 // of the matter (stored normals, else the scalar's gradient; 0 in empty and constant regions).
 GvQueryAnswer gv_query_occupancy(vec3 p, float level, bool ask) {
-    gv_query_note_();
+    gv_note_ray_();  // a query counts as a ray of the frame (FrameStats::raysMade, raysOutsideFrame)
     GvQueryAnswer a = GvQueryAnswer(vec4(0.0), 0u, true);
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return a;
     uint target = gv_query_level_(level);
@@ -132,7 +125,7 @@ GvQueryAnswer gv_query_occupancy(vec3 p, float level, bool ask) {
 // last two samples by linear interpolation. `level` says the resolution: a coarser one finds a
 // blurred surface sooner and cheaper. answer.level is the finest level read.
 GvQueryAnswer gv_query_first_hit(vec3 a, vec3 b, float level, float threshold, bool ask) {
-    gv_query_note_();
+    gv_note_ray_();  // a query counts as a ray of the frame (FrameStats::raysMade, raysOutsideFrame)
     GvQueryAnswer answer = GvQueryAnswer(vec4(b, -1.0), 0u, true);
     vec3 dir = b - a;
     float len = length(dir);

@@ -1,9 +1,7 @@
 // Volume::query: batches of spatial queries (gv/query.comp, gv/query.glsl) through the same lazy
 // cache as rays. Apart from volume.cpp because it is a use of the frame protocol, not part of it.
 #include "gv/volume.hpp"
-#include "gv/clock.hpp"
 #include "gv/error.hpp"
-#include "gv/gpu_pools.hpp"
 #include <string>
 
 namespace gv {
@@ -52,20 +50,11 @@ QueryCounts Volume::query(const QueryBatch& batch) {
         queryProgram_ = &programs_.compute("gv/query.comp", glslDefines());
         queryCounts_ = gl::Buffer({2 * sizeof(uint32_t), gl::BufferMapping::None, false, nullptr, true, "gv-query-counts"});
     }
-    // Outside a frame the batch is a round of its own: a frame block of its own (the last camera:
-    // queries name their levels, the camera decides nothing here), its requests planned and
-    // produced below.
+    // Outside a frame the batch is a round of its own: beginFrame and endFrame around it, with the
+    // last camera (queries name their levels: the camera decides nothing here).
     const bool ownRound = !externalFrameOpen_;
-    const RenderOptions roundOptions;
-    const double start = nowMs();
-    if (ownRound) {
-        drainOverlapped();
-        advanceFrame();
-        usedSince_ = frame_;
-        beginFrameBlock(haveLastCamera_ ? lastCamera_ : Camera{}, 1, 1, roundOptions, layout_.desc.maxDepth, 0u);
-    } else {
-        bindPools();
-    }
+    if (ownRound) beginFrame(haveLastCamera_ ? lastCamera_ : Camera{}, 1, 1);
+    else bindPools();
     queryCounts_.clearToZero();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_QUERY_INPUT, batch.input);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GV_BINDING_QUERY_ANSWERS, batch.answers);
@@ -92,16 +81,7 @@ QueryCounts Volume::query(const QueryBatch& batch) {
     counts.gpuMs = double(ns) * 1e-6;
     gl::checkGlError("Volume::query");
 
-    if (ownRound) {
-        FrameStats& stats = counts.round;
-        finishFeedback(stats, "the query batch", roundOptions);
-        reportOutsideRays(stats);
-        stats.renderMs = nowMs() - start;
-        feedbackRound(roundOptions, stats);
-        stats.tilesUsed = cache_->stats().tilesUsed;
-        stats.slotsUsed = cache_->stats().slotsUsed;
-        stats.totalMs = nowMs() - start;
-    }
+    if (ownRound) counts.round = endFrame();
     return counts;
 }
 
