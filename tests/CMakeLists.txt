@@ -25,7 +25,7 @@ if(NOT embree_FOUND)
 endif()
 add_library(gv_test_common STATIC common/image_check.cpp common/gl_fixture.cpp common/sphere_reference.cpp
             common/volume_files.cpp common/field_reference.cpp common/sphere_scene.cpp common/mesh_reference.cpp
-            common/mesh_reference_check.cpp)
+            common/mesh_reference_check.cpp common/resident_bricks.cpp)
 # The examples' scenes (producers, GL scene helpers), not their viewer: programs that test the
 # viewer link gv_example_viewer themselves.
 target_link_libraries(gv_test_common PUBLIC gigavoxels::gigavoxels gv_example_scenes doctest::doctest ZLIB::ZLIB)

@@ -5,6 +5,7 @@
 // of its wanted level (and their parents for blending), whichever order they arrived in.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
+#include "common/resident_bricks.hpp"
 #include "common/sphere_reference.hpp"
 #include "harness.hpp"
 #include "sphere.hpp"
@@ -348,32 +349,6 @@ TEST_CASE("requests: quality mode with a cache too small for the view stops when
     CHECK(q.rounds < 40);
 }
 
-namespace {
-
-// Every data node holding a brick: node -> (slot, level, box).
-struct ResidentBrick {
-    uint32_t slot;
-    gv::NodeBox box;
-};
-std::map<uint32_t, ResidentBrick> residentBricks(const gv::Volume& volume) {
-    const std::vector<uint32_t> words = volume.readNodes();
-    const gv::CacheManager& cache = volume.cache();
-    std::map<uint32_t, ResidentBrick> out;
-    for (uint32_t tile = 0; tile < cache.tileEnd(); ++tile) {
-        if (tile != 0 && !cache.isAllocated(gv::TileId{tile})) continue;
-        for (uint32_t c = 0; c < (tile == 0 ? 1u : cache.nodesPerTile()); ++c) {
-            const uint32_t node = tile * cache.nodesPerTile() + c;
-            const uint32_t data = words[2 * node + 1];
-            if ((words[2 * node] & gv::layout::GV_NODE_CONSTANT_BIT) != 0u || (words[2 * node] & gv::layout::GV_NODE_HAS_DATA_BIT) == 0u ||
-                data == gv::layout::GV_NULL_SLOT)
-                continue;
-            out[node] = {data, volume.nodeBox(gv::NodeId{node})};
-        }
-    }
-    return out;
-}
-
-}  // namespace
 
 TEST_CASE("requests: invalidating a box with a level range drops only those levels' bricks there, and says how many") {
     GV_REQUIRE_CONTEXT();
@@ -384,7 +359,7 @@ TEST_CASE("requests: invalidating a box with a level range drops only those leve
     REQUIRE(s.converged);
     const glm::vec3 lo(0.75f, 0.35f, 0.35f), hi(0.95f, 0.65f, 0.65f);  // a patch of the surface (x = 0.9)
     const gv::LevelRange fine{4, 0xFFFFFFFFu};
-    const std::map<uint32_t, ResidentBrick> resident = residentBricks(volume);
+    const std::map<uint32_t, gvtest::ResidentBrick> resident = gvtest::residentBricks(volume);
     const auto meets = [&](const gv::NodeBox& b) {
         return glm::all(glm::lessThanEqual(b.min, hi)) && glm::all(glm::greaterThanEqual(b.min + b.size, lo));
     };
@@ -398,7 +373,7 @@ TEST_CASE("requests: invalidating a box with a level range drops only those leve
     MESSAGE("box: " << inRange << " resident bricks of levels >= 4, " << coarser << " coarser; dropped " << dropped.bricksDropped
                     << " bricks, " << dropped.subtreesDropped << " subtrees, reopened " << dropped.nodesReopened);
     CHECK(dropped.bricksDropped == inRange);
-    const std::map<uint32_t, ResidentBrick> now = residentBricks(volume);
+    const std::map<uint32_t, gvtest::ResidentBrick> now = gvtest::residentBricks(volume);
     for (const auto& [node, r] : resident) {
         const bool keeps = !meets(r.box) || !fine.contains(r.box.level);
         const auto found = now.find(node);

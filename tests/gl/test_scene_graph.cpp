@@ -4,6 +4,7 @@
 // brick, the other mesh's included, and the image after re-production equals a fresh volume's.
 #include "common/gl_fixture.hpp"
 #include "common/image_check.hpp"
+#include "common/resident_bricks.hpp"
 
 #include "harness.hpp"
 #include "scene_graph.hpp"
@@ -69,28 +70,6 @@ gv::FrameStats converge(gv::Volume& volume, gv::RenderTarget& target) {
     return s;
 }
 
-// Every node holding a brick: its slot, and its box.
-struct Resident {
-    uint32_t slot;
-    gv::NodeBox box;
-};
-std::map<uint32_t, Resident> residentBricks(gv::Volume& volume) {
-    const std::vector<uint32_t> words = volume.readNodes();
-    const gv::CacheManager& cache = volume.cache();
-    std::map<uint32_t, Resident> out;
-    for (uint32_t tile = 0; tile < cache.tileEnd(); ++tile) {
-        if (tile != 0 && !cache.isAllocated(gv::TileId{tile})) continue;
-        for (uint32_t c = 0; c < cache.nodesPerTile(); ++c) {
-            const uint32_t node = tile * cache.nodesPerTile() + c;
-            if (tile == 0 && c != 0) break;  // tile 0 holds the root alone
-            const uint32_t data = words[2 * node + 1];
-            if ((words[2 * node] & gv::layout::GV_NODE_CONSTANT_BIT) != 0u || data == gv::layout::GV_NULL_SLOT) continue;
-            out[node] = {data, volume.nodeBox(gv::NodeId{node})};
-        }
-    }
-    return out;
-}
-
 // Whether a node box, grown by `reachVoxels` of its own voxels and `margin` tree units, meets b.
 bool reaches(const gv::NodeBox& n, const gv::MeshBounds& b, float reachVoxels, float margin) {
     const float r = reachVoxels * n.voxelSize + margin;
@@ -106,7 +85,7 @@ TEST_CASE("scene graph: moving one mesh re-produces only what its old and new bo
     gv::RenderTarget target(kSize, kSize);
     Graph graph = makeGraph(0.40f);
     converge(*graph.volume, target);
-    const std::map<uint32_t, Resident> before = residentBricks(*graph.volume);
+    const std::map<uint32_t, gvtest::ResidentBrick> before = gvtest::residentBricks(*graph.volume);
     const gv::MeshBounds sphereBox = graph.producer->instanceBox(0);
     size_t sphereBricks = 0;
     for (const auto& [node, r] : before) sphereBricks += meetsBox(r.box, sphereBox) ? 1 : 0;
@@ -118,7 +97,7 @@ TEST_CASE("scene graph: moving one mesh re-produces only what its old and new bo
     for (const gv::MeshBounds& b : boxes) graph.producer->invalidate(*graph.volume, b);
     const gv::FrameStats after = converge(*graph.volume, target);
     const gv::Image image = gv::readTexture(target.color);
-    const std::map<uint32_t, Resident> now = residentBricks(*graph.volume);
+    const std::map<uint32_t, gvtest::ResidentBrick> now = gvtest::residentBricks(*graph.volume);
 
     // Nodes out of the boxes' reach keep their bricks: none of the sphere's is produced again.
     const float reach = graph.producer->invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
@@ -154,7 +133,7 @@ TEST_CASE("scene graph: moving one mesh re-produces only what its old and new bo
         const auto found = before.find(node);
         made += found == before.end() || found->second.slot != r.slot ? 1 : 0;
     }
-    for (const auto& [node, r] : residentBricks(*fresh.volume)) freshRegion += reaches(r.box, boxes[1], reach, margin) ? 1 : 0;
+    for (const auto& [node, r] : gvtest::residentBricks(*fresh.volume)) freshRegion += reaches(r.box, boxes[1], reach, margin) ? 1 : 0;
     MESSAGE("scene graph: " << made << " bricks made after the move (" << after.bricksProduced << " filled) against "
             << freshRegion << " a fresh cache holds within reach of the new box (" << scratch.bricksProduced
             << " filled for the whole fresh cache)");
@@ -176,7 +155,7 @@ TEST_CASE("scene graph: bricks are made only within the oracle's reach of some i
     converge(*graph.volume, target);
     // Every resident brick's node lies within reach of some instance's box.
     const float reach = graph.producer->invalidationReachVoxels(), margin = graph.producer->invalidationMargin();
-    const std::map<uint32_t, Resident> bricks = residentBricks(*graph.volume);
+    const std::map<uint32_t, gvtest::ResidentBrick> bricks = gvtest::residentBricks(*graph.volume);
     size_t outside = 0;
     for (const auto& [node, r] : bricks)
         outside += (r.box.level > 0 && !reaches(r.box, graph.producer->instanceBox(0), reach, margin) &&
